@@ -1,0 +1,46 @@
+"""``ropeway bench``: wall time and real-time factor of the reference scenario.
+
+Each row runs the reference scenario (static solve and the 5 s dynamic run)
+with one model and one setting, ``--repeat`` times in this process after a
+warm-up run, and prints the median of the wall times the models report
+(static plus dynamic solve, no file writing).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+
+from validation.console import captured_stdout
+from validation.models import model
+from validation.scenario import load_scenario
+
+#: (model, setting label, scenario overrides) per benchmark row.
+BENCH_ROWS: list[tuple[str, str, list[str]]] = [
+    ("galerkin", "64 modes, RK45 rtol 1e-6", ["galerkin.solver=RK45"]),
+    ("mbs", "100 elements, h 1e-3 (default)", []),
+]
+
+
+def _time_row(family: str, overrides: list[str], repeat: int) -> tuple[float, float, float]:
+    """Median total, median static wall time and simulated duration of one row."""
+    scenario = load_scenario("reference", overrides)
+    module = model(family)
+    totals, statics = [], []
+    for _ in range(repeat + 1):  # the first run warms caches and imports
+        with captured_stdout():
+            result = module.simulate(scenario)
+        totals.append(result.wall_time_s)
+        statics.append(result.static.wall_time_s)
+    return statistics.median(totals[1:]), statistics.median(statics[1:]), scenario.simulation.duration
+
+
+def run_bench(args: argparse.Namespace) -> int:
+    """Print one line per benchmark row."""
+    print(f"{'model':9} {'setting':44} {'static [s]':>10} {'total [s]':>10} {'x real time':>12}")
+    for family, label, overrides in BENCH_ROWS:
+        if args.only and family != args.only:
+            continue
+        total, static, duration = _time_row(family, overrides, max(1, args.repeat))
+        print(f"{family:9} {label:44} {static:10.3f} {total:10.3f} {duration / total:12.1f}", flush=True)
+    return 0

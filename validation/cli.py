@@ -1,0 +1,88 @@
+"""The ``ropeway`` command line: argument parsing and exit codes only.
+
+Exit codes: 0 success, 1 a solver failed or a validation check failed,
+2 bad input (the one-line message names the key and the problem).
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+from validation.errors import ScenarioError, SolverError
+
+
+def _common(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                        help="override one dotted scenario key, e.g. --set cabin.mass=800")
+    parser.add_argument("--out", type=Path, default=None, metavar="DIR", help="output folder")
+
+
+def parser() -> argparse.ArgumentParser:
+    """The argument parser of every subcommand."""
+    top = argparse.ArgumentParser(prog="ropeway", description="Rope-over-tower dynamics, cross-checked.")
+    sub = top.add_subparsers(dest="command", required=True)
+    sub.add_parser("scenarios", help="list the built-in scenarios")
+    for name, what in (("galerkin", "the Galerkin sine-mode model"), ("mbs", "the Exudyn multibody model")):
+        run = sub.add_parser(name, help=f"run {what}")
+        run.add_argument("scenario", nargs="?", default=None, help="built-in name or TOML file (default: reference)")
+        run.add_argument("--static", action="store_true", help="static equilibrium only")
+        run.add_argument("--verbose", action="store_true", help="print the solver's own console output")
+        run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+        _common(run)
+    val = sub.add_parser("validate", help="run both models, compare, write the report")
+    val.add_argument("scenario", nargs="?", default=None, help="scenario, 'cableway' or 'all' (default: reference)")
+    val.add_argument("--quick", action="store_true", help="coarse settings for a fast smoke check")
+    _common(val)
+    cab = sub.add_parser("cableway", help="the cable-way cabin (trolley, bearing, swinging cabin)")
+    cab.add_argument("--model", choices=("ode", "mbs"), default="ode")
+    cab.add_argument("--study", default=None, help="a parameter study by name")
+    _common(cab)
+    bench = sub.add_parser("bench", help="time the reference scenario per model and setting")
+    bench.add_argument("--repeat", type=int, default=3, help="timed runs per row (the median is printed)")
+    bench.add_argument("--only", choices=("galerkin", "mbs"), default=None, help="one model's rows only")
+    return top
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``ropeway`` console script."""
+    argv = sys.argv[1:] if argv is None else argv
+    args = parser().parse_args(argv)
+    command_line = "ropeway " + shlex.join(argv)
+    try:
+        return _dispatch(args, command_line)
+    except ScenarioError as exc:
+        print(f"ropeway: error: {exc}", file=sys.stderr)
+        return 2
+    except SolverError as exc:
+        print(f"ropeway: solver failed: {exc}", file=sys.stderr)
+        return 1
+
+
+def _dispatch(args: argparse.Namespace, command_line: str) -> int:
+    if args.command == "scenarios":
+        from validation.scenario import builtin_names
+
+        print("\n".join(builtin_names()))
+        return 0
+    if args.command in ("galerkin", "mbs"):
+        from validation.run_model import run_model
+
+        return run_model(args, command_line)
+    if args.command == "validate":
+        from validation.validate_cmd import run_validate
+
+        return run_validate(args, command_line)
+    if args.command == "cableway":
+        from validation.cableway_cmd import run_cableway
+
+        return run_cableway(args, command_line)
+    from validation.bench import run_bench
+
+    return run_bench(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

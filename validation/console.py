@@ -1,0 +1,49 @@
+"""Console plumbing: capturing a solver's raw output and progress bars."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import tempfile
+from collections.abc import Callable, Iterator
+
+from tqdm import tqdm
+
+
+@contextlib.contextmanager
+def captured_stdout(enabled: bool = True) -> Iterator[list[str]]:
+    """Redirect file descriptor 1 (C++ and Python prints alike) into a buffer.
+
+    Yields a list that holds the captured text once the block has ended.
+    With ``enabled=False`` nothing is redirected and the list stays empty.
+    """
+    captured: list[str] = []
+    if not enabled:
+        yield captured
+        return
+    sys.stdout.flush()
+    saved = os.dup(1)
+    with tempfile.TemporaryFile(mode="w+b") as sink:
+        os.dup2(sink.fileno(), 1)
+        try:
+            yield captured
+        finally:
+            sys.stdout.flush()
+            os.dup2(saved, 1)
+            os.close(saved)
+            sink.seek(0)
+            captured.append(sink.read().decode(errors="replace"))
+
+
+@contextlib.contextmanager
+def time_progress(total_s: float, label: str) -> Iterator[Callable[[float], None]]:
+    """A progress bar over simulated time; yields ``update(t_now)``.
+
+    Shown on a terminal only (tqdm's ``disable=None``), so logs and CI stay clean.
+    """
+    with tqdm(total=round(total_s, 6), desc=label, unit="s sim", disable=None, leave=False,
+              bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:.2f} s [{elapsed}<{remaining}]") as bar:
+        def update(t_now: float) -> None:
+            bar.update(max(0.0, min(t_now, total_s) - bar.n))
+        yield update

@@ -1,0 +1,214 @@
+"""The result format shared by both formulations (the written contract).
+
+Every model family exposes the same two entry points::
+
+    solve_static(scenario: Scenario) -> StaticResult
+    simulate(scenario: Scenario, progress: Callable[[float], None] | None = None) -> DynamicResult
+
+1. ``solve_static`` returns the static equilibrium with the cabin at
+   ``cabin.position`` (no cabin for ``load = "none"``), on the x grid of
+   :func:`static_grid` plus the model's own support and load points.
+2. ``simulate`` starts from that equilibrium and returns every signal on the
+   time grid of :func:`output_times` exactly (``t[k] = k * output_step``), the
+   space-time map on :func:`map_grid`. ``progress`` is called with the
+   simulated time now and then; it must not change the result.
+3. Solver settings come from the scenario (``[galerkin]`` / ``[mbs]``);
+   ``solver`` in a result holds those settings and the solver's statistics.
+4. Failure raises :class:`validation.errors.SolverError` (no convergence) or
+   :class:`validation.errors.ScenarioError` (the input cannot be held); a
+   model never returns partial data.
+
+Signs: w and cabin_y up positive; sheave forces are the sheave's force on the
+rope (up, >= 0); ``cabin_force`` is the cabin's force on the rope, positive
+down; the rocker angle is counter-clockwise positive. Units SI.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from validation.scenario import Scenario
+
+#: A sheave whose contact force is below this is lifted off, N. Penalty
+#: contact gives exactly zero when the rope is clear; the small threshold
+#: absorbs the multibody contact's numerical residue.
+LIFTOFF_FORCE = 1.0
+
+
+def output_times(scenario: Scenario) -> np.ndarray:
+    """The output time grid t_k = k * output_step up to the duration, s."""
+    sim = scenario.simulation
+    count = int(np.floor(sim.duration / sim.output_step + 1e-9)) + 1
+    return np.arange(count) * sim.output_step
+
+
+def map_grid(scenario: Scenario) -> np.ndarray:
+    """The x grid of the space-time deflection map, m."""
+    return np.linspace(0.0, scenario.rope.span, scenario.output.map_points)
+
+
+def static_grid(scenario: Scenario, extra_points: np.ndarray | list[float] = ()) -> np.ndarray:
+    """Uniform static grid plus given points (supports, load), sorted, unique, m."""
+    base = np.linspace(0.0, scenario.rope.span, scenario.output.static_points)
+    points = np.asarray(extra_points, dtype=float).ravel()
+    points = points[(points >= 0.0) & (points <= scenario.rope.span)]
+    return np.unique(np.concatenate([base, points]))
+
+
+def probe_column(x: float) -> str:
+    """Column name of a probe: ``w_at_50``, ``w_at_37.5``."""
+    return f"w_at_{x:g}"
+
+
+@dataclass(frozen=True, eq=False)
+class StaticResult:
+    """Static equilibrium of rope, supports and cabin."""
+
+    model: str
+    """Formulation that produced it ("galerkin" or "mbs")."""
+    x: np.ndarray
+    """Grid along the span, m."""
+    w: np.ndarray
+    """Rope deflection on ``x``, m, up positive."""
+    rocker_angle: float
+    """Rocker angle phi, rad (0 without a rocker)."""
+    sheave_forces: np.ndarray
+    """Force of each sheave on the rope, N, shape (sheaves,)."""
+    sheave_points: np.ndarray
+    """Contact point [x, y] of each sheave, m, shape (sheaves, 2)."""
+    cabin_x: float
+    """Cabin position, m (nan without a cabin)."""
+    cabin_force: float
+    """Static force of the cabin on the rope, N, down positive (0 without)."""
+    wall_time_s: float
+    """Wall time of the static solve, s."""
+    solver: dict[str, Any] = field(default_factory=dict)
+    """Solver settings, residual reached and statistics."""
+    extra: dict[str, float] = field(default_factory=dict)
+    """Model-specific scalars with units in the key, e.g. ``anchor_tension_left_N``."""
+
+    @property
+    def max_sag(self) -> float:
+        """Largest downward deflection -min(w), m, >= 0."""
+        return max(0.0, -float(np.min(self.w)))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The static.json content."""
+        return {
+            "model": self.model,
+            "x": self.x.tolist(),
+            "w": self.w.tolist(),
+            "max_sag": self.max_sag,
+            "rocker_angle": float(self.rocker_angle),
+            "sheave_forces": np.asarray(self.sheave_forces, dtype=float).tolist(),
+            "sheave_points": np.asarray(self.sheave_points, dtype=float).reshape(-1, 2).tolist(),
+            "cabin_x": _json_float(self.cabin_x),
+            "cabin_force": float(self.cabin_force),
+            "wall_time_s": float(self.wall_time_s),
+            "solver": _jsonable(self.solver),
+            "extra": _jsonable(self.extra),
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class DynamicResult:
+    """A dynamic run from the static equilibrium, on the output time grid."""
+
+    model: str
+    """Formulation that produced it."""
+    static: StaticResult
+    """The equilibrium the run started from."""
+    t: np.ndarray
+    """Output times, s, shape (nt,)."""
+    cabin_x: np.ndarray
+    """Cabin position along the span, m (stays at L after leaving)."""
+    cabin_y: np.ndarray
+    """Cabin's vertical position, m: the rope point for force/mass, the sprung
+    mass's coordinate (rope point minus spring elongation) for oscillator."""
+    rope_w_at_cabin: np.ndarray
+    """Rope deflection at the cabin's position, m."""
+    rocker_angle: np.ndarray
+    """Rocker angle, rad (zeros without a rocker)."""
+    sheave_forces: np.ndarray
+    """Force of each sheave on the rope, N, shape (nt, sheaves)."""
+    cabin_force: np.ndarray
+    """Force of the cabin on the rope, N, down positive (0 once it has left)."""
+    probe_x: np.ndarray
+    """Probe positions, m, shape (probes,)."""
+    probe_w: np.ndarray
+    """Deflection at each probe, m, shape (nt, probes)."""
+    map_x: np.ndarray
+    """x grid of the space-time map, m."""
+    map_w: np.ndarray
+    """Deflection on ``map_x`` over time, m, shape (nt, map points)."""
+    wall_time_s: float
+    """Wall time of static and dynamic solve together, s."""
+    solver: dict[str, Any] = field(default_factory=dict)
+    """Solver settings and statistics (steps, function evaluations, ...)."""
+    extra: dict[str, np.ndarray] = field(default_factory=dict)
+    """Model-specific signals on ``t`` with units in the key."""
+
+    def columns(self, with_rocker: bool) -> dict[str, np.ndarray]:
+        """The timeseries.csv columns in their documented order."""
+        cols = {
+            "t": self.t,
+            "cabin_x": self.cabin_x,
+            "cabin_y": self.cabin_y,
+            "rope_w_at_cabin": self.rope_w_at_cabin,
+        }
+        if with_rocker:
+            cols["rocker_angle"] = self.rocker_angle
+        for i in range(self.sheave_forces.shape[1]):
+            cols[f"sheave{i + 1}_force"] = self.sheave_forces[:, i]
+        for i, x in enumerate(self.probe_x):
+            cols[probe_column(float(x))] = self.probe_w[:, i]
+        return cols
+
+
+@dataclass(frozen=True, eq=False)
+class CablewayResult:
+    """One run of the cable-way cabin (trolley, bearing, swinging cabin)."""
+
+    model: str
+    """Formulation that produced it ("ode" or "mbs")."""
+    t: np.ndarray
+    """Output times, s."""
+    s: np.ndarray
+    """Trolley position along the track rope, m."""
+    u: np.ndarray
+    """Bearing excursion along the rope normal e_n, m."""
+    beta_deg: np.ndarray
+    """Cabin swing angle, deg (positive swinging back, downhill)."""
+    excursion: np.ndarray
+    """s(t) - s_d(t), m."""
+    wall_time_s: float
+    """Wall time of the solve, s."""
+    solver: dict[str, Any] = field(default_factory=dict)
+    """Solver settings and statistics."""
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The timeseries.csv columns in their documented order."""
+        return {"t": self.t, "s": self.s, "u": self.u, "beta_deg": self.beta_deg, "excursion": self.excursion}
+
+
+def _json_float(value: float) -> float | None:
+    value = float(value)
+    return value if np.isfinite(value) else None
+
+
+def _jsonable(value: Any) -> Any:
+    """Plain-JSON copy of nested dicts, lists, numpy scalars and arrays."""
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, np.generic):
+        return _jsonable(value.item())
+    if isinstance(value, float):
+        return value if np.isfinite(value) else None
+    return value

@@ -1,0 +1,414 @@
+"""The ropeway scenario: a frozen dataclass tree loaded from TOML.
+
+Conventions shared by every formulation: x runs along the span from the left
+anchor (x = 0) to the right anchor (x = L), both at y = 0; y is up; the rope
+deflection w(x, t) is positive up; SI units throughout. A sheave contact force
+is the force of the sheave on the rope, positive up, never negative. The
+rocker angle phi is counter-clockwise positive (a heavier left side gives
+phi > 0).
+
+A scenario is validated once, in :func:`load_scenario` / :func:`from_dict`;
+models receive a valid :class:`Scenario` and never re-check it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from validation.errors import ScenarioError
+from validation.tomlio import apply_overrides, build, fail_if, read_toml
+
+SUPPORT_TYPES = ("none", "fixed", "sprung", "rocker")
+LOAD_MODELS = ("none", "force", "mass", "oscillator")
+ANCHORS = ("fixed", "counterweight")
+#: Galerkin integrators by name: scipy's solve_ivp methods plus the model's own.
+GALERKIN_SOLVERS = ("RK45", "DOP853", "Radau", "BDF", "LSODA", "modal")
+#: Exudyn integrators by name (see mbs_ropeway.solvers).
+MBS_INTEGRATORS = ("generalized_alpha", "trapezoidal")
+
+
+@dataclass(frozen=True)
+class Rope:
+    """The rope between the two anchors."""
+
+    span: float = 100.0
+    """Distance L between the anchors, m."""
+    tension: float = 196200.0
+    """Horizontal rope tension S, N."""
+    mass_per_length: float = 6.4
+    """Mass per unit length mu, kg/m."""
+    damping: float = 0.0
+    """Distributed viscous damping (force per length per velocity), N s/m^2."""
+    axial_stiffness: float = 1.0e8
+    """Axial stiffness EA, N (used by the elastic multibody rope)."""
+    bending_stiffness: float = 100.0
+    """Bending stiffness EI, N m^2."""
+    right_anchor: str = "fixed"
+    """"fixed" (pinned) or "counterweight" (slides horizontally under S)."""
+
+
+@dataclass(frozen=True)
+class Support:
+    """The tower: sheaves fixed, on vertical springs, or on a rocker."""
+
+    type: str = "none"
+    """"none", "fixed", "sprung" or "rocker"."""
+    contact_stiffness: float = 1.0e6
+    """Penalty stiffness of the rope-sheave contact, N/m."""
+    contact_damping: float = 0.0
+    """Contact damping while in contact, N s/m."""
+    sheave_radius: float = 0.25
+    """Sheave radius R, m."""
+    sheave_x: tuple[float, ...] = ()
+    """fixed/sprung: x of each sheave centre, m."""
+    sheave_top: tuple[float, ...] = ()
+    """fixed/sprung: height of each sheave top, m (sprung: with no rope load)."""
+    spring_stiffness: float | None = None
+    """sprung: vertical spring stiffness of each sheave, N/m."""
+    sheave_mass: float = 40.0
+    """sprung/rocker: mass of each sheave, kg."""
+    pivot: tuple[float, ...] | None = None
+    """rocker: pivot position [x, y], m."""
+    half_spacing: float | None = None
+    """rocker: half the distance a between the sheave centres, m."""
+    axle_height: float | None = None
+    """rocker: height d of centre of mass and sheave axles above the pivot, m."""
+    body_mass: float = 150.0
+    """rocker: mass of the rocker body without sheaves, kg."""
+    body_inertia: float = 400.0
+    """rocker: body inertia about its centre of mass, kg m^2."""
+
+    @property
+    def sheave_count(self) -> int:
+        """Number of sheaves (two on a rocker)."""
+        if self.type == "rocker":
+            return 2
+        return 0 if self.type == "none" else len(self.sheave_x)
+
+    @property
+    def pivot_inertia(self) -> float:
+        """Rocker inertia about the pivot, kg m^2 (sheaves as point masses)."""
+        a, d = self.half_spacing or 0.0, self.axle_height or 0.0
+        return self.body_inertia + self.body_mass * d**2 + 2 * self.sheave_mass * (a**2 + d**2)
+
+
+@dataclass(frozen=True)
+class Cabin:
+    """The vehicle travelling along the rope."""
+
+    load: str = "none"
+    """"none", "force" (moving weight), "mass" (inertial), "oscillator" (sprung)."""
+    mass: float = 400.0
+    """Cabin mass, kg."""
+    position: float = 0.0
+    """Static position and start of the run, m along the span."""
+    speed: float = 0.0
+    """Travel speed, m/s (the cabin leaves the rope at the right anchor)."""
+    suspension_stiffness: float = 1.0e6
+    """oscillator: suspension spring stiffness k_R, N/m."""
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """Time span and output sampling of a dynamic run."""
+
+    duration: float = 5.0
+    """Simulated time, s."""
+    output_step: float = 0.002
+    """Output sampling interval, s."""
+    gravity: float = 9.81
+    """Gravitational acceleration, m/s^2."""
+
+
+@dataclass(frozen=True)
+class Output:
+    """What is recorded besides the standard signals."""
+
+    probes: tuple[float, ...] = ()
+    """Fixed points x where w(t) is recorded, m."""
+    map_points: int = 201
+    """Points of the x grid of the space-time deflection map."""
+    static_points: int = 1001
+    """Points of the uniform part of the static deflection grid."""
+
+
+@dataclass(frozen=True)
+class GalerkinSettings:
+    """Settings of the Galerkin (sine-mode) formulation."""
+
+    modes: int = 64
+    """Number of sine modes N."""
+    solver: str = "RK45"
+    """Integrator name, one of GALERKIN_SOLVERS."""
+    rtol: float = 1.0e-6
+    """Relative tolerance of the integrator."""
+    atol: float = 1.0e-9
+    """Absolute tolerance of the integrator, m (modal amplitudes)."""
+
+
+@dataclass(frozen=True)
+class MbsSettings:
+    """Settings of the Exudyn multibody formulation."""
+
+    elements: int = 100
+    """Number of ANCF cable elements over the span."""
+    step: float = 1.0e-3
+    """Time step, s."""
+    integrator: str = "generalized_alpha"
+    """Integrator name, one of MBS_INTEGRATORS."""
+    spectral_radius: float = 0.5
+    """Spectral radius at infinity of generalized-alpha (numerical damping)."""
+    newton_rtol: float = 1.0e-5
+    """Relative Newton tolerance."""
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One ropeway scenario, as resolved with defaults."""
+
+    rope: Rope = field(default_factory=Rope)
+    support: Support = field(default_factory=Support)
+    cabin: Cabin = field(default_factory=Cabin)
+    simulation: Simulation = field(default_factory=Simulation)
+    output: Output = field(default_factory=Output)
+    galerkin: GalerkinSettings = field(default_factory=GalerkinSettings)
+    mbs: MbsSettings = field(default_factory=MbsSettings)
+    name: str = "custom"
+    """Name of the scenario (the built-in's name or the file stem)."""
+
+    @property
+    def wave_speed(self) -> float:
+        """Transverse wave speed c = sqrt(S / mu), m/s."""
+        return math.sqrt(self.rope.tension / self.rope.mass_per_length)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The resolved scenario as plain data (tuples as lists)."""
+        return json.loads(json.dumps(dataclasses.asdict(self)))
+
+    def hash(self) -> str:
+        """SHA-256 (first 16 hex digits) of the resolved scenario."""
+        text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def replace(self, **tables: Any) -> "Scenario":
+        """A copy with whole tables replaced (``scenario.replace(cabin=...)``)."""
+        return dataclasses.replace(self, **tables)
+
+
+def builtin_names() -> list[str]:
+    """Names of the built-in scenarios shipped as package data."""
+    folder = resources.files("validation") / "scenarios"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def load_scenario(source: str | Path | None = None, overrides: list[str] | None = None) -> Scenario:
+    """Load a scenario by built-in name or TOML path, apply overrides, validate.
+
+    ``source=None`` gives the built-in ``reference`` scenario. Raises
+    :class:`ScenarioError` naming every bad key.
+    """
+    source = "reference" if source is None else source
+    path, name = _locate(source)
+    data = apply_overrides(read_toml(path), overrides or [])
+    data.setdefault("name", name)
+    return from_dict(data, source=str(source))
+
+
+def _locate(source: str | Path) -> tuple[Path, str]:
+    text = str(source)
+    if text in builtin_names():
+        path = resources.files("validation") / "scenarios" / f"{text}.toml"
+        return Path(str(path)), text
+    path = Path(text)
+    if path.suffix != ".toml" and not path.exists():
+        raise ScenarioError(
+            f"scenario {text!r} is neither a built-in ({', '.join(builtin_names())}) nor a file"
+        )
+    return path, path.stem
+
+
+def from_dict(data: dict[str, Any], source: str = "scenario") -> Scenario:
+    """Build and validate a Scenario from plain data."""
+    problems: list[str] = []
+    scenario = build(Scenario, data, "", problems)
+    problems.extend(check(scenario))  # bad-typed values were left at defaults
+    fail_if(problems, source)
+    return scenario
+
+
+def check(s: Scenario) -> list[str]:
+    """Every range and consistency problem of a well-typed scenario."""
+    return [
+        *_check_rope(s.rope),
+        *_check_support(s.support, s.rope.span),
+        *_check_cabin(s.cabin, s.rope.span, _safe_wave_speed(s.rope)),
+        *_check_simulation(s.simulation),
+        *_check_output(s.output, s.rope.span),
+        *_check_galerkin(s.galerkin),
+        *_check_mbs(s.mbs),
+    ]
+
+
+def _safe_wave_speed(r: Rope) -> float:
+    ok = r.tension > 0 and r.mass_per_length > 0
+    return math.sqrt(r.tension / r.mass_per_length) if ok else math.inf
+
+
+def _positive(key: str, value: float | None) -> list[str]:
+    return [] if value is not None and value > 0 else [f"{key}: must be > 0, got {value}"]
+
+
+def _non_negative(key: str, value: float) -> list[str]:
+    return [] if value >= 0 else [f"{key}: must be >= 0, got {value}"]
+
+
+def _one_of(key: str, value: str, options: tuple[str, ...]) -> list[str]:
+    return [] if value in options else [f"{key}: must be one of {', '.join(options)}; got {value!r}"]
+
+
+def _check_rope(r: Rope) -> list[str]:
+    return [
+        *_positive("rope.span", r.span),
+        *_positive("rope.tension", r.tension),
+        *_positive("rope.mass_per_length", r.mass_per_length),
+        *_non_negative("rope.damping", r.damping),
+        *_positive("rope.axial_stiffness", r.axial_stiffness),
+        *_non_negative("rope.bending_stiffness", r.bending_stiffness),
+        *_one_of("rope.right_anchor", r.right_anchor, ANCHORS),
+    ]
+
+
+_TYPE_KEYS = {
+    "fixed": {"sheave_x", "sheave_top"},
+    "sprung": {"sheave_x", "sheave_top", "spring_stiffness", "sheave_mass"},
+    "rocker": {"pivot", "half_spacing", "axle_height", "body_mass", "body_inertia", "sheave_mass"},
+}
+
+
+def _check_support(p: Support, span: float) -> list[str]:
+    problems = _one_of("support.type", p.type, SUPPORT_TYPES)
+    if problems or p.type == "none":
+        return problems
+    problems += _positive("support.contact_stiffness", p.contact_stiffness)
+    problems += _non_negative("support.contact_damping", p.contact_damping)
+    problems += _positive("support.sheave_radius", p.sheave_radius)
+    problems += _foreign_keys(p)
+    if p.type in ("fixed", "sprung"):
+        problems += _check_sheave_list(p, span)
+    if p.type == "sprung":
+        problems += _positive("support.spring_stiffness", p.spring_stiffness)
+        problems += _positive("support.sheave_mass", p.sheave_mass)
+    if p.type == "rocker":
+        problems += _check_rocker(p, span)
+    return problems
+
+
+def _foreign_keys(p: Support) -> list[str]:
+    """Type-specific keys set for another support type are mistakes."""
+    defaults = Support()
+    used = _TYPE_KEYS[p.type]
+    foreign = set().union(*_TYPE_KEYS.values()) - used
+    return [
+        f"support.{key}: not used by support type {p.type!r}"
+        for key in sorted(foreign)
+        if getattr(p, key) != getattr(defaults, key)
+    ]
+
+
+def _check_sheave_list(p: Support, span: float) -> list[str]:
+    if not p.sheave_x:
+        return [f"support.sheave_x: required for support type {p.type!r}"]
+    problems = []
+    if len(p.sheave_top) != len(p.sheave_x):
+        problems.append(
+            f"support.sheave_top: needs one height per sheave ({len(p.sheave_x)}), got {len(p.sheave_top)}"
+        )
+    for i, x in enumerate(p.sheave_x):
+        if not 0 < x < span:
+            problems.append(f"support.sheave_x[{i}]: {x} m is outside the span (0, {span})")
+    if any(b <= a for a, b in zip(p.sheave_x, p.sheave_x[1:])):
+        problems.append("support.sheave_x: sheave positions must increase")
+    return problems
+
+
+def _check_rocker(p: Support, span: float) -> list[str]:
+    problems = []
+    if p.pivot is None or len(p.pivot) != 2:
+        return ["support.pivot: required for a rocker as [x, y]"]
+    if p.half_spacing is None or p.axle_height is None:
+        missing = [k for k in ("half_spacing", "axle_height") if getattr(p, k) is None]
+        return [f"support.{k}: required for a rocker" for k in missing]
+    problems += _positive("support.half_spacing", p.half_spacing)
+    for side, x in (("left", p.pivot[0] - p.half_spacing), ("right", p.pivot[0] + p.half_spacing)):
+        if not 0 < x < span:
+            problems.append(f"support.pivot: the {side} sheave at x = {x} m is outside the span (0, {span})")
+    problems += _non_negative("support.body_mass", p.body_mass)
+    problems += _non_negative("support.body_inertia", p.body_inertia)
+    problems += _non_negative("support.sheave_mass", p.sheave_mass)
+    if not problems and p.pivot_inertia <= 0:
+        problems.append("support.body_inertia: the rocker has no inertia about its pivot")
+    return problems
+
+
+def _check_cabin(c: Cabin, span: float, wave_speed: float) -> list[str]:
+    problems = _one_of("cabin.load", c.load, LOAD_MODELS)
+    if problems or c.load == "none":
+        return problems
+    problems += _positive("cabin.mass", c.mass)
+    if not 0 <= c.position <= span:
+        problems.append(f"cabin.position: {c.position} m is outside the span [0, {span}]")
+    problems += _non_negative("cabin.speed", c.speed)
+    if c.speed >= wave_speed:
+        problems.append(
+            f"cabin.speed: {c.speed} m/s is at or above the rope's wave speed sqrt(S/mu) = {wave_speed:.4g} m/s"
+        )
+    if c.load == "oscillator":
+        problems += _positive("cabin.suspension_stiffness", c.suspension_stiffness)
+    return problems
+
+
+def _check_simulation(s: Simulation) -> list[str]:
+    problems = _positive("simulation.duration", s.duration)
+    problems += _positive("simulation.output_step", s.output_step)
+    problems += _positive("simulation.gravity", s.gravity)
+    if not problems and s.output_step > s.duration:
+        problems.append(f"simulation.output_step: {s.output_step} s is longer than the duration")
+    return problems
+
+
+def _check_output(o: Output, span: float) -> list[str]:
+    problems = [
+        f"output.probes[{i}]: {x} m is outside the span (0, {span})"
+        for i, x in enumerate(o.probes)
+        if not 0 < x < span
+    ]
+    if o.map_points < 2:
+        problems.append(f"output.map_points: must be >= 2, got {o.map_points}")
+    if o.static_points < 2:
+        problems.append(f"output.static_points: must be >= 2, got {o.static_points}")
+    return problems
+
+
+def _check_galerkin(g: GalerkinSettings) -> list[str]:
+    problems = [] if g.modes >= 1 else [f"galerkin.modes: must be >= 1, got {g.modes}"]
+    problems += _one_of("galerkin.solver", g.solver, GALERKIN_SOLVERS)
+    problems += _positive("galerkin.rtol", g.rtol)
+    problems += _positive("galerkin.atol", g.atol)
+    return problems
+
+
+def _check_mbs(m: MbsSettings) -> list[str]:
+    problems = [] if m.elements >= 2 else [f"mbs.elements: must be >= 2, got {m.elements}"]
+    problems += _positive("mbs.step", m.step)
+    problems += _one_of("mbs.integrator", m.integrator, MBS_INTEGRATORS)
+    if not 0 <= m.spectral_radius <= 1:
+        problems.append(f"mbs.spectral_radius: must be in [0, 1], got {m.spectral_radius}")
+    problems += _positive("mbs.newton_rtol", m.newton_rtol)
+    return problems

@@ -1,0 +1,38 @@
+"""Small signal measures used by summaries, metrics and tests alike."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from validation.results import LIFTOFF_FORCE
+
+
+def liftoff_intervals(t: np.ndarray, force: np.ndarray, threshold: float = LIFTOFF_FORCE) -> list[list[float]]:
+    """Intervals [t_start, t_end] (s) where a sheave force is below ``threshold`` N.
+
+    Boundaries are the output samples that bracket the unloaded stretch, so a
+    single unloaded sample gives a zero-length interval at that time.
+    """
+    off = np.asarray(force) < threshold
+    if not off.any():
+        return []
+    edges = np.diff(off.astype(int))
+    starts = list(np.flatnonzero(edges == 1) + 1)
+    ends = list(np.flatnonzero(edges == -1))
+    if off[0]:
+        starts.insert(0, 0)
+    if off[-1]:
+        ends.append(len(off) - 1)
+    return [[float(t[a]), float(t[b])] for a, b in zip(starts, ends)]
+
+
+def peak(t: np.ndarray, values: np.ndarray) -> dict[str, float]:
+    """Largest and smallest value of a signal with their times."""
+    values = np.asarray(values)
+    i_max, i_min = int(np.argmax(values)), int(np.argmin(values))
+    return {
+        "max": float(values[i_max]),
+        "t_max": float(t[i_max]),
+        "min": float(values[i_min]),
+        "t_min": float(t[i_min]),
+    }

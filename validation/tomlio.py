@@ -1,0 +1,160 @@
+"""Generic TOML-to-frozen-dataclass loading with key-naming error messages.
+
+One boundary for every scenario type (the ropeway scenario and the cable-way
+parameters): tables map to dataclasses, unknown keys and wrong types are
+collected as problems that name the dotted key, and ``--set`` overrides are
+applied before anything is built.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+import types
+import typing
+from pathlib import Path
+from typing import Any
+
+from validation.errors import ScenarioError
+
+
+def read_toml(path: Path) -> dict[str, Any]:
+    """Read a TOML file; a syntax error becomes a one-line ScenarioError."""
+    try:
+        with open(path, "rb") as handle:
+            return tomllib.load(handle)
+    except FileNotFoundError:
+        raise ScenarioError(f"scenario file {path} does not exist") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: malformed TOML: {exc}") from None
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """Split ``a.b=VALUE`` into its key path and a TOML-typed value.
+
+    VALUE is read as a TOML value (numbers, booleans, arrays, quoted
+    strings); anything that is not valid TOML is taken as a bare string, so
+    ``--set support.type=fixed`` works without quotes.
+    """
+    key, sep, raw = text.partition("=")
+    key = key.strip()
+    if not sep or not key or any(not part for part in key.split(".")):
+        raise ScenarioError(f"--set {text!r}: expected KEY=VALUE with a dotted key")
+    try:
+        value = tomllib.loads(f"v = {raw.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    return key.split("."), value
+
+
+def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
+    """Return a copy of ``data`` with every ``KEY=VALUE`` override applied."""
+    merged = _deep_copy(data)
+    for text in overrides:
+        path, value = parse_override(text)
+        node = merged
+        for part in path[:-1]:
+            child = node.setdefault(part, {})
+            if not isinstance(child, dict):
+                raise ScenarioError(f"--set {text!r}: {part} is not a table")
+            node = child
+        node[path[-1]] = value
+    return merged
+
+
+def _deep_copy(data: dict[str, Any]) -> dict[str, Any]:
+    return {k: _deep_copy(v) if isinstance(v, dict) else v for k, v in data.items()}
+
+
+def build(cls: type, table: Any, prefix: str, problems: list[str]) -> Any:
+    """Build dataclass ``cls`` from a TOML table, appending problems.
+
+    Nested dataclass fields are built from sub-tables. Fields missing from the
+    table take their defaults. Returns an instance even when problems were
+    found (with defaults in place of bad values) so that all problems of a
+    file are reported at once.
+    """
+    if not isinstance(table, dict):
+        problems.append(f"{prefix or 'scenario'}: expected a table")
+        table = {}
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    for key in table:
+        if key not in names:
+            problems.append(f"{_join(prefix, key)}: unknown key")
+    values = {}
+    for fld in dataclasses.fields(cls):
+        if fld.name not in table:
+            continue
+        key = _join(prefix, fld.name)
+        hint = hints[fld.name]
+        if dataclasses.is_dataclass(hint):
+            values[fld.name] = build(hint, table[fld.name], key, problems)
+            continue
+        converted = _convert(hint, table[fld.name], key, problems)
+        if converted is not _BAD:
+            values[fld.name] = converted
+    return cls(**values)
+
+
+_BAD = object()
+
+
+def _join(prefix: str, key: str) -> str:
+    return f"{prefix}.{key}" if prefix else key
+
+
+def _convert(hint: Any, value: Any, key: str, problems: list[str]) -> Any:
+    """Check ``value`` against a field's annotation; return it in canonical form."""
+    origin = typing.get_origin(hint)
+    if origin in (typing.Union, types.UnionType):
+        options = [a for a in typing.get_args(hint) if a is not type(None)]
+        return _convert(options[0], value, key, problems)
+    if origin is tuple:
+        if not isinstance(value, list | tuple):
+            problems.append(f"{key}: expected an array, got {_kind(value)}")
+            return _BAD
+        item_hint = typing.get_args(hint)[0]
+        items = [_convert(item_hint, item, f"{key}[{i}]", problems) for i, item in enumerate(value)]
+        return _BAD if any(item is _BAD for item in items) else tuple(items)
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            problems.append(f"{key}: expected a number, got {_kind(value)}")
+            return _BAD
+        if not math.isfinite(value):
+            problems.append(f"{key}: must be finite, got {value}")
+            return _BAD
+        return float(value)
+    if hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            problems.append(f"{key}: expected an integer, got {_kind(value)}")
+            return _BAD
+        return value
+    if hint is bool:
+        if not isinstance(value, bool):
+            problems.append(f"{key}: expected true or false, got {_kind(value)}")
+            return _BAD
+        return value
+    if hint is str:
+        if not isinstance(value, str):
+            problems.append(f"{key}: expected a string, got {_kind(value)}")
+            return _BAD
+        return value
+    raise TypeError(f"unsupported field type {hint!r} for {key}")
+
+
+def _kind(value: Any) -> str:
+    if isinstance(value, str):
+        return f"the string {value!r}"
+    if isinstance(value, dict):
+        return "a table"
+    if isinstance(value, list):
+        return "an array"
+    return f"{type(value).__name__} {value!r}"
+
+
+def fail_if(problems: list[str], source: str) -> None:
+    """Raise one ScenarioError listing every problem on one line."""
+    if problems:
+        raise ScenarioError(f"{source}: " + "; ".join(problems))
