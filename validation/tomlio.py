@@ -110,6 +110,8 @@ def _convert(hint: Any, value: Any, key: str, problems: list[str]) -> Any:
     origin = typing.get_origin(hint)
     if origin in (typing.Union, types.UnionType):
         options = [a for a in typing.get_args(hint) if a is not type(None)]
+        if value is None:  # only plain data (a resolved scenario) holds None
+            return None
         return _convert(options[0], value, key, problems)
     if origin is tuple:
         if not isinstance(value, list | tuple):
