@@ -155,18 +155,34 @@ class GalerkinSettings:
 
 @dataclass(frozen=True)
 class MbsSettings:
-    """Settings of the Exudyn multibody formulation."""
+    """Settings of the Exudyn multibody formulation (defaults converged for
+    the reference scenario, see the README)."""
 
     elements: int = 100
-    """Number of ANCF cable elements over the span."""
+    """Number of ANCF cable elements over the span (nodes are moved onto the
+    sheave contact points)."""
     step: float = 1.0e-3
-    """Time step, s."""
+    """Time step, s; must divide simulation.output_step."""
     integrator: str = "generalized_alpha"
     """Integrator name, one of MBS_INTEGRATORS."""
     spectral_radius: float = 0.5
-    """Spectral radius at infinity of generalized-alpha (numerical damping)."""
+    """Spectral radius at infinity of generalized-alpha (numerical damping, 1 = none)."""
     newton_rtol: float = 1.0e-5
-    """Relative Newton tolerance."""
+    """Relative Newton tolerance of the dynamic steps (against the start residual)."""
+    static_rtol: float = 1.0e-9
+    """Relative Newton tolerance of the static solve."""
+    static_load_steps: int = 1
+    """Load steps of the static solve."""
+    contact_segments: int = 8
+    """Straight contact segments per cable element (Exudyn allows at most 12)."""
+    contact_range: float = 3.0
+    """Cable elements whose midpoint is within this distance of a sheave get a contact, m."""
+    reduced_integration: bool = True
+    """Reduced-order integration of the cable's axial strain (faster, locking-free)."""
+    carriage_mass: float = 0.1
+    """Mass of the numerical carriage that slides on the rope, kg (tiny: no physics)."""
+    pretension_rtol: float = 1.0e-5
+    """Fixed right anchor: relative tolerance of the horizontal static tension."""
 
 
 @dataclass(frozen=True)
@@ -252,7 +268,7 @@ def check(s: Scenario) -> list[str]:
         *_check_simulation(s.simulation),
         *_check_output(s.output, s.rope.span),
         *_check_galerkin(s.galerkin),
-        *_check_mbs(s.mbs),
+        *_check_mbs(s.mbs, s.simulation),
     ]
 
 
@@ -404,11 +420,23 @@ def _check_galerkin(g: GalerkinSettings) -> list[str]:
     return problems
 
 
-def _check_mbs(m: MbsSettings) -> list[str]:
+def _check_mbs(m: MbsSettings, sim: Simulation) -> list[str]:
     problems = [] if m.elements >= 2 else [f"mbs.elements: must be >= 2, got {m.elements}"]
     problems += _positive("mbs.step", m.step)
+    if m.step > 0 and sim.output_step > 0:
+        ratio = sim.output_step / m.step
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
+            problems.append(f"mbs.step: {m.step} s must divide simulation.output_step = {sim.output_step} s")
     problems += _one_of("mbs.integrator", m.integrator, MBS_INTEGRATORS)
     if not 0 <= m.spectral_radius <= 1:
         problems.append(f"mbs.spectral_radius: must be in [0, 1], got {m.spectral_radius}")
     problems += _positive("mbs.newton_rtol", m.newton_rtol)
+    problems += _positive("mbs.static_rtol", m.static_rtol)
+    if m.static_load_steps < 1:
+        problems.append(f"mbs.static_load_steps: must be >= 1, got {m.static_load_steps}")
+    if not 1 <= m.contact_segments <= 12:
+        problems.append(f"mbs.contact_segments: must be in 1..12, got {m.contact_segments}")
+    problems += _positive("mbs.contact_range", m.contact_range)
+    problems += _positive("mbs.carriage_mass", m.carriage_mass)
+    problems += _positive("mbs.pretension_rtol", m.pretension_rtol)
     return problems
