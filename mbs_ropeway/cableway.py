@@ -52,12 +52,15 @@ TOW_LENGTH = 10.0
 LOCKED_INERTIA = 1.0
 #: Newton tolerances of the static and dynamic solves (relative to the first residual).
 NEWTON_RTOL = 1.0e-10
-#: Rotational stiffness of the cabin damper during the static solve only, N m/rad.
-#: The hanging cabin has no static stiffness in rotation until the hinge carries
-#: load (Newton's first Jacobian is singular); this spring, relaxed at beta = 0,
-#: regularises it and would bias a non-zero equilibrium angle by a fraction
-#: STATIC_STIFFNESS / (m3 g l) of it, 2e-4 for the defaults.
-STATIC_STIFFNESS = 1.0
+#: Rotational stiffness of the cabin damper during the static solve only, in
+#: units of the hanging cabin's gravity stiffness m3 g l. Exudyn's revolute-joint
+#: Jacobian lacks the hinge load's geometric stiffness, so without this spring
+#: Newton's first Jacobian is singular in the cabin angle and later steps
+#: amplify round-off there by m3 g l / (spring stiffness). The spring is relaxed
+#: at beta = 0, so it does not move an equilibrium at beta = 0; that beta = 0 is
+#: the equilibrium without it is checked by running from the start with the
+#: drum off (tests).
+STATIC_STIFFNESS_FACTOR = 10.0
 
 
 @dataclass(frozen=True)
@@ -116,7 +119,7 @@ def build(cw: Cableway) -> Model:
     mbs.AddObject(eii.ObjectJointRevolute2D(markerNumbers=[m2, _marker(mbs, b3, (0.0, cw.l))]))
     rotations = [mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=n, coordinate=2)) for n in (n2, n3)]
     swing_damper = mbs.AddObject(eii.ObjectConnectorCoordinateSpringDamper(
-        markerNumbers=rotations, stiffness=STATIC_STIFFNESS, damping=cw.Dbeta))
+        markerNumbers=rotations, stiffness=STATIC_STIFFNESS_FACTOR * cw.m3 * cw.g * cw.l, damping=cw.Dbeta))
     drum_node, drum_constraints = _drum(mbs, refs["drum"], m1, cw.cs)
     for body in (b1, b2, b3):
         _gravity(mbs, body, cw.g)
@@ -150,10 +153,6 @@ def _settings(cw: Cableway, step: float, steps: int) -> exu.SimulationSettings:
     settings.displayStatistics = False
     settings.staticSolver.verboseMode = 0
     settings.staticSolver.newton.relativeTolerance = NEWTON_RTOL
-    # The analytic Jacobian of the revolute joint lacks the hinge load's
-    # geometric stiffness, so Newton diverges in the cabin angle near the
-    # solution; differentiating the connectors numerically restores it.
-    settings.staticSolver.newton.numericalDifferentiation.forODE2Connectors = True
     settings.timeIntegration.verboseMode = 0
     settings.timeIntegration.endTime = steps * step
     settings.timeIntegration.numberOfSteps = steps

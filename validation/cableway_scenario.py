@@ -163,3 +163,88 @@ def check(c: Cableway) -> list[str]:
     if not 0.0 <= c.mbs_spectral_radius <= 1.0:
         problems.append(f"cableway.mbs_spectral_radius: must be in [0, 1], got {c.mbs_spectral_radius}")
     return problems
+
+
+@dataclass(frozen=True)
+class StudyCase:
+    """One run of a study."""
+
+    label: str
+    """Legend text, e.g. "m3 = 450 kg"."""
+    stem: str
+    """File stem of its CSV, e.g. "m3=450"."""
+    cableway: Cableway
+
+
+@dataclass(frozen=True)
+class Study:
+    """A set of runs; ``pairs`` (index, index, label) are plotted as differences."""
+
+    name: str
+    title: str
+    cases: tuple[StudyCase, ...]
+    pairs: tuple[tuple[int, int, str], ...] = ()
+
+
+#: The seed's parameter studies: name -> (title, parameter, unit, values, fixed changes).
+PARAMETER_STUDIES: dict[str, tuple[str, str, str, tuple[float, ...], dict[str, float]]] = {
+    "m3": ("cabin mass m3 (I3 = m3 x 1 m^2)", "m3", "kg", (300.0, 450.0, 600.0), {}),
+    "cs": ("towing-rope stiffness cs", "cs", "N/m", (1.0e4, 5.5e4, 1.0e5), {}),
+    "cf": ("suspension stiffness cf", "cf", "N/m", (1.0e4, 3.0e4, 5.0e4), {}),
+    "d": ("suspension damping d", "d", "N s/m", (500.0, 1500.0, 2500.0), {}),
+    "Dbeta20": ("rotational damper Dbeta at alpha = 20 deg", "Dbeta", "N m s", (800.0, 2300.0, 3800.0), {"alpha": 20.0}),
+    "Dbeta70": ("rotational damper Dbeta at alpha = 70 deg", "Dbeta", "N m s", (800.0, 2300.0, 3800.0), {"alpha": 70.0}),
+    "alpha": ("track-rope inclination alpha", "alpha", "deg", (20.0, 45.0, 70.0), {}),
+}
+#: The seed's numerical checks (their cases depend on the model family).
+NUMERICS_STUDIES = ("tolerance", "solvers")
+STUDY_NAMES = (*PARAMETER_STUDIES, *NUMERICS_STUDIES)
+#: The seed's default (MATLAB ode45) and strict tolerances, (rtol, atol).
+DEFAULT_TOLERANCES, STRICT_TOLERANCES = (1.0e-3, 1.0e-6), (1.0e-6, 1.0e-8)
+#: Explicit and implicit method of each family (the seed's ode45 and ode15s).
+SOLVER_PAIRS = {"ode": ("RK45", "BDF"), "mbs": ("generalized_alpha", "trapezoidal")}
+
+
+def study(name: str, base: Cableway, model: str = "ode") -> Study:
+    """The cases of a study by name, built on ``base`` (model "ode" or "mbs")."""
+    if name in PARAMETER_STUDIES:
+        return _parameter_study(name, base)
+    if name == "tolerance":
+        return _tolerance_study(base, model)
+    if name == "solvers":
+        return _solver_study(base, model)
+    fail_if([f"study: must be one of {', '.join(STUDY_NAMES)}; got {name!r}"], "cableway")
+    raise AssertionError("unreachable")
+
+
+def _parameter_study(name: str, base: Cableway) -> Study:
+    title, key, unit, values, fixed = PARAMETER_STUDIES[name]
+    cases = []
+    for value in values:
+        changes = {**fixed, key: value} | ({"I3": value * 1.0} if key == "m3" else {})
+        cases.append(StudyCase(f"{key} = {value:g} {unit}", f"{key}={value:g}", base.replace(**changes)))
+    return Study(name, f"Variation of the {title}", tuple(cases))
+
+
+def _tolerance_study(base: Cableway, model: str) -> Study:
+    if model == "ode":
+        runs = [(f"rtol {rt:g}, atol {at:g}", f"rtol={rt:g}", {"rtol": rt, "atol": at})
+                for rt, at in (DEFAULT_TOLERANCES, STRICT_TOLERANCES)]
+    else:
+        runs = [(f"h = {h:g} s", f"step={h:g}", {"mbs_step": h}) for h in (base.mbs_step, base.mbs_step / 4)]
+    cases = tuple(StudyCase(label, stem, base.replace(**changes)) for label, stem, changes in runs)
+    return Study("tolerance", "Difference between default and strict integration settings", cases,
+                 ((0, 1, f"({cases[0].label}) - ({cases[1].label})"),))
+
+
+def _solver_study(base: Cableway, model: str) -> Study:
+    key = "ode_solver" if model == "ode" else "mbs_solver"
+    tolerances = dict(zip(("rtol", "atol"), DEFAULT_TOLERANCES)) if model == "ode" else {}
+    cases, pairs = [], []
+    for alpha in PARAMETER_STUDIES["alpha"][3]:
+        for solver in SOLVER_PAIRS[model]:
+            cases.append(StudyCase(f"{solver}, alpha = {alpha:g} deg", f"{solver}_alpha={alpha:g}",
+                                   base.replace(alpha=alpha, **{key: solver}, **tolerances)))
+        pairs.append((len(cases) - 2, len(cases) - 1, f"alpha = {alpha:g} deg"))
+    explicit, implicit = SOLVER_PAIRS[model]
+    return Study("solvers", f"Difference {explicit} - {implicit} across the inclination", tuple(cases), tuple(pairs))

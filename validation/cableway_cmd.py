@@ -1,0 +1,145 @@
+"""``ropeway cableway``: run the cable-way cabin, or one of its studies, and write files.
+
+A run writes ``timeseries.csv`` (t, s, u, beta_deg, excursion on the output
+grid) and ``summary.json`` (extremes, resolved parameters and their hash,
+solver settings, wall time, provenance). A study writes one CSV per case,
+``<study>.png`` (three stacked panels, one line per case, or per pair the
+difference of the pair) and a ``summary.json``. Everything is written
+atomically: a failing run leaves nothing behind.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from validation.cableway_scenario import Cableway, Study, load_cableway, study
+from validation.console import captured_stdout
+from validation.outputs import staged_output, write_csv, write_json
+from validation.provenance import provenance
+from validation.results import CablewayResult
+from validation.signals import peak
+
+#: Model family -> module exposing ``simulate(cableway) -> CablewayResult``.
+MODELS = {"ode": "galerkin.cableway", "mbs": "mbs_ropeway.cableway"}
+#: The plotted outputs: result field, axis label.
+PANELS = (("excursion", "s - s_d [m]"), ("u", "u [m]"), ("beta_deg", "beta [deg]"))
+
+
+def solve(cableway: Cableway, model: str) -> CablewayResult:
+    """One run of a model family ("ode" or "mbs"), the solver's console output captured."""
+    module = importlib.import_module(MODELS[model])
+    with captured_stdout():
+        return module.simulate(cableway)
+
+
+def run_study(plan: Study, model: str) -> list[CablewayResult]:
+    """Every case of a study, in order."""
+    return [solve(case.cableway, model) for case in plan.cases]
+
+
+def extremes(result: CablewayResult) -> dict[str, dict[str, float]]:
+    """Largest and smallest value of each output with its time."""
+    return {name: peak(result.t, values) for name, values in result.columns().items() if name != "t"}
+
+
+def run_summary(cableway: Cableway, result: CablewayResult, command: str) -> dict[str, Any]:
+    """The summary.json content of one run."""
+    return {
+        "model": result.model,
+        "command": command,
+        "parameters_hash": cableway.hash(),
+        "parameters": cableway.to_dict(),
+        "extremes": extremes(result),
+        "solver": result.solver,
+        "wall_time_s": result.wall_time_s,
+        **provenance(),
+    }
+
+
+def study_summary(plan: Study, results: list[CablewayResult], model: str, command: str) -> dict[str, Any]:
+    """The summary.json content of a study: every case's parameters and extremes."""
+    cases = [{"label": case.label, "csv": f"{case.stem}.csv", "parameters_hash": case.cableway.hash(),
+              "parameters": case.cableway.to_dict(), "extremes": extremes(result), "solver": result.solver,
+              "wall_time_s": result.wall_time_s} for case, result in zip(plan.cases, results)]
+    pairs = [{"label": label, "max_abs_difference": pair_differences(results[i], results[j])}
+             for i, j, label in plan.pairs]
+    return {"study": plan.name, "title": plan.title, "model": model, "command": command,
+            "cases": cases, "pairs": pairs, **provenance()}
+
+
+def pair_differences(a: CablewayResult, b: CablewayResult) -> dict[str, float]:
+    """max |a - b| of s, u and beta on the common output grid (m, m, deg)."""
+    if a.t.shape != b.t.shape or not np.array_equal(a.t, b.t):
+        raise ValueError("the two results are not on the same time grid")
+    return {"s": float(np.max(np.abs(a.s - b.s))), "u": float(np.max(np.abs(a.u - b.u))),
+            "beta_deg": float(np.max(np.abs(a.beta_deg - b.beta_deg)))}
+
+
+Series = tuple[str, np.ndarray, dict[str, np.ndarray]]
+"""One plotted line: label, time [s], values per output field."""
+
+
+def series(label: str, result: CablewayResult, minus: CablewayResult | None = None) -> Series:
+    """A result as a plotted line, or its difference to ``minus`` (same grid)."""
+    values = {field: getattr(result, field) - (getattr(minus, field) if minus is not None else 0.0)
+              for field, _ in PANELS}
+    return label, result.t, values
+
+
+def plot_series(lines: list[Series], title: str, difference: bool = False) -> Figure:
+    """Three stacked panels (excursion, u, beta), one line per series."""
+    fig = Figure(figsize=(8, 7.5), layout="constrained")
+    axes = fig.subplots(3, 1, sharex=True)
+    for (field, label), ax in zip(PANELS, axes):
+        for name, t, values in lines:
+            ax.plot(t, values[field], lw=1.0, label=name)
+        ax.set_ylabel(("difference " if difference else "") + label)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="best", fontsize="small")
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(title)
+    return fig
+
+
+def plot_study(plan: Study, results: list[CablewayResult]) -> Figure:
+    """The study's figure: one line per case, or per pair the difference of the pair."""
+    if plan.pairs:
+        lines = [series(label, results[i], results[j]) for i, j, label in plan.pairs]
+        return plot_series(lines, plan.title, difference=True)
+    return plot_series([series(case.label, r) for case, r in zip(plan.cases, results)], plan.title)
+
+
+def default_out(model: str, study_name: str | None) -> Path:
+    """results/cableway-<model> for a run, results/cableway-study-<name> for a study."""
+    return Path("results") / (f"cableway-study-{study_name}" if study_name else f"cableway-{model}")
+
+
+def run_cableway(args: argparse.Namespace, command_line: str) -> int:
+    """Run the model (or a study) given by the parsed arguments and write its files."""
+    cableway = load_cableway(None, args.overrides)
+    out = args.out or default_out(args.model, args.study)
+    if args.study:
+        plan = study(args.study, cableway, args.model)
+        results = run_study(plan, args.model)
+        with staged_output(out) as stage:
+            for case, result in zip(plan.cases, results):
+                write_csv(stage / f"{case.stem}.csv", result.columns())
+            plot_study(plan, results).savefig(stage / f"{plan.name}.png", dpi=110)
+            write_json(stage / "summary.json", study_summary(plan, results, args.model, command_line))
+        print(f"cableway {args.model}: study {plan.name} ({len(plan.cases)} runs) -> {out}")
+        return 0
+    result = solve(cableway, args.model)
+    with staged_output(out) as stage:
+        write_csv(stage / "timeseries.csv", result.columns())
+        write_json(stage / "summary.json", run_summary(cableway, result, command_line))
+    big = extremes(result)
+    print(f"cableway {args.model}: -> {out} (|s - s_d| <= {max(-big['excursion']['min'], big['excursion']['max']):.4f} m, "
+          f"beta in [{big['beta_deg']['min']:.2f}, {big['beta_deg']['max']:.2f}] deg, "
+          f"wall time {result.wall_time_s:.3f} s)")
+    return 0
