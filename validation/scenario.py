@@ -145,12 +145,16 @@ class GalerkinSettings:
 
     modes: int = 64
     """Number of sine modes N."""
-    solver: str = "RK45"
-    """Integrator name, one of GALERKIN_SOLVERS."""
+    solver: str = "DOP853"
+    """Integrator name, one of GALERKIN_SOLVERS (DOP853: the fastest at rtol 1e-6
+    on the reference scenario; "modal" is faster but only second order)."""
     rtol: float = 1.0e-6
     """Relative tolerance of the integrator."""
     atol: float = 1.0e-9
     """Absolute tolerance of the integrator, m (modal amplitudes)."""
+    step: float = 1.0e-3
+    """"modal" integrator only: largest time step, s; the step used is
+    output_step / ceil(output_step / step) so that it hits every output time."""
 
 
 @dataclass(frozen=True)
@@ -183,6 +187,10 @@ class MbsSettings:
     """Mass of the numerical carriage that slides on the rope, kg (tiny: no physics)."""
     pretension_rtol: float = 1.0e-5
     """Fixed right anchor: relative tolerance of the horizontal static tension."""
+    sheave_hinges: bool = True
+    """Rope node at each sheave contact point split in two with free slopes, so
+    the rope can kink there as a string does (bending length sqrt(EI/S) is
+    about 2 cm, far below an element)."""
 
 
 @dataclass(frozen=True)
@@ -417,6 +425,7 @@ def _check_galerkin(g: GalerkinSettings) -> list[str]:
     problems += _one_of("galerkin.solver", g.solver, GALERKIN_SOLVERS)
     problems += _positive("galerkin.rtol", g.rtol)
     problems += _positive("galerkin.atol", g.atol)
+    problems += _positive("galerkin.step", g.step)
     return problems
 
 

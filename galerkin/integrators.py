@@ -1,0 +1,82 @@
+"""The table of time integrators, looked up by the name in galerkin.solver.
+
+Every entry has the signature ``run(system, y0, t_out, settings, progress)
+-> (states at t_out, statistics)``. The run is split at the time the cabin
+leaves the rope, where the right-hand side jumps, so that no method has to
+step across the discontinuity.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from functools import partial
+from typing import Any
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from galerkin.modal import run_modal
+from galerkin.system import RopeSystem
+from validation.errors import SolverError
+from validation.scenario import GalerkinSettings
+
+#: Longest solve_ivp step in output steps. The run starts and ends in
+#: equilibrium-like states (the cabin's modal load vanishes at x = 0 and x = L),
+#: where an error estimate alone would let a step jump over the whole passage.
+MAX_STEP_OUTPUTS = 10
+#: Methods that get the analytic Jacobian (implicit ones).
+IMPLICIT = ("Radau", "BDF", "LSODA")
+
+
+def segments(system: RopeSystem, t_end: float) -> list[tuple[float, float, bool]]:
+    """(t0, t1, cabin on rope) pieces of [0, t_end], split where the cabin leaves."""
+    t_exit = system.cabin.exit_time if system.cabin.present else 0.0
+    if 0.0 < t_exit < t_end:
+        return [(0.0, t_exit, True), (t_exit, t_end, False)]
+    return [(0.0, t_end, t_exit > 0.0)]
+
+
+def run_scipy(method: str, system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: GalerkinSettings,
+              progress: Callable[[float], None] | None) -> tuple[np.ndarray, dict[str, Any]]:
+    """Integrate with scipy.integrate.solve_ivp(method), segment by segment."""
+    states = np.empty((len(t_out), len(y0)))
+    stats = {"nfev": 0, "njev": 0, "nlu": 0}
+    y = np.asarray(y0, dtype=float)
+    step = float(t_out[1] - t_out[0]) if len(t_out) > 1 else float(t_out[-1])
+    for t0, t1, on_rope in segments(system, float(t_out[-1])):
+        mask = (t_out >= t0) & ((t_out < t1) | (t1 == t_out[-1]))
+        t_eval = np.unique(np.concatenate([t_out[mask], [t1]]))
+        options = {"jac": system.jacobian(on_rope)} if method in IMPLICIT else {}
+        sol = solve_ivp(_reporting(system.rhs(on_rope), progress), (t0, t1), y, method=method, t_eval=t_eval,
+                        rtol=settings.rtol, atol=settings.atol, first_step=min(step, t1 - t0) / 10,
+                        max_step=MAX_STEP_OUTPUTS * step, **options)
+        if not sol.success:
+            raise SolverError(f"solve_ivp({method}) failed at t = {sol.t[-1] if sol.t.size else t0:.6g} s: "
+                              f"{sol.message}")
+        states[mask] = sol.y.T[np.isin(t_eval, t_out[mask])]
+        y = sol.y[:, -1]
+        for key in stats:
+            stats[key] += int(getattr(sol, key))
+    return states, stats
+
+
+def _reporting(f: Callable, progress: Callable[[float], None] | None) -> Callable:
+    """Wrap a right-hand side to report the time now and then (result unchanged)."""
+    if progress is None:
+        return f
+    calls = [0]
+
+    def wrapped(t: float, y: np.ndarray) -> np.ndarray:
+        calls[0] += 1
+        if calls[0] % 500 == 0:
+            progress(t)
+        return f(t, y)
+
+    return wrapped
+
+
+#: Integrator name -> run function (names as in validation.scenario.GALERKIN_SOLVERS).
+INTEGRATORS: dict[str, Callable[..., tuple[np.ndarray, dict[str, Any]]]] = {
+    **{name: partial(run_scipy, name) for name in ("RK45", "DOP853", "Radau", "BDF", "LSODA")},
+    "modal": run_modal,
+}

@@ -1,0 +1,91 @@
+"""The two entry points of the Galerkin formulation (contract: validation.results)."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from galerkin import static as static_solver
+from galerkin.integrators import INTEGRATORS
+from galerkin.signals import cabin_signals, contact_signals
+from galerkin.static import StaticState
+from galerkin.system import RopeSystem, build
+from validation.errors import ScenarioError, SolverError
+from validation.results import DynamicResult, StaticResult, map_grid, output_times, static_grid
+from validation.scenario import Scenario
+
+MODEL = "galerkin"
+
+
+def solve_static(scenario: Scenario) -> StaticResult:
+    """Static equilibrium with the cabin at cabin.position (see galerkin.static)."""
+    start = time.perf_counter()
+    system = build(scenario)
+    state = static_solver.solve(system)
+    return _static_result(scenario, system, state, time.perf_counter() - start)
+
+
+def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None) -> DynamicResult:
+    """Dynamic run from the static equilibrium on the output grid of validation.results."""
+    start = time.perf_counter()
+    settings = scenario.galerkin
+    if settings.solver == "modal" and scenario.cabin.load == "mass":
+        raise ScenarioError("galerkin.solver: 'modal' does not handle cabin.load = 'mass'; "
+                            "choose one of RK45, DOP853, Radau, BDF, LSODA")
+    system = build(scenario)
+    state = static_solver.solve(system)
+    static = _static_result(scenario, system, state, time.perf_counter() - start)
+    t = output_times(scenario)
+    y0 = np.concatenate([state.T, state.z, np.zeros(system.n + system.nz)])
+    states, stats = INTEGRATORS[settings.solver](system, y0, t, settings, progress)
+    if not np.all(np.isfinite(states)):
+        raise SolverError(f"galerkin.solver {settings.solver}: the solution is not finite")
+    return _dynamic_result(scenario, system, static, t, states, stats, start)
+
+
+def _solver_info(scenario: Scenario, state: StaticState) -> dict:
+    g = scenario.galerkin
+    return {"modes": g.modes, "static_residual": state.residual, "static_residual_tol": static_solver.RESIDUAL_TOL,
+            "static_contact_solves": state.evaluations}
+
+
+def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, wall: float) -> StaticResult:
+    cab = system.cabin
+    cabin_x = cab.start if cab.present else np.nan
+    x = static_grid(scenario, [*state.contact_x, *([cabin_x] if cab.present else [])])
+    extra = {}
+    if system.tower.kind == "sprung":
+        extra = {f"sheave{i + 1}_displacement_m": float(v) for i, v in enumerate(state.z[: system.tower.dofs])}
+    if cab.load == "oscillator":
+        extra["cabin_y_m"] = float(state.z[-1]) if cab.on_rope(0.0) else -cab.rest_offset
+    return StaticResult(
+        model=MODEL, x=x, w=system.modes.deflection(state.T, x),
+        rocker_angle=float(state.z[0]) if system.tower.kind == "rocker" else 0.0,
+        sheave_forces=state.forces.copy(), sheave_points=np.column_stack([state.contact_x, state.contact_y]),
+        cabin_x=cabin_x, cabin_force=state.cabin_force, wall_time_s=wall,
+        solver=_solver_info(scenario, state), extra=extra,
+    )
+
+
+def _dynamic_result(scenario, system, static, t, states, stats, start: float) -> DynamicResult:
+    modes = system.modes
+    T = states[:, : system.n]
+    _, phi, forces = contact_signals(system, states)
+    cabin = cabin_signals(system, t, states, phi, forces)
+    probes = np.array(scenario.output.probes, dtype=float)
+    map_x = map_grid(scenario)
+    g = scenario.galerkin
+    extra = {}
+    if system.tower.kind == "sprung":
+        extra = {f"sheave{i + 1}_displacement_m": states[:, system.n + i] for i in range(system.tower.dofs)}
+    probe_w, map_w = modes.deflection(T, probes), modes.deflection(T, map_x)
+    return DynamicResult(
+        model=MODEL, static=static, t=t, cabin_x=cabin["cabin_x"], cabin_y=cabin["cabin_y"],
+        rope_w_at_cabin=cabin["rope_w_at_cabin"],
+        rocker_angle=states[:, system.n] if system.tower.kind == "rocker" else np.zeros_like(t),
+        sheave_forces=forces, cabin_force=cabin["cabin_force"], probe_x=probes,
+        probe_w=probe_w, map_x=map_x, map_w=map_w, wall_time_s=time.perf_counter() - start,
+        solver={"solver": g.solver, "rtol": g.rtol, "atol": g.atol, **static.solver, **stats}, extra=extra,
+    )

@@ -1,0 +1,79 @@
+"""The sine-mode basis of the pinned rope: shapes, modal matrices, loads.
+
+w(x, t) = sum_n T_n(t) sin(n pi x / L), n = 1..N. With these shapes the mass,
+stiffness and damping matrices are diagonal:
+
+    M = mu L / 2 I,
+    K = (S k_n^2 + EI k_n^4) L / 2,   k_n = n pi / L,
+    C = c L / 2 I                     (c: distributed viscous damping, N s/m^2),
+
+and a point force F (up) at x enters as F sin(k_n x). The tension S is the
+same constant for both right anchors ("fixed" and "counterweight"): this
+formulation does not model the rope's axial elasticity (the multibody one
+does), so the anchor type does not change it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from validation.scenario import Scenario
+
+
+@dataclass(frozen=True, eq=False)
+class ModalBasis:
+    """Diagonal modal matrices of N sine modes (all arrays shape (N,))."""
+
+    span: float
+    """L, m."""
+    k: np.ndarray
+    """Wavenumbers n pi / L, 1/m."""
+    mass: np.ndarray
+    """Modal masses mu L / 2, kg."""
+    stiffness: np.ndarray
+    """Modal stiffnesses (S k^2 + EI k^4) L / 2, N/m."""
+    damping: np.ndarray
+    """Modal damping c L / 2, N s/m."""
+    gravity_load: np.ndarray
+    """Modal load of the self-weight -mu g, N (zero for even n)."""
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Undamped natural circular frequencies, rad/s."""
+        return np.sqrt(self.stiffness / self.mass)
+
+    def shapes(self, x: np.ndarray | float) -> np.ndarray:
+        """sin(k_n x), shape (len(x), N) (or (N,) for a scalar x)."""
+        return np.sin(np.multiply.outer(np.asarray(x, dtype=float), self.k))
+
+    def slopes(self, x: np.ndarray | float) -> np.ndarray:
+        """d/dx sin(k_n x) = k_n cos(k_n x), 1/m."""
+        return self.k * np.cos(np.multiply.outer(np.asarray(x, dtype=float), self.k))
+
+    def curvatures(self, x: np.ndarray | float) -> np.ndarray:
+        """d2/dx2 sin(k_n x) = -k_n^2 sin(k_n x), 1/m^2."""
+        return -self.k**2 * self.shapes(x)
+
+    def deflection(self, amplitudes: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """w at x for modal amplitudes of shape (N,) or (nt, N), m."""
+        return amplitudes @ self.shapes(x).T
+
+
+def basis(scenario: Scenario) -> ModalBasis:
+    """The modal basis of a scenario with scenario.galerkin.modes modes."""
+    rope, n = scenario.rope, np.arange(1, scenario.galerkin.modes + 1, dtype=float)
+    k = n * np.pi / rope.span
+    half = rope.span / 2.0
+    g = scenario.simulation.gravity
+    # integral_0^L sin(k x) dx = (1 - cos(n pi)) / k: 2 / k for odd n, 0 for even n
+    gravity_load = -rope.mass_per_length * g * (1.0 - np.cos(n * np.pi)) / k
+    return ModalBasis(
+        span=rope.span,
+        k=k,
+        mass=np.full_like(k, rope.mass_per_length * half),
+        stiffness=(rope.tension * k**2 + rope.bending_stiffness * k**4) * half,
+        damping=np.full_like(k, rope.damping * half),
+        gravity_load=gravity_load,
+    )

@@ -1,0 +1,171 @@
+"""Static equilibrium: unilateral contact, sprung sheave heights, rocker balance.
+
+With the cabin's weight P = m g at x_p (every load model weighs the same at
+rest), the truncated modal equilibrium K T = E_g - P phi(x_p) + sum_i phi(x_i)
+F_i is condensed onto the contact points: w_i = w_free,i + G F with the modal
+flexibility G = Phi K^-1 Phi^T. Active contacts obey F_i = k_i (y_i - w_i)
+(sprung: the series of contact and sheave spring, y_i the unloaded height);
+the active set is iterated until no active contact pulls and no free one
+penetrates. The rocker angle is the root of the pivot moment M(phi), found by
+bracketing outward from phi = 0 and Brent's method; a stable equilibrium
+needs dM/dphi < 0 there and at least one sheave in contact.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from itertools import count
+
+import numpy as np
+from scipy.optimize import brentq
+
+from galerkin.supports import contact_points, rocker_moment, rocker_points
+from galerkin.system import RopeSystem
+from validation.errors import ScenarioError, SolverError
+
+#: Largest rocker angle searched for an equilibrium, rad (small-slope model).
+MAX_ROCKER_ANGLE = 0.2
+#: Relative residual the static solution must reach.
+RESIDUAL_TOL = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class StaticState:
+    """The static solution in model coordinates."""
+
+    T: np.ndarray
+    """Modal amplitudes, m."""
+    z: np.ndarray
+    """Support and cabin coordinates (see galerkin.system)."""
+    contact_x: np.ndarray
+    """Contact point x, m."""
+    contact_y: np.ndarray
+    """Contact point heights, m."""
+    forces: np.ndarray
+    """Sheave forces on the rope, N."""
+    cabin_force: float
+    """Cabin weight on the rope, N (0 without a cabin on the rope)."""
+    residual: float
+    """Largest relative residual of force and moment balance."""
+    evaluations: int
+    """Number of condensed contact solves."""
+
+
+def cabin_load(system: RopeSystem) -> tuple[float, float]:
+    """(x_p, P) of the cabin at rest on the rope; P = 0 without one."""
+    cab = system.cabin
+    if not cab.on_rope(0.0):
+        return cab.span, 0.0
+    return cab.start, cab.weight
+
+
+def contact_equilibrium(system: RopeSystem, x: np.ndarray, y: np.ndarray, k: float) -> tuple[np.ndarray, np.ndarray]:
+    """Modal amplitudes and contact forces for given contact points, (T, F)."""
+    modes = system.modes
+    xp, load = cabin_load(system)
+    free = (modes.gravity_load - load * modes.shapes(xp)) / modes.stiffness
+    phi = modes.shapes(x)
+    flex = (phi / modes.stiffness) @ phi.T
+    gap = y - phi @ free  # height of each contact above the rope without contact forces
+    active = gap > 0
+    forces = np.zeros(len(x))
+    for _ in range(2 ** len(x) + 2):
+        forces[:] = 0.0
+        if active.any():
+            matrix = flex[np.ix_(active, active)] + np.eye(active.sum()) / k
+            forces[active] = np.linalg.solve(matrix, gap[active])
+        penetration = gap - flex @ forces
+        new = (forces > 0) | (~active & (penetration > 0))
+        if np.array_equal(new, active):
+            return free + (phi.T @ forces) / modes.stiffness, forces
+        active = new
+    raise SolverError("static contact: the active set of the sheaves did not settle")
+
+
+def solve(system: RopeSystem) -> StaticState:
+    """The static equilibrium of a system (raises ScenarioError for a rocker without one)."""
+    tw = system.tower
+    if tw.kind == "rocker":
+        return _rocker(system)
+    x, y, _, _ = contact_points(tw, np.zeros(tw.dofs), np.zeros(tw.dofs))
+    k = tw.contact_stiffness
+    if tw.kind == "sprung":  # contact and sheave spring in series
+        k = k * tw.spring_stiffness / (k + tw.spring_stiffness)
+    T, forces = contact_equilibrium(system, x, y, k)
+    z = -forces / tw.spring_stiffness if tw.kind == "sprung" else np.zeros(0)
+    y = y + z if tw.kind == "sprung" else y
+    return _finish(system, T, z, x, y, forces, 1)
+
+
+def _rocker(system: RopeSystem) -> StaticState:
+    tw, g = system.tower, system.gravity
+    calls = count(1)
+
+    def moment(phi: float) -> float:
+        next(calls)
+        x, y = rocker_points(tw, phi)
+        _, forces = contact_equilibrium(system, x, y, tw.contact_stiffness)
+        return rocker_moment(tw, phi, x, forces, g)
+
+    phi = _moment_root(moment)
+    x, y = rocker_points(tw, phi)
+    T, forces = contact_equilibrium(system, x, y, tw.contact_stiffness)
+    if not (forces > 0).any():
+        raise ScenarioError("support: the rope is off both rocker sheaves, so the rocker has no stable "
+                            "equilibrium (check support.pivot, support.axle_height, support.sheave_radius)")
+    step = 1e-7
+    slope = (moment(phi + step) - moment(phi - step)) / (2 * step)
+    if not slope < 0:
+        raise ScenarioError(f"support: the rocker's equilibrium at {phi:.4g} rad is unstable (dM/dphi = "
+                            f"{slope:.3g} N m/rad >= 0; check support.axle_height, support.body_mass, support.pivot)")
+    return _finish(system, T, np.array([phi]), x, y, forces, next(calls) - 1)
+
+
+def _moment_root(moment) -> float:
+    """The first zero of the pivot moment, marching from phi = 0 in its direction."""
+    m0 = moment(0.0)
+    if m0 == 0.0:
+        return 0.0
+    direction = math.copysign(1.0, m0)
+    previous, phi = 0.0, 1e-5
+    while phi <= MAX_ROCKER_ANGLE:
+        if math.copysign(1.0, moment(direction * phi)) != direction:
+            a, b = sorted((direction * previous, direction * phi))
+            return brentq(moment, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
+        previous, phi = phi, 2 * phi
+    raise ScenarioError(f"support: the rocker has no static equilibrium within |phi| <= {MAX_ROCKER_ANGLE} rad "
+                        f"(the pivot moment keeps the sign of {m0:.4g} N m; check support.pivot, "
+                        "support.axle_height, support.body_mass, support.sheave_mass)")
+
+
+def _finish(system, T, z, x, y, forces, evaluations) -> StaticState:
+    """Add the oscillator coordinate, check the residual, return the state."""
+    cab = system.cabin
+    xp, load = cabin_load(system)
+    residual = _residual(system, T, z, x, y, xp, load)
+    if not residual <= RESIDUAL_TOL:
+        raise SolverError(f"static equilibrium: relative residual {residual:.3g} above {RESIDUAL_TOL:g}")
+    if cab.dofs:
+        z = np.append(z, system.modes.shapes(xp) @ T - cab.rest_offset)
+    return StaticState(T=T, z=z, contact_x=x, contact_y=y, forces=forces, cabin_force=load,
+                       residual=residual, evaluations=evaluations)
+
+
+def _residual(system, T, z, x, y, xp, load) -> float:
+    """Largest relative residual of the modal force balance and the rocker moment."""
+    modes, tw = system.modes, system.tower
+    zeros = np.zeros(tw.dofs)
+    x_now, y_now, _, _ = contact_points(tw, z[: tw.dofs], zeros)
+    phi = modes.shapes(x_now)
+    forces = system.tower.contact_stiffness * np.maximum(y_now - phi @ T, 0.0)
+    balance = modes.gravity_load - load * modes.shapes(xp) + forces @ phi - modes.stiffness * T
+    scale = np.abs(modes.gravity_load).sum() + load + forces.sum()
+    residual = float(np.abs(balance).max() / scale)
+    if tw.kind == "sprung":
+        residual = max(residual, float(np.abs(tw.spring_stiffness * z + forces).max() / scale))
+    if tw.kind == "rocker":
+        lever = np.abs(x_now - tw.pivot[0]).max()
+        moment = rocker_moment(tw, z[0], x_now, forces, system.gravity)
+        residual = max(residual, abs(moment) / (lever * scale))
+    return residual

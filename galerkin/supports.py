@@ -1,0 +1,127 @@
+"""The tower: sheave contact law, sprung sheaves and the rocker's kinematics.
+
+Contact is a penalty at each sheave's top contact point: with the
+penetration p = (contact point height) - w(x_contact),
+
+    F = max(k_c p + c_c dp/dt, 0)  while p > 0,   F = 0 otherwise,
+
+the sheave's force on the rope, up positive, never pulling.
+
+- fixed: contact points (sheave_x, sheave_top), no coordinates.
+- sprung: one coordinate per sheave, y = displacement of its top from
+  sheave_top (the unloaded height: the spring preload carries the sheave's own
+  weight), m_s y'' = -k_s y - F.
+- rocker: one coordinate, the angle phi (CCW +). In the rocker frame the
+  contact points are (-a, d + R) and (+a, d + R), rotated by phi about the
+  pivot; the contact forces act vertically there (seed 2.4.3.1); the whole
+  rocker mass m_tot = body + 2 sheaves sits at (0, d) rotated, so
+  J phi'' = -sum_i (x_i - x_pivot) F_i + m_tot g d sin(phi), J = pivot_inertia.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from validation.scenario import Scenario
+
+
+@dataclass(frozen=True, eq=False)
+class Tower:
+    """Support data in the form the model uses (arrays shape (sheaves,))."""
+
+    kind: str
+    """"none", "fixed", "sprung" or "rocker"."""
+    contact_stiffness: float
+    """k_c, N/m."""
+    contact_damping: float
+    """c_c, N s/m."""
+    sheave_x: np.ndarray
+    """fixed/sprung: contact x, m."""
+    sheave_top: np.ndarray
+    """fixed/sprung: contact height with no rope load, m."""
+    spring_stiffness: float = 0.0
+    """sprung: k_s, N/m."""
+    sheave_mass: float = 0.0
+    """sprung: m_s, kg."""
+    pivot: tuple[float, float] = (0.0, 0.0)
+    """rocker: pivot [x, y], m."""
+    frame_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    """rocker: contact points in the rocker frame, (-a, d+R) and (a, d+R), m."""
+    axle_height: float = 0.0
+    """rocker: d, m."""
+    total_mass: float = 0.0
+    """rocker: body plus both sheaves, kg."""
+    inertia: float = 0.0
+    """rocker: inertia about the pivot, kg m^2."""
+
+    @property
+    def sheaves(self) -> int:
+        """Number of contact points."""
+        return len(self.frame_points) if self.kind == "rocker" else len(self.sheave_x)
+
+    @property
+    def dofs(self) -> int:
+        """Number of support coordinates (sprung heights or the rocker angle)."""
+        return {"sprung": self.sheaves, "rocker": 1}.get(self.kind, 0)
+
+
+def tower(scenario: Scenario) -> Tower:
+    """The tower of a scenario."""
+    s = scenario.support
+    common = dict(kind=s.type, contact_stiffness=s.contact_stiffness, contact_damping=s.contact_damping)
+    if s.type in ("fixed", "sprung"):
+        sprung = s.type == "sprung"
+        return Tower(**common, sheave_x=np.array(s.sheave_x, float), sheave_top=np.array(s.sheave_top, float),
+                     spring_stiffness=float(s.spring_stiffness) if sprung else 0.0,
+                     sheave_mass=s.sheave_mass if sprung else 0.0)
+    if s.type == "rocker":
+        a, d, r = s.half_spacing, s.axle_height, s.sheave_radius
+        return Tower(**common, sheave_x=np.zeros(0), sheave_top=np.zeros(0), pivot=(s.pivot[0], s.pivot[1]),
+                     frame_points=np.array([[-a, d + r], [a, d + r]]), axle_height=d,
+                     total_mass=s.body_mass + 2 * s.sheave_mass, inertia=s.pivot_inertia)
+    return Tower(**common, sheave_x=np.zeros(0), sheave_top=np.zeros(0))
+
+
+def rocker_points(tw: Tower, phi: float) -> tuple[np.ndarray, np.ndarray]:
+    """World contact points of the rocker at angle phi: x (m), y (m)."""
+    c, s = np.cos(phi), np.sin(phi)
+    fx, fy = tw.frame_points[:, 0], tw.frame_points[:, 1]
+    return tw.pivot[0] + c * fx - s * fy, tw.pivot[1] + s * fx + c * fy
+
+
+def contact_points(tw: Tower, z: np.ndarray, zd: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Contact points and their velocities (x, y, dx/dt, dy/dt), m and m/s.
+
+    ``z``, ``zd``: the support coordinates and their rates (none for fixed).
+    """
+    if tw.kind == "rocker":
+        phi, rate = z[0], zd[0]
+        x, y = rocker_points(tw, phi)
+        # d/dt of the rotated point: rate * (-(y - y_p), x - x_p)
+        return x, y, -rate * (y - tw.pivot[1]), rate * (x - tw.pivot[0])
+    zero = np.zeros_like(tw.sheave_x)
+    if tw.kind == "sprung":
+        return tw.sheave_x, tw.sheave_top + z, zero, zd
+    return tw.sheave_x, tw.sheave_top, zero, zero
+
+
+def contact_force(tw: Tower, penetration: np.ndarray, rate: np.ndarray) -> np.ndarray:
+    """Unilateral penalty force of each sheave on the rope, N (>= 0)."""
+    force = tw.contact_stiffness * penetration + tw.contact_damping * rate
+    return np.where(penetration > 0.0, np.maximum(force, 0.0), 0.0)
+
+
+def support_accelerations(tw: Tower, z: np.ndarray, x: np.ndarray, forces: np.ndarray, gravity: float) -> np.ndarray:
+    """Accelerations of the support coordinates (m/s^2 or rad/s^2)."""
+    if tw.kind == "sprung":
+        return (-tw.spring_stiffness * z - forces) / tw.sheave_mass
+    if tw.kind == "rocker":
+        return np.array([rocker_moment(tw, z[0], x, forces, gravity) / tw.inertia])
+    return np.zeros(0)
+
+
+def rocker_moment(tw: Tower, phi: float, x: np.ndarray, forces: np.ndarray, gravity: float) -> float:
+    """Moment about the pivot, N m (CCW +): rope pushing the sheaves down plus weight."""
+    return float(-np.dot(x - tw.pivot[0], forces) + tw.total_mass * gravity * tw.axle_height * np.sin(phi))
