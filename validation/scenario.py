@@ -177,7 +177,7 @@ class MbsSettings:
     """Relative Newton tolerance of the static solve."""
     static_load_steps: int = 1
     """Load steps of the static solve."""
-    contact_segments: int = 8
+    contact_segments: int = 1
     """Straight contact segments per cable element (Exudyn allows at most 12)."""
     contact_range: float = 3.0
     """Cable elements whose midpoint is within this distance of a sheave get a contact, m."""

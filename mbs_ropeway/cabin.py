@@ -1,0 +1,93 @@
+"""The cabin: a carriage that slides along the cable, and the load it carries.
+
+The carriage is a light mass point held on the rope's centre line by an
+ObjectJointSliding2D (frictionless along the rope, two-sided across it, as a
+grip is) and driven in x by a CoordinateConstraint: at position level for the
+static solve, at velocity level (dx/dt = speed) for the run. Load models:
+"force" the weight m g on the carriage (no cabin inertia), "mass" the
+carriage itself carries m, "oscillator" a second mass point whose x follows
+the carriage and whose y hangs on a zero-length spring k_R below it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from exudyn import itemInterface as ei
+
+from mbs_ropeway.rope import RopeItems, coordinate_marker
+from validation.scenario import Scenario
+
+
+@dataclass
+class CabinItems:
+    """Exudyn indices of the carriage and cabin."""
+
+    carriage: int
+    """NodePoint2D of the carriage (on the rope)."""
+    cabin: int | None
+    """NodePoint2D of the sprung cabin mass (oscillator only)."""
+    joint: int
+    """ObjectJointSliding2D carriage-rope."""
+    drive: int
+    """CoordinateConstraint on the carriage x."""
+    x0: float
+    """Start position, m."""
+
+
+def on_rope(scenario: Scenario) -> bool:
+    """True when there is a cabin on the rope at the start."""
+    cabin = scenario.cabin
+    return cabin.load != "none" and cabin.position < scenario.rope.span
+
+
+def add_cabin(mbs, scenario: Scenario, ground_coordinate, rope: RopeItems, y0: float) -> CabinItems:
+    """Add carriage, sliding joint, drive and the load model at cabin.position,
+    with the rope at height ``y0`` there."""
+    cabin, g = scenario.cabin, scenario.simulation.gravity
+    x0 = float(cabin.position)
+    weight = cabin.mass * g
+    carriage_mass = cabin.mass if cabin.load == "mass" else scenario.mbs.carriage_mass
+    carriage = mbs.AddNode(ei.NodePoint2D(referenceCoordinates=[x0, y0]))
+    body = mbs.AddObject(ei.MassPoint2D(nodeNumber=carriage, physicsMass=carriage_mass))
+    marker = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
+    joint = _add_sliding_joint(mbs, marker, rope, x0)
+    drive = mbs.AddObject(ei.CoordinateConstraint(
+        markerNumbers=[ground_coordinate, coordinate_marker(mbs, carriage, 0)]))
+    sprung = None
+    if cabin.load == "oscillator":
+        sprung = _add_sprung_mass(mbs, scenario, carriage, x0, y0)
+    else:  # the carriage carries the weight (its own weight would be m g too for "mass")
+        mbs.AddLoad(ei.LoadForceVector(markerNumber=marker, loadVector=[0.0, -weight, 0.0]))
+    return CabinItems(carriage, sprung, joint, drive, x0)
+
+
+def _add_sliding_joint(mbs, marker, rope: RopeItems, x0: float):
+    """Sliding joint over all elements; the active marker and the data node
+    [element index, sliding coordinate] start at the element holding x0."""
+    markers = [mbs.AddMarker(ei.MarkerBodyCable2DCoordinates(bodyNumber=e)) for e in rope.elements]
+    offsets = np.concatenate([[0.0], np.cumsum(rope.lengths)[:-1]])
+    start = int(np.clip(np.searchsorted(rope.x_ref, x0, side="right") - 1, 0, len(rope.elements) - 1))
+    data = mbs.AddNode(ei.NodeGenericData(initialCoordinates=[float(start), x0], numberOfDataCoordinates=2))
+    return mbs.AddObject(ei.ObjectJointSliding2D(
+        markerNumbers=[marker, markers[start]], slidingMarkerNumbers=markers,
+        slidingMarkerOffsets=offsets.tolist(), nodeNumber=data, classicalFormulation=True))
+
+
+def _add_sprung_mass(mbs, scenario: Scenario, carriage, x0: float, y0: float):
+    """The oscillator's mass: x tied to the carriage, y on the suspension spring.
+    Its reference equals the carriage's, so the spring's zero rest length is
+    offset 0; it starts hanging m g / k below."""
+    cabin, g = scenario.cabin, scenario.simulation.gravity
+    node = mbs.AddNode(ei.NodePoint2D(referenceCoordinates=[x0, y0],
+                                      initialCoordinates=[0.0, -cabin.mass * g / cabin.suspension_stiffness]))
+    body = mbs.AddObject(ei.MassPoint2D(nodeNumber=node, physicsMass=cabin.mass))
+    marker = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
+    mbs.AddLoad(ei.LoadForceVector(markerNumber=marker, loadVector=[0.0, -cabin.mass * g, 0.0]))
+    mbs.AddObject(ei.CoordinateConstraint(
+        markerNumbers=[coordinate_marker(mbs, carriage, 0), coordinate_marker(mbs, node, 0)]))
+    mbs.AddObject(ei.CoordinateSpringDamper(
+        markerNumbers=[coordinate_marker(mbs, carriage, 1), coordinate_marker(mbs, node, 1)],
+        stiffness=cabin.suspension_stiffness, damping=0.0))
+    return node

@@ -1,0 +1,131 @@
+"""The rope: ANCF cable elements between the anchors, gravity, damping."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from exudyn import itemInterface as ei
+
+from validation.scenario import Scenario
+
+
+@dataclass
+class RopeItems:
+    """Exudyn indices of the rope and the reference mesh."""
+
+    x_ref: np.ndarray
+    """Reference x of the mesh points, m."""
+    lengths: np.ndarray
+    """Reference element lengths, m."""
+    nodes: list
+    """NodePoint2DSlope1 indices (a hinged mesh point has two)."""
+    element_nodes: np.ndarray
+    """Positions in ``nodes`` of each element's first and second node, shape (elements, 2)."""
+    elements: list
+    """ObjectANCFCable2D indices."""
+    anchor_constraints: dict
+    """CoordinateConstraint per anchor coordinate: "left_x", "left_y", "right_y"
+    and "right_x" (fixed anchor only)."""
+    prestrain: float
+    """Reference axial strain now set on every element."""
+
+
+def add_rope(mbs, scenario: Scenario, ground_coordinate, x_ref: np.ndarray, w0: np.ndarray,
+             slope0: np.ndarray, hinges: set[int] = frozenset()) -> RopeItems:
+    """Add nodes, elements, gravity, nodal dampers and anchors.
+
+    At a mesh point in ``hinges`` the rope gets two nodes with equal
+    positions and free slopes: a C1 cable element cannot kink at a node, and
+    the rope's kink over a sheave (bending length sqrt(EI/S), about 2 cm)
+    would otherwise be smeared over the neighbouring elements.
+
+    The reference strain -S/EA makes the straight rope carry S at its reference
+    length, so the counterweight end stays near x = L; with a fixed anchor the
+    static solve corrects it (see mbs_ropeway.static).
+    """
+    rope, settings = scenario.rope, scenario.mbs
+    lengths = np.diff(x_ref)
+    prestrain = -rope.tension / rope.axial_stiffness
+    nodes, element_nodes = [], np.zeros((len(lengths), 2), dtype=int)
+    for i, (x, w, s) in enumerate(zip(x_ref, w0, slope0)):
+        copies = 2 if i in hinges else 1
+        for _ in range(copies):
+            nodes.append(mbs.AddNode(ei.NodePoint2DSlope1(referenceCoordinates=[float(x), 0.0, 1.0, 0.0],
+                                                          initialCoordinates=[0.0, float(w), 0.0, float(s)])))
+        if copies == 2:
+            for coordinate in (0, 1):
+                mbs.AddObject(ei.CoordinateConstraint(markerNumbers=[
+                    coordinate_marker(mbs, nodes[-2], coordinate), coordinate_marker(mbs, nodes[-1], coordinate)]))
+        if i < len(lengths):
+            element_nodes[i, 0] = len(nodes) - 1
+        if i > 0:
+            element_nodes[i - 1, 1] = len(nodes) - copies
+    elements = []
+    for i, ell in enumerate(lengths):
+        first, second = element_nodes[i]
+        element = mbs.AddObject(ei.ObjectANCFCable2D(
+            nodeNumbers=[nodes[first], nodes[second]], length=float(ell), massPerLength=rope.mass_per_length,
+            axialStiffness=rope.axial_stiffness, bendingStiffness=rope.bending_stiffness,
+            referenceAxialStrain=prestrain, useReducedOrderIntegration=int(settings.reduced_integration)))
+        marker = mbs.AddMarker(ei.MarkerBodyMass(bodyNumber=element))
+        mbs.AddLoad(ei.LoadMassProportional(markerNumber=marker, loadVector=[0.0, -scenario.simulation.gravity, 0.0]))
+        elements.append(element)
+    _add_dampers(mbs, ground_coordinate, nodes, element_nodes, lengths, rope.damping)
+    anchors = _add_anchors(mbs, scenario, ground_coordinate, nodes)
+    return RopeItems(x_ref, lengths, nodes, element_nodes, elements, anchors, prestrain)
+
+
+def coordinate_marker(mbs, node, coordinate: int):
+    """A marker on one coordinate of a node."""
+    return mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=node, coordinate=coordinate))
+
+
+def _add_dampers(mbs, ground_coordinate, nodes: list, element_nodes: np.ndarray, lengths: np.ndarray,
+                 damping: float) -> None:
+    """Distributed viscous damping c [N s/m^2] lumped to vertical nodal dampers
+    c * (tributary length) to ground."""
+    if damping <= 0:
+        return
+    tributary = np.zeros(len(nodes))
+    np.add.at(tributary, element_nodes[:, 0], 0.5 * lengths)
+    np.add.at(tributary, element_nodes[:, 1], 0.5 * lengths)
+    for node, length in zip(nodes, tributary):
+        mbs.AddObject(ei.CoordinateSpringDamper(
+            markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, 1)], stiffness=0.0,
+            damping=float(damping * length)))
+
+
+def _add_anchors(mbs, scenario: Scenario, ground_coordinate, nodes: list) -> dict:
+    """Pinned anchors (positions held, slopes free); a counterweight end slides
+    in x under the constant horizontal force S."""
+    def hold(node, coordinate):
+        return mbs.AddObject(ei.CoordinateConstraint(
+            markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, coordinate)]))
+
+    constraints = {"left_x": hold(nodes[0], 0), "left_y": hold(nodes[0], 1), "right_y": hold(nodes[-1], 1)}
+    if scenario.rope.right_anchor == "fixed":
+        constraints["right_x"] = hold(nodes[-1], 0)
+    else:
+        mbs.AddLoad(ei.LoadCoordinate(markerNumber=coordinate_marker(mbs, nodes[-1], 0),
+                                      load=scenario.rope.tension))
+    return constraints
+
+
+def set_prestrain(mbs, items: RopeItems, prestrain: float) -> None:
+    """Set the reference axial strain of every element."""
+    for element in items.elements:
+        mbs.SetObjectParameter(element, "referenceAxialStrain", float(prestrain))
+    items.prestrain = prestrain
+
+
+def element_ends(q: np.ndarray, items: RopeItems) -> tuple[np.ndarray, np.ndarray]:
+    """Absolute [x, y, x', y'] of each element's first and second node from
+    the nodes' displacement coordinates q (shape (..., nodes, 4))."""
+    first = q[..., items.element_nodes[:, 0], :] + _reference(items.x_ref[:-1])
+    second = q[..., items.element_nodes[:, 1], :] + _reference(items.x_ref[1:])
+    return first, second
+
+
+def _reference(x: np.ndarray) -> np.ndarray:
+    return np.column_stack([x, np.zeros_like(x), np.ones_like(x), np.zeros_like(x)])

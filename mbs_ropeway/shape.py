@@ -1,0 +1,58 @@
+"""The rope's deflection line from ANCF node data (cubic Hermite per element).
+
+An ANCF cable element interpolates position r(s) with cubic Hermite shape
+functions of the node positions and slopes r'(s) = dr/ds, s the reference
+arc length. The deflection w(x) at a span coordinate x needs the inverse
+x(s) = x, found by a few Newton steps per query point.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _basis(lam: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Hermite basis functions and their derivatives at local lam in [0, 1]."""
+    lam2, lam3 = lam * lam, lam * lam * lam
+    values = (2 * lam3 - 3 * lam2 + 1, lam3 - 2 * lam2 + lam, -2 * lam3 + 3 * lam2, lam3 - lam2)
+    slopes = (6 * lam2 - 6 * lam, 3 * lam2 - 4 * lam + 1, -6 * lam2 + 6 * lam, 3 * lam2 - 2 * lam)
+    return values, slopes
+
+
+def positions(ends: tuple[np.ndarray, np.ndarray], lengths: np.ndarray, element: np.ndarray,
+              lam: np.ndarray) -> np.ndarray:
+    """Rope points at local coordinates ``lam`` of ``element``, m, shape (..., 2).
+
+    ``ends`` holds the absolute [x, y, x', y'] of every element's first and
+    second node, each of shape (..., elements, 4); leading axes (time)
+    broadcast against ``element`` and ``lam``.
+    """
+    a, b = ends[0][..., element, :], ends[1][..., element, :]
+    ell = lengths[element][..., None]
+    (h00, h10, h01, h11), _ = _basis(np.asarray(lam)[..., None])
+    return h00 * a[..., :2] + h10 * ell * a[..., 2:] + h01 * b[..., :2] + h11 * ell * b[..., 2:]
+
+
+def deflection(ends: tuple[np.ndarray, np.ndarray], lengths: np.ndarray, x_ref: np.ndarray,
+               x: np.ndarray) -> np.ndarray:
+    """Deflection w at span points ``x``, m, shape (..., len(x)).
+
+    ``ends`` as for :func:`positions`; ``x_ref`` are the reference mesh
+    positions (for finding the element);
+    points outside the rope's current extent (a counterweight end moves by
+    millimetres) get w = 0, the anchor height.
+    """
+    x = np.asarray(x, dtype=float)
+    element = np.clip(np.searchsorted(x_ref, x, side="right") - 1, 0, len(lengths) - 1)
+    a, b = ends[0][..., element, :], ends[1][..., element, :]
+    ell = lengths[element]
+    lam = np.clip((x - a[..., 0]) / (b[..., 0] - a[..., 0]), 0.0, 1.0)
+    for _ in range(4):  # Newton on x(lam) = x; x(lam) is nearly linear
+        (h00, h10, h01, h11), (d00, d10, d01, d11) = _basis(lam)
+        xs = h00 * a[..., 0] + h10 * ell * a[..., 2] + h01 * b[..., 0] + h11 * ell * b[..., 2]
+        dx = d00 * a[..., 0] + d10 * ell * a[..., 2] + d01 * b[..., 0] + d11 * ell * b[..., 2]
+        lam = lam - (xs - x) / dx
+    (h00, h10, h01, h11), _ = _basis(lam)
+    w = h00 * a[..., 1] + h10 * ell * a[..., 3] + h01 * b[..., 1] + h11 * ell * b[..., 3]
+    inside = (x >= ends[0][..., :1, 0]) & (x <= ends[1][..., -1:, 0])
+    return np.where(inside, w, 0.0)

@@ -1,0 +1,140 @@
+"""The tower: sheaves as rigid circles in penalty contact with the cable.
+
+Each sheave gets one ObjectContactFrictionCircleCable2D (frictionless) per
+cable element near it. The rope kinks over a sheave at a mesh node (see
+geometry.mesh), which is a vertex shared by the last segment of one element
+and the first of the next: both see the same penetration, so Exudyn's
+per-segment stiffness acts twice. CONTACT_SHARE halves it so the effective
+point stiffness equals support.contact_stiffness (measured in
+tests/mbs_ropeway/test_contact.py).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from exudyn import itemInterface as ei
+
+from mbs_ropeway import geometry, shape
+from mbs_ropeway.rope import RopeItems, coordinate_marker
+from validation.scenario import Scenario
+
+#: Segments of the cable that carry one point contact at a mesh node.
+CONTACT_SHARE = 2.0
+#: Gap written for a segment that is clear of the sheave (Exudyn's convention).
+CLEAR_GAP = 0.1
+
+
+@dataclass
+class SupportItems:
+    """Exudyn indices of the tower."""
+
+    kind: str
+    """support.type."""
+    centre_markers: list = field(default_factory=list)
+    """Rigid-body marker at each sheave centre."""
+    contacts: list = field(default_factory=list)
+    """Per sheave: list of (contact object, data node, element index)."""
+    body_nodes: list = field(default_factory=list)
+    """Rocker: [rigid-body node]; sprung: one node per sheave."""
+    joint: int | None = None
+    """Rocker: revolute joint to ground."""
+
+
+def add_supports(mbs, scenario: Scenario, ground, ground_coordinate, rope: RopeItems,
+                 start_nodes: np.ndarray) -> SupportItems:
+    """Add the sheaves (fixed, sprung or rocker) and their contacts;
+    ``start_nodes`` is the rope's start state (rope.element_ends)."""
+    support = scenario.support
+    items = SupportItems(support.type)
+    if support.type == "none":
+        return items
+    centres = geometry.sheave_centres(support)
+    if support.type == "fixed":
+        items.centre_markers = [mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=ground, localPosition=[*c, 0.0]))
+                                for c in centres]
+    elif support.type == "sprung":
+        _add_sprung(mbs, support, ground_coordinate, centres, items)
+    else:
+        _add_rocker(mbs, scenario, ground, centres, items)
+    tops = geometry.contact_points(support, centres)
+    for marker, centre, top in zip(items.centre_markers, centres, tops):
+        items.contacts.append(_add_contacts(mbs, scenario, marker, centre, rope, top[0], start_nodes))
+    return items
+
+
+def _add_sprung(mbs, support, ground_coordinate, centres: np.ndarray, items: SupportItems) -> None:
+    """Each sheave a rigid disc on a vertical spring; x and rotation held. The
+    spring's preload carries the sheave's own weight, so neither appears and
+    the unloaded top stays at sheave_top."""
+    for centre in centres:
+        node = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[*centre, 0.0]))
+        inertia = 0.5 * support.sheave_mass * support.sheave_radius**2
+        body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=node, physicsMass=support.sheave_mass,
+                                                  physicsInertia=inertia))
+        for coordinate in (0, 2):
+            mbs.AddObject(ei.CoordinateConstraint(
+                markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, coordinate)]))
+        mbs.AddObject(ei.CoordinateSpringDamper(
+            markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, 1)],
+            stiffness=float(support.spring_stiffness), damping=0.0))
+        items.body_nodes.append(node)
+        items.centre_markers.append(mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0])))
+
+
+def _add_rocker(mbs, scenario: Scenario, ground, centres: np.ndarray, items: SupportItems) -> None:
+    """One rigid body (body and both sheaves) with its node at the combined
+    centre of mass (0, d) of the rocker frame, pinned at the pivot."""
+    support, g = scenario.support, scenario.simulation.gravity
+    pivot, d, a = np.asarray(support.pivot, dtype=float), support.axle_height, support.half_spacing
+    mass = support.body_mass + 2 * support.sheave_mass
+    inertia_com = support.body_inertia + 2 * support.sheave_mass * a**2
+    node = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[pivot[0], pivot[1] + d, 0.0]))
+    body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=node, physicsMass=mass, physicsInertia=inertia_com))
+    pin_ground = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=ground, localPosition=[*pivot, 0.0]))
+    pin_body = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, -d, 0.0]))
+    items.joint = mbs.AddObject(ei.ObjectJointRevolute2D(markerNumbers=[pin_ground, pin_body]))
+    centre_marker = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
+    mbs.AddLoad(ei.LoadForceVector(markerNumber=centre_marker, loadVector=[0.0, -mass * g, 0.0]))
+    items.body_nodes.append(node)
+    items.centre_markers = [mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[x, 0.0, 0.0]))
+                            for x in (-a, a)]
+
+
+def _add_contacts(mbs, scenario: Scenario, centre_marker, centre: np.ndarray, rope: RopeItems,
+                  x_contact: float, start_nodes: np.ndarray) -> list:
+    """Contacts of one sheave with every element whose midpoint is within
+    mbs.contact_range of the contact point. Each data node starts with the
+    real gaps of the start shape: a segment marked clear while it overlaps
+    would let Newton pull the rope through the sheave."""
+    support, settings = scenario.support, scenario.mbs
+    n = settings.contact_segments
+    midpoints = 0.5 * (rope.x_ref[:-1] + rope.x_ref[1:])
+    contacts = []
+    for i in np.flatnonzero(np.abs(midpoints - x_contact) <= settings.contact_range):
+        shape_marker = mbs.AddMarker(ei.MarkerBodyCable2DShape(bodyNumber=rope.elements[i], numberOfSegments=n))
+        gaps = segment_gaps(start_nodes, rope, int(i), centre, support.sheave_radius, n)
+        gaps = np.where(gaps < 0, gaps, CLEAR_GAP).tolist()
+        data = mbs.AddNode(ei.NodeGenericData(initialCoordinates=gaps + [-2.0] * n + [0.0] * n,
+                                              numberOfDataCoordinates=3 * n))
+        contact = mbs.AddObject(ei.ObjectContactFrictionCircleCable2D(
+            markerNumbers=[centre_marker, shape_marker], nodeNumber=data, numberOfContactSegments=n,
+            contactStiffness=support.contact_stiffness / CONTACT_SHARE,
+            contactDamping=support.contact_damping / CONTACT_SHARE, frictionCoefficient=0.0,
+            circleRadius=support.sheave_radius, useSegmentNormals=True))
+        contacts.append((contact, data, int(i)))
+    return contacts
+
+
+def segment_gaps(nodes: tuple[np.ndarray, np.ndarray], rope: RopeItems, element: int, centre: np.ndarray, radius: float,
+                 segments: int) -> np.ndarray:
+    """Gap (distance minus radius) of each straight contact segment of one
+    element to a sheave circle, m; negative means penetration."""
+    lam = np.linspace(0.0, 1.0, segments + 1)
+    pts = shape.positions(nodes, rope.lengths, np.full(segments + 1, element), lam)
+    p0, p1 = pts[:-1], pts[1:]
+    vs, vp = p1 - p0, centre - p0
+    rho = np.clip(np.sum(vs * vp, axis=1) / np.sum(vs * vs, axis=1), 0.0, 1.0)
+    closest = p0 + rho[:, None] * vs
+    return np.linalg.norm(centre - closest, axis=1) - radius

@@ -1,0 +1,134 @@
+"""Exudyn solver settings and calls: the integrator table, static and dynamic runs.
+
+Exudyn prints to the C-level stdout; each call's output is captured so a
+failure can quote Exudyn's own words, and is then passed on to stdout
+unchanged (the command line files it into solver.log unless --verbose).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import os
+import sys
+import tempfile
+from collections.abc import Callable, Iterator
+
+import exudyn as exu
+
+from validation.errors import SolverError
+from validation.scenario import MbsSettings
+
+
+def _generalized_alpha(ss, settings: MbsSettings) -> None:
+    ss.timeIntegration.generalizedAlpha.spectralRadius = settings.spectral_radius
+
+
+def _trapezoidal(ss, settings: MbsSettings) -> None:
+    """Trapezoidal rule (Newmark beta 1/4, gamma 1/2) with index-2 constraints,
+    no numerical damping."""
+    ss.timeIntegration.generalizedAlpha.useIndex2Constraints = True
+    ss.timeIntegration.generalizedAlpha.useNewmark = True
+    ss.timeIntegration.generalizedAlpha.newmarkBeta = 0.25
+    ss.timeIntegration.generalizedAlpha.newmarkGamma = 0.5
+
+
+#: Integrator name (validation.scenario.MBS_INTEGRATORS) -> Exudyn solver type
+#: and the function that sets its parameters.
+INTEGRATORS: dict[str, tuple[object, Callable]] = {
+    "generalized_alpha": (exu.DynamicSolverType.GeneralizedAlpha, _generalized_alpha),
+    "trapezoidal": (exu.DynamicSolverType.TrapezoidalIndex2, _trapezoidal),
+}
+
+
+def _common() -> object:
+    ss = exu.SimulationSettings()
+    ss.show.computationTime = False
+    ss.show.statistics = False
+    ss.solutionSettings.writeSolutionToFile = False
+    ss.solutionSettings.sensorsWriteFileHeader = False
+    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    return ss
+
+
+def static_settings(settings: MbsSettings) -> object:
+    """Settings of the static solve (sensors off: results are read directly)."""
+    ss = _common()
+    ss.solutionSettings.sensorsWritePeriod = 1.0e9
+    ss.staticSolver.numberOfLoadSteps = settings.static_load_steps
+    ss.staticSolver.newton.relativeTolerance = settings.static_rtol
+    ss.staticSolver.newton.absoluteTolerance = 1.0e-10
+    ss.staticSolver.newton.maxIterations = 50
+    ss.staticSolver.verboseMode = 1
+    return ss
+
+
+def dynamic_settings(settings: MbsSettings, start: float, end: float, write_period: float) -> object:
+    """Settings of one dynamic segment [start, end] with fixed step ``settings.step``."""
+    ss = _common()
+    ti = ss.timeIntegration
+    ti.startTime, ti.endTime = start, end
+    ti.numberOfSteps = max(1, round((end - start) / settings.step))
+    ti.newton.relativeTolerance = settings.newton_rtol
+    ti.newton.absoluteTolerance = 1.0e-8
+    ti.newton.useModifiedNewton = True
+    ti.adaptiveStep = False
+    ti.verboseMode = 1
+    ss.solutionSettings.sensorsWritePeriod = write_period
+    INTEGRATORS[settings.integrator][1](ss, settings)
+    return ss
+
+
+def solve_static(mbs, ss) -> str:
+    """Exudyn's static solve; raises SolverError with its message on failure."""
+    return _call(lambda: mbs.SolveStatic(ss), "static solver")
+
+
+def solve_dynamic(mbs, ss, integrator: str) -> str:
+    """Exudyn's dynamic solve; raises SolverError with its message on failure."""
+    solver_type = INTEGRATORS[integrator][0]
+    return _call(lambda: mbs.SolveDynamic(ss, solverType=solver_type), f"{integrator} integrator")
+
+
+def _call(run: Callable[[], bool], what: str) -> str:
+    with _captured() as text:
+        try:
+            ok = run()
+        except Exception as exc:  # Exudyn raises its own SolverError / RuntimeError
+            ok, error = False, str(exc)
+        else:
+            error = ""
+    log = "".join(text)
+    if not ok:
+        raise SolverError(f"Exudyn {what} failed: {_essence(log) or error}")
+    return log
+
+
+def _essence(log: str) -> str:
+    """Exudyn's own failure lines, condensed to one line."""
+    keys = ("fail", "error", "not converge", "stop", "singular", "terminated")
+    lines = [ln.strip() for ln in log.splitlines() if any(k in ln.lower() for k in keys)]
+    return " | ".join(dict.fromkeys(lines))[-600:]
+
+
+@contextlib.contextmanager
+def _captured() -> Iterator[list[str]]:
+    """Capture file descriptor 1 (Exudyn's C++ output), then pass it on."""
+    text: list[str] = []
+    libc = ctypes.CDLL(None)
+    sys.stdout.flush()
+    saved = os.dup(1)
+    with tempfile.TemporaryFile(mode="w+b") as sink:
+        os.dup2(sink.fileno(), 1)
+        try:
+            yield text
+        finally:
+            libc.fflush(None)
+            sys.stdout.flush()
+            os.dup2(saved, 1)
+            os.close(saved)
+            sink.seek(0)
+            raw = sink.read()
+            text.append(raw.decode(errors="replace"))
+            if raw:
+                os.write(1, raw)

@@ -1,0 +1,138 @@
+"""Static equilibrium: Exudyn's static solve from the start shape above the
+sheaves, the pretension correction of a fixed anchor, and the checks that
+refuse a wrong equilibrium or an unstable rocker."""
+
+from __future__ import annotations
+
+import time
+
+import exudyn as exu
+import numpy as np
+
+from mbs_ropeway import readout, shape, solvers
+from mbs_ropeway.model import System, build
+from mbs_ropeway.rope import set_prestrain
+from validation.errors import ScenarioError, SolverError
+from validation.results import StaticResult, static_grid
+from validation.scenario import Scenario
+
+#: Pretension corrections allowed for a fixed anchor (two or three suffice).
+MAX_PRETENSION_STEPS = 8
+#: A rocker turned further than this from level has no useful equilibrium, rad.
+MAX_ROCKER_ANGLE = 0.2
+
+
+def solve_static(scenario: Scenario) -> StaticResult:
+    """The static equilibrium with the cabin at cabin.position (contract of
+    validation.results)."""
+    start = time.perf_counter()
+    system = build(scenario)
+    info = equilibrate(system)
+    return static_result(system, time.perf_counter() - start, info)
+
+
+def equilibrate(system: System) -> dict:
+    """Solve the static equilibrium in place; returns solver information."""
+    scenario = system.scenario
+    ss = solvers.static_settings(scenario.mbs)
+    _solve(system, ss)
+    steps = 0
+    if scenario.rope.right_anchor == "fixed":
+        steps = _match_pretension(system, ss)
+    _check_above_sheaves(system)
+    if scenario.support.type == "rocker":
+        _check_rocker(system, ss)
+    return {"pretension_corrections": steps, "prestrain": system.rope.prestrain}
+
+
+def _solve(system: System, ss) -> None:
+    try:
+        solvers.solve_static(system.mbs, ss)
+    except SolverError as exc:
+        if system.scenario.support.type == "rocker":
+            raise ScenarioError(_rocker_message(f"the static solve found no equilibrium ({exc})")) from None
+        raise
+
+
+def restart_from_current(mbs) -> None:
+    """Make the current state (coordinates and contact data) the initial state."""
+    data = mbs.systemData
+    data.SetODE2Coordinates(data.GetODE2Coordinates(), exu.ConfigurationType.Initial)
+    data.SetDataCoordinates(data.GetDataCoordinates(), exu.ConfigurationType.Initial)
+
+
+def _match_pretension(system: System, ss) -> int:
+    """Correct the reference strain until the static horizontal tension is
+    rope.tension within mbs.pretension_rtol (secant steps, start slope -EA)."""
+    rope, mbs = system.scenario.rope, system.mbs
+    slope = -rope.axial_stiffness
+    eps, error = system.rope.prestrain, readout.anchor_forces(system)["horizontal_tension_left_N"] - rope.tension
+    for step in range(MAX_PRETENSION_STEPS):
+        if abs(error) <= system.scenario.mbs.pretension_rtol * rope.tension:
+            return step
+        new_eps = eps - error / slope
+        set_prestrain(mbs, system.rope, new_eps)
+        restart_from_current(mbs)
+        _solve(system, ss)
+        new_error = readout.anchor_forces(system)["horizontal_tension_left_N"] - rope.tension
+        if new_error != error:
+            slope = (new_error - error) / (new_eps - eps)
+        eps, error = new_eps, new_error
+    raise SolverError(f"fixed anchor: the horizontal tension stayed {error:+.1f} N from rope.tension "
+                      f"after {MAX_PRETENSION_STEPS} pretension corrections")
+
+
+def _check_above_sheaves(system: System) -> None:
+    """Refuse an equilibrium with the rope below a sheave's centre (the
+    wrong solution a rope started inside a sheave converges to)."""
+    _, centres = readout.support_state(system)
+    ends = readout.element_ends(system)
+    radius = system.scenario.support.sheave_radius
+    for i, centre in enumerate(centres):
+        w = float(shape.deflection(ends, system.rope.lengths, system.rope.x_ref, centre[:1])[0])
+        if w < centre[1] + 0.5 * radius:
+            raise SolverError(f"static equilibrium is wrong: the rope at x = {centre[0]:.3f} m (y = {w:.4f} m) "
+                              f"lies inside or below sheave {i + 1} (centre y = {centre[1]:.4f} m)")
+
+
+def _rocker_message(why: str) -> str:
+    return ("support: the rocker has no stable equilibrium with support.axle_height, support.body_mass, "
+            f"support.sheave_mass, support.half_spacing and support.pivot as given: {why}")
+
+
+def _check_rocker(system: System, ss) -> None:
+    """Refuse a rocker tipped over or balanced in an unstable equilibrium
+    (a negative eigenvalue of the constrained static stiffness)."""
+    angle, _ = readout.support_state(system)
+    if abs(angle) > MAX_ROCKER_ANGLE:
+        raise ScenarioError(_rocker_message(f"it turns to {angle:.3f} rad"))
+    if min(readout.sheave_forces(system)) <= 0:
+        raise ScenarioError(_rocker_message("the rope has lifted off one sheave, the rocker tips over"))
+
+
+def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
+    """The StaticResult of the system's current (equilibrium) state."""
+    scenario = system.scenario
+    ends = readout.element_ends(system)
+    angle, centres = readout.support_state(system)
+    from mbs_ropeway import geometry
+
+    points = geometry.contact_points(scenario.support, centres, angle)
+    cabin_x, cabin_force = np.nan, 0.0
+    extra_x = list(points[:, 0])
+    if system.cabin is not None:
+        cabin_x = system.cabin.x0
+        joint = np.asarray(system.mbs.GetObjectOutput(system.cabin.joint, exu.OutputVariableType.Force))
+        cabin_force = float(readout.cabin_force(joint))
+        extra_x.append(cabin_x)
+    x = static_grid(scenario, extra_x)
+    w = shape.deflection(ends, system.rope.lengths, system.rope.x_ref, x)
+    forces = readout.sheave_forces(system)
+    extra = {k: float(v) for k, v in readout.anchor_forces(system).items()}
+    extra.update({"cabin_rope_force_N": cabin_force, "reference_axial_strain": info["prestrain"],
+                  "right_end_shift_m": float(ends[1][-1, 0] - scenario.rope.span)})
+    solver = {"name": "exudyn SolveStatic", "static_rtol": scenario.mbs.static_rtol,
+              "load_steps": scenario.mbs.static_load_steps, "elements": scenario.mbs.elements,
+              "exudyn_version": exu.__version__, **info}
+    return StaticResult(model="mbs", x=x, w=w, rocker_angle=angle, sheave_forces=forces, sheave_points=points,
+                        cabin_x=cabin_x, cabin_force=cabin_force, wall_time_s=wall_time, solver=solver, extra=extra)
