@@ -1,0 +1,137 @@
+"""Convergence studies: observed order and Richardson estimate of the converged value.
+
+A study runs one model on one scenario at a sequence of resolutions (Galerkin
+modes; multibody elements or time step), takes scalar quantities of each run
+(static sag, angle and forces; dynamic peaks), and for each quantity fits the
+observed order p from the successive differences, |q_i - q_i+1| ~ h_i^p (a
+least-squares line in log-log), and extrapolates the two finest levels,
+q* = q_f + (q_f - q_c) / ((h_c / h_f)^p - 1). The same functions serve the
+slow tests and the report.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from validation import tolerances
+from validation.cache import RunSpec
+from validation.filters import lowpass
+from validation.results import DynamicResult
+from validation.scenario import Scenario
+
+#: Resolution levels of each study (full validation, --quick). MBS steps must
+#: divide the output step, so they halve from it.
+LEVELS = {
+    "galerkin.modes": ((16, 32, 64, 128, 256), (16, 32, 64)),
+    "mbs.elements": ((50, 100, 200, 400), (25, 50, 100)),
+    "mbs.step": ((2.0e-3, 1.0e-3, 5.0e-4, 2.5e-4), (4.0e-3, 2.0e-3, 1.0e-3)),
+}
+STUDIES = (("galerkin", "galerkin.modes"), ("mbs", "mbs.elements"), ("mbs", "mbs.step"))
+
+#: Largest distance of the default setting from its Richardson estimate, per
+#: kind of quantity: half the cross-formulation budget (tolerances module),
+#: so that discretisation cannot use up the agreement between the models.
+CONVERGED_TOLERANCE = {
+    "static": tolerances.STATIC_REL / 2,
+    "dynamic": tolerances.DYNAMIC_REL / 2,
+    "filtered force": tolerances.FILTERED_FORCE_REL / 2,
+}
+
+
+def resolution(parameter: str, value: float, span: float) -> float:
+    """The mesh size h of a level: L / N for modes and elements, the step for time."""
+    return value if parameter == "mbs.step" else span / value
+
+
+def levels(parameter: str, quick: bool) -> tuple[float, ...]:
+    """The resolution levels of a study."""
+    return LEVELS[parameter][1 if quick else 0]
+
+
+def study_specs(model: str, parameter: str, scenario: Scenario, values: tuple[float, ...]) -> list[RunSpec]:
+    """The dynamic runs of a study, coarse to fine."""
+    from validation.sections.context import variant
+
+    return [RunSpec(model, "dynamic", variant(scenario, **{parameter: v})) for v in values]
+
+
+def quantities(r: DynamicResult, with_rocker: bool) -> dict[str, tuple[str, float]]:
+    """Scalar quantities of a run: name -> (kind, value); kind selects the tolerance.
+
+    Kinds: "static", "dynamic", "filtered force", "raw force" (not gated:
+    penalty-contact peaks are not expected to converge).
+    """
+    q = {"static max sag [m]": ("static", r.static.max_sag),
+         "peak |w| under cabin [m]": ("dynamic", float(np.max(np.abs(r.rope_w_at_cabin))))}
+    if with_rocker:
+        q["static rocker angle [rad]"] = ("static", r.static.rocker_angle)
+        q["peak |rocker angle| [rad]"] = ("dynamic", float(np.max(np.abs(r.rocker_angle))))
+    for i in range(r.sheave_forces.shape[1]):
+        q[f"static sheave {i + 1} force [N]"] = ("static", float(r.static.sheave_forces[i]))
+        q[f"peak sheave {i + 1} force, filtered [N]"] = ("filtered force",
+                                                         float(np.max(lowpass(r.t, r.sheave_forces[:, i]))))
+        q[f"peak sheave {i + 1} force, raw [N]"] = ("raw force", float(np.max(r.sheave_forces[:, i])))
+    return q
+
+
+def observed_order(h: np.ndarray, q: np.ndarray) -> float:
+    """Least-squares slope of log|q_i - q_i+1| against log h_i; nan when undefined.
+
+    Undefined: fewer than three levels, a zero difference (converged to
+    rounding), or differences that do not shrink (slope <= 0).
+    """
+    h, q = np.asarray(h, dtype=float), np.asarray(q, dtype=float)
+    diffs = np.abs(np.diff(q))
+    if len(q) < 3 or np.any(diffs == 0) or not np.all(np.isfinite(diffs)):
+        return math.nan
+    slope = float(np.polyfit(np.log(h[:-1]), np.log(diffs), 1)[0])
+    return slope if slope > 0 else math.nan
+
+
+def richardson(h: np.ndarray, q: np.ndarray, order: float) -> float:
+    """Richardson estimate from the two finest levels; the finest value when the order is undefined."""
+    if not math.isfinite(order):
+        return float(q[-1])
+    ratio = (h[-2] / h[-1]) ** order
+    return float(q[-1] + (q[-1] - q[-2]) / (ratio - 1.0))
+
+
+@dataclass(frozen=True)
+class Trend:
+    """One quantity of one study."""
+
+    quantity: str
+    kind: str
+    h: np.ndarray
+    values: np.ndarray
+    order: float
+    estimate: float
+
+    def distance(self, value: float) -> float:
+        """Relative distance of ``value`` from the estimate."""
+        scale = abs(self.estimate)
+        return abs(value - self.estimate) / scale if scale > 0 else abs(value)
+
+    @property
+    def finest_change(self) -> float:
+        """Relative change between the two finest levels."""
+        return self.distance_between(self.values[-1], self.values[-2])
+
+    def distance_between(self, a: float, b: float) -> float:
+        scale = max(abs(a), abs(b))
+        return abs(a - b) / scale if scale > 0 else 0.0
+
+
+def analyse(h: list[float], runs: list[DynamicResult], with_rocker: bool) -> list[Trend]:
+    """The trend of every quantity over the levels (coarse to fine)."""
+    per_run = [quantities(r, with_rocker) for r in runs]
+    h_arr = np.asarray(h, dtype=float)
+    trends = []
+    for name, (kind, _) in per_run[0].items():
+        values = np.array([q[name][1] for q in per_run])
+        order = observed_order(h_arr, values)
+        trends.append(Trend(name, kind, h_arr, values, order, richardson(h_arr, values, order)))
+    return trends

@@ -1,0 +1,275 @@
+"""The metric functions: the same ones the tests call and the report prints.
+
+Each function takes results (and the scenario where exact solutions need
+it) and returns :class:`validation.checks.Check` records or plain numbers.
+Nothing here runs a model or writes a file.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from validation import exact, tolerances
+from validation.checks import Check, relative
+from validation.compare import DynamicPair, common_static
+from validation.results import LIFTOFF_FORCE, DynamicResult, StaticResult
+from validation.scenario import Scenario
+from validation.signals import liftoff_intervals
+
+PEAK = "relative to peak"
+
+
+def larger_peak(a: np.ndarray, b: np.ndarray) -> float:
+    """The larger of the two peak magnitudes max|a|, max|b|."""
+    return float(max(np.max(np.abs(a)), np.max(np.abs(b))))
+
+
+def max_difference(a: np.ndarray, b: np.ndarray) -> float:
+    """Largest |a - b| on the common grid."""
+    return float(np.max(np.abs(np.asarray(a) - np.asarray(b))))
+
+
+def rms_difference(a: np.ndarray, b: np.ndarray) -> float:
+    """Root mean square of a - b on the common grid."""
+    return float(np.sqrt(np.mean((np.asarray(a) - np.asarray(b)) ** 2)))
+
+
+def signed_peak(values: np.ndarray) -> float:
+    """The value of largest magnitude, with its sign."""
+    values = np.asarray(values, dtype=float)
+    return float(values[int(np.argmax(np.abs(values)))])
+
+
+def curve_check(section: str, name: str, unit: str, a: np.ndarray, b: np.ndarray,
+                tolerance: float, how: str) -> Check:
+    """max|a - b| over the larger peak; value and reference are the signed peaks."""
+    scale = larger_peak(a, b)
+    diff = max_difference(a, b) / scale if scale > 0 else 0.0
+    return Check(section, name, unit, signed_peak(a), signed_peak(b), diff, tolerance, PEAK,
+                 how + "; difference = max|a - b| / larger peak")
+
+
+# --- static -----------------------------------------------------------------
+
+def static_checks(section: str, label: str, a: StaticResult, b: StaticResult,
+                  rocker_scale: float = 0.0, with_rocker: bool = False) -> list[Check]:
+    """Deflection line, max sag, rocker angle and each sheave force of ``a`` against ``b``.
+
+    ``rocker_scale`` (rad) is the angle range the comparison is relative to
+    when larger than both angles (angles near zero); sheave forces are
+    relative to the total support load.
+    """
+    pair = common_static(a, b)
+    vs = f"{a.model} against {b.model}"
+    checks = [
+        curve_check(section, f"deflection line, {label}", "m", pair.w_a, pair.w_b, tolerances.STATIC_REL,
+                    f"static {vs}, both interpolated onto the union of their x grids"),
+        relative(section, f"max sag, {label}", "m", a.max_sag, b.max_sag, tolerances.STATIC_REL,
+                 f"static {vs}: -min(w) on each model's own grid"),
+    ]
+    if with_rocker:
+        scale = max(abs(a.rocker_angle), abs(b.rocker_angle), rocker_scale, tolerances.ROCKER_SCALE_FLOOR_RAD)
+        checks.append(relative(section, f"rocker angle, {label}", "rad", a.rocker_angle, b.rocker_angle,
+                               tolerances.STATIC_REL,
+                               f"static {vs}, relative to {scale:.4g} rad (the larger of both angles and the "
+                               "largest angle over all static positions)", scale=scale))
+    total = max(float(np.sum(a.sheave_forces)), float(np.sum(b.sheave_forces)))
+    for i, (fa, fb) in enumerate(zip(a.sheave_forces, b.sheave_forces)):
+        checks.append(relative(section, f"sheave {i + 1} force, {label}", "N", float(fa), float(fb),
+                               tolerances.FORCE_REL, f"static {vs}, relative to the total support load "
+                               f"{total:.1f} N", scale=total))
+    return checks
+
+
+def exact_static_solution(scenario: Scenario, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Exact constant-tension deflection on ``x`` and sheave forces, for support "none" or "fixed".
+
+    Sheaves are springs of the contact stiffness at their tops (point
+    contact), the cabin a point load m g at its position.
+    """
+    rope, sup, cab, g = scenario.rope, scenario.support, scenario.cabin, scenario.simulation.gravity
+    if sup.type not in ("none", "fixed"):
+        raise ValueError(f"no exact string solution for support type {sup.type!r}")
+    springs = [] if sup.type == "none" else [
+        (xs, top, sup.contact_stiffness) for xs, top in zip(sup.sheave_x, sup.sheave_top)]
+    loads = [] if cab.load == "none" else [(cab.position, cab.mass * g)]
+    return exact.string_static(x, rope.span, rope.tension, rope.mass_per_length, g, springs, loads)
+
+
+def exact_static_checks(section: str, label: str, scenario: Scenario, r: StaticResult) -> list[Check]:
+    """A static result against the exact constant-tension string with point supports."""
+    w_exact, f_exact = exact_static_solution(scenario, r.x)
+    how = (f"{r.model} against the exact string (Green's functions, supports as springs of the contact "
+           "stiffness at the sheave tops), on the model's own x grid")
+    checks = [
+        curve_check(section, f"deflection line, {label}", "m", r.w, w_exact, tolerances.STATIC_REL, how),
+        relative(section, f"max sag, {label}", "m", r.max_sag, max(0.0, -float(np.min(w_exact))),
+                 tolerances.STATIC_REL, how),
+    ]
+    if scenario.cabin.load != "none":
+        xc = scenario.cabin.position
+        checks.append(relative(section, f"w under cabin, {label}", "m", float(np.interp(xc, r.x, r.w)),
+                               float(np.interp(xc, r.x, w_exact)), tolerances.STATIC_REL, how))
+    total = float(np.sum(f_exact))
+    for i, (fm, fe) in enumerate(zip(r.sheave_forces, f_exact)):
+        checks.append(relative(section, f"sheave {i + 1} force, {label}", "N", float(fm), float(fe),
+                               tolerances.FORCE_REL, how + f"; relative to the total support load {total:.1f} N",
+                               scale=total))
+    return checks
+
+
+def rocker_moment_check(section: str, label: str, scenario: Scenario, r: StaticResult) -> Check:
+    """Moment balance of the rocker about its pivot at a static solution."""
+    sup = scenario.support
+    moment = exact.rocker_moment(r.sheave_forces, r.sheave_points, sup.pivot, r.rocker_angle, sup.axle_height,
+                                 sup.body_mass + 2 * sup.sheave_mass, scenario.simulation.gravity)
+    scale = max(float(np.max(r.sheave_forces)), 1.0) * sup.half_spacing
+    return Check(section, f"rocker moment balance, {label} ({r.model})", "N m", moment, 0.0, moment / scale,
+                 tolerances.MOMENT_REL, "relative to the moment F_max a of one sheave force",
+                 "sum of the vertical sheave forces' moments at their contact points and the rocker weight's "
+                 "moment about the pivot, as validation.exact.rocker_moment")
+
+
+# --- dynamic ----------------------------------------------------------------
+
+DYNAMIC_TOLERANCE = {
+    "deflection": tolerances.DYNAMIC_REL,
+    "angle": tolerances.DYNAMIC_REL,
+    "filtered force": tolerances.FILTERED_FORCE_REL,
+}
+
+
+def dynamic_checks(section: str, pair: DynamicPair, names: tuple[str, str], label: str = "",
+                   tolerance: float | None = None) -> list[Check]:
+    """Checks of every signal except raw forces (not converged, reported only).
+
+    ``tolerance`` replaces the per-kind tolerance (solver cross-checks).
+    """
+    suffix = f", {label}" if label else ""
+    return [
+        curve_check(section, s.name + suffix, s.unit, s.a, s.b,
+                    DYNAMIC_TOLERANCE[s.kind] if tolerance is None else tolerance,
+                    f"{names[0]} against {names[1]} on the common output grid (asserted equal)")
+        for s in pair.signals if s.kind in DYNAMIC_TOLERANCE
+    ]
+
+
+def peak_rows(pair: DynamicPair) -> list[dict[str, float | str]]:
+    """Per signal: each run's signed peak and its time, RMS and max difference."""
+    rows = []
+    for s in pair.signals:
+        ia, ib = int(np.argmax(np.abs(s.a))), int(np.argmax(np.abs(s.b)))
+        scale = larger_peak(s.a, s.b)
+        rows.append({
+            "signal": s.name, "unit": s.unit,
+            "peak_a": float(s.a[ia]), "t_peak_a": float(pair.t[ia]),
+            "peak_b": float(s.b[ib]), "t_peak_b": float(pair.t[ib]),
+            "rms_diff": rms_difference(s.a, s.b), "max_diff": max_difference(s.a, s.b),
+            "max_diff_rel": max_difference(s.a, s.b) / scale if scale > 0 else 0.0,
+        })
+    return rows
+
+
+# --- lift-off -----------------------------------------------------------------
+
+def liftoff_summary(r: DynamicResult) -> list[dict[str, object]]:
+    """Per sheave: lift-off intervals (s), smallest load (N) with its time and cabin position."""
+    rows = []
+    for i in range(r.sheave_forces.shape[1]):
+        force = r.sheave_forces[:, i]
+        k = int(np.argmin(force))
+        rows.append({"sheave": i + 1, "intervals": liftoff_intervals(r.t, force),
+                     "min_force": float(force[k]), "t_min": float(r.t[k]), "cabin_x_min": float(r.cabin_x[k])})
+    return rows
+
+
+def static_liftoff(r: StaticResult) -> list[int]:
+    """Sheaves (1-based) without load in a static solution."""
+    return [i + 1 for i, f in enumerate(r.sheave_forces) if f < LIFTOFF_FORCE]
+
+
+def liftoff_agreement(section: str, a: DynamicResult, b: DynamicResult) -> list[Check]:
+    """Per sheave: both runs find the same number of lift-off intervals, starting and ending alike.
+
+    The difference is the largest start/end time difference of paired
+    intervals (inf when the counts differ), tolerance LIFTOFF_TIME_S.
+    """
+    checks = []
+    for sa, sb in zip(liftoff_summary(a), liftoff_summary(b)):
+        ia, ib = sa["intervals"], sb["intervals"]
+        diff = math.inf if len(ia) != len(ib) else max(
+            (abs(p - q) for u, v in zip(ia, ib) for p, q in zip(u, v)), default=0.0)
+        checks.append(Check(section, f"sheave {sa['sheave']} lift-off intervals", "s", float(len(ia)),
+                            float(len(ib)), diff, tolerances.LIFTOFF_TIME_S, "absolute",
+                            f"value/reference: number of intervals with force < 1 N ({a.model}/{b.model}); "
+                            "difference: largest start or end time difference of paired intervals"))
+    return checks
+
+
+# --- exact dynamic ------------------------------------------------------------
+
+def _moving_force_args(scenario: Scenario) -> tuple[float, float, float, float, float]:
+    rope, cab = scenario.rope, scenario.cabin
+    if scenario.support.type != "none" or cab.load != "force" or cab.position != 0.0:
+        raise ValueError("the moving-force solution needs a bare string and a force entering at x = 0")
+    return rope.span, rope.tension, rope.mass_per_length, cab.mass * scenario.simulation.gravity, cab.speed
+
+
+def under_load_check(section: str, scenario: Scenario, r: DynamicResult) -> Check:
+    """Deflection under a moving force against -P v t / (S (1 + v/c)) before the first reflection."""
+    span, tension, mu, force, speed = _moving_force_args(scenario)
+    keep = r.t <= exact.first_reflection_time(span, tension, mu, speed)
+    w_exact = exact.moving_force_under_load(r.t[keep], tension, mu, force, speed)
+    return curve_check(section, f"w under a moving force, t < 2L/(c+v) ({r.model})", "m", r.rope_w_at_cabin[keep],
+                       w_exact, tolerances.MOVING_FORCE_REL,
+                       "against the exact d'Alembert deflection under the load, on the output grid up to the "
+                       "first reflection")
+
+
+def modal_series_checks(section: str, scenario: Scenario, r: DynamicResult, modes: int = 4000) -> list[Check]:
+    """Probe deflections against the modal series while the force is on the string."""
+    span, tension, mu, force, speed = _moving_force_args(scenario)
+    keep = r.t <= span / speed
+    w_exact = exact.moving_force_modal(r.probe_x, r.t[keep], span, tension, mu, force, speed, modes=modes)
+    return [
+        curve_check(section, f"w at {x:g} m under a moving force ({r.model})", "m", r.probe_w[keep, i], w_exact[:, i],
+                    tolerances.MOVING_FORCE_REL,
+                    f"against the undamped modal series ({modes} modes, closed-form quasi-static tail) while the "
+                    "force is on the string")
+        for i, x in enumerate(r.probe_x)
+    ]
+
+
+def frequency_checks(section: str, scenario: Scenario, model: str, frequencies: np.ndarray) -> list[Check]:
+    """The lowest computed frequencies (Hz) against the pinned string with EI."""
+    rope = scenario.rope
+    n = np.arange(1, len(frequencies) + 1)
+    f_exact = exact.string_frequencies(n, rope.span, rope.tension, rope.mass_per_length, rope.bending_stiffness)
+    return [relative(section, f"frequency f{k} ({model})", "Hz", float(fm), float(fe), tolerances.FREQUENCY_REL,
+                     "eigenvalue of the model's linearised system against k_n sqrt((S + EI k_n^2)/mu)/(2 pi)")
+            for k, fm, fe in zip(n, frequencies, f_exact)]
+
+
+def fit_frequencies(t: np.ndarray, y: np.ndarray, guesses: np.ndarray) -> np.ndarray:
+    """Frequencies (Hz) of a free vibration y(t) as a sum of sinusoids, by least squares.
+
+    Each guess (Hz) is refined by variable projection: for given frequencies
+    the amplitudes (cos, sin and a constant) are a linear least-squares fit,
+    and the frequencies minimise its residual. Starting guesses within a few
+    per cent suffice for well separated modes over many periods.
+    """
+    from scipy.optimize import least_squares
+
+    t = np.asarray(t, dtype=float) - float(t[0])
+    y = np.asarray(y, dtype=float)
+    scale = 2 * math.pi * t
+
+    def residual(f: np.ndarray) -> np.ndarray:
+        basis = np.column_stack([np.ones_like(t)] + [g(np.outer(scale, f)) for g in (np.cos, np.sin)])
+        coeffs, *_ = np.linalg.lstsq(basis, y, rcond=None)
+        return basis @ coeffs - y
+
+    fit = least_squares(residual, np.asarray(guesses, dtype=float), x_scale=0.01, xtol=1e-12, ftol=1e-14)
+    return np.sort(fit.x)

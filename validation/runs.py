@@ -1,0 +1,106 @@
+"""Executing the runs of a validation: cached, on both cores, with progress bars.
+
+Independent runs go to a pool of worker processes (one per core by
+default); each dynamic run shows its own progress bar over simulated time,
+the main process one bar over all runs. A run that fails is recorded with
+its error (the report shows it as a failed check), never silently dropped.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+
+from tqdm import tqdm
+
+from validation.cache import RunCache, RunSpec
+from validation.console import captured_stdout
+from validation.errors import ScenarioError, SolverError
+from validation.models import model
+from validation.results import DynamicResult, StaticResult
+
+_SLOT: dict[str, int] = {}
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """The outcome of one run."""
+
+    spec: RunSpec
+    result: StaticResult | DynamicResult | None
+    error: str | None
+    """The error message when the run failed ("SolverError: ..." or "ScenarioError: ...")."""
+    cached: bool
+    wall_time_s: float
+    """The model's reported solve time (0 when it failed), s."""
+
+
+def solve(spec: RunSpec, position: int = 1) -> StaticResult | DynamicResult:
+    """Run one spec in this process (the solver's console output is swallowed)."""
+    family = model(spec.model)
+    with captured_stdout():
+        if spec.kind == "static":
+            return family.solve_static(spec.scenario)
+        duration = spec.scenario.simulation.duration
+        with tqdm(total=round(duration, 6), desc=spec.label[:40], unit="s", disable=None, leave=False,
+                  position=position, bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:.2f} s") as bar:
+            return family.simulate(spec.scenario, progress=lambda t: bar.update(max(0.0, min(t, duration) - bar.n)))
+
+
+def _init_worker(counter: multiprocessing.Value) -> None:  # type: ignore[valid-type]
+    with counter.get_lock():
+        counter.value += 1
+        _SLOT["position"] = counter.value
+
+
+def _solve_in_worker(spec: RunSpec) -> tuple[StaticResult | DynamicResult | None, str | None]:
+    try:
+        return solve(spec, _SLOT.get("position", 1)), None
+    except (SolverError, ScenarioError) as exc:
+        return None, f"{type(exc).__name__}: {exc}"
+
+
+def execute(specs: list[RunSpec], cache: RunCache, workers: int = 2) -> dict[str, RunRecord]:
+    """Run every distinct spec (cache first); returns records by cache key."""
+    unique = {spec.key(): spec for spec in specs}
+    records: dict[str, RunRecord] = {}
+    todo = []
+    for key, spec in unique.items():
+        result = cache.load(spec)
+        if result is None:
+            todo.append(spec)
+        else:
+            records[key] = RunRecord(spec, result, None, True, result.wall_time_s)
+    todo.sort(key=lambda s: (s.kind != "dynamic", -s.scenario.simulation.duration))  # long runs first
+    with tqdm(total=len(unique), initial=len(records), desc="validation runs", unit="run", disable=None,
+              position=0) as overall:
+        for spec, (result, error) in _run_all(todo, workers):
+            if result is not None:
+                cache.store(spec, result)
+            records[spec.key()] = RunRecord(spec, result, error, False, result.wall_time_s if result else 0.0)
+            overall.update(1)
+    return records
+
+
+def _run_all(todo: list[RunSpec], workers: int):
+    """Yield (spec, (result, error)) as runs finish."""
+    if workers <= 1 or len(todo) <= 1:
+        for spec in todo:
+            yield spec, _solve_in_worker(spec)
+        return
+    context = multiprocessing.get_context("spawn")
+    counter = context.Value("i", 0)
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_init_worker,
+                             initargs=(counter,)) as pool:
+        futures = {pool.submit(_solve_in_worker, spec): spec for spec in todo}
+        for future in as_completed(futures):
+            yield futures[future], future.result()
+
+
+def timed(function, *args, **kwargs):
+    """(result, wall time s) of a call."""
+    start = time.perf_counter()
+    result = function(*args, **kwargs)
+    return result, time.perf_counter() - start

@@ -1,0 +1,50 @@
+"""The report's sections: each plans its runs and builds its content.
+
+A section module has ``plan(ctx) -> list[RunSpec]`` (the runs it needs,
+deterministic, so building can look them up again) and ``build(ctx) ->
+Section`` (checks, figures with their CSV data, tables, text). Nothing in a
+section renders HTML or Markdown; :mod:`validation.report` does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from validation.checks import Check
+
+
+@dataclass(frozen=True)
+class FigureRef:
+    """A figure written into the output folder, with the CSV data behind it."""
+
+    png: Path
+    """Path relative to the output folder."""
+    csv: Path | None
+    caption: str
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table of the report (cells already formatted)."""
+
+    caption: str
+    header: list[str]
+    rows: list[list[str]]
+
+
+@dataclass
+class Section:
+    """The content of one report section."""
+
+    key: str
+    title: str
+    intro: str = ""
+    """Markdown text before the figures (paragraphs, lists, **bold**, `code`)."""
+    checks: list[Check] = field(default_factory=list)
+    figures: list[FigureRef] = field(default_factory=list)
+    tables: list[Table] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+    """Highlighted warnings (lift-off, failed runs)."""
+    notes: str = ""
+    """Markdown text after the tables."""

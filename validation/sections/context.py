@@ -1,0 +1,71 @@
+"""What every section reads: the scenario, the settings, the finished runs."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from validation.cache import RunSpec
+from validation.checks import Check
+from validation.results import DynamicResult, StaticResult
+from validation.runs import RunRecord
+from validation.scenario import Scenario, from_dict
+
+#: The two formulations, in the order "value, reference" of every cross-check.
+MODELS = ("galerkin", "mbs")
+
+#: --quick: coarse discretisations, same physics (a smoke check, not a validation).
+QUICK_SETTINGS = {"galerkin.modes": 32, "mbs.elements": 50, "mbs.step": 2.0e-3, "simulation.output_step": 0.004}
+
+
+def variant(scenario: Scenario, **dotted: Any) -> Scenario:
+    """The scenario with dotted keys replaced (``variant(s, **{"cabin.mass": 800})``), validated."""
+    data = scenario.to_dict()
+    for key, value in dotted.items():
+        node = data
+        *parents, last = key.split(".")
+        for part in parents:
+            node = node[part]
+        node[last] = value
+    return from_dict(data, source=f"{scenario.name} variant")
+
+
+def quick(scenario: Scenario) -> Scenario:
+    """The coarse --quick settings applied to a scenario."""
+    return variant(scenario, **QUICK_SETTINGS)
+
+
+@dataclass
+class Context:
+    """The validated scenario, the settings and the runs, shared by all sections."""
+
+    scenario: Scenario
+    quick: bool
+    out_dir: Path
+    records: dict[str, RunRecord] = field(default_factory=dict)
+
+    @property
+    def fig_dir(self) -> Path:
+        """Folder of the figures and their CSV files."""
+        return self.out_dir / "figures"
+
+    def settle(self, scenario: Scenario) -> Scenario:
+        """A scenario of a section with the --quick settings applied when asked."""
+        return quick(scenario) if self.quick else scenario
+
+    def result(self, spec: RunSpec) -> StaticResult | DynamicResult | None:
+        """The result of a planned run, None when it failed."""
+        record = self.records.get(spec.key())
+        return None if record is None else record.result
+
+    def error(self, spec: RunSpec) -> str:
+        """Why a planned run has no result."""
+        record = self.records.get(spec.key())
+        return "not run" if record is None else (record.error or "no result")
+
+    def failed(self, section: str, name: str, spec: RunSpec) -> Check:
+        """A failed check standing for a run that did not produce a result."""
+        return Check(section, f"{name}: run failed", "", math.nan, math.nan, math.inf, 0.0, "absolute",
+                     f"{spec.label}: {self.error(spec)}")

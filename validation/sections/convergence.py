@@ -1,0 +1,131 @@
+"""Section 5: convergence of each formulation over its resolution."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from validation import convergence
+from validation.cache import RunSpec
+from validation.checks import Check
+from validation.sections import Section, Table
+from validation.sections.context import MODELS, Context
+from validation.sections.dynamic import spec as dynamic_spec
+from validation.sections.figures import save
+
+KEY = "convergence"
+
+
+def specs(ctx: Context, model: str, parameter: str) -> list[RunSpec]:
+    return convergence.study_specs(model, parameter, ctx.scenario, convergence.levels(parameter, ctx.quick))
+
+
+def plan(ctx: Context) -> list[RunSpec]:
+    return [s for model, parameter in convergence.STUDIES for s in specs(ctx, model, parameter)]
+
+
+def trends(ctx: Context, model: str, parameter: str) -> list[convergence.Trend] | None:
+    """The study's trends, None when a run failed."""
+    runs = [ctx.result(s) for s in specs(ctx, model, parameter)]
+    if any(r is None for r in runs):
+        return None
+    h = [convergence.resolution(parameter, v, ctx.scenario.rope.span) for v in convergence.levels(parameter, ctx.quick)]
+    return convergence.analyse(h, runs, ctx.scenario.support.type == "rocker")
+
+
+def build(ctx: Context) -> Section:
+    sec = Section(KEY, "5 Convergence", intro=(
+        "Each formulation is run at a sequence of resolutions: Galerkin modes, multibody elements (at the default "
+        "step) and multibody time step (at the default element count). For each quantity the observed order p is "
+        "the least-squares slope of log|q_i - q_i+1| against log h_i (h = L/N for modes and elements, the step for "
+        "time); the Richardson estimate extrapolates the two finest levels, q* = q_f + (q_f - q_c)/((h_c/h_f)^p - 1) "
+        "(the finest value when p is undefined: differences zero or not shrinking). The default setting must lie "
+        "within half the cross-formulation tolerance of its own estimate; raw contact-force peaks are shown, not "
+        "checked."))
+    defaults = {m: ctx.result(dynamic_spec(ctx, m)) for m in MODELS}
+    rocker = ctx.scenario.support.type == "rocker"
+    default_q = {m: (convergence.quantities(r, rocker) if r is not None else {}) for m, r in defaults.items()}
+    for model, parameter in convergence.STUDIES:
+        tr = trends(ctx, model, parameter)
+        if tr is None:
+            bad = next(s for s in specs(ctx, model, parameter) if ctx.result(s) is None)
+            sec.checks.append(ctx.failed(KEY, f"{model} over {parameter}", bad))
+            continue
+        default_value = _setting(ctx, parameter)
+        other = MODELS[1 - MODELS.index(model)]
+        rows = []
+        for trend in tr:
+            mine = default_q[model].get(trend.quantity, (None, math.nan))[1]
+            theirs = default_q[other].get(trend.quantity, (None, math.nan))[1]
+            if trend.kind in convergence.CONVERGED_TOLERANCE and math.isfinite(mine):
+                sec.checks.append(_check(model, parameter, default_value, trend, mine))
+            rows.append([trend.quantity] + [f"{v:.6g}" for v in trend.values]
+                        + [f"{trend.order:.2f}" if math.isfinite(trend.order) else "undefined",
+                           f"{trend.estimate:.6g}", _pct(trend.distance(mine)), _pct(trend.distance(theirs))])
+        values = convergence.levels(parameter, ctx.quick)
+        sec.tables.append(Table(
+            f"{model} over {parameter} (default {default_value:g}): values per level, observed order p, Richardson "
+            f"estimate q*, distance of the {model} default and of the {other} default from q*.",
+            ["quantity"] + [f"{v:g}" for v in values] + ["p", "q*", f"{model} default", f"{other} default"], rows))
+        sec.figures.append(_figure(ctx, model, parameter, tr))
+    return sec
+
+
+def _setting(ctx: Context, parameter: str) -> float:
+    table, key = parameter.split(".")
+    return getattr(getattr(ctx.scenario, table), key)
+
+
+def _check(model: str, parameter: str, default: float, trend: convergence.Trend, value: float) -> Check:
+    return Check(KEY, f"{model} {parameter}={default:g}: {trend.quantity}", "", value, trend.estimate,
+                 trend.distance(value), convergence.CONVERGED_TOLERANCE[trend.kind], "relative",
+                 f"default setting against the Richardson estimate over {parameter} = "
+                 f"{', '.join(f'{v:g}' for v in trend.h)} (as h), observed order "
+                 + (f"{trend.order:.2f}" if math.isfinite(trend.order) else "undefined (finest value used)"))
+
+
+def _pct(value: float) -> str:
+    return f"{100 * value:.3f} %" if math.isfinite(value) else "n/a"
+
+
+def _figure(ctx: Context, model: str, parameter: str, trends: list[convergence.Trend]):
+    fig = Figure(figsize=(8, 4), layout="constrained")
+    ax = fig.subplots()
+    cols = {"h": trends[0].h}
+    for trend in trends:
+        err = np.array([trend.distance(v) for v in trend.values])
+        cols[trend.quantity] = trend.values
+        shown = err > 0
+        if not shown.any():
+            continue
+        raw = trend.kind == "raw force"
+        label = trend.quantity + (f" (p = {trend.order:.2f})" if math.isfinite(trend.order) else " (p undefined)")
+        ax.loglog(trend.h[shown], err[shown], marker="o", ms=3, ls=":" if raw else "-", lw=0.9, label=label)
+    ax.set_xlabel(f"h of {parameter}" + (" [s]" if parameter == "mbs.step" else " (L/N) [m]"))
+    ax.set_ylabel("|q - q*| / |q*|")
+    ax.set_title(f"{model}: convergence over {parameter} (dotted: raw contact-force peaks)", fontsize="medium")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize="x-small")
+    return save(ctx.fig_dir, f"convergence_{parameter.replace('.', '_')}", fig, cols,
+                f"{model}: relative distance of each quantity from its Richardson estimate against the resolution "
+                f"h ({parameter}); the CSV holds the values per level.")
+
+
+def force_notes(ctx: Context) -> dict[str, str]:
+    """Per force signal of section 2: how much its peak changes between the two finest levels of each study."""
+    notes: dict[str, list[str]] = {}
+    for model, parameter in convergence.STUDIES:
+        tr = trends(ctx, model, parameter)
+        if tr is None:
+            continue
+        values = convergence.levels(parameter, ctx.quick)
+        for trend in tr:
+            if "peak sheave" not in trend.quantity:
+                continue
+            signal = trend.quantity.replace("peak ", "").replace(", raw", "").replace(" [N]", "")
+            notes.setdefault(signal, []).append(
+                f"{model[0].upper()} {values[-2]:g}->{values[-1]:g} {parameter.split('.')[1]}: "
+                f"{100 * trend.finest_change:.2f} %")
+    return {k: "; ".join(v) for k, v in notes.items()}

@@ -1,0 +1,101 @@
+"""Section 2: the dynamic run of the scenario, both formulations on one grid."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from validation import filters, metrics
+from validation.cache import RunSpec
+from validation.compare import DynamicPair, common_dynamic
+from validation.sections import Section, Table
+from validation.sections.context import MODELS, Context
+from validation.sections.figures import maps, overlay, save
+
+KEY = "dynamic"
+#: Time rows of the space-time maps (figure and CSV), enough for the figure's pixels.
+MAP_ROWS = 300
+
+
+def spec(ctx: Context, model: str) -> RunSpec:
+    """The dynamic run of the scenario by one model."""
+    return RunSpec(model, "dynamic", ctx.scenario)
+
+
+def plan(ctx: Context) -> list[RunSpec]:
+    return [spec(ctx, m) for m in MODELS]
+
+
+def pair(ctx: Context) -> DynamicPair | None:
+    """Both dynamic runs on the common grid, None when one failed."""
+    a, b = (ctx.result(spec(ctx, m)) for m in MODELS)
+    if a is None or b is None:
+        return None
+    return common_dynamic(a, b, with_rocker=ctx.scenario.support.type == "rocker")
+
+
+def build(ctx: Context, force_convergence: dict[str, str] | None = None) -> Section:
+    """``force_convergence``: per force signal, a sentence on how converged its peak is."""
+    s = ctx.scenario
+    sec = Section(KEY, "2 Dynamic run", intro=(
+        f"The cabin ({s.cabin.load}, {s.cabin.mass:g} kg) enters at {s.cabin.position:g} m at {s.cabin.speed:g} m/s; "
+        f"{s.simulation.duration:g} s sampled every {s.simulation.output_step:g} s. Both runs are on the contract's "
+        "output grid t_k = k dt (asserted identical, not resampled). Deflections and the rocker angle are checked "
+        "as the largest difference over the larger peak. Contact forces are shown raw and low-pass filtered "
+        f"({filters.describe()}); only the filtered forces are checked, because raw penalty-contact peaks ring "
+        "and are not converged (see the convergence column of the peak table)."))
+    p = pair(ctx)
+    if p is None:
+        sec.checks += [ctx.failed(KEY, f"dynamic {m}", spec(ctx, m)) for m in MODELS
+                       if ctx.result(spec(ctx, m)) is None]
+        return sec
+    sec.checks += metrics.dynamic_checks(KEY, p, MODELS)
+    sec.figures += figures(ctx, p, "dyn")
+    sec.tables.append(peak_table(p, force_convergence or {}))
+    return sec
+
+
+def figures(ctx: Context, p: DynamicPair, prefix: str) -> list:
+    """One figure per compared signal (forces raw and filtered together) and the maps."""
+    refs = []
+    for sig in p.signals:
+        if sig.kind == "force":
+            continue
+        slug = f"{prefix}_{_slug(sig.name)}"
+        curves = {MODELS[0]: sig.a, MODELS[1]: sig.b}
+        cols = {"t": p.t, "cabin_x": p.cabin_x, f"{MODELS[0]}": sig.a, f"{MODELS[1]}": sig.b}
+        raw = None
+        scale, unit = (np.degrees(1.0), "deg") if sig.unit == "rad" else (1e-3, "kN") if sig.unit == "N" else (1.0, "m")
+        if sig.kind == "filtered force":
+            base = p.signal(sig.name.replace(", filtered", ""))
+            raw = {MODELS[0]: base.a, MODELS[1]: base.b}
+            cols |= {f"{MODELS[0]}_raw": base.a, f"{MODELS[1]}_raw": base.b}
+        fig = overlay(p.t, curves, f"{sig.name.replace(', filtered', '')} [{unit}]", sig.name, raw=raw, scale=scale)
+        refs.append(save(ctx.fig_dir, slug, fig, cols, f"{sig.name}: both formulations, difference below"
+                         + (" (of the filtered forces; raw forces drawn light)." if raw else ".")))
+    stride = max(1, len(p.t) // MAP_ROWS)  # the map is drawn (and stored) on every stride-th sample
+    t, a, b = p.t[::stride], p.map_a[::stride], p.map_b[::stride]
+    fig = maps(p.map_x, t, {MODELS[0]: a, MODELS[1]: b}, p.cabin_x[::stride])
+    cols = {"t": t} | {f"{m}_w_at_{x:g}": w[:, j] for m, w in zip(MODELS, (a, b)) for j, x in enumerate(p.map_x)}
+    refs.append(save(ctx.fig_dir, f"{prefix}_map", fig, cols,
+                     "Space-time deflection maps w(x, t) of both formulations and their difference; dotted: cabin "
+                     f"(every {stride}. output sample)."))
+    return refs
+
+
+def peak_table(p: DynamicPair, convergence: dict[str, str]) -> Table:
+    """Peaks with times, RMS and max differences, and the convergence note of force peaks."""
+    rows = []
+    for r in metrics.peak_rows(p):
+        factor = 1e3 if r["unit"] == "rad" else 1.0
+        unit = "mrad" if r["unit"] == "rad" else r["unit"]
+        rows.append([f"{r['signal']} [{unit}]", f"{r['peak_a'] * factor:.5g}", f"{r['t_peak_a']:.3f}",
+                     f"{r['peak_b'] * factor:.5g}", f"{r['t_peak_b']:.3f}", f"{r['rms_diff'] * factor:.3g}",
+                     f"{r['max_diff'] * factor:.3g}", f"{100 * r['max_diff_rel']:.2f} %",
+                     convergence.get(r["signal"], "")])
+    return Table("Peaks (largest magnitude, signed) and their times; RMS and max differences on the common grid.",
+                 ["signal", "peak G", "t G [s]", "peak M", "t M [s]", "RMS diff", "max diff", "max diff / peak",
+                  "peak convergence"], rows)
+
+
+def _slug(name: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in name).strip("_").replace("__", "_")

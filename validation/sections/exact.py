@@ -1,0 +1,162 @@
+"""Section 4: both formulations against exact string solutions."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from validation import exact, metrics
+from validation.cache import RunSpec
+from validation.scenario import Scenario, load_scenario
+from validation.sections import Section, Table
+from validation.sections.context import MODELS, Context, variant
+from validation.sections.figures import COLORS, save
+
+KEY = "exact"
+#: The seed's level-1 static cases: (cabin mass kg, position m, the seed's max deflection m or None).
+LEVEL1_CASES = ((400.0, 25.0, 0.35), (800.0, 25.0, 0.6), (400.0, 75.0, None))
+#: Free vibration for the frequencies: a weight leaves the bare string at the
+#: right anchor; the probe sits where the first modes all move (not a node).
+RELEASE = {"cabin.position": 96.0, "cabin.speed": 20.0, "output.probes": [37.0], "simulation.duration": 6.0}
+FIT_MODES, SHOWN_MODES = 12, 5
+
+
+def self_weight(ctx: Context) -> Scenario:
+    """The bare string without a cabin."""
+    return ctx.settle(variant(load_scenario("bare-string"), **{"cabin.load": "none"}))
+
+
+def level1(ctx: Context, mass: float, position: float) -> Scenario:
+    """A seed level-1 static case."""
+    return ctx.settle(variant(load_scenario("level1"), **{"cabin.mass": mass, "cabin.position": position}))
+
+
+def moving(ctx: Context) -> Scenario:
+    """The moving constant force on the bare string (counterweight anchor)."""
+    return ctx.settle(load_scenario("bare-string"))
+
+
+def release(ctx: Context) -> Scenario:
+    """A free vibration of the bare string after the weight has left."""
+    return ctx.settle(variant(load_scenario("bare-string"), **RELEASE))
+
+
+def plan(ctx: Context) -> list[RunSpec]:
+    specs = [RunSpec(m, "static", self_weight(ctx)) for m in MODELS]
+    specs += [RunSpec(m, "static", level1(ctx, mass, x)) for mass, x, _ in LEVEL1_CASES for m in MODELS]
+    specs += [RunSpec(m, "dynamic", s) for s in (moving(ctx), release(ctx)) for m in MODELS]
+    return specs
+
+
+def build(ctx: Context) -> Section:
+    sec = Section(KEY, "4 Exact solutions", intro=(
+        "Both formulations against closed-form solutions of the constant-tension string (validation.exact): "
+        "self-weight sag, the seed's level-1 static cases (two fixed sheaves at 50 m and 60 m, supports as "
+        "springs of the contact stiffness at the sheave tops), the string frequencies, and a constant force "
+        "crossing a bare string with a counterweight anchor (modal series; and the exact deflection under the "
+        "load w = -P v t / (S (1 + v/c)) until the wave reflected at the far anchor returns, t = 2 L / (c + v))."))
+    _statics(ctx, sec)
+    _frequencies(ctx, sec)
+    _moving_force(ctx, sec)
+    return sec
+
+
+def _statics(ctx: Context, sec: Section) -> None:
+    rows = []
+    cases = [("self-weight, bare string", self_weight(ctx), None)]
+    cases += [(f"level 1, {mass:g} kg at {x:g} m", level1(ctx, mass, x), seed) for mass, x, seed in LEVEL1_CASES]
+    for label, scenario, seed in cases:
+        for m in MODELS:
+            spec = RunSpec(m, "static", scenario)
+            r = ctx.result(spec)
+            if r is None:
+                sec.checks.append(ctx.failed(KEY, label, spec))
+                continue
+            sec.checks += metrics.exact_static_checks(KEY, f"{label} ({m})", scenario, r)
+            w_exact, _ = metrics.exact_static_solution(scenario, r.x)
+            rows.append([label, m, f"{r.max_sag:.5f}", f"{-np.min(w_exact):.5f}",
+                         f"{100 * (r.max_sag / -np.min(w_exact) - 1):+.3f} %", "" if seed is None else f"{seed:g}"])
+    sec.tables.append(Table("Static cases: max sag of each formulation against the exact string (and the seed's "
+                            "rounded value).", ["case", "model", "max sag [m]", "exact [m]", "difference",
+                                                "seed [m]"], rows))
+
+
+def _frequencies(ctx: Context, sec: Section) -> None:
+    s = release(ctx)
+    rope = s.rope
+    f_exact = exact.string_frequencies(np.arange(1, FIT_MODES + 1), rope.span, rope.tension, rope.mass_per_length,
+                                       rope.bending_stiffness)
+    rows = []
+    for m in MODELS:
+        spec = RunSpec(m, "dynamic", s)
+        r = ctx.result(spec)
+        if r is None:
+            sec.checks.append(ctx.failed(KEY, "frequencies", spec))
+            continue
+        free = r.t >= (rope.span - s.cabin.position) / s.cabin.speed + 0.1  # after the weight has left
+        fitted = metrics.fit_frequencies(r.t[free], r.probe_w[free, 0], f_exact * 1.01)[:SHOWN_MODES]
+        sec.checks += metrics.frequency_checks(KEY, s, m, fitted)
+        rows += [[m, str(n + 1), f"{f:.5f}", f"{fe:.5f}", f"{100 * (f / fe - 1):+.4f} %"]
+                 for n, (f, fe) in enumerate(zip(fitted, f_exact))]
+    sec.tables.append(Table(
+        f"String frequencies identified from the free vibration at x = {s.output.probes[0]:g} m after a weight "
+        f"has left the bare string (least-squares fit of {FIT_MODES} sinusoids, first {SHOWN_MODES} checked).",
+        ["model", "n", "f [Hz]", "exact [Hz]", "difference"], rows))
+
+
+def _moving_force(ctx: Context, sec: Section) -> None:
+    s = moving(ctx)
+    rope, cab = s.rope, s.cabin
+    force = cab.mass * s.simulation.gravity
+    t_ref = exact.first_reflection_time(rope.span, rope.tension, rope.mass_per_length, cab.speed)
+    runs = {}
+    for m in MODELS:
+        spec = RunSpec(m, "dynamic", s)
+        runs[m] = ctx.result(spec)
+        if runs[m] is None:
+            sec.checks.append(ctx.failed(KEY, "moving force", spec))
+            continue
+        sec.checks.append(metrics.under_load_check(KEY, s, runs[m]))
+        sec.checks += metrics.modal_series_checks(KEY, s, runs[m])
+    done = {m: r for m, r in runs.items() if r is not None}
+    if not done:
+        return
+    r0 = next(iter(done.values()))
+    keep = r0.t <= rope.span / cab.speed
+    t = r0.t[keep]
+    under = exact.moving_force_under_load(t, rope.tension, rope.mass_per_length, force, cab.speed)
+    modal = exact.moving_force_modal(np.concatenate([r0.probe_x, [0.0]]), t, rope.span, rope.tension,
+                                     rope.mass_per_length, force, cab.speed)
+    sec.figures.append(_figure(ctx, t, t_ref, under, modal[:, :-1], r0.probe_x, done, keep))
+
+
+def _figure(ctx, t, t_ref, under, modal, probe_x, runs, keep):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8, 6), layout="constrained")
+    top, mid, bottom = fig.subplots(3, 1, sharex=True, height_ratios=[2, 2, 1.2])
+    early = t <= t_ref
+    top.plot(t[early], under[early], color="k", lw=2.2, alpha=0.35, label="exact under load")
+    cols = {"t": t, "w_under_exact": np.where(early, under, np.nan)}
+    for i, x in enumerate(probe_x):
+        mid.plot(t, modal[:, i], color="k", lw=2.2, alpha=0.35, label="modal series" if i == 0 else None)
+        cols[f"w_at_{x:g}_modal"] = modal[:, i]
+    for k, (m, r) in enumerate(runs.items()):
+        ls = "-" if k == 0 else "--"
+        top.plot(t, r.rope_w_at_cabin[keep], color=COLORS[m], ls=ls, lw=1, label=m)
+        bottom.plot(t[early], r.rope_w_at_cabin[keep][early] - under[early], color=COLORS[m], ls=ls, lw=1, label=m)
+        cols[f"w_under_{m}"] = r.rope_w_at_cabin[keep]
+        for i, x in enumerate(probe_x):
+            mid.plot(t, r.probe_w[keep, i], color=COLORS[m], ls=ls, lw=1, label=m if i == 0 else None)
+            cols[f"w_at_{x:g}_{m}"] = r.probe_w[keep, i]
+    top.axvline(t_ref, color="grey", ls=":", lw=1)
+    top.set_ylabel("w under load [m]")
+    mid.set_ylabel("w at probes [m]")
+    bottom.set_ylabel("model - exact [m]", fontsize="small")
+    bottom.set_xlabel("t [s]")
+    top.set_title("Moving constant force on a bare string; dotted: first reflection 2L/(c+v)", fontsize="medium")
+    for ax in (top, mid, bottom):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="x-small")
+    return save(ctx.fig_dir, "exact_moving_force", fig, cols,
+                "Moving force: deflection under the load against the exact early-time solution, probes against the "
+                "modal series; model minus exact under the load below (until the first reflection).")

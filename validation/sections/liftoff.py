@@ -1,0 +1,96 @@
+"""Section 3: lift-off, every interval where a sheave carries no load."""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from validation import metrics
+from validation.cache import RunSpec
+from validation.results import LIFTOFF_FORCE, DynamicResult
+from validation.scenario import load_scenario
+from validation.sections import Section, Table
+from validation.sections.context import MODELS, Context
+from validation.sections.dynamic import spec as dynamic_spec
+from validation.sections.figures import COLORS, save
+
+KEY = "liftoff"
+#: Built-in scenario whose second sheave is lifted off by design.
+DEMO = "liftoff"
+
+
+def demo_spec(ctx: Context, model: str) -> RunSpec:
+    """The dynamic run of the built-in lift-off scenario."""
+    return RunSpec(model, "dynamic", ctx.settle(load_scenario(DEMO)))
+
+
+def plan(ctx: Context) -> list[RunSpec]:
+    if ctx.scenario.support.type == "none":
+        return []
+    return [demo_spec(ctx, m) for m in MODELS]
+
+
+def build(ctx: Context) -> Section:
+    sec = Section(KEY, "3 Lift-off", intro=(
+        f"A sheave is lifted off while its contact force is below {LIFTOFF_FORCE:g} N (penalty contact gives "
+        "exactly zero when the rope is clear). Intervals are bounded by the output samples around the unloaded "
+        "stretch."))
+    if ctx.scenario.support.type == "none":
+        sec.intro += " The scenario has no support, so there is nothing to lift off."
+        return sec
+    runs = {m: ctx.result(dynamic_spec(ctx, m)) for m in MODELS}
+    if all(runs.values()):
+        _report_runs(ctx, sec, runs, "scenario", ctx.scenario.name)
+    demo = {m: ctx.result(demo_spec(ctx, m)) for m in MODELS}
+    if not all(demo.values()):
+        sec.checks += [ctx.failed(KEY, "lift-off scenario", demo_spec(ctx, m)) for m in MODELS if demo[m] is None]
+        return sec
+    sec.notes = (f"**Detector check on the built-in `{DEMO}` scenario:** its second sheave is 0.3 m below the anchor "
+                 "line, so the rope rests on it only while the 800 kg weight is near (about 46 m to 87 m). Both "
+                 "formulations must find the same intervals; these are expected lift-offs, not warnings about the "
+                 "validated scenario.")
+    sec.checks += metrics.liftoff_agreement(KEY, demo["galerkin"], demo["mbs"])
+    _report_runs(ctx, sec, demo, "demo", DEMO, warn=False)
+    return sec
+
+
+def _report_runs(ctx: Context, sec: Section, runs: dict[str, DynamicResult], slug: str, name: str,
+                 warn: bool = True) -> None:
+    rows = []
+    for m, r in runs.items():
+        lifted = metrics.static_liftoff(r.static)
+        for row in metrics.liftoff_summary(r):
+            spans = ", ".join(f"{a:.3f}-{b:.3f} s" for a, b in row["intervals"]) or "none"
+            rows.append([m, str(row["sheave"]), spans, f"{row['min_force']:.1f}", f"{row['t_min']:.3f}",
+                         f"{row['cabin_x_min']:.2f}", "yes" if row["sheave"] in lifted else "no"])
+            if warn and (row["intervals"] or row["sheave"] in lifted):
+                sec.warnings.append(
+                    f"LIFT-OFF ({name}, {m}): sheave {row['sheave']} carries no load during {spans}"
+                    + (" and in the static equilibrium" if row["sheave"] in lifted else "")
+                    + f"; smallest load {row['min_force']:.1f} N at t = {row['t_min']:.3f} s, cabin at "
+                    f"{row['cabin_x_min']:.2f} m.")
+    sec.tables.append(Table(f"Lift-off intervals and smallest sheave load, scenario `{name}`.",
+                            ["model", "sheave", "lift-off intervals", "min load [N]", "at t [s]", "cabin x [m]",
+                             "lifted in static"], rows))
+    sec.figures.append(_figure(ctx, runs, slug, name))
+
+
+def _figure(ctx: Context, runs: dict[str, DynamicResult], slug: str, name: str):
+    r0 = next(iter(runs.values()))
+    n = r0.sheave_forces.shape[1]
+    fig = Figure(figsize=(8, 2.2 * n), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(n, 1, sharex=True))
+    cols = {"t": r0.t, "cabin_x": r0.cabin_x}
+    for i, ax in enumerate(axes):
+        for k, (m, r) in enumerate(runs.items()):
+            ax.plot(r.t, r.sheave_forces[:, i] / 1e3, color=COLORS[m], lw=0.9, ls="-" if k == 0 else "--", label=m)
+            for a, b in metrics.liftoff_summary(r)[i]["intervals"]:
+                ax.axvspan(a, max(b, a + 0.5 * (r.t[1] - r.t[0])), color=COLORS[m], alpha=0.15)
+            cols[f"sheave{i + 1}_force_{m}"] = r.sheave_forces[:, i]
+        ax.set_ylabel(f"sheave {i + 1} [kN]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="x-small")
+    axes[0].set_title(f"Sheave contact forces, `{name}`; shaded: lift-off intervals", fontsize="medium")
+    axes[-1].set_xlabel("t [s]")
+    return save(ctx.fig_dir, f"liftoff_{slug}", fig, cols,
+                f"Sheave forces of both formulations in `{name}`, lift-off intervals shaded per formulation.")

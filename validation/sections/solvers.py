@@ -1,0 +1,70 @@
+"""Section 6: solver cross-checks (the seed's ode45 / ode15s study), both formulations."""
+
+from __future__ import annotations
+
+from validation import metrics, tolerances
+from validation.cache import RunSpec
+from validation.compare import common_dynamic
+from validation.scenario import MBS_INTEGRATORS
+from validation.sections import Section, Table
+from validation.sections.context import Context, variant
+from validation.sections.figures import overlay, save
+
+KEY = "solvers"
+#: Strict tolerances of the "default against strict" comparisons.
+STRICT = {"galerkin": {"galerkin.rtol": 1.0e-8, "galerkin.atol": 1.0e-11}, "mbs": {"mbs.newton_rtol": 1.0e-8}}
+EXPLICIT = ("RK45", "DOP853", "LSODA")
+
+
+def comparisons(ctx: Context) -> list[tuple[str, str, dict, dict]]:
+    """(model, label, overrides A, overrides B) of every cross-check."""
+    g = ctx.scenario.galerkin
+    explicit = g.solver if g.solver in EXPLICIT else "RK45"
+    out = [("galerkin", f"explicit {explicit} against implicit BDF (ode45 / ode15s)",
+            {"galerkin.solver": explicit}, {"galerkin.solver": "BDF"}),
+           ("galerkin", f"{g.solver}: rtol {g.rtol:g} against strict rtol 1e-8", {}, STRICT["galerkin"])]
+    m = ctx.scenario.mbs
+    others = [i for i in MBS_INTEGRATORS if i != m.integrator]
+    out += [("mbs", f"{m.integrator} against {i}", {}, {"mbs.integrator": i}) for i in others]
+    out.append(("mbs", f"Newton rtol {m.newton_rtol:g} against strict 1e-8", {}, STRICT["mbs"]))
+    return out
+
+
+def _spec(ctx: Context, model: str, overrides: dict) -> RunSpec:
+    return RunSpec(model, "dynamic", variant(ctx.scenario, **overrides))
+
+
+def plan(ctx: Context) -> list[RunSpec]:
+    return [_spec(ctx, model, o) for model, _, a, b in comparisons(ctx) for o in (a, b)]
+
+
+def build(ctx: Context) -> Section:
+    sec = Section(KEY, "6 Solvers", intro=(
+        "The same equations integrated twice: an explicit against an implicit method, and the default against "
+        f"strict tolerances, for each formulation. Every signal (filtered forces included) must agree within "
+        f"{100 * tolerances.SOLVER_REL:g} % of its peak. The multibody formulation offers the implicit integrators "
+        f"{', '.join(MBS_INTEGRATORS)} only (an explicit scheme would need steps below the axial wave's "
+        "1e-4 s), so its check pairs two implicit schemes."))
+    rocker = ctx.scenario.support.type == "rocker"
+    rows = []
+    for k, (model, label, oa, ob) in enumerate(comparisons(ctx)):
+        sa, sb = _spec(ctx, model, oa), _spec(ctx, model, ob)
+        a, b = ctx.result(sa), ctx.result(sb)
+        if a is None or b is None:
+            sec.checks.append(ctx.failed(KEY, f"{model} {label}", sa if a is None else sb))
+            continue
+        pair = common_dynamic(a, b, rocker)
+        sec.checks += metrics.dynamic_checks(KEY, pair, (f"{model} A", f"{model} B"), label=f"{model}, {label}",
+                                             tolerance=tolerances.SOLVER_REL)
+        worst = max(metrics.peak_rows(pair), key=lambda r: r["max_diff_rel"] if "raw" not in r["signal"] else 0)
+        rows.append([model, label, f"{a.wall_time_s:.2f}", f"{b.wall_time_s:.2f}", worst["signal"],
+                     f"{100 * worst['max_diff_rel']:.4f} %"])
+        sig = pair.signal("w under cabin")
+        fig = overlay(pair.t, {f"{model} A": sig.a, f"{model} B": sig.b}, "w under cabin [m]", f"{model}: {label}")
+        sec.figures.append(save(ctx.fig_dir, f"solvers_{k}", fig, {"t": pair.t, "a": sig.a, "b": sig.b},
+                                f"{model}, {label}: deflection under the cabin (A = first, B = second); "
+                                "difference below."))
+    sec.tables.append(Table("Solver cross-checks: wall times and the largest difference over all signals "
+                            "(raw forces excluded).", ["model", "comparison (A against B)", "wall A [s]",
+                                                       "wall B [s]", "worst signal", "max diff / peak"], rows))
+    return sec

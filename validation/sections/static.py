@@ -1,0 +1,152 @@
+"""Section 1: static equilibrium, cabin at its position and along the span."""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from validation import metrics
+from validation.cache import RunSpec
+from validation.compare import common_static
+from validation.sections import Section, Table
+from validation.sections.context import MODELS, Context, variant
+from validation.sections.figures import COLORS, overlay, save
+
+KEY = "static"
+#: Cabin positions of the static sweep as fractions of the span (the
+#: scenario's own position comes first); chosen off the usual sheave places.
+SWEEP = (0.1, 0.25, 0.4, 0.55, 0.7, 0.9)
+
+
+def positions(ctx: Context) -> list[float]:
+    """Cabin positions of the static comparison, m."""
+    s = ctx.scenario
+    if s.cabin.load == "none":
+        return [s.cabin.position]
+    sweep = [round(f * s.rope.span, 6) for f in (SWEEP[::2] if ctx.quick else SWEEP)]
+    return [s.cabin.position] + [p for p in sweep if abs(p - s.cabin.position) > 1e-9]
+
+
+def spec(ctx: Context, model: str, position: float) -> RunSpec:
+    """The static run of one model with the cabin at ``position``."""
+    return RunSpec(model, "static", variant(ctx.scenario, **{"cabin.position": position}))
+
+
+def plan(ctx: Context) -> list[RunSpec]:
+    return [spec(ctx, m, p) for p in positions(ctx) for m in MODELS]
+
+
+def build(ctx: Context) -> Section:
+    sec = Section(KEY, "1 Static equilibrium", intro=(
+        "Static equilibrium of both formulations with the cabin at the scenario's position and at "
+        f"{len(positions(ctx)) - 1} more positions along the span (cabin as a point weight m g; the oscillator "
+        "spring carries the same weight statically). Deflection lines are compared on the union of both x "
+        "grids; sheave forces relative to the total support load, rocker angles relative to the largest angle "
+        "of the sweep."))
+    rocker = ctx.scenario.support.type == "rocker"
+    pairs = {}
+    for p in positions(ctx):
+        a, b = (ctx.result(spec(ctx, m, p)) for m in MODELS)
+        if a is None or b is None:
+            bad = spec(ctx, MODELS[0] if a is None else MODELS[1], p)
+            sec.checks.append(ctx.failed(KEY, f"static, cabin at {p:g} m", bad))
+            continue
+        pairs[p] = (a, b)
+    if not pairs:
+        return sec
+    scale = max(abs(r.rocker_angle) for pair in pairs.values() for r in pair)
+    for p, (a, b) in pairs.items():
+        label = _label(ctx, p)
+        sec.checks += metrics.static_checks(KEY, label, a, b, rocker_scale=scale, with_rocker=rocker)
+        if rocker:
+            sec.checks += [metrics.rocker_moment_check(KEY, label, variant(ctx.scenario, **{"cabin.position": p}), r)
+                           for r in (a, b)]
+    first = next(iter(pairs))
+    pair = common_static(*pairs[first])
+    fig = overlay(pair.x, {m: w for m, w in zip(MODELS, (pair.w_a, pair.w_b))}, "w [m]",
+                  f"Static deflection, {_label(ctx, first)}", xlabel="x [m]")
+    sec.figures.append(save(ctx.fig_dir, "static_line", fig, {"x": pair.x, "w_galerkin": pair.w_a,
+                                                             "w_mbs": pair.w_b},
+                            f"Static deflection lines, {_label(ctx, first)}; difference below."))
+    if len(pairs) > 1:
+        sec.figures.append(_sweep_lines(ctx, pairs))
+        sec.figures.append(_sweep_scalars(ctx, pairs, rocker))
+    sec.tables.append(_table(ctx, pairs, rocker))
+    return sec
+
+
+def _label(ctx: Context, p: float) -> str:
+    return "no cabin" if ctx.scenario.cabin.load == "none" else f"cabin at {p:g} m"
+
+
+def _sweep_lines(ctx: Context, pairs: dict) -> object:
+    fig = Figure(figsize=(8, 4.6), layout="constrained")
+    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=[3, 1.3])
+    cols: dict[str, np.ndarray] = {}
+    x = np.linspace(0.0, ctx.scenario.rope.span, 1001)
+    cols["x"] = x
+    for p, (a, b) in pairs.items():
+        pair = common_static(a, b)
+        wa, wb = np.interp(x, pair.x, pair.w_a), np.interp(x, pair.x, pair.w_b)
+        line, = top.plot(x, wa, lw=1.1, label=f"{p:g} m")
+        top.plot(x, wb, lw=1.1, ls="--", color=line.get_color())
+        bottom.plot(pair.x, pair.w_a - pair.w_b, lw=0.8, color=line.get_color())
+        cols[f"w_galerkin_cabin_{p:g}"], cols[f"w_mbs_cabin_{p:g}"] = wa, wb
+    top.set_ylabel("w [m]")
+    top.set_title("Static deflection for each cabin position (galerkin solid, mbs dashed)", fontsize="medium")
+    top.legend(fontsize="x-small", ncol=4, title="cabin at", title_fontsize="x-small")
+    bottom.set_ylabel("galerkin - mbs [m]", fontsize="small")
+    bottom.set_xlabel("x [m]")
+    for ax in (top, bottom):
+        ax.grid(True, alpha=0.3)
+    return save(ctx.fig_dir, "static_sweep_lines", fig, cols,
+                "Static deflection lines for every cabin position, both formulations; differences below.")
+
+
+def _sweep_scalars(ctx: Context, pairs: dict, rocker: bool) -> object:
+    ps = np.array(list(pairs))
+    order = np.argsort(ps)
+    nsheaves = len(next(iter(pairs.values()))[0].sheave_forces)
+    rows = 2 + (1 if rocker else 0)
+    fig = Figure(figsize=(8, 2.3 * rows), layout="constrained")
+    axes = fig.subplots(rows, 1, sharex=True)
+    cols = {"cabin_x": ps[order]}
+    for k, m in enumerate(MODELS):
+        res = [pairs[p][k] for p in ps[order]]
+        style = dict(color=COLORS[m], marker="o" if k == 0 else "x", ls="-" if k == 0 else "--", label=m)
+        sag = np.array([r.max_sag for r in res])
+        axes[0].plot(ps[order], sag, **style)
+        cols[f"max_sag_{m}"] = sag
+        if rocker:
+            phi = np.array([r.rocker_angle for r in res])
+            axes[1].plot(ps[order], np.degrees(phi), **style)
+            cols[f"rocker_angle_{m}"] = phi
+        for i in range(nsheaves):
+            f = np.array([r.sheave_forces[i] for r in res])
+            axes[-1].plot(ps[order], f / 1e3, **(style | {"label": f"{m} sheave {i + 1}"}),
+                          alpha=1.0 if i == 0 else 0.6)
+            cols[f"sheave{i + 1}_force_{m}"] = f
+    axes[0].set_ylabel("max sag [m]")
+    if rocker:
+        axes[1].set_ylabel("rocker angle [deg]")
+    axes[-1].set_ylabel("sheave force [kN]")
+    axes[-1].set_xlabel("cabin position [m]")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="x-small", ncol=2)
+    return save(ctx.fig_dir, "static_sweep_scalars", fig, cols,
+                "Max sag, rocker angle and sheave forces against the cabin position, both formulations.")
+
+
+def _table(ctx: Context, pairs: dict, rocker: bool) -> Table:
+    nsheaves = len(next(iter(pairs.values()))[0].sheave_forces)
+    header = ["cabin x [m]", "max sag G [m]", "max sag M [m]"]
+    header += ["phi G [mrad]", "phi M [mrad]"] if rocker else []
+    header += [f"F{i + 1} {m[0].upper()} [N]" for i in range(nsheaves) for m in MODELS]
+    rows = []
+    for p, (a, b) in pairs.items():
+        row = [f"{p:g}", f"{a.max_sag:.5f}", f"{b.max_sag:.5f}"]
+        row += [f"{a.rocker_angle * 1e3:.4f}", f"{b.rocker_angle * 1e3:.4f}"] if rocker else []
+        row += [f"{r.sheave_forces[i]:.1f}" for i in range(nsheaves) for r in (a, b)]
+        rows.append(row)
+    return Table("Static results per cabin position (G = galerkin, M = mbs).", header, rows)

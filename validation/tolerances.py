@@ -1,0 +1,77 @@
+"""Every tolerance of the validation in one place, each with the reason for it.
+
+Relative tolerances are fractions (0.01 = 1 %). "Of the larger peak" means
+the largest difference over the run divided by the larger of the two peak
+magnitudes, so a signal crossing zero does not blow the ratio up.
+"""
+
+from __future__ import annotations
+
+#: Static deflection lines, max sag, rocker angle and sheave forces, formulation
+#: against formulation and against the exact string. The issue's target: a
+#: 1 % error in sag is 3.5 mm on the seed's 0.35 m, the size of a contact
+#: penetration, so anything larger is a modelling or convergence error.
+STATIC_REL = 0.01
+
+#: Rocker angles near zero (cabin above the pivot) are compared relative to the
+#: largest |angle| over the static positions, not to their own tiny value; the
+#: 1 % target then reads "1 % of the angle range the rocker actually covers".
+ROCKER_SCALE_FLOOR_RAD = 1.0e-4
+
+#: Sheave forces of a lifted sheave are zero: they are compared relative to the
+#: total support load (sum of the sheave forces), with the same 1 % target.
+FORCE_REL = 0.01
+
+#: Dynamic deflection (under the cabin, at the probes) and rocker angle: the
+#: largest difference on the common time grid over the larger peak. 3 % is the
+#: issue's target: penalty contact and rope elasticity make phase errors of a
+#: few output steps unavoidable at 20 m/s.
+DYNAMIC_REL = 0.03
+
+#: Low-pass filtered sheave forces, largest difference over the larger peak.
+#: Raw penalty-contact peaks ring at hundreds of hertz and move +-10 % with
+#: element size and step; filtered at 20 Hz they converge within 1..3 %, so 5 %
+#: separates a real disagreement from the residual ringing.
+FILTERED_FORCE_REL = 0.05
+
+#: The moving constant force on a bare string (modal series and the exact
+#: deflection under the load before the first reflection): the issue's 0.5 %.
+MOVING_FORCE_REL = 0.005
+
+#: String frequencies against n c / (2 L) (with EI): both models discretise a
+#: smooth eigenproblem, the lowest modes converge fast; 0.5 % is far above the
+#: discretisation error of the first five modes and below any modelling error.
+FREQUENCY_REL = 0.005
+
+#: Solver cross-checks (explicit against implicit, default against strict
+#: tolerances): the same equations integrated twice. With rtol 1e-6 the global
+#: error is of order 1e-5 of the peak; contact switching adds event-timing
+#: errors, so 0.5 % of the peak flags a solver problem without false alarms.
+SOLVER_REL = 0.005
+
+#: Convergence: each formulation's default setting must be within this of its
+#: own Richardson estimate of the converged value (for sag, angle, filtered
+#: forces and the dynamic deflection under the cabin). Half the cross-model
+#: targets, so discretisation cannot use up the agreement budget alone.
+CONVERGED_REL = 0.005
+
+#: The rocker's static moment balance of the vertical sheave forces, relative
+#: to the moment F_max a of one sheave force: exact for point contact; circle
+#: contact tilts each force by the rope's slope (~0.01), whose horizontal part
+#: has the lever d + R, about 0.1 % of F a. 0.5 % still catches a wrong lever
+#: or sign (errors of order 100 %).
+MOMENT_REL = 0.005
+
+#: Cut-off of the zero-phase low-pass filter for contact forces, Hz: above the
+#: rope modes that carry the load transfer (the first ~10 string modes, below
+#: 9 Hz) and below the penalty-contact ringing (sheave on 1e6 N/m: ~25 Hz and up).
+FORCE_FILTER_HZ = 20.0
+
+#: Order of the Butterworth low-pass filter (applied forward and backward,
+#: so the effective order doubles and the phase is zero).
+FORCE_FILTER_ORDER = 4
+
+#: Lift-off detection across formulations: the start and end times of matching
+#: lift-off intervals may differ by this much, s (0.05 s = 1 m of cabin travel
+#: at 20 m/s, the resolution of a contact gap of a few millimetres).
+LIFTOFF_TIME_S = 0.05
