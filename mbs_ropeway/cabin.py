@@ -32,6 +32,8 @@ class CabinItems:
     """ObjectJointSliding2D carriage-rope."""
     drive: int
     """CoordinateConstraint on the carriage x."""
+    park: int
+    """CoordinateConstraint on the carriage y, active once the cabin has left."""
     x0: float
     """Start position, m."""
 
@@ -55,12 +57,14 @@ def add_cabin(mbs, scenario: Scenario, ground_coordinate, rope: RopeItems, y0: f
     joint = _add_sliding_joint(mbs, marker, rope, x0)
     drive = mbs.AddObject(ei.CoordinateConstraint(
         markerNumbers=[ground_coordinate, coordinate_marker(mbs, carriage, 0)]))
+    park = mbs.AddObject(ei.CoordinateConstraint(
+        markerNumbers=[ground_coordinate, coordinate_marker(mbs, carriage, 1)], activeConnector=False))
     sprung = None
     if cabin.load == "oscillator":
         sprung = _add_sprung_mass(mbs, scenario, carriage, x0, y0)
     else:  # the carriage carries the weight (its own weight would be m g too for "mass")
         mbs.AddLoad(ei.LoadForceVector(markerNumber=marker, loadVector=[0.0, -weight, 0.0]))
-    return CabinItems(carriage, sprung, joint, drive, x0)
+    return CabinItems(carriage, sprung, joint, drive, park, x0)
 
 
 def _add_sliding_joint(mbs, marker, rope: RopeItems, x0: float):

@@ -9,6 +9,11 @@ from mbs_ropeway import geometry, rope as rope_module
 from mbs_ropeway.model import System
 
 OVT = exu.OutputVariableType
+#: Exudyn 1.13.6's static solver returns constraint forces (Lagrange
+#: multipliers) with the opposite sign of its dynamic solver; values read
+#: after a static solve are multiplied by this to the dynamic convention
+#: (tests/mbs_ropeway/test_static.py holds static against t = 0 of a run).
+STATIC_SIGN = -1.0
 
 
 def element_ends(system: System) -> tuple[np.ndarray, np.ndarray]:
@@ -38,18 +43,19 @@ def support_state(system: System) -> tuple[float, np.ndarray]:
 
 
 def anchor_forces(system: System) -> dict[str, float]:
-    """Horizontal tension and anchor tensions now, N (from the anchors' reactions)."""
+    """Horizontal tension and anchor tensions after a static solve, N."""
     rope = system.scenario.rope
-    force = {k: float(system.mbs.GetObjectOutput(o, OVT.Force)) for k, o in system.rope.anchor_constraints.items()}
+    force = {k: STATIC_SIGN * float(system.mbs.GetObjectOutput(o, OVT.Force))
+             for k, o in system.rope.anchor_constraints.items()}
     return anchor_summary(force, rope.tension)
 
 
 def anchor_summary(force: dict, tension: float) -> dict:
-    """Tensions from the anchor constraint forces (the constraint's force is
-    minus the rope's pull on the anchor); works on scalars and arrays."""
-    right_x = force["right_x"] if "right_x" in force else tension
+    """Tensions from the anchor constraint forces (dynamic-solver sign);
+    works on scalars and arrays."""
+    right_x = -force["right_x"] if "right_x" in force else tension
     return {
-        "horizontal_tension_left_N": -force["left_x"],
+        "horizontal_tension_left_N": force["left_x"],
         "horizontal_tension_right_N": right_x,
         "anchor_tension_left_N": np.hypot(force["left_x"], force["left_y"]),
         "anchor_tension_right_N": np.hypot(right_x, force["right_y"]),
@@ -58,5 +64,5 @@ def anchor_summary(force: dict, tension: float) -> dict:
 
 def cabin_force(joint_force: np.ndarray) -> np.ndarray:
     """Cabin's force on the rope, N, down positive, from the sliding joint's
-    force vector (Exudyn's sign: the force on the carriage's marker side)."""
-    return -np.asarray(joint_force)[..., 1]
+    force vector (dynamic-solver sign)."""
+    return np.asarray(joint_force)[..., 1]

@@ -90,6 +90,14 @@ def solve_dynamic(mbs, ss, integrator: str) -> str:
     return _call(lambda: mbs.SolveDynamic(ss, solverType=solver_type), f"{integrator} integrator")
 
 
+def statistics(mbs) -> dict:
+    """Newton and Jacobian counts of the last dynamic solve (when Exudyn kept them)."""
+    solver = mbs.sys.get("dynamicSolver") if hasattr(mbs, "sys") else None
+    counts = getattr(solver, "it", None)
+    names = ("newtonStepsCount", "newtonJacobiCount", "rejectedModifiedNewtonSteps", "discontinuousIterationsCount")
+    return {name: int(getattr(counts, name)) for name in names if hasattr(counts, name)}
+
+
 def _call(run: Callable[[], bool], what: str) -> str:
     with _captured() as text:
         try:

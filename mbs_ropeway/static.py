@@ -9,7 +9,7 @@ import time
 import exudyn as exu
 import numpy as np
 
-from mbs_ropeway import readout, shape, solvers
+from mbs_ropeway import geometry, readout, shape, solvers
 from mbs_ropeway.model import System, build
 from mbs_ropeway.rope import set_prestrain
 from validation.errors import ScenarioError, SolverError
@@ -115,14 +115,12 @@ def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
     scenario = system.scenario
     ends = readout.element_ends(system)
     angle, centres = readout.support_state(system)
-    from mbs_ropeway import geometry
-
     points = geometry.contact_points(scenario.support, centres, angle)
     cabin_x, cabin_force = np.nan, 0.0
     extra_x = list(points[:, 0])
     if system.cabin is not None:
         cabin_x = system.cabin.x0
-        joint = np.asarray(system.mbs.GetObjectOutput(system.cabin.joint, exu.OutputVariableType.Force))
+        joint = readout.STATIC_SIGN * np.asarray(system.mbs.GetObjectOutput(system.cabin.joint, exu.OutputVariableType.Force))
         cabin_force = float(readout.cabin_force(joint))
         extra_x.append(cabin_x)
     x = static_grid(scenario, extra_x)

@@ -1,0 +1,103 @@
+"""The dynamic run: from the static equilibrium, carriage driven at cabin.speed.
+
+The run is one Exudyn solve, or two when the cabin reaches the right anchor
+before the end: the first ends on the last step with the carriage still on
+the rope, then the sliding joint is switched off, the carriage parked and
+the rope runs on alone.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import exudyn as exu
+import numpy as np
+
+from mbs_ropeway import extract, solvers
+from mbs_ropeway.model import System, build
+from mbs_ropeway.static import equilibrate, restart_from_current, static_result
+from validation.results import DynamicResult, output_times
+from validation.scenario import Scenario
+
+
+def simulate(scenario: Scenario, progress=None) -> DynamicResult:
+    """Static equilibrium, then the dynamic run (contract of validation.results)."""
+    start = time.perf_counter()
+    system = build(scenario)
+    info = equilibrate(system)
+    static = static_result(system, time.perf_counter() - start, info)
+    _start_motion(system)
+    if progress is not None:
+        system.mbs.SetPreStepUserFunction(lambda mbs, t: progress(t) or True)
+    leave = _leave_step_time(scenario)
+    records, stats = [], []
+    segments = [(0.0, min(leave, scenario.simulation.duration))]
+    if leave < scenario.simulation.duration - 0.5 * scenario.mbs.step:
+        segments.append((leave, scenario.simulation.duration))
+    for k, (t0, t1) in enumerate(segments):
+        if k == 1:
+            _release_cabin(system)
+        stats.append(_run(system, t0, t1))
+        records.append(extract.sensor_records(system))
+    signals = extract.dynamic_signals(system, records, output_times(scenario), leave)
+    solver = {"name": f"exudyn {scenario.mbs.integrator}", "step_s": scenario.mbs.step,
+              "elements": scenario.mbs.elements, "spectral_radius": scenario.mbs.spectral_radius,
+              "newton_rtol": scenario.mbs.newton_rtol, "segments": stats, "exudyn_version": exu.__version__}
+    return DynamicResult(model="mbs", static=static, wall_time_s=time.perf_counter() - start, solver=solver,
+                         **signals)
+
+
+def _leave_step_time(scenario: Scenario) -> float:
+    """Time of the last step with the carriage on the rope, s (inf if it stays)."""
+    cabin = scenario.cabin
+    if cabin.load == "none" or cabin.position >= scenario.rope.span:
+        return 0.0 if cabin.load != "none" else math.inf
+    if cabin.speed <= 0:
+        return math.inf
+    h = scenario.mbs.step
+    return math.floor((scenario.rope.span - cabin.position) / cabin.speed / h + 1e-9) * h
+
+
+def _start_motion(system: System) -> None:
+    """Static state as the initial state; carriage (and sprung cabin) moving
+    at cabin.speed along the static rope; the drive switched to dx/dt = v."""
+    mbs, cabin = system.mbs, system.cabin
+    restart_from_current(mbs)
+    if cabin is None:
+        return
+    speed = system.scenario.cabin.speed
+    velocities = np.zeros(mbs.systemData.ODE2Size())
+    slope = extract.rope_slope_at(system, cabin.x0)
+    first = mbs.GetNodeODE2Index(cabin.carriage)
+    velocities[first:first + 2] = [speed, speed * slope]
+    if cabin.cabin is not None:
+        first = mbs.GetNodeODE2Index(cabin.cabin)
+        velocities[first] = speed
+    mbs.systemData.SetODE2Coordinates_t(velocities, exu.ConfigurationType.Initial)
+    mbs.SetObjectParameter(cabin.drive, "velocityLevel", True)
+    mbs.SetObjectParameter(cabin.drive, "offset", float(speed))
+
+
+def _release_cabin(system: System) -> None:
+    """The cabin has left: joint off, carriage held where it is, loads kept."""
+    mbs, cabin = system.mbs, system.cabin
+    data = mbs.systemData
+    for kind in ("ODE2", "ODE2_t"):
+        getter = data.GetODE2Coordinates if kind == "ODE2" else data.GetODE2Coordinates_t
+        setter = data.SetODE2Coordinates if kind == "ODE2" else data.SetODE2Coordinates_t
+        setter(getter(), exu.ConfigurationType.Initial)
+    data.SetDataCoordinates(data.GetDataCoordinates(), exu.ConfigurationType.Initial)
+    mbs.SetObjectParameter(cabin.joint, "activeConnector", False)
+    y_now = float(mbs.GetNodeOutput(cabin.carriage, exu.OutputVariableType.Coordinates)[1])
+    mbs.SetObjectParameter(cabin.park, "offset", y_now)
+    mbs.SetObjectParameter(cabin.park, "activeConnector", True)
+
+
+def _run(system: System, t0: float, t1: float) -> dict:
+    """One dynamic solve from t0 to t1; returns its statistics."""
+    settings = system.scenario.mbs
+    ss = solvers.dynamic_settings(settings, t0, t1, write_period=settings.step)
+    solvers.solve_dynamic(system.mbs, ss, settings.integrator)
+    return {"t_start": t0, "t_end": t1, "steps": round((t1 - t0) / settings.step),
+            **solvers.statistics(system.mbs)}

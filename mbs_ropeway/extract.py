@@ -1,0 +1,139 @@
+"""Signals of a dynamic run on the output grids, from Exudyn's sensors."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mbs_ropeway import readout, shape
+from mbs_ropeway.model import System
+from mbs_ropeway.rope import element_ends
+from validation.errors import SolverError
+from validation.results import map_grid
+
+
+def rope_slope_at(system: System, x: float) -> float:
+    """Slope dw/dx of the rope now at ``x`` (numerical, over 1 mm)."""
+    ends = readout.element_ends(system)
+    w = shape.deflection(ends, system.rope.lengths, system.rope.x_ref, np.array([x, x + 1e-3]))
+    return float((w[1] - w[0]) / 1e-3)
+
+
+def sensor_records(system: System) -> dict:
+    """Every sensor's stored rows [t, values...] of the last solve."""
+    get = system.mbs.GetSensorStoredData
+
+    def walk(item):
+        if isinstance(item, dict):
+            return {k: walk(v) for k, v in item.items()}
+        if isinstance(item, list):
+            return [walk(v) for v in item]
+        return np.array(get(item))
+
+    return walk(system.sensors)
+
+
+def _on_grid(records: list[dict], times: np.ndarray, leave: float) -> tuple[list[dict], np.ndarray]:
+    """Rows of each segment's records at the output times it covers; and the
+    mask of output times after the cabin left."""
+    step = times[1] - times[0] if len(times) > 1 else 1.0
+    picked, covered = [], np.zeros(len(times), dtype=bool)
+    for k, record in enumerate(records):
+        t = record["rope_nodes"][0][:, 0]
+        index = np.rint(t / step).astype(int)
+        on = (np.abs(t - index * step) < 1e-6 * step) & (index < len(times)) & ~covered[np.clip(index, 0, len(times) - 1)]
+        rows = {}
+        for i, row in zip(index[on], np.flatnonzero(on)):
+            rows.setdefault(i, row)  # the first row at a time (a restart repeats it)
+        keep = np.array(sorted(rows.values()), dtype=int)
+        covered[sorted(rows)] = True
+        picked.append(_select(record, keep))
+    if not covered.all():
+        raise SolverError(f"Exudyn stored no sensor data at {np.count_nonzero(~covered)} output times")
+    return picked, times > leave + 1e-9
+
+
+def _select(item, rows: np.ndarray):
+    if isinstance(item, dict):
+        return {k: _select(v, rows) for k, v in item.items()}
+    if isinstance(item, list):
+        return [_select(v, rows) for v in item]
+    return item[rows, 1:]
+
+
+def _join(items: list):
+    """Concatenate per-segment sensor values along time."""
+    first = items[0]
+    if isinstance(first, dict):
+        return {k: _join([it[k] for it in items]) for k in first}
+    if isinstance(first, list):
+        return [_join([it[i] for it in items]) for i in range(len(first))]
+    return np.concatenate(items, axis=0)
+
+
+def dynamic_signals(system: System, records: list[dict], times: np.ndarray, leave: float) -> dict:
+    """The DynamicResult arrays (all but static, wall time and solver)."""
+    scenario = system.scenario
+    picked, gone = _on_grid(records, times, leave)
+    data = _join(picked)
+    q = np.stack(data["rope_nodes"], axis=1)  # (time, nodes, 4)
+    ends = element_ends(q, system.rope)
+    rope = system.rope
+    probes = np.asarray(scenario.output.probes, dtype=float)
+    x_map = map_grid(scenario)
+    signals = {
+        "t": times,
+        "probe_x": probes,
+        "probe_w": shape.deflection(ends, rope.lengths, rope.x_ref, probes) if len(probes) else np.zeros((len(times), 0)),
+        "map_x": x_map,
+        "map_w": shape.deflection(ends, rope.lengths, rope.x_ref, x_map),
+        "sheave_forces": _sheave_forces(data["contacts"], len(times)),
+        "rocker_angle": data["support_nodes"][0][:, 2] if scenario.support.type == "rocker" else np.zeros(len(times)),
+    }
+    signals.update(_cabin_signals(system, data, gone))
+    anchors = readout.anchor_summary(data["anchors"] | {}, scenario.rope.tension)
+    signals["extra"] = {k: np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), times.shape).copy()
+                        for k, v in anchors.items()}
+    signals["extra"]["cabin_rope_force_N"] = signals["cabin_force"]
+    return signals
+
+
+def _sheave_forces(contacts: list, count: int) -> np.ndarray:
+    """Per sheave, the sum of -f_n over its contacts' segments, N, shape (time, sheaves)."""
+    columns = [sum(-np.sum(c[:, 1::2], axis=1) for c in sheave) for sheave in contacts]
+    return np.column_stack(columns) if columns else np.zeros((count, 0))
+
+
+def _cabin_signals(system: System, data: dict, gone: np.ndarray) -> dict:
+    """cabin_x, cabin_y, rope_w_at_cabin and cabin_force with the after-leave
+    values of the contract (x = L, rope point 0, no force)."""
+    scenario, n = system.scenario, len(gone)
+    cabin = scenario.cabin
+    span = scenario.rope.span
+    if system.cabin is None:
+        hanging = -cabin.mass * scenario.simulation.gravity / cabin.suspension_stiffness
+        rest = hanging if cabin.load == "oscillator" else 0.0
+        x = span if cabin.load != "none" else math.nan
+        return {"cabin_x": np.full(n, x), "cabin_y": np.full(n, rest if cabin.load != "none" else 0.0),
+                "rope_w_at_cabin": np.zeros(n), "cabin_force": np.zeros(n)}
+    x0, y0 = system.cabin.x0, _reference_y(system)
+    carriage = data["carriage"]
+    cabin_x = np.where(gone, span, x0 + carriage[:, 0])
+    rope_w = np.where(gone, 0.0, y0 + carriage[:, 1])
+    force = np.where(gone, 0.0, readout.cabin_force(data["joint"]))
+    if "cabin" in data:
+        hanging = -cabin.mass * scenario.simulation.gravity / cabin.suspension_stiffness
+        cabin_y = np.where(gone, hanging, y0 + data["cabin"][:, 1])
+    else:
+        cabin_y = rope_w
+    return {"cabin_x": cabin_x, "cabin_y": cabin_y, "rope_w_at_cabin": rope_w, "cabin_force": force}
+
+
+def _reference_y(system: System) -> float:
+    """Reference y of the carriage node (its start height on the rope), m."""
+    import exudyn as exu
+
+    q = system.mbs.GetNodeOutput(system.cabin.carriage, exu.OutputVariableType.Coordinates,
+                                 configuration=exu.ConfigurationType.Reference)
+    return float(q[1])
