@@ -1,0 +1,128 @@
+"""Static equilibrium of the Galerkin model against the exact string solutions."""
+
+import math
+
+import numpy as np
+import pytest
+
+from galerkin import solve_static
+from validation import exact
+from validation.errors import ScenarioError
+from validation.scenario import load_scenario
+
+L, S, MU, G = 100.0, 196200.0, 6.4, 9.81
+
+
+def point_tail_bound(forces, modes):
+    """Bound on the truncated tail of point-force series: sum|F| 2 L / (pi^2 S N), m.
+
+    The modal amplitude of a point force F is 2 F sin sin / (S L k_n^2), so the
+    tail beyond N is at most sum|F| 2 L / (S pi^2) sum_{n>N} 1/n^2 < ... / N.
+    """
+    return float(np.sum(np.abs(forces))) * 2 * L / (math.pi**2 * S * modes)
+
+
+def test_self_weight_sag():
+    # No support, no cabin, EI = 0: the exact sag is the parabola mu g x (x - L) / (2 S).
+    # The self-weight coefficients fall like 1/n^3 (odd n only): the tail is below
+    # 4 mu g L^2 / (pi^3 S) * sum_{odd n > N} n^-3 < mu g L^2 / (pi^3 S N^2).
+    modes = 64
+    sc = load_scenario("bare-string", ["cabin.load=none", "rope.bending_stiffness=0", f"galerkin.modes={modes}"])
+    st = solve_static(sc)
+    ref = exact.self_weight(st.x, L, S, MU, G)
+    bound = MU * G * L**2 / (math.pi**3 * S * modes**2)
+    assert np.max(np.abs(st.w - ref)) < bound
+    assert st.max_sag == pytest.approx(MU * G * L**2 / (8 * S), abs=bound)
+
+
+def test_point_load_between_fixed_sheaves_and_reactions():
+    # Seed level 1 (two sheaves on penalty springs 1e6 N/m, cabin weight at 25 m)
+    # against string_static with the same springs: equal up to the series tail.
+    modes = 256
+    sc = load_scenario("level1", ["rope.bending_stiffness=0", f"galerkin.modes={modes}"])
+    st = solve_static(sc)
+    springs = [(50.0, 0.0, 1e6), (60.0, 0.0, 1e6)]
+    w_ref, f_ref = exact.string_static(st.x, L, S, MU, G, springs=springs, loads=[(25.0, 400 * G)])
+    bound = point_tail_bound([400 * G, *f_ref], modes)
+    assert np.max(np.abs(st.w - w_ref)) < bound
+    # A reaction error dF moves the rope by dF / k_c at the sheave; the rope error
+    # there is below the bound, so dF < k_c-weighted bound (k_c >> string stiffness
+    # S (1/50 + 1/10) ~ 2.4e4 N/m, hence dF ~ 2.4e4 * bound).
+    assert np.max(np.abs(st.sheave_forces - f_ref)) < 2.4e4 * bound + 1e-6 * f_ref.max()
+
+
+def test_seed_level1_static_deflection():
+    # The seed reports about -0.35 m at 25 m for 400 kg and -0.6 m for 800 kg, read
+    # off plots to two digits: accept +-0.01 m (+-0.02 m for the 0.6 value).
+    for mass, expected, tol in ((400.0, -0.35, 0.01), (800.0, -0.6, 0.02)):
+        st = solve_static(load_scenario("level1", [f"cabin.mass={mass}"]))
+        assert np.interp(25.0, st.x, st.w) == pytest.approx(expected, abs=tol)
+
+
+def test_sprung_sheaves_sink_by_force_over_stiffness():
+    # Level 2: contact and sheave springs in series, k = k_c k_s / (k_c + k_s);
+    # each sheave top sinks by F / k_s (the preload carries its own weight).
+    modes = 256
+    sc = load_scenario("level2", ["rope.bending_stiffness=0", f"galerkin.modes={modes}"])
+    st = solve_static(sc)
+    k = 1e6 * 2e5 / (1e6 + 2e5)
+    w_ref, f_ref = exact.string_static(st.x, L, S, MU, G, springs=[(50.0, 0.0, k), (60.0, 0.0, k)],
+                                       loads=[(25.0, 400 * G)])
+    bound = point_tail_bound([400 * G, *f_ref], modes)
+    assert np.max(np.abs(st.w - w_ref)) < bound
+    sink = np.array([st.extra["sheave1_displacement_m"], st.extra["sheave2_displacement_m"]])
+    assert np.allclose(sink, -st.sheave_forces / 2e5, rtol=1e-12)
+    assert np.allclose(st.sheave_points[:, 1], sink, rtol=1e-12)
+
+
+def test_lifted_off_sheave_carries_nothing():
+    # A sheave 1 m below the rope line is clear of the rope: zero force, and the
+    # rope is the single-support exact solution.
+    sc = load_scenario("level1", ["support.sheave_top=[0.0, -1.0]", "rope.bending_stiffness=0",
+                                  "galerkin.modes=256"])
+    st = solve_static(sc)
+    assert st.sheave_forces[1] == 0.0
+    w_ref, f_ref = exact.string_static(st.x, L, S, MU, G, springs=[(50.0, 0.0, 1e6)], loads=[(25.0, 400 * G)])
+    assert np.max(np.abs(st.w - w_ref)) < point_tail_bound([400 * G, *f_ref], 256)
+    assert np.interp(60.0, st.x, st.w) > -1.0
+
+
+@pytest.mark.parametrize("name, overrides", [("level3", []), ("reference", []), ("reference", ["cabin.position=30"])])
+def test_rocker_moment_balance(name, overrides):
+    # The pivot moment of the static solution (exact.rocker_moment, an independent
+    # evaluation) vanishes to the root finder's precision: relative to the moment
+    # scale a * sum F it must be below 1e-9 (brentq stops at 1e-15 rad).
+    sc = load_scenario(name, overrides)
+    st = solve_static(sc)
+    s = sc.support
+    total = s.body_mass + 2 * s.sheave_mass
+    moment = exact.rocker_moment(st.sheave_forces, st.sheave_points, s.pivot, st.rocker_angle, s.axle_height,
+                                 total, G)
+    assert abs(moment) < 1e-9 * s.half_spacing * st.sheave_forces.sum()
+    assert np.all(st.sheave_forces > 0)
+    assert st.solver["static_residual"] < st.solver["static_residual_tol"]
+
+
+def test_heavier_left_side_tilts_rocker_positive():
+    # Level 3 (sheave tops on the anchor line): the cabin at 25 m loads the left
+    # field, the rocker turns counter-clockwise (phi > 0); at 75 m it turns back.
+    left = solve_static(load_scenario("level3", ["cabin.position=25"]))
+    right = solve_static(load_scenario("level3", ["cabin.position=75"]))
+    assert left.rocker_angle > 0 > right.rocker_angle
+
+
+@pytest.mark.parametrize("overrides, words", [
+    (["support.pivot=[55.0, -5.0]"], "off both rocker sheaves"),
+    (["support.body_mass=1e6", "support.axle_height=2.0"], "support."),
+])
+def test_rocker_without_stable_equilibrium_is_a_scenario_error(overrides, words):
+    with pytest.raises(ScenarioError, match=words) as info:
+        solve_static(load_scenario("reference", overrides))
+    assert "\n" not in str(info.value)
+
+
+def test_static_grid_holds_supports_and_cabin():
+    st = solve_static(load_scenario("level1"))
+    for x in (25.0, 50.0, 60.0):
+        assert np.any(st.x == x)
+    assert st.cabin_x == 25.0 and st.cabin_force == pytest.approx(400 * G)
