@@ -12,6 +12,7 @@ import html
 import json
 import re
 from dataclasses import dataclass, field
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -171,16 +172,21 @@ def _html_table(t: Table, check_cols: bool = False) -> str:
             f"<tbody>{''.join(body)}</tbody></table>")
 
 
-def _inline(text: str) -> str:
-    """Escaped text with **bold** and `code`."""
-    text = html.escape(text)
+def _inline(text: str, image: Callable[[str, str], str] | None = None) -> str:
+    """Escaped text with **bold**, `code` and (with ``image``) ![alt](path) images."""
+    text = html.escape(text, quote=False)
+    if image is not None:
+        text = IMAGE.sub(lambda m: image(html.unescape(m.group(1)), html.unescape(m.group(2))), text)
     text = re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", text)
     text = re.sub(r"`(.+?)`", r"<code>\1</code>", text)
     return re.sub(r"(?<![\w*])\*([^*\s][^*]*?)\*(?![\w*])", r"<em>\1</em>", text)
 
 
-def md_to_html(text: str) -> str:
-    """A small Markdown subset: headings, paragraphs, bullet lists, pipe tables, bold, code."""
+IMAGE = re.compile(r"!\[([^\]]*)\]\(([^)\s]+)\)")
+
+
+def md_to_html(text: str, image: Callable[[str, str], str] | None = None) -> str:
+    """A small Markdown subset: headings, paragraphs, bullet lists, pipe tables, bold, code, images."""
     blocks, out = re.split(r"\n\s*\n", text.strip()), []
     for block in blocks:
         lines = block.strip().splitlines()
@@ -199,7 +205,7 @@ def md_to_html(text: str) -> str:
             body = [r for r in rows[1:] if not all(set(c) <= set("-: ") for c in r)]
             out.append(_html_table(Table("", rows[0], body)))
         else:
-            out.append(f"<p>{_inline(' '.join(lines))}</p>")
+            out.append(f"<p>{_inline(' '.join(lines), image)}</p>")
     return "\n".join(out)
 
 
@@ -207,6 +213,16 @@ def _img(out_dir: Path, png: Path) -> str:
     path = png if png.is_absolute() else out_dir / png
     data = base64.b64encode(path.read_bytes()).decode()
     return f'<img alt="{html.escape(png.name)}" src="data:image/png;base64,{data}">'
+
+
+def _embedder(out_dir: Path) -> Callable[[str, str], str]:
+    """Markdown image -> embedded figure (a missing file is named, not fatal)."""
+    def embed(alt: str, path: str) -> str:
+        full = out_dir / path
+        if not full.exists():
+            return f"[missing figure {html.escape(path)}]"
+        return f"<figure>{_img(out_dir, Path(path))}<figcaption>{html.escape(alt)}</figcaption></figure>"
+    return embed
 
 
 def html_report(out_dir: Path, sections: list[Section], meta: ReportMeta) -> str:
@@ -222,7 +238,7 @@ def html_report(out_dir: Path, sections: list[Section], meta: ReportMeta) -> str
               "<h2 class='first'>How it was produced</h2>",
               _html_table(Table("Settings and provenance.", ["item", "value"], _produced_rows(meta)))]
     for s in sections:
-        parts += [f"<h2>{html.escape(s.title)}</h2>", md_to_html(s.intro)]
+        parts += [f"<h2>{html.escape(s.title)}</h2>", md_to_html(s.intro, _embedder(out_dir))]
         parts += [f"<div class='warning'>WARNING: {_inline(w)}</div>" for w in s.warnings]
         for f in s.figures:
             data = f" Data: <code>{html.escape(f.csv.as_posix())}</code>" if f.csv else ""
@@ -231,7 +247,7 @@ def html_report(out_dir: Path, sections: list[Section], meta: ReportMeta) -> str
         if s.checks:
             parts.append(_html_table(_checks_table(s.checks, f"Checks of section {s.title}."), True))
         if s.notes:
-            parts.append(md_to_html(s.notes))
+            parts.append(md_to_html(s.notes, _embedder(out_dir)))
     parts += ["<h2>Runs</h2>", _html_table(Table("Every model run (cached runs were reused from an earlier "
                                                  "validation).", ["run", "key", "cached", "wall time [s]", "status"],
                                                  meta.runs)),

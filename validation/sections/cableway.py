@@ -28,9 +28,10 @@ def build(ctx: Context) -> Section:
     if not available():
         return Section(KEY, "8 Cable-way cabin", intro="The cable-way validation module is not present; skipped.")
     result = importlib.import_module(MODULE).cableway_section(ctx.out_dir, ctx.quick)
+    text = _attr(result, ("markdown", "text", "markdown_text"), "")
     figures = [_figure(ctx.out_dir, p) for p in _attr(result, ("figures", "figure_paths"), [])]
-    return Section(KEY, f"8 {_attr(result, ('title',), 'Cable-way cabin')}",
-                   intro=_attr(result, ("markdown", "text", "markdown_text"), ""),
+    figures = [f for f in figures if f.png.as_posix() not in text]  # the text shows the others in place
+    return Section(KEY, f"8 {_attr(result, ('title',), 'Cable-way cabin')}", intro=text,
                    checks=list(_attr(result, ("checks",), [])), figures=figures)
 
 
