@@ -72,9 +72,9 @@ FIGURES = {
 }
 
 
-def _named(key: str) -> str:
-    """How the text refers to a figure: its caption in the report."""
-    return "figure *" + FIGURES[key].replace("_", " ") + "*"
+def _image(key: str, caption: str) -> str:
+    """A markdown image of a figure of this section (path relative to the report folder)."""
+    return f"![{caption}](figures/{FIGURES[key]}.png)"
 
 
 @dataclass(frozen=True)
@@ -188,8 +188,9 @@ def _default_part(strict: Cableway, folder: Path) -> tuple[list[Check], list[Pat
     d = pair_differences(mbs, ode)
     text = (f"### Cable-way cabin: the two formulations\n\nHand-derived equations of motion (`ode`) against "
             f"the Exudyn rigid-body model (`mbs`), seed parameters, 8 s. Largest differences: s {d['s']:.2e} m, "
-            f"u {d['u']:.2e} m, beta {d['beta_deg']:.2e} deg (limits {AGREE_M:g} m, {AGREE_DEG:g} deg); "
-            f"{_named('default')} and {_named('difference')}.")
+            f"u {d['u']:.2e} m, beta {d['beta_deg']:.2e} deg (limits {AGREE_M:g} m, {AGREE_DEG:g} deg).\n\n"
+            f"{_image('default', 'Default run, both formulations')}\n\n"
+            f"{_image('difference', 'Default run, mbs - ode')}")
     return checks, figs, text
 
 
@@ -297,23 +298,29 @@ def _findings_text(rms, periods, amp, decay, influence, on_bearing, ratio) -> st
     join = " / ".join
     return "\n\n".join([
         "### Cable-way cabin: the seed's findings (ode model, 8 s each)",
-        f"**A heavier cabin swings more with the same period** ({_named('m3')}). RMS of beta "
-        f"{join(f'{v:.2f}' for v in rms)} deg for m3 = 300 / 450 / 600 kg (I3 = m3 x 1 m^2); swing period "
-        f"{join(f'{v:.3f}' for v in periods)} s.",
-        f"**A stiffer suspension shrinks the bearing's excursion** ({_named('cf')}). max |u - u(0)| = "
-        f"{join(f'{v:.4f}' for v in amp)} m for cf = 1e4 / 3e4 / 5e4 N/m.",
-        f"**A larger rotational damper makes the swing decay faster** ({_named('Dbeta20')}, {_named('Dbeta70')}). "
-        f"Late over early swing amplitude (max |beta| in the second half of the run over the first half) for "
-        f"Dbeta = 800 / 2300 / 3800 N m s: {join(f'{v:.3f}' for v in decay['Dbeta20'])} at alpha = 20 deg, "
+        f"**A heavier cabin swings more with the same period.** RMS of beta {join(f'{v:.2f}' for v in rms)} deg "
+        f"for m3 = 300 / 450 / 600 kg (I3 = m3 x 1 m^2); swing period {join(f'{v:.3f}' for v in periods)} s.",
+        _image("m3", "Variation of the cabin mass m3"),
+        f"**A stiffer suspension shrinks the bearing's excursion.** max |u - u(0)| = {join(f'{v:.4f}' for v in amp)} m "
+        f"for cf = 1e4 / 3e4 / 5e4 N/m.",
+        _image("cf", "Variation of the suspension stiffness cf"),
+        f"**A larger rotational damper makes the swing decay faster.** Late over early swing amplitude (max |beta| "
+        f"in the second half of the run over the first half) for Dbeta = 800 / 2300 / 3800 N m s: "
+        f"{join(f'{v:.3f}' for v in decay['Dbeta20'])} at alpha = 20 deg, "
         f"{join(f'{v:.3f}' for v in decay['Dbeta70'])} at 70 deg (at 70 deg the gain beyond 2300 N m s is small).",
-        f"**At a steep slope the swing couples weakly to the trolley** ({_named('alpha')}, {_named('Dbeta70')}). "
-        f"Raising Dbeta from 800 to 3800 N m s changes the trolley's excursion by {influence['Dbeta20']:.3f} of its "
-        f"amplitude at 20 deg but by {influence['Dbeta70']:.3f} at 70 deg; the swing per trolley excursion falls "
+        _image("Dbeta20", "Variation of the rotational damper Dbeta at alpha = 20 deg"),
+        _image("Dbeta70", "Variation of the rotational damper Dbeta at alpha = 70 deg"),
+        f"**At a steep slope the swing couples weakly to the trolley.** Raising Dbeta from 800 to 3800 N m s changes "
+        f"the trolley's excursion by {influence['Dbeta20']:.3f} of its amplitude at 20 deg but by "
+        f"{influence['Dbeta70']:.3f} at 70 deg (figures above); the swing per trolley excursion falls "
         f"{join(f'{v:.0f}' for v in ratio)} deg/m for alpha = 20 / 45 / 70 deg. The seed also says the suspension "
         f"decouples at the steep slope; this model does not show that (the same damper change moves u by "
         f"{on_bearing['Dbeta20']:.3f} of its amplitude at 20 deg and {on_bearing['Dbeta70']:.3f} at 70 deg), so it "
         f"is not claimed.",
-        f"The towing-rope and suspension-damping studies are shown without a check ({_named('cs')}, {_named('d')}).",
+        _image("alpha", "Variation of the inclination alpha"),
+        "The towing-rope stiffness and suspension damping studies, shown without a check:",
+        _image("cs", "Variation of the towing-rope stiffness cs"),
+        _image("d", "Variation of the suspension damping d"),
     ])
 
 
@@ -331,8 +338,8 @@ def _tolerance_part(base: Cableway, folder: Path) -> tuple[list[Check], list[Pat
             f"against rtol 1e-6 / atol 1e-8, differs here by s {d['s']:.1e} m, u {d['u']:.1e} m, beta {d['beta_deg']:.1e} deg "
             f"(the seed, MATLAB ode45: below 2e-4 m and 3e-3 deg). scipy weighs the error estimate with an RMS norm over "
             f"the six states where MATLAB takes the largest component, so the same rtol is looser here; the project default "
-            f"is therefore rtol {base.rtol:g} / atol {base.atol:g}, checked against rtol 1e-10 with the seed's limits "
-            f"({_named('tolerance')}).")
+            f"is therefore rtol {base.rtol:g} / atol {base.atol:g}, checked against rtol 1e-10 with the seed's limits."
+            f"\n\n{_image('tolerance', 'RK45 at rtol 1e-3 / atol 1e-6 minus rtol 1e-6 / atol 1e-8')}")
     return checks, [fig], text
 
 
@@ -355,6 +362,6 @@ def _solvers_part(base: Cableway, folder: Path, with_mbs: bool) -> tuple[list[Ch
     rt, at = DEFAULT_TOLERANCES
     text = (f"### Cable-way cabin: explicit against implicit\n\nRK45 against BDF (the seed's ode45 against ode15s) at "
             f"rtol {rt:g} / atol {at:g} for alpha = 20 / 45 / 70 deg: max |ds| = "
-            f"{' / '.join(f'{w:.1e}' for w in worst)} m, largest at the steep slope as the seed found "
-            f"({_named('solvers_ode')}).")
+            f"{' / '.join(f'{w:.1e}' for w in worst)} m, largest at the steep slope as the seed found."
+            f"\n\n{_image('solvers_ode', 'RK45 minus BDF at the seed default tolerances, per inclination')}")
     return checks, figs, text

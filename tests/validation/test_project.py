@@ -6,7 +6,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 #: What a model package may import from validation: the shared data contract.
-CONTRACT = {"validation.scenario", "validation.results", "validation.errors"}
+CONTRACT = {"validation.scenario", "validation.results", "validation.errors", "validation.cableway_scenario"}
 
 
 def test_ci_runs_the_readme_test_command_verbatim():
