@@ -40,6 +40,8 @@ class SupportItems:
     """Rocker: [rigid-body node]; sprung: one node per sheave."""
     joint: int | None = None
     """Rocker: revolute joint to ground."""
+    lock: int | None = None
+    """Rocker: constraint on its angle, inactive except in the stability check."""
 
 
 def add_supports(mbs, scenario: Scenario, ground, ground_coordinate, rope: RopeItems,
@@ -57,7 +59,7 @@ def add_supports(mbs, scenario: Scenario, ground, ground_coordinate, rope: RopeI
     elif support.type == "sprung":
         _add_sprung(mbs, support, ground_coordinate, centres, items)
     else:
-        _add_rocker(mbs, scenario, ground, centres, items)
+        _add_rocker(mbs, scenario, ground, ground_coordinate, centres, items)
     tops = geometry.contact_points(support, centres)
     for marker, centre, top in zip(items.centre_markers, centres, tops):
         items.contacts.append(_add_contacts(mbs, scenario, marker, centre, rope, top[0], start_nodes))
@@ -83,7 +85,8 @@ def _add_sprung(mbs, support, ground_coordinate, centres: np.ndarray, items: Sup
         items.centre_markers.append(mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0])))
 
 
-def _add_rocker(mbs, scenario: Scenario, ground, centres: np.ndarray, items: SupportItems) -> None:
+def _add_rocker(mbs, scenario: Scenario, ground, ground_coordinate, centres: np.ndarray,
+                items: SupportItems) -> None:
     """One rigid body (body and both sheaves) with its node at the combined
     centre of mass (0, d) of the rocker frame, pinned at the pivot."""
     support, g = scenario.support, scenario.simulation.gravity
@@ -97,6 +100,8 @@ def _add_rocker(mbs, scenario: Scenario, ground, centres: np.ndarray, items: Sup
     items.joint = mbs.AddObject(ei.ObjectJointRevolute2D(markerNumbers=[pin_ground, pin_body]))
     centre_marker = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
     mbs.AddLoad(ei.LoadForceVector(markerNumber=centre_marker, loadVector=[0.0, -mass * g, 0.0]))
+    items.lock = mbs.AddObject(ei.CoordinateConstraint(
+        markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, 2)], activeConnector=False))
     items.body_nodes.append(node)
     items.centre_markers = [mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[x, 0.0, 0.0]))
                             for x in (-a, a)]

@@ -101,13 +101,38 @@ def _rocker_message(why: str) -> str:
 
 
 def _check_rocker(system: System, ss) -> None:
-    """Refuse a rocker tipped over or balanced in an unstable equilibrium
-    (a negative eigenvalue of the constrained static stiffness)."""
+    """Refuse a rocker tipped over, off the rope, or balanced in an unstable
+    equilibrium (Newton finds those too)."""
     angle, _ = readout.support_state(system)
     if abs(angle) > MAX_ROCKER_ANGLE:
         raise ScenarioError(_rocker_message(f"it turns to {angle:.3f} rad"))
-    if min(readout.sheave_forces(system)) <= 0:
-        raise ScenarioError(_rocker_message("the rope has lifted off one sheave, the rocker tips over"))
+    if max(readout.sheave_forces(system)) <= 0:
+        raise ScenarioError(_rocker_message("the rope is off both sheaves"))
+    stiffness = rocker_stiffness(system, ss, angle)
+    if not stiffness > 0:
+        raise ScenarioError(_rocker_message(f"its equilibrium at {angle:.4g} rad is unstable "
+                                            f"(rotational stiffness {stiffness:.3g} N m/rad)"))
+
+
+def rocker_stiffness(system: System, ss, angle: float, delta: float = 1.0e-4) -> float:
+    """Moment needed to hold the rocker turned by ``delta`` from its
+    equilibrium, over delta, N m/rad (rope and cabin in equilibrium around
+    it); positive for a stable rocker. The state is restored afterwards."""
+    mbs, lock = system.mbs, system.supports.lock
+    data = mbs.systemData
+    saved = (data.GetODE2Coordinates(), data.GetDataCoordinates())
+    mbs.SetObjectParameter(lock, "offset", float(angle + delta))
+    mbs.SetObjectParameter(lock, "activeConnector", True)
+    restart_from_current(mbs)
+    try:
+        solvers.solve_static(mbs, ss)
+        moment = readout.STATIC_SIGN * float(mbs.GetObjectOutput(lock, exu.OutputVariableType.Force))
+    finally:
+        mbs.SetObjectParameter(lock, "activeConnector", False)
+        data.SetODE2Coordinates(saved[0], exu.ConfigurationType.Initial)
+        data.SetDataCoordinates(saved[1], exu.ConfigurationType.Initial)
+        solvers.solve_static(mbs, ss)
+    return -moment / delta
 
 
 def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
@@ -127,6 +152,10 @@ def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
     w = shape.deflection(ends, system.rope.lengths, system.rope.x_ref, x)
     forces = readout.sheave_forces(system)
     extra = {k: float(v) for k, v in readout.anchor_forces(system).items()}
+    if system.supports.joint is not None:
+        joint = readout.STATIC_SIGN * np.asarray(system.mbs.GetObjectOutput(system.supports.joint,
+                                                                           exu.OutputVariableType.Force))
+        extra.update({"rocker_joint_force_x_N": float(joint[0]), "rocker_joint_force_y_N": float(joint[1])})
     extra.update({"cabin_rope_force_N": cabin_force, "reference_axial_strain": info["prestrain"],
                   "right_end_shift_m": float(ends[1][-1, 0] - scenario.rope.span)})
     solver = {"name": "exudyn SolveStatic", "static_rtol": scenario.mbs.static_rtol,

@@ -171,7 +171,7 @@ class MbsSettings:
     """Integrator name, one of MBS_INTEGRATORS."""
     spectral_radius: float = 0.5
     """Spectral radius at infinity of generalized-alpha (numerical damping, 1 = none)."""
-    newton_rtol: float = 1.0e-5
+    newton_rtol: float = 1.0e-4
     """Relative Newton tolerance of the dynamic steps (against the start residual)."""
     static_rtol: float = 1.0e-9
     """Relative Newton tolerance of the static solve."""
