@@ -147,10 +147,10 @@ def _drum(mbs: exu.MainSystem, position: np.ndarray, trolley_marker: int, cs: fl
 
 def _settings(cw: Cableway, step: float, steps: int) -> exu.SimulationSettings:
     settings = exu.SimulationSettings()
-    settings.solutionSettings.writeSolutionToFile = False
-    settings.solutionSettings.sensorsWritePeriod = cw.output_step
-    settings.displayComputationTime = False
-    settings.displayStatistics = False
+    settings.solution.file.write = False
+    settings.solution.sensors.writePeriod = cw.output_step
+    settings.show.computationTime = False
+    settings.show.statistics = False
     settings.staticSolver.verboseMode = 0
     settings.staticSolver.newton.relativeTolerance = NEWTON_RTOL
     settings.timeIntegration.verboseMode = 0
@@ -209,7 +209,8 @@ def _offset(model: Model, cw: Cableway, name: str) -> np.ndarray:
 
 def _sensors(mbs: exu.MainSystem, node: int) -> tuple[int, int]:
     """Coordinate and velocity sensors of a node, stored in memory."""
-    return tuple(mbs.AddSensor(eii.SensorNode(nodeNumber=node, storeInternal=True, outputVariableType=kind))
+    return tuple(mbs.AddSensor(eii.SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False,
+                                                 outputVariableType=kind))
                  for kind in (exu.OutputVariableType.Coordinates, exu.OutputVariableType.Coordinates_t))
 
 
