@@ -52,7 +52,7 @@ def add_cabin(mbs, scenario: Scenario, ground_coordinate, rope: RopeItems, y0: f
     weight = cabin.mass * g
     carriage_mass = cabin.mass if cabin.load == "mass" else scenario.mbs.carriage_mass
     carriage = mbs.AddNode(ei.NodePoint2D(referenceCoordinates=[x0, y0]))
-    body = mbs.AddObject(ei.MassPoint2D(nodeNumber=carriage, physicsMass=carriage_mass))
+    body = mbs.AddObject(ei.MassPoint2D(nodeNumber=carriage, mass=carriage_mass))
     marker = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
     joint = _add_sliding_joint(mbs, marker, rope, x0)
     drive = mbs.AddObject(ei.CoordinateConstraint(
@@ -76,7 +76,7 @@ def _add_sliding_joint(mbs, marker, rope: RopeItems, x0: float):
     data = mbs.AddNode(ei.NodeGenericData(initialCoordinates=[float(start), x0], numberOfDataCoordinates=2))
     return mbs.AddObject(ei.ObjectJointSliding2D(
         markerNumbers=[marker, markers[start]], slidingMarkerNumbers=markers,
-        slidingMarkerOffsets=offsets.tolist(), nodeNumber=data, classicalFormulation=True))
+        slidingMarkerOffsets=offsets.tolist(), nodeNumber=data, useClassicalFormulation=True))
 
 
 def _add_sprung_mass(mbs, scenario: Scenario, carriage, x0: float, y0: float):
@@ -86,7 +86,7 @@ def _add_sprung_mass(mbs, scenario: Scenario, carriage, x0: float, y0: float):
     cabin, g = scenario.cabin, scenario.simulation.gravity
     node = mbs.AddNode(ei.NodePoint2D(referenceCoordinates=[x0, y0],
                                       initialCoordinates=[0.0, -cabin.mass * g / cabin.suspension_stiffness]))
-    body = mbs.AddObject(ei.MassPoint2D(nodeNumber=node, physicsMass=cabin.mass))
+    body = mbs.AddObject(ei.MassPoint2D(nodeNumber=node, mass=cabin.mass))
     marker = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
     mbs.AddLoad(ei.LoadForceVector(markerNumber=marker, loadVector=[0.0, -cabin.mass * g, 0.0]))
     mbs.AddObject(ei.CoordinateConstraint(

@@ -73,8 +73,8 @@ def _add_sprung(mbs, support, ground_coordinate, centres: np.ndarray, items: Sup
     for centre in centres:
         node = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[*centre, 0.0]))
         inertia = 0.5 * support.sheave_mass * support.sheave_radius**2
-        body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=node, physicsMass=support.sheave_mass,
-                                                  physicsInertia=inertia))
+        body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=node, mass=support.sheave_mass,
+                                                  inertia=inertia))
         for coordinate in (0, 2):
             mbs.AddObject(ei.CoordinateConstraint(
                 markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, coordinate)]))
@@ -94,7 +94,7 @@ def _add_rocker(mbs, scenario: Scenario, ground, ground_coordinate, centres: np.
     mass = support.body_mass + 2 * support.sheave_mass
     inertia_com = support.body_inertia + 2 * support.sheave_mass * a**2
     node = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[pivot[0], pivot[1] + d, 0.0]))
-    body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=node, physicsMass=mass, physicsInertia=inertia_com))
+    body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=node, mass=mass, inertia=inertia_com))
     pin_ground = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=ground, localPosition=[*pivot, 0.0]))
     pin_body = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, -d, 0.0]))
     items.joint = mbs.AddObject(ei.ObjectJointRevolute2D(markerNumbers=[pin_ground, pin_body]))

@@ -45,8 +45,8 @@ def _common() -> object:
     ss = exu.SimulationSettings()
     ss.show.computationTime = False
     ss.show.statistics = False
-    ss.solutionSettings.writeSolutionToFile = False
-    ss.solutionSettings.sensorsWriteFileHeader = False
+    ss.solution.file.write = False
+    ss.solution.sensors.writeHeader = False
     ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     return ss
 
@@ -54,7 +54,7 @@ def _common() -> object:
 def static_settings(settings: MbsSettings) -> object:
     """Settings of the static solve (sensors off: results are read directly)."""
     ss = _common()
-    ss.solutionSettings.sensorsWritePeriod = 1.0e9
+    ss.solution.sensors.writePeriod = 1.0e9
     ss.staticSolver.numberOfLoadSteps = settings.static_load_steps
     ss.staticSolver.newton.relativeTolerance = settings.static_rtol
     ss.staticSolver.newton.absoluteTolerance = 1.0e-10
@@ -74,7 +74,7 @@ def dynamic_settings(settings: MbsSettings, start: float, end: float, write_peri
     ti.newton.useModifiedNewton = True
     ti.adaptiveStep = False
     ti.verboseMode = 1
-    ss.solutionSettings.sensorsWritePeriod = write_period
+    ss.solution.sensors.writePeriod = write_period
     INTEGRATORS[settings.integrator][1](ss, settings)
     return ss
 
