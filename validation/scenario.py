@@ -183,7 +183,7 @@ class MbsSettings:
     """Cable elements whose midpoint is within this distance of a sheave get a contact, m."""
     reduced_integration: bool = True
     """Reduced-order integration of the cable's axial strain (faster, locking-free)."""
-    carriage_mass: float = 0.1
+    carriage_mass: float = 1.0e-3
     """Mass of the numerical carriage that slides on the rope, kg (tiny: no physics)."""
     pretension_rtol: float = 1.0e-5
     """Fixed right anchor: relative tolerance of the horizontal static tension."""
