@@ -83,7 +83,7 @@ class Model:
 
 def _rigid_body(mbs: exu.MainSystem, position: np.ndarray, mass: float, inertia: float) -> tuple[int, int]:
     node = mbs.AddNode(eii.NodeRigidBody2D(referenceCoordinates=[position[0], position[1], 0.0]))
-    body = mbs.AddObject(eii.ObjectRigidBody2D(physicsMass=mass, physicsInertia=inertia, nodeNumber=node))
+    body = mbs.AddObject(eii.ObjectRigidBody2D(mass=mass, inertia=inertia, nodeNumber=node))
     return node, body
 
 
@@ -132,7 +132,7 @@ def build(cw: Cableway) -> Model:
 def _drum(mbs: exu.MainSystem, position: np.ndarray, trolley_marker: int, cs: float) -> tuple[int, tuple[int, int]]:
     """The towing rope's end on the drum: a point held by two coordinate constraints."""
     node = mbs.AddNode(eii.NodePoint2D(referenceCoordinates=list(position)))
-    body = mbs.AddObject(eii.MassPoint2D(physicsMass=1.0, nodeNumber=node))
+    body = mbs.AddObject(eii.MassPoint2D(mass=1.0, nodeNumber=node))
     point = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=body))
     mbs.AddObject(eii.ObjectConnectorSpringDamper(markerNumbers=[trolley_marker, point],
                                                   referenceLength=TOW_LENGTH, stiffness=cs))

@@ -163,13 +163,14 @@ def cableway_section(out_dir: Path, quick: bool) -> CablewaySection:
 
     ``out_dir``: the report folder (figures go to ``out_dir/figures``).
     ``quick``: compare the formulations on the default run only (studies with
-    the ode model alone). Raises SolverError or ScenarioError like the models.
+    the ode model alone, at its default tolerances). Raises SolverError or
+    ScenarioError like the models.
     """
     folder = Path(out_dir) / "figures"
     base = load_cableway()
     strict = base.replace(**STRICT)
     parts = [_default_part(strict, folder), _static_part(base), _energy_part(base),
-             _studies_part(strict, folder, compare=not quick), _tolerance_part(base, folder),
+             _studies_part(base if quick else strict, folder, compare=not quick), _tolerance_part(base, folder),
              _solvers_part(base, folder, with_mbs=not quick)]
     checks = tuple(c for part in parts for c in part[0])
     figures = tuple(f for part in parts for f in part[1])
