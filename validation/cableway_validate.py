@@ -131,8 +131,10 @@ def swing_per_trolley(r: CablewayResult) -> float:
 
 
 def at_most(name: str, unit: str, value: float, limit: float, how: str) -> Check:
-    """A one-sided check value <= limit (difference = the excess, tolerance 0)."""
-    return Check(SECTION, name, unit, value, limit, max(0.0, value - limit), 0.0, "at most", how)
+    """A one-sided check value <= limit: the difference is the excess over the limit
+    (zero when it holds), the tolerance zero, both in the value's unit."""
+    return Check(SECTION, name, unit, value, limit, max(0.0, value - limit), 0.0, "absolute",
+                 f"{how}; one-sided: value <= reference, difference = the excess")
 
 
 def agreement(name: str, a: CablewayResult, b: CablewayResult, tol_m: float, tol_deg: float, how: str) -> list[Check]:
@@ -279,10 +281,12 @@ def _findings(ode: dict[str, list[CablewayResult]]) -> tuple[list[Check], str]:
         checks.append(at_most(f"stiffer suspension, smaller bearing excursion: cf {hi:g} <= {lo:g} N/m", "m", amp[b], amp[a],
                               "max |u - u(0)| over 8 s"))
     decay = {n: [swing_decay(r) for r in ode[n]] for n in ("Dbeta20", "Dbeta70")}
+    dampers = PARAMETER_STUDIES["Dbeta20"][3]
     for name, values in decay.items():
         for a, b in ((0, 1), (1, 2)):
-            checks.append(at_most(f"larger swing damper, faster decay ({name}): Dbeta case {b + 1} <= case {a + 1}", "1",
-                                  values[b], values[a], "max |beta| over 4..8 s / max |beta| over 0..4 s"))
+            checks.append(at_most(f"larger swing damper, faster decay at alpha {name[-2:]} deg: Dbeta {dampers[b]:g} "
+                                  f"<= {dampers[a]:g} N m s", "1", values[b], values[a],
+                                  "max |beta| over the second half of the run / over the first half"))
     influence = {n: damper_influence(ode[n][0], ode[n][2]) for n in ("Dbeta20", "Dbeta70")}
     checks.append(at_most("steep slope, weak swing-trolley coupling: damper influence at 70 <= 20 deg", "1",
                           influence["Dbeta70"], influence["Dbeta20"],
