@@ -8,7 +8,7 @@ unchanged (the command line files it into solver.log unless --verbose).
 from __future__ import annotations
 
 import contextlib
-import ctypes
+import io
 import os
 import sys
 import tempfile
@@ -121,22 +121,21 @@ def _essence(log: str) -> str:
 
 @contextlib.contextmanager
 def _captured() -> Iterator[list[str]]:
-    """Capture file descriptor 1 (Exudyn's C++ output), then pass it on."""
+    """Capture Exudyn's output (it prints through sys.stdout; C-level writes
+    to file descriptor 1 are caught too), then pass it on to sys.stdout."""
     text: list[str] = []
-    libc = ctypes.CDLL(None)
+    python_level = io.StringIO()
     sys.stdout.flush()
     saved = os.dup(1)
     with tempfile.TemporaryFile(mode="w+b") as sink:
         os.dup2(sink.fileno(), 1)
         try:
-            yield text
+            with contextlib.redirect_stdout(python_level):
+                yield text
         finally:
-            libc.fflush(None)
             sys.stdout.flush()
             os.dup2(saved, 1)
             os.close(saved)
             sink.seek(0)
-            raw = sink.read()
-            text.append(raw.decode(errors="replace"))
-            if raw:
-                os.write(1, raw)
+            text.append(sink.read().decode(errors="replace") + python_level.getvalue())
+            sys.stdout.write(text[0])

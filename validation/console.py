@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import io
 import os
 import sys
 import tempfile
@@ -24,16 +25,18 @@ def captured_stdout(enabled: bool = True) -> Iterator[list[str]]:
         return
     sys.stdout.flush()
     saved = os.dup(1)
+    python_level = io.StringIO()  # Exudyn prints through sys.stdout, which a host (pytest) may have replaced
     with tempfile.TemporaryFile(mode="w+b") as sink:
         os.dup2(sink.fileno(), 1)
         try:
-            yield captured
+            with contextlib.redirect_stdout(python_level):
+                yield captured
         finally:
             sys.stdout.flush()
             os.dup2(saved, 1)
             os.close(saved)
             sink.seek(0)
-            captured.append(sink.read().decode(errors="replace"))
+            captured.append(sink.read().decode(errors="replace") + python_level.getvalue())
 
 
 @contextlib.contextmanager
