@@ -72,7 +72,7 @@ from validation.results import CablewayResult
 METHODS = {"RK45": "RK45", "RK23": "RK23", "DOP853": "DOP853", "Radau": "Radau", "BDF": "BDF", "LSODA": "LSODA"}
 
 
-class _Params(NamedTuple):
+class Parameters(NamedTuple):
     """Parameters in the units of the equations (rad, rad/s), for the hot loop."""
 
     m1: float
@@ -90,8 +90,8 @@ class _Params(NamedTuple):
     r: float
 
 
-def _params(cw: Cableway) -> _Params:
-    return _Params(cw.m1, cw.m2, cw.m3, cw.I3, cw.g, math.radians(cw.alpha), cw.drum_speed,
+def parameters(cw: Cableway) -> Parameters:
+    return Parameters(cw.m1, cw.m2, cw.m3, cw.I3, cw.g, math.radians(cw.alpha), cw.drum_speed,
                    cw.cf, cw.cs, cw.d, cw.Dbeta, cw.l, cw.r)
 
 
@@ -107,7 +107,7 @@ def initial_state(cw: Cableway) -> np.ndarray:
     return equilibrium(cw) + np.array([cw.s_offset, cw.u_offset, math.radians(cw.beta_offset), 0.0, 0.0, 0.0])
 
 
-def mass_matrix(p: _Params, beta: float) -> np.ndarray:
+def mass_matrix(p: Parameters, beta: float) -> np.ndarray:
     """Symmetric mass matrix M(beta) of q = (s, u, beta), SI."""
     c, s = math.cos(p.a + beta), math.sin(p.a + beta)
     m13, m23 = -p.m3 * p.l * c, -p.m3 * p.l * s
@@ -116,7 +116,7 @@ def mass_matrix(p: _Params, beta: float) -> np.ndarray:
                      [m13, m23, p.I3 + p.m3 * p.l**2]])
 
 
-def generalized_forces(p: _Params, t: float, y: np.ndarray) -> np.ndarray:
+def generalized_forces(p: Parameters, t: float, y: np.ndarray) -> np.ndarray:
     """Q - k: applied forces minus convective terms, projected on (s, u, beta)."""
     s, u, beta, _, ud, bd = y
     drum = p.v * t if t > 0.0 else 0.0
@@ -128,7 +128,7 @@ def generalized_forces(p: _Params, t: float, y: np.ndarray) -> np.ndarray:
     ])
 
 
-def rhs(t: float, y: np.ndarray, p: _Params) -> np.ndarray:
+def rhs(t: float, y: np.ndarray, p: Parameters) -> np.ndarray:
     """First-order form y' = (q-dot, M^-1 (Q - k))."""
     qdd = np.linalg.solve(mass_matrix(p, y[2]), generalized_forces(p, t, y))
     return np.concatenate([y[3:], qdd])
@@ -136,7 +136,7 @@ def rhs(t: float, y: np.ndarray, p: _Params) -> np.ndarray:
 
 def energy(cw: Cableway, y: np.ndarray) -> np.ndarray:
     """Total energy with the drum at rest, J, for states y of shape (6,) or (n, 6)."""
-    p = _params(cw)
+    p = parameters(cw)
     y = np.atleast_2d(y)
     s, u, beta = y[:, 0], y[:, 1], y[:, 2]
     kinetic = np.array([0.5 * qd @ mass_matrix(p, b) @ qd for b, qd in zip(beta, y[:, 3:])])
@@ -159,7 +159,7 @@ def integrate(cw: Cableway) -> tuple[np.ndarray, np.ndarray, dict]:
     """
     t = output_times(cw)
     sol = solve_ivp(rhs, (0.0, t[-1]), initial_state(cw), method=METHODS[cw.ode_solver], t_eval=t,
-                    args=(_params(cw),), rtol=cw.rtol, atol=cw.atol)
+                    args=(parameters(cw),), rtol=cw.rtol, atol=cw.atol)
     if sol.status != 0 or sol.y.shape[1] != t.size:
         raise SolverError(f"solve_ivp ({cw.ode_solver}): {sol.message}")
     stats = {"solver": cw.ode_solver, "rtol": cw.rtol, "atol": cw.atol,

@@ -20,7 +20,8 @@ track rope through the origin along e_t = (cos a, sin a), e_n = (sin a, -cos a):
   does not change the force cs (w0 R t - s).
 
 The start is Exudyn's own static solution (from the undeformed reference
-s = 0, u = 0), not a formula. Trolley and bearing never turn (their rotation is
+s = 0, u = 0), not a formula; during that solve only, the swing damper also
+carries a rotational spring relaxed at beta = 0 (see STATIC_STIFFNESS_FACTOR). Trolley and bearing never turn (their rotation is
 locked by the joints), so their rotary inertia does not enter the motion.
 Outputs are read back from node sensors: s = p1.e_t, u = (p2 - p1).e_n - r,
 beta = -(cabin rotation).

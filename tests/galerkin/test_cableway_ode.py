@@ -29,7 +29,7 @@ def test_mass_matrix_is_the_kinetic_energy_of_the_three_bodies():
     # T = sum m_i |v_i|^2 / 2 + I3 beta-dot^2 / 2 with v_i by central differences of
     # the positions: agreement to the O(h^2) difference error (h = 1e-6, ~1e-9 J of ~500 J).
     cw = load_cableway(None, ["cableway.alpha=27"])
-    p = ode._params(cw)
+    p = ode.parameters(cw)
     q, qd, h = np.array([0.1, 0.03, 0.4]), np.array([1.3, -0.7, 2.1]), 1e-6
     ahead, behind = _positions(cw, q + h * qd), _positions(cw, q - h * qd)
     masses = (cw.m1, cw.m2, cw.m3)
@@ -44,7 +44,7 @@ def test_gravity_and_springs_are_the_gradient_of_the_potential():
     # With q-dot = 0 and the drum at rest, Q = -dV/dq; central differences of the
     # model's potential (energy at rest) agree to ~1e-6 N of forces ~3e3 N.
     cw = load_cableway(None, ["cableway.w0=0"])
-    p, q, h = ode._params(cw), np.array([0.1, 0.03, 0.4]), 1e-6
+    p, q, h = ode.parameters(cw), np.array([0.1, 0.03, 0.4]), 1e-6
     forces = ode.generalized_forces(p, 1.0, np.concatenate([q, np.zeros(3)]))
     for k in range(3):
         dq = np.zeros(6)
@@ -59,7 +59,7 @@ def test_static_start_is_an_equilibrium_held_with_the_drum_off():
     # (< 1e-12 m/s^2); integrated at atol 1e-12 nothing moves by more than 1e-10.
     cw = load_cableway(None, ["cableway.w0=0"]).replace(**STRICT)
     y0 = ode.initial_state(cw)
-    assert np.max(np.abs(ode.rhs(0.0, y0, ode._params(cw)))) < 1e-12
+    assert np.max(np.abs(ode.rhs(0.0, y0, ode.parameters(cw)))) < 1e-12
     result = ode.simulate(cw)
     assert np.max(np.abs(result.s - y0[0])) < 1e-10
     assert np.max(np.abs(result.u - y0[1])) < 1e-10
@@ -74,7 +74,7 @@ def test_the_seeds_start_value_leaves_the_bearing_weight_unbalanced():
     y = ode.equilibrium(cw)
     assert y[1] == pytest.approx((cw.m2 + cw.m3) * cw.g * math.cos(a) / cw.cf, rel=1e-15)
     y[1] = cw.m3 * cw.g * math.cos(a) / cw.cf
-    q_u = ode.generalized_forces(ode._params(cw), 0.0, y)[1]
+    q_u = ode.generalized_forces(ode.parameters(cw), 0.0, y)[1]
     assert q_u == pytest.approx(cw.m2 * cw.g * math.cos(a), rel=1e-9)
 
 
