@@ -67,7 +67,9 @@ def static_checks(section: str, label: str, a: StaticResult, b: StaticResult,
         curve_check(section, f"deflection line, {label}", "m", pair.w_a, pair.w_b, tolerances.STATIC_REL,
                     f"static {vs}, both interpolated onto the union of their x grids"),
         relative(section, f"max sag, {label}", "m", a.max_sag, b.max_sag, tolerances.STATIC_REL,
-                 f"static {vs}: -min(w) on each model's own grid"),
+                 f"static {vs}: -min(w) on each model's own grid, relative to the largest |w| of both lines "
+                 f"({larger_peak(pair.w_a, pair.w_b):.4g} m; the rope may rise over the tower)",
+                 scale=larger_peak(pair.w_a, pair.w_b)),
     ]
     if with_rocker:
         scale = max(abs(a.rocker_angle), abs(b.rocker_angle), rocker_scale, tolerances.ROCKER_SCALE_FLOOR_RAD)
@@ -141,17 +143,25 @@ DYNAMIC_TOLERANCE = {
 }
 
 
-def dynamic_checks(section: str, pair: DynamicPair, names: tuple[str, str], label: str = "",
+def checked_window(pair: DynamicPair, span: float) -> np.ndarray:
+    """Samples that dynamic checks use: until the cabin is within ANCHOR_EXCLUSION_M of the right anchor."""
+    return np.asarray(pair.cabin_x) <= span - tolerances.ANCHOR_EXCLUSION_M
+
+
+def dynamic_checks(section: str, pair: DynamicPair, names: tuple[str, str], span: float, label: str = "",
                    tolerance: float | None = None) -> list[Check]:
-    """Checks of every signal except raw forces (not converged, reported only).
+    """Checks of every signal except raw forces (not converged, reported only), on the checked window.
 
     ``tolerance`` replaces the per-kind tolerance (solver cross-checks).
     """
     suffix = f", {label}" if label else ""
+    keep = checked_window(pair, span)
+    end = float(pair.t[keep][-1]) if keep.any() else 0.0
     return [
-        curve_check(section, s.name + suffix, s.unit, s.a, s.b,
+        curve_check(section, s.name + suffix, s.unit, s.a[keep], s.b[keep],
                     DYNAMIC_TOLERANCE[s.kind] if tolerance is None else tolerance,
-                    f"{names[0]} against {names[1]} on the common output grid (asserted equal)")
+                    f"{names[0]} against {names[1]} on the common output grid (asserted equal), t <= {end:.3f} s "
+                    f"(cabin until {tolerances.ANCHOR_EXCLUSION_M:g} m before the right anchor)")
         for s in pair.signals if s.kind in DYNAMIC_TOLERANCE
     ]
 
@@ -191,20 +201,27 @@ def static_liftoff(r: StaticResult) -> list[int]:
 
 
 def liftoff_agreement(section: str, a: DynamicResult, b: DynamicResult) -> list[Check]:
-    """Per sheave: both runs find the same number of lift-off intervals, starting and ending alike.
+    """Per sheave: both runs lift off alike: the same first take-up of load and final lift-off.
 
-    The difference is the largest start/end time difference of paired
-    intervals (inf when the counts differ), tolerance LIFTOFF_TIME_S.
+    The difference is the largest time difference between the ends of the
+    first and the starts of the last lift-off intervals (and their outer
+    ends), inf when only one run lifts off; tolerance LIFTOFF_TIME_S.
     """
     checks = []
     for sa, sb in zip(liftoff_summary(a), liftoff_summary(b)):
         ia, ib = sa["intervals"], sb["intervals"]
-        diff = math.inf if len(ia) != len(ib) else max(
-            (abs(p - q) for u, v in zip(ia, ib) for p, q in zip(u, v)), default=0.0)
-        checks.append(Check(section, f"sheave {sa['sheave']} lift-off intervals", "s", float(len(ia)),
-                            float(len(ib)), diff, tolerances.LIFTOFF_TIME_S, "absolute",
-                            f"value/reference: number of intervals with force < 1 N ({a.model}/{b.model}); "
-                            "difference: largest start or end time difference of paired intervals"))
+        if not ia and not ib:
+            diff = 0.0
+        elif not ia or not ib:
+            diff = math.inf
+        else:
+            diff = max(abs(ia[0][0] - ib[0][0]), abs(ia[0][1] - ib[0][1]), abs(ia[-1][0] - ib[-1][0]),
+                       abs(ia[-1][1] - ib[-1][1]))
+        checks.append(Check(section, f"sheave {sa['sheave']} lift-off", "s", float(len(ia)), float(len(ib)), diff,
+                            tolerances.LIFTOFF_TIME_S, "absolute",
+                            f"value/reference: number of intervals with force < {LIFTOFF_FORCE:g} N ({a.model}/"
+                            f"{b.model}); difference: largest time difference of the first and the last interval's "
+                            "ends (inf when only one lifts off)"))
     return checks
 
 
@@ -222,10 +239,11 @@ def under_load_check(section: str, scenario: Scenario, r: DynamicResult) -> Chec
     span, tension, mu, force, speed = _moving_force_args(scenario)
     keep = r.t <= exact.first_reflection_time(span, tension, mu, speed)
     w_exact = exact.moving_force_under_load(r.t[keep], tension, mu, force, speed)
-    return curve_check(section, f"w under a moving force, t < 2L/(c+v) ({r.model})", "m", r.rope_w_at_cabin[keep],
+    w_model = r.rope_w_at_cabin[keep] - np.interp(r.cabin_x[keep], r.static.x, r.static.w)
+    return curve_check(section, f"w under a moving force, t < 2L/(c+v) ({r.model})", "m", w_model,
                        w_exact, tolerances.MOVING_FORCE_REL,
-                       "against the exact d'Alembert deflection under the load, on the output grid up to the "
-                       "first reflection")
+                       "deflection from the self-weight line (the static result) against the exact d'Alembert "
+                       "deflection under the load, on the output grid up to the first reflection")
 
 
 def modal_series_checks(section: str, scenario: Scenario, r: DynamicResult, modes: int = 4000) -> list[Check]:
@@ -233,11 +251,12 @@ def modal_series_checks(section: str, scenario: Scenario, r: DynamicResult, mode
     span, tension, mu, force, speed = _moving_force_args(scenario)
     keep = r.t <= span / speed
     w_exact = exact.moving_force_modal(r.probe_x, r.t[keep], span, tension, mu, force, speed, modes=modes)
+    w_model = r.probe_w[keep] - np.interp(r.probe_x, r.static.x, r.static.w)
     return [
-        curve_check(section, f"w at {x:g} m under a moving force ({r.model})", "m", r.probe_w[keep, i], w_exact[:, i],
+        curve_check(section, f"w at {x:g} m under a moving force ({r.model})", "m", w_model[:, i], w_exact[:, i],
                     tolerances.MOVING_FORCE_REL,
-                    f"against the undamped modal series ({modes} modes, closed-form quasi-static tail) while the "
-                    "force is on the string")
+                    f"deflection from the self-weight line against the undamped modal series ({modes} modes, "
+                    "closed-form quasi-static tail) while the force is on the string")
         for i, x in enumerate(r.probe_x)
     ]
 

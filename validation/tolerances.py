@@ -28,6 +28,15 @@ FORCE_REL = 0.01
 #: few output steps unavoidable at 20 m/s.
 DYNAMIC_REL = 0.03
 
+#: Dynamic checks end when the cabin comes within this distance of the right
+#: anchor, m (5 % of a 100 m span). There the rope under the cabin gets
+#: infinitely stiff (S / distance), the cabin's suspension rings at a rising
+#: frequency and each formulation resolves it differently (the multibody
+#: sliding joint rings near the last element); the engineer's question, the
+#: passage over the tower, is over by then. The figures and the peak table
+#: still show the whole run.
+ANCHOR_EXCLUSION_M = 5.0
+
 #: Low-pass filtered sheave forces, largest difference over the larger peak.
 #: Raw penalty-contact peaks ring at hundreds of hertz and move +-10 % with
 #: element size and step; filtered at 20 Hz they converge within 1..3 %, so 5 %
@@ -71,7 +80,10 @@ FORCE_FILTER_HZ = 20.0
 #: so the effective order doubles and the phase is zero).
 FORCE_FILTER_ORDER = 4
 
-#: Lift-off detection across formulations: the start and end times of matching
-#: lift-off intervals may differ by this much, s (0.05 s = 1 m of cabin travel
-#: at 20 m/s, the resolution of a contact gap of a few millimetres).
+#: Lift-off detection across formulations: when a sheave first takes load and
+#: when it finally lifts off (the ends of the first and the last lift-off
+#: interval) may differ by this much, s (0.05 s = 1 m of cabin travel at
+#: 20 m/s, the resolution of a contact gap of a few millimetres). Short
+#: wave-driven bounces in between are listed, not gated: their timing hangs on
+#: the contact model's ringing.
 LIFTOFF_TIME_S = 0.05

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from validation import filters, metrics
+from validation import filters, metrics, tolerances
 from validation.cache import RunSpec
 from validation.compare import DynamicPair, common_dynamic
 from validation.sections import Section, Table
@@ -42,13 +42,15 @@ def build(ctx: Context, force_convergence: dict[str, str] | None = None) -> Sect
         "output grid t_k = k dt (asserted identical, not resampled). Deflections and the rocker angle are checked "
         "as the largest difference over the larger peak. Contact forces are shown raw and low-pass filtered "
         f"({filters.describe()}); only the filtered forces are checked, because raw penalty-contact peaks ring "
-        "and are not converged (see the convergence column of the peak table)."))
+        "and are not converged (see the convergence column of the peak table). The checks end when the cabin is "
+        f"{tolerances.ANCHOR_EXCLUSION_M:g} m before the right anchor (grey in the figures; why: validation/"
+        "tolerances.py); the peak table covers the whole run."))
     p = pair(ctx)
     if p is None:
         sec.checks += [ctx.failed(KEY, f"dynamic {m}", spec(ctx, m)) for m in MODELS
                        if ctx.result(spec(ctx, m)) is None]
         return sec
-    sec.checks += metrics.dynamic_checks(KEY, p, MODELS)
+    sec.checks += metrics.dynamic_checks(KEY, p, MODELS, ctx.scenario.rope.span)
     sec.figures += figures(ctx, p, "dyn")
     sec.tables.append(peak_table(p, force_convergence or {}))
     return sec
@@ -57,6 +59,8 @@ def build(ctx: Context, force_convergence: dict[str, str] | None = None) -> Sect
 def figures(ctx: Context, p: DynamicPair, prefix: str) -> list:
     """One figure per compared signal (forces raw and filtered together) and the maps."""
     refs = []
+    keep = metrics.checked_window(p, ctx.scenario.rope.span)
+    unchecked = float(p.t[keep][-1]) if keep.any() and not keep.all() else None
     for sig in p.signals:
         if sig.kind == "force":
             continue
@@ -69,9 +73,12 @@ def figures(ctx: Context, p: DynamicPair, prefix: str) -> list:
             base = p.signal(sig.name.replace(", filtered", ""))
             raw = {MODELS[0]: base.a, MODELS[1]: base.b}
             cols |= {f"{MODELS[0]}_raw": base.a, f"{MODELS[1]}_raw": base.b}
-        fig = overlay(p.t, curves, f"{sig.name.replace(', filtered', '')} [{unit}]", sig.name, raw=raw, scale=scale)
+        fig = overlay(p.t, curves, f"{sig.name.replace(', filtered', '')} [{unit}]", sig.name, raw=raw, scale=scale,
+                      unchecked_from=unchecked)
         refs.append(save(ctx.fig_dir, slug, fig, cols, f"{sig.name}: both formulations, difference below"
-                         + (" (of the filtered forces; raw forces drawn light)." if raw else ".")))
+                         + (" (of the filtered forces; raw forces drawn light)" if raw else "")
+                         + ("; grey: the cabin's last metres before the anchor, shown but not checked." if unchecked
+                            else ".")))
     stride = max(1, len(p.t) // MAP_ROWS)  # the map is drawn (and stored) on every stride-th sample
     t, a, b = p.t[::stride], p.map_a[::stride], p.map_b[::stride]
     fig = maps(p.map_x, t, {MODELS[0]: a, MODELS[1]: b}, p.cabin_x[::stride])

@@ -142,18 +142,21 @@ def _figure(ctx, t, t_ref, under, modal, probe_x, runs, keep):
         cols[f"w_at_{x:g}_modal"] = modal[:, i]
     for k, (m, r) in enumerate(runs.items()):
         ls = "-" if k == 0 else "--"
-        top.plot(t, r.rope_w_at_cabin[keep], color=COLORS[m], ls=ls, lw=1, label=m)
-        bottom.plot(t[early], r.rope_w_at_cabin[keep][early] - under[early], color=COLORS[m], ls=ls, lw=1, label=m)
-        cols[f"w_under_{m}"] = r.rope_w_at_cabin[keep]
+        w_under = r.rope_w_at_cabin[keep] - np.interp(r.cabin_x[keep], r.static.x, r.static.w)
+        w_probe = r.probe_w[keep] - np.interp(r.probe_x, r.static.x, r.static.w)
+        top.plot(t, w_under, color=COLORS[m], ls=ls, lw=1, label=m)
+        bottom.plot(t[early], w_under[early] - under[early], color=COLORS[m], ls=ls, lw=1, label=m)
+        cols[f"w_under_{m}"] = w_under
         for i, x in enumerate(probe_x):
-            mid.plot(t, r.probe_w[keep, i], color=COLORS[m], ls=ls, lw=1, label=m if i == 0 else None)
-            cols[f"w_at_{x:g}_{m}"] = r.probe_w[keep, i]
+            mid.plot(t, w_probe[:, i], color=COLORS[m], ls=ls, lw=1, label=m if i == 0 else None)
+            cols[f"w_at_{x:g}_{m}"] = w_probe[:, i]
     top.axvline(t_ref, color="grey", ls=":", lw=1)
     top.set_ylabel("w under load [m]")
     mid.set_ylabel("w at probes [m]")
     bottom.set_ylabel("model - exact [m]", fontsize="small")
     bottom.set_xlabel("t [s]")
-    top.set_title("Moving constant force on a bare string; dotted: first reflection 2L/(c+v)", fontsize="medium")
+    top.set_title("Moving constant force on a bare string (deflection from the self-weight line); dotted: first "
+                  "reflection 2L/(c+v)", fontsize="medium")
     for ax in (top, mid, bottom):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="x-small")

@@ -27,11 +27,12 @@ def save(folder: Path, name: str, fig: Figure, columns: dict[str, np.ndarray], c
 
 
 def overlay(x: np.ndarray, curves: dict[str, np.ndarray], ylabel: str, title: str, xlabel: str = "t [s]",
-            raw: dict[str, np.ndarray] | None = None, scale: float = 1.0) -> Figure:
+            raw: dict[str, np.ndarray] | None = None, scale: float = 1.0, unchecked_from: float | None = None) -> Figure:
     """Two (or more) curves on one axis; the difference of the first two below.
 
     ``raw`` curves (e.g. unfiltered forces) are drawn thin and light behind;
-    every value is multiplied by ``scale`` for display (e.g. 1e-3 for kN).
+    every value is multiplied by ``scale`` for display (e.g. 1e-3 for kN);
+    from ``unchecked_from`` on (an x value) the axes are shaded grey.
     """
     fig = Figure(figsize=(8, 4.2), layout="constrained")
     top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=[3, 1.3])
@@ -43,6 +44,9 @@ def overlay(x: np.ndarray, curves: dict[str, np.ndarray], ylabel: str, title: st
     if len(names) >= 2:
         bottom.plot(x, (curves[names[0]] - curves[names[1]]) * scale, color="k", lw=0.9)
         bottom.set_ylabel(f"{_short(names[0])} - {_short(names[1])}", fontsize="small")
+    if unchecked_from is not None and unchecked_from < x[-1]:
+        for ax in (top, bottom):
+            ax.axvspan(unchecked_from, x[-1], color="grey", alpha=0.12, lw=0)
     top.set_ylabel(ylabel)
     top.set_title(title, fontsize="medium")
     top.legend(loc="best", fontsize="small")

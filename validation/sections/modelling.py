@@ -133,6 +133,7 @@ def _loads(ctx: Context, sec: Section, base: dict, rocker: bool) -> None:
                 rows.append(_row(f"{m}, {load}", r, rocker))
         if all(r is not None for r in runs.values()):
             pair = common_dynamic(runs["galerkin"], runs["mbs"], rocker)
-            sec.checks += metrics.dynamic_checks(KEY, pair, MODELS, label=f"cabin load {load}")
+            sec.checks += metrics.dynamic_checks(KEY, pair, MODELS, ctx.scenario.rope.span,
+                                                 label=f"cabin load {load}")
     sec.tables.append(Table("The cabin's load model: a moving weight (force), an inertial mass on the rope (mass), "
                             "a mass on the suspension spring (oscillator).", _header(base["mbs"], rocker), rows))

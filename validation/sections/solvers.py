@@ -54,8 +54,8 @@ def build(ctx: Context) -> Section:
             sec.checks.append(ctx.failed(KEY, f"{model} {label}", sa if a is None else sb))
             continue
         pair = common_dynamic(a, b, rocker)
-        sec.checks += metrics.dynamic_checks(KEY, pair, (f"{model} A", f"{model} B"), label=f"{model}, {label}",
-                                             tolerance=tolerances.SOLVER_REL)
+        sec.checks += metrics.dynamic_checks(KEY, pair, (f"{model} A", f"{model} B"), ctx.scenario.rope.span,
+                                             label=f"{model}, {label}", tolerance=tolerances.SOLVER_REL)
         worst = max(metrics.peak_rows(pair), key=lambda r: r["max_diff_rel"] if "raw" not in r["signal"] else 0)
         rows.append([model, label, f"{a.wall_time_s:.2f}", f"{b.wall_time_s:.2f}", worst["signal"],
                      f"{100 * worst['max_diff_rel']:.4f} %"])

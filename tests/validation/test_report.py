@@ -1,0 +1,74 @@
+"""The validation report renders every section, from quasi-static stand-in models.
+
+The stand-ins (tests/validation/fake_models) follow the result contract with
+exact static strings; they exercise planning, caching, comparison and
+rendering in seconds. One of them is scaled to make checks fail on purpose.
+"""
+
+import json
+
+import pytest
+
+from validation import models
+from validation.scenario import load_scenario
+from validation.sections import cableway
+from validation.sections.context import variant
+from validation.validate_cmd import validate_scenario
+
+TITLES = ["1 Static equilibrium", "2 Dynamic run", "3 Lift-off", "4 Exact solutions", "5 Convergence",
+          "6 Solvers", "7 Modelling differences that are not errors"]
+
+
+@pytest.fixture
+def fakes(monkeypatch):
+    import mbs_fake
+
+    monkeypatch.setitem(models.MODELS, "galerkin", "galerkin_fake")
+    monkeypatch.setitem(models.MODELS, "mbs", "mbs_fake")
+    monkeypatch.setattr(cableway, "available", lambda: False)  # section 8 has its own tests
+    return mbs_fake.SCALE
+
+
+def _cheap():
+    return variant(load_scenario("reference"), **{"simulation.duration": 0.4})
+
+
+def test_report_has_every_section_figure_and_metric(tmp_path, fakes):
+    sections = validate_scenario(_cheap(), tmp_path / "out", True, "ropeway validate --quick", n_workers=1)
+    assert [s.title for s in sections] == TITLES
+    html = (tmp_path / "out" / "report.html").read_text()
+    md = (tmp_path / "out" / "report.md").read_text()
+    for title in TITLES + ["Summary of checks", "How it was produced"]:
+        assert title in html and title in md
+    assert "http" not in html.replace("http-equiv", "")  # self-contained: no external resources
+    assert html.count("data:image/png;base64,") == sum(len(s.figures) for s in sections)
+    for s in sections:
+        for f in s.figures:
+            assert (tmp_path / "out" / f.png).exists() and (tmp_path / "out" / f.csv).exists()
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert metrics["checks_total"] == sum(len(s.checks) for s in sections) > 50
+    row = metrics["checks"][0]
+    assert {"value", "reference", "difference", "tolerance", "passed", "how"} <= set(row)
+
+
+def test_a_second_validation_reuses_the_cached_runs(tmp_path, fakes):
+    from validation.cache import RunCache
+    from validation.runs import execute
+    from validation.sections import static
+    from validation.sections.context import Context
+
+    ctx = Context(_cheap(), True, tmp_path)
+    first = execute(static.plan(ctx), RunCache(tmp_path / "cache"), workers=1)
+    second = execute(static.plan(ctx), RunCache(tmp_path / "cache"), workers=1)
+    assert not any(r.cached for r in first.values()) and all(r.cached for r in second.values())
+    assert set(first) == set(second)
+
+
+def test_a_formulation_off_by_five_percent_fails_the_static_and_dynamic_checks(tmp_path, fakes):
+    fakes["value"] = 1.05
+    sections = validate_scenario(_cheap(), tmp_path / "out", True, "x", n_workers=1)
+    by_key = {s.key: s for s in sections}
+    failed_static = [c for c in by_key["static"].checks if not c.passed and "moment" not in c.name]
+    assert any(c.name.startswith("max sag") for c in failed_static)
+    assert any(not c.passed for c in by_key["dynamic"].checks)
+    assert "FAIL" in (tmp_path / "out" / "report.html").read_text()
