@@ -19,6 +19,9 @@ from validation.scenario import load_scenario
 BENCH_ROWS: list[tuple[str, str, list[str]]] = [
     ("galerkin", "64 modes, RK45 rtol 1e-6", ["galerkin.solver=RK45"]),
     ("mbs", "100 elements, h 1e-3 (default)", []),
+    ("mbs", "50 elements, h 1e-3", ["mbs.elements=50"]),
+    ("mbs", "200 elements, h 1e-3", ["mbs.elements=200"]),
+    ("mbs", "100 elements, h 5e-4", ["mbs.step=5e-4"]),
 ]
 
 
