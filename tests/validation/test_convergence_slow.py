@@ -1,0 +1,55 @@
+"""Convergence studies of both formulations on the reference scenario (slow).
+
+They call the same functions as section 5 of ``ropeway validate`` (which runs
+them every time), so a test and the report cannot disagree. Deselected by
+default; ``pytest -m slow`` runs them.
+"""
+
+import math
+
+import pytest
+
+from validation import convergence
+from validation.cache import RunCache
+from validation.runs import execute
+from validation.scenario import load_scenario
+
+pytestmark = pytest.mark.slow
+
+#: Point supports and a point load put kinks in the rope: a sine series
+#: converges as 1/N there (order 1, modes); Hermite cable elements do better
+#: than first order. Half an order below each is the floor asserted.
+MIN_ORDER = {"galerkin.modes": 0.5, "mbs.elements": 0.5, "mbs.step": 0.5}
+
+
+def _trends(model, parameter):
+    scenario = load_scenario("reference")
+    values = convergence.levels(parameter, quick=False)
+    specs = convergence.study_specs(model, parameter, scenario, values)
+    records = execute(specs, RunCache(None), workers=2)
+    runs = [records[s.key()].result for s in specs]
+    assert all(r is not None for r in runs), [records[s.key()].error for s in specs]
+    h = [convergence.resolution(parameter, v, scenario.rope.span) for v in values]
+    trends = convergence.analyse(h, runs, with_rocker=True)
+    for t in trends:
+        print(f"{model} {parameter} {t.quantity}: values {t.values}, order {t.order:.2f}, estimate {t.estimate:.6g}")
+    return {t.quantity: t for t in trends}
+
+
+@pytest.mark.parametrize("model,parameter", convergence.STUDIES)
+def test_static_quantities_converge_with_an_observed_order(model, parameter):
+    trends = _trends(model, parameter)
+    for name in ("static sheave 1 force [N]", "static rocker angle [rad]"):
+        t = trends[name]
+        if parameter == "mbs.step":  # statics do not depend on the time step
+            assert t.finest_change < 1e-9 or math.isnan(t.order)
+            continue
+        assert t.order >= MIN_ORDER[parameter], (name, t.order)
+        assert t.finest_change <= convergence.CONVERGED_TOLERANCE["static"], (name, t.finest_change)
+
+
+@pytest.mark.parametrize("model,parameter", convergence.STUDIES)
+def test_dynamic_deflection_under_the_cabin_converges(model, parameter):
+    t = _trends(model, parameter)["peak |w| under cabin [m]"]
+    # the finest two levels must agree within the converged tolerance of a dynamic peak
+    assert t.finest_change <= convergence.CONVERGED_TOLERANCE["dynamic"], t.finest_change
