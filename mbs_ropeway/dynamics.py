@@ -30,13 +30,15 @@ def simulate(scenario: Scenario, progress=None) -> DynamicResult:
     _start_motion(system)
     if progress is not None:
         system.mbs.SetPreStepUserFunction(lambda mbs, t: progress(t) or True)
-    leave = _leave_step_time(scenario)
+    # a counterweight end sits millimetres short of L: the carriage leaves there
+    leave = math.inf
+    if system.cabin is not None:
+        leave = _leave_step_time(scenario, scenario.rope.span + min(0.0, static.extra["right_end_shift_m"]))
     records, stats = [], []
-    segments = [(0.0, min(leave, scenario.simulation.duration))]
-    if leave < scenario.simulation.duration - 0.5 * scenario.mbs.step:
-        segments.append((leave, scenario.simulation.duration))
-    for k, (t0, t1) in enumerate(segments):
-        if k == 1:
+    duration, half_step = scenario.simulation.duration, 0.5 * scenario.mbs.step
+    segments = [(t0, t1) for t0, t1 in ((0.0, min(leave, duration)), (leave, duration)) if t1 - t0 > half_step]
+    for t0, t1 in segments:
+        if t0 >= leave:
             _release_cabin(system)
         stats.append(_run(system, t0, t1))
         records.append(extract.sensor_records(system))
@@ -48,15 +50,16 @@ def simulate(scenario: Scenario, progress=None) -> DynamicResult:
                          **signals)
 
 
-def _leave_step_time(scenario: Scenario) -> float:
-    """Time of the last step with the carriage on the rope, s (inf if it stays)."""
+def _leave_step_time(scenario: Scenario, rope_end: float) -> float:
+    """Time of the last step with the carriage on the rope (before
+    ``rope_end``, m), s; inf if it stays."""
     cabin = scenario.cabin
-    if cabin.load == "none" or cabin.position >= scenario.rope.span:
-        return 0.0 if cabin.load != "none" else math.inf
+    if cabin.position >= rope_end:
+        return 0.0
     if cabin.speed <= 0:
         return math.inf
     h = scenario.mbs.step
-    return math.floor((scenario.rope.span - cabin.position) / cabin.speed / h + 1e-9) * h
+    return math.floor((rope_end - cabin.position) / cabin.speed / h + 1e-9) * h
 
 
 def _start_motion(system: System) -> None:

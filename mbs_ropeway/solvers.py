@@ -24,20 +24,20 @@ def _generalized_alpha(ss, settings: MbsSettings) -> None:
     ss.timeIntegration.generalizedAlpha.spectralRadius = settings.spectral_radius
 
 
-def _trapezoidal(ss, settings: MbsSettings) -> None:
-    """Trapezoidal rule (Newmark beta 1/4, gamma 1/2) with index-2 constraints,
-    no numerical damping."""
-    ss.timeIntegration.generalizedAlpha.useIndex2Constraints = True
+def _newmark(ss, settings: MbsSettings) -> None:
+    """Newmark with numerical damping (beta 0.3025, gamma 0.6), index-3
+    constraints. The trapezoidal rule (index 2) is not offered: Exudyn's
+    sliding joint has no index-2 form and the solve aborts at the first step."""
     ss.timeIntegration.generalizedAlpha.useNewmark = True
-    ss.timeIntegration.generalizedAlpha.newmarkBeta = 0.25
-    ss.timeIntegration.generalizedAlpha.newmarkGamma = 0.5
+    ss.timeIntegration.generalizedAlpha.newmarkBeta = 0.3025
+    ss.timeIntegration.generalizedAlpha.newmarkGamma = 0.6
 
 
 #: Integrator name (validation.scenario.MBS_INTEGRATORS) -> Exudyn solver type
 #: and the function that sets its parameters.
 INTEGRATORS: dict[str, tuple[object, Callable]] = {
     "generalized_alpha": (exu.DynamicSolverType.GeneralizedAlpha, _generalized_alpha),
-    "trapezoidal": (exu.DynamicSolverType.TrapezoidalIndex2, _trapezoidal),
+    "newmark": (exu.DynamicSolverType.GeneralizedAlpha, _newmark),
 }
 
 

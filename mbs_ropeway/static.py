@@ -141,10 +141,10 @@ def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
     ends = readout.element_ends(system)
     angle, centres = readout.support_state(system)
     points = geometry.contact_points(scenario.support, centres, angle)
-    cabin_x, cabin_force = np.nan, 0.0
+    cabin_x = scenario.cabin.position if scenario.cabin.load != "none" else np.nan
+    cabin_force = 0.0
     extra_x = list(points[:, 0])
     if system.cabin is not None:
-        cabin_x = system.cabin.x0
         joint = readout.STATIC_SIGN * np.asarray(system.mbs.GetObjectOutput(system.cabin.joint, exu.OutputVariableType.Force))
         cabin_force = float(readout.cabin_force(joint))
         extra_x.append(cabin_x)

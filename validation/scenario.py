@@ -31,7 +31,7 @@ ANCHORS = ("fixed", "counterweight")
 #: Galerkin integrators by name: scipy's solve_ivp methods plus the model's own.
 GALERKIN_SOLVERS = ("RK45", "DOP853", "Radau", "BDF", "LSODA", "modal")
 #: Exudyn integrators by name (see mbs_ropeway.solvers).
-MBS_INTEGRATORS = ("generalized_alpha", "trapezoidal")
+MBS_INTEGRATORS = ("generalized_alpha", "newmark")
 
 
 @dataclass(frozen=True)

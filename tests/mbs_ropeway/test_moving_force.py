@@ -55,3 +55,18 @@ def test_cabin_moves_at_speed_and_weighs_m_g(run):
     np.testing.assert_allclose(run.cabin_x, s.cabin.speed * run.t, atol=1e-6)
     assert np.all(np.abs(run.cabin_force[:-1] - s.cabin.mass * G) < 1e-3 * s.cabin.mass * G)
     np.testing.assert_allclose(run.cabin_y, run.rope_w_at_cabin)
+
+
+def test_cabin_leaves_at_the_right_anchor():
+    # Level 1 from 80 m at 20 m/s: on the rope until t = 1 s, then the
+    # contract's after-values (x = L, no force, the sprung mass at rest
+    # m g / k below the anchor line) while the rope rings on.
+    s = load_scenario("level1", ["cabin.position=80", "simulation.duration=1.5"])
+    run = simulate(s)
+    on, off = run.t <= 1.0 + 1e-9, run.t > 1.0 + 1e-9
+    np.testing.assert_allclose(run.cabin_x[on], 80.0 + 20.0 * run.t[on], atol=1e-6)
+    assert np.all(run.cabin_x[off] == 100.0) and np.all(run.cabin_force[off] == 0.0)
+    assert np.all(run.rope_w_at_cabin[off] == 0.0)
+    np.testing.assert_allclose(run.cabin_y[off], -s.cabin.mass * G / s.cabin.suspension_stiffness)
+    assert len(run.solver["segments"]) == 2
+    assert np.ptp(run.probe_w[off, 2]) > 1e-3  # the rope still moves after the cabin left
