@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import exudyn as exu
 import numpy as np
 
 from mbs_ropeway import readout, shape
@@ -132,8 +133,6 @@ def _cabin_signals(system: System, data: dict, gone: np.ndarray) -> dict:
 
 def _reference_y(system: System) -> float:
     """Reference y of the carriage node (its start height on the rope), m."""
-    import exudyn as exu
-
     q = system.mbs.GetNodeOutput(system.cabin.carriage, exu.OutputVariableType.Coordinates,
                                  configuration=exu.ConfigurationType.Reference)
     return float(q[1])

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from validation.errors import ScenarioError
 from validation.scenario import Scenario, Support
 
 #: Start penetration of the rope into each sheave, m: a few millimetres of
@@ -54,9 +55,11 @@ def mesh(scenario: Scenario) -> tuple[np.ndarray, set[int]]:
     moved = set()
     for xc in contact_points(scenario.support, sheave_centres(scenario.support))[:, 0]:
         i = int(np.argmin(np.abs(x - xc)))
-        if 0 < i < count and i not in moved:
-            x[i] = xc
-            moved.add(i)
+        if not 0 < i < count or i in moved:
+            raise ScenarioError(f"mbs.elements: {count} elements give the sheave at x = {xc:g} m no node of its "
+                                "own (it is too near an anchor or another sheave); use more elements")
+        x[i] = xc
+        moved.add(i)
     return x, moved
 
 
