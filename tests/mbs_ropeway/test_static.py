@@ -83,9 +83,12 @@ def test_contact_stiffness_is_calibrated_to_a_point_contact(stiffness):
 
 def test_rocker_moment_balance_and_joint_force():
     # Level 3 with the cabin at 25 m (the rocker turns CCW): the moment of the
-    # sheave forces and the rocker's weight about the pivot vanishes; its
-    # scale is a F (5 m x 3 kN). The revolute joint carries both sheave forces
-    # plus the weight; 0.1 % allows the contact normals' tilt.
+    # vertical sheave forces and the rocker's weight about the pivot vanishes
+    # to 0.2 % of a F (5 m x 2.7 kN; measured 0.11 %): the contact forces
+    # act normal to the rope's segments, so they also have horizontal parts
+    # F x slope (~37 N) at the sheave tops 0.55 m above the pivot, which the
+    # vertical-force balance leaves out. The revolute joint carries both
+    # sheave forces plus the weight; 0.1 % for the same tilt.
     s = load_scenario("level3")
     st = solve_static(s)
     p = s.support
