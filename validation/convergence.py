@@ -62,18 +62,21 @@ def quantities(r: DynamicResult, with_rocker: bool) -> dict[str, tuple[str, floa
     """Scalar quantities of a run: name -> (kind, value); kind selects the tolerance.
 
     Kinds: "static", "dynamic", "filtered force", "raw force" (not gated:
-    penalty-contact peaks are not expected to converge).
+    penalty-contact peaks are not expected to converge). Dynamic peaks are
+    taken over the checked window of the cross-checks (the cabin until
+    ANCHOR_EXCLUSION_M before the right anchor); filtering uses the whole run.
     """
-    q = {"static max sag [m]": ("static", r.static.max_sag),
-         "peak |w| under cabin [m]": ("dynamic", float(np.max(np.abs(r.rope_w_at_cabin))))}
+    keep = r.cabin_x <= r.map_x[-1] - tolerances.ANCHOR_EXCLUSION_M
+    q = {"static max |w| [m]": ("static", float(np.max(np.abs(r.static.w)))),
+         "peak |w| under cabin [m]": ("dynamic", float(np.max(np.abs(r.rope_w_at_cabin[keep]))))}
     if with_rocker:
         q["static rocker angle [rad]"] = ("static", r.static.rocker_angle)
-        q["peak |rocker angle| [rad]"] = ("dynamic", float(np.max(np.abs(r.rocker_angle))))
+        q["peak |rocker angle| [rad]"] = ("dynamic", float(np.max(np.abs(r.rocker_angle[keep]))))
     for i in range(r.sheave_forces.shape[1]):
+        force = r.sheave_forces[:, i]
         q[f"static sheave {i + 1} force [N]"] = ("static", float(r.static.sheave_forces[i]))
-        q[f"peak sheave {i + 1} force, filtered [N]"] = ("filtered force",
-                                                         float(np.max(lowpass(r.t, r.sheave_forces[:, i]))))
-        q[f"peak sheave {i + 1} force, raw [N]"] = ("raw force", float(np.max(r.sheave_forces[:, i])))
+        q[f"peak sheave {i + 1} force, filtered [N]"] = ("filtered force", float(np.max(lowpass(r.t, force)[keep])))
+        q[f"peak sheave {i + 1} force, raw [N]"] = ("raw force", float(np.max(force[keep])))
     return q
 
 

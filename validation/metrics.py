@@ -173,7 +173,7 @@ def peak_rows(pair: DynamicPair) -> list[dict[str, float | str]]:
         ia, ib = int(np.argmax(np.abs(s.a))), int(np.argmax(np.abs(s.b)))
         scale = larger_peak(s.a, s.b)
         rows.append({
-            "signal": s.name, "unit": s.unit,
+            "signal": s.name, "unit": s.unit, "kind": s.kind,
             "peak_a": float(s.a[ia]), "t_peak_a": float(pair.t[ia]),
             "peak_b": float(s.b[ib]), "t_peak_b": float(pair.t[ib]),
             "rms_diff": rms_difference(s.a, s.b), "max_diff": max_difference(s.a, s.b),

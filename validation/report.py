@@ -84,10 +84,24 @@ def check_cells(c: Check) -> list[str]:
 
 
 CHECK_HEADER = ["section", "check", "value", "reference", "difference", "tolerance", "result"]
+SUMMARY_HEADER = ["section", "check", "difference", "tolerance", "result"]
 
 
 def _checks_table(checks: list[Check], caption: str) -> Table:
     return Table(caption, CHECK_HEADER, [check_cells(c) for c in checks])
+
+
+def _summary_table(checks: list[Check]) -> Table:
+    """Every check in short form (values are in the section tables and metrics.json)."""
+    rows = [[cells[0], cells[1], cells[4], cells[5], cells[6]] for cells in map(check_cells, checks)]
+    return Table("Every check with its tolerance and result (values and how each was computed: in its section "
+                 "and in metrics.json).", SUMMARY_HEADER, rows)
+
+
+def _count_table(sections: list[Section]) -> Table:
+    rows = [[s.title, str(len(s.checks)), str(sum(c.passed for c in s.checks)),
+             str(sum(not c.passed for c in s.checks)), str(len(s.warnings))] for s in sections]
+    return Table("Checks per section.", ["section", "checks", "passed", "failed", "warnings"], rows)
 
 
 def _verdict(sections: list[Section]) -> str:
@@ -109,8 +123,8 @@ def markdown(sections: list[Section], meta: ReportMeta) -> str:
     """The report as Markdown (figures linked, not embedded)."""
     out = [f"# {meta.title}", "", f"**{_verdict(sections)}**", ""]
     out += [f"> **WARNING** {w}" for s in sections for w in s.warnings]
-    out += ["", "## Summary of checks", "", _md_table(_checks_table(all_checks(sections), "Every check, its "
-                                                                    "tolerance and result.")), "## How it was produced",
+    out += ["", "## Summary of checks", "", _md_table(_count_table(sections)),
+            _md_table(_summary_table(all_checks(sections))), "## How it was produced",
             "", _md_table(Table("Settings and provenance.", ["item", "value"], _produced_rows(meta)))]
     for s in sections:
         out += [f"## {s.title}", "", s.intro, ""]
@@ -148,6 +162,7 @@ h1 { font-size: 17pt; margin: 0 0 4pt 0; } h2 { font-size: 13pt; margin-top: 16p
 table { border-collapse: collapse; width: 100%; margin: 4pt 0 10pt 0; font-size: 7.5pt; }
 th, td { border: 1px solid #bbb; padding: 1.5pt 3pt; text-align: left; vertical-align: top; }
 th { background: #eee; } tr { break-inside: avoid; }
+table.summary { font-size: 6.8pt; } table.summary td { padding: 0.5pt 3pt; }
 caption { caption-side: top; text-align: left; font-style: italic; font-size: 8.5pt; padding-bottom: 2pt; }
 td.pass { color: #185c18; font-weight: bold; } td.fail { color: #fff; background: #b00020; font-weight: bold; }
 .verdict { font-size: 13pt; font-weight: bold; padding: 6pt 8pt; margin: 6pt 0; border-radius: 3pt; }
@@ -159,7 +174,7 @@ pre { font-size: 7.5pt; white-space: pre-wrap; background: #f7f7f7; padding: 4pt
 """
 
 
-def _html_table(t: Table, check_cols: bool = False) -> str:
+def _html_table(t: Table, check_cols: bool = False, css_class: str = "") -> str:
     head = "".join(f"<th>{html.escape(h)}</th>" for h in t.header)
     body = []
     for row in t.rows:
@@ -168,7 +183,7 @@ def _html_table(t: Table, check_cols: bool = False) -> str:
             cls = ' class="pass"' if check_cols and cell == "pass" else ' class="fail"' if check_cols and cell == "FAIL" else ""
             cells.append(f"<td{cls}>{_inline(cell)}</td>")
         body.append("<tr>" + "".join(cells) + "</tr>")
-    return (f"<table><caption>{_inline(t.caption)}</caption><thead><tr>{head}</tr></thead>"
+    return (f"<table class='{css_class}'><caption>{_inline(t.caption)}</caption><thead><tr>{head}</tr></thead>"
             f"<tbody>{''.join(body)}</tbody></table>")
 
 
@@ -233,8 +248,8 @@ def html_report(out_dir: Path, sections: list[Section], meta: ReportMeta) -> str
              f"<style>{CSS}</style></head><body>", f"<h1>{html.escape(meta.title)}</h1>",
              f"<div class='verdict {'pass' if passed else 'fail'}'>{html.escape(verdict)}</div>"]
     parts += [f"<div class='warning'>WARNING: {_inline(w)}</div>" for s in sections for w in s.warnings]
-    parts += ["<h2 class='first'>Summary of checks</h2>",
-              _html_table(_checks_table(all_checks(sections), "Every check, its tolerance and result."), True),
+    parts += ["<h2 class='first'>Summary of checks</h2>", _html_table(_count_table(sections)),
+              _html_table(_summary_table(all_checks(sections)), True, "summary"),
               "<h2 class='first'>How it was produced</h2>",
               _html_table(Table("Settings and provenance.", ["item", "value"], _produced_rows(meta)))]
     for s in sections:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import multiprocessing
 import time
+import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
@@ -60,6 +61,8 @@ def _solve_in_worker(spec: RunSpec) -> tuple[StaticResult | DynamicResult | None
         return solve(spec, _SLOT.get("position", 1)), None
     except (SolverError, ScenarioError) as exc:
         return None, f"{type(exc).__name__}: {exc}"
+    except Exception as exc:  # a model bug: recorded as a failed run with its traceback, not a crash
+        return None, f"{type(exc).__name__} (model error): {exc}\n{traceback.format_exc(limit=-3)}"
 
 
 def execute(specs: list[RunSpec], cache: RunCache, workers: int = 2) -> dict[str, RunRecord]:
@@ -73,7 +76,7 @@ def execute(specs: list[RunSpec], cache: RunCache, workers: int = 2) -> dict[str
             todo.append(spec)
         else:
             records[key] = RunRecord(spec, result, None, True, result.wall_time_s)
-    todo.sort(key=lambda s: (s.kind != "dynamic", -s.scenario.simulation.duration))  # long runs first
+    todo.sort(key=_cost, reverse=True)  # longest first: two workers then finish together
     with tqdm(total=len(unique), initial=len(records), desc="validation runs", unit="run", disable=None,
               position=0) as overall:
         for spec, (result, error) in _run_all(todo, workers):
@@ -82,6 +85,16 @@ def execute(specs: list[RunSpec], cache: RunCache, workers: int = 2) -> dict[str
             records[spec.key()] = RunRecord(spec, result, error, False, result.wall_time_s if result else 0.0)
             overall.update(1)
     return records
+
+
+def _cost(spec: RunSpec) -> float:
+    """A rough relative cost of a run (for ordering only)."""
+    s = spec.scenario
+    if spec.kind == "static":
+        return 0.0
+    if spec.model == "mbs":
+        return s.simulation.duration * s.mbs.elements / s.mbs.step * 1e-5
+    return s.simulation.duration * s.galerkin.modes * 1e-2
 
 
 def _run_all(todo: list[RunSpec], workers: int):

@@ -173,7 +173,7 @@ class MbsSettings:
     """Spectral radius at infinity of generalized-alpha (numerical damping, 1 = none)."""
     newton_rtol: float = 1.0e-4
     """Relative Newton tolerance of the dynamic steps (against the start residual)."""
-    static_rtol: float = 1.0e-9
+    static_rtol: float = 1.0e-8
     """Relative Newton tolerance of the static solve."""
     static_load_steps: int = 1
     """Load steps of the static solve."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from validation import metrics
+from validation import metrics, tolerances
 from validation.cache import RunSpec
 from validation.results import LIFTOFF_FORCE, DynamicResult
 from validation.scenario import load_scenario
@@ -64,10 +64,14 @@ def _report_runs(ctx: Context, sec: Section, runs: dict[str, DynamicResult], slu
             rows.append([m, str(row["sheave"]), spans, f"{row['min_force']:.1f}", f"{row['t_min']:.3f}",
                          f"{row['cabin_x_min']:.2f}", "yes" if row["sheave"] in lifted else "no"])
             if warn and (row["intervals"] or row["sheave"] in lifted):
+                near = [a for a, _ in row["intervals"]
+                        if np.interp(a, r.t, r.cabin_x) > r.map_x[-1] - tolerances.ANCHOR_EXCLUSION_M]
+                where = (f" (all with the cabin in the last {tolerances.ANCHOR_EXCLUSION_M:g} m before the anchor)"
+                         if row["intervals"] and len(near) == len(row["intervals"]) else "")
                 sec.warnings.append(
                     f"LIFT-OFF ({name}, {m}): sheave {row['sheave']} carries no load during {spans}"
                     + (" and in the static equilibrium" if row["sheave"] in lifted else "")
-                    + f"; smallest load {row['min_force']:.1f} N at t = {row['t_min']:.3f} s, cabin at "
+                    + f"{where}; smallest load {row['min_force']:.1f} N at t = {row['t_min']:.3f} s, cabin at "
                     f"{row['cabin_x_min']:.2f} m.")
     sec.tables.append(Table(f"Lift-off intervals and smallest sheave load, scenario `{name}`.",
                             ["model", "sheave", "lift-off intervals", "min load [N]", "at t [s]", "cabin x [m]",

@@ -67,14 +67,14 @@ def build(ctx: Context) -> Section:
 
 def _row(label: str, r, rocker: bool) -> list[str]:
     q = quantities(r, rocker)
-    keys = ["static max sag [m]", "peak |w| under cabin [m]"] + (["peak |rocker angle| [rad]"] if rocker else [])
+    keys = ["static max |w| [m]", "peak |w| under cabin [m]"] + (["peak |rocker angle| [rad]"] if rocker else [])
     keys += [k for k in q if k.endswith("filtered [N]")]
     return [label] + [f"{q[k][1]:.5g}" for k in keys]
 
 
 def _header(r, rocker: bool) -> list[str]:
     q = quantities(r, rocker)
-    keys = ["static max sag [m]", "peak |w| under cabin [m]"] + (["peak |rocker angle| [rad]"] if rocker else [])
+    keys = ["static max |w| [m]", "peak |w| under cabin [m]"] + (["peak |rocker angle| [rad]"] if rocker else [])
     return ["run"] + keys + [k for k in q if k.endswith("filtered [N]")]
 
 
@@ -107,8 +107,7 @@ def _contact(ctx: Context, sec: Section, base: dict, rocker: bool) -> None:
     for label, pair in (("scenario radius", base), (f"R = {SMALL_RADIUS:g} m", small)):
         if all(r is not None for r in pair.values()):
             p = common_dynamic(pair["galerkin"], pair["mbs"], rocker)
-            worst = max((r for r in metrics.peak_rows(p) if "force" not in r["signal"] or "filtered" in r["signal"]),
-                        key=lambda r: r["max_diff_rel"])
+            worst = max((r for r in metrics.peak_rows(p) if r["kind"] != "force"), key=lambda r: r["max_diff_rel"])
             gaps.append(f"{label}: largest galerkin-mbs difference {100 * worst['max_diff_rel']:.2f} % of the peak "
                         f"({worst['signal']})")
     points = np.asarray(base["mbs"].static.sheave_points) - np.asarray(base["galerkin"].static.sheave_points)
