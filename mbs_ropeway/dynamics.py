@@ -63,8 +63,10 @@ def _leave_step_time(scenario: Scenario, rope_end: float) -> float:
 
 
 def _start_motion(system: System) -> None:
-    """Static state as the initial state; carriage (and sprung cabin) moving
-    at cabin.speed along the static rope; the drive switched to dx/dt = v."""
+    """Static state as the initial state; the carriage moving at cabin.speed
+    along the static rope (dy/dt = v w'), a sprung cabin at v in x and at
+    rest in y (as the Galerkin model starts it); the drive switched to
+    dx/dt = v."""
     mbs, cabin = system.mbs, system.cabin
     restart_from_current(mbs)
     if cabin is None:

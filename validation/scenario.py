@@ -179,7 +179,7 @@ class MbsSettings:
     """Load steps of the static solve."""
     contact_segments: int = 1
     """Straight contact segments per cable element (Exudyn allows at most 12)."""
-    contact_range: float = 3.0
+    contact_range: float = 1.5
     """Cable elements whose midpoint is within this distance of a sheave get a contact, m."""
     reduced_integration: bool = True
     """Reduced-order integration of the cable's axial strain (faster, locking-free)."""
