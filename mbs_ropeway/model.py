@@ -10,7 +10,7 @@ from exudyn import itemInterface as ei
 
 from mbs_ropeway import geometry, shape
 from mbs_ropeway.cabin import CabinItems, add_cabin, on_rope
-from mbs_ropeway.rope import RopeItems, add_rope, element_ends
+from mbs_ropeway.rope import RopeItems, add_rope
 from mbs_ropeway.sheaves import SupportItems, add_supports
 from validation.scenario import Scenario
 
@@ -44,8 +44,8 @@ def build(scenario: Scenario) -> System:
     w0, slope0 = geometry.start_shape(scenario, x_ref)
     hinges = moved if scenario.mbs.sheave_hinges else set()
     rope = add_rope(mbs, scenario, ground_coordinate, x_ref, w0, slope0, hinges)
-    start = np.column_stack([np.zeros_like(x_ref), w0, np.zeros_like(x_ref), slope0])
-    ends = element_ends(np.concatenate([start, start[list(sorted(hinges))]])[_start_order(rope, hinges)], rope)
+    start = np.column_stack([x_ref, w0, np.ones_like(x_ref), slope0])  # both copies of a hinge alike
+    ends = (start[:-1], start[1:])
     supports = add_supports(mbs, scenario, ground, ground_coordinate, rope, ends)
     cabin = None
     if on_rope(scenario):
@@ -55,18 +55,6 @@ def build(scenario: Scenario) -> System:
     system.sensors = _add_sensors(mbs, system)
     mbs.Assemble()
     return system
-
-
-def _start_order(rope: RopeItems, hinges: set[int]) -> np.ndarray:
-    """Row of the start-state table for each Exudyn rope node (hinged
-    points' second copies are appended after the mesh points)."""
-    rows, extra = [], len(rope.x_ref)
-    for i in range(len(rope.x_ref)):
-        rows.append(i)
-        if i in hinges:
-            rows.append(extra)
-            extra += 1
-    return np.array(rows)
 
 
 def _add_sensors(mbs, system: System) -> dict:
