@@ -178,7 +178,10 @@ class MbsSettings:
     static_load_steps: int = 1
     """Load steps of the static solve."""
     contact_segments: int = 1
-    """Straight contact segments per cable element (Exudyn allows at most 12)."""
+    """Straight contact segments per cable element (Exudyn allows at most 12).
+    One suffices with sheave_hinges: the rope touches a sheave only at its
+    hinge node; segments shorter than the contact overlap (~8 cm) would stiffen
+    the contact. Without hinges use about 8."""
     contact_range: float = 1.5
     """Cable elements whose midpoint is within this distance of a sheave get a contact, m."""
     reduced_integration: bool = True
