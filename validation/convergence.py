@@ -5,8 +5,8 @@ modes; multibody elements or time step), takes scalar quantities of each run
 (static sag, angle and forces; dynamic peaks), and for each quantity fits the
 observed order p from the successive differences, |q_i - q_i+1| ~ h_i^p (a
 least-squares line in log-log), and extrapolates the two finest levels,
-q* = q_f + (q_f - q_c) / ((h_c / h_f)^p - 1). The same functions serve the
-slow tests and the report.
+q* = q_f + (q_f - q_c) / ((h_c / h_f)^p - 1) (the finest value when p is
+outside ORDER_RANGE). The same functions serve the slow tests and the report.
 """
 
 from __future__ import annotations
@@ -94,9 +94,17 @@ def observed_order(h: np.ndarray, q: np.ndarray) -> float:
     return slope if slope > 0 else math.nan
 
 
+#: Observed orders outside this range are not trusted for extrapolation: below
+#: 0.5 the levels are not in the asymptotic range (or at the noise floor) and
+#: 1 / (r^p - 1) would amplify noise tenfold; above 8 the differences vanish
+#: faster than any discretisation here converges. The finest value is then
+#: the estimate.
+ORDER_RANGE = (0.5, 8.0)
+
+
 def richardson(h: np.ndarray, q: np.ndarray, order: float) -> float:
-    """Richardson estimate from the two finest levels; the finest value when the order is undefined."""
-    if not math.isfinite(order):
+    """Richardson estimate from the two finest levels; the finest value for an untrusted order."""
+    if not (math.isfinite(order) and ORDER_RANGE[0] <= order <= ORDER_RANGE[1]):
         return float(q[-1])
     ratio = (h[-2] / h[-1]) ** order
     return float(q[-1] + (q[-1] - q[-2]) / (ratio - 1.0))

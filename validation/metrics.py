@@ -166,18 +166,25 @@ def dynamic_checks(section: str, pair: DynamicPair, names: tuple[str, str], span
     ]
 
 
-def peak_rows(pair: DynamicPair) -> list[dict[str, float | str]]:
-    """Per signal: each run's signed peak and its time, RMS and max difference."""
+def peak_rows(pair: DynamicPair, keep: np.ndarray | None = None) -> list[dict[str, float | str]]:
+    """Per signal: each run's signed peak and its time, RMS and max difference (on the ``keep`` samples).
+
+    ``max_diff_all`` is the largest difference over the whole run.
+    """
+    keep = np.ones(len(pair.t), dtype=bool) if keep is None else np.asarray(keep)
+    t = pair.t[keep]
     rows = []
     for s in pair.signals:
-        ia, ib = int(np.argmax(np.abs(s.a))), int(np.argmax(np.abs(s.b)))
-        scale = larger_peak(s.a, s.b)
+        a, b = s.a[keep], s.b[keep]
+        ia, ib = int(np.argmax(np.abs(a))), int(np.argmax(np.abs(b)))
+        scale = larger_peak(a, b)
         rows.append({
             "signal": s.name, "unit": s.unit, "kind": s.kind,
-            "peak_a": float(s.a[ia]), "t_peak_a": float(pair.t[ia]),
-            "peak_b": float(s.b[ib]), "t_peak_b": float(pair.t[ib]),
-            "rms_diff": rms_difference(s.a, s.b), "max_diff": max_difference(s.a, s.b),
-            "max_diff_rel": max_difference(s.a, s.b) / scale if scale > 0 else 0.0,
+            "peak_a": float(a[ia]), "t_peak_a": float(t[ia]),
+            "peak_b": float(b[ib]), "t_peak_b": float(t[ib]),
+            "rms_diff": rms_difference(a, b), "max_diff": max_difference(a, b),
+            "max_diff_rel": max_difference(a, b) / scale if scale > 0 else 0.0,
+            "max_diff_all": max_difference(s.a, s.b),
         })
     return rows
 

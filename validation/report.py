@@ -114,7 +114,8 @@ def _verdict(sections: list[Section]) -> str:
 # --- Markdown -------------------------------------------------------------------
 
 def _md_table(t: Table) -> str:
-    lines = [f"*{t.caption}*", "", "| " + " | ".join(t.header) + " |", "|" + "---|" * len(t.header)]
+    cells = [h.replace("|", "\\|") for h in t.header]
+    lines = [f"*{t.caption}*", "", "| " + " | ".join(cells) + " |", "|" + "---|" * len(t.header)]
     lines += ["| " + " | ".join(cell.replace("|", "\\|") for cell in row) + " |" for row in t.rows]
     return "\n".join(lines) + "\n"
 

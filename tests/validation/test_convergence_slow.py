@@ -20,6 +20,9 @@ pytestmark = pytest.mark.slow
 #: converges as 1/N there (order 1, modes); Hermite cable elements do better
 #: than first order. Half an order below each is the floor asserted.
 MIN_ORDER = {"galerkin.modes": 0.5, "mbs.elements": 0.5, "mbs.step": 0.5}
+#: Relative changes below this are at the static solvers' tolerance (Newton
+#: residuals ~1e-9 of the pretension load): no order can be observed there.
+NOISE = 1.0e-5
 
 
 def _trends(model, parameter):
@@ -37,19 +40,16 @@ def _trends(model, parameter):
 
 
 @pytest.mark.parametrize("model,parameter", convergence.STUDIES)
-def test_static_quantities_converge_with_an_observed_order(model, parameter):
+def test_statics_converge_with_an_observed_order_and_dynamics_settle(model, parameter):
     trends = _trends(model, parameter)
     for name in ("static sheave 1 force [N]", "static rocker angle [rad]"):
         t = trends[name]
         if parameter == "mbs.step":  # statics do not depend on the time step
-            assert t.finest_change < 1e-9 or math.isnan(t.order)
+            assert t.finest_change < 1e-9 or math.isnan(t.order), (name, t.values)
             continue
-        assert t.order >= MIN_ORDER[parameter], (name, t.order)
+        if t.finest_change > NOISE:
+            assert t.order >= MIN_ORDER[parameter], (name, t.order)
         assert t.finest_change <= convergence.CONVERGED_TOLERANCE["static"], (name, t.finest_change)
-
-
-@pytest.mark.parametrize("model,parameter", convergence.STUDIES)
-def test_dynamic_deflection_under_the_cabin_converges(model, parameter):
-    t = _trends(model, parameter)["peak |w| under cabin [m]"]
-    # the finest two levels must agree within the converged tolerance of a dynamic peak
+    # the deflection under the cabin: the finest two levels agree within a dynamic peak's converged tolerance
+    t = trends["peak |w| under cabin [m]"]
     assert t.finest_change <= convergence.CONVERGED_TOLERANCE["dynamic"], t.finest_change

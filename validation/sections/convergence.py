@@ -41,7 +41,8 @@ def build(ctx: Context) -> Section:
         "step) and multibody time step (at the default element count). For each quantity the observed order p is "
         "the least-squares slope of log|q_i - q_i+1| against log h_i (h = L/N for modes and elements, the step for "
         "time); the Richardson estimate extrapolates the two finest levels, q* = q_f + (q_f - q_c)/((h_c/h_f)^p - 1) "
-        "(the finest value when p is undefined: differences zero or not shrinking). The default setting must lie "
+        f"(the finest value when p is undefined or outside {convergence.ORDER_RANGE[0]:g}..{convergence.ORDER_RANGE[1]:g}: "
+        "differences zero, not shrinking, or at the noise floor). The default setting must lie "
         "within half the cross-formulation tolerance of its own estimate; raw contact-force peaks are shown, not "
         "checked."))
     defaults = {m: ctx.result(dynamic_spec(ctx, m)) for m in MODELS}
@@ -83,7 +84,14 @@ def _check(model: str, parameter: str, default: float, trend: convergence.Trend,
                  trend.distance(value), convergence.CONVERGED_TOLERANCE[trend.kind], "relative",
                  f"default setting against the Richardson estimate over {parameter} = "
                  f"{', '.join(f'{v:g}' for v in trend.h)} (as h), observed order "
-                 + (f"{trend.order:.2f}" if math.isfinite(trend.order) else "undefined (finest value used)"))
+                 + _order_text(trend.order))
+
+
+def _order_text(order: float) -> str:
+    low, high = convergence.ORDER_RANGE
+    if not math.isfinite(order):
+        return "undefined (finest value used)"
+    return f"{order:.2f}" + ("" if low <= order <= high else f" (outside {low:g}..{high:g}: finest value used)")
 
 
 def _pct(value: float) -> str:
@@ -107,7 +115,8 @@ def _figure(ctx: Context, model: str, parameter: str, trends: list[convergence.T
     ax.set_ylabel("|q - q*| / |q*|")
     ax.set_title(f"{model}: convergence over {parameter} (dotted: raw contact-force peaks)", fontsize="medium")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize="x-small")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize="x-small")
     return save(ctx.fig_dir, f"convergence_{parameter.replace('.', '_')}", fig, cols,
                 f"{model}: relative distance of each quantity from its Richardson estimate against the resolution "
                 f"h ({parameter}); the CSV holds the values per level.")

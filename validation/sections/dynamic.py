@@ -52,7 +52,7 @@ def build(ctx: Context, force_convergence: dict[str, str] | None = None) -> Sect
         return sec
     sec.checks += metrics.dynamic_checks(KEY, p, MODELS, ctx.scenario.rope.span)
     sec.figures += figures(ctx, p, "dyn")
-    sec.tables.append(peak_table(p, force_convergence or {}))
+    sec.tables.append(peak_table(p, force_convergence or {}, s.rope.span))
     return sec
 
 
@@ -89,19 +89,23 @@ def figures(ctx: Context, p: DynamicPair, prefix: str) -> list:
     return refs
 
 
-def peak_table(p: DynamicPair, convergence: dict[str, str]) -> Table:
-    """Peaks with times, RMS and max differences, and the convergence note of force peaks."""
+def peak_table(p: DynamicPair, convergence: dict[str, str], span: float) -> Table:
+    """Peaks with times, RMS and max differences (checked window), and how converged force peaks are."""
+    keep = metrics.checked_window(p, span)
     rows = []
-    for r in metrics.peak_rows(p):
+    for r in metrics.peak_rows(p, keep):
         factor = 1e3 if r["unit"] == "rad" else 1.0
         unit = "mrad" if r["unit"] == "rad" else r["unit"]
         rows.append([f"{r['signal']} [{unit}]", f"{r['peak_a'] * factor:.5g}", f"{r['t_peak_a']:.3f}",
                      f"{r['peak_b'] * factor:.5g}", f"{r['t_peak_b']:.3f}", f"{r['rms_diff'] * factor:.3g}",
                      f"{r['max_diff'] * factor:.3g}", f"{100 * r['max_diff_rel']:.2f} %",
-                     convergence.get(r["signal"], "")])
-    return Table("Peaks (largest magnitude, signed) and their times; RMS and max differences on the common grid.",
+                     f"{r['max_diff_all'] * factor:.3g}", convergence.get(r["signal"], "")])
+    end = float(p.t[keep][-1]) if keep.any() else 0.0
+    return Table(f"Peaks (largest magnitude, signed) and their times, RMS and max differences on the common grid, "
+                 f"t <= {end:.3f} s (the checked window); the max difference over the whole run beside them. Peak "
+                 "convergence: change of the peak between the two finest levels of each study (section 5).",
                  ["signal", "peak G", "t G [s]", "peak M", "t M [s]", "RMS diff", "max diff", "max diff / peak",
-                  "peak convergence"], rows)
+                  "max diff, whole run", "peak convergence"], rows)
 
 
 def _slug(name: str) -> str:

@@ -78,6 +78,11 @@ def _header(r, rocker: bool) -> list[str]:
     return ["run"] + keys + [k for k in q if k.endswith("filtered [N]")]
 
 
+def _change(q: dict, ref: dict, name: str) -> float:
+    """Relative change of quantity ``name`` against ``ref``, %."""
+    return 100 * (q[name][1] / ref[name][1] - 1) if ref[name][1] else float("nan")
+
+
 def _anchor(ctx: Context, sec: Section, base: dict, rocker: bool) -> None:
     spec = _spec(ctx, "mbs", anchor_variant(ctx))
     other = ctx.result(spec)
@@ -89,10 +94,16 @@ def _anchor(ctx: Context, sec: Section, base: dict, rocker: bool) -> None:
     else:
         rows.append(_row(f"mbs, right anchor {anchor_variant(ctx)['rope.right_anchor']}", other, rocker))
         tension = {k: v for k, v in other.extra.items() if "tension" in k}
+        qa, qb = quantities(base["mbs"], rocker), quantities(other, rocker)
+        change = _change(qb, qa, "peak |w| under cabin [m]")
+        sec.notes += (f"**Anchor:** switching the multibody rope's right anchor from {anchor} to "
+                      f"{anchor_variant(ctx)['rope.right_anchor']} changes its peak deflection under the cabin by "
+                      f"{change:+.2f} %. ")
         for name, values in tension.items():
             sec.notes += (f"With the {anchor_variant(ctx)['rope.right_anchor']} anchor, `{name}` ranges over "
-                          f"{np.min(values):.0f} .. {np.max(values):.0f} (scenario tension "
+                          f"{np.min(values):.0f} .. {np.max(values):.0f} N (scenario tension "
                           f"{ctx.scenario.rope.tension:.0f} N). ")
+        sec.notes += "\n\n"
     sec.tables.append(Table(
         "Constant tension against an elastic rope: the Galerkin string keeps S constant; the multibody rope is "
         "elastic (EA), and with a fixed anchor the cabin's load raises its tension, so it deflects less.",
@@ -107,22 +118,24 @@ def _contact(ctx: Context, sec: Section, base: dict, rocker: bool) -> None:
     for label, pair in (("scenario radius", base), (f"R = {SMALL_RADIUS:g} m", small)):
         if all(r is not None for r in pair.values()):
             p = common_dynamic(pair["galerkin"], pair["mbs"], rocker)
-            worst = max((r for r in metrics.peak_rows(p) if r["kind"] != "force"), key=lambda r: r["max_diff_rel"])
+            worst = max((r for r in metrics.peak_rows(p, metrics.checked_window(p, ctx.scenario.rope.span))
+                         if r["kind"] != "force"), key=lambda r: r["max_diff_rel"])
             gaps.append(f"{label}: largest galerkin-mbs difference {100 * worst['max_diff_rel']:.2f} % of the peak "
                         f"({worst['signal']})")
     points = np.asarray(base["mbs"].static.sheave_points) - np.asarray(base["galerkin"].static.sheave_points)
-    sec.notes += ("Point contact (Galerkin: the force acts at the sheave top) against circle contact (multibody: the "
+    sec.notes += ("**Contact:** point contact (Galerkin: the force acts at the sheave top) against circle contact (multibody: the "
                   "rope wraps the circle; the contact point moves with the rope's slope). Static contact points, mbs "
                   "minus galerkin: " + ", ".join(f"sheave {i + 1} dx = {dx * 1e3:.1f} mm, dy = {dy * 1e3:.1f} mm"
                                                  for i, (dx, dy) in enumerate(points.reshape(-1, 2)))
                   + ". Shrinking the sheave to a near point (top height kept) isolates the effect: "
-                  + "; ".join(gaps) + ". ")
+                  + "; ".join(gaps) + ".\n\n")
     sec.tables.append(Table("Point against circle contact: both formulations at the scenario's sheave radius and at "
                             f"R = {SMALL_RADIUS:g} m.", _header(base["mbs"], rocker), rows))
 
 
 def _loads(ctx: Context, sec: Section, base: dict, rocker: bool) -> None:
     rows = [_row(f"{m}, {ctx.scenario.cabin.load} (scenario)", base[m], rocker) for m in MODELS]
+    effects = []
     for load in load_variants(ctx):
         runs = {m: ctx.result(_spec(ctx, m, {"cabin.load": load})) for m in MODELS}
         for m, r in runs.items():
@@ -130,9 +143,14 @@ def _loads(ctx: Context, sec: Section, base: dict, rocker: bool) -> None:
                 sec.checks.append(ctx.failed(KEY, f"cabin load {load}", _spec(ctx, m, {"cabin.load": load})))
             else:
                 rows.append(_row(f"{m}, {load}", r, rocker))
+                change = _change(quantities(r, rocker), quantities(base[m], rocker), "peak |w| under cabin [m]")
+                effects.append(f"{m} {load}: {change:+.2f} %")
         if all(r is not None for r in runs.values()):
             pair = common_dynamic(runs["galerkin"], runs["mbs"], rocker)
             sec.checks += metrics.dynamic_checks(KEY, pair, MODELS, ctx.scenario.rope.span,
                                                  label=f"cabin load {load}")
+    if effects:
+        sec.notes += (f"**Cabin load model:** peak deflection under the cabin against the scenario's "
+                      f"{ctx.scenario.cabin.load} model: " + "; ".join(effects) + ".\n\n")
     sec.tables.append(Table("The cabin's load model: a moving weight (force), an inertial mass on the rope (mass), "
                             "a mass on the suspension spring (oscillator).", _header(base["mbs"], rocker), rows))

@@ -56,7 +56,9 @@ def build(ctx: Context) -> Section:
         pair = common_dynamic(a, b, rocker)
         sec.checks += metrics.dynamic_checks(KEY, pair, (f"{model} A", f"{model} B"), ctx.scenario.rope.span,
                                              label=f"{model}, {label}", tolerance=tolerances.SOLVER_REL)
-        worst = max((r for r in metrics.peak_rows(pair) if r["kind"] != "force"), key=lambda r: r["max_diff_rel"])
+        window = metrics.checked_window(pair, ctx.scenario.rope.span)
+        worst = max((r for r in metrics.peak_rows(pair, window) if r["kind"] != "force"),
+                    key=lambda r: r["max_diff_rel"])
         rows.append([model, label, f"{a.wall_time_s:.2f}", f"{b.wall_time_s:.2f}", worst["signal"],
                      f"{100 * worst['max_diff_rel']:.4f} %"])
         sig = pair.signal("w under cabin")
