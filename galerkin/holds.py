@@ -32,11 +32,14 @@ def phi_functions(z: np.ndarray, count: int) -> np.ndarray:
     out[0] = np.exp(z)
     for j in range(count):
         out[j + 1] = np.where(small, 0.0, (out[j] - 1.0 / math.factorial(j)) / np.where(small, 1.0, zs))
-    if small.any():
+    if small.any():  # Taylor for the highest, then phi_j = z phi_{j+1} + 1/j! downward (stable)
         zz = z[small]
-        for j in range(count + 1):
-            terms = [zz**i / math.factorial(i + j) for i in range(24)]
-            out[j, small] = np.sum(terms, axis=0)
+        top = np.zeros_like(zz)
+        for i in range(23, -1, -1):
+            top = top * zz + 1.0 / math.factorial(i + count)
+        out[count, small] = top
+        for j in range(count - 1, -1, -1):
+            out[j, small] = zz * out[j + 1, small] + 1.0 / math.factorial(j)
     return out
 
 
@@ -52,11 +55,13 @@ def hermite_map(levels: int, h: float) -> np.ndarray:
 
 
 def propagators(mass: np.ndarray, damp: np.ndarray, stiff: np.ndarray, h: float,
-                levels: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(E, Cq, Cv) for every oscillator.
+                levels: int, span: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(E, Cq, Cv) for every oscillator, propagating over h.
 
     E, shape (4, n): q1 = E0 q0 + E1 v0 + ..., v1 = E2 q0 + E3 v0 + ...
-    Cq, Cv, shape (2L, n): weights of the end data [u0^(0..L-1), u1^(0..L-1)].
+    Cq, Cv, shape (2L, n): weights of the end data [u0^(0..L-1), u1^(0..L-1)]
+    of the Hermite interpolant on [0, span] (span = h by default; span > h
+    gives the state inside a step, for dense output).
     """
     count = 2 * levels
     J = np.zeros((2, count, len(mass)))
@@ -84,5 +89,5 @@ def propagators(mass: np.ndarray, damp: np.ndarray, stiff: np.ndarray, h: float,
             scale = h ** (j + 1) / m
             J[0, j, live] = np.real(scale * (p1[j + 1] - p2[j + 1]) / d)
             J[1, j, live] = np.real(scale * (l1 * p1[j + 1] - l2 * p2[j + 1]) / d)
-    P = hermite_map(levels, h)
+    P = hermite_map(levels, h if span is None else span)
     return E, P.T @ J[0], P.T @ J[1]

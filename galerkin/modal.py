@@ -42,16 +42,13 @@ from validation.scenario import GalerkinSettings
 LEVELS = 4
 
 
-def shape_rows(k: np.ndarray, x: np.ndarray, count: int) -> np.ndarray:
-    """d^a/dx^a sin(k x) for a < count, shape (count, len(x), N)."""
-    kx = np.multiply.outer(x, k)
-    s, c = np.sin(kx), np.cos(kx)
-    pattern = [s, c, -s, -c]
-    return np.array([k**a * pattern[a % 4] for a in range(count)])
-
-
 class Marcher:
-    """Constants of one fixed-step run and the step itself."""
+    """Constants of one fixed-step run and the step itself.
+
+    Arrays are oscillator-major: U (no, L) input levels, Q (no, L + 2) state
+    derivative levels, D (no, L, r) input per unit force level, X (L r) the
+    unknown force levels ordered level by level.
+    """
 
     def __init__(self, system: RopeSystem, h: float, levels: int, phi0: float):
         if not 1 <= levels <= 4:
@@ -67,26 +64,35 @@ class Marcher:
         self.rocker = tw.kind == "rocker"
         self.weight_moment = tw.total_mass * system.gravity * tw.axle_height
         self.mass, self.damp, self.stiff = self._oscillators()
-        L, n, nc = levels, self.n, self.nc
-        self.gravity = np.zeros((L, self.no))
-        self.gravity[0, :n] = modes.gravity_load
+        L, n, nc, r = levels, self.n, self.nc, self.r
+        self.count = max(L, 4) if self.rocker else L
+        self.kpow = modes.k ** np.arange(self.count)[:, None] * np.array([1, 1, -1, -1] * 2)[: self.count, None]
+        self.gravity = np.zeros((self.no, L))
+        self.gravity[:n, 0] = modes.gravity_load
         self.extra = {"sprung": n + np.arange(nc), "rocker": np.full(nc, n)}.get(tw.kind, np.zeros(nc, int))
         self.beta = np.ones(nc) if tw.kind == "sprung" else np.zeros(nc)
-        self.count = max(L, 4) if self.rocker else L
-        if not self.rocker and nc:
-            self.contact_rows = shape_rows(modes.k, tw.sheave_x, self.count)
-        # U1_l = sum_i binom(l, i) D_i X_{l-i}: selection tensor B[l, i, m]
-        self.B = np.zeros((L, L, L))
+        self.D_fixed = np.zeros((self.no, L, r))
+        if tw.kind == "sprung":
+            self.D_fixed[self.extra, 0, np.arange(nc)] = -1.0
+        self.frame = tw.frame_points.tolist() if self.rocker else []
+        self._masks: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        if nc and not self.rocker:
+            self.contact_S = self.shapes(tw.sheave_x)
+            self.D_fixed[:n, 0, :nc] = self.contact_S[0].T
+        self.B = np.zeros((L * L, L))  # U_l = sum_{i + m = l} binom(l, i) (D_i X_m)
         for lv in range(L):
             for i in range(lv + 1):
-                self.B[lv, i, lv - i] = math.comb(lv, i)
-        v = cab.speed
-        self.cabin_weights = np.zeros((L, L, L + 2))  # [l, i, level]: binom(l, i) v^i at level l - i
+                self.B[i * L + lv - i, lv] = math.comb(lv, i)
+        self.CW = np.zeros((L, L * (L + 2)))  # cabin law weights binom(l, i) v^i on (row i, level l - i)
         for lv in range(L):
             for i in range(lv + 1):
-                self.cabin_weights[lv, i, lv - i] = math.comb(lv, i) * v**i
+                self.CW[lv, i * (L + 2) + lv - i] = math.comb(lv, i) * cab.speed**i
+        self.vpow = cab.speed ** np.arange(L)
         self._cache: dict[float, tuple[np.ndarray, ...]] = {}
-        self._buf = np.zeros((2 * L + 2, self.no))
+        self._dense: dict[tuple[float, float], tuple[np.ndarray, ...]] = {}
+        self._interior: dict[float, np.ndarray] = {}
+        self._buf = np.zeros((self.no, 2 * L + 2))
+        self._eye = np.eye(L * r)
 
     def _oscillators(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         modes, tw, cab = self.system.modes, self.system.tower, self.system.cabin
@@ -105,12 +111,20 @@ class Marcher:
             stiff.append([0.0])
         return tuple(np.concatenate([np.asarray(a, float) for a in arr]) for arr in (mass, damp, stiff))
 
+    def shapes(self, x: np.ndarray) -> np.ndarray:
+        """d^a/dx^a sin(k x) for a < count, shape (count, len(x), N)."""
+        kx = np.multiply.outer(x, self.system.modes.k)
+        S = np.empty((self.count, len(x), self.n))
+        S[0::2] = np.sin(kx) * self.kpow[0::2, None, :]
+        S[1::2] = np.cos(kx) * self.kpow[1::2, None, :]
+        return S
+
     def tensors(self, tau: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(Pi, Pi_pred, H) for a step of length tau (cached; events need other lengths).
 
-        Q_k(end) = sum_i Pi[k, i] * [q, v, U0_0.., U1_0..]_i for the derivative
-        levels k = 0..L+1; Pi_pred does the same with U1 extrapolated from U0;
-        H[k, m, i] weighs direction D_i in the gain of force level m.
+        Q[:, k](end) = sum_i Pi[:, k, i] * [q, v, U0_0.., U1_0..][:, i] for the
+        derivative levels k = 0..L+1; Pi_pred the same with U1 extrapolated from
+        U0; H[:, k L + m, i] weighs direction D_i in the gain of force level m.
         """
         if tau in self._cache:
             return self._cache[tau]
@@ -132,8 +146,27 @@ class Marcher:
         for m in range(L):
             for i in range(L - m):
                 H[:, m, i] = Pi[:, 2 + L + m + i] * math.comb(m + i, i)
-        self._cache[tau] = (Pi, Pi_pred, H)
-        return self._cache[tau]
+        out = (np.ascontiguousarray(Pi.transpose(2, 0, 1)), np.ascontiguousarray(Pi_pred.transpose(2, 0, 1)),
+               np.ascontiguousarray(H.transpose(3, 0, 1, 2).reshape(no, (L + 2) * L, L)))
+        self._cache[tau] = out
+        return out
+
+    def dense(self, sigma: float, tau: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(E, Cq, Cv) giving the state at sigma inside a step of length tau (cached)."""
+        key = (round(sigma, 12), round(tau, 12))  # output times drift by rounding only
+        if key not in self._dense:
+            if len(self._dense) > 64:
+                self._dense.clear()
+            self._dense[key] = propagators(self.mass, self.damp, self.stiff, sigma, self.L, span=tau)
+        return self._dense[key]
+
+    def interior(self, tau: float) -> np.ndarray:
+        """Weights of a Hermite polynomial's values at 1/4, 1/2, 3/4 of a step from its end levels."""
+        if tau not in self._interior:
+            s = tau * np.array([0.25, 0.5, 0.75])
+            V = np.array([[si**m / math.factorial(m) for m in range(2 * self.L)] for si in s])
+            self._interior[tau] = V @ hermite_map(self.L, tau)
+        return self._interior[tau]
 
     # -- geometry, directions, known inputs ----------------------------------------------
     def geometry(self, t: float, pred: np.ndarray | None, on: bool) -> dict[str, Any]:
@@ -142,157 +175,181 @@ class Marcher:
         ``on``: whether the cabin loads the rope at t (a step ending at the exit
         time sees it on, its left limit; the next step starts without it).
         """
-        sysm, tw, cab, nc = self.system, self.system.tower, self.system.cabin, self.nc
+        tw, cab, nc, n = self.system.tower, self.system.cabin, self.nc, self.n
         geo: dict[str, Any] = {"on": on}
+        xp = [min(cab.start + cab.speed * t, cab.span)] if cab.present else []
         if self.rocker:
-            ph = pred[:, self.n]
-            x, y = rocker_points(tw, ph[0])
-            xi, eta = x - tw.pivot[0], y - tw.pivot[1]
-            x1 = -eta * ph[1]
-            x2 = -eta * ph[2] - xi * ph[1] ** 2
-            x3 = -eta * ph[3] - 3 * xi * ph[1] * ph[2] + eta * ph[1] ** 3
-            geo.update(x=x, y=y, xi=xi, eta=eta, xd=(x1, x2, x3), S=shape_rows(sysm.modes.k, x, self.count))
+            ph = [0.0] * 4
+            ph[: min(4, pred.shape[1])] = pred[n, :4].tolist()
+            c, s = math.cos(ph[0]), math.sin(ph[0])
+            xi = [c * fx - s * fy for fx, fy in self.frame]
+            eta = [s * fx + c * fy for fx, fy in self.frame]
+            p1, p2, p3 = ph[1], ph[2], ph[3]
+            x1 = [-e * p1 for e in eta]
+            x2 = [-e * p2 - x * p1 * p1 for x, e in zip(xi, eta)]
+            x3 = [-e * p3 - 3 * x * p1 * p2 + e * p1**3 for x, e in zip(xi, eta)]
+            S = self.shapes(np.array([tw.pivot[0] + x for x in xi] + xp))
+            geo.update(y=[tw.pivot[1] + e for e in eta], xi=xi, eta=eta, xd=(x1, x2, x3), S=S[:, :nc], ph=ph)
+            geo["rows"] = np.vstack([S[0, :nc], S[: self.L, nc]]) if xp else S[0]
         elif nc:
-            geo.update(x=tw.sheave_x, y=tw.sheave_top, S=self.contact_rows)
-        if cab.present:
-            xp = min(cab.start + cab.speed * t, cab.span)
-            geo["xp"], geo["Sc"] = xp, shape_rows(sysm.modes.k, np.array([xp]), self.L)[:, 0]
+            geo.update(y=tw.sheave_top, S=self.contact_S)
+            geo["rows"] = np.vstack([self.contact_S[0], self.shapes(np.array(xp))[: self.L, 0]]) if xp else \
+                self.contact_S[0]
+        else:
+            geo["rows"] = self.shapes(np.array(xp))[: self.L, 0] if xp else np.zeros((0, n))
         return geo
 
     def directions(self, geo) -> np.ndarray:
-        """d^i/dt^i of the input per unit force, shape (L, no, r)."""
+        """d^i/dt^i of the input per unit force, shape (no, L, r)."""
         n, nc, L = self.n, self.nc, self.L
-        D = np.zeros((L, self.no, self.r))
-        if nc:
-            S = geo["S"]
-            D[0, :n, :nc] = S[0].T
-            if self.rocker:
-                x1, x2, x3 = geo["xd"]
-                moving = [S[1] * x1[:, None], S[2] * (x1**2)[:, None] + S[1] * x2[:, None],
-                          S[3] * (x1**3)[:, None] + 3 * S[2] * (x1 * x2)[:, None] + S[1] * x3[:, None]]
-                levers = [geo["xi"], x1, x2, x3]
-                for i in range(L):
-                    if i:
-                        D[i, :n, :nc] = moving[i - 1].T
-                    D[i, n, :nc] = -levers[i]
-            elif self.system.tower.kind == "sprung":
-                D[0, self.extra, np.arange(nc)] = -1.0
+        D = self.D_fixed.copy()
+        if self.rocker:
+            S, (x1, x2, x3) = geo["S"], geo["xd"]
+            a1, a2, a3 = np.array(x1)[:, None], np.array(x2)[:, None], np.array(x3)[:, None]
+            D[:n, 0, :nc] = S[0].T
+            if L > 1:
+                D[:n, 1, :nc] = (S[1] * a1).T
+            if L > 2:
+                D[:n, 2, :nc] = (S[2] * a1**2 + S[1] * a2).T
+            if L > 3:
+                D[:n, 3, :nc] = (S[3] * a1**3 + 3 * S[2] * (a1 * a2) + S[1] * a3).T
+            D[n, :, :nc] = -np.array([geo["xi"], x1, x2, x3][:L])
         if self.osc and geo["on"]:
-            v = self.system.cabin.speed
-            D[:, :n, nc] = -geo["Sc"] * (v ** np.arange(L))[:, None]
-            D[0, self.yc, nc] = 1.0
+            D[:n, :, nc] = -(geo["rows"][nc:] * self.vpow[:, None]).T
+            D[self.yc, 0, nc] = 1.0
         return D
 
     def known(self, geo, pred) -> np.ndarray:
-        """Inputs that hold no unknown force, and their derivatives, shape (L, no)."""
+        """Inputs that hold no unknown force, and their derivatives, shape (no, L)."""
         cab, n, L = self.system.cabin, self.n, self.L
         K = self.gravity.copy()
         if cab.load == "force" and geo["on"]:
-            K[:, :n] -= cab.weight * geo["Sc"] * (cab.speed ** np.arange(L))[:, None]
+            K[:n] -= cab.weight * (geo["rows"][self.nc:] * self.vpow[:, None]).T
         if self.osc and geo["on"]:
-            K[0, self.yc] = -cab.weight
+            K[self.yc, 0] = -cab.weight
         if self.rocker:  # weight moment beyond its linearisation at phi0
-            p0, p1, p2, p3 = pred[:4, n] if len(pred) >= 4 else (*pred[:, n], *[0.0] * (4 - len(pred)))
+            p0, p1, p2, p3 = geo["ph"]
             s, c, c0, mgd = math.sin(p0), math.cos(p0), math.cos(self.phi0), self.weight_moment
             rest = [mgd * (s - p0 * c0), mgd * (c - c0) * p1, mgd * ((c - c0) * p2 - s * p1**2),
                     mgd * ((c - c0) * p3 - 3 * s * p1 * p2 - c * p1**3)]
-            K[:, n] += rest[:L]
+            K[n] += rest[:L]
         return K
 
     # -- force laws ---------------------------------------------------------------
-    def penetration_data(self, geo, pred) -> np.ndarray:
-        """alpha of p^(l) = alpha_l - R Q_l[:n] + beta Q_l[extra], shape (L + 2, nc)."""
-        alpha = np.zeros((self.L + 2, self.nc))
+    def penetration_alpha(self, geo, pred) -> np.ndarray:
+        """alpha of p^(l) = alpha_l - R Q_l[:n] + beta Q_l[extra], shape (nc, L + 2).
+
+        On a rocker: the predicted p*^(l) minus its part linear in T^(l) and phi^(l).
+        """
+        L, n, nc = self.L, self.n, self.nc
+        alpha = np.zeros((nc, L + 2))
         if not self.rocker:
-            alpha[0] = geo["y"]
+            alpha[:, 0] = geo["y"]
             return alpha
-        n = self.n
-        S, xi, eta, y = geo["S"], geo["xi"], geo["eta"], geo["y"]
-        x1, x2, x3 = geo["xd"]
-        ph = np.zeros(4)
-        ph[: min(4, len(pred))] = pred[:4, n]
-        T = np.zeros((4, n))
-        T[: min(4, len(pred))] = pred[:4, :n]
-        W = np.einsum("ajn,bn->abj", S[:4], T)  # W[a, b, j] = d^a/dx^a d^b/dt^b w at x_j
-        w = [W[0, 0], W[0, 1] + W[1, 0] * x1,
-             W[0, 2] + 2 * W[1, 1] * x1 + W[2, 0] * x1**2 + W[1, 0] * x2,
-             W[0, 3] + 3 * W[1, 2] * x1 + 3 * W[2, 1] * x1**2 + W[3, 0] * x1**3 + 3 * W[1, 1] * x2
-             + 3 * W[2, 0] * x1 * x2 + W[1, 0] * x3]
-        yd = [y, xi * ph[1], xi * ph[2] - eta * ph[1] ** 2, xi * ph[3] - 3 * eta * ph[1] * ph[2] - xi * ph[1] ** 3]
-        beta = xi + eta * W[1, 0]
-        self.beta = beta
-        for lv in range(min(4, self.L + 2)):
-            alpha[lv] = yd[lv] - w[lv] - (-W[0, lv] + beta * ph[lv])
+        S, ph = geo["S"], geo["ph"]
+        T = np.zeros((n, 4))
+        T[:, : min(4, pred.shape[1])] = pred[:n, :4]
+        Wall = (S[:4].reshape(4 * nc, n) @ T).reshape(4, nc, 4).tolist()  # [a][j][b]
+        p1, p2, p3 = ph[1], ph[2], ph[3]
+        beta = []
+        for j in range(nc):
+            W = [Wall[a][j] for a in range(4)]  # W[a][b]
+            xi, eta, y = geo["xi"][j], geo["eta"][j], geo["y"][j]
+            x1, x2, x3 = geo["xd"][0][j], geo["xd"][1][j], geo["xd"][2][j]
+            w = (W[0][0], W[0][1] + W[1][0] * x1,
+                 W[0][2] + 2 * W[1][1] * x1 + W[2][0] * x1 * x1 + W[1][0] * x2,
+                 W[0][3] + 3 * W[1][2] * x1 + 3 * W[2][1] * x1 * x1 + W[3][0] * x1**3 + 3 * W[1][1] * x2
+                 + 3 * W[2][0] * x1 * x2 + W[1][0] * x3)
+            yd = (y, xi * p1, xi * p2 - eta * p1 * p1, xi * p3 - 3 * eta * p1 * p2 - xi * p1**3)
+            b = xi + eta * W[1][0]
+            beta.append(b)
+            for lv in range(min(4, L + 2)):
+                alpha[j, lv] = yd[lv] - w[lv] - (-W[0][lv] + b * ph[lv])
+        self.beta = np.array(beta)
         return alpha
 
     def laws(self, geo, pred, base, gain=None):
         """Force laws at the step end, X = law0 + Lam X on the active rows.
 
-        Returns law0 (L r), Lam (L r, L r) or None, and the penetration levels
-        (pen_base (nc, L + 2), pen_gain (nc, L + 2, L r) or None).
+        ``base`` (no, L + 2) and ``gain`` (no, L + 2, L r): the end state levels
+        Q = base + gain X. Returns law0 (L r), Lam (L r, L r) or None, and the
+        penetration levels pen_base (nc, L + 2), pen_gain (nc, L + 2, L r) or None.
         """
         L, r, n, nc = self.L, self.r, self.n, self.nc
         tw, cab = self.system.tower, self.system.cabin
         law0 = np.zeros((L, r))
-        Lam = None if gain is None else np.zeros((L, r, gain.shape[-1]))
+        rows = geo["rows"]
+        ob = rows @ base[:n]
+        og = None
+        Lam = None
+        if gain is not None:
+            Lr = gain.shape[2]
+            og = (rows @ gain[:n].reshape(n, -1)).reshape(len(rows), L + 2, Lr)
+            Lam = np.zeros((L, r, Lr))
         pen_base = pen_gain = None
         if nc:
-            R, ex = geo["S"][0], self.extra
-            alpha = self.penetration_data(geo, pred)
-            pen_base = alpha.T - R @ base[:, :n].T + self.beta[:, None] * base[:, ex].T
+            ex = self.extra
+            alpha = self.penetration_alpha(geo, pred)
+            pen_base = alpha - ob[:nc] + self.beta[:, None] * base[ex]
             k, c = tw.contact_stiffness, tw.contact_damping
             law0[:, :nc] = (k * pen_base[:, :L] + c * pen_base[:, 1:L + 1]).T
             if gain is not None:
-                pen_gain = (-np.einsum("jn,knx->jkx", R, gain[:, :n]) +
-                            self.beta[:, None, None] * gain[:, ex].transpose(1, 0, 2))
+                pen_gain = -og[:nc] + self.beta[:, None, None] * gain[ex]
                 Lam[:, :nc] = (k * pen_gain[:, :L] + c * pen_gain[:, 1:L + 1]).transpose(1, 0, 2)
         if self.osc and geo["on"]:
-            Sc, ks = geo["Sc"], cab.stiffness
-            law0[:, nc] = ks * (np.einsum("lik,ik->l", self.cabin_weights, Sc @ base[:, :n].T) - base[:L, self.yc])
+            ks = cab.stiffness
+            law0[:, nc] = ks * (self.CW @ ob[nc:].ravel() - base[self.yc, :L])
             if gain is not None:
-                obs = np.einsum("an,knx->akx", Sc, gain[:, :n])
-                Lam[:, nc] = ks * (np.einsum("lik,ikx->lx", self.cabin_weights, obs) - gain[:L, self.yc])
+                Lam[:, nc] = ks * (self.CW @ og[nc:].reshape(-1, og.shape[2]) - gain[self.yc, :L])
         return law0.ravel(), None if Lam is None else Lam.reshape(L * r, -1), pen_base, pen_gain
 
     # -- the step -------------------------------------------------------------------
     def trial(self, t0, tau, q, v, U0, active, on: bool):
         """One step of length tau with the contact set held.
 
-        Returns q1, v1, U1 (end inputs), F (L, r) force levels at the end (an
-        inactive contact's would-be force at level 0) and P (L, nc) penetration levels.
+        Returns q1, v1, U1 (no, L) end inputs, F (L, r) force levels at the end
+        (an inactive contact's would-be force at level 0) and P (L, nc) penetrations.
         """
         L, r, nc = self.L, self.r, self.nc
         Pi, Pi_pred, H = self.tensors(tau)
         buf = self._buf
-        buf[0], buf[1], buf[2:2 + L] = q, v, U0
-        pred = np.einsum("kin,in->kn", Pi_pred, buf[: L + 2]) if self.rocker else None
+        buf[:, 0], buf[:, 1], buf[:, 2:2 + L] = q, v, U0
+        pred = np.einsum("nki,ni->nk", Pi_pred, buf[:, : L + 2]) if self.rocker else None
         geo = self.geometry(t0 + tau, pred, on)
         D, K = self.directions(geo), self.known(geo, pred)
-        buf[2 + L:] = K
-        base = np.einsum("kin,in->kn", Pi, buf)
-        gain = np.einsum("kmin,inr->knmr", H, D).reshape(L + 2, self.no, L * r)
+        buf[:, 2 + L:] = K
+        base = np.einsum("nki,ni->nk", Pi, buf)
+        gain = np.matmul(H, D).reshape(self.no, L + 2, L * r)
         law0, Lam, pen_base, pen_gain = self.laws(geo, pred, base, gain)
-        on = np.tile(active, L)
-        if self.osc:
-            on[nc::r] = geo["on"]
         if L * r:
-            A = np.eye(L * r) - Lam * on[:, None] * on[None, :]
-            X = np.linalg.solve(A, np.where(on, law0, 0.0))
+            rows_on, keep = self._mask(active, on)
+            X = np.linalg.solve(self._eye - Lam * keep, law0 * rows_on)
         else:
             X = np.zeros(0)
-        if not np.all(np.isfinite(X)):
+        if not np.isfinite(X).all():
             raise SolverError(f"modal integrator: non-finite point forces at t = {t0 + tau:.6g} s")
         F = X.reshape(L, r).copy()
         P = np.zeros((L, nc))
         if nc:
             F[0, :nc] = np.where(active[:nc], F[0, :nc], law0[:nc] + Lam[:nc] @ X)
             P = (pen_base[:, :L] + pen_gain[:, :L] @ X).T
-        U1 = K + np.einsum("lim,imn->ln", self.B, np.einsum("inr,mr->imn", D, X.reshape(L, r)))
-        return base[0] + gain[0] @ X, base[1] + gain[1] @ X, U1, F, P, geo["on"]
+        U1 = K + (D @ X.reshape(L, r).T).reshape(self.no, L * L) @ self.B
+        qv = base[:, :2] + gain[:, :2] @ X
+        return qv[:, 0], qv[:, 1], U1, F, P, on
+
+    def _mask(self, active: np.ndarray, on: bool) -> tuple[np.ndarray, np.ndarray]:
+        """Row mask and 2-D mask of the active force levels (cached per contact set)."""
+        key = (*active.tolist(), on)
+        if key not in self._masks:
+            rows = np.tile(active, self.L).astype(float)
+            if self.osc:
+                rows[self.nc::self.r] = float(on)
+            self._masks[key] = rows, np.outer(rows, rows)
+        return self._masks[key]
 
 
 def data_at(mr: Marcher, t: float, q: np.ndarray, v: np.ndarray, active: np.ndarray | None = None):
-    """Input, force and penetration levels at a known state: (U (L, no), active, F (L, r), P (L, nc)).
+    """Input, force and penetration levels at a known state: (U (no, L), active, F (L, r), P (L, nc)).
 
     Level l of the force laws needs the state derivatives up to l + 1, which need
     the input derivatives up to l - 1, so the levels follow one another. A second
@@ -300,8 +357,8 @@ def data_at(mr: Marcher, t: float, q: np.ndarray, v: np.ndarray, active: np.ndar
     Without ``active`` the touching contacts (penetration > 0) are active.
     """
     L, r, no, nc = mr.L, mr.r, mr.no, mr.nc
-    Q = np.zeros((L + 2, no))
-    Q[0], Q[1] = q, v
+    Q = np.zeros((no, L + 2))
+    Q[:, 0], Q[:, 1] = q, v
     given = active is not None
     active = np.ones(r, bool) if active is None else active.copy()
     on = mr.system.cabin.present and t < mr.system.cabin.exit_time
@@ -312,13 +369,13 @@ def data_at(mr: Marcher, t: float, q: np.ndarray, v: np.ndarray, active: np.ndar
             _, _, pen, _ = mr.laws(geo, Q, Q)
             active[:nc] = pen[:, 0] > 0
         if mr.osc:
-            active[nc] = geo["on"]
-        F, U = np.zeros((L, r)), np.zeros((L, no))
+            active[nc] = on
+        F, U = np.zeros((L, r)), np.zeros((no, L))
         for lv in range(L):
             law0, _, pen, _ = mr.laws(geo, Q, Q)
             F[lv] = np.where(active, law0.reshape(L, r)[lv], 0.0)
-            U[lv] = K[lv] + sum(math.comb(lv, i) * D[i] @ F[lv - i] for i in range(lv + 1))
-            Q[lv + 2] = (U[lv] - mr.damp * Q[lv + 1] - mr.stiff * Q[lv]) / mr.mass
+            U[:, lv] = K[:, lv] + sum(math.comb(lv, i) * D[:, i] @ F[lv - i] for i in range(lv + 1))
+            Q[:, lv + 2] = (U[:, lv] - mr.damp * Q[:, lv + 1] - mr.stiff * Q[:, lv]) / mr.mass
     _, _, pen, _ = mr.laws(geo, Q, Q)
     P = pen[:, :L].T if nc else np.zeros((L, 0))
     return U, active, F, P
@@ -337,12 +394,32 @@ def _crossing(start: np.ndarray, end: np.ndarray, tau: float) -> float:
 
 
 class _Run:
-    """Mutable march state: time, state, inputs, force data, active set, counters."""
+    """Mutable march state: time, state, inputs, force data, active set, counters.
+
+    ``segments`` holds every accepted piece of the current step, (t0, tau, q0,
+    v0, U0, U1), for the outputs that fall inside it.
+    """
 
     def __init__(self, mr: Marcher, q, v):
         self.mr, self.t, self.q, self.v = mr, 0.0, q, v
         self.U, self.active, self.F, self.P = data_at(mr, 0.0, q, v)
         self.events, self.substeps = 0, 0
+        self.segments: list[tuple] = []
+
+    def _accept(self, tau, q1, v1, U1, F1, P1) -> None:
+        self.segments.append((self.t, tau, self.q, self.v, self.U, U1))
+        self.t, self.q, self.v, self.U, self.F, self.P = self.t + tau, q1, v1, U1, F1, P1
+
+    def _switches(self, tau, F1, P1) -> tuple[np.ndarray, np.ndarray]:
+        """Contacts that open (force < 0) or close (penetration > 0) inside or at the end of the step."""
+        nc = self.mr.nc
+        act = self.active[:nc]
+        W = self.mr.interior(tau)
+        F_in = W @ np.vstack([self.F[:, :nc], F1[:, :nc]])
+        P_in = W @ np.vstack([self.P, P1])
+        lift = act & ((F1[0, :nc] < 0) | (F_in < 0).any(axis=0))
+        touch = ~act & (((P1[0] > 0) & (F1[0, :nc] > 0)) | (P_in > 0).any(axis=0))
+        return lift, touch
 
     def advance(self, t1: float, depth: int = 0) -> None:
         """Advance to t1, stopping where the cabin leaves and at every contact switch."""
@@ -356,16 +433,14 @@ class _Run:
             return
         tau = t1 - self.t
         q1, v1, U1, F1, P1, _ = mr.trial(self.t, tau, self.q, self.v, self.U, self.active, on)
-        act = self.active[:nc]
-        lift = act & (F1[0, :nc] < 0)
-        touch = ~act & (P1[0] > 0) & (F1[0, :nc] > 0)
+        lift, touch = self._switches(tau, F1, P1) if nc else (np.zeros(0, bool), np.zeros(0, bool))
         if not (lift.any() or touch.any()):
-            self.t, self.q, self.v, self.U, self.F, self.P = t1, q1, v1, U1, F1, P1
+            self._accept(tau, q1, v1, U1, F1, P1)
             if on and t1 >= exit_time:  # the cabin has just left: inputs without it
                 self.U, self.active, self.F, self.P = data_at(mr, t1, q1, v1, self.active)
             return
         if depth >= 8 or tau < 1e-9 * mr.h:  # chatter: switch here and go on
-            self.active[:nc] = np.where(lift, False, np.where(touch, True, act))
+            self.active[:nc] = np.where(lift, False, np.where(touch, True, self.active[:nc]))
             self.U, self.active, self.F, self.P = data_at(mr, self.t, self.q, self.v, self.active)
             self.events += 1
             self.advance(t1, depth + 1)
@@ -376,7 +451,7 @@ class _Run:
         s = min(max(s, 0.0), tau)
         if s > 1e-12 * mr.h:
             q1, v1, U1, F1, P1, _ = mr.trial(self.t, s, self.q, self.v, self.U, self.active, on)
-            self.t, self.q, self.v = self.t + s, q1, v1
+            self._accept(s, q1, v1, U1, F1, P1)
             self.substeps += 1
         self.active[j] = not self.active[j]
         self.U, self.active, self.F, self.P = data_at(mr, self.t, self.q, self.v, self.active)
@@ -384,28 +459,57 @@ class _Run:
         if self.t < t1:
             self.advance(t1, depth + 1)
 
+    def state_at(self, t: float) -> np.ndarray:
+        """[q, v] at a time inside the step just taken (exact at segment ends, dense inside)."""
+        for t0, tau, q0, v0, U0, U1 in self.segments:
+            if t <= t0 + tau * (1 + 1e-12):
+                sigma = t - t0
+                if abs(sigma - tau) <= 1e-12 * tau:
+                    break
+                E, Cq, Cv = self.mr.dense(sigma, tau)
+                data = np.hstack([U0, U1])  # (no, 2L)
+                q = E[0] * q0 + E[1] * v0 + np.einsum("dn,nd->n", Cq, data)
+                v = E[2] * q0 + E[3] * v0 + np.einsum("dn,nd->n", Cv, data)
+                return np.concatenate([q, v])
+        return np.concatenate([self.q, self.v])
+
+
+def step_length(settings: GalerkinSettings, dt_out: float) -> float:
+    """The fixed step: a whole multiple or a whole fraction of the output step, nearest galerkin.step."""
+    ratio = settings.step / dt_out
+    if ratio >= 1:
+        return dt_out * max(1, round(ratio))
+    return dt_out / math.ceil(1 / ratio - 1e-9)
+
 
 def run_modal(system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: GalerkinSettings,
               progress: Callable[[float], None] | None, levels: int = LEVELS) -> tuple[np.ndarray, dict[str, Any]]:
-    """March with the fixed step output_step / ceil(output_step / galerkin.step)."""
+    """March with the fixed step of :func:`step_length`; outputs inside a step by dense output."""
     dt_out = float(t_out[1] - t_out[0]) if len(t_out) > 1 else float(t_out[0])
-    sub = max(1, math.ceil(dt_out / settings.step - 1e-9))
-    h = dt_out / sub
+    h = step_length(settings, dt_out)
     phi0 = float(y0[system.n]) if system.tower.kind == "rocker" else 0.0
     mr = Marcher(system, h, levels, phi0)
     no = mr.no
     run = _Run(mr, y0[:no].copy(), y0[no:].copy())
     states = np.empty((len(t_out), 2 * no))
     states[0] = y0
-    steps = (len(t_out) - 1) * sub
-    for i in range(steps):
-        held = run.q[mr.yc] if mr.osc else 0.0
-        run.advance((i + 1) * h)
-        if mr.osc and not (run.t < system.cabin.exit_time):
-            run.q[mr.yc], run.v[mr.yc], run.U[:, mr.yc] = held, 0.0, 0.0  # the cabin has left
-        if (i + 1) % sub == 0:
-            states[(i + 1) // sub] = np.concatenate([run.q, run.v])
-            if progress is not None and ((i + 1) // sub) % 200 == 0:
-                progress(run.t)
+    t_end, k, steps = float(t_out[-1]), 1, 0
+    held = run.q[mr.yc] if mr.osc else 0.0
+    while k < len(t_out):
+        run.segments = []
+        run.advance(min((steps + 1) * h, t_end))
+        steps += 1
+        left = mr.osc and not (run.t < system.cabin.exit_time)
+        if left:  # the cabin has left: its coordinate stays put
+            run.q[mr.yc], run.v[mr.yc], run.U[mr.yc] = held, 0.0, 0.0
+        else:
+            held = run.q[mr.yc] if mr.osc else 0.0
+        while k < len(t_out) and t_out[k] <= run.t + 1e-9 * h:
+            states[k] = run.state_at(float(t_out[k]))
+            if left and t_out[k] >= system.cabin.exit_time:
+                states[k, mr.yc], states[k, no + mr.yc] = held, 0.0
+            k += 1
+        if progress is not None and steps % 200 == 0:
+            progress(run.t)
     return states, {"steps": steps, "step_s": h, "hold_levels": levels, "order": 2 * levels,
                     "contact_events": run.events, "event_substeps": run.substeps}
