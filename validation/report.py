@@ -181,7 +181,8 @@ def _html_table(t: Table, check_cols: bool = False, css_class: str = "") -> str:
     for row in t.rows:
         cells = []
         for cell in row:
-            cls = ' class="pass"' if check_cols and cell == "pass" else ' class="fail"' if check_cols and cell == "FAIL" else ""
+            verdict = {"pass": ' class="pass"', "FAIL": ' class="fail"'}.get(cell, "")
+            cls = verdict if check_cols else ""
             cells.append(f"<td{cls}>{_inline(cell)}</td>")
         body.append("<tr>" + "".join(cells) + "</tr>")
     return (f"<table class='{css_class}'><caption>{_inline(t.caption)}</caption><thead><tr>{head}</tr></thead>"

@@ -7,9 +7,10 @@ import math
 import numpy as np
 from matplotlib.figure import Figure
 
-from validation import convergence
+from validation import convergence, metrics
 from validation.cache import RunSpec
 from validation.checks import Check
+from validation.compare import common_dynamic
 from validation.sections import Section, Table
 from validation.sections.context import MODELS, Context
 from validation.sections.dynamic import spec as dynamic_spec
@@ -41,7 +42,8 @@ def build(ctx: Context) -> Section:
         "step) and multibody time step (at the default element count). For each quantity the observed order p is "
         "the least-squares slope of log|q_i - q_i+1| against log h_i (h = L/N for modes and elements, the step for "
         "time); the Richardson estimate extrapolates the two finest levels, q* = q_f + (q_f - q_c)/((h_c/h_f)^p - 1) "
-        f"(the finest value when p is undefined or outside {convergence.ORDER_RANGE[0]:g}..{convergence.ORDER_RANGE[1]:g}: "
+        "(the finest value when p is undefined or outside "
+        f"{convergence.ORDER_RANGE[0]:g}..{convergence.ORDER_RANGE[1]:g}: "
         "differences zero, not shrinking, or at the noise floor). The default setting must lie "
         "within half the cross-formulation tolerance of its own estimate; raw contact-force peaks are shown, not "
         "checked."))
@@ -71,7 +73,26 @@ def build(ctx: Context) -> Section:
             f"estimate q*, distance of the {model} default and of the {other} default from q*.",
             ["quantity"] + [f"{v:g}" for v in values] + ["p", "q*", f"{model} default", f"{other} default"], rows))
         sec.figures.append(_figure(ctx, model, parameter, tr))
+    finest = _finest_table(ctx)
+    if finest is not None:
+        sec.tables.append(finest)
     return sec
+
+
+def _finest_table(ctx: Context) -> Table | None:
+    """The two formulations at their finest resolutions, side by side (not checked: information)."""
+    (gm, gp), (mm, mp) = convergence.STUDIES[0], convergence.STUDIES[1]
+    a, b = ctx.result(specs(ctx, gm, gp)[-1]), ctx.result(specs(ctx, mm, mp)[-1])
+    if a is None or b is None:
+        return None
+    pair = common_dynamic(a, b, ctx.scenario.support.type == "rocker")
+    rows = [[r["signal"], f"{100 * r['max_diff_rel']:.2f} %"]
+            for r in metrics.peak_rows(pair, metrics.checked_window(pair, ctx.scenario.rope.span))
+            if r["kind"] != "force"]
+    return Table(f"The formulations at their finest levels ({gp} = {convergence.levels(gp, ctx.quick)[-1]:g} "
+                 f"against {mp} = {convergence.levels(mp, ctx.quick)[-1]:g}): largest difference over the larger "
+                 "peak in the checked window, for comparison with section 2 (information, not checked).",
+                 ["signal", "max diff / peak"], rows)
 
 
 def _setting(ctx: Context, parameter: str) -> float:

@@ -155,8 +155,8 @@ def _figure(ctx, t, t_ref, under, modal, probe_x, runs, keep):
     mid.set_ylabel("w at probes [m]")
     bottom.set_ylabel("model - exact [m]", fontsize="small")
     bottom.set_xlabel("t [s]")
-    top.set_title("Moving constant force on a bare string (deflection from the self-weight line); dotted: first "
-                  "reflection 2L/(c+v)", fontsize="medium")
+    top.set_title("Moving force on a bare string (w from the self-weight line); dotted: t = 2L/(c+v)",
+                  fontsize="medium")
     for ax in (top, mid, bottom):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="x-small")

@@ -123,7 +123,8 @@ def _contact(ctx: Context, sec: Section, base: dict, rocker: bool) -> None:
             gaps.append(f"{label}: largest galerkin-mbs difference {100 * worst['max_diff_rel']:.2f} % of the peak "
                         f"({worst['signal']})")
     points = np.asarray(base["mbs"].static.sheave_points) - np.asarray(base["galerkin"].static.sheave_points)
-    sec.notes += ("**Contact:** point contact (Galerkin: the force acts at the sheave top) against circle contact (multibody: the "
+    sec.notes += ("**Contact:** point contact (Galerkin: the force acts at the sheave top) against circle contact "
+                  "(multibody: the "
                   "rope wraps the circle; the contact point moves with the rope's slope). Static contact points, mbs "
                   "minus galerkin: " + ", ".join(f"sheave {i + 1} dx = {dx * 1e3:.1f} mm, dy = {dy * 1e3:.1f} mm"
                                                  for i, (dx, dy) in enumerate(points.reshape(-1, 2)))

@@ -107,9 +107,9 @@ def _sweep_scalars(ctx: Context, pairs: dict, rocker: bool) -> object:
     ps = np.array(list(pairs))
     order = np.argsort(ps)
     nsheaves = len(next(iter(pairs.values()))[0].sheave_forces)
-    rows = 2 + (1 if rocker else 0)
+    rows = 1 + (1 if rocker else 0) + (1 if nsheaves else 0)
     fig = Figure(figsize=(8, 2.3 * rows), layout="constrained")
-    axes = fig.subplots(rows, 1, sharex=True)
+    axes = np.atleast_1d(fig.subplots(rows, 1, sharex=True))
     cols = {"cabin_x": ps[order]}
     for k, m in enumerate(MODELS):
         res = [pairs[p][k] for p in ps[order]]
@@ -129,7 +129,8 @@ def _sweep_scalars(ctx: Context, pairs: dict, rocker: bool) -> object:
     axes[0].set_ylabel("max sag [m]")
     if rocker:
         axes[1].set_ylabel("rocker angle [deg]")
-    axes[-1].set_ylabel("sheave force [kN]")
+    if nsheaves:
+        axes[-1].set_ylabel("sheave force [kN]")
     axes[-1].set_xlabel("cabin position [m]")
     for ax in axes:
         ax.grid(True, alpha=0.3)
