@@ -59,13 +59,16 @@ class Marcher:
         self.no = self.n + self.nz
         self.nc, self.tdofs = tw.sheaves, tw.dofs
         self.osc = cab.load == "oscillator"
-        self.r = self.nc + int(self.osc)
+        self.inertial = cab.load == "mass"
+        self.coupled = self.osc or self.inertial  # the cabin force is an unknown of the step
+        self.r = self.nc + int(self.coupled)
+        self.Lc = levels + 2 if self.inertial else levels  # x-derivatives of w needed under the cabin
         self.yc = self.n + self.tdofs
         self.rocker = tw.kind == "rocker"
         self.weight_moment = tw.total_mass * system.gravity * tw.axle_height
         self.mass, self.damp, self.stiff = self._oscillators()
         L, n, nc, r = levels, self.n, self.nc, self.r
-        self.count = max(L, 4) if self.rocker else L
+        self.count = max(L, 4 if self.rocker else 1, self.Lc)
         self.kpow = modes.k ** np.arange(self.count)[:, None] * np.array([1, 1, -1, -1] * 2)[: self.count, None]
         self.gravity = np.zeros((self.no, L))
         self.gravity[:n, 0] = modes.gravity_load
@@ -83,10 +86,14 @@ class Marcher:
         for lv in range(L):
             for i in range(lv + 1):
                 self.B[i * L + lv - i, lv] = math.comb(lv, i)
-        self.CW = np.zeros((L, L * (L + 2)))  # cabin law weights binom(l, i) v^i on (row i, level l - i)
+        # cabin law weights: d^j/dt^j w(x_p(t), t) = sum_i binom(j, i) v^i (d^i/dx^i w)^(j - i),
+        # j = l (spring) or l + 2 (inertia); on (row i, level j - i) of the observations
+        shift = 2 if self.inertial else 0
+        self.CW = np.zeros((L, self.Lc * (L + 2)))
         for lv in range(L):
-            for i in range(lv + 1):
-                self.CW[lv, i * (L + 2) + lv - i] = math.comb(lv, i) * cab.speed**i
+            j = lv + shift
+            for i in range(j + 1):
+                self.CW[lv, i * (L + 2) + j - i] = math.comb(j, i) * cab.speed**i
         self.vpow = cab.speed ** np.arange(L)
         self._cache: dict[float, tuple[np.ndarray, ...]] = {}
         self._dense: dict[tuple[float, float], tuple[np.ndarray, ...]] = {}
@@ -151,13 +158,15 @@ class Marcher:
         self._cache[tau] = out
         return out
 
-    def dense(self, sigma: float, tau: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(E, Cq, Cv) giving the state at sigma inside a step of length tau (cached)."""
+    def dense(self, sigma: float, tau: float) -> np.ndarray:
+        """C (no, 2, 2L + 2): [q, v](sigma) = C @ [q0, v0, U0, U1] inside a step of length tau (cached)."""
         key = (round(sigma, 12), round(tau, 12))  # output times drift by rounding only
         if key not in self._dense:
             if len(self._dense) > 64:
                 self._dense.clear()
-            self._dense[key] = propagators(self.mass, self.damp, self.stiff, sigma, self.L, span=tau)
+            E, Cq, Cv = propagators(self.mass, self.damp, self.stiff, sigma, self.L, span=tau)
+            self._dense[key] = np.concatenate([np.array([[E[0], E[1]], [E[2], E[3]]]),
+                                               np.array([Cq, Cv])], axis=1).transpose(2, 0, 1).copy()
         return self._dense[key]
 
     def interior(self, tau: float) -> np.ndarray:
@@ -190,13 +199,13 @@ class Marcher:
             x3 = [-e * p3 - 3 * x * p1 * p2 + e * p1**3 for x, e in zip(xi, eta)]
             S = self.shapes(np.array([tw.pivot[0] + x for x in xi] + xp))
             geo.update(y=[tw.pivot[1] + e for e in eta], xi=xi, eta=eta, xd=(x1, x2, x3), S=S[:, :nc], ph=ph)
-            geo["rows"] = np.vstack([S[0, :nc], S[: self.L, nc]]) if xp else S[0]
+            geo["rows"] = np.vstack([S[0, :nc], S[: self.Lc, nc]]) if xp else S[0]
         elif nc:
             geo.update(y=tw.sheave_top, S=self.contact_S)
-            geo["rows"] = np.vstack([self.contact_S[0], self.shapes(np.array(xp))[: self.L, 0]]) if xp else \
+            geo["rows"] = np.vstack([self.contact_S[0], self.shapes(np.array(xp))[: self.Lc, 0]]) if xp else \
                 self.contact_S[0]
         else:
-            geo["rows"] = self.shapes(np.array(xp))[: self.L, 0] if xp else np.zeros((0, n))
+            geo["rows"] = self.shapes(np.array(xp))[: self.Lc, 0] if xp else np.zeros((0, n))
         return geo
 
     def directions(self, geo) -> np.ndarray:
@@ -214,9 +223,10 @@ class Marcher:
             if L > 3:
                 D[:n, 3, :nc] = (S[3] * a1**3 + 3 * S[2] * (a1 * a2) + S[1] * a3).T
             D[n, :, :nc] = -np.array([geo["xi"], x1, x2, x3][:L])
-        if self.osc and geo["on"]:
-            D[:n, :, nc] = -(geo["rows"][nc:] * self.vpow[:, None]).T
-            D[self.yc, 0, nc] = 1.0
+        if self.coupled and geo["on"]:
+            D[:n, :, nc] = -(geo["rows"][nc:nc + L] * self.vpow[:, None]).T
+            if self.osc:
+                D[self.yc, 0, nc] = 1.0
         return D
 
     def known(self, geo, pred) -> np.ndarray:
@@ -224,7 +234,7 @@ class Marcher:
         cab, n, L = self.system.cabin, self.n, self.L
         K = self.gravity.copy()
         if cab.load == "force" and geo["on"]:
-            K[:n] -= cab.weight * (geo["rows"][self.nc:] * self.vpow[:, None]).T
+            K[:n] -= cab.weight * (geo["rows"][self.nc:self.nc + L] * self.vpow[:, None]).T
         if self.osc and geo["on"]:
             K[self.yc, 0] = -cab.weight
         if self.rocker:  # weight moment beyond its linearisation at phi0
@@ -268,6 +278,21 @@ class Marcher:
         self.beta = np.array(beta)
         return alpha
 
+    def observation(self, geo, pred) -> tuple[np.ndarray, np.ndarray]:
+        """(O, alpha): penetration p^(l) = alpha_l + O[j] Q_l for the contacts (rows < nc),
+        the cabin's d^i/dx^i w rows after them."""
+        n, nc = self.n, self.nc
+        rows = geo["rows"]
+        O = np.zeros((len(rows), self.no))
+        O[:, :n] = rows
+        if nc:
+            alpha = self.penetration_alpha(geo, pred)
+            O[:nc, :n] *= -1.0
+            O[np.arange(nc), self.extra] += self.beta
+        else:
+            alpha = np.zeros((0, self.L + 2))
+        return O, alpha
+
     def laws(self, geo, pred, base, gain=None):
         """Force laws at the step end, X = law0 + Lam X on the active rows.
 
@@ -275,32 +300,34 @@ class Marcher:
         Q = base + gain X. Returns law0 (L r), Lam (L r, L r) or None, and the
         penetration levels pen_base (nc, L + 2), pen_gain (nc, L + 2, L r) or None.
         """
-        L, r, n, nc = self.L, self.r, self.n, self.nc
+        L, r, nc = self.L, self.r, self.nc
         tw, cab = self.system.tower, self.system.cabin
+        O, alpha = self.observation(geo, pred)
         law0 = np.zeros((L, r))
-        rows = geo["rows"]
-        ob = rows @ base[:n]
-        og = None
-        Lam = None
+        ob = O @ base
+        og = Lam = pen_base = pen_gain = None
         if gain is not None:
             Lr = gain.shape[2]
-            og = (rows @ gain[:n].reshape(n, -1)).reshape(len(rows), L + 2, Lr)
+            og = (O @ gain.reshape(self.no, -1)).reshape(len(O), L + 2, Lr)
             Lam = np.zeros((L, r, Lr))
-        pen_base = pen_gain = None
+        k, c = tw.contact_stiffness, tw.contact_damping
         if nc:
-            ex = self.extra
-            alpha = self.penetration_alpha(geo, pred)
-            pen_base = alpha - ob[:nc] + self.beta[:, None] * base[ex]
-            k, c = tw.contact_stiffness, tw.contact_damping
-            law0[:, :nc] = (k * pen_base[:, :L] + c * pen_base[:, 1:L + 1]).T
+            pen_base = alpha + ob[:nc]
+            law0[:, :nc] = (k * pen_base[:, :L] + c * pen_base[:, 1:L + 1]).T if c else k * pen_base[:, :L].T
             if gain is not None:
-                pen_gain = -og[:nc] + self.beta[:, None, None] * gain[ex]
-                Lam[:, :nc] = (k * pen_gain[:, :L] + c * pen_gain[:, 1:L + 1]).transpose(1, 0, 2)
-        if self.osc and geo["on"]:
+                pen_gain = og[:nc]
+                Lam[:, :nc] = ((k * pen_gain[:, :L] + c * pen_gain[:, 1:L + 1]) if c else
+                               k * pen_gain[:, :L]).transpose(1, 0, 2)
+        if self.osc and geo["on"]:  # spring force k (w_p - y_c) and its derivatives
             ks = cab.stiffness
             law0[:, nc] = ks * (self.CW @ ob[nc:].ravel() - base[self.yc, :L])
             if gain is not None:
                 Lam[:, nc] = ks * (self.CW @ og[nc:].reshape(-1, og.shape[2]) - gain[self.yc, :L])
+        if self.inertial and geo["on"]:  # m (g + d^2 w_p / dt^2) and its derivatives
+            law0[:, nc] = cab.mass * (self.CW @ ob[nc:].ravel())
+            law0[0, nc] += cab.weight
+            if gain is not None:
+                Lam[:, nc] = cab.mass * (self.CW @ og[nc:].reshape(-1, og.shape[2]))
         return law0.ravel(), None if Lam is None else Lam.reshape(L * r, -1), pen_base, pen_gain
 
     # -- the step -------------------------------------------------------------------
@@ -342,7 +369,7 @@ class Marcher:
         key = (*active.tolist(), on)
         if key not in self._masks:
             rows = np.tile(active, self.L).astype(float)
-            if self.osc:
+            if self.coupled:
                 rows[self.nc::self.r] = float(on)
             self._masks[key] = rows, np.outer(rows, rows)
         return self._masks[key]
@@ -368,13 +395,21 @@ def data_at(mr: Marcher, t: float, q: np.ndarray, v: np.ndarray, active: np.ndar
         if not given and nc:
             _, _, pen, _ = mr.laws(geo, Q, Q)
             active[:nc] = pen[:, 0] > 0
-        if mr.osc:
+        if mr.coupled:
             active[nc] = on
         F, U = np.zeros((L, r)), np.zeros((no, L))
         for lv in range(L):
+            U[:, lv] = K[:, lv] + sum(math.comb(lv, i) * D[:, i] @ F[lv - i] for i in range(1, lv + 1))
+            Q[:, lv + 2] = (U[:, lv] - mr.damp * Q[:, lv + 1] - mr.stiff * Q[:, lv]) / mr.mass
             law0, _, pen, _ = mr.laws(geo, Q, Q)
             F[lv] = np.where(active, law0.reshape(L, r)[lv], 0.0)
-            U[:, lv] = K[:, lv] + sum(math.comb(lv, i) * D[:, i] @ F[lv - i] for i in range(lv + 1))
+            if mr.inertial and on:  # the inertia sees this level's forces through the acceleration
+                F[lv, nc] = 0.0
+                Q[:, lv + 2] += (D[:, 0] @ F[lv]) / mr.mass
+                a = mr.laws(geo, Q, Q)[0].reshape(L, r)[lv, nc]
+                b = mr.system.cabin.mass * float(geo["rows"][nc] @ (D[: mr.n, 0, nc] / mr.mass[: mr.n]))
+                F[lv, nc] = a / (1.0 - b)  # F = a + b F
+            U[:, lv] += D[:, 0] @ F[lv]
             Q[:, lv + 2] = (U[:, lv] - mr.damp * Q[:, lv + 1] - mr.stiff * Q[:, lv]) / mr.mass
     _, _, pen, _ = mr.laws(geo, Q, Q)
     P = pen[:, :L].T if nc else np.zeros((L, 0))
@@ -466,11 +501,9 @@ class _Run:
                 sigma = t - t0
                 if abs(sigma - tau) <= 1e-12 * tau:
                     break
-                E, Cq, Cv = self.mr.dense(sigma, tau)
-                data = np.hstack([U0, U1])  # (no, 2L)
-                q = E[0] * q0 + E[1] * v0 + np.einsum("dn,nd->n", Cq, data)
-                v = E[2] * q0 + E[3] * v0 + np.einsum("dn,nd->n", Cv, data)
-                return np.concatenate([q, v])
+                C = self.mr.dense(sigma, tau)
+                qv = np.einsum("nkd,nd->kn", C, np.column_stack([q0, v0, U0, U1]))
+                return qv.ravel()
         return np.concatenate([self.q, self.v])
 
 

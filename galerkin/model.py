@@ -12,7 +12,7 @@ from galerkin.integrators import INTEGRATORS
 from galerkin.signals import cabin_signals, contact_signals
 from galerkin.static import StaticState
 from galerkin.system import RopeSystem, build
-from validation.errors import ScenarioError, SolverError
+from validation.errors import SolverError
 from validation.results import DynamicResult, StaticResult, map_grid, output_times, static_grid
 from validation.scenario import Scenario
 
@@ -31,9 +31,6 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
     """Dynamic run from the static equilibrium on the output grid of validation.results."""
     start = time.perf_counter()
     settings = scenario.galerkin
-    if settings.solver == "modal" and scenario.cabin.load == "mass":
-        raise ScenarioError("galerkin.solver: 'modal' does not handle cabin.load = 'mass'; "
-                            "choose one of RK45, DOP853, Radau, BDF, LSODA")
     system = build(scenario)
     state = static_solver.solve(system)
     static = _static_result(scenario, system, state, time.perf_counter() - start)
