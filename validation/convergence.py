@@ -23,10 +23,11 @@ from validation.results import DynamicResult
 from validation.scenario import Scenario
 
 #: Resolution levels of each study (full validation, --quick). MBS steps must
-#: divide the output step, so they halve from it.
+#: divide the output step, so they halve from it; below 50 elements (2 m) the
+#: multibody rope cannot resolve the 10 m rocker and its contacts.
 LEVELS = {
     "galerkin.modes": ((16, 32, 64, 128, 256), (16, 32, 64)),
-    "mbs.elements": ((50, 100, 200, 400), (25, 50, 100)),
+    "mbs.elements": ((50, 100, 200, 400), (50, 100, 200)),
     "mbs.step": ((2.0e-3, 1.0e-3, 5.0e-4, 2.5e-4), (4.0e-3, 2.0e-3, 1.0e-3)),
 }
 STUDIES = (("galerkin", "galerkin.modes"), ("mbs", "mbs.elements"), ("mbs", "mbs.step"))
