@@ -328,7 +328,7 @@ class Marcher:
             law0[0, nc] += cab.weight
             if gain is not None:
                 Lam[:, nc] = cab.mass * (self.CW @ og[nc:].reshape(-1, og.shape[2]))
-        return law0.ravel(), None if Lam is None else Lam.reshape(L * r, -1), pen_base, pen_gain
+        return law0.ravel(), None if Lam is None else Lam.reshape(L * r, L * r), pen_base, pen_gain
 
     # -- the step -------------------------------------------------------------------
     def trial(self, t0, tau, q, v, U0, active, on: bool):
@@ -507,19 +507,45 @@ class _Run:
         return np.concatenate([self.q, self.v])
 
 
-def step_length(settings: GalerkinSettings, dt_out: float) -> float:
-    """The fixed step: a whole multiple or a whole fraction of the output step, nearest galerkin.step."""
-    ratio = settings.step / dt_out
-    if ratio >= 1:
-        return dt_out * max(1, round(ratio))
-    return dt_out / math.ceil(1 / ratio - 1e-9)
+#: Largest h * omega_c for the stiffest point coupling: at 1.3 the order-8 hold
+#: still agrees with solve_ivp at rtol 1e-6 on the reference scenario, at 1.9 it
+#: is twenty times worse (tests/galerkin/test_modal.py, the report's numbers).
+STEP_TIMES_COUPLING_FREQUENCY = 1.3
+
+
+def coupling_frequency(system: RopeSystem) -> float:
+    """Frequency of the stiffest point spring between the rope and a body, rad/s.
+
+    A point of N sine modes carries the rope mass mu L / N; a contact or the
+    cabin suspension of stiffness k against it (and the sheave or cabin mass
+    on its other side) oscillates at sqrt(k (N / (mu L) + 1 / m_other)).
+    """
+    modes, tw, cab = system.modes, system.tower, system.cabin
+    inverse_point = float(np.sum(1.0 / modes.mass)) / 2.0  # sum sin^2 / M_n, sin^2 ~ 1/2 on average
+    springs = []
+    if tw.kind != "none":
+        other = 1.0 / tw.sheave_mass if tw.kind == "sprung" else 0.0
+        springs.append(tw.contact_stiffness * (inverse_point + other))
+    if cab.load == "oscillator":
+        springs.append(cab.stiffness * (inverse_point + 1.0 / cab.mass))
+    return math.sqrt(max(springs)) if springs else 0.0
+
+
+def step_length(settings: GalerkinSettings, dt_out: float, system: RopeSystem) -> float:
+    """The fixed step: the largest whole multiple or fraction of the output step
+    not above galerkin.step nor STEP_TIMES_COUPLING_FREQUENCY / omega_c."""
+    omega = coupling_frequency(system)
+    target = min(settings.step, STEP_TIMES_COUPLING_FREQUENCY / omega if omega > 0 else math.inf)
+    if target >= dt_out:
+        return dt_out * math.floor(target / dt_out + 1e-9)
+    return dt_out / math.ceil(dt_out / target - 1e-9)
 
 
 def run_modal(system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: GalerkinSettings,
               progress: Callable[[float], None] | None, levels: int = LEVELS) -> tuple[np.ndarray, dict[str, Any]]:
     """March with the fixed step of :func:`step_length`; outputs inside a step by dense output."""
     dt_out = float(t_out[1] - t_out[0]) if len(t_out) > 1 else float(t_out[0])
-    h = step_length(settings, dt_out)
+    h = step_length(settings, dt_out, system)
     phi0 = float(y0[system.n]) if system.tower.kind == "rocker" else 0.0
     mr = Marcher(system, h, levels, phi0)
     no = mr.no

@@ -145,16 +145,18 @@ class GalerkinSettings:
 
     modes: int = 64
     """Number of sine modes N."""
-    solver: str = "DOP853"
-    """Integrator name, one of GALERKIN_SOLVERS (DOP853: the fastest at rtol 1e-6
-    on the reference scenario; "modal" is faster but only second order)."""
+    solver: str = "modal"
+    """Integrator name, one of GALERKIN_SOLVERS: "modal" (galerkin.modal, exact
+    modal propagation with an order-8 Hermite hold of the point forces, fixed
+    step) or a scipy solve_ivp method (adaptive, rtol/atol)."""
     rtol: float = 1.0e-6
-    """Relative tolerance of the integrator."""
+    """Relative tolerance of the solve_ivp methods."""
     atol: float = 1.0e-9
-    """Absolute tolerance of the integrator, m (modal amplitudes)."""
-    step: float = 1.0e-3
-    """"modal" integrator only: largest time step, s; the step used is
-    output_step / ceil(output_step / step) so that it hits every output time."""
+    """Absolute tolerance of the solve_ivp methods, m (modal amplitudes)."""
+    step: float = 4.0e-3
+    """"modal" only: largest time step, s. The step used is the largest whole
+    multiple or fraction of simulation.output_step not above this nor 1.3 over
+    the frequency of the stiffest point spring (galerkin.modal.step_length)."""
 
 
 @dataclass(frozen=True)

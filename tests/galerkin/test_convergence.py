@@ -11,6 +11,11 @@ L, S, MU, G = 100.0, 196200.0, 6.4, 9.81
 SPRINGS = [(50.0, 0.0, 1e6), (60.0, 0.0, 1e6)]
 
 
+def fmt(values):
+    """Short text of a list of errors."""
+    return ", ".join(f"{e:.3g}" for e in values)
+
+
 def observed_order(ns, errors):
     """Slope of log(error) over log(N) by least squares."""
     return float(np.polyfit(np.log(ns), np.log(errors), 1)[0])
@@ -29,7 +34,7 @@ def test_static_point_load_converges_first_order():
     ns = np.array([16, 32, 64, 128, 256])
     errors = [static_error(n) for n in ns]
     order = observed_order(ns, errors)
-    print(f"static point load: max error {[float(f"{e:.3g}") for e in errors]} -> observed order {-order:.3f}")
+    print(f"static point load: max error {fmt(errors)} -> observed order {-order:.3f}")
     assert -1.1 < order < -0.9
 
 
@@ -42,7 +47,7 @@ def test_self_weight_converges_second_order():
                                                         f"galerkin.modes={n}"]))
         errors.append(np.max(np.abs(st.w - exact.self_weight(st.x, L, S, MU, G))))
     order = observed_order(ns, errors)
-    print(f"self-weight: max error {[float(f"{e:.3g}") for e in errors]} -> observed order {-order:.3f}")
+    print(f"self-weight: max error {fmt(errors)} -> observed order {-order:.3f}")
     assert -2.1 < order < -1.9
 
 
@@ -64,7 +69,7 @@ def test_moving_force_converges_in_modes():
     ns = np.array([16, 32, 64, 128])
     errors = [moving_force_error(n) for n in ns]
     order = observed_order(ns, errors)
-    print(f"moving force at probes: max error {[float(f"{e:.3g}") for e in errors]} -> observed order {-order:.3f}")
+    print(f"moving force at probes: max error {fmt(errors)} -> observed order {-order:.3f}")
     assert order < -0.9
 
 
@@ -80,5 +85,5 @@ def test_moving_mass_converges_like_the_force():
         w.append(r.rope_w_at_cabin)
     diffs = [np.max(np.abs(a - b)) for a, b in zip(w[1:], w[:-1])]
     order = observed_order(ns[1:], diffs)
-    print(f"moving mass: successive differences {[float(f"{e:.3g}") for e in diffs]} -> observed order {-order:.3f}")
+    print(f"moving mass: successive differences {fmt(diffs)} -> observed order {-order:.3f}")
     assert order < -0.8
