@@ -9,8 +9,8 @@ its error (the report shows it as a failed check), never silently dropped.
 from __future__ import annotations
 
 import multiprocessing
-import time
 import traceback
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
@@ -38,14 +38,14 @@ class RunRecord:
     """The model's reported solve time (0 when it failed), s."""
 
 
-def solve(spec: RunSpec, position: int = 1) -> StaticResult | DynamicResult:
+def solve(spec: RunSpec, position: int = 1, label: str | None = None) -> StaticResult | DynamicResult:
     """Run one spec in this process (the solver's console output is swallowed)."""
     family = model(spec.model)
     with captured_stdout():
         if spec.kind == "static":
             return family.solve_static(spec.scenario)
         duration = spec.scenario.simulation.duration
-        with tqdm(total=round(duration, 6), desc=spec.label[:40], unit="s", disable=None, leave=False,
+        with tqdm(total=round(duration, 6), desc=(label or spec.label)[:60], unit="s", disable=None, leave=False,
                   position=position, bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:.2f} s") as bar:
             return family.simulate(spec.scenario, progress=lambda t: bar.update(max(0.0, min(t, duration) - bar.n)))
 
@@ -56,17 +56,21 @@ def _init_worker(counter: multiprocessing.Value) -> None:  # type: ignore[valid-
         _SLOT["position"] = counter.value
 
 
-def _solve_in_worker(spec: RunSpec) -> tuple[StaticResult | DynamicResult | None, str | None]:
+def _solve_in_worker(spec: RunSpec, label: str) -> tuple[StaticResult | DynamicResult | None, str | None]:
     try:
-        return solve(spec, _SLOT.get("position", 1)), None
+        return solve(spec, _SLOT.get("position", 1), label), None
     except (SolverError, ScenarioError) as exc:
         return None, f"{type(exc).__name__}: {exc}"
     except Exception as exc:  # a model bug: recorded as a failed run with its traceback, not a crash
         return None, f"{type(exc).__name__} (model error): {exc}\n{traceback.format_exc(limit=-3)}"
 
 
-def execute(specs: list[RunSpec], cache: RunCache, workers: int = 2) -> dict[str, RunRecord]:
-    """Run every distinct spec (cache first); returns records by cache key."""
+def execute(specs: list[RunSpec], cache: RunCache, workers: int = 2,
+            describe: Callable[[RunSpec], str] | None = None) -> dict[str, RunRecord]:
+    """Run every distinct spec (cache first); returns records by cache key.
+
+    ``describe`` names a run for its progress bar (default: model, kind, scenario).
+    """
     unique = {spec.key(): spec for spec in specs}
     records: dict[str, RunRecord] = {}
     todo = []
@@ -79,7 +83,7 @@ def execute(specs: list[RunSpec], cache: RunCache, workers: int = 2) -> dict[str
     todo.sort(key=_cost, reverse=True)  # longest first: two workers then finish together
     with tqdm(total=len(unique), initial=len(records), desc="validation runs", unit="run", disable=None,
               position=0) as overall:
-        for spec, (result, error) in _run_all(todo, workers):
+        for spec, (result, error) in _run_all(todo, workers, describe or (lambda s: s.label)):
             if result is not None:
                 cache.store(spec, result)
             records[spec.key()] = RunRecord(spec, result, error, False, result.wall_time_s if result else 0.0)
@@ -97,23 +101,17 @@ def _cost(spec: RunSpec) -> float:
     return s.simulation.duration * s.galerkin.modes * 1e-2
 
 
-def _run_all(todo: list[RunSpec], workers: int):
+def _run_all(todo: list[RunSpec], workers: int, describe: Callable[[RunSpec], str]):
     """Yield (spec, (result, error)) as runs finish."""
     if workers <= 1 or len(todo) <= 1:
         for spec in todo:
-            yield spec, _solve_in_worker(spec)
+            yield spec, _solve_in_worker(spec, describe(spec))
         return
     context = multiprocessing.get_context("spawn")
     counter = context.Value("i", 0)
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_init_worker,
                              initargs=(counter,)) as pool:
-        futures = {pool.submit(_solve_in_worker, spec): spec for spec in todo}
+        futures = {pool.submit(_solve_in_worker, spec, describe(spec)): spec for spec in todo}
         for future in as_completed(futures):
             yield futures[future], future.result()
 
-
-def timed(function, *args, **kwargs):
-    """(result, wall time s) of a call."""
-    start = time.perf_counter()
-    result = function(*args, **kwargs)
-    return result, time.perf_counter() - start

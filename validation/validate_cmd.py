@@ -75,7 +75,8 @@ def validate_scenario(scenario: Scenario, out: Path, is_quick: bool, command_lin
     with staged_output(out) as stage:
         ctx = Context(settled, is_quick, stage)
         specs = [s for module in SECTIONS for s in module.plan(ctx)]
-        ctx.records = execute(specs, cache, n_workers or workers())
+        ctx.records = execute(specs, cache, n_workers or workers(),
+                              describe=lambda s: s.label + _diff_label(s.scenario, settled))
         _raise_bad_scenario(ctx)
         run_wall = time.perf_counter() - start
         sections = build_sections(ctx)
