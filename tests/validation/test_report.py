@@ -72,3 +72,44 @@ def test_a_formulation_off_by_five_percent_fails_the_static_and_dynamic_checks(t
     assert any(c.name.startswith("max sag") for c in failed_static)
     assert any(not c.passed for c in by_key["dynamic"].checks)
     assert "FAIL" in (tmp_path / "out" / "report.html").read_text()
+
+
+def test_the_cableway_section_is_wrapped_with_its_checks_and_inline_figures(tmp_path, monkeypatch):
+    import sys
+    import types
+    from dataclasses import dataclass
+    from pathlib import Path
+
+    from matplotlib.figure import Figure
+
+    from validation import report
+    from validation.checks import absolute
+    from validation.sections.context import Context
+
+    @dataclass(frozen=True)
+    class Part:
+        title: str
+        checks: tuple
+        figures: tuple
+        markdown: str
+
+    def cableway_section(out_dir, quick):
+        (Path(out_dir) / "figures").mkdir(parents=True, exist_ok=True)
+        for name in ("inline", "extra"):
+            fig = Figure()
+            fig.add_subplot().plot([0, 1])
+            fig.savefig(Path(out_dir) / "figures" / f"{name}.png")
+        check = absolute("cableway", "s agreement", "m", 1e-5, 0.0, 1e-4, "test")
+        text = "### Part\n\nFinding next to its figure: ![inline](figures/inline.png)"
+        return Part("Cable way", (check,), (Path(out_dir) / "figures/inline.png", Path(out_dir) / "figures/extra.png"),
+                    text)
+
+    module = types.ModuleType("validation.cableway_validate")
+    module.cableway_section = cableway_section
+    monkeypatch.setitem(sys.modules, "validation.cableway_validate", module)
+    ctx = Context(load_scenario("reference"), True, tmp_path)
+    section = cableway.build(ctx)
+    assert section.title == "8 Cable way" and len(section.checks) == 1 and section.checks[0].passed
+    assert [f.png.as_posix() for f in section.figures] == ["figures/extra.png"]  # the inline one stays inline
+    html = report.html_report(tmp_path, [section], report.ReportMeta("t", "c", "now", {}, []))
+    assert html.count("data:image/png;base64,") == 2 and "<h4>Part</h4>" in html
