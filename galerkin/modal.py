@@ -86,20 +86,47 @@ class Marcher:
         for lv in range(L):
             for i in range(lv + 1):
                 self.B[i * L + lv - i, lv] = math.comb(lv, i)
-        # cabin law weights: d^j/dt^j w(x_p(t), t) = sum_i binom(j, i) v^i (d^i/dx^i w)^(j - i),
-        # j = l (spring) or l + 2 (inertia); on (row i, level j - i) of the observations
-        shift = 2 if self.inertial else 0
-        self.CW = np.zeros((L, self.Lc * (L + 2)))
-        for lv in range(L):
-            j = lv + shift
-            for i in range(j + 1):
-                self.CW[lv, i * (L + 2) + j - i] = math.comb(j, i) * cab.speed**i
+        self._law_matrix()
         self.vpow = cab.speed ** np.arange(L)
         self._cache: dict[float, tuple[np.ndarray, ...]] = {}
         self._dense: dict[tuple[float, float], tuple[np.ndarray, ...]] = {}
         self._interior: dict[float, np.ndarray] = {}
         self._buf = np.zeros((self.no, 2 * L + 2))
         self._eye = np.eye(L * r)
+
+    def _law_matrix(self) -> None:
+        """A (L r, rows (L + 2)): every force level as a combination of observed levels.
+
+        Observation rows: the contacts' penetrations (nc), the x-derivatives of w
+        under the cabin (Lc), the cabin coordinate y_c (oscillator). The cabin
+        laws use d^j/dt^j w(x_p(t), t) = sum_i binom(j, i) v^i (d^i/dx^i w)^(j - i)
+        with j = l (spring) or l + 2 (inertia). ``law_alpha``: constant terms.
+        """
+        L, r, nc, cab, tw = self.L, self.r, self.nc, self.system.cabin, self.system.tower
+        lv2 = L + 2
+        self.nobs = nc + (self.Lc if cab.present else 0) + int(self.osc)
+        A = np.zeros((L * r, self.nobs * lv2))
+        self.law_alpha = np.zeros(L * r)
+        k, c = tw.contact_stiffness, tw.contact_damping
+        for lv in range(L):
+            for j in range(nc):
+                A[lv * r + j, j * lv2 + lv] = k
+                A[lv * r + j, j * lv2 + lv + 1] = c
+            if self.coupled:
+                shift, scale = (2, cab.mass) if self.inertial else (0, cab.stiffness)
+                jj = lv + shift
+                for i in range(jj + 1):
+                    A[lv * r + nc, (nc + i) * lv2 + jj - i] = scale * math.comb(jj, i) * cab.speed**i
+                if self.osc:
+                    A[lv * r + nc, (self.nobs - 1) * lv2 + lv] = -scale
+        if self.inertial:
+            self.law_alpha[nc] = cab.weight
+        self.A_law = A
+        self._O = np.zeros((self.nobs, self.no))
+        if self.osc:
+            self._O[-1, self.yc] = 1.0
+        if nc:
+            self._O[np.arange(nc), self.extra] = self.beta
 
     def _oscillators(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         modes, tw, cab = self.system.modes, self.system.tower, self.system.cabin
@@ -169,6 +196,10 @@ class Marcher:
                                                np.array([Cq, Cv])], axis=1).transpose(2, 0, 1).copy()
         return self._dense[key]
 
+    def reach(self, tau: float) -> list[float]:
+        """(tau / 2)^l / l! for the derivative levels l = 1..L-1."""
+        return [(tau / 2) ** lv / math.factorial(lv) for lv in range(1, self.L)]
+
     def interior(self, tau: float) -> np.ndarray:
         """Weights of a Hermite polynomial's values at 1/4, 1/2, 3/4 of a step from its end levels."""
         if tau not in self._interior:
@@ -214,14 +245,12 @@ class Marcher:
         D = self.D_fixed.copy()
         if self.rocker:
             S, (x1, x2, x3) = geo["S"], geo["xd"]
-            a1, a2, a3 = np.array(x1)[:, None], np.array(x2)[:, None], np.array(x3)[:, None]
+            # d^l/dt^l sin(k x(t)) = sum_a C[l, a] d^a/dx^a sin(k x), a = 1..3 (chain rule)
+            C = np.array([[(a, 0.0, 0.0) for a in x1], [(b, a * a, 0.0) for a, b in zip(x1, x2)],
+                          [(c, 3 * a * b, a**3) for a, b, c in zip(x1, x2, x3)]])  # [l, j, a]
             D[:n, 0, :nc] = S[0].T
             if L > 1:
-                D[:n, 1, :nc] = (S[1] * a1).T
-            if L > 2:
-                D[:n, 2, :nc] = (S[2] * a1**2 + S[1] * a2).T
-            if L > 3:
-                D[:n, 3, :nc] = (S[3] * a1**3 + 3 * S[2] * (a1 * a2) + S[1] * a3).T
+                D[:n, 1:L, :nc] = np.einsum("lja,ajn->nlj", C[: L - 1], S[1:4])
             D[n, :, :nc] = -np.array([geo["xi"], x1, x2, x3][:L])
         if self.coupled and geo["on"]:
             D[:n, :, nc] = -(geo["rows"][nc:nc + L] * self.vpow[:, None]).T
@@ -279,18 +308,16 @@ class Marcher:
         return alpha
 
     def observation(self, geo, pred) -> tuple[np.ndarray, np.ndarray]:
-        """(O, alpha): penetration p^(l) = alpha_l + O[j] Q_l for the contacts (rows < nc),
-        the cabin's d^i/dx^i w rows after them."""
+        """(O, alpha): observed levels ob = O @ Q; penetration p^(l) = alpha_l + ob[j, l]."""
         n, nc = self.n, self.nc
-        rows = geo["rows"]
-        O = np.zeros((len(rows), self.no))
-        O[:, :n] = rows
-        if nc:
-            alpha = self.penetration_alpha(geo, pred)
-            O[:nc, :n] *= -1.0
-            O[np.arange(nc), self.extra] += self.beta
-        else:
-            alpha = np.zeros((0, self.L + 2))
+        O, rows = self._O, geo["rows"]
+        O[: len(rows), :n] = rows
+        if not nc:
+            return O, np.zeros((0, self.L + 2))
+        alpha = self.penetration_alpha(geo, pred)
+        O[:nc, :n] *= -1.0
+        if self.rocker:
+            O[np.arange(nc), self.extra] = self.beta
         return O, alpha
 
     def laws(self, geo, pred, base, gain=None):
@@ -300,35 +327,16 @@ class Marcher:
         Q = base + gain X. Returns law0 (L r), Lam (L r, L r) or None, and the
         penetration levels pen_base (nc, L + 2), pen_gain (nc, L + 2, L r) or None.
         """
-        L, r, nc = self.L, self.r, self.nc
-        tw, cab = self.system.tower, self.system.cabin
+        L, nc = self.L, self.nc
         O, alpha = self.observation(geo, pred)
-        law0 = np.zeros((L, r))
         ob = O @ base
-        og = Lam = pen_base = pen_gain = None
-        if gain is not None:
-            Lr = gain.shape[2]
-            og = (O @ gain.reshape(self.no, -1)).reshape(len(O), L + 2, Lr)
-            Lam = np.zeros((L, r, Lr))
-        k, c = tw.contact_stiffness, tw.contact_damping
-        if nc:
-            pen_base = alpha + ob[:nc]
-            law0[:, :nc] = (k * pen_base[:, :L] + c * pen_base[:, 1:L + 1]).T if c else k * pen_base[:, :L].T
-            if gain is not None:
-                pen_gain = og[:nc]
-                Lam[:, :nc] = ((k * pen_gain[:, :L] + c * pen_gain[:, 1:L + 1]) if c else
-                               k * pen_gain[:, :L]).transpose(1, 0, 2)
-        if self.osc and geo["on"]:  # spring force k (w_p - y_c) and its derivatives
-            ks = cab.stiffness
-            law0[:, nc] = ks * (self.CW @ ob[nc:].ravel() - base[self.yc, :L])
-            if gain is not None:
-                Lam[:, nc] = ks * (self.CW @ og[nc:].reshape(-1, og.shape[2]) - gain[self.yc, :L])
-        if self.inertial and geo["on"]:  # m (g + d^2 w_p / dt^2) and its derivatives
-            law0[:, nc] = cab.mass * (self.CW @ ob[nc:].ravel())
-            law0[0, nc] += cab.weight
-            if gain is not None:
-                Lam[:, nc] = cab.mass * (self.CW @ og[nc:].reshape(-1, og.shape[2]))
-        return law0.ravel(), None if Lam is None else Lam.reshape(L * r, L * r), pen_base, pen_gain
+        ob[:nc] += alpha
+        law0 = self.A_law @ ob.ravel() + self.law_alpha
+        if gain is None:
+            return law0, None, ob[:nc], None
+        og = (O @ gain.reshape(self.no, -1)).reshape(self.nobs * (L + 2), -1)
+        Lam = self.A_law @ og
+        return law0, Lam, ob[:nc], og.reshape(self.nobs, L + 2, -1)[:nc]
 
     # -- the step -------------------------------------------------------------------
     def trial(self, t0, tau, q, v, U0, active, on: bool):
@@ -360,9 +368,10 @@ class Marcher:
         if nc:
             F[0, :nc] = np.where(active[:nc], F[0, :nc], law0[:nc] + Lam[:nc] @ X)
             P = (pen_base[:, :L] + pen_gain[:, :L] @ X).T
-        U1 = K + (D @ X.reshape(L, r).T).reshape(self.no, L * L) @ self.B
-        qv = base[:, :2] + gain[:, :2] @ X
-        return qv[:, 0], qv[:, 1], U1, F, P, on
+        no = self.no
+        U1 = K + (D.reshape(no * L, r) @ X.reshape(L, r).T).reshape(no, L * L) @ self.B
+        Q1 = base + (gain.reshape(no * (L + 2), L * r) @ X).reshape(no, L + 2)
+        return Q1[:, 0], Q1[:, 1], U1, F, P, on
 
     def _mask(self, active: np.ndarray, on: bool) -> tuple[np.ndarray, np.ndarray]:
         """Row mask and 2-D mask of the active force levels (cached per contact set)."""
@@ -446,14 +455,29 @@ class _Run:
         self.t, self.q, self.v, self.U, self.F, self.P = self.t + tau, q1, v1, U1, F1, P1
 
     def _switches(self, tau, F1, P1) -> tuple[np.ndarray, np.ndarray]:
-        """Contacts that open (force < 0) or close (penetration > 0) inside or at the end of the step."""
+        """Contacts that open (force < 0) or close (penetration > 0) inside or at the end of the step.
+
+        The Hermite polynomials are sampled inside the step only where the end
+        values are not safely clear of zero (twice the Taylor reach of the
+        derivative levels over half a step).
+        """
         nc = self.mr.nc
         act = self.active[:nc]
-        W = self.mr.interior(tau)
-        F_in = W @ np.vstack([self.F[:, :nc], F1[:, :nc]])
-        P_in = W @ np.vstack([self.P, P1])
-        lift = act & ((F1[0, :nc] < 0) | (F_in < 0).any(axis=0))
-        touch = ~act & (((P1[0] > 0) & (F1[0, :nc] > 0)) | (P_in > 0).any(axis=0))
+        lift = act & (F1[0, :nc] < 0)
+        touch = ~act & (P1[0] > 0) & (F1[0, :nc] > 0)
+        f0, f1, p0, p1 = self.F[:, :nc].T.tolist(), F1[:, :nc].T.tolist(), self.P.T.tolist(), P1.T.tolist()
+        reach = self.mr.reach(tau)
+        near = False
+        for j, on in enumerate(act.tolist()):  # plain floats: a handful of numbers per contact
+            g0, g1 = (f0[j], f1[j]) if on else ([-x for x in p0[j]], [-x for x in p1[j]])
+            bound = sum(r * max(abs(a), abs(b)) for r, a, b in zip(reach, g0[1:], g1[1:]))
+            near = near or min(g0[0], g1[0]) <= 2.0 * bound
+        if near:
+            W = self.mr.interior(tau)
+            F_in = W @ np.vstack([self.F[:, :nc], F1[:, :nc]])
+            P_in = W @ np.vstack([self.P, P1])
+            lift |= act & (F_in < 0).any(axis=0)
+            touch |= ~act & (P_in > 0).any(axis=0)
         return lift, touch
 
     def advance(self, t1: float, depth: int = 0) -> None:
