@@ -578,6 +578,7 @@ def run_modal(system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: G
     states[0] = y0
     t_end, k, steps = float(t_out[-1]), 1, 0
     held = run.q[mr.yc] if mr.osc else 0.0
+    deferred: dict[float, list[tuple]] = {}  # dense outputs inside plain steps, done in one batch
     while k < len(t_out):
         run.segments = []
         run.advance(min((steps + 1) * h, t_end))
@@ -587,12 +588,23 @@ def run_modal(system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: G
             run.q[mr.yc], run.v[mr.yc], run.U[mr.yc] = held, 0.0, 0.0
         else:
             held = run.q[mr.yc] if mr.osc else 0.0
+        plain = len(run.segments) == 1 and run.segments[0][1] == h
         while k < len(t_out) and t_out[k] <= run.t + 1e-9 * h:
-            states[k] = run.state_at(float(t_out[k]))
-            if left and t_out[k] >= system.cabin.exit_time:
-                states[k, mr.yc], states[k, no + mr.yc] = held, 0.0
+            sigma = float(t_out[k]) - run.segments[0][0] if plain else 0.0
+            if plain and sigma < h * (1 - 1e-9):
+                deferred.setdefault(round(sigma, 12), []).append((k, *run.segments[0][2:]))
+            else:
+                states[k] = run.state_at(float(t_out[k]))
             k += 1
         if progress is not None and steps % 200 == 0:
             progress(run.t)
+    for sigma, items in deferred.items():
+        C = mr.dense(sigma, h)
+        data = np.concatenate([np.array([it[1] for it in items])[..., None], np.array([it[2] for it in items])[..., None],
+                               np.array([it[3] for it in items]), np.array([it[4] for it in items])], axis=2)
+        states[[it[0] for it in items]] = np.einsum("nkd,snd->skn", C, data).reshape(len(items), 2 * no)
+    if mr.osc:  # after the exit the cabin coordinate is the frozen value
+        after = t_out >= system.cabin.exit_time
+        states[after, mr.yc], states[after, no + mr.yc] = held, 0.0
     return states, {"steps": steps, "step_s": h, "hold_levels": levels, "order": 2 * levels,
                     "contact_events": run.events, "event_substeps": run.substeps}
