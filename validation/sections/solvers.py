@@ -14,15 +14,22 @@ KEY = "solvers"
 #: Strict tolerances of the "default against strict" comparisons.
 STRICT = {"galerkin": {"galerkin.rtol": 1.0e-8, "galerkin.atol": 1.0e-11}, "mbs": {"mbs.newton_rtol": 1.0e-8}}
 EXPLICIT = ("RK45", "DOP853", "LSODA")
+SCIPY = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 
 
 def comparisons(ctx: Context) -> list[tuple[str, str, dict, dict]]:
     """(model, label, overrides A, overrides B) of every cross-check."""
     g = ctx.scenario.galerkin
+    scipy_method = g.solver if g.solver in SCIPY else "RK45"
     explicit = g.solver if g.solver in EXPLICIT else "RK45"
-    out = [("galerkin", f"explicit {explicit} against implicit BDF (ode45 / ode15s)",
-            {"galerkin.solver": explicit}, {"galerkin.solver": "BDF"}),
-           ("galerkin", f"{g.solver}: rtol {g.rtol:g} against strict rtol 1e-8", {}, STRICT["galerkin"])]
+    out = []
+    if g.solver not in SCIPY:
+        out.append(("galerkin", f"{g.solver} (the model's own integrator) against solve_ivp DOP853 at strict rtol 1e-8",
+                    {}, {"galerkin.solver": "DOP853", **STRICT["galerkin"]}))
+    out += [("galerkin", f"explicit {explicit} against implicit BDF (ode45 / ode15s), rtol {g.rtol:g}",
+             {"galerkin.solver": explicit}, {"galerkin.solver": "BDF"}),
+            ("galerkin", f"{scipy_method}: rtol {g.rtol:g} against strict rtol 1e-8", {"galerkin.solver": scipy_method},
+             {"galerkin.solver": scipy_method, **STRICT["galerkin"]})]
     m = ctx.scenario.mbs
     others = [i for i in MBS_INTEGRATORS if i != m.integrator]
     out += [("mbs", f"{m.integrator} against {i}", {}, {"mbs.integrator": i}) for i in others]
@@ -41,10 +48,12 @@ def plan(ctx: Context) -> list[RunSpec]:
 def build(ctx: Context) -> Section:
     sec = Section(KEY, "6 Solvers", intro=(
         "The same equations integrated twice: an explicit against an implicit method, and the default against "
-        f"strict tolerances, for each formulation. Every signal (filtered forces included) must agree within "
+        "strict tolerances, for each formulation (the Galerkin model's own fixed-step modal integrator against a "
+        "strict solve_ivp run; the multibody time step is studied in section 5)."
+        " Every signal (filtered forces included) must agree within "
         f"{100 * tolerances.SOLVER_REL:g} % of its peak. The multibody formulation offers the implicit integrators "
-        f"{', '.join(MBS_INTEGRATORS)} only (an explicit scheme would need steps below the axial wave's "
-        "1e-4 s), so its check pairs two implicit schemes."))
+        f"{', '.join(MBS_INTEGRATORS)} only (an explicit scheme would need steps below the 0.25 ms in which the "
+        "axial wave crosses a 1 m element), so its check pairs two implicit schemes."))
     rocker = ctx.scenario.support.type == "rocker"
     rows = []
     for k, (model, label, oa, ob) in enumerate(comparisons(ctx)):
