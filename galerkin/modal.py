@@ -450,9 +450,10 @@ class _Run:
         self.events, self.substeps = 0, 0
         self.segments: list[tuple] = []
 
-    def _accept(self, tau, q1, v1, U1, F1, P1) -> None:
+    def _accept(self, tau, q1, v1, U1, F1, P1, t1=None) -> None:
         self.segments.append((self.t, tau, self.q, self.v, self.U, U1))
-        self.t, self.q, self.v, self.U, self.F, self.P = self.t + tau, q1, v1, U1, F1, P1
+        self.t = self.t + tau if t1 is None else t1
+        self.q, self.v, self.U, self.F, self.P = q1, v1, U1, F1, P1
 
     def _switches(self, tau, F1, P1) -> tuple[np.ndarray, np.ndarray]:
         """Contacts that open (force < 0) or close (penetration > 0) inside or at the end of the step.
@@ -491,10 +492,12 @@ class _Run:
                 self.advance(t1, depth)
             return
         tau = t1 - self.t
+        if abs(tau - mr.h) <= 1e-9 * mr.h:  # a plain step: the cached propagators of h
+            tau = mr.h
         q1, v1, U1, F1, P1, _ = mr.trial(self.t, tau, self.q, self.v, self.U, self.active, on)
         lift, touch = self._switches(tau, F1, P1) if nc else (np.zeros(0, bool), np.zeros(0, bool))
         if not (lift.any() or touch.any()):
-            self._accept(tau, q1, v1, U1, F1, P1)
+            self._accept(tau, q1, v1, U1, F1, P1, t1)
             if on and t1 >= exit_time:  # the cabin has just left: inputs without it
                 self.U, self.active, self.F, self.P = data_at(mr, t1, q1, v1, self.active)
             return
