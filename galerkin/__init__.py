@@ -3,8 +3,8 @@
 Modules: modes (basis and diagonal modal matrices), supports (contact law,
 sprung sheaves, rocker kinematics), cabin (the three load models), system
 (equations of motion), static (nonlinear static equilibrium), integrators
-(the solver table), modal (the fast exponential integrator), signals (output
-signals), model (the two entry points).
+(the solver table), holds and modal (the fast exponential integrator),
+signals (output signals), model (the two entry points).
 """
 
 from galerkin.model import simulate, solve_static

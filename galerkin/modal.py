@@ -6,22 +6,29 @@ mode (M_n, C_n, K_n), each sprung sheave (m_s, 0, k_s), the rocker (J, 0,
 the oscillator cabin (m, 0, 0). Only the point forces couple them. Over a
 fixed step h each oscillator is propagated exactly (galerkin.holds) for an
 input equal to the Hermite interpolant of u and its first L - 1 time
-derivatives at both step ends (L = ``LEVELS``: order 2L in h). The point
-forces and their first L - 1 derivatives at the step end are the unknowns of
-one small linear system (the contact law, the cabin spring and their time
-derivatives, which follow from the oscillator equations), so the stiff
-coupling is implicit and a step costs O(N L^2 r) with r point forces.
-A contact that opens or closes inside a step is located on the Hermite
-polynomial of its force or penetration and the step is split there.
+derivatives at both step ends (L = ``LEVELS`` = 4: order 2L = 8 in h; the
+free modal dynamics carries no step error at all). The point forces (sheave
+contacts, the cabin spring or the cabin's inertia m (g + d^2 w_p/dt^2)) and
+their first L - 1 derivatives at the step end are the unknowns of one small
+linear system (their laws and the time derivatives of the laws, which follow
+from the oscillator equations), so the stiff coupling is implicit and a step
+costs O(N L^2 r) for r point forces. A contact that opens or closes inside a
+step is located on the Hermite polynomial of its force or penetration and the
+step is split there; the cabin's exit at x = L splits a step too. Outputs
+inside a step come from the same exact propagation over part of it (dense
+output), so the step may be longer than the output step.
+
+The step is the largest whole multiple or fraction of the output step below
+galerkin.step and below STEP_TIMES_COUPLING_FREQUENCY / omega_c, omega_c the
+frequency of the stiffest point spring against the rope's point mass mu L / N
+(:func:`coupling_frequency`): that coupling, not the modes, limits h.
 
 Approximations beyond the hold, of higher order in the prediction error: the
 rocker's contact geometry (positions, levers, sliding terms) and the
 nonlinear rest of its weight moment are taken at the end-of-step state
 predicted from the derivatives at the step start, the contact heights
-linearised in the angle (with contact damping on a rocker and L = 4, the
-fourth derivative of the penetration keeps its linear part only); the cabin
-force stops at the first step end at or after it leaves (its modal load
-vanishes at x = L anyway).
+linearised in the angle (with contact damping on a rocker, the fourth time
+derivative of the penetration keeps its linear part only).
 """
 
 from __future__ import annotations
