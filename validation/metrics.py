@@ -224,11 +224,13 @@ def liftoff_agreement(section: str, a: DynamicResult, b: DynamicResult) -> list[
         else:
             diff = max(abs(ia[0][0] - ib[0][0]), abs(ia[0][1] - ib[0][1]), abs(ia[-1][0] - ib[-1][0]),
                        abs(ia[-1][1] - ib[-1][1]))
-        checks.append(Check(section, f"sheave {sa['sheave']} lift-off", "s", float(len(ia)), float(len(ib)), diff,
+        final_a = ia[-1][0] if ia else math.nan
+        final_b = ib[-1][0] if ib else math.nan
+        checks.append(Check(section, f"sheave {sa['sheave']} lift-off", "s", final_a, final_b, diff,
                             tolerances.LIFTOFF_TIME_S, "absolute",
-                            f"value/reference: number of intervals with force < {LIFTOFF_FORCE:g} N ({a.model}/"
-                            f"{b.model}); difference: largest time difference of the first and the last interval's "
-                            "ends (inf when only one lifts off)"))
+                            f"value/reference: start of the last interval with force < {LIFTOFF_FORCE:g} N "
+                            f"({a.model}: {len(ia)} intervals, {b.model}: {len(ib)}); difference: largest time "
+                            "difference of the first and the last interval's ends (inf when only one lifts off)"))
     return checks
 
 

@@ -45,10 +45,11 @@ def build(ctx: Context) -> Section:
     if not all(demo.values()):
         sec.checks += [ctx.failed(KEY, "lift-off scenario", demo_spec(ctx, m)) for m in MODELS if demo[m] is None]
         return sec
-    sec.notes = (f"**Detector check on the built-in `{DEMO}` scenario:** its second sheave is 0.3 m below the anchor "
-                 "line, so the rope rests on it only while the 800 kg weight is near (about 46 m to 87 m). Both "
-                 "formulations must find the same intervals; these are expected lift-offs, not warnings about the "
-                 "validated scenario.")
+    sec.intro += (f"\n\n**Detector check on the built-in `{DEMO}` scenario:** its second sheave is 0.3 m below "
+                  "the anchor line, so the rope rests on it only while the 800 kg weight is near (about 46 m to "
+                  "87 m). Both formulations must find the same first take-up of load and final lift-off; short "
+                  "bounces in between are listed. These are expected lift-offs, not warnings about the validated "
+                  "scenario.")
     sec.checks += metrics.liftoff_agreement(KEY, demo["galerkin"], demo["mbs"])
     _report_runs(ctx, sec, demo, "demo", DEMO, warn=False)
     return sec
