@@ -44,6 +44,7 @@ def _touch_times(s):
 def runs():
     s = load_scenario("liftoff")
     records = execute([RunSpec(m, "dynamic", s) for m in ("galerkin", "mbs")], RunCache(None), workers=1)
+    assert all(r.result is not None for r in records.values()), [r.error for r in records.values()]
     return s, {r.spec.model: r.result for r in records.values()}
 
 
