@@ -47,6 +47,8 @@ from validation.scenario import GalerkinSettings
 
 #: Derivatives of each point force carried at the step ends (order 2 LEVELS).
 LEVELS = 4
+#: Contact switches located within one step; beyond, the step is taken as it is.
+MAX_SWITCHES_PER_STEP = 8
 
 
 class Marcher:
@@ -97,7 +99,6 @@ class Marcher:
         self.vpow = cab.speed ** np.arange(L)
         self._cache: dict[float, tuple[np.ndarray, ...]] = {}
         self._dense: dict[tuple[float, float], tuple[np.ndarray, ...]] = {}
-        self._interior: dict[float, np.ndarray] = {}
         self._buf = np.zeros((self.no, 2 * L + 2))
         self._eye = np.eye(L * r)
 
@@ -206,14 +207,6 @@ class Marcher:
     def reach(self, tau: float) -> list[float]:
         """(tau / 2)^l / l! for the derivative levels l = 1..L-1."""
         return [(tau / 2) ** lv / math.factorial(lv) for lv in range(1, self.L)]
-
-    def interior(self, tau: float) -> np.ndarray:
-        """Weights of a Hermite polynomial's values at 1/4, 1/2, 3/4 of a step from its end levels."""
-        if tau not in self._interior:
-            s = tau * np.array([0.25, 0.5, 0.75])
-            V = np.array([[si**m / math.factorial(m) for m in range(2 * self.L)] for si in s])
-            self._interior[tau] = V @ hermite_map(self.L, tau)
-        return self._interior[tau]
 
     # -- geometry, directions, known inputs ----------------------------------------------
     def geometry(self, t: float, pred: np.ndarray | None, on: bool) -> dict[str, Any]:
@@ -433,15 +426,21 @@ def data_at(mr: Marcher, t: float, q: np.ndarray, v: np.ndarray, active: np.ndar
 
 
 def _crossing(start: np.ndarray, end: np.ndarray, tau: float) -> float:
-    """First zero in (0, tau] of the Hermite polynomial with the given end levels."""
+    """First zero in (0, tau) of the Hermite polynomial with the given end levels (tau if none)."""
     p = hermite_map(len(start), tau) @ np.concatenate([start, end])  # u(s) = sum p_j s^j / j!
     coeffs = p / np.array([math.factorial(j) for j in range(len(p))])
     roots = np.roots(coeffs[::-1]) if np.any(coeffs[1:]) else np.zeros(0)
     real = roots[np.abs(roots.imag) <= 1e-9 * tau].real
-    inside = real[(real > 0) & (real <= tau * (1 + 1e-12))]
-    if inside.size:
-        return float(inside.min())
-    return float(tau * start[0] / (start[0] - end[0])) if start[0] != end[0] else tau  # linear fallback
+    inside = real[(real > 1e-7 * tau) & (real < tau * (1 - 1e-12))]  # a just-switched contact starts at 0
+    return float(inside.min()) if inside.size else tau
+
+
+def _switch_time(start: np.ndarray, end: np.ndarray, tau: float) -> float:
+    """Where a force or penetration changes sign within a step: first interior zero, else linear."""
+    s = _crossing(start, end, tau)
+    if s < tau or start[0] == end[0]:
+        return s
+    return float(min(max(tau * start[0] / (start[0] - end[0]), 0.0), tau))
 
 
 class _Run:
@@ -454,7 +453,7 @@ class _Run:
     def __init__(self, mr: Marcher, q, v):
         self.mr, self.t, self.q, self.v = mr, 0.0, q, v
         self.U, self.active, self.F, self.P = data_at(mr, 0.0, q, v)
-        self.events, self.substeps = 0, 0
+        self.events, self.substeps, self.chattered = 0, 0, 0
         self.segments: list[tuple] = []
 
     def _accept(self, tau, q1, v1, U1, F1, P1, t1=None) -> None:
@@ -465,9 +464,9 @@ class _Run:
     def _switches(self, tau, F1, P1) -> tuple[np.ndarray, np.ndarray]:
         """Contacts that open (force < 0) or close (penetration > 0) inside or at the end of the step.
 
-        The Hermite polynomials are sampled inside the step only where the end
-        values are not safely clear of zero (twice the Taylor reach of the
-        derivative levels over half a step).
+        Inside the step the roots of the Hermite polynomial are sought only
+        where its end values are not safely clear of zero (four times the
+        Taylor reach of its derivative levels over half a step).
         """
         nc = self.mr.nc
         act = self.active[:nc]
@@ -475,17 +474,13 @@ class _Run:
         touch = ~act & (P1[0] > 0) & (F1[0, :nc] > 0)
         f0, f1, p0, p1 = self.F[:, :nc].T.tolist(), F1[:, :nc].T.tolist(), self.P.T.tolist(), P1.T.tolist()
         reach = self.mr.reach(tau)
-        near = False
         for j, on in enumerate(act.tolist()):  # plain floats: a handful of numbers per contact
+            if lift[j] or touch[j]:
+                continue
             g0, g1 = (f0[j], f1[j]) if on else ([-x for x in p0[j]], [-x for x in p1[j]])
             bound = sum(r * max(abs(a), abs(b)) for r, a, b in zip(reach, g0[1:], g1[1:]))
-            near = near or min(g0[0], g1[0]) <= 2.0 * bound
-        if near:
-            W = self.mr.interior(tau)
-            F_in = W @ np.vstack([self.F[:, :nc], F1[:, :nc]])
-            P_in = W @ np.vstack([self.P, P1])
-            lift |= act & (F_in < 0).any(axis=0)
-            touch |= ~act & (P_in > 0).any(axis=0)
+            if min(g0[0], g1[0]) <= 4.0 * bound and _crossing(np.array(g0), np.array(g1), tau) < tau:
+                lift[j], touch[j] = on, not on
         return lift, touch
 
     def advance(self, t1: float, depth: int = 0) -> None:
@@ -503,19 +498,17 @@ class _Run:
             tau = mr.h
         q1, v1, U1, F1, P1, _ = mr.trial(self.t, tau, self.q, self.v, self.U, self.active, on)
         lift, touch = self._switches(tau, F1, P1) if nc else (np.zeros(0, bool), np.zeros(0, bool))
-        if not (lift.any() or touch.any()):
+        chatter = depth >= MAX_SWITCHES_PER_STEP or tau < 1e-9 * mr.h
+        if not (lift.any() or touch.any()) or chatter:
             self._accept(tau, q1, v1, U1, F1, P1, t1)
-            if on and t1 >= exit_time:  # the cabin has just left: inputs without it
+            if chatter:  # take the contact set of the step end as it is (counted)
+                self.chattered += 1
+                self.active[:nc] = (P1[0] > 0) & (F1[0, :nc] > 0)
+            if chatter or (on and t1 >= exit_time):  # the cabin may have just left: inputs without it
                 self.U, self.active, self.F, self.P = data_at(mr, t1, q1, v1, self.active)
             return
-        if depth >= 8 or tau < 1e-9 * mr.h:  # chatter: switch here and go on
-            self.active[:nc] = np.where(lift, False, np.where(touch, True, self.active[:nc]))
-            self.U, self.active, self.F, self.P = data_at(mr, self.t, self.q, self.v, self.active)
-            self.events += 1
-            self.advance(t1, depth + 1)
-            return
-        times = [(_crossing(self.F[:, j], F1[:, j], tau), j) for j in np.flatnonzero(lift)]
-        times += [(_crossing(self.P[:, j], P1[:, j], tau), j) for j in np.flatnonzero(touch)]
+        times = [(_switch_time(self.F[:, j], F1[:, j], tau), j) for j in np.flatnonzero(lift)]
+        times += [(_switch_time(self.P[:, j], P1[:, j], tau), j) for j in np.flatnonzero(touch)]
         s, j = min(times)
         s = min(max(s, 0.0), tau)
         if s > 1e-12 * mr.h:
@@ -617,4 +610,5 @@ def run_modal(system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: G
         after = t_out >= system.cabin.exit_time
         states[after, mr.yc], states[after, no + mr.yc] = held, 0.0
     return states, {"steps": steps, "step_s": h, "hold_levels": levels, "order": 2 * levels,
-                    "contact_events": run.events, "event_substeps": run.substeps}
+                    "contact_events": run.events, "event_substeps": run.substeps,
+                    "unresolved_switch_steps": run.chattered}
