@@ -3,7 +3,7 @@
 Modules: modes (basis and diagonal modal matrices), supports (contact law,
 sprung sheaves, rocker kinematics), cabin (the three load models), system
 (equations of motion), static (nonlinear static equilibrium), integrators
-(the solver table), holds and modal (the fast exponential integrator),
+(the solver table), holds, marcher and modal (the fast exponential integrator),
 signals (output signals), model (the two entry points).
 """
 
