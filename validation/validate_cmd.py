@@ -22,7 +22,7 @@ from validation.runs import execute
 from validation.scenario import Scenario, builtin_names, load_scenario
 from validation.sections import Section
 from validation.sections import cableway, convergence, dynamic, exact, liftoff, modelling, solvers, static
-from validation.sections.context import Context, quick
+from validation.sections.context import MODELS, Context, quick
 
 #: The scenario sections in report order (section 8, the cable way, is added separately).
 SECTIONS = (static, dynamic, liftoff, exact, convergence, solvers, modelling)
@@ -74,10 +74,13 @@ def validate_scenario(scenario: Scenario, out: Path, is_quick: bool, command_lin
     settled = quick(scenario) if is_quick else scenario
     with staged_output(out) as stage:
         ctx = Context(settled, is_quick, stage)
+        describe = lambda s: s.label + _diff_label(s.scenario, settled)  # noqa: E731
+        first = [static.spec(ctx, m, settled.cabin.position) for m in MODELS]  # cheap: refuse bad input early
+        ctx.records = execute(first, cache, n_workers or workers(), describe)
+        _raise_bad_scenario(ctx, first)
         specs = [s for module in SECTIONS for s in module.plan(ctx)]
-        ctx.records = execute(specs, cache, n_workers or workers(),
-                              describe=lambda s: s.label + _diff_label(s.scenario, settled))
-        _raise_bad_scenario(ctx)
+        ctx.records = execute(specs, cache, n_workers or workers(), describe)
+        _raise_bad_scenario(ctx, [dynamic.spec(ctx, m) for m in MODELS])
         run_wall = time.perf_counter() - start
         sections = build_sections(ctx)
         if with_cableway and cableway.available():
@@ -94,10 +97,10 @@ def build_sections(ctx: Context) -> list[Section]:
     return [dynamic.build(ctx, notes) if module is dynamic else module.build(ctx) for module in SECTIONS]
 
 
-def _raise_bad_scenario(ctx: Context) -> None:
+def _raise_bad_scenario(ctx: Context, specs: list) -> None:
     """A scenario the models cannot hold is bad input (exit 2), not a failed check."""
-    for model in ("galerkin", "mbs"):
-        error = ctx.error(dynamic.spec(ctx, model)) if ctx.result(dynamic.spec(ctx, model)) is None else ""
+    for spec in specs:
+        error = ctx.error(spec) if ctx.result(spec) is None else ""
         if error.startswith("ScenarioError"):
             raise ScenarioError(error.split(": ", 1)[1])
 
