@@ -113,3 +113,17 @@ def test_the_cableway_section_is_wrapped_with_its_checks_and_inline_figures(tmp_
     assert [f.png.as_posix() for f in section.figures] == ["figures/extra.png"]  # the inline one stays inline
     html = report.html_report(tmp_path, [section], report.ReportMeta("t", "c", "now", {}, []))
     assert html.count("data:image/png;base64,") == 2 and "<h4>Part</h4>" in html
+
+
+def test_a_scenario_the_models_refuse_is_bad_input_and_leaves_no_report(tmp_path, fakes, monkeypatch):
+    import mbs_fake
+
+    from validation.errors import ScenarioError
+
+    def refuse(scenario):
+        raise ScenarioError("support: the rocker has no stable equilibrium")
+
+    monkeypatch.setattr(mbs_fake, "solve_static", refuse)
+    with pytest.raises(ScenarioError, match="no stable equilibrium"):
+        validate_scenario(_cheap(), tmp_path / "out", True, "x", n_workers=1)
+    assert not (tmp_path / "out" / "report.html").exists()
