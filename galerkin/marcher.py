@@ -56,14 +56,15 @@ class Marcher:
             self.D_fixed[self.extra, 0, np.arange(nc)] = -1.0
         self.frame = tw.frame_points.tolist() if self.rocker else []
         self._masks: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        self._law_matrix()
         if nc and not self.rocker:
             self.contact_S = self.shapes(tw.sheave_x)
             self.D_fixed[:n, 0, :nc] = self.contact_S[0].T
+            self._O[:nc, :n] = -self.contact_S[0]
         self.B = np.zeros((L * L, L))  # U_l = sum_{i + m = l} binom(l, i) (D_i X_m)
         for lv in range(L):
             for i in range(lv + 1):
                 self.B[i * L + lv - i, lv] = math.comb(lv, i)
-        self._law_matrix()
         self.vpow = cab.speed ** np.arange(L)
         self._cache: dict[float, tuple[np.ndarray, ...]] = {}
         self._dense: dict[tuple[float, float], tuple[np.ndarray, ...]] = {}
@@ -198,13 +199,14 @@ class Marcher:
             x3 = [-e * p3 - 3 * x * p1 * p2 + e * p1**3 for x, e in zip(xi, eta)]
             S = self.shapes(np.array([tw.pivot[0] + x for x in xi] + xp))
             geo.update(y=[tw.pivot[1] + e for e in eta], xi=xi, eta=eta, xd=(x1, x2, x3), S=S[:, :nc], ph=ph)
-            geo["rows"] = np.vstack([S[0, :nc], S[: self.Lc, nc]]) if xp else S[0]
-        elif nc:
-            geo.update(y=tw.sheave_top, S=self.contact_S)
-            geo["rows"] = np.vstack([self.contact_S[0], self.shapes(np.array(xp))[: self.Lc, 0]]) if xp else \
-                self.contact_S[0]
+            self._O[:nc, :n] = -S[0, :nc]
+            if xp:
+                self._O[nc:nc + self.Lc, :n] = S[: self.Lc, nc]
         else:
-            geo["rows"] = self.shapes(np.array(xp))[: self.Lc, 0] if xp else np.zeros((0, n))
+            geo.update(y=tw.sheave_top, S=self.contact_S if nc else None)
+            if xp:
+                self._O[nc:nc + self.Lc, :n] = self.shapes(np.array(xp))[: self.Lc, 0]
+        geo["cabin_rows"] = self._O[nc:nc + self.L, :n]  # d^i/dx^i sin(k x_p), i < L
         return geo
 
     def directions(self, geo) -> np.ndarray:
@@ -221,7 +223,7 @@ class Marcher:
                 D[:n, 1:L, :nc] = np.einsum("lja,ajn->nlj", C[: L - 1], S[1:4])
             D[n, :, :nc] = -np.array([geo["xi"], x1, x2, x3][:L])
         if self.coupled and geo["on"]:
-            D[:n, :, nc] = -(geo["rows"][nc:nc + L] * self.vpow[:, None]).T
+            D[:n, :, nc] = -(geo["cabin_rows"] * self.vpow[:, None]).T
             if self.osc:
                 D[self.yc, 0, nc] = 1.0
         return D
@@ -231,7 +233,7 @@ class Marcher:
         cab, n, L = self.system.cabin, self.n, self.L
         K = self.gravity.copy()
         if cab.load == "force" and geo["on"]:
-            K[:n] -= cab.weight * (geo["rows"][self.nc:self.nc + L] * self.vpow[:, None]).T
+            K[:n] -= cab.weight * (geo["cabin_rows"] * self.vpow[:, None]).T
         if self.osc and geo["on"]:
             K[self.yc, 0] = -cab.weight
         if self.rocker:  # weight moment beyond its linearisation at phi0
@@ -277,13 +279,10 @@ class Marcher:
 
     def observation(self, geo, pred) -> tuple[np.ndarray, np.ndarray]:
         """(O, alpha): observed levels ob = O @ Q; penetration p^(l) = alpha_l + ob[j, l]."""
-        n, nc = self.n, self.nc
-        O, rows = self._O, geo["rows"]
-        O[: len(rows), :n] = rows
+        nc, O = self.nc, self._O
         if not nc:
             return O, np.zeros((0, self.L + 2))
         alpha = self.penetration_alpha(geo, pred)
-        O[:nc, :n] *= -1.0
         if self.rocker:
             O[np.arange(nc), self.extra] = self.beta
         return O, alpha
@@ -314,7 +313,7 @@ class Marcher:
         (an inactive contact's would-be force at level 0) and P (L, nc) penetrations.
         """
         L, r, nc = self.L, self.r, self.nc
-        Pi, Pi_pred, H = self.tensors(tau)
+        Pi, Pi_pred, H = self._cache.get(tau) or self.tensors(tau)
         buf = self._buf
         buf[:, 0], buf[:, 1], buf[:, 2:2 + L] = q, v, U0
         pred = np.einsum("nki,ni->nk", Pi_pred, buf[:, : L + 2]) if self.rocker else None
@@ -329,12 +328,13 @@ class Marcher:
             X = np.linalg.solve(self._eye - Lam * keep, law0 * rows_on)
         else:
             X = np.zeros(0)
-        if not np.isfinite(X).all():
+        if not math.isfinite(X.sum()):
             raise SolverError(f"modal integrator: non-finite point forces at t = {t0 + tau:.6g} s")
         F = X.reshape(L, r).copy()
         P = np.zeros((L, nc))
         if nc:
-            F[0, :nc] = np.where(active[:nc], F[0, :nc], law0[:nc] + Lam[:nc] @ X)
+            if not active[:nc].all():  # an inactive contact's would-be force, for the switch test
+                F[0, :nc] = np.where(active[:nc], F[0, :nc], law0[:nc] + Lam[:nc] @ X)
             P = (pen_base[:, :L] + pen_gain[:, :L] @ X).T
         no = self.no
         U1 = K + (D.reshape(no * L, r) @ X.reshape(L, r).T).reshape(no, L * L) @ self.B
@@ -384,7 +384,7 @@ def data_at(mr: Marcher, t: float, q: np.ndarray, v: np.ndarray, active: np.ndar
                 F[lv, nc] = 0.0
                 Q[:, lv + 2] += (D[:, 0] @ F[lv]) / mr.mass
                 a = mr.laws(geo, Q, Q)[0].reshape(L, r)[lv, nc]
-                b = mr.system.cabin.mass * float(geo["rows"][nc] @ (D[: mr.n, 0, nc] / mr.mass[: mr.n]))
+                b = mr.system.cabin.mass * float(geo["cabin_rows"][0] @ (D[: mr.n, 0, nc] / mr.mass[: mr.n]))
                 F[lv, nc] = a / (1.0 - b)  # F = a + b F
             U[:, lv] += D[:, 0] @ F[lv]
             Q[:, lv + 2] = (U[:, lv] - mr.damp * Q[:, lv + 1] - mr.stiff * Q[:, lv]) / mr.mass
