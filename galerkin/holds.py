@@ -14,6 +14,7 @@ approximation enters here: the coefficients are exact for any h.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -43,8 +44,9 @@ def phi_functions(z: np.ndarray, count: int) -> np.ndarray:
     return out
 
 
+@functools.lru_cache(maxsize=256)
 def hermite_map(levels: int, h: float) -> np.ndarray:
-    """Matrix taking end data [u0, u0', .., u1, u1', ..] to Taylor coefficients p_j."""
+    """Matrix taking end data [u0, u0', .., u1, u1', ..] to Taylor coefficients p_j (cached: do not modify)."""
     size = 2 * levels
     H = np.zeros((size, size))
     for i in range(levels):

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from galerkin.holds import propagators
+from galerkin.holds import hermite_map, propagators
 from galerkin.system import RopeSystem
 from validation.errors import SolverError
 
@@ -68,6 +68,7 @@ class Marcher:
         self.vpow = cab.speed ** np.arange(L)
         self._cache: dict[float, tuple[np.ndarray, ...]] = {}
         self._dense: dict[tuple[float, float], tuple[np.ndarray, ...]] = {}
+        self._samples: dict[float, np.ndarray] = {}
         self._buf = np.zeros((self.no, 2 * L + 2))
         self._eye = np.eye(L * r)
 
@@ -172,6 +173,14 @@ class Marcher:
             self._dense[key] = np.concatenate([np.array([[E[0], E[1]], [E[2], E[3]]]),
                                                np.array([Cq, Cv])], axis=1).transpose(2, 0, 1).copy()
         return self._dense[key]
+
+    def samples(self, tau: float) -> np.ndarray:
+        """Weights (15, 2L) of a Hermite polynomial's values at tau i / 16 from its end levels."""
+        if tau not in self._samples:
+            s = tau * np.arange(1, 16) / 16
+            V = np.array([[si**m / math.factorial(m) for m in range(2 * self.L)] for si in s])
+            self._samples[tau] = V @ hermite_map(self.L, tau)
+        return self._samples[tau]
 
     def reach(self, tau: float) -> list[float]:
         """(tau / 2)^l / l! for the derivative levels l = 1..L-1."""

@@ -89,8 +89,8 @@ class _Run:
     def _switches(self, tau, F1, P1) -> tuple[np.ndarray, np.ndarray]:
         """Contacts that open (force < 0) or close (penetration > 0) inside or at the end of the step.
 
-        Inside the step the roots of the Hermite polynomial are sought only
-        where its end values are not safely clear of zero (four times the
+        Inside the step the Hermite polynomial is sampled (at tau / 16 spacing)
+        only where its end values are not safely clear of zero (four times the
         Taylor reach of its derivative levels over half a step).
         """
         nc = self.mr.nc
@@ -104,7 +104,7 @@ class _Run:
                 continue
             g0, g1 = (f0[j], f1[j]) if on else ([-x for x in p0[j]], [-x for x in p1[j]])
             bound = sum(r * max(abs(a), abs(b)) for r, a, b in zip(reach, g0[1:], g1[1:]))
-            if min(g0[0], g1[0]) <= 4.0 * bound and _crossing(np.array(g0), np.array(g1), tau) < tau:
+            if min(g0[0], g1[0]) <= 4.0 * bound and (self.mr.samples(tau) @ np.array(g0 + g1) <= 0).any():
                 lift[j], touch[j] = on, not on
         return lift, touch
 
