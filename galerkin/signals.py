@@ -23,7 +23,9 @@ def contact_signals(system: RopeSystem, states: np.ndarray) -> tuple[np.ndarray,
         xdot, ydot = np.zeros_like(x), (zd[:, : tw.dofs] if tw.kind == "sprung" else np.zeros_like(x))
     phi = modes.shapes(x)
     w = np.einsum("tjn,tn->tj", phi, T)
-    w_rate = np.einsum("tjn,tn->tj", phi, V) + np.einsum("tjn,tn->tj", modes.slopes(x), T) * xdot
+    w_rate = np.einsum("tjn,tn->tj", phi, V)
+    if tw.kind == "rocker":  # the contact point slides along the rope
+        w_rate += np.einsum("tjn,tn->tj", modes.slopes(x), T) * xdot
     return x, phi, contact_force(tw, y - w, ydot - w_rate)
 
 
