@@ -269,21 +269,22 @@ class Marcher:
         T[:, : min(4, pred.shape[1])] = pred[:n, :4]
         Wall = (S[:4].reshape(4 * nc, n) @ T).reshape(4, nc, 4).tolist()  # [a][j][b]
         p0, p1, p2, p3 = ph
-        beta = []
+        beta, rest = [], []
         for j in range(nc):  # plain floats; the terms of w^(l) beyond W[0][l] = R . T^(l)
             W0, W1, W2, W3 = (Wall[a][j] for a in range(4))  # W_a[b] = d^a/dx^a d^b/dt^b w
             xi, eta, y = geo["xi"][j], geo["eta"][j], geo["y"][j]
             x1, x2, x3 = geo["xd"][0][j], geo["xd"][1][j], geo["xd"][2][j]
             b = xi + eta * W1[0]
             beta.append(b)
-            alpha[j, 0] = y - b * p0  # p = y - w, linear part -W0[0] + b phi
-            # level 1 has no rest: x1 = -eta phi', y1 = xi phi'
-            alpha[j, 2] = (xi * p2 - eta * p1 * p1) - (2 * W1[1] * x1 + W2[0] * x1 * x1 + W1[0] * x2) - b * p2
-            if L + 2 > 3:
-                alpha[j, 3] = ((xi * p3 - 3 * eta * p1 * p2 - xi * p1**3)
-                               - (3 * W1[2] * x1 + 3 * W2[1] * x1 * x1 + W3[0] * x1**3 + 3 * W1[1] * x2
-                                  + 3 * W2[0] * x1 * x2 + W1[0] * x3) - b * p3)
+            rest.append([
+                y - b * p0,  # p = y - w, linear part -W0[0] + b phi
+                0.0,  # level 1 has no rest: x1 = -eta phi', y1 = xi phi'
+                (xi * p2 - eta * p1 * p1) - (2 * W1[1] * x1 + W2[0] * x1 * x1 + W1[0] * x2) - b * p2,
+                ((xi * p3 - 3 * eta * p1 * p2 - xi * p1**3)
+                 - (3 * W1[2] * x1 + 3 * W2[1] * x1 * x1 + W3[0] * x1**3 + 3 * W1[1] * x2
+                    + 3 * W2[0] * x1 * x2 + W1[0] * x3) - b * p3)])
         self.beta = np.array(beta)
+        alpha[:, : min(4, L + 2)] = np.array(rest)[:, : min(4, L + 2)]
         return alpha
 
     def observation(self, geo, pred) -> tuple[np.ndarray, np.ndarray]:
