@@ -68,10 +68,10 @@ def maps(x: np.ndarray, t: np.ndarray, fields: dict[str, np.ndarray], cabin_x: n
         ax.set_title(name, fontsize="medium")
     fig.colorbar(mesh, ax=axes[len(names) - 1], label="w [m]")
     diff = fields[names[0]] - fields[names[1]]
-    dlim = max(float(np.max(np.abs(diff))), 1e-12)
+    dlim = max(float(np.percentile(np.abs(diff), 99.5)), 1e-12)  # a few ringing samples must not wash it out
     mesh = axes[-1].pcolormesh(x, t, diff, shading="auto", cmap="PuOr", vmin=-dlim, vmax=dlim)
     axes[-1].set_title(f"{names[0]} - {names[1]}", fontsize="medium")
-    fig.colorbar(mesh, ax=axes[-1], label="difference [m]")
+    fig.colorbar(mesh, ax=axes[-1], label="difference [m] (scale: 99.5th percentile)", extend="both")
     for ax in axes:
         ax.plot(cabin_x, t, color="k", lw=0.6, ls=":")
         ax.set_xlabel("x [m]")
