@@ -47,6 +47,8 @@ class Marcher:
         L, n, nc, r = levels, self.n, self.nc, self.r
         self.count = max(L, 4 if self.rocker else 1, self.Lc)
         self.kpow = modes.k ** np.arange(self.count)[:, None] * np.array([1, 1, -1, -1] * 2)[: self.count, None]
+        self.quarter = np.array([0.0, np.pi / 2])[:, None, None]  # sin and cos in one call
+        self.parity = np.arange(self.count) % 2
         self.gravity = np.zeros((self.no, L))
         self.gravity[:n, 0] = modes.gravity_load
         self.extra = {"sprung": n + np.arange(nc), "rocker": np.full(nc, n)}.get(tw.kind, np.zeros(nc, int))
@@ -125,11 +127,8 @@ class Marcher:
 
     def shapes(self, x: np.ndarray) -> np.ndarray:
         """d^a/dx^a sin(k x) for a < count, shape (count, len(x), N)."""
-        kx = np.multiply.outer(x, self.system.modes.k)
-        S = np.empty((self.count, len(x), self.n))
-        S[0::2] = np.sin(kx) * self.kpow[0::2, None, :]
-        S[1::2] = np.cos(kx) * self.kpow[1::2, None, :]
-        return S
+        sin_cos = np.sin(np.multiply.outer(x, self.system.modes.k) + self.quarter)  # (2, len(x), N)
+        return sin_cos[self.parity] * self.kpow[:, None, :]
 
     def tensors(self, tau: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(Pi, Pi_pred, H) for a step of length tau (cached; events need other lengths).
