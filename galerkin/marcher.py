@@ -13,6 +13,7 @@ import math
 from typing import Any
 
 import numpy as np
+from scipy.linalg.lapack import dgesv
 
 from galerkin.holds import hermite_map, propagators
 from galerkin.system import RopeSystem
@@ -334,7 +335,9 @@ class Marcher:
         law0, Lam, pen_base, pen_gain = self.laws(geo, pred, base, gain)
         if L * r:
             rows_on, keep = self._mask(active, on)
-            X = np.linalg.solve(self._eye - Lam * keep, law0 * rows_on)
+            *_, X, info = dgesv(self._eye - Lam * keep, law0 * rows_on)  # LAPACK directly: a tiny system
+            if info:
+                raise SolverError(f"modal integrator: singular point-force system at t = {t0 + tau:.6g} s")
         else:
             X = np.zeros(0)
         if not math.isfinite(X.sum()):
