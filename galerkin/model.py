@@ -9,8 +9,8 @@ import numpy as np
 
 from galerkin import static as static_solver
 from galerkin.integrators import INTEGRATORS
-from galerkin.signals import cabin_signals, contact_signals
-from galerkin.static import StaticState
+from galerkin.signals import cabin_signals, point_signals
+from galerkin.static import StaticState, point_load
 from galerkin.system import RopeSystem, build
 from validation.errors import SolverError
 from validation.results import DynamicResult, StaticResult, map_grid, output_times, static_grid
@@ -44,8 +44,8 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
 
 def _solver_info(scenario: Scenario, state: StaticState) -> dict:
     g = scenario.galerkin
-    return {"modes": g.modes, "static_residual": state.residual, "static_residual_tol": static_solver.RESIDUAL_TOL,
-            "static_contact_solves": state.evaluations}
+    return {"modes": g.modes, "residual_flexibility": g.residual_flexibility, "static_residual": state.residual,
+            "static_residual_tol": static_solver.RESIDUAL_TOL, "static_contact_solves": state.evaluations}
 
 
 def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, wall: float) -> StaticResult:
@@ -58,7 +58,7 @@ def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, w
     if cab.load == "oscillator":
         extra["cabin_y_m"] = float(state.z[-1]) if cab.on_rope(0.0) else -cab.rest_offset
     return StaticResult(
-        model=MODEL, x=x, w=system.modes.deflection(state.T, x),
+        model=MODEL, x=x, w=system.deflection(state.T, x, *point_load(system, state.contact_x, state.forces)),
         rocker_angle=float(state.z[0]) if system.tower.kind == "rocker" else 0.0,
         sheave_forces=state.forces.copy(), sheave_points=np.column_stack([state.contact_x, state.contact_y]),
         cabin_x=cabin_x, cabin_force=state.cabin_force, wall_time_s=wall,
@@ -69,15 +69,16 @@ def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, w
 def _dynamic_result(scenario, system, static, t, states, stats, start: float) -> DynamicResult:
     modes = system.modes
     T = states[:, : system.n]
-    _, phi, forces = contact_signals(system, states)
-    cabin = cabin_signals(system, t, states, phi, forces)
+    pf = point_signals(system, t, states)
+    forces = pf.forces[:, : system.tower.sheaves]
+    cabin = cabin_signals(system, t, states, pf)
     probes = np.array(scenario.output.probes, dtype=float)
     map_x = map_grid(scenario)
     g = scenario.galerkin
     extra = {}
     if system.tower.kind == "sprung":
         extra = {f"sheave{i + 1}_displacement_m": states[:, system.n + i] for i in range(system.tower.dofs)}
-    probe_w, map_w = modes.deflection(T, probes), modes.deflection(T, map_x)
+    probe_w, map_w = (system.deflection(T, x, pf.x, pf.forces) for x in (probes, map_x))
     return DynamicResult(
         model=MODEL, static=static, t=t, cabin_x=cabin["cabin_x"], cabin_y=cabin["cabin_y"],
         rope_w_at_cabin=cabin["rope_w_at_cabin"],

@@ -28,6 +28,8 @@ class ModalBasis:
 
     span: float
     """L, m."""
+    tension: float
+    """S, N (the string's tail compliance, galerkin.residual)."""
     k: np.ndarray
     """Wavenumbers n pi / L, 1/m."""
     mass: np.ndarray
@@ -71,6 +73,7 @@ def basis(scenario: Scenario) -> ModalBasis:
     gravity_load = -rope.mass_per_length * g * (1.0 - np.cos(n * np.pi)) / k
     return ModalBasis(
         span=rope.span,
+        tension=rope.tension,
         k=k,
         mass=np.full_like(k, rope.mass_per_length * half),
         stiffness=(rope.tension * k**2 + rope.bending_stiffness * k**4) * half,

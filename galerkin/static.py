@@ -3,7 +3,9 @@
 With the cabin's weight P = m g at x_p (every load model weighs the same at
 rest), the truncated modal equilibrium K T = E_g - P phi(x_p) + sum_i phi(x_i)
 F_i is condensed onto the contact points: w_i = w_free,i + G F with the modal
-flexibility G = Phi K^-1 Phi^T. Active contacts obey F_i = k_i (y_i - w_i)
+flexibility G = Phi K^-1 Phi^T plus the residual compliance R of the modes
+beyond N (galerkin.residual; with it G is the string's exact flexibility), and
+w_free including the cabin weight's residual part. Active contacts obey F_i = k_i (y_i - w_i)
 (sprung: the series of contact and sheave spring, y_i the unloaded height);
 the active set is iterated until no active contact pulls and no free one
 penetrates. The rocker angle is the root of the pivot moment M(phi), found by
@@ -65,9 +67,10 @@ def contact_equilibrium(system: RopeSystem, x: np.ndarray, y: np.ndarray, k: flo
     modes = system.modes
     xp, load = cabin_load(system)
     free = (modes.gravity_load - load * modes.shapes(xp)) / modes.stiffness
-    phi = modes.shapes(x)
-    flex = (phi / modes.stiffness) @ phi.T
-    gap = y - phi @ free  # height of each contact above the rope without contact forces
+    phi, phip = modes.shapes(x), modes.shapes(np.array([xp]))
+    # the residual compliance R joins the modal one; the cabin weight (-P up) adds its R part to the gap
+    flex = (phi / modes.stiffness) @ phi.T + system.compliance(x, x, phi, phi)
+    gap = y - phi @ free + load * system.compliance(x, np.array([xp]), phi, phip)[:, 0]
     active = gap > 0
     forces = np.zeros(len(x))
     for _ in range(2 ** len(x) + 2):
@@ -81,6 +84,12 @@ def contact_equilibrium(system: RopeSystem, x: np.ndarray, y: np.ndarray, k: flo
             return free + (phi.T @ forces) / modes.stiffness, forces
         active = new
     raise SolverError("static contact: the active set of the sheaves did not settle")
+
+
+def point_load(system: RopeSystem, x: np.ndarray, forces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """All static point forces on the rope: (points, upward forces), the contacts then the cabin."""
+    xp, load = cabin_load(system)
+    return np.append(x, xp), np.append(forces, -load)
 
 
 def solve(system: RopeSystem) -> StaticState:
@@ -143,22 +152,28 @@ def _finish(system, T, z, x, y, forces, evaluations) -> StaticState:
     """Add the oscillator coordinate, check the residual, return the state."""
     cab = system.cabin
     xp, load = cabin_load(system)
-    residual = _residual(system, T, z, x, y, xp, load)
+    residual = _residual(system, T, z, xp, load, forces)
     if not residual <= RESIDUAL_TOL:
         raise SolverError(f"static equilibrium: relative residual {residual:.3g} above {RESIDUAL_TOL:g}")
     if cab.dofs:
-        z = np.append(z, system.modes.shapes(xp) @ T - cab.rest_offset)
+        w_p = system.deflection(T, np.array([xp]), *point_load(system, x, forces))[0]
+        z = np.append(z, w_p - cab.rest_offset)
     return StaticState(T=T, z=z, contact_x=x, contact_y=y, forces=forces, cabin_force=load,
                        residual=residual, evaluations=evaluations)
 
 
-def _residual(system, T, z, x, y, xp, load) -> float:
-    """Largest relative residual of the modal force balance and the rocker moment."""
+def _residual(system, T, z, xp, load, solved) -> float:
+    """Largest relative residual of the modal force balance and the rocker moment.
+
+    The contact laws are re-evaluated at the state (coordinates z, the
+    corrected deflections with the solved forces' residual part).
+    """
     modes, tw = system.modes, system.tower
     zeros = np.zeros(tw.dofs)
     x_now, y_now, _, _ = contact_points(tw, z[: tw.dofs], zeros)
     phi = modes.shapes(x_now)
-    forces = system.tower.contact_stiffness * np.maximum(y_now - phi @ T, 0.0)
+    w = system.deflection(T, x_now, *point_load(system, x_now, solved))
+    forces = system.tower.contact_stiffness * np.maximum(y_now - w, 0.0)
     balance = modes.gravity_load - load * modes.shapes(xp) + forces @ phi - modes.stiffness * T
     scale = np.abs(modes.gravity_load).sum() + load + forces.sum()
     residual = float(np.abs(balance).max() / scale)

@@ -97,7 +97,7 @@ def contact_points(tw: Tower, z: np.ndarray, zd: np.ndarray) -> tuple[np.ndarray
     ``z``, ``zd``: the support coordinates and their rates (none for fixed).
     """
     if tw.kind == "rocker":
-        phi, rate = z[0], zd[0]
+        phi, rate = z[..., :1], zd[..., :1]  # (..., 1): broadcasts over the contacts
         x, y = rocker_points(tw, phi)
         # d/dt of the rotated point: rate * (-(y - y_p), x - x_p)
         return x, y, -rate * (y - tw.pivot[1]), rate * (x - tw.pivot[0])

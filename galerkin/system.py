@@ -4,8 +4,17 @@ State layout (first order): y = [T (N), z (nz), T' (N), z' (nz)] with the
 modal amplitudes T (m) and the coordinates z = [sprung sheave heights (m) or
 the rocker angle (rad)], followed by the oscillator cabin's y_c (m).
 
-Rope:     M T'' + C T' + K T = E_g + sum_i phi(x_i) F_i - phi(x_p) F_c
+Rope:     M T'' + C T' + K T = E_g + sum_j phi(p_j) F_j   (F_j up on the rope)
 Sheaves:  see galerkin.supports;  cabin: see galerkin.cabin.
+
+The point forces F_j (sheave contacts; the cabin's weight or suspension
+spring) follow their laws at the corrected point deflections w(p_i) =
+phi(p_i)^T T + sum_j R_ij F_j (galerkin.residual, galerkin.points), one
+small linear system per evaluation. Contact damping acts on the rate of the
+series part phi^T T' only (the rate of R F would need dF/dt, a state the
+model does not carry). The inertial "mass" cabin keeps the plain series
+under it (its tail would be a spring of 1/R between mass and modes, a
+coordinate this layout does not have).
 """
 
 from __future__ import annotations
@@ -16,8 +25,38 @@ import numpy as np
 
 from galerkin.cabin import Cabin, cabin
 from galerkin.modes import ModalBasis, basis
-from galerkin.supports import Tower, contact_force, contact_points, support_accelerations, tower
+from galerkin.points import solve_forces
+from galerkin.residual import compliance_rows
+from galerkin.residual import deflection as residual_deflection
+from galerkin.supports import Tower, contact_points, support_accelerations, tower
 from validation.scenario import Scenario
+
+
+@dataclass(frozen=True, eq=False)
+class PointForces:
+    """The point forces at one state (or a batch, leading axes): sheave contacts, then the cabin.
+
+    The cabin is a point for the "force" (given weight) and "oscillator"
+    (suspension spring) loads while on the rope; the "mass" cabin is not a
+    point here (its inertia enters through the mass matrix, galerkin.system).
+    """
+
+    x: np.ndarray
+    """Point x, m, shape (..., r)."""
+    phi: np.ndarray
+    """Mode shapes there, (..., r, N)."""
+    forces: np.ndarray
+    """Forces on the rope, up positive, N, (..., r)."""
+    active: np.ndarray
+    """Laws in force (pressing contacts, the cabin spring), (..., r)."""
+    matrix: np.ndarray
+    """Law matrix I + diag(k 1_active) R, (..., r, r)."""
+    stiffness: np.ndarray
+    """k of each law, N/m, (..., r)."""
+    damping: np.ndarray
+    """Contact damping of each law, N s/m (0 for the cabin), (..., r)."""
+    slide: np.ndarray
+    """dx/dt of each point (rocker contacts), m/s, (..., r)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -29,6 +68,8 @@ class RopeSystem:
     cabin: Cabin
     gravity: float
     """g, m/s^2."""
+    residual: bool = True
+    """Residual flexibility of the truncated modes at the point forces (galerkin.residual)."""
 
     @property
     def n(self) -> int:
@@ -45,40 +86,72 @@ class RopeSystem:
         n, m = self.n, self.n + self.nz
         return y[..., :n], y[..., n:m], y[..., m:m + n], y[..., m + n:]
 
-    def contacts(self, T: np.ndarray, z: np.ndarray, V: np.ndarray, zd: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Contact x (m), heights (m), mode shapes there, forces (N) at one state."""
-        nt = self.tower.dofs
-        x, y, xdot, ydot = contact_points(self.tower, z[:nt], zd[:nt])
-        phi = self.modes.shapes(x)
-        w_rate = phi @ V
-        if self.tower.kind == "rocker":  # the contact point slides along the rope
-            w_rate = w_rate + (self.modes.slopes(x) @ T) * xdot
-        return x, y, phi, contact_force(self.tower, y - phi @ T, ydot - w_rate)
+    def compliance(self, xa, xb, rows_a, rows_b) -> np.ndarray:
+        """R between point sets (zero for the plain series), m/N, shape (..., na, nb)."""
+        if self.residual:
+            return compliance_rows(xa, xb, rows_a, rows_b, self.modes)
+        return np.zeros((*rows_a.shape[:-1], rows_b.shape[-2]))
+
+    def deflection(self, T: np.ndarray, x: np.ndarray, points: np.ndarray, forces: np.ndarray) -> np.ndarray:
+        """w at fixed x with the residual part of the point forces, m (see galerkin.residual.deflection)."""
+        if self.residual:
+            return residual_deflection(self.modes, T, x, points, forces)
+        return self.modes.deflection(T, x)
+
+    def point_deflection(self, T, x, rows, pf: PointForces) -> np.ndarray:
+        """w at one moving point per state (x (...,), rows (..., N)) with the point forces' residual part, m."""
+        w = np.einsum("...n,...n->...", rows, T)
+        R = self.compliance(np.asarray(x)[..., None], pf.x, rows[..., None, :], pf.phi)[..., 0, :]
+        return w + np.einsum("...j,...j->...", R, pf.forces)
+
+    def points(self, t, T, z, V, zd, on) -> PointForces:
+        """Point forces at a state (or a batch of states, times t and cabin-on flags ``on``)."""
+        tw, modes, cab = self.tower, self.modes, self.cabin
+        nt, lead = tw.dofs, T.shape[:-1]
+        x, y, xdot, ydot = (np.broadcast_to(a, (*lead, tw.sheaves)) for a in
+                            contact_points(tw, z[..., :nt], zd[..., :nt]))
+        ones = np.ones((*lead, tw.sheaves))
+        k, c, unilateral = tw.contact_stiffness * ones, tw.contact_damping * ones, ones > 0
+        given, force = ~unilateral, 0.0 * ones
+        cabin_point = cab.load in ("force", "oscillator") and np.any(on)
+        if cabin_point:
+            on_now = np.broadcast_to(on, lead)[..., None]
+            xp = np.minimum(cab.start + cab.speed * np.asarray(t, float), cab.span)
+            x = np.concatenate([x, np.broadcast_to(xp, lead)[..., None]], axis=-1)
+            spring = cab.load == "oscillator"
+            y = np.concatenate([y, z[..., nt:nt + 1] if spring else 0.0 * on_now], axis=-1)
+            xdot, ydot = (np.concatenate([a, 0.0 * on_now], axis=-1) for a in (xdot, ydot))
+            k = np.concatenate([k, np.where(on_now, cab.stiffness if spring else 0.0, 0.0)], axis=-1)
+            c = np.concatenate([c, 0.0 * on_now], axis=-1)
+            unilateral = np.concatenate([unilateral, on_now & False], axis=-1)
+            given = np.concatenate([given, ~on_now if spring else on_now | True], axis=-1)
+            force = np.concatenate([force, np.where(on_now & (not spring), -cab.weight, 0.0)], axis=-1)
+        phi = modes.shapes(x)
+        rate = np.einsum("...jn,...n->...j", phi, V)
+        if tw.kind == "rocker":  # the contact point slides along the rope
+            rate = rate + np.einsum("...jn,...n->...j", modes.slopes(x), T) * xdot
+        gap = y - np.einsum("...jn,...n->...j", phi, T)
+        R = self.compliance(x, x, phi, phi)
+        F, active, A = solve_forces(R, gap, k, c * (ydot - rate), unilateral, given, force)
+        return PointForces(x=x, phi=phi, forces=F, active=active, matrix=A, stiffness=k, damping=c, slide=xdot)
 
     def rhs(self, on_rope: bool):
         """f(t, y) of one segment: with the cabin on the rope or after it left."""
         modes, cab, g = self.modes, self.cabin, self.gravity
-        nt = self.tower.dofs
+        nt, nc = self.tower.dofs, self.tower.sheaves
         load = cab.load if on_rope else "none"
 
         def f(t: float, y: np.ndarray) -> np.ndarray:
             T, z, V, zd = self.split(y)
-            x, _, phi, forces = self.contacts(T, z, V, zd)
-            q = modes.gravity_load - modes.stiffness * T - modes.damping * V + forces @ phi
+            pf = self.points(t, T, z, V, zd, load != "none")
+            q = modes.gravity_load - modes.stiffness * T - modes.damping * V + pf.forces @ pf.phi
             z_acc = np.zeros(self.nz)
-            z_acc[:nt] = support_accelerations(self.tower, z[:nt], x, forces, g)
-            if load == "none":
-                return np.concatenate([V, zd, q / modes.mass, z_acc])
-            xp = cab.position(t)
-            phip = modes.shapes(xp)
-            if load == "force":
-                q -= cab.weight * phip
-            elif load == "oscillator":
-                spring = cab.stiffness * (phip @ T - z[nt])
-                q -= spring * phip
-                z_acc[nt] = spring / cab.mass - g
-            else:
-                return np.concatenate([V, zd, self._mass_acceleration(q, xp, phip, T, V), z_acc])
+            z_acc[:nt] = support_accelerations(self.tower, z[:nt], pf.x[:nc], pf.forces[:nc], g)
+            if load == "oscillator":
+                z_acc[nt] = -pf.forces[nc] / cab.mass - g
+            if load == "mass":
+                xp = cab.position(t)
+                return np.concatenate([V, zd, self._mass_acceleration(q, xp, modes.shapes(xp), T, V), z_acc])
             return np.concatenate([V, zd, q / modes.mass, z_acc])
 
         def frozen(t: float, y: np.ndarray) -> np.ndarray:
@@ -119,36 +192,39 @@ class RopeSystem:
         return jac
 
     def _modal_columns(self, J: np.ndarray, t: float, y: np.ndarray, on_rope: bool) -> None:
-        """Fill d(accelerations)/d(T, T') for the rope and coordinate rows."""
-        modes, n, nz, nt = self.modes, self.n, self.nz, self.tower.dofs
+        """Fill d(accelerations)/d(T, T') for the rope and coordinate rows.
+
+        On the active laws dF = A^-1 d(rhs) with the law matrix A of
+        galerkin.points; R depends on the point positions only (z columns).
+        """
+        modes, n, nz, nt, nc = self.modes, self.n, self.nz, self.tower.dofs, self.tower.sheaves
         T, z, V, zd = self.split(y)
-        x, _, phi, forces = self.contacts(T, z, V, zd)
-        active = forces > 0
-        k, c = self.tower.contact_stiffness, self.tower.contact_damping
-        dF_dT = -k * phi * active[:, None]
-        dF_dV = -c * phi * active[:, None]
+        load = self.cabin.load if on_rope else "none"
+        pf = self.points(t, T, z, V, zd, load != "none")
+        on = pf.active[:, None].astype(float)
+        d_rhs_T = -on * pf.stiffness[:, None] * pf.phi
+        d_rhs_V = -on * pf.damping[:, None] * pf.phi
         if self.tower.kind == "rocker":
-            _, _, xdot, _ = contact_points(self.tower, z[:nt], zd[:nt])
-            dF_dT = dF_dT - c * (xdot * active)[:, None] * modes.slopes(x)
-        dQ_dT = np.diag(-modes.stiffness) + phi.T @ dF_dT
-        dQ_dV = np.diag(-modes.damping) + phi.T @ dF_dV
+            d_rhs_T = d_rhs_T - on * (pf.damping * pf.slide)[:, None] * modes.slopes(pf.x)
+        dF_dT, dF_dV = np.linalg.solve(pf.matrix, d_rhs_T), np.linalg.solve(pf.matrix, d_rhs_V)
+        dQ_dT = np.diag(-modes.stiffness) + pf.phi.T @ dF_dT
+        dQ_dV = np.diag(-modes.damping) + pf.phi.T @ dF_dV
         rows = slice(n + nz, 2 * n + nz)  # rope acceleration rows
         zrows = 2 * n + nz
         if self.tower.kind == "sprung":
-            J[zrows:zrows + nt, :n] = -dF_dT / self.tower.sheave_mass
-            J[zrows:zrows + nt, n + nz:2 * n + nz] = -dF_dV / self.tower.sheave_mass
+            J[zrows:zrows + nt, :n] = -dF_dT[:nc] / self.tower.sheave_mass
+            J[zrows:zrows + nt, n + nz:2 * n + nz] = -dF_dV[:nc] / self.tower.sheave_mass
         elif self.tower.kind == "rocker":
-            lever = (x - self.tower.pivot[0]) / self.tower.inertia
-            J[zrows, :n] = -lever @ dF_dT
-            J[zrows, n + nz:2 * n + nz] = -lever @ dF_dV
-        load = self.cabin.load if on_rope else "none"
-        phip = modes.shapes(self.cabin.position(t))
+            lever = (pf.x[:nc] - self.tower.pivot[0]) / self.tower.inertia
+            J[zrows, :n] = -lever @ dF_dT[:nc]
+            J[zrows, n + nz:2 * n + nz] = -lever @ dF_dV[:nc]
         if load == "oscillator":
-            dQ_dT -= self.cabin.stiffness * np.outer(phip, phip)
-            J[zrows + nt, :n] = self.cabin.stiffness * phip / self.cabin.mass
+            J[zrows + nt, :n] = -dF_dT[nc] / self.cabin.mass
+            J[zrows + nt, n + nz:2 * n + nz] = -dF_dV[nc] / self.cabin.mass
         if load == "mass":
             v, m = self.cabin.speed, self.cabin.mass
             xp = self.cabin.position(t)
+            phip = modes.shapes(xp)
             dQ_dT -= m * v**2 * np.outer(phip, modes.curvatures(xp))
             dQ_dV -= 2 * m * v * np.outer(phip, modes.slopes(xp))
             inverse = self._inverse_mass(phip)
@@ -167,4 +243,4 @@ class RopeSystem:
 def build(scenario: Scenario) -> RopeSystem:
     """The equations of motion of a scenario."""
     return RopeSystem(modes=basis(scenario), tower=tower(scenario), cabin=cabin(scenario),
-                      gravity=scenario.simulation.gravity)
+                      gravity=scenario.simulation.gravity, residual=scenario.galerkin.residual_flexibility)

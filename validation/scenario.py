@@ -157,6 +157,11 @@ class GalerkinSettings:
     """"modal" only: largest time step, s. The step used is the largest whole
     multiple or fraction of simulation.output_step not above this nor 1.3 over
     the frequency of the stiffest point spring (galerkin.modal.step_length)."""
+    residual_flexibility: bool = True
+    """Add the static compliance of the modes beyond N to the point forces
+    (galerkin.residual): w(x) = phi(x)^T T + sum_j R(x, p_j) F_j in the force
+    laws, the static solve and every output. false gives the plain truncated
+    series, whose point compliance is too small by about L / (pi^2 S N)."""
 
 
 @dataclass(frozen=True)

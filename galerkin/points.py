@@ -1,0 +1,74 @@
+"""The point-force laws as one small linear system per state (batched over leading axes).
+
+Points j carry upward forces F_j on the rope. With the series deflection
+w_N = phi^T T and the residual compliance R (galerkin.residual; zero for the
+plain series) the deflection there is w = w_N + R F, and each law reads
+
+- contact (unilateral): F_j = k_j (y_j - w_j) + d_j while that is > 0 and
+  the penetration y_j - w_j > 0, else F_j = 0 (d_j: contact damping times
+  the series penetration rate);
+- spring (bilateral, the cabin suspension): F_j = k_j (y_j - w_j);
+- given: F_j = f_j (the weight of a "force" cabin, or 0 once it has left).
+
+On an active set A the forces solve (I + diag(k 1_A) R) F = 1_A (k (y -
+w_N) + d) + f. Without damping this is an LCP with a P-matrix (R + 1/k is
+positive definite), so exactly one active set is consistent: the set of the
+series gaps is tried first and iterated, and all sets are tried if that cycles.
+"""
+
+from __future__ import annotations
+
+from itertools import product
+
+import numpy as np
+
+from validation.errors import SolverError
+
+
+def _solve(R, gap, k, d, active, given, force):
+    """Forces and the law matrix on a given active set."""
+    r = gap.shape[-1]
+    on = active & ~given
+    A = np.eye(r) + (k * on)[..., :, None] * R
+    b = np.where(on, k * gap + d, 0.0) + np.where(given, force, 0.0)
+    return np.linalg.solve(A, b[..., None])[..., 0], A
+
+
+def _consistent(R, gap, k, d, F, unilateral, given):
+    """The active set the forces F imply (contacts pressing and penetrating)."""
+    pen = gap - np.einsum("...ij,...j->...i", R, F)
+    return np.where(unilateral, (pen > 0) & (k * pen + d > 0), ~given)
+
+
+def solve_forces(R, gap, k, d, unilateral, given, force):
+    """Point forces F (..., r), their active set and law matrix (..., r, r).
+
+    R (..., r, r) compliance, m/N; gap = y - w_N (..., r), m; k (..., r), N/m;
+    d (..., r), N; unilateral, given (..., r) bool; force (..., r) given values, N.
+    """
+    active = np.where(unilateral, gap > 0, ~given)
+    for _ in range(4):
+        F, A = _solve(R, gap, k, d, active, given, force)
+        new = _consistent(R, gap, k, d, F, unilateral, given)
+        if np.array_equal(new, active):
+            return F, active, A
+        active = new
+    return _enumerate(R, gap, k, d, unilateral, given, force)
+
+
+def _enumerate(R, gap, k, d, unilateral, given, force):
+    """Try every active set of the contacts; keep the consistent one per state."""
+    F_out, act_out = np.zeros(gap.shape), np.zeros(gap.shape, bool)
+    A_out, found = np.zeros(R.shape), np.zeros(gap.shape[:-1], bool)
+    contacts = np.flatnonzero(np.broadcast_to(unilateral, gap.shape).reshape(-1, gap.shape[-1]).any(axis=0))
+    for choice in product((False, True), repeat=len(contacts)):
+        active = ~np.broadcast_to(given, gap.shape).copy()
+        active[..., contacts] = choice
+        active &= ~given
+        F, A = _solve(R, gap, k, d, active, given, force)
+        ok = np.all(_consistent(R, gap, k, d, F, unilateral, given) == active, axis=-1) & ~found
+        F_out[ok], act_out[ok], A_out[ok] = F[ok], active[ok], A[ok]
+        found |= ok
+    if not found.all():
+        raise SolverError("point forces: no consistent contact set (unilateral contact with damping)")
+    return F_out, act_out, A_out

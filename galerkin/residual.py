@@ -1,0 +1,63 @@
+"""Residual flexibility: the static compliance of the modes beyond N.
+
+N sine modes make a point force's own compliance too small by the tail
+
+    R(a, b) = G(a, b) - sum_{n <= N} sin(k_n a) sin(k_n b) / K_n,
+
+G the pinned string's Green's function (unit upward force, tension S):
+G(a, b) = min(a, b) (L - max(a, b)) / (S L). R is about L / (pi^2 S N) on
+the diagonal (8e-7 m/N for the reference rope at N = 64, as large as a
+contact's own compliance 1/k_c = 1e-6 m/N) and falls off within ~L/N of it.
+The tail modes respond quasi-statically to point forces F_j at p_j, so
+
+    w(x) = phi(x)^T T + sum_j R(x, p_j) F_j.
+
+K_n here is the string's S k_n^2 L / 2: the tail of G is the string's, and
+bending adds EI k_n^2 / S to the tail's stiffness (2e-3 at n = 64 for EI =
+100 N m^2), a 1e-3 relative effect on the point compliance, neglected.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from galerkin.modes import ModalBasis
+
+
+def string_green(xa: np.ndarray, xb: np.ndarray, span: float, tension: float) -> np.ndarray:
+    """G(a, b) elementwise over broadcast xa, xb, m/N."""
+    lo, hi = np.minimum(xa, xb), np.maximum(xa, xb)
+    return lo * (span - hi) / (tension * span)
+
+
+def string_stiffness(modes: ModalBasis) -> np.ndarray:
+    """Modal stiffnesses of the string without bending, S k_n^2 L / 2, N/m."""
+    return modes.tension * modes.k**2 * modes.span / 2.0
+
+
+def compliance_rows(xa: np.ndarray, xb: np.ndarray, rows_a: np.ndarray, rows_b: np.ndarray,
+                    modes: ModalBasis) -> np.ndarray:
+    """R(xa_i, xb_j) from given shape rows (..., na, N), (..., nb, N): shape (..., na, nb), m/N."""
+    xa, xb = np.asarray(xa, float), np.asarray(xb, float)
+    green = string_green(xa[..., :, None], xb[..., None, :], modes.span, modes.tension)
+    return green - (rows_a / string_stiffness(modes)) @ np.swapaxes(rows_b, -1, -2)
+
+
+def compliance(xa: np.ndarray, xb: np.ndarray, modes: ModalBasis) -> np.ndarray:
+    """R(xa_i, xb_j), shape (..., na, nb), m/N (leading axes of xa, xb broadcast)."""
+    return compliance_rows(xa, xb, modes.shapes(xa), modes.shapes(xb), modes)
+
+
+def deflection(modes: ModalBasis, T: np.ndarray, x: np.ndarray, points: np.ndarray,
+               forces: np.ndarray) -> np.ndarray:
+    """w(x) = phi(x)^T T + sum_j R(x, p_j) F_j at fixed x, m.
+
+    T (N,) or (nt, N); points, forces (r,) or (nt, r) (upward forces on the
+    rope, N); returns (len(x),) or (nt, len(x)). The partial sum of R folds
+    into the amplitudes, so the cost is that of the plain series.
+    """
+    x = np.asarray(x, float)
+    points, forces = np.asarray(points, float), np.asarray(forces, float)
+    folded = T - np.einsum("...j,...jn->...n", forces, modes.shapes(points)) / string_stiffness(modes)
+    green = string_green(x[:, None], points[..., None, :], modes.span, modes.tension)
+    return folded @ modes.shapes(x).T + np.einsum("...xj,...j->...x", green, forces)
