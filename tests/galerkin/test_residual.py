@@ -1,0 +1,101 @@
+"""Residual flexibility of the truncated modes (galerkin.residual) against exact string solutions."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.signal import butter, filtfilt
+
+from galerkin import simulate, solve_static
+from galerkin.modes import basis
+from galerkin.residual import compliance, deflection
+from validation import exact
+from validation.scenario import load_scenario
+
+L, S, MU, G = 100.0, 196200.0, 6.4, 9.81
+SPRINGS = [(50.0, 0.0, 1e6), (60.0, 0.0, 1e6)]  # level 1: the penalty springs k = contact_stiffness
+
+
+def test_compliance_is_the_tail_of_the_string_series():
+    # R(a, b) against the explicit tail sum_{N < n <= M} 2 sin sin / (S L k_n^2), M = 2e5:
+    # what that sum leaves out is below 2 L / (pi^2 S M) = 5.2e-10 m/N (0.07 % of the
+    # 8e-7 diagonal), so accept 6e-10 m/N absolute.
+    modes = basis(load_scenario("bare-string", ["galerkin.modes=64"]))
+    x = np.array([3.0, 25.0, 50.0, 50.4, 97.0])
+    n = np.arange(65, 200_001, dtype=float)
+    k = n * math.pi / L
+    tail = (np.sin(np.outer(x, k)) * 2 / (S * L * k**2)) @ np.sin(np.outer(k, x))
+    R = compliance(x, x, modes)
+    assert np.allclose(R, R.T, rtol=0, atol=1e-20)
+    assert np.max(np.abs(R - tail)) < 6e-10
+    # the diagonal is about L / (pi^2 S N) = 8.1e-7 m/N away from the anchors
+    assert R[1, 1] == pytest.approx(L / (math.pi**2 * S * 64), rel=0.05)
+
+
+def test_deflection_of_a_point_force_is_the_exact_green_function():
+    # Series of a point force's own modal response plus its residual part is
+    # G(x, xi) F for any N: exact to rounding (1e-15 m/N scale, accept 1e-12 relative).
+    modes = basis(load_scenario("bare-string", ["galerkin.modes=8", "rope.bending_stiffness=0"]))
+    xi, force = np.array([31.0]), np.array([-1000.0])
+    T = force[0] * modes.shapes(xi[0]) / modes.stiffness
+    x = np.linspace(0.0, L, 401)
+    w = deflection(modes, T, x, xi, force)
+    ref = force[0] * exact._green(x, xi[0], L, S)  # noqa: SLF001
+    assert np.max(np.abs(w - ref)) < 1e-12 * np.max(np.abs(ref))
+
+
+def level1_static(modes, residual=True):
+    st = solve_static(load_scenario("level1", ["rope.bending_stiffness=0", f"galerkin.modes={modes}",
+                                               f"galerkin.residual_flexibility={str(residual).lower()}"]))
+    w_ref, f_ref = exact.string_static(st.x, L, S, MU, G, springs=SPRINGS, loads=[(25.0, 400 * G)])
+    return st, w_ref, f_ref
+
+
+@pytest.mark.parametrize("modes", [16, 64])
+def test_static_level1_is_the_exact_string_solution(modes):
+    # With the point forces' tails restored, only the self-weight's series is
+    # truncated: a smooth load whose error is below mu g L^2 / (pi^3 S N^2)
+    # (test_static.test_self_weight_sag): 4.0e-5 m at N = 16, 2.5e-6 m at N = 64,
+    # 1.1e-4 and 7e-6 of the 0.35 m under the cabin. Accept 1e-4 relative at N = 64
+    # and the self-weight bound at N = 16; the sheave forces follow the rope
+    # through k_c in series with the string (~2.4e4 N/m), so they are within
+    # 2.4e4 * bound (5e-3 relative at N = 16; measured 3e-4) and 1e-4 at N = 64.
+    st, w_ref, f_ref = level1_static(modes)
+    at = np.flatnonzero(st.x == 25.0)[0]
+    bound = MU * G * L**2 / (math.pi**3 * S * modes**2)
+    print(f"N = {modes}: w under the cabin {st.w[at]:.7f} m (exact {w_ref[at]:.7f}), "
+          f"forces {st.sheave_forces} (exact {f_ref})")
+    assert np.max(np.abs(st.w - w_ref)) < bound
+    assert np.max(np.abs(st.sheave_forces - f_ref)) < 2.4e4 * bound
+    if modes == 64:
+        assert abs(st.w[at] / w_ref[at] - 1) < 1e-4
+        assert np.max(np.abs(st.sheave_forces / f_ref - 1)) < 1e-4
+
+
+def test_plain_series_is_first_order_off():
+    # Without the correction the contact compliance misses R ~ L / (pi^2 S N):
+    # 1.3 % under the cabin at N = 64 (the lead's prototype); it must be far worse
+    # than the corrected one (more than 100x here, 2e-6 measured with the correction).
+    st, w_ref, _ = level1_static(64, residual=False)
+    at = np.flatnonzero(st.x == 25.0)[0]
+    plain = abs(st.w[at] / w_ref[at] - 1)
+    assert 0.005 < plain < 0.03
+
+
+def test_moving_force_under_the_load_with_64_modes():
+    # Bare string, the force entering at x = 0: before the first reflection the
+    # exact deflection under the load is -P v t / (S (1 + v / c)). The residual part
+    # is quasi-static while the tail modes respond to the moving load amplified by
+    # 1 / (1 - v^2 / c^2) = 1.013, so 1.3 % of the 3 mm tail is left: accept 0.5 %
+    # of the peak at 64 modes (the plain series is 1 % off, the 3 mm tail itself).
+    speed, modes = 20.0, 64
+    t_end = exact.first_reflection_time(L, S, MU, speed)
+    sc = load_scenario("bare-string", ["rope.bending_stiffness=0", f"galerkin.modes={modes}",
+                                       f"simulation.duration={0.9 * t_end}", "galerkin.solver=DOP853",
+                                       "galerkin.rtol=1e-8", "galerkin.atol=1e-11"])
+    r = simulate(sc)
+    ref = exact.moving_force_under_load(r.t, S, MU, 400 * G, speed)
+    moving = r.rope_w_at_cabin - exact.self_weight(r.cabin_x, L, S, MU, G)
+    error = np.max(np.abs(moving - ref)) / np.max(np.abs(ref))
+    print(f"moving force under the load, N = {modes}: max error {error:.2e} of the peak")
+    assert error < 5e-3
