@@ -21,14 +21,16 @@ def observed_order(ns, errors):
     return float(np.polyfit(np.log(ns), np.log(errors), 1)[0])
 
 
-def static_error(n, load="force"):
+def static_error(n, load="force", residual=False):
     st = solve_static(load_scenario("level1", ["rope.bending_stiffness=0", f"galerkin.modes={n}",
-                                               f"cabin.load={load}"]))
+                                               f"cabin.load={load}",
+                                               f"galerkin.residual_flexibility={str(residual).lower()}"]))
     w_ref, _ = exact.string_static(st.x, L, S, MU, G, springs=SPRINGS, loads=[(25.0, 400 * G)])
     return np.max(np.abs(st.w - w_ref))
 
 
 def test_static_point_load_converges_first_order():
+    # The plain truncated series (galerkin.residual_flexibility = false).
     # Point forces put kinks in w: the sine coefficients fall like 1/n^2, so the
     # error at the kinks falls like 1/N (order 1); accept 0.9..1.1.
     ns = np.array([16, 32, 64, 128, 256])
@@ -36,6 +38,16 @@ def test_static_point_load_converges_first_order():
     order = observed_order(ns, errors)
     print(f"static point load: max error {fmt(errors)} -> observed order {-order:.3f}")
     assert -1.1 < order < -0.9
+
+
+def test_static_point_load_with_residual_flexibility_converges_second_order():
+    # The point forces' tails restored, the error is the self-weight series' alone:
+    # order 2 as in test_self_weight_converges_second_order; accept 1.9..2.1.
+    ns = np.array([16, 32, 64, 128])
+    errors = [static_error(n, residual=True) for n in ns]
+    order = observed_order(ns, errors)
+    print(f"static point load, residual flexibility: max error {fmt(errors)} -> observed order {-order:.3f}")
+    assert -2.1 < order < -1.9
 
 
 def test_self_weight_converges_second_order():

@@ -13,10 +13,11 @@ P, V = 400 * G, 20.0
 C = math.sqrt(S / MU)
 
 
-def run(modes, duration, solver="DOP853", rtol=1e-8):
+def run(modes, duration, solver="DOP853", rtol=1e-8, residual=True):
     sc = load_scenario("bare-string", ["rope.bending_stiffness=0", f"galerkin.modes={modes}",
                                        f"simulation.duration={duration}", f"galerkin.solver={solver}",
-                                       f"galerkin.rtol={rtol}", f"galerkin.atol={rtol * 1e-3}"])
+                                       f"galerkin.rtol={rtol}", f"galerkin.atol={rtol * 1e-3}",
+                                       f"galerkin.residual_flexibility={str(residual).lower()}"])
     return simulate(sc)
 
 
@@ -37,7 +38,8 @@ def test_moving_force_matches_the_modal_solution_of_the_same_modes():
     # state at t = 0, the load at x = 0 projecting to nothing, is the self-weight of
     # the same modes). Measured 2e-10 m; accept 1e-8 m (1e-8 relative to the ~1 m
     # scale: rtol 1e-8 per step, accumulated over ~1000 steps, stays below that).
-    r = run(32, 2.0)
+    # The plain series (galerkin.residual_flexibility = false) is what the closed form sums.
+    r = run(32, 2.0, residual=False)
     moving = r.map_w - r.map_w[0]
     ref = truncated_modal(r.map_x, r.t, 32)
     assert np.max(np.abs(moving - ref)) < 1e-8

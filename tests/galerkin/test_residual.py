@@ -55,11 +55,12 @@ def level1_static(modes, residual=True):
 def test_static_level1_is_the_exact_string_solution(modes):
     # With the point forces' tails restored, only the self-weight's series is
     # truncated: a smooth load whose error is below mu g L^2 / (pi^3 S N^2)
-    # (test_static.test_self_weight_sag): 4.0e-5 m at N = 16, 2.5e-6 m at N = 64,
-    # 1.1e-4 and 7e-6 of the 0.35 m under the cabin. Accept 1e-4 relative at N = 64
-    # and the self-weight bound at N = 16; the sheave forces follow the rope
-    # through k_c in series with the string (~2.4e4 N/m), so they are within
-    # 2.4e4 * bound (5e-3 relative at N = 16; measured 3e-4) and 1e-4 at N = 64.
+    # (test_static.test_self_weight_sag): 4.0e-4 m at N = 16, 2.5e-5 m at N = 64
+    # (measured 3.1e-4 and 1.9e-5, tests/galerkin/test_convergence.py). Accept the
+    # bound at both N and 1e-4 relative at N = 64 under the cabin and for the
+    # sheave forces (measured 2e-6 and 6e-6). A force error moves the rope through
+    # k_c in series with the string (~2.4e4 N/m), so the forces are within
+    # 2.4e4 * bound (measured 3e-4 relative at N = 16).
     st, w_ref, f_ref = level1_static(modes)
     at = np.flatnonzero(st.x == 25.0)[0]
     bound = MU * G * L**2 / (math.pi**3 * S * modes**2)

@@ -35,15 +35,28 @@ def test_self_weight_sag():
     assert st.max_sag == pytest.approx(MU * G * L**2 / (8 * S), abs=bound)
 
 
-def test_point_load_between_fixed_sheaves_and_reactions():
+def self_weight_bound(modes):
+    """Bound on the truncated self-weight series, mu g L^2 / (pi^3 S N^2), m (test_self_weight_sag).
+
+    With the residual flexibility (the default) the point forces' tails are
+    restored exactly, so this smooth load's tail is all that is left.
+    """
+    return MU * G * L**2 / (math.pi**3 * S * modes**2)
+
+
+@pytest.mark.parametrize("residual", [True, False])
+def test_point_load_between_fixed_sheaves_and_reactions(residual):
     # Seed level 1 (two sheaves on penalty springs 1e6 N/m, cabin weight at 25 m)
-    # against string_static with the same springs: equal up to the series tail.
-    modes = 256
-    sc = load_scenario("level1", ["rope.bending_stiffness=0", f"galerkin.modes={modes}"])
+    # against string_static with the same springs: equal up to the series tail,
+    # the point-force tail for the plain series (256 modes), only the self-weight's
+    # with the residual flexibility (64 modes: a bound 130 times tighter).
+    modes = 64 if residual else 256
+    sc = load_scenario("level1", ["rope.bending_stiffness=0", f"galerkin.modes={modes}",
+                                  f"galerkin.residual_flexibility={str(residual).lower()}"])
     st = solve_static(sc)
     springs = [(50.0, 0.0, 1e6), (60.0, 0.0, 1e6)]
     w_ref, f_ref = exact.string_static(st.x, L, S, MU, G, springs=springs, loads=[(25.0, 400 * G)])
-    bound = point_tail_bound([400 * G, *f_ref], modes)
+    bound = self_weight_bound(modes) if residual else point_tail_bound([400 * G, *f_ref], modes)
     assert np.max(np.abs(st.w - w_ref)) < bound
     # A reaction error dF moves the rope by dF / k_c at the sheave; the rope error
     # there is below the bound, so dF < k_c-weighted bound (k_c >> string stiffness
@@ -62,13 +75,14 @@ def test_seed_level1_static_deflection():
 def test_sprung_sheaves_sink_by_force_over_stiffness():
     # Level 2: contact and sheave springs in series, k = k_c k_s / (k_c + k_s);
     # each sheave top sinks by F / k_s (the preload carries its own weight).
-    modes = 256
+    # With the residual flexibility only the self-weight's series tail is left (64 modes).
+    modes = 64
     sc = load_scenario("level2", ["rope.bending_stiffness=0", f"galerkin.modes={modes}"])
     st = solve_static(sc)
     k = 1e6 * 2e5 / (1e6 + 2e5)
     w_ref, f_ref = exact.string_static(st.x, L, S, MU, G, springs=[(50.0, 0.0, k), (60.0, 0.0, k)],
                                        loads=[(25.0, 400 * G)])
-    bound = point_tail_bound([400 * G, *f_ref], modes)
+    bound = self_weight_bound(modes)
     assert np.max(np.abs(st.w - w_ref)) < bound
     sink = np.array([st.extra["sheave1_displacement_m"], st.extra["sheave2_displacement_m"]])
     assert np.allclose(sink, -st.sheave_forces / 2e5, rtol=1e-12)
@@ -77,13 +91,13 @@ def test_sprung_sheaves_sink_by_force_over_stiffness():
 
 def test_lifted_off_sheave_carries_nothing():
     # A sheave 1 m below the rope line is clear of the rope: zero force, and the
-    # rope is the single-support exact solution.
+    # rope is the single-support exact solution (up to the self-weight's series tail).
     sc = load_scenario("level1", ["support.sheave_top=[0.0, -1.0]", "rope.bending_stiffness=0",
-                                  "galerkin.modes=256"])
+                                  "galerkin.modes=64"])
     st = solve_static(sc)
     assert st.sheave_forces[1] == 0.0
     w_ref, f_ref = exact.string_static(st.x, L, S, MU, G, springs=[(50.0, 0.0, 1e6)], loads=[(25.0, 400 * G)])
-    assert np.max(np.abs(st.w - w_ref)) < point_tail_bound([400 * G, *f_ref], 256)
+    assert np.max(np.abs(st.w - w_ref)) < self_weight_bound(64)
     assert np.interp(60.0, st.x, st.w) > -1.0
 
 
