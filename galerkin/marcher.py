@@ -16,6 +16,7 @@ import numpy as np
 from scipy.linalg.lapack import dgesv
 
 from galerkin.holds import hermite_map, propagators
+from galerkin.residual import compliance_levels, leibniz
 from galerkin.system import RopeSystem
 from validation.errors import SolverError
 
@@ -74,6 +75,7 @@ class Marcher:
         self._samples: dict[float, np.ndarray] = {}
         self._buf = np.zeros((self.no, 2 * L + 2))
         self._eye = np.eye(L * r)
+        self._residual_constants()
 
     def _law_matrix(self) -> None:
         """A (L r, rows (L + 2)): every force level as a combination of observed levels.
@@ -108,6 +110,99 @@ class Marcher:
             self._O[-1, self.yc] = 1.0
         if nc:
             self._O[np.arange(nc), self.extra] = self.beta
+
+    def _residual_constants(self) -> None:
+        """Constants of the residual flexibility (galerkin.residual) at the point forces.
+
+        Points: the contacts, then the cabin for the "force" (known weight) and
+        "oscillator" (unknown X) loads; the "mass" cabin keeps the plain series.
+        Its part of the point deflections' levels is W X + wk, entering the
+        laws with ``coef`` (-k_c at a contact, F = k_c (y - w); +k_s at the
+        cabin, F_c = k_s (w - y_c)); ``sign`` turns X into upward forces.
+        """
+        L, nc, r, cab = self.L, self.nc, self.r, self.system.cabin
+        self.residual = self.system.residual and (nc + int(cab.load in ("force", "oscillator"))) > 0
+        self.passes = np.zeros(0)
+        if not self.residual:
+            return
+        self.cabin_point = cab.load in ("force", "oscillator")
+        self.unknown_points = nc + int(self.osc)
+        self.sign = np.array([1.0] * nc + [-1.0] * int(self.osc))
+        self.coef = np.zeros(r)
+        self.coef[:nc] = -self.system.tower.contact_stiffness
+        if self.osc:
+            self.coef[nc] = cab.stiffness
+        self.coef_rows = np.tile(self.coef, L)
+        self.leibniz = leibniz(L)
+        self.level_shift = np.zeros((L, L, L))  # [m, l, l2] = binom(l, m) where l - l2 = m
+        for m in range(L):
+            for lv in range(m, L):
+                self.level_shift[m, lv, lv - m] = math.comb(lv, m)
+        self.fixed_levels = np.zeros((L, nc))
+        if nc and not self.rocker:
+            self.fixed_levels[0] = self.system.tower.sheave_x
+        self.cabin_levels = np.zeros((L, 1))
+        self.cabin_levels[1:2] = cab.speed
+        if self.cabin_point and cab.speed > 0:  # R(x_p, x_j) has a kink when the cabin passes contact j
+            x = self.system.tower.sheave_x
+            if self.rocker:  # the contacts at the static angle (refined in pass_time)
+                x = np.array([self._rocker_x(self.phi0, fx, fy) for fx, fy in self.frame])
+            t = (x - cab.start) / cab.speed
+            self.passes = np.sort(t[(t > 0) & (t < cab.exit_time)])
+
+    def _rocker_x(self, phi: float, fx: float, fy: float) -> float:
+        return self.system.tower.pivot[0] + math.cos(phi) * fx - math.sin(phi) * fy
+
+    def pass_time(self, t0: float, t1: float, q: np.ndarray, v: np.ndarray) -> float | None:
+        """First time in (t0, t1) where the cabin passes a contact (a kink of R), or None.
+
+        A rocker contact moves with the angle: its pass is the fixed point of
+        t = (x_j(phi(t)) - x_start) / v_cabin with phi(t) = phi + phi' (t - t0).
+        """
+        if not self.passes.size:
+            return None
+        cab, tol = self.system.cabin, 1e-12 * self.h
+        times = self.passes
+        if self.rocker:
+            near = [t for t in times if t0 - 10 * self.h < t < t1 + 10 * self.h]
+            if not near:
+                return None
+            times = []
+            for fx, fy in self.frame:
+                t = t0
+                for _ in range(4):
+                    t = (self._rocker_x(q[self.n] + v[self.n] * (t - t0), fx, fy) - cab.start) / cab.speed
+                times.append(t)
+            times = np.array(times)
+        inside = times[(times > t0 + tol) & (times < t1 - tol)]
+        return float(inside.min()) if inside.size else None
+
+    def residual_terms(self, geo, D, side: float):
+        """(W (L r, L r), wk (L r), Rx (L, r, r), wk (L, r)) or None: the residual part of the
+        point deflections' levels, W X + wk (see :meth:`_residual_constants`); ``side``: the
+        limit taken where the cabin passes a contact (-1 at a step end, +1 at a start)."""
+        if not self.residual:
+            return None
+        L, n, nc, r = self.L, self.n, self.nc, self.r
+        levels = self.fixed_levels
+        if self.rocker:
+            x0 = [self.system.tower.pivot[0] + xi for xi in geo["xi"]]
+            levels = np.array([x0, *geo["xd"]])[:L]
+        rows = D[:n, :, :nc].transpose(1, 2, 0)
+        if self.cabin_point:
+            self.cabin_levels[0, 0] = min(self.system.cabin.start + self.system.cabin.speed * geo["t"],
+                                          self.system.cabin.span)
+            levels = np.concatenate([levels, self.cabin_levels], axis=1)
+            rows = np.concatenate([rows, (geo["cabin_rows"] * self.vpow[:, None])[:, None, :]], axis=1)
+        Rm = compliance_levels(levels, rows, self.system.modes, self.leibniz, side)
+        k = self.unknown_points
+        Rx = np.zeros((L, r, r))
+        Rx[:, :k, :k] = Rm[:, :k, :k] * self.sign
+        wk = np.zeros((L, r))
+        if self.cabin_point and not self.osc and geo["on"]:  # the weight of a "force" cabin, -m g up
+            wk[:, :nc] = -self.system.cabin.weight * Rm[:, :nc, nc]
+        W = np.einsum("mab,mij->aibj", self.level_shift, Rx).reshape(L * r, L * r)
+        return W, wk.ravel(), Rx, wk
 
     def _oscillators(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         modes, tw, cab = self.system.modes, self.system.tower, self.system.cabin
@@ -194,7 +289,7 @@ class Marcher:
         time sees it on, its left limit; the next step starts without it).
         """
         tw, cab, nc, n = self.system.tower, self.system.cabin, self.nc, self.n
-        geo: dict[str, Any] = {"on": on}
+        geo: dict[str, Any] = {"on": on, "t": t}
         xp = [min(cab.start + cab.speed * t, cab.span)] if cab.present else []
         if self.rocker:
             ph = [0.0] * 4
@@ -333,6 +428,10 @@ class Marcher:
         base = np.einsum("nki,ni->nk", Pi, buf)
         gain = np.matmul(H, D).reshape(self.no, L + 2, L * r)
         law0, Lam, pen_base, pen_gain = self.laws(geo, pred, base, gain)
+        res = self.residual_terms(geo, D, -1.0)
+        if res is not None:  # the laws see the corrected point deflections
+            Lam = Lam + self.coef_rows[:, None] * res[0]
+            law0 = law0 + self.coef_rows * res[1]
         if L * r:
             rows_on, keep = self._mask(active, on)
             *_, X, info = dgesv(self._eye - Lam * keep, law0 * rows_on)  # LAPACK directly: a tiny system
@@ -348,6 +447,8 @@ class Marcher:
             if not active[:nc].all():  # an inactive contact's would-be force, for the switch test
                 F[0, :nc] = np.where(active[:nc], F[0, :nc], law0[:nc] + Lam[:nc] @ X)
             P = (pen_base[:, :L] + pen_gain[:, :L] @ X).T
+            if res is not None:
+                P = P - (res[0] @ X + res[1]).reshape(L, r)[:, :nc]
         no = self.no
         U1 = K + (D.reshape(no * L, r) @ X.reshape(L, r).T).reshape(no, L * L) @ self.B
         Q1 = base + (gain.reshape(no * (L + 2), L * r) @ X).reshape(no, L + 2)
@@ -381,6 +482,7 @@ def data_at(mr: Marcher, t: float, q: np.ndarray, v: np.ndarray, active: np.ndar
     for _ in range(2):
         geo = mr.geometry(t, Q, on)
         D, K = mr.directions(geo), mr.known(geo, Q)
+        res = mr.residual_terms(geo, D, 1.0)
         if not given and nc:
             _, _, pen, _ = mr.laws(geo, Q, Q)
             active[:nc] = pen[:, 0] > 0
@@ -392,6 +494,11 @@ def data_at(mr: Marcher, t: float, q: np.ndarray, v: np.ndarray, active: np.ndar
             Q[:, lv + 2] = (U[:, lv] - mr.damp * Q[:, lv + 1] - mr.stiff * Q[:, lv]) / mr.mass
             law0, _, pen, _ = mr.laws(geo, Q, Q)
             F[lv] = np.where(active, law0.reshape(L, r)[lv], 0.0)
+            if res is not None:  # corrected deflections: this level's forces solve a small system
+                _, _, Rx, wk = res
+                lower = wk[lv] + sum(math.comb(lv, m) * Rx[m] @ F[lv - m] for m in range(1, lv + 1))
+                on_coef = mr.coef * active
+                F[lv] = np.linalg.solve(np.eye(r) - on_coef[:, None] * Rx[0], F[lv] + on_coef * lower)
             if mr.inertial and on:  # the inertia sees this level's forces through the acceleration
                 F[lv, nc] = 0.0
                 Q[:, lv + 2] += (D[:, 0] @ F[lv]) / mr.mass
@@ -402,4 +509,6 @@ def data_at(mr: Marcher, t: float, q: np.ndarray, v: np.ndarray, active: np.ndar
             Q[:, lv + 2] = (U[:, lv] - mr.damp * Q[:, lv + 1] - mr.stiff * Q[:, lv]) / mr.mass
     _, _, pen, _ = mr.laws(geo, Q, Q)
     P = pen[:, :L].T if nc else np.zeros((L, 0))
+    if nc and res is not None:
+        P = P - (res[0] @ F.ravel() + res[1]).reshape(L, r)[:, :nc]
     return U, active, F, P

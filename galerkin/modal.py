@@ -118,6 +118,14 @@ class _Run:
             if self.t < t1:
                 self.advance(t1, depth)
             return
+        passing = mr.pass_time(self.t, t1, self.q, self.v)
+        if passing is not None:  # the cabin passes a contact: R's kink is a step end (galerkin.residual)
+            self.advance(passing, depth)
+            self.substeps += 1
+            self.U, self.active, self.F, self.P = data_at(mr, self.t, self.q, self.v, self.active)
+            if self.t < t1:
+                self.advance(t1, depth)
+            return
         tau = t1 - self.t
         if abs(tau - mr.h) <= 1e-9 * mr.h:  # a plain step: the cached propagators of h
             tau = mr.h
@@ -151,8 +159,10 @@ class _Run:
         for t0, tau, q0, v0, U0, U1 in self.segments:
             if t <= t0 + tau * (1 + 1e-12):
                 sigma = t - t0
-                if abs(sigma - tau) <= 1e-12 * tau:
-                    break
+                if abs(sigma - tau) <= 1e-12 * tau:  # a segment end is the next one's start
+                    continue
+                if abs(sigma) <= 1e-12 * tau:
+                    return np.concatenate([q0, v0])
                 C = self.mr.dense(sigma, tau)
                 qv = np.einsum("nkd,nd->kn", C, np.column_stack([q0, v0, U0, U1]))
                 return qv.ravel()

@@ -19,6 +19,8 @@ bending adds EI k_n^2 / S to the tail's stiffness (2e-3 at n = 64 for EI =
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from galerkin.modes import ModalBasis
@@ -61,3 +63,34 @@ def deflection(modes: ModalBasis, T: np.ndarray, x: np.ndarray, points: np.ndarr
     folded = T - np.einsum("...j,...jn->...n", forces, modes.shapes(points)) / string_stiffness(modes)
     green = string_green(x[:, None], points[..., None, :], modes.span, modes.tension)
     return folded @ modes.shapes(x).T + np.einsum("...xj,...j->...x", green, forces)
+
+
+def leibniz(levels: int) -> np.ndarray:
+    """C[m, i, j] = binom(m, i) where i + j = m, else 0: d^m (a b) = sum C[m, i, j] a^(i) b^(j)."""
+    C = np.zeros((levels, levels, levels))
+    for m in range(levels):
+        for i in range(m + 1):
+            C[m, i, m - i] = math.comb(m, i)
+    return C
+
+
+def compliance_levels(positions: np.ndarray, rows: np.ndarray, modes: ModalBasis, C: np.ndarray,
+                      side: float = 1.0) -> np.ndarray:
+    """d^m/dt^m R(p_a(t), p_b(t)) for m < L along moving points, shape (L, r, r), m/N (per s^m).
+
+    positions (L, r): x and its time derivatives of each point; rows (L, r, N):
+    the time derivatives of its shape row sin(k x(t)); C = leibniz(L). G is
+    min (L - max) / (S L) with the order of the points at t; where two points
+    pass each other G has a kink (the caller splits its steps there), and
+    ``side`` = -1 / +1 gives the order just before / after t.
+    """
+    key = positions[0] + side * 1e-9 * positions[1]  # 1e-9 s ahead or back: the side of a pass
+    first = key[:, None] <= key[None, :]
+    lo = np.where(first, positions[:, :, None], positions[:, None, :])
+    hi = np.where(first, positions[:, None, :], positions[:, :, None])
+    span = modes.span
+    green = (span * lo - np.einsum("mij,iab,jab->mab", C, lo, hi)) / (modes.tension * span)
+    levels, r, n = rows.shape
+    pairs = ((rows / string_stiffness(modes)).reshape(levels * r, n) @ rows.reshape(levels * r, n).T)
+    partial = np.einsum("mij,iajb->mab", C, pairs.reshape(levels, r, levels, r))
+    return green - partial
