@@ -84,7 +84,8 @@ def compliance_levels(positions: np.ndarray, rows: np.ndarray, modes: ModalBasis
     pass each other G has a kink (the caller splits its steps there), and
     ``side`` = -1 / +1 gives the order just before / after t.
     """
-    key = positions[0] + side * 1e-9 * positions[1]  # 1e-9 s ahead or back: the side of a pass
+    rate = positions[1] if len(positions) > 1 else 0.0
+    key = positions[0] + side * 1e-9 * rate  # 1e-9 s ahead or back: the side of a pass
     first = key[:, None] <= key[None, :]
     lo = np.where(first, positions[:, :, None], positions[:, None, :])
     hi = np.where(first, positions[:, None, :], positions[:, :, None])
