@@ -100,3 +100,54 @@ def test_moving_force_under_the_load_with_64_modes():
     error = np.max(np.abs(moving - ref)) / np.max(np.abs(ref))
     print(f"moving force under the load, N = {modes}: max error {error:.2e} of the peak")
     assert error < 5e-3
+
+
+def filtered_sheave_forces(modes, residual):
+    """Level 1 from 40 m for 1.2 s (the cabin crosses both sheaves): sheave forces
+    through a 20 Hz zero-phase 4th-order Butterworth low-pass, N."""
+    r = simulate(load_scenario("level1", ["cabin.position=40", "simulation.duration=1.2", f"galerkin.modes={modes}",
+                                          f"galerkin.residual_flexibility={str(residual).lower()}"]))
+    b, a = butter(4, 20.0 / (0.5 / 0.002))
+    return filtfilt(b, a, r.sheave_forces, axis=0)
+
+
+def test_filtered_sheave_forces_converge_fast_in_modes():
+    # Against the corrected N = 256 run (errors relative to the peak, both sheaves).
+    # Measured: corrected 21, 16, 3.3, 1.0 % at N = 16..128 (order 1.6; N = 16
+    # does not even reach 20 Hz, mode 16 is at 14 Hz), plain series 149, 58, 61,
+    # 30 % (order 0.7, its N = 256 itself is 13 % off the converged forces per
+    # the lead's prototype). Accept: corrected order > 1.2 and at least 0.5 above
+    # the plain one, and the corrected N = 64 within 5 % and 5x better than plain.
+    ref = filtered_sheave_forces(256, True)
+    ns = np.array([16, 32, 64, 128])
+    errors = {flag: [np.max(np.abs(filtered_sheave_forces(n, flag) - ref)) / np.max(np.abs(ref)) for n in ns]
+              for flag in (True, False)}
+    order = {flag: -float(np.polyfit(np.log(ns), np.log(e), 1)[0]) for flag, e in errors.items()}
+    for flag in (True, False):
+        print(f"residual flexibility {flag}: filtered force errors {', '.join(f'{e:.3g}' for e in errors[flag])}"
+              f" -> observed order {order[flag]:.2f}")
+    assert order[True] > 1.2 and order[True] > order[False] + 0.5
+    assert errors[True][2] < 0.05 and errors[True][2] < errors[False][2] / 5
+
+
+@pytest.mark.parametrize("name, overrides", [
+    ("level1", ["cabin.load=force", "cabin.position=35", "simulation.duration=1.5", "galerkin.modes=32"]),
+    ("level2", ["cabin.position=35", "simulation.duration=1.5", "galerkin.modes=32"]),
+    ("reference", ["simulation.duration=1.0"]),
+])
+def test_modal_integrator_with_the_correction_matches_solve_ivp(name, overrides):
+    # The modal integrator carries R and its time derivatives along the moving
+    # points and splits its steps where the cabin passes a contact (R's kink);
+    # DOP853 at rtol 1e-8 sees the same laws in the right-hand side. Its own
+    # global error is a few hundred rtol (tests/galerkin/test_solvers.py); the
+    # difference measured 1e-10..1.3e-7 of each peak: accept 1e-6 (100 rtol; ten
+    # times tighter than what the issue asks, the accuracy of solve_ivp at 1e-6).
+    fast = simulate(load_scenario(name, overrides))
+    ref = simulate(load_scenario(name, overrides + ["galerkin.solver=DOP853", "galerkin.rtol=1e-8",
+                                                    "galerkin.atol=1e-11"]))
+    assert fast.solver["solver"] == "modal" and fast.solver["residual_flexibility"]
+    for key in ("sheave_forces", "probe_w", "cabin_force", "rope_w_at_cabin", "map_w"):
+        a, b = getattr(fast, key), getattr(ref, key)
+        error = np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300)
+        print(f"{name} {key}: modal against DOP853 {error:.2e}")
+        assert error < 1e-6, key
