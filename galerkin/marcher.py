@@ -16,7 +16,7 @@ import numpy as np
 from scipy.linalg.lapack import dgesv
 
 from galerkin.holds import hermite_map, propagators
-from galerkin.residual import compliance_levels, leibniz
+from galerkin.residual import compliance_levels, leibniz, string_stiffness
 from galerkin.system import RopeSystem
 from validation.errors import SolverError
 
@@ -134,10 +134,13 @@ class Marcher:
             self.coef[nc] = cab.stiffness
         self.coef_rows = np.tile(self.coef, L)
         self.leibniz = leibniz(L)
+        self.inverse_string = 1.0 / string_stiffness(self.system.modes)
+        self._Rx = np.zeros((L, r, r))
         self.level_shift = np.zeros((L, L, L))  # [m, l, l2] = binom(l, m) where l - l2 = m
         for m in range(L):
             for lv in range(m, L):
                 self.level_shift[m, lv, lv - m] = math.comb(lv, m)
+        self.level_shift_T = self.level_shift.reshape(L, L * L).T.copy()
         self.fixed_levels = np.zeros((L, nc))
         if nc and not self.rocker:
             self.fixed_levels[0] = self.system.tower.sheave_x
@@ -194,14 +197,14 @@ class Marcher:
                                           self.system.cabin.span)
             levels = np.concatenate([levels, self.cabin_levels], axis=1)
             rows = np.concatenate([rows, (geo["cabin_rows"] * self.vpow[:, None])[:, None, :]], axis=1)
-        Rm = compliance_levels(levels, rows, self.system.modes, self.leibniz, side)
+        Rm = compliance_levels(levels, rows, self.system.modes, self.leibniz, side, rows * self.inverse_string)
         k = self.unknown_points
-        Rx = np.zeros((L, r, r))
+        Rx = self._Rx
         Rx[:, :k, :k] = Rm[:, :k, :k] * self.sign
         wk = np.zeros((L, r))
         if self.cabin_point and not self.osc and geo["on"]:  # the weight of a "force" cabin, -m g up
             wk[:, :nc] = -self.system.cabin.weight * Rm[:, :nc, nc]
-        W = np.einsum("mab,mij->aibj", self.level_shift, Rx).reshape(L * r, L * r)
+        W = (self.level_shift_T @ Rx.reshape(L, r * r)).reshape(L, L, r, r).transpose(0, 2, 1, 3).reshape(L * r, L * r)
         return W, wk.ravel(), Rx, wk
 
     def _oscillators(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -75,23 +75,27 @@ def leibniz(levels: int) -> np.ndarray:
 
 
 def compliance_levels(positions: np.ndarray, rows: np.ndarray, modes: ModalBasis, C: np.ndarray,
-                      side: float = 1.0) -> np.ndarray:
+                      side: float = 1.0, scaled_rows: np.ndarray | None = None) -> np.ndarray:
     """d^m/dt^m R(p_a(t), p_b(t)) for m < L along moving points, shape (L, r, r), m/N (per s^m).
 
     positions (L, r): x and its time derivatives of each point; rows (L, r, N):
-    the time derivatives of its shape row sin(k x(t)); C = leibniz(L). G is
+    the time derivatives of its shape row sin(k x(t)); C = leibniz(L);
+    scaled_rows: rows / string_stiffness (if the caller has them). G is
     min (L - max) / (S L) with the order of the points at t; where two points
     pass each other G has a kink (the caller splits its steps there), and
     ``side`` = -1 / +1 gives the order just before / after t.
     """
-    rate = positions[1] if len(positions) > 1 else 0.0
+    levels, r, n = rows.shape
+    rate = positions[1] if levels > 1 else 0.0
     key = positions[0] + side * 1e-9 * rate  # 1e-9 s ahead or back: the side of a pass
     first = key[:, None] <= key[None, :]
     lo = np.where(first, positions[:, :, None], positions[:, None, :])
     hi = np.where(first, positions[:, None, :], positions[:, :, None])
-    span = modes.span
-    green = (span * lo - np.einsum("mij,iab,jab->mab", C, lo, hi)) / (modes.tension * span)
-    levels, r, n = rows.shape
-    pairs = ((rows / string_stiffness(modes)).reshape(levels * r, n) @ rows.reshape(levels * r, n).T)
-    partial = np.einsum("mij,iajb->mab", C, pairs.reshape(levels, r, levels, r))
-    return green - partial
+    scale = 1.0 / (modes.tension * modes.span)
+    if scaled_rows is None:
+        scaled_rows = rows / string_stiffness(modes)
+    pairs = (scaled_rows.reshape(levels * r, n) @ rows.reshape(levels * r, n).T).reshape(levels, r, levels, r)
+    # the Leibniz sums of both parts in one contraction over the level pairs (i, j)
+    products = scale * lo[:, None] * hi[None, :] + pairs.transpose(0, 2, 1, 3)
+    summed = C.reshape(levels, levels * levels) @ products.reshape(levels * levels, r * r)
+    return scale * modes.span * lo - summed.reshape(levels, r, r)
