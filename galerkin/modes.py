@@ -15,6 +15,7 @@ does), so the anchor type does not change it.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,6 +41,11 @@ class ModalBasis:
     """Modal damping c L / 2, N s/m."""
     gravity_load: np.ndarray
     """Modal load of the self-weight -mu g, N (zero for even n)."""
+
+    @functools.cached_property
+    def inverse_string_stiffness(self) -> np.ndarray:
+        """1 / (S k_n^2 L / 2), the string's modal compliances without bending, m/N (galerkin.residual)."""
+        return 2.0 / (self.tension * self.k**2 * self.span)
 
     @property
     def omega(self) -> np.ndarray:

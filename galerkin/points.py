@@ -21,6 +21,7 @@ from __future__ import annotations
 from itertools import product
 
 import numpy as np
+from scipy.linalg.lapack import dgesv
 
 from validation.errors import SolverError
 
@@ -46,11 +47,34 @@ def solve_forces(R, gap, k, d, unilateral, given, force):
     R (..., r, r) compliance, m/N; gap = y - w_N (..., r), m; k (..., r), N/m;
     d (..., r), N; unilateral, given (..., r) bool; force (..., r) given values, N.
     """
+    if gap.ndim == 1:
+        return _solve_one(R, gap, k, d, unilateral, given, force)
     active = np.where(unilateral, gap > 0, ~given)
     for _ in range(4):
         F, A = _solve(R, gap, k, d, active, given, force)
         new = _consistent(R, gap, k, d, F, unilateral, given)
         if np.array_equal(new, active):
+            return F, active, A
+        active = new
+    return _enumerate(R, gap, k, d, unilateral, given, force)
+
+
+def _solve_one(R, gap, k, d, unilateral, given, force):
+    """solve_forces at one state: the same iteration without the batch machinery."""
+    bilateral = ~(unilateral | given)
+    active = (unilateral & (gap > 0)) | bilateral
+    known, drive = given * force, k * gap + d
+    for _ in range(4):
+        A = k * active
+        b = A * drive + known
+        A = A[:, None] * R
+        A.flat[:: len(gap) + 1] += 1.0
+        *_, F, info = dgesv(A, b)  # LAPACK directly: a tiny system
+        if info:
+            raise SolverError("point forces: singular law matrix")
+        pen = gap - R @ F
+        new = (unilateral & (pen > 0) & (k * pen + d > 0)) | bilateral
+        if (new == active).all():
             return F, active, A
         active = new
     return _enumerate(R, gap, k, d, unilateral, given, force)

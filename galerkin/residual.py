@@ -42,7 +42,7 @@ def compliance_rows(xa: np.ndarray, xb: np.ndarray, rows_a: np.ndarray, rows_b: 
     """R(xa_i, xb_j) from given shape rows (..., na, N), (..., nb, N): shape (..., na, nb), m/N."""
     xa, xb = np.asarray(xa, float), np.asarray(xb, float)
     green = string_green(xa[..., :, None], xb[..., None, :], modes.span, modes.tension)
-    return green - (rows_a / string_stiffness(modes)) @ np.swapaxes(rows_b, -1, -2)
+    return green - (rows_a * modes.inverse_string_stiffness) @ np.swapaxes(rows_b, -1, -2)
 
 
 def compliance(xa: np.ndarray, xb: np.ndarray, modes: ModalBasis) -> np.ndarray:

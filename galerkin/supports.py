@@ -20,6 +20,7 @@ the sheave's force on the rope, up positive, never pulling.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -86,7 +87,7 @@ def tower(scenario: Scenario) -> Tower:
 
 def rocker_points(tw: Tower, phi: float) -> tuple[np.ndarray, np.ndarray]:
     """World contact points of the rocker at angle phi: x (m), y (m)."""
-    c, s = np.cos(phi), np.sin(phi)
+    c, s = (math.cos(phi), math.sin(phi)) if np.ndim(phi) == 0 else (np.cos(phi), np.sin(phi))
     fx, fy = tw.frame_points[:, 0], tw.frame_points[:, 1]
     return tw.pivot[0] + c * fx - s * fy, tw.pivot[1] + s * fx + c * fy
 
@@ -97,7 +98,8 @@ def contact_points(tw: Tower, z: np.ndarray, zd: np.ndarray) -> tuple[np.ndarray
     ``z``, ``zd``: the support coordinates and their rates (none for fixed).
     """
     if tw.kind == "rocker":
-        phi, rate = z[..., :1], zd[..., :1]  # (..., 1): broadcasts over the contacts
+        # one state: scalars; a batch (nt, 1): broadcasts over the contacts
+        phi, rate = (z[0], zd[0]) if z.ndim == 1 else (z[..., :1], zd[..., :1])
         x, y = rocker_points(tw, phi)
         # d/dt of the rotated point: rate * (-(y - y_p), x - x_p)
         return x, y, -rate * (y - tw.pivot[1]), rate * (x - tw.pivot[0])

@@ -104,6 +104,39 @@ class RopeSystem:
         R = self.compliance(np.asarray(x)[..., None], pf.x, rows[..., None, :], pf.phi)[..., 0, :]
         return w + np.einsum("...j,...j->...", R, pf.forces)
 
+    def _laws(self, cabin_point: bool) -> tuple[np.ndarray, ...]:
+        """Constant law data of one state: k, c, unilateral, given, force (see galerkin.points)."""
+        tw, cab, nc = self.tower, self.cabin, self.tower.sheaves
+        spring = cab.load == "oscillator"
+        extra = int(cabin_point)
+        k = np.array([tw.contact_stiffness] * nc + [cab.stiffness if spring else 0.0] * extra)
+        c = np.array([tw.contact_damping] * nc + [0.0] * extra)
+        unilateral = np.array([True] * nc + [False] * extra)
+        given = np.array([False] * nc + [not spring] * extra)
+        force = np.array([0.0] * nc + [0.0 if spring else -cab.weight] * extra)
+        return k, c, unilateral, given, force
+
+    def point_one(self, t: float, T, z, V, zd, laws, cabin_point: bool) -> PointForces:
+        """:meth:`points` at one state with the cabin on the rope or not (the right-hand side's lean path)."""
+        tw, modes, cab = self.tower, self.modes, self.cabin
+        nt = tw.dofs
+        x, y, xdot, ydot = contact_points(tw, z[:nt], zd[:nt])
+        if cabin_point:
+            x = np.concatenate((x, [min(cab.start + cab.speed * t, cab.span)]))
+            y = np.concatenate((y, [z[nt] if cab.load == "oscillator" else 0.0]))
+            xdot, ydot = np.concatenate((xdot, [0.0])), np.concatenate((ydot, [0.0]))
+        phi = modes.shapes(x)
+        k, c, unilateral, given, force = laws
+        damping = 0.0 * k
+        if tw.contact_damping:
+            rate = phi @ V
+            if tw.kind == "rocker":
+                rate = rate + (modes.slopes(x) @ T) * xdot
+            damping = c * (ydot - rate)
+        R = self.compliance(x, x, phi, phi)
+        F, active, A = solve_forces(R, y - phi @ T, k, damping, unilateral, given, force)
+        return PointForces(x=x, phi=phi, forces=F, active=active, matrix=A, stiffness=k, damping=c, slide=xdot)
+
     def points(self, t, T, z, V, zd, on) -> PointForces:
         """Point forces at a state (or a batch of states, times t and cabin-on flags ``on``)."""
         tw, modes, cab = self.tower, self.modes, self.cabin
@@ -140,10 +173,12 @@ class RopeSystem:
         modes, cab, g = self.modes, self.cabin, self.gravity
         nt, nc = self.tower.dofs, self.tower.sheaves
         load = cab.load if on_rope else "none"
+        cabin_point = load in ("force", "oscillator")
+        laws = self._laws(cabin_point)
 
         def f(t: float, y: np.ndarray) -> np.ndarray:
             T, z, V, zd = self.split(y)
-            pf = self.points(t, T, z, V, zd, load != "none")
+            pf = self.point_one(t, T, z, V, zd, laws, cabin_point)
             q = modes.gravity_load - modes.stiffness * T - modes.damping * V + pf.forces @ pf.phi
             z_acc = np.zeros(self.nz)
             z_acc[:nt] = support_accelerations(self.tower, z[:nt], pf.x[:nc], pf.forces[:nc], g)
@@ -200,7 +235,8 @@ class RopeSystem:
         modes, n, nz, nt, nc = self.modes, self.n, self.nz, self.tower.dofs, self.tower.sheaves
         T, z, V, zd = self.split(y)
         load = self.cabin.load if on_rope else "none"
-        pf = self.points(t, T, z, V, zd, load != "none")
+        cabin_point = load in ("force", "oscillator")
+        pf = self.point_one(t, T, z, V, zd, self._laws(cabin_point), cabin_point)
         on = pf.active[:, None].astype(float)
         d_rhs_T = -on * pf.stiffness[:, None] * pf.phi
         d_rhs_V = -on * pf.damping[:, None] * pf.phi
