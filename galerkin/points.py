@@ -65,9 +65,8 @@ def _solve_one(R, gap, k, d, unilateral, given, force):
     active = (unilateral & (gap > 0)) | bilateral
     known, drive = given * force, k * gap + d
     for _ in range(4):
-        A = k * active
-        b = A * drive + known
-        A = A[:, None] * R
+        b = active * drive + known
+        A = (k * active)[:, None] * R
         A.flat[:: len(gap) + 1] += 1.0
         *_, F, info = dgesv(A, b)  # LAPACK directly: a tiny system
         if info:
