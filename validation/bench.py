@@ -20,10 +20,10 @@ BENCH_ROWS: list[tuple[str, str, list[str]]] = [
     ("galerkin", "64 modes, modal order 8, h 4 ms (default)", []),
     ("galerkin", "64 modes, DOP853 rtol 1e-6", ["galerkin.solver=DOP853"]),
     ("galerkin", "64 modes, RK45 rtol 1e-6", ["galerkin.solver=RK45"]),
-    ("mbs", "100 elements, h 1e-3 (default)", []),
+    ("mbs", "200 elements, h 1e-3 (default)", []),
     ("mbs", "50 elements, h 1e-3", ["mbs.elements=50"]),
-    ("mbs", "200 elements, h 1e-3", ["mbs.elements=200"]),
-    ("mbs", "100 elements, h 5e-4", ["mbs.step=5e-4"]),
+    ("mbs", "100 elements, h 1e-3", ["mbs.elements=100"]),
+    ("mbs", "200 elements, h 5e-4", ["mbs.step=5e-4"]),
 ]
 
 

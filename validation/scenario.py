@@ -169,9 +169,10 @@ class MbsSettings:
     """Settings of the Exudyn multibody formulation (defaults converged for
     the reference scenario, see the README)."""
 
-    elements: int = 100
+    elements: int = 200
     """Number of ANCF cable elements over the span (nodes are moved onto the
-    sheave contact points)."""
+    sheave contact points). 200 on the reference scenario: within 1.5 % of 400
+    elements in rocker angle and filtered sheave forces (100: up to 5 %)."""
     step: float = 1.0e-3
     """Time step, s; must divide simulation.output_step."""
     integrator: str = "generalized_alpha"

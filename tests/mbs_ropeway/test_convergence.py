@@ -42,7 +42,7 @@ def test_static_deflection_under_cabin_converges_first_order():
     print(f"level-1 w(25 m) errors {errors}, observed orders {orders}")
     assert abs(errors[0]) > abs(errors[1]) > abs(errors[2])
     assert all(0.7 < p < 1.6 for p in orders)
-    assert abs(errors[1]) < 5e-3  # the default 100 elements
+    assert abs(errors[1]) < 5e-3  # 100 elements (the default is 200)
 
 
 @pytest.mark.slow
