@@ -60,9 +60,13 @@ def deflection(modes: ModalBasis, T: np.ndarray, x: np.ndarray, points: np.ndarr
     """
     x = np.asarray(x, float)
     points, forces = np.asarray(points, float), np.asarray(forces, float)
-    folded = T - np.einsum("...j,...jn->...n", forces, modes.shapes(points)) / string_stiffness(modes)
-    green = string_green(x[:, None], points[..., None, :], modes.span, modes.tension)
-    return folded @ modes.shapes(x).T + np.einsum("...xj,...j->...x", green, forces)
+    folded = T - np.einsum("...j,...jn->...n", forces, modes.shapes(points)) * modes.inverse_string_stiffness
+    w = folded @ modes.shapes(x).T
+    span, scale = modes.span, 1.0 / (modes.tension * modes.span)
+    for j in range(points.shape[-1]):  # G(x, p) F: x (L - p) F left of p, p (L - x) F right of it
+        p, f = points[..., j, None], forces[..., j, None] * scale
+        w += np.where(x <= p, x * ((span - p) * f), (span - x) * (p * f))
+    return w
 
 
 def leibniz(levels: int) -> np.ndarray:
