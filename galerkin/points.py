@@ -14,6 +14,8 @@ On an active set A the forces solve (I + diag(k 1_A) R) F = 1_A (k (y -
 w_N) + d) + f. Without damping this is an LCP with a P-matrix (R + 1/k is
 positive definite), so exactly one active set is consistent: the set of the
 series gaps is tried first and iterated, and all sets are tried if that cycles.
+With contact damping a state can have no consistent set; such a contact is
+then held at zero penetration (:func:`_pinned`).
 """
 
 from __future__ import annotations
@@ -93,5 +95,37 @@ def _enumerate(R, gap, k, d, unilateral, given, force):
         F_out[ok], act_out[ok], A_out[ok] = F[ok], active[ok], A[ok]
         found |= ok
     if not found.all():
-        raise SolverError("point forces: no consistent contact set (unilateral contact with damping)")
+        _pinned(R, gap, k, d, unilateral, given, force, (F_out, act_out, A_out), found, contacts)
     return F_out, act_out, A_out
+
+
+def _pinned(R, gap, k, d, unilateral, given, force, out, found, contacts):
+    """States with no consistent set (only with contact damping: a contact whose
+    damping force d > 0 would push it off as soon as it penetrates): such a
+    contact is held at zero penetration with a force in [0, d], the set-valued
+    limit of the law. Its row k R_j F = k gap_j keeps the law matrix's scaling.
+    """
+    F_out, act_out, A_out = out
+    for modes in product((0, 1, 2), repeat=len(contacts)):  # off, law, pinned
+        if 2 not in modes:
+            continue
+        active = ~np.broadcast_to(given, gap.shape).copy()
+        pinned = np.zeros(gap.shape, bool)
+        active[..., contacts] = [m > 0 for m in modes]
+        pinned[..., contacts] = [m == 2 for m in modes]
+        active &= ~given
+        F, A = _solve(R, gap, k, d, active & ~pinned, given, force)
+        A = np.where(pinned[..., None], k[..., None] * R, A)
+        b = np.where(active & ~pinned, k * gap + d, 0.0) + np.where(given, force, 0.0)
+        b = np.where(pinned, k * gap, b)
+        F = np.linalg.solve(A, b[..., None])[..., 0]
+        pen = gap - np.einsum("...ij,...j->...i", R, F)
+        law = active & ~pinned
+        ok = (np.all(~law | ((pen > 0) & (F > 0)), axis=-1)
+              & np.all(~pinned | ((F >= 0) & (F <= np.maximum(d, 0.0))), axis=-1)
+              & np.all(active | ~np.broadcast_to(unilateral, gap.shape) | ~((pen > 0) & (k * pen + d > 0)), axis=-1)
+              & ~found)
+        F_out[ok], act_out[ok], A_out[ok] = F[ok], active[ok], A[ok]
+        found |= ok
+    if not found.all():
+        raise SolverError("point forces: no consistent contact set (unilateral contact with damping)")
