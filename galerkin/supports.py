@@ -5,7 +5,8 @@ penetration p = (contact point height) - w(x_contact),
 
     F = max(k_c p + c_c dp/dt, 0)  while p > 0,   F = 0 otherwise,
 
-the sheave's force on the rope, up positive, never pulling.
+the sheave's force on the rope, up positive, never pulling (solved with the
+residual compliance of the truncated modes in galerkin.points).
 
 - fixed: contact points (sheave_x, sheave_top), no coordinates.
 - sprung: one coordinate per sheave, y = displacement of its top from
@@ -107,12 +108,6 @@ def contact_points(tw: Tower, z: np.ndarray, zd: np.ndarray) -> tuple[np.ndarray
     if tw.kind == "sprung":
         return tw.sheave_x, tw.sheave_top + z, zero, zd
     return tw.sheave_x, tw.sheave_top, zero, zero
-
-
-def contact_force(tw: Tower, penetration: np.ndarray, rate: np.ndarray) -> np.ndarray:
-    """Unilateral penalty force of each sheave on the rope, N (>= 0)."""
-    force = tw.contact_stiffness * penetration + tw.contact_damping * rate
-    return np.where(penetration > 0.0, np.maximum(force, 0.0), 0.0)
 
 
 def support_accelerations(tw: Tower, z: np.ndarray, x: np.ndarray, forces: np.ndarray, gravity: float) -> np.ndarray:
