@@ -32,14 +32,9 @@ LEVELS = {
 }
 STUDIES = (("galerkin", "galerkin.modes"), ("mbs", "mbs.elements"), ("mbs", "mbs.step"))
 
-#: Largest distance of the default setting from its Richardson estimate, per
-#: kind of quantity: half the cross-formulation budget (tolerances module),
-#: so that discretisation cannot use up the agreement between the models.
-CONVERGED_TOLERANCE = {
-    "static": tolerances.STATIC_REL / 2,
-    "dynamic": tolerances.DYNAMIC_REL / 2,
-    "filtered force": tolerances.FILTERED_FORCE_REL / 2,
-}
+#: Largest distance of the default setting from the converged value, per kind
+#: of quantity (tolerances.CONVERGED_TOLERANCE, where the reason is).
+CONVERGED_TOLERANCE = tolerances.CONVERGED_TOLERANCE
 
 
 def resolution(parameter: str, value: float, span: float) -> float:

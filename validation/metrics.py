@@ -149,17 +149,19 @@ def checked_window(pair: DynamicPair, span: float) -> np.ndarray:
 
 
 def dynamic_checks(section: str, pair: DynamicPair, names: tuple[str, str], span: float, label: str = "",
-                   tolerance: float | None = None) -> list[Check]:
+                   tolerance: float | dict[str, float] | None = None) -> list[Check]:
     """Checks of every signal except raw forces (not converged, reported only), on the checked window.
 
-    ``tolerance`` replaces the per-kind tolerance (solver cross-checks).
+    ``tolerance`` replaces the per-kind tolerance: one number for every
+    signal (solver cross-checks) or a table by kind (convergence).
     """
+    table = DYNAMIC_TOLERANCE if tolerance is None else (
+        tolerance if isinstance(tolerance, dict) else dict.fromkeys(DYNAMIC_TOLERANCE, tolerance))
     suffix = f", {label}" if label else ""
     keep = checked_window(pair, span)
     end = float(pair.t[keep][-1]) if keep.any() else 0.0
     return [
-        curve_check(section, s.name + suffix, s.unit, s.a[keep], s.b[keep],
-                    DYNAMIC_TOLERANCE[s.kind] if tolerance is None else tolerance,
+        curve_check(section, s.name + suffix, s.unit, s.a[keep], s.b[keep], table[s.kind],
                     f"{names[0]} against {names[1]} on the common output grid (asserted equal), t <= {end:.3f} s "
                     f"(cabin until {tolerances.ANCHOR_EXCLUSION_M:g} m before the right anchor)")
         for s in pair.signals if s.kind in DYNAMIC_TOLERANCE

@@ -52,17 +52,43 @@ MOVING_FORCE_REL = 0.005
 #: discretisation error of the first five modes and below any modelling error.
 FREQUENCY_REL = 0.005
 
-#: Solver cross-checks (explicit against implicit, default against strict
-#: tolerances): the same equations integrated twice. With rtol 1e-6 the global
-#: error is of order 1e-5 of the peak; contact switching adds event-timing
-#: errors, so 0.5 % of the peak flags a solver problem without false alarms.
+#: Solver cross-checks at the same discretisation (explicit against implicit
+#: with the same rtol, default against strict tolerances): the same discrete
+#: equations integrated twice. With rtol 1e-6 the global error is of order
+#: 1e-5 of the peak; contact switching adds event-timing errors, so 0.5 % of
+#: the peak flags a solver problem without false alarms.
 SOLVER_REL = 0.005
 
-#: Convergence: each formulation's default setting must be within this of its
-#: own Richardson estimate of the converged value (for sag, angle, filtered
-#: forces and the dynamic deflection under the cabin). Half the cross-model
-#: targets, so discretisation cannot use up the agreement budget alone.
-CONVERGED_REL = 0.005
+#: Share of each cross-formulation tolerance that one formulation's
+#: discretisation may use. A default setting is "converged" when its distance
+#: from the converged value (the Richardson estimate of a scalar, or the
+#: finest level for a whole time history) is at most this share of the
+#: tolerance the two formulations are held to: then discretisation alone
+#: cannot use up the agreement budget, and the rest is left for the modelling
+#: differences (section 7). Half: the budget split evenly between the two
+#: independent error sources.
+DISCRETISATION_SHARE = 0.5
+
+#: The convergence tolerance per kind of quantity (the share above of the
+#: cross-formulation tolerance of that kind): statics 0.5 %, dynamic
+#: deflections and rocker angle 1.5 %, filtered forces 2.5 % of the peak.
+CONVERGED_TOLERANCE = {
+    "static": DISCRETISATION_SHARE * STATIC_REL,
+    "dynamic": DISCRETISATION_SHARE * DYNAMIC_REL,
+    "deflection": DISCRETISATION_SHARE * DYNAMIC_REL,
+    "angle": DISCRETISATION_SHARE * DYNAMIC_REL,
+    "filtered force": DISCRETISATION_SHARE * FILTERED_FORCE_REL,
+}
+
+#: Two different second-order time integrators at the same fixed step (the
+#: multibody generalized-alpha at spectral radius 0.5 against 0.8) are not the
+#: same discrete equations: they differ by their O(h^2) truncation errors,
+#: i.e. by the time-discretisation error of the step. Their difference is held
+#: to the convergence tolerance of its kind (above), not to SOLVER_REL (on the
+#: reference scenario it is 0.2-1.1 % of the peak). The first-order,
+#: dissipative Newmark variant (beta 0.3025, gamma 0.6) is shown for
+#: information only: its difference (2-3.5 %) measures its numerical damping.
+SCHEME_TOLERANCE = CONVERGED_TOLERANCE
 
 #: The rocker's static moment balance of the vertical sheave forces, relative
 #: to the moment F_max a of one sheave force: exact for point contact; circle

@@ -7,7 +7,7 @@ import math
 import numpy as np
 from matplotlib.figure import Figure
 
-from validation import convergence, metrics
+from validation import convergence, metrics, tolerances
 from validation.cache import RunSpec
 from validation.checks import Check
 from validation.compare import common_dynamic
@@ -17,6 +17,7 @@ from validation.sections.dynamic import spec as dynamic_spec
 from validation.sections.figures import save
 
 KEY = "convergence"
+_TOL = tolerances.CONVERGED_TOLERANCE
 
 
 def specs(ctx: Context, model: str, parameter: str) -> list[RunSpec]:
@@ -44,9 +45,15 @@ def build(ctx: Context) -> Section:
         "time); the Richardson estimate extrapolates the two finest levels, q* = q_f + (q_f - q_c)/((h_c/h_f)^p - 1) "
         "(the finest value when p is undefined or outside "
         f"{convergence.ORDER_RANGE[0]:g}..{convergence.ORDER_RANGE[1]:g}: "
-        "differences zero, not shrinking, or at the noise floor). The default setting must lie "
-        "within half the cross-formulation tolerance of its own estimate; raw contact-force peaks are shown, not "
-        "checked."))
+        "differences zero, not shrinking, or at the noise floor). Criterion: discretisation must not use up the "
+        "agreement budget, so the default setting may be at most "
+        f"{100 * tolerances.DISCRETISATION_SHARE:g} % of the cross-formulation tolerance away from converged "
+        f"(statics {100 * _TOL['static']:g} %, deflections and rocker angle {100 * _TOL['deflection']:g} %, "
+        f"filtered forces {100 * _TOL['filtered force']:g} % of the peak). Two measures are checked: "
+        "each scalar (static values, peaks) against its Richardson estimate, and each whole time history of the "
+        "default against the finest level in the measure of section 2 (largest difference over the larger peak, "
+        "checked window), the finest level standing in for the converged history. Raw contact-force peaks are "
+        "shown, not checked."))
     defaults = {m: ctx.result(dynamic_spec(ctx, m)) for m in MODELS}
     rocker = ctx.scenario.support.type == "rocker"
     default_q = {m: (convergence.quantities(r, rocker) if r is not None else {}) for m, r in defaults.items()}
@@ -68,6 +75,7 @@ def build(ctx: Context) -> Section:
                         + [f"{trend.order:.2f}" if math.isfinite(trend.order) else "undefined",
                            f"{trend.estimate:.6g}", _pct(trend.distance(mine)), _pct(trend.distance(theirs))])
         values = convergence.levels(parameter, ctx.quick)
+        sec.checks += _history_checks(ctx, model, parameter, default_value, values[-1])
         sec.tables.append(Table(
             f"{model} over {parameter} (default {default_value:g}): values per level, observed order p, Richardson "
             f"estimate q*, distance of the {model} default and of the {other} default from q*.",
@@ -77,6 +85,17 @@ def build(ctx: Context) -> Section:
     if finest is not None:
         sec.tables.append(finest)
     return sec
+
+
+def _history_checks(ctx: Context, model: str, parameter: str, default: float, finest: float) -> list[Check]:
+    """The default run's time histories against the finest level of the study."""
+    base, fine = ctx.result(dynamic_spec(ctx, model)), ctx.result(specs(ctx, model, parameter)[-1])
+    if base is None or fine is None or default == finest:
+        return []
+    pair = common_dynamic(base, fine, ctx.scenario.support.type == "rocker")
+    return metrics.dynamic_checks(KEY, pair, (f"{model} {parameter}={default:g}", f"{parameter}={finest:g}"),
+                                  ctx.scenario.rope.span, label=f"{model} {parameter}={default:g} against {finest:g}",
+                                  tolerance=tolerances.CONVERGED_TOLERANCE)
 
 
 def _finest_table(ctx: Context) -> Table | None:

@@ -1,8 +1,15 @@
-"""Section 7: modelling differences that are not errors, each quantified by a run."""
+"""Section 7: modelling differences that are not errors, each quantified by a run.
+
+A modelling difference is stated with both values and the difference, in
+words and in a table; it is not an error and is not checked. Only real
+consistency checks are gated: both formulations must agree for every cabin
+load model (at a resolution where the load model is converged).
+"""
 
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from validation import metrics
 from validation.cache import RunSpec
@@ -12,10 +19,23 @@ from validation.scenario import LOAD_MODELS
 from validation.sections import Section, Table
 from validation.sections.context import MODELS, Context, variant
 from validation.sections.dynamic import spec as dynamic_spec
+from validation.sections.figures import save
 
 KEY = "modelling"
 #: A near-point contact: a 5 cm sheave, its axle raised so the sheave top stays put.
 SMALL_RADIUS = 0.05
+#: Galerkin modes of the formulation check per cabin load model. An inertial
+#: mass riding on the rope couples every sine mode and takes impulsive vertical
+#: accelerations where it crosses the kinks at the sheaves, so the series
+#: converges only about first order in N: on the reference scenario 64 -> 128
+#: modes moves the filtered sheave forces by 16-31 % of the peak, 128 -> 256 by
+#: 10-12 %, while 256 modes agree with the multibody default within the
+#: targets (deflections <= 1.4 %, rocker 1.2 %, filtered forces <= 2.6 %).
+#: The check is made there; the default-mode comparison is shown as information.
+LOAD_CHECK_MODES = {"mass": 256}
+#: The quantities of the tables and the figure (name in convergence.quantities).
+SHOWN = ("static max |w| [m]", "peak |w| under cabin [m]", "peak |rocker angle| [rad]",
+         "peak sheave 1 force, filtered [N]", "peak sheave 2 force, filtered [N]")
 
 
 def anchor_variant(ctx: Context) -> dict:
@@ -35,6 +55,12 @@ def load_variants(ctx: Context) -> list[str]:
     return [load for load in LOAD_MODELS if load not in ("none", ctx.scenario.cabin.load)]
 
 
+def check_overrides(ctx: Context, load: str) -> dict:
+    """Galerkin overrides of the formulation check of one load model (converged modes)."""
+    modes = max(LOAD_CHECK_MODES.get(load, 0), ctx.scenario.galerkin.modes)
+    return {"cabin.load": load} | ({"galerkin.modes": modes} if modes != ctx.scenario.galerkin.modes else {})
+
+
 def _spec(ctx: Context, model: str, overrides: dict) -> RunSpec:
     return RunSpec(model, "dynamic", variant(ctx.scenario, **overrides))
 
@@ -44,114 +70,204 @@ def plan(ctx: Context) -> list[RunSpec]:
     if ctx.scenario.support.type != "none":
         specs += [_spec(ctx, m, contact_variant(ctx)) for m in MODELS]
     if ctx.scenario.cabin.load != "none":
-        specs += [_spec(ctx, m, {"cabin.load": load}) for load in load_variants(ctx) for m in MODELS]
+        for load in load_variants(ctx):
+            specs += [_spec(ctx, m, {"cabin.load": load}) for m in MODELS]
+            specs.append(_spec(ctx, "galerkin", check_overrides(ctx, load)))
     return specs
 
 
 def build(ctx: Context) -> Section:
     sec = Section(KEY, "7 Modelling differences that are not errors", intro=(
-        "The formulations differ on purpose in three places. Each difference is quantified by runs that switch it "
-        "off or swap it; the numbers below are effects of modelling choices, not errors, and are not checked "
-        "(except that both formulations must agree for every cabin load model, like section 2)."))
+        "The formulations differ on purpose in three places: the rope's tension (constant in the Galerkin string, "
+        "elastic in the multibody rope), the contact (a point force at the sheave top against a rope wrapping a "
+        "circle) and, by the user's choice, the cabin's load model. Each difference is quantified by runs that "
+        "switch it off or swap it: both values and their difference are given below, in words and in the tables. "
+        "They are effects of modelling choices, not errors, and are not checked. The one consistency check of "
+        "this section: for every cabin load model both formulations must agree like in section 2, at a "
+        "resolution where that load model is converged."))
     base = {m: ctx.result(dynamic_spec(ctx, m)) for m in MODELS}
     if any(r is None for r in base.values()):
         return sec
     rocker = ctx.scenario.support.type == "rocker"
-    _anchor(ctx, sec, base, rocker)
+    effects: dict[str, dict[str, float]] = {}
+    _anchor(ctx, sec, base, rocker, effects)
     if ctx.scenario.support.type != "none":
-        _contact(ctx, sec, base, rocker)
+        _contact(ctx, sec, base, rocker, effects)
     if ctx.scenario.cabin.load != "none":
-        _loads(ctx, sec, base, rocker)
+        _loads(ctx, sec, base, rocker, effects)
+    if effects:
+        sec.figures.append(_figure(ctx, effects))
     return sec
+
+
+def _keys(r, rocker: bool) -> list[str]:
+    q = quantities(r, rocker)
+    return [k for k in SHOWN if k in q]
 
 
 def _row(label: str, r, rocker: bool) -> list[str]:
     q = quantities(r, rocker)
-    keys = ["static max |w| [m]", "peak |w| under cabin [m]"] + (["peak |rocker angle| [rad]"] if rocker else [])
-    keys += [k for k in q if k.endswith("filtered [N]")]
-    return [label] + [f"{q[k][1]:.5g}" for k in keys]
+    return [label] + [f"{q[k][1]:.5g}" for k in _keys(r, rocker)]
+
+
+def _diff_row(label: str, r, ref, rocker: bool) -> list[str]:
+    """Relative difference of r against ref per shown quantity, %."""
+    return [label] + [f"{v:+.2f} %" for v in _changes(r, ref, rocker).values()]
+
+
+def _changes(r, ref, rocker: bool) -> dict[str, float]:
+    q, qr = quantities(r, rocker), quantities(ref, rocker)
+    return {k: 100 * (q[k][1] / qr[k][1] - 1) if qr[k][1] else float("nan") for k in _keys(r, rocker)}
 
 
 def _header(r, rocker: bool) -> list[str]:
-    q = quantities(r, rocker)
-    keys = ["static max |w| [m]", "peak |w| under cabin [m]"] + (["peak |rocker angle| [rad]"] if rocker else [])
-    return ["run"] + keys + [k for k in q if k.endswith("filtered [N]")]
+    return ["run"] + _keys(r, rocker)
 
 
-def _change(q: dict, ref: dict, name: str) -> float:
-    """Relative change of quantity ``name`` against ``ref``, %."""
-    return 100 * (q[name][1] / ref[name][1] - 1) if ref[name][1] else float("nan")
+def _words(changes: dict[str, float]) -> str:
+    """The changes of the peak deflection, rocker angle and filtered forces in words."""
+    names = {"peak |w| under cabin [m]": "peak deflection under the cabin", "peak |rocker angle| [rad]":
+             "peak rocker angle", "peak sheave 1 force, filtered [N]": "filtered sheave 1 force",
+             "peak sheave 2 force, filtered [N]": "filtered sheave 2 force"}
+    return ", ".join(f"{names[k]} {v:+.2f} %" for k, v in changes.items() if k in names)
 
 
-def _anchor(ctx: Context, sec: Section, base: dict, rocker: bool) -> None:
+def _anchor(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) -> None:
     spec = _spec(ctx, "mbs", anchor_variant(ctx))
     other = ctx.result(spec)
-    anchor = ctx.scenario.rope.right_anchor
-    rows = [_row(f"galerkin (constant tension S)", base["galerkin"], rocker),
-            _row(f"mbs, right anchor {anchor} (scenario)", base["mbs"], rocker)]
+    anchor, swapped = ctx.scenario.rope.right_anchor, anchor_variant(ctx)["rope.right_anchor"]
+    rows = [_row("galerkin (constant tension S)", base["galerkin"], rocker),
+            _row(f"mbs, right anchor {anchor} (scenario)", base["mbs"], rocker),
+            _diff_row(f"difference galerkin - mbs ({anchor})", base["galerkin"], base["mbs"], rocker)]
     if other is None:
         sec.warnings.append(f"run failed: {spec.label}: {ctx.error(spec)}")
     else:
-        rows.append(_row(f"mbs, right anchor {anchor_variant(ctx)['rope.right_anchor']}", other, rocker))
-        tension = {k: v for k, v in other.extra.items() if "tension" in k}
-        qa, qb = quantities(base["mbs"], rocker), quantities(other, rocker)
-        change = _change(qb, qa, "peak |w| under cabin [m]")
-        sec.notes += (f"**Anchor:** switching the multibody rope's right anchor from {anchor} to "
-                      f"{anchor_variant(ctx)['rope.right_anchor']} changes its peak deflection under the cabin by "
-                      f"{change:+.2f} %. ")
-        for name, values in tension.items():
-            sec.notes += (f"With the {anchor_variant(ctx)['rope.right_anchor']} anchor, `{name}` ranges over "
-                          f"{np.min(values):.0f} .. {np.max(values):.0f} N (scenario tension "
-                          f"{ctx.scenario.rope.tension:.0f} N). ")
+        rows += [_row(f"mbs, right anchor {swapped}", other, rocker),
+                 _diff_row(f"difference mbs {swapped} - mbs {anchor}", other, base["mbs"], rocker)]
+        change = _changes(other, base["mbs"], rocker)
+        effects[f"mbs: anchor {swapped}\nagainst {anchor}"] = change
+        sec.notes += (f"**Tension (constant against elastic):** the Galerkin string keeps the tension S = "
+                      f"{ctx.scenario.rope.tension:.0f} N; the multibody rope is elastic (EA = "
+                      f"{ctx.scenario.rope.axial_stiffness:.3g} N). With the scenario's {anchor} anchor the "
+                      "multibody rope's tension stays near S, which is what the Galerkin model assumes. Switching "
+                      f"the multibody anchor to {swapped} changes: {_words(change)}. ")
+        for name, values in ((k, v) for k, v in other.extra.items() if "tension" in k):
+            sec.notes += (f"With the {swapped} anchor, `{name}` ranges over {np.min(values):.0f} .. "
+                          f"{np.max(values):.0f} N. ")
         sec.notes += "\n\n"
     sec.tables.append(Table(
-        "Constant tension against an elastic rope: the Galerkin string keeps S constant; the multibody rope is "
-        "elastic (EA), and with a fixed anchor the cabin's load raises its tension, so it deflects less.",
-        _header(base["mbs"], rocker), rows))
+        "Constant tension against an elastic rope: values of both formulations and the differences (relative to "
+        "the second-named run).", _header(base["mbs"], rocker), rows))
 
 
-def _contact(ctx: Context, sec: Section, base: dict, rocker: bool) -> None:
+def _contact(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) -> None:
     small = {m: ctx.result(_spec(ctx, m, contact_variant(ctx))) for m in MODELS}
-    rows = [_row(f"{m}, R = {ctx.scenario.support.sheave_radius:g} m (scenario)", base[m], rocker) for m in MODELS]
+    radius = ctx.scenario.support.sheave_radius
+    rows = [_row(f"{m}, R = {radius:g} m (scenario)", base[m], rocker) for m in MODELS]
+    rows.append(_diff_row(f"difference galerkin - mbs, R = {radius:g} m", base["galerkin"], base["mbs"], rocker))
     rows += [_row(f"{m}, R = {SMALL_RADIUS:g} m", r, rocker) for m, r in small.items() if r is not None]
     gaps = []
-    for label, pair in (("scenario radius", base), (f"R = {SMALL_RADIUS:g} m", small)):
+    for label, pair in ((f"R = {radius:g} m", base), (f"R = {SMALL_RADIUS:g} m", small)):
         if all(r is not None for r in pair.values()):
             p = common_dynamic(pair["galerkin"], pair["mbs"], rocker)
             worst = max((r for r in metrics.peak_rows(p, metrics.checked_window(p, ctx.scenario.rope.span))
                          if r["kind"] != "force"), key=lambda r: r["max_diff_rel"])
             gaps.append(f"{label}: largest galerkin-mbs difference {100 * worst['max_diff_rel']:.2f} % of the peak "
                         f"({worst['signal']})")
+    if all(r is not None for r in small.values()):
+        rows.append(_diff_row(f"difference galerkin - mbs, R = {SMALL_RADIUS:g} m", small["galerkin"],
+                              small["mbs"], rocker))
+    for m, r in small.items():
+        if r is not None:
+            rows.append(_diff_row(f"difference {m} R = {SMALL_RADIUS:g} m - R = {radius:g} m", r, base[m], rocker))
+            effects[f"{m}: R = {SMALL_RADIUS:g} m\nagainst {radius:g} m"] = _changes(r, base[m], rocker)
     points = np.asarray(base["mbs"].static.sheave_points) - np.asarray(base["galerkin"].static.sheave_points)
-    sec.notes += ("**Contact:** point contact (Galerkin: the force acts at the sheave top) against circle contact "
-                  "(multibody: the "
-                  "rope wraps the circle; the contact point moves with the rope's slope). Static contact points, mbs "
-                  "minus galerkin: " + ", ".join(f"sheave {i + 1} dx = {dx * 1e3:.1f} mm, dy = {dy * 1e3:.1f} mm"
-                                                 for i, (dx, dy) in enumerate(points.reshape(-1, 2)))
-                  + ". Shrinking the sheave to a near point (top height kept) isolates the effect: "
+    sec.notes += ("**Contact (point against circle):** the Galerkin force acts at the sheave top; the multibody "
+                  "rope wraps the circle and its contact point moves with the rope's slope. Static contact points, "
+                  "mbs minus galerkin: " + ", ".join(f"sheave {i + 1} dx = {dx * 1e3:.1f} mm, dy = {dy * 1e3:.1f} mm"
+                                                     for i, (dx, dy) in enumerate(points.reshape(-1, 2)))
+                  + f". Shrinking the sheave to R = {SMALL_RADIUS:g} m (top height kept) isolates the effect: "
                   + "; ".join(gaps) + ".\n\n")
     sec.tables.append(Table("Point against circle contact: both formulations at the scenario's sheave radius and at "
-                            f"R = {SMALL_RADIUS:g} m.", _header(base["mbs"], rocker), rows))
+                            f"R = {SMALL_RADIUS:g} m, and the differences.", _header(base["mbs"], rocker), rows))
 
 
-def _loads(ctx: Context, sec: Section, base: dict, rocker: bool) -> None:
-    rows = [_row(f"{m}, {ctx.scenario.cabin.load} (scenario)", base[m], rocker) for m in MODELS]
-    effects = []
+def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) -> None:
+    load0 = ctx.scenario.cabin.load
+    rows = [_row(f"{m}, {load0} (scenario)", base[m], rocker) for m in MODELS]
     for load in load_variants(ctx):
         runs = {m: ctx.result(_spec(ctx, m, {"cabin.load": load})) for m in MODELS}
+        check_spec = _spec(ctx, "galerkin", check_overrides(ctx, load))
+        checked = ctx.result(check_spec)
         for m, r in runs.items():
             if r is None:
                 sec.checks.append(ctx.failed(KEY, f"cabin load {load}", _spec(ctx, m, {"cabin.load": load})))
-            else:
-                rows.append(_row(f"{m}, {load}", r, rocker))
-                change = _change(quantities(r, rocker), quantities(base[m], rocker), "peak |w| under cabin [m]")
-                effects.append(f"{m} {load}: {change:+.2f} %")
-        if all(r is not None for r in runs.values()):
-            pair = common_dynamic(runs["galerkin"], runs["mbs"], rocker)
-            sec.checks += metrics.dynamic_checks(KEY, pair, MODELS, ctx.scenario.rope.span,
-                                                 label=f"cabin load {load}")
-    if effects:
-        sec.notes += (f"**Cabin load model:** peak deflection under the cabin against the scenario's "
-                      f"{ctx.scenario.cabin.load} model: " + "; ".join(effects) + ".\n\n")
+                continue
+            rows += [_row(f"{m}, {load}", r, rocker), _diff_row(f"difference {m} {load} - {load0}", r, base[m],
+                                                                rocker)]
+            effects[f"{m}: {load}\nagainst {load0}"] = _changes(r, base[m], rocker)
+        if runs["mbs"] is None or checked is None:
+            if checked is None:
+                sec.checks.append(ctx.failed(KEY, f"cabin load {load}", check_spec))
+            continue
+        modes = check_spec.scenario.galerkin.modes
+        if runs["galerkin"] is not None:
+            rows.append(_diff_row(f"difference galerkin - mbs, {load}", runs["galerkin"], runs["mbs"], rocker))
+        pair = common_dynamic(checked, runs["mbs"], rocker)
+        sec.checks += metrics.dynamic_checks(KEY, pair, (f"galerkin ({modes} modes)", "mbs"), ctx.scenario.rope.span,
+                                             label=f"cabin load {load}"
+                                             + (f", galerkin {modes} modes" if "galerkin.modes" in
+                                                check_overrides(ctx, load) else ""))
+        if "galerkin.modes" in check_overrides(ctx, load) and runs["galerkin"] is not None:
+            rows.append(_row(f"galerkin, {load}, {modes} modes (checked)", checked, rocker))
+            sec.notes += _converging_note(ctx, load, runs, checked, modes, rocker)
     sec.tables.append(Table("The cabin's load model: a moving weight (force), an inertial mass on the rope (mass), "
-                            "a mass on the suspension spring (oscillator).", _header(base["mbs"], rocker), rows))
+                            "a mass on the suspension spring (oscillator); values and differences.",
+                            _header(base["mbs"], rocker), rows))
+
+
+def _worst(a, b, rocker: bool, span: float) -> dict:
+    p = common_dynamic(a, b, rocker)
+    return max((r for r in metrics.peak_rows(p, metrics.checked_window(p, span)) if r["kind"] != "force"),
+               key=lambda r: r["max_diff_rel"])
+
+
+def _converging_note(ctx: Context, load: str, runs: dict, checked, modes: int, rocker: bool) -> str:
+    """Why a load model is checked at more Galerkin modes, with the numbers of this run."""
+    span, n = ctx.scenario.rope.span, ctx.scenario.galerkin.modes
+    own = _worst(runs["galerkin"], checked, rocker, span)
+    cross = _worst(runs["galerkin"], runs["mbs"], rocker, span)
+    fine = _worst(checked, runs["mbs"], rocker, span)
+    return (f"**Cabin load `{load}` needs more Galerkin modes:** an inertial mass riding on the rope couples every "
+            "sine mode and is jolted where it crosses the kinks at the sheaves, so the series converges slowly. At "
+            f"the default {n} modes the Galerkin run is {100 * own['max_diff_rel']:.1f} % of the peak away from "
+            f"{modes} modes ({own['signal']}) and {100 * cross['max_diff_rel']:.1f} % from the multibody run "
+            f"({cross['signal']}): that difference is the Galerkin discretisation, not a disagreement of the "
+            f"formulations. At {modes} modes the largest difference is {100 * fine['max_diff_rel']:.2f} % "
+            f"({fine['signal']}); this is the checked comparison. Use at least {modes} modes with "
+            f"`cabin.load = \"{load}\"`.\n\n")
+
+
+def _figure(ctx: Context, effects: dict[str, dict[str, float]]):
+    """Bar chart: relative change of each peak quantity for each modelling switch."""
+    labels = list(effects)
+    keys = [k for k in SHOWN[1:] if all(k in e for e in effects.values())]
+    fig = Figure(figsize=(8, 4.4), layout="constrained")
+    ax = fig.subplots()
+    width = 0.8 / max(len(keys), 1)
+    x = np.arange(len(labels))
+    cols: dict[str, np.ndarray] = {"case": np.arange(len(labels))}
+    for j, k in enumerate(keys):
+        values = np.array([effects[lab][k] for lab in labels])
+        ax.bar(x + (j - (len(keys) - 1) / 2) * width, values, width, label=k.replace("peak ", ""))
+        cols[k] = values
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_xticks(x, labels, fontsize="x-small")
+    ax.set_ylabel("change of the peak [%]")
+    ax.set_title("Effect of each modelling choice on the peaks (run against the scenario's run)", fontsize="medium")
+    ax.grid(True, axis="y", alpha=0.3)
+    ax.legend(fontsize="x-small")
+    return save(ctx.fig_dir, "modelling_effects", fig, cols,
+                "Relative change of the peak deflection under the cabin, rocker angle and filtered sheave forces "
+                "when one modelling choice is swapped (cases: " + "; ".join(lab.replace("\n", " ") for lab in labels)
+                + ").")
