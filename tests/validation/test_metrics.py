@@ -131,3 +131,18 @@ def test_fit_frequencies_recovers_a_sum_of_sinusoids():
     fitted = metrics.fit_frequencies(t, y, f * 1.01)
     # All modes present are fitted, so the fit is exact to the optimiser's tolerance.
     assert np.max(np.abs(fitted / f - 1)) < 1e-8
+
+
+def test_the_convergence_tolerance_is_half_the_cross_model_budget_per_kind():
+    # a 2 % copy (difference 0.02 / 1.02 = 1.96 % of the peak, filtering is linear): over the 1.5 % allowed for
+    # deflections and the rocker angle, within the 2.5 % allowed for filtered forces; a 1 % copy passes all
+    a = synthetic.dynamic(1.0, model="galerkin")
+    for scale, failing in ((1.02, {"w under cabin", "w at 25 m", "w at 75 m", "rocker angle"}), (1.01, set())):
+        pair = common_dynamic(a, synthetic.dynamic(scale, model="galerkin"), with_rocker=True)
+        checks = metrics.dynamic_checks("convergence", pair, ("default", "finest"), synthetic.SPAN,
+                                        tolerance=tolerances.CONVERGED_TOLERANCE)
+        assert {c.name for c in checks if not c.passed} == failing
+        for c in checks:
+            assert c.difference == pytest.approx((scale - 1) / scale, abs=1e-9)
+    assert tolerances.CONVERGED_TOLERANCE["deflection"] == tolerances.DYNAMIC_REL / 2
+    assert tolerances.CONVERGED_TOLERANCE["filtered force"] == tolerances.FILTERED_FORCE_REL / 2

@@ -49,6 +49,28 @@ def test_report_has_every_section_figure_and_metric(tmp_path, fakes):
     assert metrics["checks_total"] == sum(len(s.checks) for s in sections) > 50
     row = metrics["checks"][0]
     assert {"value", "reference", "difference", "tolerance", "passed", "how"} <= set(row)
+    _assert_fair_gates({s.key: s for s in sections})
+
+
+def _kind(name):
+    return "angle" if name.startswith("rocker") else "filtered force" if "filtered" in name else "deflection"
+
+
+def _assert_fair_gates(by_key):
+    """Which comparisons are gated, and at which tolerance (reasons in validation/tolerances.py)."""
+    from validation import tolerances
+
+    solver = by_key["solvers"].checks
+    assert not any("newmark" in c.name for c in solver)  # first order, dissipative: information only
+    scheme = [c for c in solver if "spectral radius" in c.name]  # two second-order schemes at one step
+    assert scheme and all(c.tolerance == tolerances.SCHEME_TOLERANCE[_kind(c.name)] for c in scheme)
+    assert all(c.tolerance == tolerances.SOLVER_REL for c in solver if "spectral radius" not in c.name)
+    history = [c for c in by_key["convergence"].checks if " against " in c.name]
+    assert len(history) == 3 * 7  # three studies; w under cabin, three probes, rocker, two filtered forces
+    assert all(c.tolerance == tolerances.CONVERGED_TOLERANCE[_kind(c.name)] for c in history)
+    modelling = {c.name for c in by_key["modelling"].checks}
+    assert any(n.endswith("cabin load mass, galerkin 256 modes") for n in modelling)  # at converged modes
+    assert any(n.endswith("cabin load force") for n in modelling)
 
 
 def test_a_second_validation_reuses_the_cached_runs(tmp_path, fakes):

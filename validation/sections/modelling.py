@@ -151,9 +151,13 @@ def _anchor(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict)
                       f"{ctx.scenario.rope.axial_stiffness:.3g} N). With the scenario's {anchor} anchor the "
                       "multibody rope's tension stays near S, which is what the Galerkin model assumes. Switching "
                       f"the multibody anchor to {swapped} changes: {_words(change)}. ")
-        for name, values in ((k, v) for k, v in other.extra.items() if "tension" in k):
-            sec.notes += (f"With the {swapped} anchor, `{name}` ranges over {np.min(values):.0f} .. "
-                          f"{np.max(values):.0f} N. ")
+        tensions = [np.asarray(v) for k, v in other.extra.items() if "tension" in k]
+        if tensions:
+            sec.notes += (f"With the {swapped} anchor the multibody rope's tension (anchors and horizontal "
+                          f"component, both ends) ranges over {min(t.min() for t in tensions):.0f} .. "
+                          f"{max(t.max() for t in tensions):.0f} N, against the constant S of the Galerkin model; "
+                          "the Galerkin model has no such option, so this is the size of the effect it leaves "
+                          "out when the real rope is anchored. ")
         sec.notes += "\n\n"
     sec.tables.append(Table(
         "Constant tension against an elastic rope: values of both formulations and the differences (relative to "
@@ -166,14 +170,9 @@ def _contact(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict
     rows = [_row(f"{m}, R = {radius:g} m (scenario)", base[m], rocker) for m in MODELS]
     rows.append(_diff_row(f"difference galerkin - mbs, R = {radius:g} m", base["galerkin"], base["mbs"], rocker))
     rows += [_row(f"{m}, R = {SMALL_RADIUS:g} m", r, rocker) for m, r in small.items() if r is not None]
-    gaps = []
-    for label, pair in ((f"R = {radius:g} m", base), (f"R = {SMALL_RADIUS:g} m", small)):
-        if all(r is not None for r in pair.values()):
-            p = common_dynamic(pair["galerkin"], pair["mbs"], rocker)
-            worst = max((r for r in metrics.peak_rows(p, metrics.checked_window(p, ctx.scenario.rope.span))
-                         if r["kind"] != "force"), key=lambda r: r["max_diff_rel"])
-            gaps.append(f"{label}: largest galerkin-mbs difference {100 * worst['max_diff_rel']:.2f} % of the peak "
-                        f"({worst['signal']})")
+    gaps = {label: _worst(pair["galerkin"], pair["mbs"], rocker, ctx.scenario.rope.span)
+            for label, pair in ((f"R = {radius:g} m", base), (f"R = {SMALL_RADIUS:g} m", small))
+            if all(r is not None for r in pair.values())}
     if all(r is not None for r in small.values()):
         rows.append(_diff_row(f"difference galerkin - mbs, R = {SMALL_RADIUS:g} m", small["galerkin"],
                               small["mbs"], rocker))
@@ -181,15 +180,29 @@ def _contact(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict
         if r is not None:
             rows.append(_diff_row(f"difference {m} R = {SMALL_RADIUS:g} m - R = {radius:g} m", r, base[m], rocker))
             effects[f"{m}: R = {SMALL_RADIUS:g} m\nagainst {radius:g} m"] = _changes(r, base[m], rocker)
-    points = np.asarray(base["mbs"].static.sheave_points) - np.asarray(base["galerkin"].static.sheave_points)
+    own = {m: max(abs(v) for v in _changes(r, base[m], rocker).values()) for m, r in small.items() if r is not None}
     sec.notes += ("**Contact (point against circle):** the Galerkin force acts at the sheave top; the multibody "
-                  "rope wraps the circle and its contact point moves with the rope's slope. Static contact points, "
-                  "mbs minus galerkin: " + ", ".join(f"sheave {i + 1} dx = {dx * 1e3:.1f} mm, dy = {dy * 1e3:.1f} mm"
-                                                     for i, (dx, dy) in enumerate(points.reshape(-1, 2)))
-                  + f". Shrinking the sheave to R = {SMALL_RADIUS:g} m (top height kept) isolates the effect: "
-                  + "; ".join(gaps) + ".\n\n")
+                  "rope wraps the circle and its contact point moves with the rope's slope. Shrinking the sheave to "
+                  f"R = {SMALL_RADIUS:g} m with its top height kept changes each formulation's peaks by at most "
+                  + ", ".join(f"{v:.2f} % ({m})" for m, v in own.items())
+                  + ". Largest galerkin-mbs difference over the larger peak (section 2's measure): "
+                  + "; ".join(f"{label}: {100 * w['max_diff_rel']:.2f} % ({w['signal']})" for label, w in gaps.items())
+                  + _contact_verdict(list(gaps.values())) + "\n\n")
     sec.tables.append(Table("Point against circle contact: both formulations at the scenario's sheave radius and at "
                             f"R = {SMALL_RADIUS:g} m, and the differences.", _header(base["mbs"], rocker), rows))
+
+
+def _contact_verdict(gaps: list[dict]) -> str:
+    """Whether the near-point sheave brings the formulations closer."""
+    if len(gaps) < 2:
+        return "."
+    if gaps[1]["max_diff_rel"] < gaps[0]["max_diff_rel"]:
+        return (". The near-point sheave brings the formulations closer: the circle contact explains part of "
+                "their difference.")
+    return (". The near-point sheave does not bring them closer, so the circle contact is not what separates the "
+            "formulations at the scenario's radius. Their larger difference on the small sheave is not explained "
+            "here (the multibody contact on a small sheave has not been studied for convergence in elements); the "
+            "validated quantity is the scenario's sheave.")
 
 
 def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) -> None:
