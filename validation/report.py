@@ -98,6 +98,15 @@ def _summary_table(checks: list[Check]) -> Table:
                  "and in metrics.json).", SUMMARY_HEADER, rows)
 
 
+def _failed_table(checks: list[Check]) -> Table | None:
+    """The failed checks in full, for the first page (None when all pass)."""
+    failed = [c for c in checks if not c.passed]
+    if not failed:
+        return None
+    return Table("Failed checks: value, reference, difference, tolerance and how each was computed.",
+                 CHECK_HEADER + ["how"], [check_cells(c) + [c.how] for c in failed])
+
+
 def _count_table(sections: list[Section]) -> Table:
     rows = [[s.title, str(len(s.checks)), str(sum(c.passed for c in s.checks)),
              str(sum(not c.passed for c in s.checks)), str(len(s.warnings))] for s in sections]
@@ -124,6 +133,8 @@ def markdown(sections: list[Section], meta: ReportMeta) -> str:
     """The report as Markdown (figures linked, not embedded)."""
     out = [f"# {meta.title}", "", f"**{_verdict(sections)}**", ""]
     out += [f"> **WARNING** {w}" for s in sections for w in s.warnings]
+    failed = _failed_table(all_checks(sections))
+    out += ["", _md_table(failed)] if failed else []
     out += ["", "## Summary of checks", "", _md_table(_count_table(sections)),
             _md_table(_summary_table(all_checks(sections))), "## How it was produced",
             "", _md_table(Table("Settings and provenance.", ["item", "value"], _produced_rows(meta)))]
@@ -250,6 +261,8 @@ def html_report(out_dir: Path, sections: list[Section], meta: ReportMeta) -> str
              f"<style>{CSS}</style></head><body>", f"<h1>{html.escape(meta.title)}</h1>",
              f"<div class='verdict {'pass' if passed else 'fail'}'>{html.escape(verdict)}</div>"]
     parts += [f"<div class='warning'>WARNING: {_inline(w)}</div>" for s in sections for w in s.warnings]
+    failed = _failed_table(all_checks(sections))
+    parts += [_html_table(failed, True)] if failed else []
     parts += ["<h2 class='first'>Summary of checks</h2>", _html_table(_count_table(sections)),
               _html_table(_summary_table(all_checks(sections)), True, "summary"),
               "<h2 class='first'>How it was produced</h2>",

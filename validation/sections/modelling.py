@@ -97,6 +97,7 @@ def build(ctx: Context) -> Section:
         _loads(ctx, sec, base, rocker, effects)
     if effects:
         sec.figures.append(_figure(ctx, effects))
+    sec.intro, sec.notes = sec.intro + "\n\n" + sec.notes, ""  # the differences in words before the tables
     return sec
 
 
