@@ -81,6 +81,7 @@ def build(ctx: Context) -> Section:
             f"estimate q*, distance of the {model} default and of the {other} default from q*.",
             ["quantity"] + [f"{v:g}" for v in values] + ["p", "q*", f"{model} default", f"{other} default"], rows))
         sec.figures.append(_figure(ctx, model, parameter, tr))
+        sec.figures.append(_history_figure(ctx, model, parameter, default_value))
     finest = _finest_table(ctx)
     if finest is not None:
         sec.tables.append(finest)
@@ -160,6 +161,44 @@ def _figure(ctx: Context, model: str, parameter: str, trends: list[convergence.T
     return save(ctx.fig_dir, f"convergence_{parameter.replace('.', '_')}", fig, cols,
                 f"{model}: relative distance of each quantity from its Richardson estimate against the resolution "
                 f"h ({parameter}); the CSV holds the values per level.")
+
+
+def _history_figure(ctx: Context, model: str, parameter: str, default: float):
+    """Distance of each level's time histories from the finest level (the measure of the history checks)."""
+    values = convergence.levels(parameter, ctx.quick)
+    runs = [ctx.result(s) for s in specs(ctx, model, parameter)]
+    rocker = ctx.scenario.support.type == "rocker"
+    rows = {}
+    for run in runs[:-1]:
+        pair = common_dynamic(run, runs[-1], rocker)
+        for r in metrics.peak_rows(pair, metrics.checked_window(pair, ctx.scenario.rope.span)):
+            if r["kind"] != "force":
+                rows.setdefault((r["signal"], r["kind"]), []).append(r["max_diff_rel"])
+    fig = Figure(figsize=(8, 3.8), layout="constrained")
+    ax = fig.subplots()
+    x = np.asarray(values[:-1], dtype=float)
+    cols = {parameter: x}
+    for (name, kind), diffs in rows.items():
+        ax.plot(x, 100 * np.asarray(diffs), marker="o", ms=3, lw=0.9, ls="--" if kind == "filtered force" else "-",
+                label=name)
+        cols[name] = np.asarray(diffs)
+    for kind, style in (("deflection", "-"), ("filtered force", "--")):
+        ax.axhline(100 * _TOL[kind], color="k", ls=style, lw=0.8, alpha=0.6)
+    ax.axvline(default, color="grey", ls=":", lw=1)
+    ax.set_xscale("log", base=2)
+    ax.set_xticks(x, [f"{v:g}" for v in x])
+    ax.minorticks_off()
+    ax.set_yscale("log")
+    ax.set_xlabel(f"{parameter} (dotted: the default {default:g})")
+    ax.set_ylabel(f"max diff / peak against {values[-1]:g} [%]")
+    ax.set_title(f"{model}: time histories against the finest level; black: tolerance of deflections and angle "
+                 "(solid), filtered forces (dashed)", fontsize="small")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize="x-small", ncol=2)
+    return save(ctx.fig_dir, f"convergence_history_{parameter.replace('.', '_')}", fig, cols,
+                f"{model}: largest difference of each checked time history from the finest level "
+                f"({parameter} = {values[-1]:g}) over the larger peak, checked window, per level; the value at the "
+                "default is the history check of this section.")
 
 
 def force_notes(ctx: Context) -> dict[str, str]:
