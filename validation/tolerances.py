@@ -40,7 +40,7 @@ ANCHOR_EXCLUSION_M = 5.0
 #: Low-pass filtered sheave forces, largest difference over the larger peak.
 #: Raw penalty-contact peaks ring at hundreds of hertz and move +-10 % with
 #: element size and step; filtered at 20 Hz the finest levels of the two
-#: formulations (256 modes, 400 elements) agree within 2-2.4 % on the
+#: formulations (256 modes, 400 elements) agree within 2.0-2.3 % on the
 #: reference scenario, so 5 % separates a real disagreement from the residual
 #: ringing.
 FILTERED_FORCE_REL = 0.05
