@@ -25,13 +25,18 @@ MIN_ORDER = {"galerkin.modes": 0.5, "mbs.elements": 0.5, "mbs.step": 0.5}
 NOISE = 1.0e-5
 
 
-def _trends(model, parameter):
+def _runs(model, parameter):
     scenario = load_scenario("reference")
-    values = convergence.levels(parameter, quick=False)
-    specs = convergence.study_specs(model, parameter, scenario, values)
+    specs = convergence.study_specs(model, parameter, scenario, convergence.levels(parameter, quick=False))
     records = execute(specs, RunCache(None), workers=2)
     runs = [records[s.key()].result for s in specs]
     assert all(r is not None for r in runs), [records[s.key()].error for s in specs]
+    return scenario, runs
+
+
+def _trends(model, parameter):
+    scenario, runs = _runs(model, parameter)
+    values = convergence.levels(parameter, quick=False)
     h = [convergence.resolution(parameter, v, scenario.rope.span) for v in values]
     trends = convergence.analyse(h, runs, with_rocker=True)
     for t in trends:
@@ -53,3 +58,17 @@ def test_statics_converge_with_an_observed_order_and_dynamics_settle(model, para
     # the deflection under the cabin: the finest two levels agree within a dynamic peak's converged tolerance
     t = trends["peak |w| under cabin [m]"]
     assert t.finest_change <= convergence.CONVERGED_TOLERANCE["dynamic"], t.finest_change
+
+
+@pytest.mark.parametrize("model,parameter", convergence.STUDIES)
+def test_the_two_finest_levels_agree_within_the_convergence_tolerance(model, parameter):
+    """The finest level stands in for the converged history in section 5: the level before it must already be
+    within the convergence tolerance of each kind, in section 2's measure (max difference over the larger peak)."""
+    from validation import metrics, tolerances
+    from validation.compare import common_dynamic
+
+    scenario, runs = _runs(model, parameter)
+    pair = common_dynamic(runs[-2], runs[-1], with_rocker=True)
+    checks = metrics.dynamic_checks("convergence", pair, ("second finest", "finest"), scenario.rope.span,
+                                    tolerance=tolerances.CONVERGED_TOLERANCE)
+    assert all(c.passed for c in checks), [(c.name, c.difference) for c in checks if not c.passed]
