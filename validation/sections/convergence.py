@@ -91,8 +91,10 @@ def build(ctx: Context) -> Section:
 def _history_checks(ctx: Context, model: str, parameter: str, default: float, finest: float) -> list[Check]:
     """The default run's time histories against the finest level of the study."""
     base, fine = ctx.result(dynamic_spec(ctx, model)), ctx.result(specs(ctx, model, parameter)[-1])
-    if base is None or fine is None or default == finest:
-        return []
+    span = ctx.scenario.rope.span
+    if base is None or fine is None or convergence.resolution(parameter, default, span) <= convergence.resolution(
+            parameter, finest, span):
+        return []  # a default at or beyond the finest level has nothing finer to be held against
     pair = common_dynamic(base, fine, ctx.scenario.support.type == "rocker")
     return metrics.dynamic_checks(KEY, pair, (f"{model} {parameter}={default:g}", f"{parameter}={finest:g}"),
                                   ctx.scenario.rope.span, label=f"{model} {parameter}={default:g} against {finest:g}",
