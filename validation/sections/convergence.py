@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import FormatStrFormatter, NullFormatter
 
 from validation import convergence, metrics, tolerances
 from validation.cache import RunSpec
@@ -191,6 +192,8 @@ def _history_figure(ctx: Context, model: str, parameter: str, default: float):
     ax.set_xticks(x, [f"{v:g}" for v in x])
     ax.minorticks_off()
     ax.set_yscale("log")
+    ax.yaxis.set_major_formatter(FormatStrFormatter("%g"))
+    ax.yaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel(f"{parameter} (dotted: the default {default:g})")
     ax.set_ylabel(f"max diff / peak against {values[-1]:g} [%]")
     ax.set_title(f"{model}: time histories against the finest level; black: tolerance of deflections and angle "
