@@ -17,9 +17,10 @@ from validation.scenario import load_scenario
 
 #: (model, setting label, scenario overrides) per benchmark row.
 BENCH_ROWS: list[tuple[str, str, list[str]]] = [
-    ("galerkin", "64 modes, modal order 8, h 4 ms (default)", []),
-    ("galerkin", "64 modes, DOP853 rtol 1e-6", ["galerkin.solver=DOP853"]),
-    ("galerkin", "64 modes, RK45 rtol 1e-6", ["galerkin.solver=RK45"]),
+    ("galerkin", "128 modes, modal order 8 (default)", []),
+    ("galerkin", "64 modes, modal order 8, h 4 ms", ["galerkin.modes=64"]),
+    ("galerkin", "64 modes, DOP853 rtol 1e-6", ["galerkin.modes=64", "galerkin.solver=DOP853"]),
+    ("galerkin", "64 modes, RK45 rtol 1e-6", ["galerkin.modes=64", "galerkin.solver=RK45"]),
     ("mbs", "200 elements, h 1e-3 (default)", []),
     ("mbs", "50 elements, h 1e-3", ["mbs.elements=50"]),
     ("mbs", "100 elements, h 1e-3", ["mbs.elements=100"]),

@@ -90,10 +90,11 @@ def test_reference_scenario_modal_against_solve_ivp():
     # The benchmark case itself: 64 modes, rocker, oscillator cabin over the whole
     # span, 5 s. Each signal of the default modal run within 1e-4 of its peak from
     # DOP853 at rtol 1e-11, and within 3x the error of RK45 at rtol 1e-6.
-    ref = simulate(load_scenario("reference", ["galerkin.solver=DOP853", "galerkin.rtol=1e-11",
+    bench = ["galerkin.modes=64"]  # the benchmark setting (the reference runs 128)
+    ref = simulate(load_scenario("reference", [*bench, "galerkin.solver=DOP853", "galerkin.rtol=1e-11",
                                                "galerkin.atol=1e-14"]))
-    fast = simulate(load_scenario("reference"))
-    rk = simulate(load_scenario("reference", ["galerkin.solver=RK45"]))
+    fast = simulate(load_scenario("reference", bench))
+    rk = simulate(load_scenario("reference", [*bench, "galerkin.solver=RK45"]))
     for name in ("sheave_forces", "probe_w", "cabin_force", "rope_w_at_cabin", "rocker_angle", "cabin_y"):
         e_fast = relative_error(getattr(fast, name), getattr(ref, name))
         e_rk = relative_error(getattr(rk, name), getattr(ref, name))

@@ -22,7 +22,7 @@ def test_reference_holds_the_values_of_the_issue():
     assert (s.support.type, s.support.pivot, s.support.half_spacing, s.support.axle_height) == ("rocker", (55.0, 0.0), 5.0, 0.3)
     assert (s.support.body_mass, s.support.body_inertia, s.support.sheave_mass) == (150.0, 400.0, 40.0)
     assert (s.cabin.load, s.cabin.mass, s.cabin.suspension_stiffness, s.cabin.speed) == ("oscillator", 400.0, 1e6, 20.0)
-    assert s.output.probes == (25.0, 50.0, 75.0) and s.galerkin.modes == 64 and s.simulation.duration == 5.0
+    assert s.output.probes == (25.0, 50.0, 75.0) and s.galerkin.modes == 128 and s.simulation.duration == 5.0
     # J_pivot = 400 + 150 * 0.3^2 + 2 * 40 * (5^2 + 0.3^2)
     assert s.support.pivot_inertia == pytest.approx(400 + 150 * 0.09 + 80 * 25.09)
 
