@@ -20,9 +20,11 @@ pytestmark = pytest.mark.slow
 #: converges as 1/N there (order 1, modes); Hermite cable elements do better
 #: than first order. Half an order below each is the floor asserted.
 MIN_ORDER = {"galerkin.modes": 0.5, "mbs.elements": 0.5, "mbs.step": 0.5}
-#: Relative changes below this are at the static solvers' tolerance (Newton
-#: residuals ~1e-9 of the pretension load): no order can be observed there.
-NOISE = 1.0e-5
+#: Relative changes below this carry no observable order: 100 times below the
+#: 1 % static target. With the residual flexibility the Galerkin point forces
+#: are exact and what is left (measured 1.4e-5 of the sheave force between 128
+#: and 256 modes) is the self-weight series tail, which oscillates with N.
+NOISE = 1.0e-4
 
 
 def _runs(model, parameter):
