@@ -34,7 +34,7 @@ def staged_output(out_dir: Path) -> Iterator[Path]:
     On an exception the staging folder is removed and ``out_dir`` is left as
     it was (not even created).
     """
-    out_dir = Path(out_dir)
+    out_dir = Path(out_dir).resolve()  # absolute: paths built on the stage stay valid whatever the cwd
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.staging-", dir=out_dir.parent))
     try:

@@ -1,5 +1,7 @@
 """Atomic output writing: all files or none."""
 
+from pathlib import Path
+
 import pytest
 
 from validation.outputs import staged_output, write_csv
@@ -21,3 +23,14 @@ def test_staged_output_leaves_nothing_on_failure(tmp_path):
             (stage / "half.json").write_text("{")
             raise RuntimeError("solver blew up")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_relative_output_folder_gets_an_absolute_stage(tmp_path, monkeypatch):
+    # The README's commands write to the relative default results/...; paths
+    # that sections build on the stage must not depend on the cwd (a relative
+    # stage once got joined twice when the report embedded its figures).
+    monkeypatch.chdir(tmp_path)
+    with staged_output(Path("results") / "run") as stage:
+        assert stage.is_absolute()
+        (stage / "a.txt").write_text("x")
+    assert (tmp_path / "results" / "run" / "a.txt").read_text() == "x"
