@@ -24,14 +24,12 @@ of an optional TOML file and can be overridden with ``--set cableway.m3=450``.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from validation.tomlio import apply_overrides, build, fail_if, read_toml
+from validation.tomlio import apply_overrides, build, data_hash, fail_if, read_toml
 
 #: Integrators of the equation-of-motion model by name (scipy's solve_ivp methods).
 ODE_SOLVERS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
@@ -100,8 +98,7 @@ class Cableway:
 
     def hash(self) -> str:
         """SHA-256 (first 16 hex digits) of the resolved parameters."""
-        text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
+        return data_hash(self.to_dict())
 
     def replace(self, **values: Any) -> "Cableway":
         """A copy with some parameters changed, validated again."""

@@ -14,7 +14,6 @@ models receive a valid :class:`Scenario` and never re-check it.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import json
 import math
 from dataclasses import dataclass, field
@@ -23,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from validation.errors import ScenarioError
-from validation.tomlio import apply_overrides, build, fail_if, read_toml
+from validation.tomlio import apply_overrides, build, data_hash, fail_if, read_toml
 
 SUPPORT_TYPES = ("none", "fixed", "sprung", "rocker")
 LOAD_MODELS = ("none", "force", "mass", "oscillator")
@@ -229,8 +228,7 @@ class Scenario:
 
     def hash(self) -> str:
         """SHA-256 (first 16 hex digits) of the resolved scenario."""
-        text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
+        return data_hash(self.to_dict())
 
     def replace(self, **tables: Any) -> "Scenario":
         """A copy with whole tables replaced (``scenario.replace(cabin=...)``)."""

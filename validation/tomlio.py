@@ -9,6 +9,8 @@ applied before anything is built.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import math
 import tomllib
 import types
@@ -160,3 +162,9 @@ def fail_if(problems: list[str], source: str) -> None:
     """Raise one ScenarioError listing every problem on one line."""
     if problems:
         raise ScenarioError(f"{source}: " + "; ".join(problems))
+
+
+def data_hash(data: dict[str, Any]) -> str:
+    """SHA-256 (first 16 hex digits) of plain data in canonical JSON."""
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
