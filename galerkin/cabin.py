@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from validation.scenario import Scenario
+from ropeway_spec.scenario import Scenario
 
 
 @dataclass(frozen=True)

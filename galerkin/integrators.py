@@ -17,8 +17,8 @@ from scipy.integrate import solve_ivp
 
 from galerkin.modal import run_modal
 from galerkin.system import RopeSystem
-from validation.errors import SolverError
-from validation.scenario import GalerkinSettings
+from ropeway_spec.errors import SolverError
+from galerkin.settings import GalerkinSettings
 
 #: Longest solve_ivp step in output steps. The run starts and ends in
 #: equilibrium-like states (the cabin's modal load vanishes at x = 0 and x = L),
@@ -75,7 +75,7 @@ def _reporting(f: Callable, progress: Callable[[float], None] | None) -> Callabl
     return wrapped
 
 
-#: Integrator name -> run function (names as in validation.scenario.GALERKIN_SOLVERS).
+#: Integrator name -> run function (names as in ropeway_spec.scenario.GALERKIN_SOLVERS).
 INTEGRATORS: dict[str, Callable[..., tuple[np.ndarray, dict[str, Any]]]] = {
     **{name: partial(run_scipy, name) for name in ("RK45", "DOP853", "Radau", "BDF", "LSODA")},
     "modal": run_modal,

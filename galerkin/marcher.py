@@ -18,7 +18,7 @@ from scipy.linalg.lapack import dgesv
 from galerkin.holds import hermite_map, propagators
 from galerkin.residual import compliance_levels, leibniz, string_stiffness
 from galerkin.system import RopeSystem
-from validation.errors import SolverError
+from ropeway_spec.errors import SolverError
 
 
 class Marcher:

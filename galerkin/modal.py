@@ -42,7 +42,7 @@ import numpy as np
 from galerkin.holds import hermite_map
 from galerkin.marcher import Marcher, data_at
 from galerkin.system import RopeSystem
-from validation.scenario import GalerkinSettings
+from galerkin.settings import GalerkinSettings
 
 #: Derivatives of each point force carried at the step ends (order 2 LEVELS).
 LEVELS = 4

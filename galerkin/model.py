@@ -1,4 +1,4 @@
-"""The two entry points of the Galerkin formulation (contract: validation.results)."""
+"""The two entry points of the Galerkin formulation (contract: ropeway_spec.results)."""
 
 from __future__ import annotations
 
@@ -12,9 +12,9 @@ from galerkin.integrators import INTEGRATORS
 from galerkin.signals import cabin_signals, point_signals
 from galerkin.static import StaticState, point_load
 from galerkin.system import RopeSystem, build
-from validation.errors import SolverError
-from validation.results import DynamicResult, StaticResult, map_grid, output_times, static_grid
-from validation.scenario import Scenario
+from ropeway_spec.errors import SolverError
+from ropeway_spec.results import DynamicResult, StaticResult, map_grid, output_times, static_grid
+from ropeway_spec.scenario import Scenario
 
 MODEL = "galerkin"
 
@@ -28,7 +28,7 @@ def solve_static(scenario: Scenario) -> StaticResult:
 
 
 def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None) -> DynamicResult:
-    """Dynamic run from the static equilibrium on the output grid of validation.results."""
+    """Dynamic run from the static equilibrium on the output grid of ropeway_spec.results."""
     start = time.perf_counter()
     settings = scenario.galerkin
     system = build(scenario)

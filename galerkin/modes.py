@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from validation.scenario import Scenario
+from ropeway_spec.scenario import Scenario
 
 
 @dataclass(frozen=True, eq=False)

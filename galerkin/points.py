@@ -25,7 +25,7 @@ from itertools import product
 import numpy as np
 from scipy.linalg.lapack import dgesv
 
-from validation.errors import SolverError
+from ropeway_spec.errors import SolverError
 
 
 def _solve(R, gap, k, d, active, given, force):

@@ -24,7 +24,7 @@ from scipy.optimize import brentq
 
 from galerkin.supports import contact_points, rocker_moment, rocker_points
 from galerkin.system import RopeSystem
-from validation.errors import ScenarioError, SolverError
+from ropeway_spec.errors import ScenarioError, SolverError
 
 #: Largest rocker angle searched for an equilibrium, rad (small-slope model).
 MAX_ROCKER_ANGLE = 0.2

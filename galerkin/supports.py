@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from validation.scenario import Scenario
+from ropeway_spec.scenario import Scenario
 
 
 @dataclass(frozen=True, eq=False)

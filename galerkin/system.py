@@ -29,7 +29,7 @@ from galerkin.points import solve_forces
 from galerkin.residual import compliance_rows
 from galerkin.residual import deflection as residual_deflection
 from galerkin.supports import Tower, contact_points, support_accelerations, tower
-from validation.scenario import Scenario
+from ropeway_spec.scenario import Scenario
 
 
 @dataclass(frozen=True, eq=False)

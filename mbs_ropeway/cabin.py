@@ -17,7 +17,7 @@ import numpy as np
 from exudyn import itemInterface as ei
 
 from mbs_ropeway.rope import RopeItems, coordinate_marker
-from validation.scenario import Scenario
+from ropeway_spec.scenario import Scenario
 
 
 @dataclass

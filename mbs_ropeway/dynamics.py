@@ -14,15 +14,15 @@ import time
 import exudyn as exu
 import numpy as np
 
-from mbs_ropeway import extract, solvers
-from mbs_ropeway.model import System, build
+from mbs_ropeway import integrators, signals
+from mbs_ropeway.system import System, build
 from mbs_ropeway.static import equilibrate, restart_from_current, static_result
-from validation.results import DynamicResult, output_times
-from validation.scenario import Scenario
+from ropeway_spec.results import DynamicResult, output_times
+from ropeway_spec.scenario import Scenario
 
 
 def simulate(scenario: Scenario, progress=None) -> DynamicResult:
-    """Static equilibrium, then the dynamic run (contract of validation.results)."""
+    """Static equilibrium, then the dynamic run (contract of ropeway_spec.results)."""
     start = time.perf_counter()
     system = build(scenario)
     info = equilibrate(system)
@@ -41,13 +41,13 @@ def simulate(scenario: Scenario, progress=None) -> DynamicResult:
         if t0 >= leave:
             _release_cabin(system)
         stats.append(_run(system, t0, t1))
-        records.append(extract.sensor_records(system))
-    signals = extract.dynamic_signals(system, records, output_times(scenario), leave)
+        records.append(signals.sensor_records(system))
+    outputs = signals.dynamic_signals(system, records, output_times(scenario), leave)
     solver = {"name": f"exudyn {scenario.mbs.integrator}", "step_s": scenario.mbs.step,
               "elements": scenario.mbs.elements, "spectral_radius": scenario.mbs.spectral_radius,
               "newton_rtol": scenario.mbs.newton_rtol, "segments": stats, "exudyn_version": exu.__version__}
     return DynamicResult(model="mbs", static=static, wall_time_s=time.perf_counter() - start, solver=solver,
-                         **signals)
+                         **outputs)
 
 
 def _leave_step_time(scenario: Scenario, rope_end: float) -> float:
@@ -73,7 +73,7 @@ def _start_motion(system: System) -> None:
         return
     speed = system.scenario.cabin.speed
     velocities = np.zeros(mbs.systemData.ODE2Size())
-    slope = extract.rope_slope_at(system, cabin.x0)
+    slope = signals.rope_slope_at(system, cabin.x0)
     first = mbs.GetNodeODE2Index(cabin.carriage)
     velocities[first:first + 2] = [speed, speed * slope]
     if cabin.cabin is not None:
@@ -102,7 +102,7 @@ def _release_cabin(system: System) -> None:
 def _run(system: System, t0: float, t1: float) -> dict:
     """One dynamic solve from t0 to t1; returns its statistics."""
     settings = system.scenario.mbs
-    ss = solvers.dynamic_settings(settings, t0, t1, write_period=settings.step)
-    solvers.solve_dynamic(system.mbs, ss, settings.integrator)
+    ss = integrators.dynamic_settings(settings, t0, t1, write_period=settings.step)
+    integrators.solve_dynamic(system.mbs, ss, settings.integrator)
     return {"t_start": t0, "t_end": t1, "steps": round((t1 - t0) / settings.step),
-            **solvers.statistics(system.mbs)}
+            **integrators.statistics(system.mbs)}

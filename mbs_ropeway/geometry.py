@@ -11,8 +11,8 @@ import math
 
 import numpy as np
 
-from validation.errors import ScenarioError
-from validation.scenario import Scenario, Support
+from ropeway_spec.errors import ScenarioError
+from ropeway_spec.scenario import Scenario, Support
 
 #: Start penetration of the rope into each sheave, m: a few millimetres of
 #: real overlap make the contact active from the first Newton step, so the

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from exudyn import itemInterface as ei
 
-from validation.scenario import Scenario
+from ropeway_spec.scenario import Scenario
 
 
 @dataclass

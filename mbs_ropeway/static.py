@@ -9,12 +9,12 @@ import time
 import exudyn as exu
 import numpy as np
 
-from mbs_ropeway import geometry, readout, shape, solvers
-from mbs_ropeway.model import System, build
+from mbs_ropeway import geometry, integrators, shape, signals
+from mbs_ropeway.system import System, build
 from mbs_ropeway.rope import set_prestrain
-from validation.errors import ScenarioError, SolverError
-from validation.results import StaticResult, static_grid
-from validation.scenario import Scenario
+from ropeway_spec.errors import ScenarioError, SolverError
+from ropeway_spec.results import StaticResult, static_grid
+from ropeway_spec.scenario import Scenario
 
 #: Pretension corrections allowed for a fixed anchor (two or three suffice).
 MAX_PRETENSION_STEPS = 8
@@ -24,7 +24,7 @@ MAX_ROCKER_ANGLE = 0.2
 
 def solve_static(scenario: Scenario) -> StaticResult:
     """The static equilibrium with the cabin at cabin.position (contract of
-    validation.results)."""
+    ropeway_spec.results)."""
     start = time.perf_counter()
     system = build(scenario)
     info = equilibrate(system)
@@ -34,7 +34,7 @@ def solve_static(scenario: Scenario) -> StaticResult:
 def equilibrate(system: System) -> dict:
     """Solve the static equilibrium in place; returns solver information."""
     scenario = system.scenario
-    ss = solvers.static_settings(scenario.mbs)
+    ss = integrators.static_settings(scenario.mbs)
     _solve(system, ss)
     steps = 0
     if scenario.rope.right_anchor == "fixed":
@@ -47,7 +47,7 @@ def equilibrate(system: System) -> dict:
 
 def _solve(system: System, ss) -> None:
     try:
-        solvers.solve_static(system.mbs, ss)
+        integrators.solve_static(system.mbs, ss)
     except SolverError as exc:
         if system.scenario.support.type == "rocker":
             raise ScenarioError(_rocker_message(f"the static solve found no equilibrium ({exc})")) from None
@@ -66,7 +66,7 @@ def _match_pretension(system: System, ss) -> int:
     rope.tension within mbs.pretension_rtol (secant steps, start slope -EA)."""
     rope, mbs = system.scenario.rope, system.mbs
     slope = -rope.axial_stiffness
-    eps, error = system.rope.prestrain, readout.anchor_forces(system)["horizontal_tension_left_N"] - rope.tension
+    eps, error = system.rope.prestrain, signals.anchor_forces(system)["horizontal_tension_left_N"] - rope.tension
     for step in range(MAX_PRETENSION_STEPS):
         if abs(error) <= system.scenario.mbs.pretension_rtol * rope.tension:
             return step
@@ -74,7 +74,7 @@ def _match_pretension(system: System, ss) -> int:
         set_prestrain(mbs, system.rope, new_eps)
         restart_from_current(mbs)
         _solve(system, ss)
-        new_error = readout.anchor_forces(system)["horizontal_tension_left_N"] - rope.tension
+        new_error = signals.anchor_forces(system)["horizontal_tension_left_N"] - rope.tension
         if new_error != error:
             slope = (new_error - error) / (new_eps - eps)
         eps, error = new_eps, new_error
@@ -85,8 +85,8 @@ def _match_pretension(system: System, ss) -> int:
 def _check_above_sheaves(system: System) -> None:
     """Refuse an equilibrium with the rope below a sheave's centre (the
     wrong solution a rope started inside a sheave converges to)."""
-    _, centres = readout.support_state(system)
-    ends = readout.element_ends(system)
+    _, centres = signals.support_state(system)
+    ends = signals.element_ends(system)
     radius = system.scenario.support.sheave_radius
     for i, centre in enumerate(centres):
         w = float(shape.deflection(ends, system.rope.lengths, system.rope.x_ref, centre[:1])[0])
@@ -103,10 +103,10 @@ def _rocker_message(why: str) -> str:
 def _check_rocker(system: System, ss) -> None:
     """Refuse a rocker tipped over, off the rope, or balanced in an unstable
     equilibrium (Newton finds those too)."""
-    angle, _ = readout.support_state(system)
+    angle, _ = signals.support_state(system)
     if abs(angle) > MAX_ROCKER_ANGLE:
         raise ScenarioError(_rocker_message(f"it turns to {angle:.3f} rad"))
-    if max(readout.sheave_forces(system)) <= 0:
+    if max(signals.sheave_forces(system)) <= 0:
         raise ScenarioError(_rocker_message("the rope is off both sheaves"))
     stiffness = rocker_stiffness(system, ss, angle)
     if not stiffness > 0:
@@ -125,35 +125,35 @@ def rocker_stiffness(system: System, ss, angle: float, delta: float = 1.0e-4) ->
     mbs.SetObjectParameter(lock, "activeConnector", True)
     restart_from_current(mbs)
     try:
-        solvers.solve_static(mbs, ss)
-        moment = readout.STATIC_SIGN * float(mbs.GetObjectOutput(lock, exu.OutputVariableType.Force))
+        integrators.solve_static(mbs, ss)
+        moment = signals.STATIC_SIGN * float(mbs.GetObjectOutput(lock, exu.OutputVariableType.Force))
     finally:
         mbs.SetObjectParameter(lock, "activeConnector", False)
         data.SetODE2Coordinates(saved[0], exu.ConfigurationType.Initial)
         data.SetDataCoordinates(saved[1], exu.ConfigurationType.Initial)
-        solvers.solve_static(mbs, ss)
+        integrators.solve_static(mbs, ss)
     return -moment / delta
 
 
 def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
     """The StaticResult of the system's current (equilibrium) state."""
     scenario = system.scenario
-    ends = readout.element_ends(system)
-    angle, centres = readout.support_state(system)
+    ends = signals.element_ends(system)
+    angle, centres = signals.support_state(system)
     points = geometry.contact_points(scenario.support, centres, angle)
     cabin_x = scenario.cabin.position if scenario.cabin.load != "none" else np.nan
     cabin_force = 0.0
     extra_x = list(points[:, 0])
     if system.cabin is not None:
-        joint = readout.STATIC_SIGN * np.asarray(system.mbs.GetObjectOutput(system.cabin.joint, exu.OutputVariableType.Force))
-        cabin_force = float(readout.cabin_force(joint))
+        joint = signals.STATIC_SIGN * np.asarray(system.mbs.GetObjectOutput(system.cabin.joint, exu.OutputVariableType.Force))
+        cabin_force = float(signals.cabin_force(joint))
         extra_x.append(cabin_x)
     x = static_grid(scenario, extra_x)
     w = shape.deflection(ends, system.rope.lengths, system.rope.x_ref, x)
-    forces = readout.sheave_forces(system)
-    extra = {k: float(v) for k, v in readout.anchor_forces(system).items()}
+    forces = signals.sheave_forces(system)
+    extra = {k: float(v) for k, v in signals.anchor_forces(system).items()}
     if system.supports.joint is not None:
-        joint = readout.STATIC_SIGN * np.asarray(system.mbs.GetObjectOutput(system.supports.joint,
+        joint = signals.STATIC_SIGN * np.asarray(system.mbs.GetObjectOutput(system.supports.joint,
                                                                            exu.OutputVariableType.Force))
         extra.update({"rocker_joint_force_x_N": float(joint[0]), "rocker_joint_force_y_N": float(joint[1])})
     extra.update({"cabin_rope_force_N": cabin_force, "reference_axial_strain": info["prestrain"],

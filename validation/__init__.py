@@ -1,6 +1,4 @@
-"""Scenario format, result format, cross-checks and the ``ropeway`` command line.
-
-The models (``galerkin``, ``mbs_ropeway``) import only ``validation.scenario``,
-``validation.results`` and ``validation.errors`` from here: the shared data
-contract, never the comparison code.
+"""Comparison, metrics and the report: runs both formulations, holds them
+against each other and against exact solutions (validation.exact), and
+writes the report. The Python API is validation.api.
 """

@@ -2,49 +2,48 @@
 
 The key is the SHA-256 of: the model family, the kind of run (static or
 dynamic), the resolved scenario (every setting, defaults filled in) and the
-code version of that model. The code version is the SHA-256 of the model
-package's source files and of the contract modules it imports, plus the
-versions of numpy, scipy and exudyn: it changes with every edit that can
-change a result, committed or not, and not with edits to the report.
+code version of that model. The code version is the SHA-256 of the source
+files a run executes (the family's module and the project modules it
+imports, transitively), plus the versions of numpy, scipy, exudyn and numba:
+it changes with every edit that can change a result, committed or not, and
+not with edits to the report or to another formulation.
 A result is stored as ``<key>.npz`` (arrays) and ``<key>.json`` (scalars,
 solver statistics); a run is reused only when both files are there.
 """
 
 from __future__ import annotations
 
+import ast
+import dataclasses
 import hashlib
+import importlib.util
 import json
 import os
 from dataclasses import dataclass
 from functools import lru_cache
-from importlib import metadata, resources
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from validation.models import MODELS
-from validation.results import DynamicResult, StaticResult, _jsonable
-from validation.scenario import Scenario
+from ropeway_spec.family import family, table
+from ropeway_spec.results import DynamicResult, StaticResult, _jsonable
+from ropeway_spec.scenario import Scenario
 
-#: Contract modules every model imports; an edit there can change any result.
-CONTRACT_MODULES = ("scenario.py", "results.py", "errors.py", "tomlio.py")
-VERSIONED = ("numpy", "scipy", "exudyn")
-
-_STATIC_ARRAYS = ("x", "w", "sheave_forces", "sheave_points")
-_STATIC_SCALARS = ("model", "rocker_angle", "cabin_x", "cabin_force", "wall_time_s", "solver", "extra")
-_DYNAMIC_ARRAYS = ("t", "cabin_x", "cabin_y", "rope_w_at_cabin", "rocker_angle", "sheave_forces", "cabin_force",
-                   "probe_x", "probe_w", "map_x", "map_w")
+VERSIONED = ("numpy", "scipy", "exudyn", "numba")
 
 
 @lru_cache(maxsize=None)
 def model_code_version(model: str) -> str:
-    """SHA-256 (16 hex digits) of a model's sources, the contract modules and library versions."""
+    """SHA-256 (16 hex digits) of the code a run of ``model`` executes, and library versions.
+
+    The code is the family's module and every project module it imports,
+    followed through the imports (so the contract is in, the comparison code
+    and the other formulations are out).
+    """
     digest = hashlib.sha256()
-    package = resources.files(MODELS[model])
-    files = sorted(Path(str(package)).rglob("*.py"))
-    files += [Path(str(resources.files("validation") / name)) for name in CONTRACT_MODULES]
-    for path in files:
+    for path in executed_files(family(model).module):
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
     for name in VERSIONED:
@@ -53,6 +52,40 @@ def model_code_version(model: str) -> str:
         except metadata.PackageNotFoundError:
             digest.update(f"{name}=none".encode())
     return digest.hexdigest()[:16]
+
+
+def executed_files(module: str) -> list[Path]:
+    """The source files of ``module`` and of the project modules it imports, transitively, sorted."""
+    project = {module.split(".")[0], "ropeway_spec"} | {e.module.split(".")[0] for e in table().values()}
+    seen: dict[str, Path] = {}
+    todo = [module]
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        try:
+            spec = importlib.util.find_spec(name)
+        except (ModuleNotFoundError, ValueError):  # "from module import name": a name, not a module
+            spec = None
+        if spec is None or spec.origin is None or not spec.origin.endswith(".py"):
+            continue
+        seen[name] = Path(spec.origin)
+        is_package = spec.submodule_search_locations is not None
+        todo += [m for m in _imported(seen[name], name, is_package) if m.split(".")[0] in project]
+    return sorted(seen.values())
+
+
+def _imported(path: Path, name: str, is_package: bool) -> list[str]:
+    """Modules named by the import statements of one file, with their parent packages."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            found += [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+            found.append(node.module)
+            found += [f"{node.module}.{alias.name}" for alias in node.names]  # "from package import module"
+    parents = [".".join(m.split(".")[:i]) for m in found for i in range(1, m.count(".") + 1)]
+    return found + parents
 
 
 @dataclass(frozen=True)
@@ -110,6 +143,20 @@ def _atomic(path: Path, write: Any) -> None:
     with open(tmp, "wb") as handle:
         write(handle)
     os.replace(tmp, path)
+
+
+def _field_names(cls: type, kind: str) -> tuple[str, ...]:
+    """Field names of a result class holding arrays ("arrays") or plain data ("scalars")."""
+    hints = {f.name: str(f.type) for f in dataclasses.fields(cls)}
+    arrays = tuple(name for name, hint in hints.items() if "ndarray" in hint and "dict" not in hint)
+    if kind == "arrays":
+        return arrays
+    return tuple(n for n, hint in hints.items() if n not in arrays and hint != "StaticResult")
+
+
+_STATIC_ARRAYS = _field_names(StaticResult, "arrays")
+_STATIC_SCALARS = _field_names(StaticResult, "scalars")
+_DYNAMIC_ARRAYS = _field_names(DynamicResult, "arrays")
 
 
 def _static_parts(r: StaticResult, prefix: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:

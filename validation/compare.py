@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from validation.filters import lowpass
-from validation.results import DynamicResult, StaticResult
+from ropeway_spec.results import DynamicResult, StaticResult
 
 #: Two grids match when every point agrees to this, in the grid's unit
 #: (s or m): far below any output step, far above rounding of k * step.

@@ -19,8 +19,8 @@ import numpy as np
 from validation import tolerances
 from validation.cache import RunSpec
 from validation.filters import lowpass
-from validation.results import DynamicResult
-from validation.scenario import Scenario
+from ropeway_spec.results import DynamicResult
+from ropeway_spec.scenario import Scenario
 
 #: Resolution levels of each study (full validation, --quick). MBS steps must
 #: divide the output step, so they halve from it; below 50 elements (2 m) the
@@ -49,9 +49,7 @@ def levels(parameter: str, quick: bool) -> tuple[float, ...]:
 
 def study_specs(model: str, parameter: str, scenario: Scenario, values: tuple[float, ...]) -> list[RunSpec]:
     """The dynamic runs of a study, coarse to fine."""
-    from validation.sections.context import variant
-
-    return [RunSpec(model, "dynamic", variant(scenario, **{parameter: v})) for v in values]
+    return [RunSpec(model, "dynamic", scenario.with_values(**{parameter: v})) for v in values]
 
 
 def quantities(r: DynamicResult, with_rocker: bool) -> dict[str, tuple[str, float]]:

@@ -14,8 +14,8 @@ import numpy as np
 from validation import exact, tolerances
 from validation.checks import Check, relative
 from validation.compare import DynamicPair, common_static
-from validation.results import LIFTOFF_FORCE, DynamicResult, StaticResult
-from validation.scenario import Scenario
+from ropeway_spec.results import LIFTOFF_FORCE, DynamicResult, StaticResult
+from ropeway_spec.scenario import Scenario
 from validation.signals import liftoff_intervals
 
 PEAK = "relative to peak"

@@ -20,11 +20,12 @@ from typing import Any
 import numpy as np
 
 from validation.provenance import provenance
-from validation.results import DynamicResult, StaticResult
-from validation.scenario import Scenario
+from ropeway_spec.results import DynamicResult, StaticResult
+from ropeway_spec.scenario import Scenario
 from validation.signals import liftoff_intervals, peak
 
-STATIC_SCALARS = ("model", "max_sag", "rocker_angle", "sheave_forces", "sheave_points", "cabin_x", "cabin_force", "extra")
+#: static.json keys left out of the summary's static block (the grid and its deflection).
+STATIC_GRID = ("x", "w", "wall_time_s")
 
 
 @contextlib.contextmanager
@@ -67,7 +68,7 @@ def write_csv(path: Path, columns: dict[str, np.ndarray]) -> None:
 def static_block(static: StaticResult) -> dict[str, Any]:
     """The static result without its grid arrays, for summaries."""
     full = static.to_dict()
-    return {key: full[key] for key in STATIC_SCALARS} | {"solver": full["solver"]}
+    return {key: value for key, value in full.items() if key not in STATIC_GRID}
 
 
 def summary(scenario: Scenario, static: StaticResult, dynamic: DynamicResult | None, command: str) -> dict[str, Any]:

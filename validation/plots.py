@@ -9,8 +9,8 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from validation.results import DynamicResult, StaticResult, probe_column
-from validation.scenario import Scenario
+from ropeway_spec.results import DynamicResult, StaticResult, probe_column
+from ropeway_spec.scenario import Scenario
 
 
 def _axes(ax: Axes | None, size: tuple[float, float] = (8, 4)) -> tuple[Figure, Axes]:

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from validation.checks import Check
-from validation.results import _jsonable
+from ropeway_spec.results import _jsonable
 from validation.sections import Section, Table
 
 

@@ -17,10 +17,10 @@ from dataclasses import dataclass
 from tqdm import tqdm
 
 from validation.cache import RunCache, RunSpec
-from validation.console import captured_stdout
-from validation.errors import ScenarioError, SolverError
-from validation.models import model
-from validation.results import DynamicResult, StaticResult
+from ropeway_spec.console import captured_stdout
+from ropeway_spec.errors import ScenarioError, SolverError
+from ropeway_spec.family import family
+from ropeway_spec.results import DynamicResult, StaticResult
 
 _SLOT: dict[str, int] = {}
 
@@ -31,8 +31,8 @@ class RunRecord:
 
     spec: RunSpec
     result: StaticResult | DynamicResult | None
-    error: str | None
-    """The error message when the run failed ("SolverError: ..." or "ScenarioError: ...")."""
+    error: Exception | None
+    """Why the run failed: a ScenarioError, a SolverError, or a ModelError (a bug)."""
     cached: bool
     wall_time_s: float
     """The model's reported solve time (0 when it failed), s."""
@@ -40,14 +40,14 @@ class RunRecord:
 
 def solve(spec: RunSpec, position: int = 1, label: str | None = None) -> StaticResult | DynamicResult:
     """Run one spec in this process (the solver's console output is swallowed)."""
-    family = model(spec.model)
+    module = family(spec.model).load()
     with captured_stdout():
         if spec.kind == "static":
-            return family.solve_static(spec.scenario)
+            return module.solve_static(spec.scenario)
         duration = spec.scenario.simulation.duration
         with tqdm(total=round(duration, 6), desc=(label or spec.label)[:60], unit="s", disable=None, leave=False,
                   position=position, bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:.2f} s") as bar:
-            return family.simulate(spec.scenario, progress=lambda t: bar.update(max(0.0, min(t, duration) - bar.n)))
+            return module.simulate(spec.scenario, progress=lambda t: bar.update(max(0.0, min(t, duration) - bar.n)))
 
 
 def _init_worker(counter: multiprocessing.Value) -> None:  # type: ignore[valid-type]
@@ -56,13 +56,17 @@ def _init_worker(counter: multiprocessing.Value) -> None:  # type: ignore[valid-
         _SLOT["position"] = counter.value
 
 
-def _solve_in_worker(spec: RunSpec, label: str) -> tuple[StaticResult | DynamicResult | None, str | None]:
+class ModelError(RuntimeError):
+    """A model raised something other than its contract's errors (a bug); carries the traceback."""
+
+
+def _solve_in_worker(spec: RunSpec, label: str) -> tuple[StaticResult | DynamicResult | None, Exception | None]:
     try:
         return solve(spec, _SLOT.get("position", 1), label), None
-    except (SolverError, ScenarioError) as exc:
-        return None, f"{type(exc).__name__}: {exc}"
+    except (SolverError, ScenarioError) as exc:  # picklable: they cross the process boundary as themselves
+        return None, exc
     except Exception as exc:  # a model bug: recorded as a failed run with its traceback, not a crash
-        return None, f"{type(exc).__name__} (model error): {exc}\n{traceback.format_exc(limit=-3)}"
+        return None, ModelError(f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=-3)}")
 
 
 def execute(specs: list[RunSpec], cache: RunCache, workers: int = 2,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from validation.results import LIFTOFF_FORCE
+from ropeway_spec.results import LIFTOFF_FORCE
 
 
 def liftoff_intervals(t: np.ndarray, force: np.ndarray, threshold: float = LIFTOFF_FORCE) -> list[list[float]]:

@@ -115,3 +115,22 @@ FORCE_FILTER_ORDER = 4
 #: wave-driven bounces in between are listed, not gated: their timing hangs on
 #: the contact model's ringing.
 LIFTOFF_TIME_S = 0.05
+
+# Section 8, the cable-way cabin (cableway.section) ---------------------------
+
+#: Agreement of the two cable-way formulations over 8 s (the requirement), m and deg.
+AGREE_M, AGREE_DEG = 1.0e-4, 1.0e-2
+#: The seed's tolerance study: default against strict differ by less than these (m, deg).
+SEED_TOLERANCE_M, SEED_TOLERANCE_DEG = 2.0e-4, 3.0e-3
+#: Explicit against implicit at the seed's default tolerances: the seed plots up to
+#: about 2e-3 m and 0.04 deg and calls that acceptable for engineering; 5 mm and
+#: 0.05 deg is the line drawn here.
+SOLVERS_M, SOLVERS_DEG = 5.0e-3, 5.0e-2
+#: Static start held with the drum off: nothing may move by more than this, m and
+#: deg (both models hold it to round-off and the ode solver's atol of 1e-12).
+STATIC_M, STATIC_DEG = 1.0e-9, 1.0e-7
+#: Largest energy change relative to the energy the displacement put in: the ode
+#: model at rtol 1e-10, the mbs trapezoidal-type integrator's O(h^2) error at 5e-4 s.
+ENERGY_ODE, ENERGY_MBS = 1.0e-7, 1.0e-4
+#: "The same period": swing periods of the lightest and heaviest cabin within 2 %.
+PERIOD_REL = 0.02

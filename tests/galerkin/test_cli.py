@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from validation.cli import main
+from ropeway_xcheck.cli import main
 
 SHORT = ["--set", "simulation.duration=0.3", "--set", "galerkin.modes=16"]
 

@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from galerkin import simulate
+from galerkin.model import simulate
 from galerkin.holds import propagators
 from galerkin.integrators import INTEGRATORS
 from galerkin.modal import run_modal
 from galerkin.static import solve as static_solve
 from galerkin.system import build
-from validation.results import output_times
-from validation.scenario import load_scenario
+from ropeway_spec.results import output_times
+from ropeway_spec.scenario import load_scenario
 
 
 def test_hold_coefficients_are_exact():

@@ -5,7 +5,7 @@ from scipy.linalg import eigh
 
 from galerkin.modes import basis
 from validation import exact
-from validation.scenario import load_scenario
+from ropeway_spec.scenario import load_scenario
 
 
 def test_frequencies_from_eigenvalues_of_mass_and_stiffness():

@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 
-from galerkin import simulate
+from galerkin.model import simulate
 from validation import exact
-from validation.scenario import load_scenario
+from ropeway_spec.scenario import load_scenario
 
 L, S, MU, G = 100.0, 196200.0, 6.4, 9.81
 P, V = 400 * G, 20.0

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from scipy.signal import butter, filtfilt
 
-from galerkin import simulate, solve_static
+from galerkin.model import simulate, solve_static
 from galerkin.modes import basis
 from galerkin.residual import compliance, deflection
 from validation import exact
-from validation.scenario import load_scenario
+from ropeway_spec.scenario import load_scenario
 
 L, S, MU, G = 100.0, 196200.0, 6.4, 9.81
 SPRINGS = [(50.0, 0.0, 1e6), (60.0, 0.0, 1e6)]  # level 1: the penalty springs k = contact_stiffness

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from galerkin import simulate
-from validation.scenario import load_scenario
+from galerkin.model import simulate
+from ropeway_spec.scenario import load_scenario
 
 #: Level 2 (sprung sheaves, oscillator cabin) for 1 s from 40 m: the cabin
 #: crosses both sheaves and the first one lifts off.

@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from galerkin import solve_static
+from galerkin.model import solve_static
 from validation import exact
-from validation.errors import ScenarioError
-from validation.scenario import load_scenario
+from ropeway_spec.errors import ScenarioError
+from ropeway_spec.scenario import load_scenario
 
 L, S, MU, G = 100.0, 196200.0, 6.4, 9.81
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mbs_ropeway import simulate
-from validation.scenario import load_scenario
+from mbs_ropeway.model import simulate
+from ropeway_spec.scenario import load_scenario
 
 G = 9.81
 RUN = ["cabin.position=20", "simulation.duration=0.6"]

@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from validation.cli import main
+from ropeway_xcheck.cli import main
 
 SHORT = ["--set", "simulation.duration=0.1"]
 

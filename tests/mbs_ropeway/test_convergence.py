@@ -11,9 +11,9 @@ import math
 import numpy as np
 import pytest
 
-from mbs_ropeway import simulate, solve_static
+from mbs_ropeway.model import simulate, solve_static
 from validation.exact import string_static
-from validation.scenario import load_scenario
+from ropeway_spec.scenario import load_scenario
 
 G = 9.81
 

@@ -8,11 +8,11 @@ import exudyn as exu
 import numpy as np
 import pytest
 
-from mbs_ropeway import solvers
-from mbs_ropeway.model import build
+from mbs_ropeway import integrators as solvers
+from mbs_ropeway.system import build
 from mbs_ropeway.static import equilibrate, restart_from_current
 from validation.exact import string_frequencies
-from validation.scenario import load_scenario
+from ropeway_spec.scenario import load_scenario
 
 
 def _frequencies(anchor: str, count: int) -> tuple[np.ndarray, object]:

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mbs_ropeway import simulate
+from mbs_ropeway.model import simulate
 from validation.exact import first_reflection_time, moving_force_modal, moving_force_under_load
-from validation.scenario import load_scenario
+from ropeway_spec.scenario import load_scenario
 
 G = 9.81
 

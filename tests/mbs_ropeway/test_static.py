@@ -7,10 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from mbs_ropeway import geometry, readout, simulate, solve_static
-from validation.errors import ScenarioError, SolverError
+from mbs_ropeway import geometry, signals
+from mbs_ropeway.model import simulate, solve_static
+from ropeway_spec.errors import ScenarioError, SolverError
 from validation.exact import rocker_moment, self_weight, string_static
-from validation.scenario import load_scenario
+from ropeway_spec.scenario import load_scenario
 
 G = 9.81
 
@@ -101,7 +102,7 @@ def test_rocker_moment_balance_and_joint_force():
 
 def test_static_state_is_where_the_run_starts():
     # Exudyn's static solver returns constraint forces with the opposite sign
-    # of its dynamic solver (readout.STATIC_SIGN); at t = 0 the run must report
+    # of its dynamic solver (signals.STATIC_SIGN); at t = 0 the run must report
     # the static cabin force, anchor tension and sheave forces (to 1e-6).
     s = load_scenario("level1", ["simulation.duration=0.004"])
     run = simulate(s)
@@ -136,15 +137,15 @@ def test_rocker_stiffness_sign_follows_the_weight():
     # K ~ 2e6 N m/rad; raising the centre of mass by d with mass M lowers K by
     # about M g d (inverted pendulum). 5 %: the rope's share changes a little
     # with the heavier rocker's angle.
-    from mbs_ropeway import solvers, static
-    from mbs_ropeway.model import build
+    from mbs_ropeway import integrators, static
+    from mbs_ropeway.system import build
 
     def stiffness(overrides):
         s = load_scenario("reference", overrides)
         system = build(s)
         static.equilibrate(system)
-        angle, _ = readout.support_state(system)
-        return static.rocker_stiffness(system, solvers.static_settings(s.mbs), angle)
+        angle, _ = signals.support_state(system)
+        return static.rocker_stiffness(system, integrators.static_settings(s.mbs), angle)
 
     light, heavy = stiffness([]), stiffness(["support.body_mass=1e5", "support.axle_height=1.0"])
     assert light > 0 and heavy > 0

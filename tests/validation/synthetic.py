@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from validation.results import DynamicResult, StaticResult
+from ropeway_spec.results import DynamicResult, StaticResult
 
 SPAN = 100.0
 

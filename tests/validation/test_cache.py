@@ -4,8 +4,7 @@ import numpy as np
 import synthetic
 
 from validation.cache import RunCache, RunSpec
-from validation.scenario import load_scenario
-from validation.sections.context import variant
+from ropeway_spec.scenario import load_scenario
 
 
 def test_dynamic_result_round_trips_exactly(tmp_path):
@@ -25,6 +24,6 @@ def test_key_changes_with_any_setting_model_or_kind():
     base = load_scenario("reference")
     key = RunSpec("galerkin", "dynamic", base).key()
     assert key == RunSpec("galerkin", "dynamic", load_scenario("reference")).key()
-    assert key != RunSpec("galerkin", "dynamic", variant(base, **{"galerkin.modes": 65})).key()
+    assert key != RunSpec("galerkin", "dynamic", base.with_values(**{"galerkin.modes": 65})).key()
     assert key != RunSpec("mbs", "dynamic", base).key()
     assert key != RunSpec("galerkin", "static", base).key()

@@ -12,7 +12,7 @@ import pytest
 from validation import convergence
 from validation.cache import RunCache
 from validation.runs import execute
-from validation.scenario import load_scenario
+from ropeway_spec.scenario import load_scenario
 
 pytestmark = pytest.mark.slow
 

@@ -15,7 +15,7 @@ from scipy.optimize import brentq
 from validation import exact, metrics
 from validation.cache import RunCache, RunSpec
 from validation.runs import execute
-from validation.scenario import load_scenario
+from ropeway_spec.scenario import load_scenario
 from validation.sections import liftoff
 from validation.sections.context import Context
 

@@ -9,11 +9,16 @@ import json
 
 import pytest
 
-from validation import models
-from validation.scenario import load_scenario
-from validation.sections import cableway
-from validation.sections.context import variant
-from validation.validate_cmd import validate_scenario
+import dataclasses
+
+from ropeway_spec.family import table
+from ropeway_spec.scenario import load_scenario
+from validation.api import validate
+
+
+def validate_scenario(*args, **kwargs):
+    """The sections of a validation (section 8, the cable way, has its own tests)."""
+    return validate(*args, **kwargs).sections
 
 TITLES = ["1 Static equilibrium", "2 Dynamic run", "3 Lift-off", "4 Exact solutions", "5 Convergence",
           "6 Solvers", "7 Modelling differences that are not errors"]
@@ -23,14 +28,13 @@ TITLES = ["1 Static equilibrium", "2 Dynamic run", "3 Lift-off", "4 Exact soluti
 def fakes(monkeypatch):
     import mbs_fake
 
-    monkeypatch.setitem(models.MODELS, "galerkin", "galerkin_fake")
-    monkeypatch.setitem(models.MODELS, "mbs", "mbs_fake")
-    monkeypatch.setattr(cableway, "available", lambda: False)  # section 8 has its own tests
+    for name in ("galerkin", "mbs"):
+        monkeypatch.setitem(table(), name, dataclasses.replace(table()[name], module=f"{name}_fake"))
     return mbs_fake.SCALE
 
 
 def _cheap():
-    return variant(load_scenario("reference"), **{"simulation.duration": 0.4})
+    return load_scenario("reference").with_values(**{"simulation.duration": 0.4})
 
 
 def test_report_has_every_section_figure_and_metric(tmp_path, fakes):
@@ -96,51 +100,10 @@ def test_a_formulation_off_by_five_percent_fails_the_static_and_dynamic_checks(t
     assert "FAIL" in (tmp_path / "out" / "report.html").read_text()
 
 
-def test_the_cableway_section_is_wrapped_with_its_checks_and_inline_figures(tmp_path, monkeypatch):
-    import sys
-    import types
-    from dataclasses import dataclass
-    from pathlib import Path
-
-    from matplotlib.figure import Figure
-
-    from validation import report
-    from validation.checks import absolute
-    from validation.sections.context import Context
-
-    @dataclass(frozen=True)
-    class Part:
-        title: str
-        checks: tuple
-        figures: tuple
-        markdown: str
-
-    def cableway_section(out_dir, quick):
-        (Path(out_dir) / "figures").mkdir(parents=True, exist_ok=True)
-        for name in ("inline", "extra"):
-            fig = Figure()
-            fig.add_subplot().plot([0, 1])
-            fig.savefig(Path(out_dir) / "figures" / f"{name}.png")
-        check = absolute("cableway", "s agreement", "m", 1e-5, 0.0, 1e-4, "test")
-        text = "### Part\n\nFinding next to its figure: ![inline](figures/inline.png)"
-        return Part("Cable way", (check,), (Path(out_dir) / "figures/inline.png", Path(out_dir) / "figures/extra.png"),
-                    text)
-
-    module = types.ModuleType("validation.cableway_validate")
-    module.cableway_section = cableway_section
-    monkeypatch.setitem(sys.modules, "validation.cableway_validate", module)
-    ctx = Context(load_scenario("reference"), True, tmp_path)
-    section = cableway.build(ctx)
-    assert section.title == "8 Cable way" and len(section.checks) == 1 and section.checks[0].passed
-    assert [f.png.as_posix() for f in section.figures] == ["figures/extra.png"]  # the inline one stays inline
-    html = report.html_report(tmp_path, [section], report.ReportMeta("t", "c", "now", {}, []))
-    assert html.count("data:image/png;base64,") == 2 and "<h4>Part</h4>" in html
-
-
 def test_a_scenario_the_models_refuse_is_bad_input_and_leaves_no_report(tmp_path, fakes, monkeypatch):
     import mbs_fake
 
-    from validation.errors import ScenarioError
+    from ropeway_spec.errors import ScenarioError
 
     def refuse(scenario):
         raise ScenarioError("support: the rocker has no stable equilibrium")

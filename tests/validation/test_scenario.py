@@ -4,8 +4,8 @@ import dataclasses
 
 import pytest
 
-from validation.errors import ScenarioError
-from validation.scenario import Scenario, builtin_names, from_dict, load_scenario
+from ropeway_spec.errors import ScenarioError
+from ropeway_spec.scenario import Scenario, builtin_names, from_dict, load_scenario
 
 
 def test_every_builtin_loads_and_the_default_is_reference():

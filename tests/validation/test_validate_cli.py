@@ -13,7 +13,7 @@ import pytest
 ])
 def test_bad_input_exits_2_and_writes_nothing(tmp_path, argv, needle):
     out = tmp_path / "v"
-    proc = subprocess.run([sys.executable, "-m", "validation.cli", *argv, "--out", str(out)],
+    proc = subprocess.run([sys.executable, "-m", "ropeway_xcheck.cli", *argv, "--out", str(out)],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2, proc.stderr
     assert needle in proc.stderr and "\n" not in proc.stderr.strip()  # one line naming the problem

@@ -11,7 +11,7 @@ pytestmark = pytest.mark.slow
 
 def test_quick_validation_writes_the_report_and_an_honest_exit_status(tmp_path):
     out = tmp_path / "v"
-    proc = subprocess.run([sys.executable, "-m", "validation.cli", "validate", "--quick", "--out", str(out)],
+    proc = subprocess.run([sys.executable, "-m", "ropeway_xcheck.cli", "validate", "--quick", "--out", str(out)],
                           capture_output=True, text=True, timeout=900)
     metrics = json.loads((out / "metrics.json").read_text())
     assert proc.returncode == (0 if metrics["passed"] else 1), proc.stderr

@@ -5,36 +5,25 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 from validation.cache import RunSpec
 from validation.checks import Check
-from validation.results import DynamicResult, StaticResult
+from ropeway_spec.results import DynamicResult, StaticResult
 from validation.runs import RunRecord
-from validation.scenario import Scenario, from_dict
+from ropeway_spec.family import families
+from ropeway_spec.scenario import Scenario
 
-#: The two formulations, in the order "value, reference" of every cross-check.
-MODELS = ("galerkin", "mbs")
+#: The two formulations, in the order "value, reference" of every cross-check
+#: (the rope's rows of the family table).
+MODELS = tuple(families("ropeway"))
 
 #: --quick: coarse discretisations, same physics (a smoke check, not a validation).
 QUICK_SETTINGS = {"galerkin.modes": 32, "mbs.elements": 50, "mbs.step": 2.0e-3, "simulation.output_step": 0.004}
 
 
-def variant(scenario: Scenario, **dotted: Any) -> Scenario:
-    """The scenario with dotted keys replaced (``variant(s, **{"cabin.mass": 800})``), validated."""
-    data = scenario.to_dict()
-    for key, value in dotted.items():
-        node = data
-        *parents, last = key.split(".")
-        for part in parents:
-            node = node[part]
-        node[last] = value
-    return from_dict(data, source=f"{scenario.name} variant")
-
-
 def quick(scenario: Scenario) -> Scenario:
     """The coarse --quick settings applied to a scenario."""
-    return variant(scenario, **QUICK_SETTINGS)
+    return scenario.with_values(**QUICK_SETTINGS)
 
 
 @dataclass
@@ -55,6 +44,10 @@ class Context:
         """A scenario of a section with the --quick settings applied when asked."""
         return quick(scenario) if self.quick else scenario
 
+    def dynamic_spec(self, model: str) -> RunSpec:
+        """The dynamic run of the validated scenario by one model (section 2's run)."""
+        return RunSpec(model, "dynamic", self.scenario)
+
     def result(self, spec: RunSpec) -> StaticResult | DynamicResult | None:
         """The result of a planned run, None when it failed."""
         record = self.records.get(spec.key())
@@ -63,7 +56,9 @@ class Context:
     def error(self, spec: RunSpec) -> str:
         """Why a planned run has no result."""
         record = self.records.get(spec.key())
-        return "not run" if record is None else (record.error or "no result")
+        if record is None:
+            return "not run"
+        return f"{type(record.error).__name__}: {record.error}" if record.error else "no result"
 
     def failed(self, section: str, name: str, spec: RunSpec) -> Check:
         """A failed check standing for a run that did not produce a result."""

@@ -14,7 +14,6 @@ from validation.checks import Check
 from validation.compare import common_dynamic
 from validation.sections import Section, Table
 from validation.sections.context import MODELS, Context
-from validation.sections.dynamic import spec as dynamic_spec
 from validation.sections.figures import save
 
 KEY = "convergence"
@@ -55,7 +54,7 @@ def build(ctx: Context) -> Section:
         "default against the finest level in the measure of section 2 (largest difference over the larger peak, "
         "checked window), the finest level standing in for the converged history. Raw contact-force peaks are "
         "shown, not checked."))
-    defaults = {m: ctx.result(dynamic_spec(ctx, m)) for m in MODELS}
+    defaults = {m: ctx.result(ctx.dynamic_spec(m)) for m in MODELS}
     rocker = ctx.scenario.support.type == "rocker"
     default_q = {m: (convergence.quantities(r, rocker) if r is not None else {}) for m, r in defaults.items()}
     for model, parameter in convergence.STUDIES:
@@ -91,7 +90,7 @@ def build(ctx: Context) -> Section:
 
 def _history_checks(ctx: Context, model: str, parameter: str, default: float, finest: float) -> list[Check]:
     """The default run's time histories against the finest level of the study."""
-    base, fine = ctx.result(dynamic_spec(ctx, model)), ctx.result(specs(ctx, model, parameter)[-1])
+    base, fine = ctx.result(ctx.dynamic_spec(model)), ctx.result(specs(ctx, model, parameter)[-1])
     span = ctx.scenario.rope.span
     if base is None or fine is None or convergence.resolution(parameter, default, span) <= convergence.resolution(
             parameter, finest, span):

@@ -7,7 +7,7 @@ import numpy as np
 from validation import filters, metrics, tolerances
 from validation.cache import RunSpec
 from validation.compare import DynamicPair, common_dynamic
-from validation.sections import Section, Table
+from validation.sections import Section, Table, convergence
 from validation.sections.context import MODELS, Context
 from validation.sections.figures import maps, overlay, save
 
@@ -16,25 +16,21 @@ KEY = "dynamic"
 MAP_ROWS = 300
 
 
-def spec(ctx: Context, model: str) -> RunSpec:
-    """The dynamic run of the scenario by one model."""
-    return RunSpec(model, "dynamic", ctx.scenario)
-
-
 def plan(ctx: Context) -> list[RunSpec]:
-    return [spec(ctx, m) for m in MODELS]
+    return [ctx.dynamic_spec(m) for m in MODELS]
 
 
 def pair(ctx: Context) -> DynamicPair | None:
     """Both dynamic runs on the common grid, None when one failed."""
-    a, b = (ctx.result(spec(ctx, m)) for m in MODELS)
+    a, b = (ctx.result(ctx.dynamic_spec(m)) for m in MODELS)
     if a is None or b is None:
         return None
     return common_dynamic(a, b, with_rocker=ctx.scenario.support.type == "rocker")
 
 
-def build(ctx: Context, force_convergence: dict[str, str] | None = None) -> Section:
-    """``force_convergence``: per force signal, a sentence on how converged its peak is."""
+def build(ctx: Context) -> Section:
+    """The section; its peak table says per force signal how converged its peak is (section 5's studies)."""
+    force_convergence = convergence.force_notes(ctx)
     s = ctx.scenario
     sec = Section(KEY, "2 Dynamic run", intro=(
         f"The cabin ({s.cabin.load}, {s.cabin.mass:g} kg) enters at {s.cabin.position:g} m at {s.cabin.speed:g} m/s; "
@@ -47,12 +43,12 @@ def build(ctx: Context, force_convergence: dict[str, str] | None = None) -> Sect
         "tolerances.py); the peak table covers the whole run."))
     p = pair(ctx)
     if p is None:
-        sec.checks += [ctx.failed(KEY, f"dynamic {m}", spec(ctx, m)) for m in MODELS
-                       if ctx.result(spec(ctx, m)) is None]
+        sec.checks += [ctx.failed(KEY, f"dynamic {m}", ctx.dynamic_spec(m)) for m in MODELS
+                       if ctx.result(ctx.dynamic_spec(m)) is None]
         return sec
     sec.checks += metrics.dynamic_checks(KEY, p, MODELS, ctx.scenario.rope.span)
     sec.figures += figures(ctx, p, "dyn")
-    sec.tables.append(peak_table(p, force_convergence or {}, s.rope.span))
+    sec.tables.append(peak_table(p, force_convergence, s.rope.span))
     return sec
 
 

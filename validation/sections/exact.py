@@ -6,9 +6,9 @@ import numpy as np
 
 from validation import exact, metrics
 from validation.cache import RunSpec
-from validation.scenario import Scenario, load_scenario
+from ropeway_spec.scenario import Scenario, load_scenario
 from validation.sections import Section, Table
-from validation.sections.context import MODELS, Context, variant
+from validation.sections.context import MODELS, Context
 from validation.sections.figures import COLORS, save
 
 KEY = "exact"
@@ -22,12 +22,12 @@ FIT_MODES, SHOWN_MODES = 12, 5
 
 def self_weight(ctx: Context) -> Scenario:
     """The bare string without a cabin."""
-    return ctx.settle(variant(load_scenario("bare-string"), **{"cabin.load": "none"}))
+    return ctx.settle(load_scenario("bare-string").with_values(**{"cabin.load": "none"}))
 
 
 def level1(ctx: Context, mass: float, position: float) -> Scenario:
     """A seed level-1 static case."""
-    return ctx.settle(variant(load_scenario("level1"), **{"cabin.mass": mass, "cabin.position": position}))
+    return ctx.settle(load_scenario("level1").with_values(**{"cabin.mass": mass, "cabin.position": position}))
 
 
 def moving(ctx: Context) -> Scenario:
@@ -37,7 +37,7 @@ def moving(ctx: Context) -> Scenario:
 
 def release(ctx: Context) -> Scenario:
     """A free vibration of the bare string after the weight has left."""
-    return ctx.settle(variant(load_scenario("bare-string"), **RELEASE))
+    return ctx.settle(load_scenario("bare-string").with_values(**RELEASE))
 
 
 def plan(ctx: Context) -> list[RunSpec]:

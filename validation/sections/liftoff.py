@@ -7,11 +7,10 @@ from matplotlib.figure import Figure
 
 from validation import metrics, tolerances
 from validation.cache import RunSpec
-from validation.results import LIFTOFF_FORCE, DynamicResult
-from validation.scenario import load_scenario
+from ropeway_spec.results import LIFTOFF_FORCE, DynamicResult
+from ropeway_spec.scenario import load_scenario
 from validation.sections import Section, Table
 from validation.sections.context import MODELS, Context
-from validation.sections.dynamic import spec as dynamic_spec
 from validation.sections.figures import COLORS, save
 
 KEY = "liftoff"
@@ -38,7 +37,7 @@ def build(ctx: Context) -> Section:
     if ctx.scenario.support.type == "none":
         sec.intro += " The scenario has no support, so there is nothing to lift off."
         return sec
-    runs = {m: ctx.result(dynamic_spec(ctx, m)) for m in MODELS}
+    runs = {m: ctx.result(ctx.dynamic_spec(m)) for m in MODELS}
     if all(runs.values()):
         _report_runs(ctx, sec, runs, "scenario", ctx.scenario.name)
     demo = {m: ctx.result(demo_spec(ctx, m)) for m in MODELS}

@@ -15,10 +15,9 @@ from validation import metrics
 from validation.cache import RunSpec
 from validation.compare import common_dynamic
 from validation.convergence import quantities
-from validation.scenario import LOAD_MODELS
+from ropeway_spec.scenario import LOAD_MODELS
 from validation.sections import Section, Table
-from validation.sections.context import MODELS, Context, variant
-from validation.sections.dynamic import spec as dynamic_spec
+from validation.sections.context import MODELS, Context
 from validation.sections.figures import save
 
 KEY = "modelling"
@@ -62,7 +61,7 @@ def check_overrides(ctx: Context, load: str) -> dict:
 
 
 def _spec(ctx: Context, model: str, overrides: dict) -> RunSpec:
-    return RunSpec(model, "dynamic", variant(ctx.scenario, **overrides))
+    return RunSpec(model, "dynamic", ctx.scenario.with_values(**overrides))
 
 
 def plan(ctx: Context) -> list[RunSpec]:
@@ -85,7 +84,7 @@ def build(ctx: Context) -> Section:
         "They are effects of modelling choices, not errors, and are not checked. The one consistency check of "
         "this section: for every cabin load model both formulations must agree like in section 2, at a "
         "resolution where that load model is converged."))
-    base = {m: ctx.result(dynamic_spec(ctx, m)) for m in MODELS}
+    base = {m: ctx.result(ctx.dynamic_spec(m)) for m in MODELS}
     if any(r is None for r in base.values()):
         return sec
     rocker = ctx.scenario.support.type == "rocker"

@@ -5,9 +5,9 @@ from __future__ import annotations
 from validation import metrics, tolerances
 from validation.cache import RunSpec
 from validation.compare import common_dynamic
-from validation.scenario import MBS_INTEGRATORS
+from mbs_ropeway.settings import INTEGRATORS as MBS_INTEGRATORS
 from validation.sections import Section, Table
-from validation.sections.context import Context, variant
+from validation.sections.context import Context
 from validation.sections.figures import overlay, save
 
 KEY = "solvers"
@@ -53,7 +53,7 @@ def comparisons(ctx: Context) -> list[tuple[str, str, dict, dict, str]]:
 
 
 def _spec(ctx: Context, model: str, overrides: dict) -> RunSpec:
-    return RunSpec(model, "dynamic", variant(ctx.scenario, **overrides))
+    return RunSpec(model, "dynamic", ctx.scenario.with_values(**overrides))
 
 
 def plan(ctx: Context) -> list[RunSpec]:

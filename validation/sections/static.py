@@ -9,7 +9,7 @@ from validation import metrics
 from validation.cache import RunSpec
 from validation.compare import common_static
 from validation.sections import Section, Table
-from validation.sections.context import MODELS, Context, variant
+from validation.sections.context import MODELS, Context
 from validation.sections.figures import COLORS, overlay, save
 
 KEY = "static"
@@ -29,7 +29,7 @@ def positions(ctx: Context) -> list[float]:
 
 def spec(ctx: Context, model: str, position: float) -> RunSpec:
     """The static run of one model with the cabin at ``position``."""
-    return RunSpec(model, "static", variant(ctx.scenario, **{"cabin.position": position}))
+    return RunSpec(model, "static", ctx.scenario.with_values(**{"cabin.position": position}))
 
 
 def plan(ctx: Context) -> list[RunSpec]:
@@ -59,7 +59,7 @@ def build(ctx: Context) -> Section:
         label = _label(ctx, p)
         sec.checks += metrics.static_checks(KEY, label, a, b, rocker_scale=scale, with_rocker=rocker)
         if rocker:
-            sec.checks += [metrics.rocker_moment_check(KEY, label, variant(ctx.scenario, **{"cabin.position": p}), r)
+            sec.checks += [metrics.rocker_moment_check(KEY, label, ctx.scenario.with_values(**{"cabin.position": p}), r)
                            for r in (a, b)]
     first = next(iter(pairs))
     pair = common_static(*pairs[first])

@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from validation import exact
-from validation.results import DynamicResult, StaticResult, map_grid, output_times, static_grid
+from ropeway_spec.results import DynamicResult, StaticResult, map_grid, output_times, static_grid
 
 
 def _supports(s):

@@ -2,7 +2,7 @@ r"""The cable-way cabin from hand-derived equations of motion (model family "ode
 
 Derivation (Newton-Euler equations projected with the global Jacobian, which
 for this holonomic, scleronomic system is Lagrange's equations). Geometry and
-signs are those of :mod:`validation.cableway_scenario`:
+signs are those of :mod:`cableway.params`:
 e_t = (cos a, sin a), e_n = (sin a, -cos a), generalised coordinates
 q = (s, u, beta).
 
@@ -64,9 +64,9 @@ from typing import NamedTuple
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from validation.cableway_scenario import Cableway
-from validation.errors import SolverError
-from validation.results import CablewayResult
+from cableway.params import Cableway
+from ropeway_spec.errors import SolverError
+from cableway.result import CablewayResult
 
 #: Integrator name -> solve_ivp method (the one table of solvers).
 METHODS = {"RK45": "RK45", "RK23": "RK23", "DOP853": "DOP853", "Radau": "Radau", "BDF": "BDF", "LSODA": "LSODA"}
@@ -174,4 +174,4 @@ def simulate(cw: Cableway) -> CablewayResult:
     wall = time.perf_counter() - start
     s_desired = cw.drum_speed * t + cw.s0
     return CablewayResult(model="ode", t=t, s=y[:, 0], u=y[:, 1], beta_deg=np.degrees(y[:, 2]),
-                          excursion=y[:, 0] - s_desired, wall_time_s=wall, solver=stats)
+                          excursion=y[:, 0] - s_desired, energy=energy(cw, y), wall_time_s=wall, solver=stats)

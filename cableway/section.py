@@ -1,11 +1,7 @@
 """The cable-way section of the validation report (``ropeway validate cableway``).
 
-Entry point for the report builder::
-
-    cableway_section(out_dir: Path, quick: bool) -> CablewaySection
-
-It runs both formulations (``ode``: galerkin.cableway, ``mbs``:
-mbs_ropeway.cableway), writes its figures and their CSV data into
+A section like every other (``plan(ctx)``, ``build(ctx) -> Section``). It runs both formulations (``ode``: cableway.ode, ``mbs``:
+cableway.mbs), writes its figures and their CSV data into
 ``out_dir/figures`` and returns the checks and a markdown text that states
 each of the seed's findings next to the figure that shows it (figure links
 are relative to ``out_dir``). With ``quick`` the two formulations are compared
@@ -19,39 +15,27 @@ same functions the tests call.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from validation.cableway_cmd import pair_differences, plot_series, plot_study, run_study, series, solve
-from validation.cableway_scenario import (DEFAULT_TOLERANCES, PARAMETER_STUDIES, SOLVER_PAIRS, Cableway,
+from cableway.command import pair_differences, plot_series, plot_study, run_study, series, solve
+from cableway.params import (DEFAULT_TOLERANCES, PARAMETER_STUDIES, SOLVER_PAIRS, Cableway,
                                           load_cableway, study)
+from validation.cache import RunSpec
 from validation.checks import Check, absolute, relative
 from validation.outputs import write_csv
-from validation.results import CablewayResult
+from validation.sections import FigureRef, Section
+from validation.sections.context import Context
+from validation.tolerances import (AGREE_DEG, AGREE_M, ENERGY_MBS, ENERGY_ODE, PERIOD_REL, SEED_TOLERANCE_DEG,
+                                   SEED_TOLERANCE_M, SOLVERS_DEG, SOLVERS_M, STATIC_DEG, STATIC_M)
+from cableway.result import CablewayResult
 
 SECTION = "cableway"
 #: Strict settings for comparing the formulations: the ode model far below the
 #: difference looked for (rtol 1e-10), the mbs step where its second-order error
 #: is about 5e-5 m at worst (alpha = 70 deg), half the tolerance below.
 STRICT = {"ode_solver": "DOP853", "rtol": 1.0e-10, "atol": 1.0e-12, "mbs_step": 5.0e-4}
-#: Agreement of the two formulations over 8 s (the issue's requirement), m and deg.
-AGREE_M, AGREE_DEG = 1.0e-4, 1.0e-2
-#: The seed's tolerance study: default against strict differ by less than these (m, deg).
-SEED_TOLERANCE_M, SEED_TOLERANCE_DEG = 2.0e-4, 3.0e-3
-#: Explicit against implicit at the seed's default tolerances: the seed plots up to
-#: about 2e-3 m and 0.04 deg and calls that acceptable for engineering; 5 mm and
-#: 0.05 deg is the line drawn here.
-SOLVERS_M, SOLVERS_DEG = 5.0e-3, 5.0e-2
-#: Static start held with the drum off: nothing may move by more than this, m and
-#: deg (both models hold it to round-off and the ode solver's atol of 1e-12).
-STATIC_M, STATIC_DEG = 1.0e-9, 1.0e-7
-#: Largest energy change relative to the energy the displacement put in: the ode
-#: model at rtol 1e-10, the mbs trapezoidal-type integrator's O(h^2) error at 5e-4 s.
-ENERGY_ODE, ENERGY_MBS = 1.0e-7, 1.0e-4
-#: "The same period": swing periods of the lightest and heaviest cabin within 2 %.
-PERIOD_REL = 0.02
 
 
 #: Figure file stems; the report uses the stem (underscores as spaces) as caption,
@@ -75,16 +59,6 @@ FIGURES = {
 def _image(key: str, caption: str) -> str:
     """A markdown image of a figure of this section (path relative to the report folder)."""
     return f"![{caption}](figures/{FIGURES[key]}.png)"
-
-
-@dataclass(frozen=True)
-class CablewaySection:
-    """The report section: checks, figure files (PNG, each with a CSV beside it), text."""
-
-    title: str
-    checks: tuple[Check, ...]
-    figures: tuple[Path, ...]
-    markdown: str
 
 
 # Measures of the seed's findings -------------------------------------------------
@@ -160,24 +134,34 @@ def _save(fig, lines, folder: Path, stem: str) -> Path:
 
 # The section ------------------------------------------------------------------------
 
-def cableway_section(out_dir: Path, quick: bool) -> CablewaySection:
-    """Run and compare both formulations; write figures; return checks and text.
+def plan(ctx: Context) -> list[RunSpec]:
+    """No cached runs: the section runs its own (cheap) cable-way cases in build."""
+    return []
 
-    ``out_dir``: the report folder (figures go to ``out_dir/figures``).
-    ``quick``: compare the formulations on the default run only (studies with
-    the ode model alone, at its default tolerances). Raises SolverError or
-    ScenarioError like the models.
+
+def build(ctx: Context) -> Section:
+    """Run and compare both formulations; write figures into ``ctx.out_dir/figures``.
+
+    With ``ctx.quick`` the formulations are compared on the default run only
+    (studies with the ode model alone, at its default tolerances). Raises
+    SolverError or ScenarioError like the models.
     """
-    folder = Path(out_dir) / "figures"
+    folder = ctx.fig_dir
     base = load_cableway()
     strict = base.replace(**STRICT)
     parts = [_default_part(strict, folder), _static_part(base), _energy_part(base),
-             _studies_part(base if quick else strict, folder, compare=not quick), _tolerance_part(base, folder),
-             _solvers_part(base, folder, with_mbs=not quick)]
-    checks = tuple(c for part in parts for c in part[0])
-    figures = tuple(f for part in parts for f in part[1])
+             _studies_part(base if ctx.quick else strict, folder, compare=not ctx.quick),
+             _tolerance_part(base, folder), _solvers_part(base, folder, with_mbs=not ctx.quick)]
     text = "\n\n".join(part[2] for part in parts if part[2])
-    return CablewaySection("The cable-way cabin (trolley, sprung bearing, swinging cabin)", checks, figures, text)
+    figures = [_figure_ref(ctx.out_dir, path) for part in parts for path in part[1]]
+    return Section(SECTION, "8 The cable-way cabin (trolley, sprung bearing, swinging cabin)", intro=text,
+                   checks=[c for part in parts for c in part[0]],
+                   figures=[f for f in figures if f.png.as_posix() not in text])  # the text shows the others
+
+
+def _figure_ref(out_dir: Path, png: Path) -> FigureRef:
+    rel = png.resolve().relative_to(out_dir.resolve())
+    return FigureRef(rel, rel.with_suffix(".csv"), png.stem.replace("_", " "))
 
 
 def _default_part(strict: Cableway, folder: Path) -> tuple[list[Check], list[Path], str]:
@@ -223,20 +207,16 @@ ENERGY_CASE = {"w0": 0.0, "d": 0.0, "Dbeta": 0.0, "s_offset": 0.05, "u_offset": 
 
 
 def energy_history(cw: Cableway, model: str) -> np.ndarray:
-    """Total energy on the output grid, J, computed by each model's own energy function.
+    """Total energy on the output grid, J, as each formulation reports it.
 
     Both count gravity from y = 0 and the springs from their rest lengths, with
     the drum at rest, so the two are comparable in absolute terms.
     """
-    if model == "ode":
-        from galerkin import cableway as ode
-        return ode.energy(cw, ode.integrate(cw)[1])
-    from mbs_ropeway import cableway as mbs
-    return mbs.energy(cw, mbs.run(cw))
+    return solve(cw, model).energy
 
 
 def _energy_part(base: Cableway) -> tuple[list[Check], list[Path], str]:
-    from galerkin import cableway as ode
+    from cableway import ode
 
     cw = base.replace(**ENERGY_CASE, **STRICT)
     put_in = float(ode.energy(cw, ode.initial_state(cw))[0] - ode.energy(cw, ode.equilibrium(cw))[0])

@@ -11,7 +11,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from validation.errors import ScenarioError, SolverError
+from ropeway_spec.errors import ScenarioError, SolverError
 
 
 def _common(parser: argparse.ArgumentParser) -> None:
@@ -63,23 +63,23 @@ def main(argv: list[str] | None = None) -> int:
 
 def _dispatch(args: argparse.Namespace, command_line: str) -> int:
     if args.command == "scenarios":
-        from validation.scenario import builtin_names
+        from ropeway_spec.scenario import builtin_names
 
         print("\n".join(builtin_names()))
         return 0
     if args.command in ("galerkin", "mbs"):
-        from validation.run_model import run_model
+        from ropeway_xcheck.run_cmd import run_model
 
         return run_model(args, command_line)
     if args.command == "validate":
-        from validation.validate_cmd import run_validate
+        from ropeway_xcheck.validate_cmd import run_validate
 
         return run_validate(args, command_line)
     if args.command == "cableway":
-        from validation.cableway_cmd import run_cableway
+        from cableway.command import run_cableway
 
         return run_cableway(args, command_line)
-    from validation.bench import run_bench
+    from ropeway_xcheck.bench import run_bench
 
     return run_bench(args)
 

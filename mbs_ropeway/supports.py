@@ -18,7 +18,7 @@ from exudyn import itemInterface as ei
 
 from mbs_ropeway import geometry, shape
 from mbs_ropeway.rope import RopeItems, coordinate_marker
-from validation.scenario import Scenario
+from ropeway_spec.scenario import Scenario
 
 #: Segments of the cable that carry one point contact at a mesh node.
 CONTACT_SHARE = 2.0

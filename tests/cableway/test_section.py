@@ -7,12 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from validation import cableway_validate as cv
-from validation.cableway_cmd import run_study, solve
-from validation.cableway_scenario import STUDY_NAMES, from_dict, load_cableway, study
-from validation.cli import main
-from validation.errors import ScenarioError
-from validation.results import CablewayResult
+from cableway import section as cv
+from ropeway_spec.scenario import load_scenario
+from validation.sections.context import Context
+from cableway.command import run_study, solve
+from cableway.params import STUDY_NAMES, from_dict, load_cableway, study
+from ropeway_xcheck.cli import main
+from ropeway_spec.errors import ScenarioError
+from cableway.result import CablewayResult
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +37,7 @@ def test_the_two_formulations_agree_over_8_s_at_strict_tolerances(strict, alpha)
 
 def test_agreement_checks_fail_on_a_known_difference(strict):
     ode = solve(strict.replace(duration=1.0), "ode")
-    shifted = CablewayResult("mbs", ode.t, ode.s + 2e-4, ode.u, ode.beta_deg + 0.005, ode.excursion + 2e-4, 0.0)
+    shifted = CablewayResult("mbs", ode.t, ode.s + 2e-4, ode.u, ode.beta_deg + 0.005, ode.excursion + 2e-4, ode.energy, 0.0)
     s, u, beta = cv.agreement("shifted", shifted, ode, 1e-4, 1e-2, "test")
     assert (s.passed, u.passed, beta.passed) == (False, True, True)
     assert s.difference == pytest.approx(2e-4) and beta.difference == pytest.approx(0.005)
@@ -149,20 +151,27 @@ def test_cli_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, argv):
     assert capsys.readouterr().err.count("\n") == 1
 
 
+def _section(out, quick):
+    return cv.build(Context(load_scenario("reference"), quick, out))
+
+
 def test_the_report_section_in_quick_mode(tmp_path):
-    section = cv.cableway_section(tmp_path, quick=True)
+    section = _section(tmp_path, quick=True)
     assert section.checks and all(c.passed for c in section.checks), [c.name for c in section.checks if not c.passed]
     assert {c.section for c in section.checks} == {"cableway"}
+    pngs = sorted((tmp_path / "figures").glob("*.png"))
+    assert pngs and all(png.with_suffix(".csv").exists() for png in pngs)
     for figure in section.figures:
-        assert figure.exists() and figure.with_suffix(".csv").exists()
-        assert figure.parent == tmp_path / "figures"
+        assert (tmp_path / figure.png).exists() and (tmp_path / figure.csv).exists()
+        assert figure.png.parent.as_posix() == "figures"
+        assert figure.png.as_posix() not in section.intro  # a figure the text shows in place is not repeated
     for key in ("m3", "cf", "Dbeta20", "Dbeta70", "alpha"):
-        assert f"figures/{cv.FIGURES[key]}.png" in section.markdown
+        assert f"figures/{cv.FIGURES[key]}.png" in section.intro
 
 
 @pytest.mark.slow
 def test_the_report_section_in_full(tmp_path):
-    section = cv.cableway_section(tmp_path, quick=False)
+    section = _section(tmp_path, quick=False)
     failed = [(c.name, c.difference, c.tolerance) for c in section.checks if not c.passed]
     assert not failed
     assert sum("mbs vs ode" in c.name for c in section.checks) == 3 * (1 + 21)

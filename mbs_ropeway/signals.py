@@ -1,4 +1,5 @@
-"""Signals of a dynamic run on the output grids, from Exudyn's sensors."""
+"""Physical quantities read off an Exudyn system: now (after a static solve)
+and as signals of a dynamic run on the output grids (from the sensors)."""
 
 from __future__ import annotations
 
@@ -7,16 +8,75 @@ import math
 import exudyn as exu
 import numpy as np
 
-from mbs_ropeway import readout, shape
-from mbs_ropeway.model import System
-from mbs_ropeway.rope import element_ends
-from validation.errors import SolverError
-from validation.results import map_grid
+from mbs_ropeway import geometry, rope as rope_module, shape
+from mbs_ropeway.system import System
+from ropeway_spec.errors import SolverError
+from ropeway_spec.results import map_grid
+
+
+OVT = exu.OutputVariableType
+#: Exudyn 1.13.6's static solver returns constraint forces (Lagrange
+#: multipliers) with the opposite sign of its dynamic solver; values read
+#: after a static solve are multiplied by this to the dynamic convention
+#: (tests/mbs_ropeway/test_static.py holds static against t = 0 of a run).
+STATIC_SIGN = -1.0
+
+
+def element_ends(system: System) -> tuple[np.ndarray, np.ndarray]:
+    """Absolute [x, y, x', y'] of every element's two nodes now (rope.element_ends)."""
+    q = np.array([system.mbs.GetNodeOutput(n, OVT.Coordinates) for n in system.rope.nodes])
+    return rope_module.element_ends(q, system.rope)
+
+
+def sheave_forces(system: System) -> np.ndarray:
+    """Force of each sheave on the rope now, N (up, >= 0): the sum of -f_n
+    over every segment of every contact of that sheave."""
+    return np.array([
+        sum(-float(np.sum(np.asarray(system.mbs.GetObjectOutput(c, OVT.ForceLocal))[1::2])) for c, _, _ in contacts)
+        for contacts in system.supports.contacts
+    ])
+
+
+def support_state(system: System) -> tuple[float, np.ndarray]:
+    """Rocker angle (rad, 0 without a rocker) and the sheave centres now, m."""
+    support, items = system.scenario.support, system.supports
+    q = [np.asarray(system.mbs.GetNodeOutput(n, OVT.Coordinates)) for n in items.body_nodes]
+    if support.type == "rocker":
+        return float(q[0][2]), geometry.sheave_centres(support, angle=float(q[0][2]))
+    if support.type == "sprung":
+        return 0.0, geometry.sheave_centres(support, lift=np.array([c[1] for c in q]))
+    return 0.0, geometry.sheave_centres(support)
+
+
+def anchor_forces(system: System) -> dict[str, float]:
+    """Horizontal tension and anchor tensions after a static solve, N."""
+    rope = system.scenario.rope
+    force = {k: STATIC_SIGN * float(system.mbs.GetObjectOutput(o, OVT.Force))
+             for k, o in system.rope.anchor_constraints.items()}
+    return anchor_summary(force, rope.tension)
+
+
+def anchor_summary(force: dict, tension: float) -> dict:
+    """Tensions from the anchor constraint forces (dynamic-solver sign);
+    works on scalars and arrays."""
+    right_x = -force["right_x"] if "right_x" in force else tension
+    return {
+        "horizontal_tension_left_N": force["left_x"],
+        "horizontal_tension_right_N": right_x,
+        "anchor_tension_left_N": np.hypot(force["left_x"], force["left_y"]),
+        "anchor_tension_right_N": np.hypot(right_x, force["right_y"]),
+    }
+
+
+def cabin_force(joint_force: np.ndarray) -> np.ndarray:
+    """Cabin's force on the rope, N, down positive, from the sliding joint's
+    force vector (dynamic-solver sign)."""
+    return np.asarray(joint_force)[..., 1]
 
 
 def rope_slope_at(system: System, x: float) -> float:
     """Slope dw/dx of the rope now at ``x`` (numerical, over 1 mm)."""
-    ends = readout.element_ends(system)
+    ends = element_ends(system)
     w = shape.deflection(ends, system.rope.lengths, system.rope.x_ref, np.array([x, x + 1e-3]))
     return float((w[1] - w[0]) / 1e-3)
 
@@ -79,7 +139,7 @@ def dynamic_signals(system: System, records: list[dict], times: np.ndarray, leav
     picked, gone = _on_grid(records, times, leave)
     data = _join(picked)
     q = np.stack(data["rope_nodes"], axis=1)  # (time, nodes, 4)
-    ends = element_ends(q, system.rope)
+    ends = rope_module.element_ends(q, system.rope)
     rope = system.rope
     probes = np.asarray(scenario.output.probes, dtype=float)
     x_map = map_grid(scenario)
@@ -93,7 +153,7 @@ def dynamic_signals(system: System, records: list[dict], times: np.ndarray, leav
         "rocker_angle": data["support_nodes"][0][:, 2] if scenario.support.type == "rocker" else np.zeros(len(times)),
     }
     signals.update(_cabin_signals(system, data, gone))
-    anchors = readout.anchor_summary(data["anchors"] | {}, scenario.rope.tension)
+    anchors = anchor_summary(data["anchors"] | {}, scenario.rope.tension)
     signals["extra"] = {k: np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), times.shape).copy()
                         for k, v in anchors.items()}
     signals["extra"]["cabin_rope_force_N"] = signals["cabin_force"]
@@ -122,7 +182,7 @@ def _cabin_signals(system: System, data: dict, gone: np.ndarray) -> dict:
     carriage = data["carriage"]
     cabin_x = np.where(gone, span, x0 + carriage[:, 0])
     rope_w = np.where(gone, 0.0, y0 + carriage[:, 1])
-    force = np.where(gone, 0.0, readout.cabin_force(data["joint"]))
+    force = np.where(gone, 0.0, cabin_force(data["joint"]))
     if "cabin" in data:
         hanging = -cabin.mass * scenario.simulation.gravity / cabin.suspension_stiffness
         cabin_y = np.where(gone, hanging, y0 + data["cabin"][:, 1])

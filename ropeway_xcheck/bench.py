@@ -11,9 +11,9 @@ from __future__ import annotations
 import argparse
 import statistics
 
-from validation.console import captured_stdout
-from validation.models import model
-from validation.scenario import load_scenario
+from ropeway_spec.console import captured_stdout
+from ropeway_spec.family import family
+from ropeway_spec.scenario import load_scenario
 
 #: (model, setting label, scenario overrides) per benchmark row.
 BENCH_ROWS: list[tuple[str, str, list[str]]] = [
@@ -28,10 +28,10 @@ BENCH_ROWS: list[tuple[str, str, list[str]]] = [
 ]
 
 
-def _time_row(family: str, overrides: list[str], repeat: int) -> tuple[float, float, float]:
+def _time_row(model: str, overrides: list[str], repeat: int) -> tuple[float, float, float]:
     """Median total, median static wall time and simulated duration of one row."""
     scenario = load_scenario("reference", overrides)
-    module = model(family)
+    module = family(model).load()
     totals, statics = [], []
     for _ in range(repeat + 1):  # the first run warms caches and imports
         with captured_stdout():
@@ -44,9 +44,9 @@ def _time_row(family: str, overrides: list[str], repeat: int) -> tuple[float, fl
 def run_bench(args: argparse.Namespace) -> int:
     """Print one line per benchmark row."""
     print(f"{'model':9} {'setting':44} {'static [s]':>10} {'total [s]':>10} {'x real time':>12}")
-    for family, label, overrides in BENCH_ROWS:
-        if args.only and family != args.only:
+    for model, label, overrides in BENCH_ROWS:
+        if args.only and model != args.only:
             continue
-        total, static, duration = _time_row(family, overrides, max(1, args.repeat))
-        print(f"{family:9} {label:44} {static:10.3f} {total:10.3f} {duration / total:12.1f}", flush=True)
+        total, static, duration = _time_row(model, overrides, max(1, args.repeat))
+        print(f"{model:9} {label:44} {static:10.3f} {total:10.3f} {duration / total:12.1f}", flush=True)
     return 0

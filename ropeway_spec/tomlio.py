@@ -18,7 +18,7 @@ import typing
 from pathlib import Path
 from typing import Any
 
-from validation.errors import ScenarioError
+from ropeway_spec.errors import ScenarioError
 
 
 def read_toml(path: Path) -> dict[str, Any]:
@@ -55,14 +55,22 @@ def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any
     merged = _deep_copy(data)
     for text in overrides:
         path, value = parse_override(text)
-        node = merged
-        for part in path[:-1]:
-            child = node.setdefault(part, {})
-            if not isinstance(child, dict):
-                raise ScenarioError(f"--set {text!r}: {part} is not a table")
-            node = child
-        node[path[-1]] = value
+        try:
+            set_dotted(merged, path, value)
+        except ValueError as exc:
+            raise ScenarioError(f"--set {text!r}: {exc}") from None
     return merged
+
+
+def set_dotted(data: dict[str, Any], path: list[str], value: Any) -> None:
+    """Set ``data[path[0]][path[1]]... = value`` in place, making missing tables."""
+    node = data
+    for part in path[:-1]:
+        child = node.setdefault(part, {})
+        if not isinstance(child, dict):
+            raise ValueError(f"{part} is not a table")
+        node = child
+    node[path[-1]] = value
 
 
 def _deep_copy(data: dict[str, Any]) -> dict[str, Any]:
@@ -168,3 +176,18 @@ def data_hash(data: dict[str, Any]) -> str:
     """SHA-256 (first 16 hex digits) of plain data in canonical JSON."""
     text = json.dumps(data, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def positive(key: str, value: float | None) -> list[str]:
+    """A problem unless ``value`` > 0."""
+    return [] if value is not None and value > 0 else [f"{key}: must be > 0, got {value}"]
+
+
+def non_negative(key: str, value: float) -> list[str]:
+    """A problem unless ``value`` >= 0."""
+    return [] if value >= 0 else [f"{key}: must be >= 0, got {value}"]
+
+
+def one_of(key: str, value: str, options: tuple[str, ...]) -> list[str]:
+    """A problem unless ``value`` is one of ``options``."""
+    return [] if value in options else [f"{key}: must be one of {', '.join(options)}; got {value!r}"]

@@ -1,12 +1,12 @@
-"""The cable-way cabin built in Exudyn (mbs_ropeway.cableway)."""
+"""The cable-way cabin built in Exudyn (cableway.mbs)."""
 
 import math
 
 import numpy as np
 import pytest
 
-from mbs_ropeway import cableway as mbs
-from validation.cableway_scenario import MBS_SOLVERS, load_cableway
+from cableway import mbs
+from cableway.params import MBS_SOLVERS, load_cableway
 
 #: Displaced, undriven, undamped: the energy case.
 FREE = {"w0": 0.0, "d": 0.0, "Dbeta": 0.0, "s_offset": 0.05, "u_offset": 0.02, "beta_offset": 20.0}

@@ -37,9 +37,9 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
 
-from validation.cableway_scenario import Cableway
-from validation.errors import SolverError
-from validation.results import CablewayResult
+from cableway.params import Cableway
+from ropeway_spec.errors import SolverError
+from cableway.result import CablewayResult
 
 #: Integrator name -> Exudyn dynamic solver type (the one table of solvers).
 INTEGRATORS = {
@@ -305,4 +305,4 @@ def simulate(cw: Cableway) -> CablewayResult:
     solver = {"solver": cw.mbs_solver, "step": motion.step, "spectral_radius": cw.mbs_spectral_radius,
               "newton_relative_tolerance": NEWTON_RTOL}
     return CablewayResult(model="mbs", t=motion.t, s=s, u=u, beta_deg=-np.degrees(motion.cabin_rotation),
-                          excursion=excursion, wall_time_s=wall, solver=solver)
+                          excursion=excursion, energy=energy(cw, motion), wall_time_s=wall, solver=solver)

@@ -21,16 +21,13 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from validation.errors import ScenarioError
-from validation.tomlio import apply_overrides, build, data_hash, fail_if, read_toml
+from ropeway_spec.errors import ScenarioError
+from ropeway_spec.family import FamilyEntry, families
+from ropeway_spec.tomlio import apply_overrides, set_dotted, build, data_hash, fail_if, non_negative, one_of, positive, read_toml
 
 SUPPORT_TYPES = ("none", "fixed", "sprung", "rocker")
 LOAD_MODELS = ("none", "force", "mass", "oscillator")
 ANCHORS = ("fixed", "counterweight")
-#: Galerkin integrators by name: scipy's solve_ivp methods plus the model's own.
-GALERKIN_SOLVERS = ("RK45", "DOP853", "Radau", "BDF", "LSODA", "modal")
-#: Exudyn integrators by name (see mbs_ropeway.solvers).
-MBS_INTEGRATORS = ("generalized_alpha", "newmark")
 
 
 @dataclass(frozen=True)
@@ -139,83 +136,30 @@ class Output:
 
 
 @dataclass(frozen=True)
-class GalerkinSettings:
-    """Settings of the Galerkin (sine-mode) formulation."""
-
-    modes: int = 64
-    """Number of sine modes N."""
-    solver: str = "modal"
-    """Integrator name, one of GALERKIN_SOLVERS: "modal" (galerkin.modal, exact
-    modal propagation with an order-8 Hermite hold of the point forces, fixed
-    step) or a scipy solve_ivp method (adaptive, rtol/atol)."""
-    rtol: float = 1.0e-6
-    """Relative tolerance of the solve_ivp methods."""
-    atol: float = 1.0e-9
-    """Absolute tolerance of the solve_ivp methods, m (modal amplitudes)."""
-    step: float = 4.0e-3
-    """"modal" only: largest time step, s. The step used is the largest whole
-    multiple or fraction of simulation.output_step not above this nor 1.3 over
-    the frequency of the stiffest point spring (galerkin.modal.step_length)."""
-    residual_flexibility: bool = True
-    """Add the static compliance of the modes beyond N to the point forces
-    (galerkin.residual): w(x) = phi(x)^T T + sum_j R(x, p_j) F_j in the force
-    laws, the static solve and every output. false gives the plain truncated
-    series, whose point compliance is too small by about L / (pi^2 S N)."""
-
-
-@dataclass(frozen=True)
-class MbsSettings:
-    """Settings of the Exudyn multibody formulation (defaults converged for
-    the reference scenario, see the README)."""
-
-    elements: int = 200
-    """Number of ANCF cable elements over the span (nodes are moved onto the
-    sheave contact points). 200 on the reference scenario: within 1.5 % of 400
-    elements in rocker angle and filtered sheave forces (100: up to 5 %)."""
-    step: float = 1.0e-3
-    """Time step, s; must divide simulation.output_step."""
-    integrator: str = "generalized_alpha"
-    """Integrator name, one of MBS_INTEGRATORS."""
-    spectral_radius: float = 0.5
-    """Spectral radius at infinity of generalized-alpha (numerical damping, 1 = none)."""
-    newton_rtol: float = 1.0e-4
-    """Relative Newton tolerance of the dynamic steps (against the start residual)."""
-    static_rtol: float = 1.0e-8
-    """Relative Newton tolerance of the static solve."""
-    static_load_steps: int = 1
-    """Load steps of the static solve."""
-    contact_segments: int = 1
-    """Straight contact segments per cable element (Exudyn allows at most 12).
-    One suffices with sheave_hinges: the rope touches a sheave only at its
-    hinge node; segments shorter than the contact overlap (~8 cm) would stiffen
-    the contact. Without hinges use about 8."""
-    contact_range: float = 1.5
-    """Cable elements whose midpoint is within this distance of a sheave get a contact, m."""
-    reduced_integration: bool = True
-    """Reduced-order integration of the cable's axial strain (faster, locking-free)."""
-    carriage_mass: float = 1.0e-3
-    """Mass of the numerical carriage that slides on the rope, kg (tiny: no physics)."""
-    pretension_rtol: float = 1.0e-5
-    """Fixed right anchor: relative tolerance of the horizontal static tension."""
-    sheave_hinges: bool = True
-    """Rope node at each sheave contact point split in two with free slopes, so
-    the rope can kink there as a string does (bending length sqrt(EI/S) is
-    about 2 cm, far below an element)."""
-
-
-@dataclass(frozen=True)
 class Scenario:
-    """One ropeway scenario, as resolved with defaults."""
+    """One ropeway scenario, as resolved with defaults.
+
+    The tables of the physics are fields; each model family's own settings
+    table (``[galerkin]``, ``[mbs]``, see :mod:`ropeway_spec.family`) is held in
+    ``models`` and read as an attribute: ``scenario.galerkin.modes``.
+    """
 
     rope: Rope = field(default_factory=Rope)
     support: Support = field(default_factory=Support)
     cabin: Cabin = field(default_factory=Cabin)
     simulation: Simulation = field(default_factory=Simulation)
     output: Output = field(default_factory=Output)
-    galerkin: GalerkinSettings = field(default_factory=GalerkinSettings)
-    mbs: MbsSettings = field(default_factory=MbsSettings)
+    models: tuple[tuple[str, Any], ...] = field(default_factory=lambda: default_models())
+    """(table name, settings) of every installed family, in family order."""
     name: str = "custom"
     """Name of the scenario (the built-in's name or the file stem)."""
+
+    def __getattr__(self, table: str) -> Any:
+        # only called when normal lookup fails: a family's settings table
+        for key, settings in self.__dict__.get("models", ()):
+            if key == table:
+                return settings
+        raise AttributeError(f"scenario has no table {table!r}")
 
     @property
     def wave_speed(self) -> float:
@@ -223,21 +167,39 @@ class Scenario:
         return math.sqrt(self.rope.tension / self.rope.mass_per_length)
 
     def to_dict(self) -> dict[str, Any]:
-        """The resolved scenario as plain data (tuples as lists)."""
-        return json.loads(json.dumps(dataclasses.asdict(self)))
+        """The resolved scenario as plain data (tuples as lists), one key per table."""
+        data = {f.name: dataclasses.asdict(getattr(self, f.name)) for f in dataclasses.fields(self)
+                if f.name not in ("models", "name")}
+        data |= {key: dataclasses.asdict(settings) for key, settings in self.models}
+        data["name"] = self.name
+        return json.loads(json.dumps(data))
 
     def hash(self) -> str:
         """SHA-256 (first 16 hex digits) of the resolved scenario."""
         return data_hash(self.to_dict())
 
     def replace(self, **tables: Any) -> "Scenario":
-        """A copy with whole tables replaced (``scenario.replace(cabin=...)``)."""
-        return dataclasses.replace(self, **tables)
+        """A copy with whole tables replaced (``scenario.replace(cabin=...)``, ``galerkin=...``)."""
+        own = {k: v for k, v in tables.items() if k not in dict(self.models)}
+        models = tuple((key, tables.get(key, settings)) for key, settings in self.models)
+        return dataclasses.replace(self, models=models, **own)
+
+    def with_values(self, **dotted: Any) -> "Scenario":
+        """The scenario with dotted keys set (``with_values(**{"cabin.mass": 800})``), validated."""
+        data = self.to_dict()
+        for key, value in dotted.items():
+            set_dotted(data, key.split("."), value)
+        return from_dict(data, source=f"{self.name} variant")
+
+
+def default_models() -> tuple[tuple[str, Any], ...]:
+    """Every installed family's settings table at its defaults, in family order."""
+    return tuple((e.table_name, e.settings()) for e in families().values() if e.settings is not None)
 
 
 def builtin_names() -> list[str]:
     """Names of the built-in scenarios shipped as package data."""
-    folder = resources.files("validation") / "scenarios"
+    folder = resources.files("ropeway_spec") / "scenarios"
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
@@ -257,7 +219,7 @@ def load_scenario(source: str | Path | None = None, overrides: list[str] | None 
 def _locate(source: str | Path) -> tuple[Path, str]:
     text = str(source)
     if text in builtin_names():
-        path = resources.files("validation") / "scenarios" / f"{text}.toml"
+        path = resources.files("ropeway_spec") / "scenarios" / f"{text}.toml"
         return Path(str(path)), text
     path = Path(text)
     if path.suffix != ".toml" and not path.exists():
@@ -270,23 +232,37 @@ def _locate(source: str | Path) -> tuple[Path, str]:
 def from_dict(data: dict[str, Any], source: str = "scenario") -> Scenario:
     """Build and validate a Scenario from plain data."""
     problems: list[str] = []
-    scenario = build(Scenario, data, "", problems)
-    problems.extend(check(scenario))  # bad-typed values were left at defaults
+    tables = families()
+    own = {entry.table_name: entry for entry in tables.values() if entry.settings is not None}
+    physics = {k: v for k, v in data.items() if k not in own and k != "models"}
+    if "models" in data:
+        problems.append("models: unknown key")
+    scenario = build(Scenario, physics, "", problems)
+    models = tuple((key, _settings(entry, data.get(key, {}), problems)) for key, entry in own.items())
+    scenario = dataclasses.replace(scenario, models=models)
+    problems.extend(check(scenario, own))  # bad-typed values were left at defaults
     fail_if(problems, source)
     return scenario
 
 
-def check(s: Scenario) -> list[str]:
+def _settings(entry: FamilyEntry, table: Any, problems: list[str]) -> Any:
+    return build(entry.settings, table, entry.table_name, problems)  # type: ignore[arg-type]
+
+
+def check(s: Scenario, own: dict[str, FamilyEntry] | None = None) -> list[str]:
     """Every range and consistency problem of a well-typed scenario."""
-    return [
+    own = own if own is not None else {e.table_name: e for e in families().values() if e.settings is not None}
+    problems = [
         *_check_rope(s.rope),
         *_check_support(s.support, s.rope.span),
         *_check_cabin(s.cabin, s.rope.span, _safe_wave_speed(s.rope)),
         *_check_simulation(s.simulation),
         *_check_output(s.output, s.rope.span),
-        *_check_galerkin(s.galerkin),
-        *_check_mbs(s.mbs, s.simulation),
     ]
+    for key, entry in own.items():
+        if entry.check is not None:
+            problems += entry.check(getattr(s, key), s)
+    return problems
 
 
 def _safe_wave_speed(r: Rope) -> float:
@@ -294,27 +270,15 @@ def _safe_wave_speed(r: Rope) -> float:
     return math.sqrt(r.tension / r.mass_per_length) if ok else math.inf
 
 
-def _positive(key: str, value: float | None) -> list[str]:
-    return [] if value is not None and value > 0 else [f"{key}: must be > 0, got {value}"]
-
-
-def _non_negative(key: str, value: float) -> list[str]:
-    return [] if value >= 0 else [f"{key}: must be >= 0, got {value}"]
-
-
-def _one_of(key: str, value: str, options: tuple[str, ...]) -> list[str]:
-    return [] if value in options else [f"{key}: must be one of {', '.join(options)}; got {value!r}"]
-
-
 def _check_rope(r: Rope) -> list[str]:
     return [
-        *_positive("rope.span", r.span),
-        *_positive("rope.tension", r.tension),
-        *_positive("rope.mass_per_length", r.mass_per_length),
-        *_non_negative("rope.damping", r.damping),
-        *_positive("rope.axial_stiffness", r.axial_stiffness),
-        *_non_negative("rope.bending_stiffness", r.bending_stiffness),
-        *_one_of("rope.right_anchor", r.right_anchor, ANCHORS),
+        *positive("rope.span", r.span),
+        *positive("rope.tension", r.tension),
+        *positive("rope.mass_per_length", r.mass_per_length),
+        *non_negative("rope.damping", r.damping),
+        *positive("rope.axial_stiffness", r.axial_stiffness),
+        *non_negative("rope.bending_stiffness", r.bending_stiffness),
+        *one_of("rope.right_anchor", r.right_anchor, ANCHORS),
     ]
 
 
@@ -326,18 +290,18 @@ _TYPE_KEYS = {
 
 
 def _check_support(p: Support, span: float) -> list[str]:
-    problems = _one_of("support.type", p.type, SUPPORT_TYPES)
+    problems = one_of("support.type", p.type, SUPPORT_TYPES)
     if problems or p.type == "none":
         return problems
-    problems += _positive("support.contact_stiffness", p.contact_stiffness)
-    problems += _non_negative("support.contact_damping", p.contact_damping)
-    problems += _positive("support.sheave_radius", p.sheave_radius)
+    problems += positive("support.contact_stiffness", p.contact_stiffness)
+    problems += non_negative("support.contact_damping", p.contact_damping)
+    problems += positive("support.sheave_radius", p.sheave_radius)
     problems += _foreign_keys(p)
     if p.type in ("fixed", "sprung"):
         problems += _check_sheave_list(p, span)
     if p.type == "sprung":
-        problems += _positive("support.spring_stiffness", p.spring_stiffness)
-        problems += _positive("support.sheave_mass", p.sheave_mass)
+        problems += positive("support.spring_stiffness", p.spring_stiffness)
+        problems += positive("support.sheave_mass", p.sheave_mass)
     if p.type == "rocker":
         problems += _check_rocker(p, span)
     return problems
@@ -378,39 +342,39 @@ def _check_rocker(p: Support, span: float) -> list[str]:
     if p.half_spacing is None or p.axle_height is None:
         missing = [k for k in ("half_spacing", "axle_height") if getattr(p, k) is None]
         return [f"support.{k}: required for a rocker" for k in missing]
-    problems += _positive("support.half_spacing", p.half_spacing)
+    problems += positive("support.half_spacing", p.half_spacing)
     for side, x in (("left", p.pivot[0] - p.half_spacing), ("right", p.pivot[0] + p.half_spacing)):
         if not 0 < x < span:
             problems.append(f"support.pivot: the {side} sheave at x = {x} m is outside the span (0, {span})")
-    problems += _non_negative("support.body_mass", p.body_mass)
-    problems += _non_negative("support.body_inertia", p.body_inertia)
-    problems += _non_negative("support.sheave_mass", p.sheave_mass)
+    problems += non_negative("support.body_mass", p.body_mass)
+    problems += non_negative("support.body_inertia", p.body_inertia)
+    problems += non_negative("support.sheave_mass", p.sheave_mass)
     if not problems and p.pivot_inertia <= 0:
         problems.append("support.body_inertia: the rocker has no inertia about its pivot")
     return problems
 
 
 def _check_cabin(c: Cabin, span: float, wave_speed: float) -> list[str]:
-    problems = _one_of("cabin.load", c.load, LOAD_MODELS)
+    problems = one_of("cabin.load", c.load, LOAD_MODELS)
     if problems or c.load == "none":
         return problems
-    problems += _positive("cabin.mass", c.mass)
+    problems += positive("cabin.mass", c.mass)
     if not 0 <= c.position <= span:
         problems.append(f"cabin.position: {c.position} m is outside the span [0, {span}]")
-    problems += _non_negative("cabin.speed", c.speed)
+    problems += non_negative("cabin.speed", c.speed)
     if c.speed >= wave_speed:
         problems.append(
             f"cabin.speed: {c.speed} m/s is at or above the rope's wave speed sqrt(S/mu) = {wave_speed:.4g} m/s"
         )
     if c.load == "oscillator":
-        problems += _positive("cabin.suspension_stiffness", c.suspension_stiffness)
+        problems += positive("cabin.suspension_stiffness", c.suspension_stiffness)
     return problems
 
 
 def _check_simulation(s: Simulation) -> list[str]:
-    problems = _positive("simulation.duration", s.duration)
-    problems += _positive("simulation.output_step", s.output_step)
-    problems += _positive("simulation.gravity", s.gravity)
+    problems = positive("simulation.duration", s.duration)
+    problems += positive("simulation.output_step", s.output_step)
+    problems += positive("simulation.gravity", s.gravity)
     if not problems and s.output_step > s.duration:
         problems.append(f"simulation.output_step: {s.output_step} s is longer than the duration")
     return problems
@@ -426,35 +390,4 @@ def _check_output(o: Output, span: float) -> list[str]:
         problems.append(f"output.map_points: must be >= 2, got {o.map_points}")
     if o.static_points < 2:
         problems.append(f"output.static_points: must be >= 2, got {o.static_points}")
-    return problems
-
-
-def _check_galerkin(g: GalerkinSettings) -> list[str]:
-    problems = [] if g.modes >= 1 else [f"galerkin.modes: must be >= 1, got {g.modes}"]
-    problems += _one_of("galerkin.solver", g.solver, GALERKIN_SOLVERS)
-    problems += _positive("galerkin.rtol", g.rtol)
-    problems += _positive("galerkin.atol", g.atol)
-    problems += _positive("galerkin.step", g.step)
-    return problems
-
-
-def _check_mbs(m: MbsSettings, sim: Simulation) -> list[str]:
-    problems = [] if m.elements >= 2 else [f"mbs.elements: must be >= 2, got {m.elements}"]
-    problems += _positive("mbs.step", m.step)
-    if m.step > 0 and sim.output_step > 0:
-        ratio = sim.output_step / m.step
-        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
-            problems.append(f"mbs.step: {m.step} s must divide simulation.output_step = {sim.output_step} s")
-    problems += _one_of("mbs.integrator", m.integrator, MBS_INTEGRATORS)
-    if not 0 <= m.spectral_radius <= 1:
-        problems.append(f"mbs.spectral_radius: must be in [0, 1], got {m.spectral_radius}")
-    problems += _positive("mbs.newton_rtol", m.newton_rtol)
-    problems += _positive("mbs.static_rtol", m.static_rtol)
-    if m.static_load_steps < 1:
-        problems.append(f"mbs.static_load_steps: must be >= 1, got {m.static_load_steps}")
-    if not 1 <= m.contact_segments <= 12:
-        problems.append(f"mbs.contact_segments: must be in 1..12, got {m.contact_segments}")
-    problems += _positive("mbs.contact_range", m.contact_range)
-    problems += _positive("mbs.carriage_mass", m.carriage_mass)
-    problems += _positive("mbs.pretension_rtol", m.pretension_rtol)
     return problems

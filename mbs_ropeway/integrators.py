@@ -7,17 +7,14 @@ unchanged (the command line files it into solver.log unless --verbose).
 
 from __future__ import annotations
 
-import contextlib
-import io
-import os
 import sys
-import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 
 import exudyn as exu
 
-from validation.errors import SolverError
-from validation.scenario import MbsSettings
+from ropeway_spec.console import captured_stdout
+from ropeway_spec.errors import SolverError
+from mbs_ropeway.settings import MbsSettings
 
 
 def _generalized_alpha(ss, settings: MbsSettings) -> None:
@@ -33,7 +30,7 @@ def _newmark(ss, settings: MbsSettings) -> None:
     ss.timeIntegration.generalizedAlpha.newmarkGamma = 0.6
 
 
-#: Integrator name (validation.scenario.MBS_INTEGRATORS) -> Exudyn solver type
+#: Integrator name (ropeway_spec.scenario.MBS_INTEGRATORS) -> Exudyn solver type
 #: and the function that sets its parameters.
 INTEGRATORS: dict[str, tuple[object, Callable]] = {
     "generalized_alpha": (exu.DynamicSolverType.GeneralizedAlpha, _generalized_alpha),
@@ -99,7 +96,7 @@ def statistics(mbs) -> dict:
 
 
 def _call(run: Callable[[], bool], what: str) -> str:
-    with _captured() as text:
+    with captured_stdout() as text:
         try:
             ok = run()
         except Exception as exc:  # Exudyn raises its own SolverError / RuntimeError
@@ -107,6 +104,7 @@ def _call(run: Callable[[], bool], what: str) -> str:
         else:
             error = ""
     log = "".join(text)
+    sys.stdout.write(log)  # passed on: the caller decides where it goes (solver.log or the terminal)
     if not ok:
         raise SolverError(f"Exudyn {what} failed: {_essence(log) or error}")
     return log
@@ -117,25 +115,3 @@ def _essence(log: str) -> str:
     keys = ("fail", "error", "not converge", "stop", "singular", "terminated")
     lines = [ln.strip() for ln in log.splitlines() if any(k in ln.lower() for k in keys)]
     return " | ".join(dict.fromkeys(lines))[-600:]
-
-
-@contextlib.contextmanager
-def _captured() -> Iterator[list[str]]:
-    """Capture Exudyn's output (it prints through sys.stdout; C-level writes
-    to file descriptor 1 are caught too), then pass it on to sys.stdout."""
-    text: list[str] = []
-    python_level = io.StringIO()
-    sys.stdout.flush()
-    saved = os.dup(1)
-    with tempfile.TemporaryFile(mode="w+b") as sink:
-        os.dup2(sink.fileno(), 1)
-        try:
-            with contextlib.redirect_stdout(python_level):
-                yield text
-        finally:
-            sys.stdout.flush()
-            os.dup2(saved, 1)
-            os.close(saved)
-            sink.seek(0)
-            text.append(sink.read().decode(errors="replace") + python_level.getvalue())
-            sys.stdout.write(text[0])

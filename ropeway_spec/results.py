@@ -14,8 +14,8 @@ Every model family exposes the same two entry points::
    simulated time now and then; it must not change the result.
 3. Solver settings come from the scenario (``[galerkin]`` / ``[mbs]``);
    ``solver`` in a result holds those settings and the solver's statistics.
-4. Failure raises :class:`validation.errors.SolverError` (no convergence) or
-   :class:`validation.errors.ScenarioError` (the input cannot be held); a
+4. Failure raises :class:`ropeway_spec.errors.SolverError` (no convergence) or
+   :class:`ropeway_spec.errors.ScenarioError` (the input cannot be held); a
    model never returns partial data.
 
 Signs: w and cabin_y up positive; sheave forces are the sheave's force on the
@@ -25,12 +25,13 @@ down; the rocker angle is counter-clockwise positive. Units SI.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from validation.scenario import Scenario
+from ropeway_spec.scenario import Scenario
 
 #: A sheave whose contact force is below this is lifted off, N. Penalty
 #: contact gives exactly zero when the rope is clear; the small threshold
@@ -96,21 +97,14 @@ class StaticResult:
         return max(0.0, -float(np.min(self.w)))
 
     def to_dict(self) -> dict[str, Any]:
-        """The static.json content."""
-        return {
-            "model": self.model,
-            "x": self.x.tolist(),
-            "w": self.w.tolist(),
-            "max_sag": self.max_sag,
-            "rocker_angle": float(self.rocker_angle),
-            "sheave_forces": np.asarray(self.sheave_forces, dtype=float).tolist(),
-            "sheave_points": np.asarray(self.sheave_points, dtype=float).reshape(-1, 2).tolist(),
-            "cabin_x": _json_float(self.cabin_x),
-            "cabin_force": float(self.cabin_force),
-            "wall_time_s": float(self.wall_time_s),
-            "solver": _jsonable(self.solver),
-            "extra": _jsonable(self.extra),
-        }
+        """The static.json content: every field as plain JSON, ``max_sag`` after ``w``."""
+        data: dict[str, Any] = {}
+        for item in dataclasses.fields(self):
+            data[item.name] = _jsonable(getattr(self, item.name))
+            if item.name == "w":
+                data["max_sag"] = self.max_sag
+        data["sheave_points"] = np.asarray(self.sheave_points, dtype=float).reshape(-1, 2).tolist()
+        return data
 
 
 @dataclass(frozen=True, eq=False)
@@ -166,32 +160,6 @@ class DynamicResult:
         for i, x in enumerate(self.probe_x):
             cols[probe_column(float(x))] = self.probe_w[:, i]
         return cols
-
-
-@dataclass(frozen=True, eq=False)
-class CablewayResult:
-    """One run of the cable-way cabin (trolley, bearing, swinging cabin)."""
-
-    model: str
-    """Formulation that produced it ("ode" or "mbs")."""
-    t: np.ndarray
-    """Output times, s."""
-    s: np.ndarray
-    """Trolley position along the track rope, m."""
-    u: np.ndarray
-    """Bearing excursion along the rope normal e_n, m."""
-    beta_deg: np.ndarray
-    """Cabin swing angle, deg (positive swinging back, downhill)."""
-    excursion: np.ndarray
-    """s(t) - s_d(t), m."""
-    wall_time_s: float
-    """Wall time of the solve, s."""
-    solver: dict[str, Any] = field(default_factory=dict)
-    """Solver settings and statistics."""
-
-    def columns(self) -> dict[str, np.ndarray]:
-        """The timeseries.csv columns in their documented order."""
-        return {"t": self.t, "s": self.s, "u": self.u, "beta_deg": self.beta_deg, "excursion": self.excursion}
 
 
 def _json_float(value: float) -> float | None:

@@ -1,12 +1,12 @@
-"""The cable-way cabin's hand-derived equations of motion (galerkin.cableway)."""
+"""The cable-way cabin's hand-derived equations of motion (cableway.ode)."""
 
 import math
 
 import numpy as np
 import pytest
 
-from galerkin import cableway as ode
-from validation.cableway_scenario import ODE_SOLVERS, load_cableway
+from cableway import ode
+from cableway.params import ODE_SOLVERS, load_cableway
 
 #: Integrator settings far below every tolerance used here.
 STRICT = {"ode_solver": "DOP853", "rtol": 1e-10, "atol": 1e-12}

@@ -1,4 +1,4 @@
-"""Console plumbing: capturing a solver's raw output and progress bars."""
+"""Capturing a solver's raw console output (C++ and Python prints alike)."""
 
 from __future__ import annotations
 
@@ -7,9 +7,7 @@ import io
 import os
 import sys
 import tempfile
-from collections.abc import Callable, Iterator
-
-from tqdm import tqdm
+from collections.abc import Iterator
 
 
 @contextlib.contextmanager
@@ -37,16 +35,3 @@ def captured_stdout(enabled: bool = True) -> Iterator[list[str]]:
             os.close(saved)
             sink.seek(0)
             captured.append(sink.read().decode(errors="replace") + python_level.getvalue())
-
-
-@contextlib.contextmanager
-def time_progress(total_s: float, label: str) -> Iterator[Callable[[float], None]]:
-    """A progress bar over simulated time; yields ``update(t_now)``.
-
-    Shown on a terminal only (tqdm's ``disable=None``), so logs and CI stay clean.
-    """
-    with tqdm(total=round(total_s, 6), desc=label, unit="s sim", disable=None, leave=False,
-              bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:.2f} s [{elapsed}<{remaining}]") as bar:
-        def update(t_now: float) -> None:
-            bar.update(max(0.0, min(t_now, total_s) - bar.n))
-        yield update

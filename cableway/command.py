@@ -11,31 +11,32 @@ atomically: a failing run leaves nothing behind.
 from __future__ import annotations
 
 import argparse
-import importlib
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from validation.cableway_scenario import Cableway, Study, load_cableway, study
-from validation.console import captured_stdout
+from cableway.params import Cableway, Study, load_cableway, study
+from ropeway_spec.console import captured_stdout
+from ropeway_spec.family import family
 from validation.outputs import staged_output, write_csv, write_json
 from validation.provenance import provenance
-from validation.results import CablewayResult
+from cableway.result import CablewayResult
 from validation.signals import peak
 
-#: Model family -> module exposing ``simulate(cableway) -> CablewayResult``.
-MODELS = {"ode": "galerkin.cableway", "mbs": "mbs_ropeway.cableway"}
+#: The formulations by their --model name (rows "cableway-ode", "cableway-mbs" of the family table).
+MODELS = ("ode", "mbs")
 #: The plotted outputs: result field, axis label.
 PANELS = (("excursion", "s - s_d [m]"), ("u", "u [m]"), ("beta_deg", "beta [deg]"))
 
 
 def solve(cableway: Cableway, model: str) -> CablewayResult:
     """One run of a model family ("ode" or "mbs"), the solver's console output captured."""
-    module = importlib.import_module(MODELS[model])
+    module = family(f"cableway-{model}").load()
     with captured_stdout():
-        return module.simulate(cableway)
+        result: CablewayResult = module.simulate(cableway)
+    return result
 
 
 def run_study(plan: Study, model: str) -> list[CablewayResult]:

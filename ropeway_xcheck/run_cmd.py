@@ -5,10 +5,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from validation.console import captured_stdout, time_progress
-from validation.models import model
+from ropeway_spec.console import captured_stdout
+from validation.progress import time_progress
+from validation.api import run
 from validation.outputs import write_run
-from validation.scenario import load_scenario
+from ropeway_spec.scenario import load_scenario
 
 
 def default_out(command: str, scenario_name: str) -> Path:
@@ -19,13 +20,12 @@ def default_out(command: str, scenario_name: str) -> Path:
 def run_model(args: argparse.Namespace, command_line: str) -> int:
     """Run one model family on one scenario and write its files."""
     scenario = load_scenario(args.scenario, args.overrides)
-    family = model(args.command)
     with captured_stdout(enabled=not args.verbose) as log:
         if args.static:
-            static, dynamic = family.solve_static(scenario), None
+            static, dynamic = run(args.command, scenario, static_only=True), None
         else:
             with time_progress(scenario.simulation.duration, f"{args.command} {scenario.name}") as update:
-                dynamic = family.simulate(scenario, progress=update)
+                dynamic = run(args.command, scenario, progress=update)
             static = dynamic.static
     out = args.out or default_out(args.command, scenario.name)
     write_run(out, scenario, static, dynamic, command_line,

@@ -29,11 +29,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from validation.tomlio import apply_overrides, build, data_hash, fail_if, read_toml
+from ropeway_spec.tomlio import apply_overrides, build, data_hash, fail_if, read_toml
 
 #: Integrators of the equation-of-motion model by name (scipy's solve_ivp methods).
 ODE_SOLVERS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
-#: Exudyn integrators of the rigid-body model by name (see mbs_ropeway.cableway).
+#: Exudyn integrators of the rigid-body model by name (see cableway.mbs).
 MBS_SOLVERS = ("generalized_alpha", "trapezoidal")
 
 
@@ -125,7 +125,7 @@ class Cableway:
 def load_cableway(source: str | Path | None = None, overrides: list[str] | None = None) -> Cableway:
     """Parameters from an optional TOML file's ``[cableway]`` table plus overrides.
 
-    Raises :class:`validation.errors.ScenarioError` naming every bad key.
+    Raises :class:`ropeway_spec.errors.ScenarioError` naming every bad key.
     """
     data = read_toml(Path(source)) if source is not None else {}
     return from_dict(apply_overrides(data, overrides or []), source=str(source or "cableway"))

@@ -1,0 +1,47 @@
+"""The [galerkin] table of a scenario: the settings this formulation owns and checks."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from ropeway_spec.tomlio import one_of, positive
+
+#: Integrator names: scipy's solve_ivp methods plus the model's own "modal"
+#: (the keys of galerkin.integrators.INTEGRATORS; a test holds the two equal).
+SOLVERS = ("RK45", "DOP853", "Radau", "BDF", "LSODA", "modal")
+
+
+@dataclass(frozen=True)
+class GalerkinSettings:
+    """Settings of the Galerkin (sine-mode) formulation."""
+
+    modes: int = 64
+    """Number of sine modes N."""
+    solver: str = "modal"
+    """Integrator name, one of SOLVERS: "modal" (galerkin.modal, exact
+    modal propagation with an order-8 Hermite hold of the point forces, fixed
+    step) or a scipy solve_ivp method (adaptive, rtol/atol)."""
+    rtol: float = 1.0e-6
+    """Relative tolerance of the solve_ivp methods."""
+    atol: float = 1.0e-9
+    """Absolute tolerance of the solve_ivp methods, m (modal amplitudes)."""
+    step: float = 4.0e-3
+    """"modal" only: largest time step, s. The step used is the largest whole
+    multiple or fraction of simulation.output_step not above this nor 1.3 over
+    the frequency of the stiffest point spring (galerkin.modal.step_length)."""
+    residual_flexibility: bool = True
+    """Add the static compliance of the modes beyond N to the point forces
+    (galerkin.residual): w(x) = phi(x)^T T + sum_j R(x, p_j) F_j in the force
+    laws, the static solve and every output. false gives the plain truncated
+    series, whose point compliance is too small by about L / (pi^2 S N)."""
+
+
+def check(g: GalerkinSettings, scenario: Any) -> list[str]:
+    """Every range problem of the [galerkin] table, each naming its dotted key."""
+    problems = [] if g.modes >= 1 else [f"galerkin.modes: must be >= 1, got {g.modes}"]
+    problems += one_of("galerkin.solver", g.solver, SOLVERS)
+    problems += positive("galerkin.rtol", g.rtol)
+    problems += positive("galerkin.atol", g.atol)
+    problems += positive("galerkin.step", g.step)
+    return problems

@@ -1,0 +1,76 @@
+"""The [mbs] table of a scenario: the settings this formulation owns and checks."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from ropeway_spec.tomlio import one_of, positive
+
+#: Integrator names (the keys of mbs_ropeway.integrators.INTEGRATORS; a test
+#: holds the two equal). Kept here so that a scenario loads without Exudyn.
+INTEGRATORS = ("generalized_alpha", "newmark")
+
+
+@dataclass(frozen=True)
+class MbsSettings:
+    """Settings of the Exudyn multibody formulation (defaults converged for
+    the reference scenario, see the README)."""
+
+    elements: int = 200
+    """Number of ANCF cable elements over the span (nodes are moved onto the
+    sheave contact points). 200 on the reference scenario: within 1.5 % of 400
+    elements in rocker angle and filtered sheave forces (100: up to 5 %)."""
+    step: float = 1.0e-3
+    """Time step, s; must divide simulation.output_step."""
+    integrator: str = "generalized_alpha"
+    """Integrator name, one of INTEGRATORS."""
+    spectral_radius: float = 0.5
+    """Spectral radius at infinity of generalized-alpha (numerical damping, 1 = none)."""
+    newton_rtol: float = 1.0e-4
+    """Relative Newton tolerance of the dynamic steps (against the start residual)."""
+    static_rtol: float = 1.0e-8
+    """Relative Newton tolerance of the static solve."""
+    static_load_steps: int = 1
+    """Load steps of the static solve."""
+    contact_segments: int = 1
+    """Straight contact segments per cable element (Exudyn allows at most 12).
+    One suffices with sheave_hinges: the rope touches a sheave only at its
+    hinge node; segments shorter than the contact overlap (~8 cm) would stiffen
+    the contact. Without hinges use about 8."""
+    contact_range: float = 1.5
+    """Cable elements whose midpoint is within this distance of a sheave get a contact, m."""
+    reduced_integration: bool = True
+    """Reduced-order integration of the cable's axial strain (faster, locking-free)."""
+    carriage_mass: float = 1.0e-3
+    """Mass of the numerical carriage that slides on the rope, kg (tiny: no physics)."""
+    pretension_rtol: float = 1.0e-5
+    """Fixed right anchor: relative tolerance of the horizontal static tension."""
+    sheave_hinges: bool = True
+    """Rope node at each sheave contact point split in two with free slopes, so
+    the rope can kink there as a string does (bending length sqrt(EI/S) is
+    about 2 cm, far below an element)."""
+
+
+def check(m: MbsSettings, scenario: Any) -> list[str]:
+    """Every range problem of the [mbs] table, each naming its dotted key."""
+    sim = scenario.simulation
+    problems = [] if m.elements >= 2 else [f"mbs.elements: must be >= 2, got {m.elements}"]
+    problems += positive("mbs.step", m.step)
+    if m.step > 0 and sim.output_step > 0:
+        ratio = sim.output_step / m.step
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
+            problems.append(f"mbs.step: {m.step} s must divide simulation.output_step = {sim.output_step} s")
+    problems += one_of("mbs.integrator", m.integrator, INTEGRATORS)
+    if not 0 <= m.spectral_radius <= 1:
+        problems.append(f"mbs.spectral_radius: must be in [0, 1], got {m.spectral_radius}")
+    problems += positive("mbs.newton_rtol", m.newton_rtol)
+    problems += positive("mbs.static_rtol", m.static_rtol)
+    if m.static_load_steps < 1:
+        problems.append(f"mbs.static_load_steps: must be >= 1, got {m.static_load_steps}")
+    if not 1 <= m.contact_segments <= 12:
+        problems.append(f"mbs.contact_segments: must be in 1..12, got {m.contact_segments}")
+    problems += positive("mbs.contact_range", m.contact_range)
+    problems += positive("mbs.carriage_mass", m.carriage_mass)
+    problems += positive("mbs.pretension_rtol", m.pretension_rtol)
+    return problems

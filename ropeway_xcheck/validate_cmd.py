@@ -1,0 +1,85 @@
+"""``ropeway validate [SCENARIO | cableway | all]``: run both models, compare, report.
+
+Exit status 0 when every check passes, 1 when any fails (or a run of the
+scenario itself failed), 2 for bad input (raised before anything is written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import time
+from pathlib import Path
+
+from cableway import section as cableway_section
+from ropeway_spec.errors import ScenarioError
+from ropeway_spec.scenario import builtin_names, load_scenario
+from validation import report
+from validation.api import Report, report_meta, validate
+from validation.outputs import staged_output
+from validation.sections import Section
+from validation.sections.context import Context
+
+
+def default_out(target: str) -> Path:
+    """Default output folder of ``ropeway validate TARGET``."""
+    return Path("results") / f"validate-{target}"
+
+
+def run_validate(args: argparse.Namespace, command_line: str) -> int:
+    """Validate a scenario, the cable way, or everything; returns the exit status."""
+    target = args.scenario or "reference"
+    out = Path(args.out) if args.out else default_out(Path(target).stem if target.endswith(".toml") else target)
+    if target in ("cableway", "all") and args.overrides:
+        what = "the cable-way validation takes no scenario overrides" if target == "cableway" else \
+            "'validate all' runs the built-in scenarios as they are"
+        raise ScenarioError(f"--set: {what}")
+    if target == "cableway":
+        return _finish(validate_cableway(out, args.quick, command_line))
+    if target == "all":
+        return _finish(validate_all(out, args.quick, command_line))
+    scenario = load_scenario(target, args.overrides)  # bad input fails here, before any file exists
+    return _finish(validate(scenario, out, args.quick, command_line, extra_sections=(cableway_section,)))
+
+
+def _finish(result: Report) -> int:
+    checks, failed = result.checks, result.failed
+    for c in failed:
+        print(f"FAIL [{c.section}] {c.name}: difference {c.difference:.4g} > tolerance {c.tolerance:.4g}")
+    for w in result.warnings:
+        print(f"WARNING {w}")
+    print(f"validate: {len(checks) - len(failed)} of {len(checks)} checks passed -> {result.out / 'report.html'}")
+    return 0 if result.passed else 1
+
+
+def validate_cableway(out: Path, is_quick: bool, command_line: str) -> Report:
+    """Only section 8, the cable-way cabin."""
+    start = time.perf_counter()
+    with staged_output(out) as stage:
+        ctx = Context(load_scenario("reference"), is_quick, stage)
+        sections = [cableway_section.build(ctx)]
+        meta = report_meta("Validation report: cable-way cabin", command_line, None, is_quick, ctx, 0.0,
+                           time.perf_counter() - start, None)
+        report.write(stage, sections, meta)
+    return Report(sections, out)
+
+
+def validate_all(out: Path, is_quick: bool, command_line: str) -> Report:
+    """Every built-in scenario (each in its own folder) plus the cable way; an index report on top."""
+    start = time.perf_counter()
+    index = []
+    for name in builtin_names():
+        done = validate(load_scenario(name), out / name, is_quick, command_line, cache_dir=out / "cache")
+        index.append(_summary_section(name, done.sections))
+    index.append(_summary_section("cableway", validate_cableway(out / "cableway", is_quick, command_line).sections))
+    ctx = Context(load_scenario("reference"), is_quick, out)
+    meta = report_meta("Validation report: all built-in scenarios", command_line, None, is_quick, ctx, 0.0,
+                       time.perf_counter() - start, None)
+    report.write(out, index, meta)
+    return Report(index, out)
+
+
+def _summary_section(name: str, sections: list[Section]) -> Section:
+    checks = [dataclasses.replace(c, section=f"{name}/{c.section}") for c in report.all_checks(sections)]
+    return Section(name, name, intro=f"Full report: `{name}/report.html` (and `report.md`, `metrics.json`).",
+                   checks=checks, warnings=[f"{name}: {w}" for s in sections for w in s.warnings])
