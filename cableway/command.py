@@ -25,8 +25,6 @@ from validation.provenance import provenance
 from cableway.result import CablewayResult
 from validation.signals import peak
 
-#: The formulations by their --model name (rows "cableway-ode", "cableway-mbs" of the family table).
-MODELS = ("ode", "mbs")
 #: The plotted outputs: result field, axis label.
 PANELS = (("excursion", "s - s_d [m]"), ("u", "u [m]"), ("beta_deg", "beta [deg]"))
 

@@ -12,6 +12,10 @@ import sys
 from pathlib import Path
 
 from ropeway_spec.errors import ScenarioError, SolverError
+from ropeway_spec.family import families
+
+#: The --model names of ``ropeway cableway``: the cable way's rows of the family table.
+CABLEWAY_MODELS = tuple(name.removeprefix("cableway-") for name in families("cableway"))
 
 
 def _common(parser: argparse.ArgumentParser) -> None:
@@ -37,7 +41,7 @@ def parser() -> argparse.ArgumentParser:
     val.add_argument("--quick", action="store_true", help="coarse settings for a fast smoke check")
     _common(val)
     cab = sub.add_parser("cableway", help="the cable-way cabin (trolley, bearing, swinging cabin)")
-    cab.add_argument("--model", choices=("ode", "mbs"), default="ode")
+    cab.add_argument("--model", choices=CABLEWAY_MODELS, default=CABLEWAY_MODELS[0])
     cab.add_argument("--study", default=None, help="a parameter study by name")
     _common(cab)
     bench = sub.add_parser("bench", help="time the reference scenario per model and setting")

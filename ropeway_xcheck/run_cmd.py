@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ropeway_spec.console import captured_stdout
 from validation.progress import time_progress
-from validation.api import run
+from validation.api import run, run_static
 from validation.outputs import write_run
 from ropeway_spec.scenario import load_scenario
 
@@ -22,7 +22,7 @@ def run_model(args: argparse.Namespace, command_line: str) -> int:
     scenario = load_scenario(args.scenario, args.overrides)
     with captured_stdout(enabled=not args.verbose) as log:
         if args.static:
-            static, dynamic = run(args.command, scenario, static_only=True), None
+            static, dynamic = run_static(args.command, scenario), None
         else:
             with time_progress(scenario.simulation.duration, f"{args.command} {scenario.name}") as update:
                 dynamic = run(args.command, scenario, progress=update)

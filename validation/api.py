@@ -4,6 +4,7 @@
     from validation.api import run, validate
 
     result = run("galerkin", load_scenario("reference"))       # a DynamicResult
+    static = run_static("mbs", load_scenario("level1"))        # a StaticResult
     report = validate(load_scenario("level3"), out="results/v")  # a Report
     report.passed, report.failed
 
@@ -67,15 +68,19 @@ class Report:
         return [w for s in self.sections for w in s.warnings]
 
 
-def run(model: str, scenario: Scenario, static_only: bool = False,
-        progress: Callable[[float], None] | None = None) -> StaticResult | DynamicResult:
-    """One model family's static solve or dynamic run of a scenario, in this process."""
-    module = family(model).load()
-    if static_only:
-        result: StaticResult = module.solve_static(scenario)
-        return result
-    dynamic_result: DynamicResult = module.simulate(scenario, progress=progress)
-    return dynamic_result
+def run(model: str, scenario: Scenario, progress: Callable[[float], None] | None = None) -> DynamicResult:
+    """One model family's dynamic run of a scenario (from its static equilibrium), in this process.
+
+    ``progress`` is called with the simulated time now and then (s).
+    """
+    result: DynamicResult = family(model).load().simulate(scenario, progress=progress)
+    return result
+
+
+def run_static(model: str, scenario: Scenario) -> StaticResult:
+    """One model family's static equilibrium of a scenario, in this process."""
+    result: StaticResult = family(model).load().solve_static(scenario)
+    return result
 
 
 def workers() -> int:
