@@ -1,7 +1,7 @@
 """This formulation's row of the family table (light: imports no Exudyn)."""
 
-from mbs_ropeway.settings import MbsSettings, check
+from mbs_ropeway.settings import INTEGRATORS, MbsSettings, check
 from ropeway_spec.family import FamilyEntry
 
 FAMILY = FamilyEntry(name="mbs", system="ropeway", module="mbs_ropeway.model", order=1,
-                     settings=MbsSettings, check=check)
+                     settings=MbsSettings, check=check, solvers=INTEGRATORS)

@@ -50,6 +50,8 @@ class FamilyEntry:
     """Name of that table in a scenario (default: ``name``)."""
     check: Callable[[Any, Any], list[str]] | None = None
     """``check(settings, scenario) -> problems`` naming dotted keys of the table."""
+    solvers: tuple[str, ...] = ()
+    """The names its solver setting accepts (the keys of the family's own integrator table)."""
 
     @property
     def table_name(self) -> str:

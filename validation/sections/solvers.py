@@ -5,7 +5,7 @@ from __future__ import annotations
 from validation import metrics, tolerances
 from validation.cache import RunSpec
 from validation.compare import common_dynamic
-from mbs_ropeway.settings import INTEGRATORS as MBS_INTEGRATORS
+from ropeway_spec.family import family
 from validation.sections import Section, Table
 from validation.sections.context import Context
 from validation.sections.figures import overlay, save
@@ -48,7 +48,7 @@ def comparisons(ctx: Context) -> list[tuple[str, str, dict, dict, str]]:
         out.append(("mbs", f"generalized_alpha, spectral radius {m.spectral_radius:g} against {rho:g} (both second "
                     f"order, step {m.step:g} s)", {}, {"mbs.spectral_radius": rho}, "scheme"))
     out += [("mbs", f"{m.integrator} against {i} (information)", {}, {"mbs.integrator": i}, "info")
-            for i in MBS_INTEGRATORS if i != m.integrator]
+            for i in family("mbs").solvers if i != m.integrator]
     return out
 
 
@@ -67,7 +67,7 @@ def build(ctx: Context) -> Section:
         "strict solve_ivp run; the multibody time step is studied in section 5)."
         " Where the same discrete equations are solved twice, every signal (filtered forces included) must agree "
         f"within {100 * tolerances.SOLVER_REL:g} % of its peak. The multibody formulation offers implicit "
-        f"integrators only ({', '.join(MBS_INTEGRATORS)}; an explicit scheme would need steps below the 0.25 ms in "
+        f"integrators only ({', '.join(family('mbs').solvers)}; an explicit scheme would need steps below the 0.25 ms in "
         "which the axial wave crosses a 1 m element). Its scheme check pairs two second-order generalized-alpha "
         "runs with different numerical damping at the same step: they are different discrete equations whose "
         "difference is the time-discretisation error, so it is held to the convergence tolerance of each kind "
