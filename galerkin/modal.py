@@ -35,12 +35,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from galerkin.contact import presses
 from galerkin.holds import hermite_map
-from galerkin.marcher import Marcher, data_at
+from galerkin.marcher import (Levels, Operators, Propagation, StepEnd, active_rows, build_operators,
+                              build_propagation, dense_propagation, levels_at, pass_time, step)
 from galerkin.system import RopeSystem
 from galerkin.settings import GalerkinSettings
 
@@ -48,6 +51,52 @@ from galerkin.settings import GalerkinSettings
 LEVELS = 4
 #: Contact switches located within one step; beyond, the step is taken as it is.
 MAX_SWITCHES_PER_STEP = 8
+#: Propagators kept per step length (events need other lengths; the plain step's stays).
+CACHE_SIZE = 64
+
+
+class Tables:
+    """Memo of the step-length dependent tables of one run (propagators, dense output, samples)."""
+
+    def __init__(self, ops: Operators):
+        self.ops = ops
+        self.steps: dict[float, Propagation] = {}
+        self.dense: dict[tuple[float, float], np.ndarray] = {}
+        self.samples: dict[float, np.ndarray] = {}
+        self.masks: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+
+    def propagation(self, tau: float) -> Propagation:
+        """:func:`galerkin.marcher.build_propagation` of a step of length tau, s."""
+        if tau not in self.steps:
+            if len(self.steps) > CACHE_SIZE:
+                self.steps = {key: val for key, val in self.steps.items() if key == self.ops.step}
+            self.steps[tau] = build_propagation(self.ops, tau)
+        return self.steps[tau]
+
+    def dense_output(self, sigma: float, tau: float) -> np.ndarray:
+        """:func:`galerkin.marcher.dense_propagation` at sigma inside a step of length tau, s."""
+        key = (round(sigma, 12), round(tau, 12))  # output times drift by rounding only
+        if key not in self.dense:
+            if len(self.dense) > CACHE_SIZE:
+                self.dense.clear()
+            self.dense[key] = dense_propagation(self.ops, sigma, tau)
+        return self.dense[key]
+
+    def sample_weights(self, tau: float) -> np.ndarray:
+        """Weights (15, 2L) of a Hermite polynomial's values at tau i / 16 from its end levels."""
+        if tau not in self.samples:
+            L = self.ops.layout.levels
+            s = tau * np.arange(1, 16) / 16
+            V = np.array([[si**m / math.factorial(m) for m in range(2 * L)] for si in s])
+            self.samples[tau] = V @ hermite_map(L, tau)
+        return self.samples[tau]
+
+    def active_masks(self, active: np.ndarray, on: bool) -> tuple[np.ndarray, np.ndarray]:
+        """:func:`galerkin.marcher.active_rows`, kept per contact set."""
+        key = (*active.tolist(), on)
+        if key not in self.masks:
+            self.masks[key] = active_rows(self.ops, active, on)
+        return self.masks[key]
 
 
 def _crossing(start: np.ndarray, end: np.ndarray, tau: float) -> float:
@@ -68,105 +117,168 @@ def _switch_time(start: np.ndarray, end: np.ndarray, tau: float) -> float:
     return float(min(max(tau * start[0] / (start[0] - end[0]), 0.0), tau))
 
 
-class _Run:
-    """Mutable march state: time, state, inputs, force data, active set, counters.
+def _reach(tau: float, levels: int) -> list[float]:
+    """(tau / 2)^l / l! for the derivative levels l = 1..L-1."""
+    return [(tau / 2) ** lv / math.factorial(lv) for lv in range(1, levels)]
 
-    ``segments`` holds every accepted piece of the current step, (t0, tau, q0,
-    v0, U0, U1), for the outputs that fall inside it.
+
+@dataclass
+class Segment:
+    """An accepted piece of the current step, for the outputs that fall inside it."""
+
+    t0: float
+    """Start, s."""
+    tau: float
+    """Length, s."""
+    q: np.ndarray
+    """(no,) start coordinates."""
+    v: np.ndarray
+    """(no,) start rates."""
+    inputs_start: np.ndarray
+    """(no, L) input levels at the start."""
+    inputs_end: np.ndarray
+    """(no, L) input levels at the end."""
+
+
+@dataclass
+class March:
+    """The mutable march state: time, state, input and force levels, active set, counters."""
+
+    ops: Operators
+    tables: Tables
+    t: float
+    """Time, s."""
+    q: np.ndarray
+    """(no,) coordinates."""
+    v: np.ndarray
+    """(no,) rates."""
+    inputs: np.ndarray
+    """(no, L) input levels."""
+    active: np.ndarray
+    """(r,) laws in force."""
+    forces: np.ndarray
+    """(L, r) force levels, N/s^l."""
+    penetrations: np.ndarray
+    """(L, nc) penetration levels, m/s^l."""
+    events: int = 0
+    """Contact switches located."""
+    substeps: int = 0
+    """Extra step pieces (switches, the cabin's exit, its passes of a contact)."""
+    chattered: int = 0
+    """Steps that took their end contact set as it was (MAX_SWITCHES_PER_STEP reached)."""
+    segments: list[Segment] = field(default_factory=list)
+    """The accepted pieces of the current step."""
+
+
+def start_march(ops: Operators, q: np.ndarray, v: np.ndarray) -> March:
+    """The march at t = 0 from the state q, v (no,)."""
+    lv = levels_at(ops, 0.0, q, v)
+    return March(ops=ops, tables=Tables(ops), t=0.0, q=q, v=v, inputs=lv.inputs, active=lv.active,
+                 forces=lv.forces, penetrations=lv.penetrations)
+
+
+def _restart(run: March, levels: Levels) -> None:
+    """Take the levels of a known state (after a switch, a pass or the cabin's exit)."""
+    run.inputs, run.active, run.forces, run.penetrations = (levels.inputs, levels.active, levels.forces,
+                                                            levels.penetrations)
+
+
+def _trial(run: March, tau: float, on: bool) -> StepEnd:
+    """One step of length tau (s) from the march state with its contact set held."""
+    return step(run.ops, run.tables.propagation(tau), run.t, run.q, run.v, run.inputs, run.active, on,
+                run.tables.active_masks(run.active, on))
+
+
+def _accept(run: March, tau: float, end: StepEnd, t1: float | None = None) -> None:
+    run.segments.append(Segment(run.t, tau, run.q, run.v, run.inputs, end.inputs))
+    run.t = run.t + tau if t1 is None else t1
+    run.q, run.v, run.inputs, run.forces, run.penetrations = end.q, end.v, end.inputs, end.forces, end.penetrations
+
+
+def _switches(run: March, tau: float, end: StepEnd) -> tuple[np.ndarray, np.ndarray]:
+    """Contacts that open (force < 0) or close (penetration > 0 with a pushing law) in or at the end of a step.
+
+    Inside the step the Hermite polynomial is sampled (at tau / 16 spacing)
+    only where its end values are not safely clear of zero (four times the
+    Taylor reach of its derivative levels over half a step).
     """
+    nc = run.ops.layout.contacts
+    F1, P1 = end.forces, end.penetrations
+    act = run.active[:nc]
+    lift = act & (F1[0, :nc] < 0)
+    touch = ~act & presses(P1[0], F1[0, :nc])
+    f0, f1, p0, p1 = run.forces[:, :nc].T.tolist(), F1[:, :nc].T.tolist(), run.penetrations.T.tolist(), P1.T.tolist()
+    reach = _reach(tau, run.ops.layout.levels)
+    for j, on in enumerate(act.tolist()):  # plain floats: a handful of numbers per contact
+        if lift[j] or touch[j]:
+            continue
+        g0, g1 = (f0[j], f1[j]) if on else ([-x for x in p0[j]], [-x for x in p1[j]])
+        bound = sum(r * max(abs(a), abs(b)) for r, a, b in zip(reach, g0[1:], g1[1:]))
+        if min(g0[0], g1[0]) <= 4.0 * bound and (run.tables.sample_weights(tau) @ np.array(g0 + g1) <= 0).any():
+            lift[j], touch[j] = on, not on
+    return lift, touch
 
-    def __init__(self, mr: Marcher, q, v):
-        self.mr, self.t, self.q, self.v = mr, 0.0, q, v
-        self.U, self.active, self.F, self.P = data_at(mr, 0.0, q, v)
-        self.events, self.substeps, self.chattered = 0, 0, 0
-        self.segments: list[tuple] = []
 
-    def _accept(self, tau, q1, v1, U1, F1, P1, t1=None) -> None:
-        self.segments.append((self.t, tau, self.q, self.v, self.U, U1))
-        self.t = self.t + tau if t1 is None else t1
-        self.q, self.v, self.U, self.F, self.P = q1, v1, U1, F1, P1
+def advance(run: March, t1: float, depth: int = 0) -> None:
+    """Advance to t1 (s), stopping where the cabin leaves and at every contact switch."""
+    ops = run.ops
+    nc, h, exit_time = ops.layout.contacts, ops.step, ops.system.cabin.exit_time
+    on = ops.layout.cabin_present and run.t < exit_time
+    if on and exit_time < t1:  # leave the rope exactly at x = L
+        advance(run, exit_time, depth)
+        run.substeps += 1
+        if run.t < t1:
+            advance(run, t1, depth)
+        return
+    passing = pass_time(ops, run.t, t1, run.q, run.v)
+    if passing is not None:  # the cabin passes a contact: R's kink is a step end (galerkin.residual)
+        advance(run, passing, depth)
+        run.substeps += 1
+        _restart(run, levels_at(ops, run.t, run.q, run.v, run.active))
+        if run.t < t1:
+            advance(run, t1, depth)
+        return
+    tau = t1 - run.t
+    if abs(tau - h) <= 1e-9 * h:  # a plain step: the cached propagators of h
+        tau = h
+    end = _trial(run, tau, on)
+    lift, touch = _switches(run, tau, end) if nc else (np.zeros(0, bool), np.zeros(0, bool))
+    chatter = depth >= MAX_SWITCHES_PER_STEP or tau < 1e-9 * h
+    if not (lift.any() or touch.any()) or chatter:
+        _accept(run, tau, end, t1)
+        if chatter:  # take the contact set of the step end as it is (counted)
+            run.chattered += 1
+            run.active[:nc] = presses(end.penetrations[0], end.forces[0, :nc])
+        if chatter or (on and t1 >= exit_time):  # the cabin may have just left: inputs without it
+            _restart(run, levels_at(ops, t1, end.q, end.v, run.active))
+        return
+    times = [(_switch_time(run.forces[:, j], end.forces[:, j], tau), j) for j in np.flatnonzero(lift)]
+    times += [(_switch_time(run.penetrations[:, j], end.penetrations[:, j], tau), j) for j in np.flatnonzero(touch)]
+    s, j = min(times)
+    s = min(max(s, 0.0), tau)
+    if s > 1e-12 * h:
+        _accept(run, s, _trial(run, s, on))
+        run.substeps += 1
+    run.active[j] = not run.active[j]
+    _restart(run, levels_at(ops, run.t, run.q, run.v, run.active))
+    run.events += 1
+    if run.t < t1:
+        advance(run, t1, depth + 1)
 
-    def _switches(self, tau, F1, P1) -> tuple[np.ndarray, np.ndarray]:
-        """Contacts that open (force < 0) or close (penetration > 0) inside or at the end of the step.
 
-        Inside the step the Hermite polynomial is sampled (at tau / 16 spacing)
-        only where its end values are not safely clear of zero (four times the
-        Taylor reach of its derivative levels over half a step).
-        """
-        nc = self.mr.nc
-        act = self.active[:nc]
-        lift = act & (F1[0, :nc] < 0)
-        touch = ~act & (P1[0] > 0) & (F1[0, :nc] > 0)
-        f0, f1, p0, p1 = self.F[:, :nc].T.tolist(), F1[:, :nc].T.tolist(), self.P.T.tolist(), P1.T.tolist()
-        reach = self.mr.reach(tau)
-        for j, on in enumerate(act.tolist()):  # plain floats: a handful of numbers per contact
-            if lift[j] or touch[j]:
+def state_at(run: March, t: float) -> np.ndarray:
+    """[q, v] (2 no) at a time t (s) inside the step just taken (exact at segment ends, dense inside)."""
+    for seg in run.segments:
+        if t <= seg.t0 + seg.tau * (1 + 1e-12):
+            sigma = t - seg.t0
+            if abs(sigma - seg.tau) <= 1e-12 * seg.tau:  # a segment end is the next one's start
                 continue
-            g0, g1 = (f0[j], f1[j]) if on else ([-x for x in p0[j]], [-x for x in p1[j]])
-            bound = sum(r * max(abs(a), abs(b)) for r, a, b in zip(reach, g0[1:], g1[1:]))
-            if min(g0[0], g1[0]) <= 4.0 * bound and (self.mr.samples(tau) @ np.array(g0 + g1) <= 0).any():
-                lift[j], touch[j] = on, not on
-        return lift, touch
-
-    def advance(self, t1: float, depth: int = 0) -> None:
-        """Advance to t1, stopping where the cabin leaves and at every contact switch."""
-        mr, nc, exit_time = self.mr, self.mr.nc, self.mr.system.cabin.exit_time
-        on = mr.system.cabin.present and self.t < exit_time
-        if on and exit_time < t1:  # leave the rope exactly at x = L
-            self.advance(exit_time, depth)
-            self.substeps += 1
-            if self.t < t1:
-                self.advance(t1, depth)
-            return
-        passing = mr.pass_time(self.t, t1, self.q, self.v)
-        if passing is not None:  # the cabin passes a contact: R's kink is a step end (galerkin.residual)
-            self.advance(passing, depth)
-            self.substeps += 1
-            self.U, self.active, self.F, self.P = data_at(mr, self.t, self.q, self.v, self.active)
-            if self.t < t1:
-                self.advance(t1, depth)
-            return
-        tau = t1 - self.t
-        if abs(tau - mr.h) <= 1e-9 * mr.h:  # a plain step: the cached propagators of h
-            tau = mr.h
-        q1, v1, U1, F1, P1, _ = mr.trial(self.t, tau, self.q, self.v, self.U, self.active, on)
-        lift, touch = self._switches(tau, F1, P1) if nc else (np.zeros(0, bool), np.zeros(0, bool))
-        chatter = depth >= MAX_SWITCHES_PER_STEP or tau < 1e-9 * mr.h
-        if not (lift.any() or touch.any()) or chatter:
-            self._accept(tau, q1, v1, U1, F1, P1, t1)
-            if chatter:  # take the contact set of the step end as it is (counted)
-                self.chattered += 1
-                self.active[:nc] = (P1[0] > 0) & (F1[0, :nc] > 0)
-            if chatter or (on and t1 >= exit_time):  # the cabin may have just left: inputs without it
-                self.U, self.active, self.F, self.P = data_at(mr, t1, q1, v1, self.active)
-            return
-        times = [(_switch_time(self.F[:, j], F1[:, j], tau), j) for j in np.flatnonzero(lift)]
-        times += [(_switch_time(self.P[:, j], P1[:, j], tau), j) for j in np.flatnonzero(touch)]
-        s, j = min(times)
-        s = min(max(s, 0.0), tau)
-        if s > 1e-12 * mr.h:
-            q1, v1, U1, F1, P1, _ = mr.trial(self.t, s, self.q, self.v, self.U, self.active, on)
-            self._accept(s, q1, v1, U1, F1, P1)
-            self.substeps += 1
-        self.active[j] = not self.active[j]
-        self.U, self.active, self.F, self.P = data_at(mr, self.t, self.q, self.v, self.active)
-        self.events += 1
-        if self.t < t1:
-            self.advance(t1, depth + 1)
-
-    def state_at(self, t: float) -> np.ndarray:
-        """[q, v] at a time inside the step just taken (exact at segment ends, dense inside)."""
-        for t0, tau, q0, v0, U0, U1 in self.segments:
-            if t <= t0 + tau * (1 + 1e-12):
-                sigma = t - t0
-                if abs(sigma - tau) <= 1e-12 * tau:  # a segment end is the next one's start
-                    continue
-                if abs(sigma) <= 1e-12 * tau:
-                    return np.concatenate([q0, v0])
-                C = self.mr.dense(sigma, tau)
-                qv = np.einsum("nkd,nd->kn", C, np.column_stack([q0, v0, U0, U1]))
-                return qv.ravel()
-        return np.concatenate([self.q, self.v])
+            if abs(sigma) <= 1e-12 * seg.tau:
+                return np.concatenate([seg.q, seg.v])
+            C = run.tables.dense_output(sigma, seg.tau)
+            qv = np.einsum("nkd,nd->kn", C, np.column_stack([seg.q, seg.v, seg.inputs_start, seg.inputs_end]))
+            return qv.ravel()
+    return np.concatenate([run.q, run.v])
 
 
 #: Largest h * omega_c for the stiffest point coupling: at 1.3 the order-8 hold
@@ -209,40 +321,44 @@ def run_modal(system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: G
     dt_out = float(t_out[1] - t_out[0]) if len(t_out) > 1 else float(t_out[0])
     h = step_length(settings, dt_out, system)
     phi0 = float(y0[system.n]) if system.tower.kind == "rocker" else 0.0
-    mr = Marcher(system, h, levels, phi0)
-    no = mr.no
-    run = _Run(mr, y0[:no].copy(), y0[no:].copy())
+    ops = build_operators(system, h, levels, phi0)
+    lay = ops.layout
+    no, yc, spring = lay.oscillators, lay.cabin_index, lay.spring_cabin
+    run = start_march(ops, y0[:no].copy(), y0[no:].copy())
     states = np.empty((len(t_out), 2 * no))
     states[0] = y0
     t_end, k, steps = float(t_out[-1]), 1, 0
-    held = run.q[mr.yc] if mr.osc else 0.0
+    held = run.q[yc] if spring else 0.0
     deferred: dict[float, list[tuple]] = {}  # dense outputs inside plain steps, done in one batch
     while k < len(t_out):
         run.segments = []
-        run.advance(min((steps + 1) * h, t_end))
+        advance(run, min((steps + 1) * h, t_end))
         steps += 1
-        left = mr.osc and not (run.t < system.cabin.exit_time)
+        left = spring and not (run.t < system.cabin.exit_time)
         if left:  # the cabin has left: its coordinate stays put
-            run.q[mr.yc], run.v[mr.yc], run.U[mr.yc] = held, 0.0, 0.0
+            run.q[yc], run.v[yc], run.inputs[yc] = held, 0.0, 0.0
         else:
-            held = run.q[mr.yc] if mr.osc else 0.0
-        plain = len(run.segments) == 1 and run.segments[0][1] == h
+            held = run.q[yc] if spring else 0.0
+        first = run.segments[0] if run.segments else None
+        plain = len(run.segments) == 1 and first.tau == h
         while k < len(t_out) and t_out[k] <= run.t + 1e-9 * h:
-            sigma = float(t_out[k]) - run.segments[0][0] if plain else 0.0
+            sigma = float(t_out[k]) - first.t0 if plain else 0.0
             if plain and sigma < h * (1 - 1e-9):
-                deferred.setdefault(round(sigma, 12), []).append((k, *run.segments[0][2:]))
+                deferred.setdefault(round(sigma, 12), []).append((k, first.q, first.v, first.inputs_start,
+                                                                  first.inputs_end))
             else:
-                states[k] = run.state_at(float(t_out[k]))
+                states[k] = state_at(run, float(t_out[k]))
             k += 1
         if progress is not None and steps % 200 == 0:
             progress(run.t)
     for sigma, items in deferred.items():
         index, q0, v0, U0, U1 = (np.array(part) for part in zip(*items))
         data = np.concatenate([q0[..., None], v0[..., None], U0, U1], axis=2)  # (outputs, no, 2L + 2)
-        states[index] = np.einsum("nkd,snd->skn", mr.dense(sigma, h), data).reshape(len(items), 2 * no)
-    if mr.osc:  # after the exit the cabin coordinate is the frozen value
+        C = run.tables.dense_output(sigma, h)
+        states[index] = np.einsum("nkd,snd->skn", C, data).reshape(len(items), 2 * no)
+    if spring:  # after the exit the cabin coordinate is the frozen value
         after = t_out >= system.cabin.exit_time
-        states[after, mr.yc], states[after, no + mr.yc] = held, 0.0
+        states[after, yc], states[after, no + yc] = held, 0.0
     return states, {"steps": steps, "step_s": h, "hold_levels": levels, "order": 2 * levels,
                     "contact_events": run.events, "event_substeps": run.substeps,
                     "unresolved_switch_steps": run.chattered}
