@@ -4,9 +4,9 @@ Points j carry upward forces F_j on the rope. With the series deflection
 w_N = phi^T T and the residual compliance R (galerkin.residual; zero for the
 plain series) the deflection there is w = w_N + R F, and each law reads
 
-- contact (unilateral): F_j = k_j (y_j - w_j) + d_j while that is > 0 and
-  the penetration y_j - w_j > 0, else F_j = 0 (d_j: contact damping times
-  the series penetration rate);
+- contact (unilateral, galerkin.contact): F_j = k_j (y_j - w_j) + d_j while
+  that is > 0 and the penetration y_j - w_j > 0, else F_j = 0 (d_j: contact
+  damping times the series penetration rate);
 - spring (bilateral, the cabin suspension): F_j = k_j (y_j - w_j);
 - given: F_j = f_j (the weight of a "force" cabin, or 0 once it has left).
 
@@ -25,6 +25,7 @@ from itertools import product
 import numpy as np
 from scipy.linalg.lapack import dgesv
 
+from galerkin.contact import contact_force, presses
 from ropeway_spec.errors import SolverError
 
 
@@ -33,14 +34,14 @@ def _solve(R, gap, k, d, active, given, force):
     r = gap.shape[-1]
     on = active & ~given
     A = np.eye(r) + (k * on)[..., :, None] * R
-    b = np.where(on, k * gap + d, 0.0) + np.where(given, force, 0.0)
+    b = np.where(on, contact_force(k, gap, d), 0.0) + np.where(given, force, 0.0)
     return np.linalg.solve(A, b[..., None])[..., 0], A
 
 
 def _consistent(R, gap, k, d, F, unilateral, given):
     """The active set the forces F imply (contacts pressing and penetrating)."""
     pen = gap - np.einsum("...ij,...j->...i", R, F)
-    return np.where(unilateral, (pen > 0) & (k * pen + d > 0), ~given)
+    return np.where(unilateral, presses(pen, contact_force(k, pen, d)), ~given)
 
 
 def solve_forces(R, gap, k, d, unilateral, given, force):
@@ -65,7 +66,7 @@ def _solve_one(R, gap, k, d, unilateral, given, force):
     """solve_forces at one state: the same iteration without the batch machinery."""
     bilateral = ~(unilateral | given)
     active = (unilateral & (gap > 0)) | bilateral
-    known, drive = given * force, k * gap + d
+    known, drive = given * force, contact_force(k, gap, d)
     for _ in range(4):
         b = active * drive + known
         A = (k * active)[:, None] * R
@@ -74,7 +75,7 @@ def _solve_one(R, gap, k, d, unilateral, given, force):
         if info:
             raise SolverError("point forces: singular law matrix")
         pen = gap - R @ F
-        new = (unilateral & (pen > 0) & (k * pen + d > 0)) | bilateral
+        new = (unilateral & presses(pen, contact_force(k, pen, d))) | bilateral
         if (new == active).all():
             return F, active, A
         active = new
@@ -116,14 +117,15 @@ def _pinned(R, gap, k, d, unilateral, given, force, out, found, contacts):
         active &= ~given
         F, A = _solve(R, gap, k, d, active & ~pinned, given, force)
         A = np.where(pinned[..., None], k[..., None] * R, A)
-        b = np.where(active & ~pinned, k * gap + d, 0.0) + np.where(given, force, 0.0)
+        b = np.where(active & ~pinned, contact_force(k, gap, d), 0.0) + np.where(given, force, 0.0)
         b = np.where(pinned, k * gap, b)
         F = np.linalg.solve(A, b[..., None])[..., 0]
         pen = gap - np.einsum("...ij,...j->...i", R, F)
         law = active & ~pinned
-        ok = (np.all(~law | ((pen > 0) & (F > 0)), axis=-1)
+        ok = (np.all(~law | presses(pen, F), axis=-1)
               & np.all(~pinned | ((F >= 0) & (F <= np.maximum(d, 0.0))), axis=-1)
-              & np.all(active | ~np.broadcast_to(unilateral, gap.shape) | ~((pen > 0) & (k * pen + d > 0)), axis=-1)
+              & np.all(active | ~np.broadcast_to(unilateral, gap.shape) | ~presses(pen, contact_force(k, pen, d)),
+                       axis=-1)
               & ~found)
         F_out[ok], act_out[ok], A_out[ok] = F[ok], active[ok], A[ok]
         found |= ok

@@ -5,7 +5,8 @@ rest), the truncated modal equilibrium K T = E_g - P phi(x_p) + sum_i phi(x_i)
 F_i is condensed onto the contact points: w_i = w_free,i + G F with the modal
 flexibility G = Phi K^-1 Phi^T plus the residual compliance R of the modes
 beyond N (galerkin.residual; with it G is the string's exact flexibility), and
-w_free including the cabin weight's residual part. Active contacts obey F_i = k_i (y_i - w_i)
+w_free including the cabin weight's residual part. Active contacts obey the law
+F_i = k_i (y_i - w_i) (galerkin.contact)
 (sprung: the series of contact and sheave spring, y_i the unloaded height);
 the active set is iterated until no active contact pulls and no free one
 penetrates. The rocker angle is the root of the pivot moment M(phi), found by
@@ -22,6 +23,7 @@ from itertools import count
 import numpy as np
 from scipy.optimize import brentq
 
+from galerkin.contact import contact_force, presses
 from galerkin.supports import contact_points, rocker_moment, rocker_points
 from galerkin.system import RopeSystem
 from ropeway_spec.errors import ScenarioError, SolverError
@@ -79,7 +81,8 @@ def contact_equilibrium(system: RopeSystem, x: np.ndarray, y: np.ndarray, k: flo
             matrix = flex[np.ix_(active, active)] + np.eye(active.sum()) / k
             forces[active] = np.linalg.solve(matrix, gap[active])
         penetration = gap - flex @ forces
-        new = (forces > 0) | (~active & (penetration > 0))
+        # an active contact stays while it pushes; a free one closes where its law would press
+        new = np.where(active, forces > 0, presses(penetration, contact_force(k, penetration)))
         if np.array_equal(new, active):
             return free + (phi.T @ forces) / modes.stiffness, forces
         active = new
@@ -173,7 +176,9 @@ def _residual(system, T, z, xp, load, solved) -> float:
     x_now, y_now, _, _ = contact_points(tw, z[: tw.dofs], zeros)
     phi = modes.shapes(x_now)
     w = system.deflection(T, x_now, *point_load(system, x_now, solved))
-    forces = system.tower.contact_stiffness * np.maximum(y_now - w, 0.0)
+    penetration = y_now - w
+    law = contact_force(system.tower.contact_stiffness, penetration)
+    forces = np.where(presses(penetration, law), law, 0.0)
     balance = modes.gravity_load - load * modes.shapes(xp) + forces @ phi - modes.stiffness * T
     scale = np.abs(modes.gravity_load).sum() + load + forces.sum()
     residual = float(np.abs(balance).max() / scale)

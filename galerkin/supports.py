@@ -1,12 +1,9 @@
-"""The tower: sheave contact law, sprung sheaves and the rocker's kinematics.
+"""The tower: sprung sheaves and the rocker's kinematics.
 
-Contact is a penalty at each sheave's top contact point: with the
-penetration p = (contact point height) - w(x_contact),
-
-    F = max(k_c p + c_c dp/dt, 0)  while p > 0,   F = 0 otherwise,
-
-the sheave's force on the rope, up positive, never pulling (solved with the
-residual compliance of the truncated modes in galerkin.points).
+Contact is a penalty at each sheave's top contact point (the law in
+galerkin.contact: F = k_c p + c_c dp/dt while it presses, never pulling; p the
+penetration, the contact point height minus w there), solved with the
+residual compliance of the truncated modes in galerkin.points.
 
 - fixed: contact points (sheave_x, sheave_top), no coordinates.
 - sprung: one coordinate per sheave, y = displacement of its top from
