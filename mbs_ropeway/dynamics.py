@@ -102,7 +102,16 @@ def _release_cabin(system: System) -> None:
 def _run(system: System, t0: float, t1: float) -> dict:
     """One dynamic solve from t0 to t1; returns its statistics."""
     settings = system.scenario.mbs
-    ss = integrators.dynamic_settings(settings, t0, t1, write_period=settings.step)
+    ss = integrators.dynamic_settings(settings, t0, t1, write_period=_write_period(system.scenario, t0))
     integrators.solve_dynamic(system.mbs, ss, settings.integrator)
     return {"t_start": t0, "t_end": t1, "steps": round((t1 - t0) / settings.step),
             **integrators.statistics(system.mbs)}
+
+
+def _write_period(scenario: Scenario, t0: float) -> float:
+    """Sensor write period of a segment starting at t0, s: the output step
+    when the segment starts on the output grid (its rows then fall on the
+    grid; storing every step cost 2 % of the run and twice the memory), else
+    every step (the segment after the cabin leaves can start between outputs)."""
+    out = scenario.simulation.output_step
+    return out if abs(t0 / out - round(t0 / out)) < 1e-9 else scenario.mbs.step
