@@ -114,4 +114,5 @@ def _write_period(scenario: Scenario, t0: float) -> float:
     grid; storing every step cost 2 % of the run and twice the memory), else
     every step (the segment after the cabin leaves can start between outputs)."""
     out = scenario.simulation.output_step
-    return out if abs(t0 / out - round(t0 / out)) < 1e-9 else scenario.mbs.step
+    on_grid = abs(t0 / out - round(t0 / out)) < 1e-9
+    return out if on_grid and not scenario.mbs.store_every_step else scenario.mbs.step

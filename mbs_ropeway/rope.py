@@ -71,7 +71,11 @@ def add_rope(mbs, scenario: Scenario, ground_coordinate, x_ref: np.ndarray, w0: 
             referenceAxialStrain=prestrain, useReducedOrderIntegration=int(settings.reduced_integration)))
         elements.append(element)
     weight = rope.mass_per_length * scenario.simulation.gravity
-    add_distributed_forces(mbs, nodes, element_nodes, lengths, weight, rope.damping)
+    if settings.distributed_forces == "per_element":
+        _add_per_element_forces(mbs, ground_coordinate, nodes, elements, element_nodes, lengths,
+                                scenario.simulation.gravity, rope.damping)
+    else:
+        add_distributed_forces(mbs, nodes, element_nodes, lengths, weight, rope.damping)
     anchors = _add_anchors(mbs, scenario, ground_coordinate, nodes)
     return RopeItems(x_ref, lengths, nodes, element_nodes, elements, anchors, prestrain)
 
@@ -117,6 +121,27 @@ def _sparse(triplets: list, size: int):
     matrix = exu.MatrixContainer()
     matrix.SetWithSparseMatrix(triplets, size, size)
     return matrix
+
+
+def _add_per_element_forces(mbs, ground_coordinate, nodes: list, elements: list, element_nodes: np.ndarray,
+                            lengths: np.ndarray, gravity: float, damping: float) -> None:
+    """The same self-weight and damping as add_distributed_forces, item by
+    item (mbs.distributed_forces = "per_element", the formulation before
+    the single object, kept as its reference): a mass-proportional gravity
+    load [m/s^2] per element and a vertical damper c * (tributary length) to
+    ground per node."""
+    for element in elements:
+        marker = mbs.AddMarker(ei.MarkerBodyMass(bodyNumber=element))
+        mbs.AddLoad(ei.LoadMassProportional(markerNumber=marker, loadVector=[0.0, -gravity, 0.0]))
+    if damping <= 0:
+        return
+    tributary = np.zeros(len(nodes))
+    np.add.at(tributary, element_nodes[:, 0], 0.5 * lengths)
+    np.add.at(tributary, element_nodes[:, 1], 0.5 * lengths)
+    for node, length in zip(nodes, tributary):
+        mbs.AddObject(ei.CoordinateSpringDamper(
+            markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, 1)], stiffness=0.0,
+            damping=float(damping * length)))
 
 
 def _add_anchors(mbs, scenario: Scenario, ground_coordinate, nodes: list) -> dict:

@@ -7,6 +7,8 @@ from typing import Any
 
 from ropeway_spec.tomlio import one_of, positive
 
+#: Values of mbs.distributed_forces.
+DISTRIBUTED_FORCES = ("generic", "per_element")
 #: Integrator names (the keys of mbs_ropeway.integrators.INTEGRATORS; a test
 #: holds the two equal). Kept here so that a scenario loads without Exudyn.
 INTEGRATORS = ("generalized_alpha", "newmark")
@@ -50,6 +52,14 @@ class MbsSettings:
     """Rope node at each sheave contact point split in two with free slopes, so
     the rope can kink there as a string does (bending length sqrt(EI/S) is
     about 2 cm, far below an element)."""
+    distributed_forces: str = "generic"
+    """How the rope's self-weight and damping enter Exudyn: "generic" one
+    ObjectGenericODE2 over all rope nodes (default), "per_element" a gravity
+    load per element and a damper per node (the same equations; the earlier
+    formulation, 1.45x the cost of a residual evaluation)."""
+    store_every_step: bool = False
+    """Sensors store every time step instead of every simulation.output_step
+    (the earlier behaviour; the outputs are the same)."""
 
 
 def check(m: MbsSettings, scenario: Any) -> list[str]:
@@ -73,4 +83,5 @@ def check(m: MbsSettings, scenario: Any) -> list[str]:
     problems += positive("mbs.contact_range", m.contact_range)
     problems += positive("mbs.carriage_mass", m.carriage_mass)
     problems += positive("mbs.pretension_rtol", m.pretension_rtol)
+    problems += one_of("mbs.distributed_forces", m.distributed_forces, DISTRIBUTED_FORCES)
     return problems
