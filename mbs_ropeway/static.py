@@ -62,11 +62,19 @@ def restart_from_current(mbs) -> None:
 
 
 def _match_pretension(system: System, ss) -> int:
-    """Correct the reference strain until the static horizontal tension is
-    rope.tension within mbs.pretension_rtol (secant steps, start slope -EA)."""
+    """Correct the reference strain until the mean horizontal tension of the
+    two anchors is rope.tension within mbs.pretension_rtol (secant steps,
+    start slope -EA).
+
+    The two anchors' horizontal tensions differ physically: the rope's
+    tension is continuous over a frictionless sheave, so its horizontal part
+    changes by T (cos a_right - cos a_left) at each kink (1.7e-4 S on level 1
+    with its cabin, 1.2e-5 S without). One reference strain can set one
+    value; the mean puts both ends within half that difference of S.
+    """
     rope, mbs = system.scenario.rope, system.mbs
     slope = -rope.axial_stiffness
-    eps, error = system.rope.prestrain, signals.anchor_forces(system)["horizontal_tension_left_N"] - rope.tension
+    eps, error = system.rope.prestrain, _mean_horizontal_tension(system) - rope.tension
     for step in range(MAX_PRETENSION_STEPS):
         if abs(error) <= system.scenario.mbs.pretension_rtol * rope.tension:
             return step
@@ -74,12 +82,18 @@ def _match_pretension(system: System, ss) -> int:
         set_prestrain(mbs, system.rope, new_eps)
         restart_from_current(mbs)
         _solve(system, ss)
-        new_error = signals.anchor_forces(system)["horizontal_tension_left_N"] - rope.tension
+        new_error = _mean_horizontal_tension(system) - rope.tension
         if new_error != error:
             slope = (new_error - error) / (new_eps - eps)
         eps, error = new_eps, new_error
-    raise SolverError(f"fixed anchor: the horizontal tension stayed {error:+.1f} N from rope.tension "
+    raise SolverError(f"fixed anchor: the mean horizontal tension stayed {error:+.1f} N from rope.tension "
                       f"after {MAX_PRETENSION_STEPS} pretension corrections")
+
+
+def _mean_horizontal_tension(system: System) -> float:
+    """Mean of the left and right anchors' horizontal tensions now, N."""
+    forces = signals.anchor_forces(system)
+    return 0.5 * (forces["horizontal_tension_left_N"] + forces["horizontal_tension_right_N"])
 
 
 def _check_above_sheaves(system: System) -> None:

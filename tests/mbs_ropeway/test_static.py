@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import math
 
+import exudyn as exu
 import numpy as np
 import pytest
 
 from mbs_ropeway import geometry, signals
 from mbs_ropeway.model import simulate, solve_static
+from mbs_ropeway.static import equilibrate
+from mbs_ropeway.system import build
 from ropeway_spec.errors import ScenarioError, SolverError
 from validation.exact import rocker_moment, self_weight, string_static
 from ropeway_spec.scenario import load_scenario
@@ -34,14 +37,46 @@ def test_self_weight_sag_is_the_string_parabola(anchor):
 
 def test_fixed_anchor_pretension_reaches_the_scenario_tension():
     # Level 1 has a fixed right anchor: sag, sheaves and cabin raise the
-    # tension of a rope pretensioned by -S/EA alone; the corrected reference
-    # strain must give S within 0.1 % (the issue's bound) at both anchors.
+    # tension of a rope pretensioned by -S/EA alone. The corrected reference
+    # strain sets the mean of the two anchors' horizontal tensions to S within
+    # mbs.pretension_rtol = 1e-5 (the README's claim). The two ends differ
+    # physically by the sheaves' horizontal loads (1.7e-4 S here, see the next
+    # test), so each end is within half of that, 0.9e-4 (the README's claim).
     s = load_scenario("level1")
     st = solve_static(s)
     assert st.solver["pretension_corrections"] >= 1
-    for side in ("left", "right"):
-        assert st.extra[f"horizontal_tension_{side}_N"] == pytest.approx(s.rope.tension, rel=1e-3)
+    left, right = (st.extra[f"horizontal_tension_{side}_N"] for side in ("left", "right"))
+    assert 0.5 * (left + right) == pytest.approx(s.rope.tension, rel=1e-5)
+    for value in (left, right):
+        assert value == pytest.approx(s.rope.tension, rel=0.9e-4)
     assert st.extra["reference_axial_strain"] != pytest.approx(-s.rope.tension / s.rope.axial_stiffness, rel=1e-4)
+
+
+def test_fixed_anchor_tensions_differ_by_the_kinks_over_the_sheaves():
+    # Without a cabin the only horizontal loads on the rope are the sheaves'.
+    # Over a frictionless sheave the rope's tension T is continuous, so the
+    # horizontal tension changes by T (cos a_right - cos a_left), a_left and
+    # a_right the rope's angles on either side of the kink (read off the two
+    # nodes of each hinge): right minus left anchor is the sum over sheaves
+    # (2.3 N here, 1.2e-5 S; to 2 %). Both ends then meet the 1e-5 claim.
+    s = load_scenario("level1", ["cabin.load=none"])
+    system = build(s)
+    equilibrate(system)
+    forces = signals.anchor_forces(system)
+    left, right = forces["horizontal_tension_left_N"], forces["horizontal_tension_right_N"]
+    _, moved = geometry.mesh(s)
+    jump = 0.0
+    for i in sorted(moved):
+        cosines = []
+        for node in (system.rope.nodes[system.rope.element_nodes[i - 1, 1]],
+                     system.rope.nodes[system.rope.element_nodes[i, 0]]):
+            slope = np.asarray(system.mbs.GetNodeOutput(node, exu.OutputVariableType.Coordinates))[2:] + [1.0, 0.0]
+            cosines.append(slope[0] / np.hypot(*slope))
+        tension = 0.5 * (left + right) / np.mean(cosines)
+        jump += tension * (cosines[1] - cosines[0])
+    assert right - left == pytest.approx(jump, rel=0.02)
+    for value in (left, right):
+        assert value == pytest.approx(s.rope.tension, rel=1e-5)
 
 
 @pytest.mark.parametrize("mass, seed_value", [(400.0, 0.35), (800.0, 0.6)])
