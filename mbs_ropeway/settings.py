@@ -40,8 +40,12 @@ class MbsSettings:
     One suffices with sheave_hinges: the rope touches a sheave only at its
     hinge node; segments shorter than the contact overlap (~8 cm) would stiffen
     the contact. Without hinges use about 8."""
-    contact_range: float = 1.5
-    """Cable elements whose midpoint is within this distance of a sheave get a contact, m."""
+    contact_range: float = 0.5
+    """Cable elements whose midpoint is within this distance of a sheave's
+    contact point get a contact, m; the two elements meeting at the contact
+    point always do. With sheave_hinges the rope touches a sheave only at its
+    hinge node: 0.5 (two elements at 200) gives the same results as 1.5 (six),
+    and each contact costs about 2 % of a residual evaluation."""
     reduced_integration: bool = True
     """Reduced-order integration of the cable's axial strain (faster, locking-free)."""
     carriage_mass: float = 1.0e-3

@@ -110,14 +110,16 @@ def _add_rocker(mbs, scenario: Scenario, ground, ground_coordinate, centres: np.
 def _add_contacts(mbs, scenario: Scenario, centre_marker, centre: np.ndarray, rope: RopeItems,
                   x_contact: float, start_nodes: np.ndarray) -> list:
     """Contacts of one sheave with every element whose midpoint is within
-    mbs.contact_range of the contact point. Each data node starts with the
+    mbs.contact_range of the contact point, and always the two that meet at
+    it (the hinge). Each data node starts with the
     real gaps of the start shape: a segment marked clear while it overlaps
     would let Newton pull the rope through the sheave."""
     support, settings = scenario.support, scenario.mbs
     n = settings.contact_segments
     midpoints = 0.5 * (rope.x_ref[:-1] + rope.x_ref[1:])
     contacts = []
-    for i in np.flatnonzero(np.abs(midpoints - x_contact) <= settings.contact_range):
+    touching = (rope.x_ref[:-1] <= x_contact + 1e-9) & (rope.x_ref[1:] >= x_contact - 1e-9)
+    for i in np.flatnonzero(touching | (np.abs(midpoints - x_contact) <= settings.contact_range)):
         shape_marker = mbs.AddMarker(ei.MarkerBodyCable2DShape(bodyNumber=rope.elements[i], numberOfSegments=n))
         gaps = segment_gaps(start_nodes, rope, int(i), centre, support.sheave_radius, n)
         gaps = np.where(gaps < 0, gaps, CLEAR_GAP).tolist()

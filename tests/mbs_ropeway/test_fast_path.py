@@ -14,7 +14,7 @@ import pytest
 from mbs_ropeway.model import simulate, solve_static
 from ropeway_spec.scenario import load_scenario
 
-EARLIER = ["mbs.distributed_forces=per_element", "mbs.store_every_step=true"]
+EARLIER = ["mbs.distributed_forces=per_element", "mbs.store_every_step=true", "mbs.contact_range=1.5"]
 
 
 @pytest.mark.parametrize("name", ["level1", "reference"])
