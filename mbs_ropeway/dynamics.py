@@ -28,8 +28,6 @@ def simulate(scenario: Scenario, progress=None) -> DynamicResult:
     info = equilibrate(system)
     static = static_result(system, time.perf_counter() - start, info)
     _start_motion(system)
-    if progress is not None:
-        system.mbs.SetPreStepUserFunction(lambda mbs, t: progress(t) or True)
     # a counterweight end sits millimetres short of L: the carriage leaves there
     leave = math.inf
     if system.cabin is not None:
@@ -40,7 +38,7 @@ def simulate(scenario: Scenario, progress=None) -> DynamicResult:
     for t0, t1 in segments:
         if t0 >= leave:
             _release_cabin(system)
-        stats.append(_run(system, t0, t1))
+        stats.append(_run(system, t0, t1, progress))
         records.append(signals.sensor_records(system))
     outputs = signals.dynamic_signals(system, records, output_times(scenario), leave)
     solver = {"name": f"exudyn {scenario.mbs.integrator}", "step_s": scenario.mbs.step,
@@ -99,11 +97,12 @@ def _release_cabin(system: System) -> None:
     mbs.SetObjectParameter(cabin.park, "activeConnector", True)
 
 
-def _run(system: System, t0: float, t1: float) -> dict:
-    """One dynamic solve from t0 to t1; returns its statistics."""
+def _run(system: System, t0: float, t1: float, progress=None) -> dict:
+    """One dynamic solve from t0 to t1 (``progress(t)`` called every step);
+    returns its statistics."""
     settings = system.scenario.mbs
     ss = integrators.dynamic_settings(settings, t0, t1, write_period=_write_period(system.scenario, t0))
-    integrators.solve_dynamic(system.mbs, ss, settings.integrator)
+    integrators.solve_dynamic(system.mbs, ss, settings.integrator, progress)
     return {"t_start": t0, "t_end": t1, "steps": round((t1 - t0) / settings.step),
             **integrators.statistics(system.mbs)}
 

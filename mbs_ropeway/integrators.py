@@ -7,7 +7,9 @@ unchanged (the command line files it into solver.log unless --verbose).
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 from collections.abc import Callable
 
 import exudyn as exu
@@ -81,10 +83,56 @@ def solve_static(mbs, ss) -> str:
     return _call(lambda: mbs.SolveStatic(ss), "static solver")
 
 
-def solve_dynamic(mbs, ss, integrator: str) -> str:
-    """Exudyn's dynamic solve; raises SolverError with its message on failure."""
+def solve_dynamic(mbs, ss, integrator: str, progress: Callable[[float], object] | None = None) -> str:
+    """Exudyn's dynamic solve, ``progress(t)`` called before every step (s);
+    raises SolverError with Exudyn's message on failure.
+
+    SIGINT and SIGTERM during the solve stop it at the next step and end in
+    KeyboardInterrupt (exit 130) or SystemExit(143), never in SolverError:
+    Exudyn's C++ loop runs no Python signal handler by itself, so the
+    pre-step function is where a caught signal is seen."""
     solver_type = INTEGRATORS[integrator][0]
-    return _call(lambda: mbs.SolveDynamic(ss, solverType=solver_type), f"{integrator} integrator")
+    caught: list[int] = []
+
+    def pre_step(mbs, t: float) -> bool:
+        if progress is not None:
+            progress(t)
+        return not caught  # False stops Exudyn's time loop
+
+    mbs.SetPreStepUserFunction(pre_step)
+    previous = _catch_signals(caught)
+    try:
+        return _call(lambda: mbs.SolveDynamic(ss, solverType=solver_type), f"{integrator} integrator")
+    except SolverError:
+        if not caught:
+            raise
+        return ""
+    finally:
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+        if caught:
+            _raise_for(caught[0])
+
+
+def _catch_signals(caught: list[int]) -> dict:
+    """Record SIGINT and SIGTERM in ``caught`` instead of acting on them;
+    returns the previous handlers. A signal the process ignores stays
+    ignored, and off the main thread (where Python allows no handler)
+    nothing changes."""
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    previous = {}
+    for number in (signal.SIGINT, signal.SIGTERM):
+        if signal.getsignal(number) != signal.SIG_IGN:
+            previous[number] = signal.signal(number, lambda signum, frame: caught.append(signum))
+    return previous
+
+
+def _raise_for(number: int) -> None:
+    """The exception a caught signal ends the run with."""
+    if number == signal.SIGINT:
+        raise KeyboardInterrupt
+    raise SystemExit(128 + number)
 
 
 def statistics(mbs) -> dict:
