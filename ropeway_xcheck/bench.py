@@ -3,50 +3,100 @@
 Each row runs the reference scenario (static solve and the 5 s dynamic run)
 with one model and one setting, ``--repeat`` times in this process after a
 warm-up run, and prints the median of the wall times the models report
-(static plus dynamic solve, no file writing).
+(static plus dynamic solve, no file writing). A row with a baseline (the
+same model with its earlier settings) is timed in alternation with it, run
+by run, and prints the ratio of the two medians: the machine's speed may
+drift, the ratio stays meaningful. Last, the peak resident memory of one
+reference run of each model, each in a fresh process.
 """
 
 from __future__ import annotations
 
 import argparse
+import multiprocessing
+import resource
 import statistics
 
 from ropeway_spec.console import captured_stdout
 from ropeway_spec.family import family
 from ropeway_spec.scenario import load_scenario
 
-#: (model, setting label, scenario overrides) per benchmark row.
-BENCH_ROWS: list[tuple[str, str, list[str]]] = [
-    ("galerkin", "128 modes, modal order 8 (default)", []),
-    ("galerkin", "64 modes, modal order 8, h 4 ms", ["galerkin.modes=64"]),
-    ("galerkin", "64 modes, DOP853 rtol 1e-6", ["galerkin.modes=64", "galerkin.solver=DOP853"]),
-    ("galerkin", "64 modes, RK45 rtol 1e-6", ["galerkin.modes=64", "galerkin.solver=RK45"]),
-    ("mbs", "200 elements, h 1e-3 (default)", []),
-    ("mbs", "50 elements, h 1e-3", ["mbs.elements=50"]),
-    ("mbs", "100 elements, h 1e-3", ["mbs.elements=100"]),
-    ("mbs", "200 elements, h 5e-4", ["mbs.step=5e-4"]),
+#: The multibody settings before the speed-up (per-element loads and nodal
+#: dampers, sensors stored at every step): the baseline of the default row.
+MBS_EARLIER = ["mbs.distributed_forces=per_element", "mbs.store_every_step=true", "mbs.contact_range=1.5"]
+
+#: (model, setting label, scenario overrides, baseline overrides or None) per row.
+BENCH_ROWS: list[tuple[str, str, list[str], list[str] | None]] = [
+    ("galerkin", "128 modes, modal order 8 (default)", [], None),
+    ("galerkin", "64 modes, modal order 8, h 4 ms", ["galerkin.modes=64"], None),
+    ("galerkin", "64 modes, DOP853 rtol 1e-6", ["galerkin.modes=64", "galerkin.solver=DOP853"], None),
+    ("galerkin", "64 modes, RK45 rtol 1e-6", ["galerkin.modes=64", "galerkin.solver=RK45"], None),
+    ("mbs", "200 elements, h 1e-3 (default)", [], MBS_EARLIER),
+    ("mbs", "50 elements, h 1e-3", ["mbs.elements=50"], None),
+    ("mbs", "100 elements, h 1e-3", ["mbs.elements=100"], None),
+    ("mbs", "200 elements, h 5e-4", ["mbs.step=5e-4"], None),
 ]
 
 
-def _time_row(model: str, overrides: list[str], repeat: int) -> tuple[float, float, float]:
-    """Median total, median static wall time and simulated duration of one row."""
-    scenario = load_scenario("reference", overrides)
+def _timed_run(module, scenario) -> tuple[float, float]:
+    """Total and static wall time of one run, s."""
+    with captured_stdout():
+        result = module.simulate(scenario)
+    return result.wall_time_s, result.static.wall_time_s
+
+
+def _time_row(model: str, overrides: list[str], baseline: list[str] | None,
+              repeat: int) -> tuple[float, float, float | None, float]:
+    """Median total and static wall time of a row, the median total of its
+    baseline (None without one; runs alternate row, baseline, row, ...), and
+    the simulated duration, s."""
     module = family(model).load()
-    totals, statics = [], []
-    for _ in range(repeat + 1):  # the first run warms caches and imports
-        with captured_stdout():
-            result = module.simulate(scenario)
-        totals.append(result.wall_time_s)
-        statics.append(result.static.wall_time_s)
-    return statistics.median(totals[1:]), statistics.median(statics[1:]), scenario.simulation.duration
+    scenarios = [load_scenario("reference", overrides)]
+    if baseline is not None:
+        scenarios.append(load_scenario("reference", baseline))
+    times: list[list[tuple[float, float]]] = [[] for _ in scenarios]
+    for _ in range(repeat + 1):  # the first round warms caches and imports
+        for k, scenario in enumerate(scenarios):
+            times[k].append(_timed_run(module, scenario))
+    totals = [statistics.median(t for t, _ in row[1:]) for row in times]
+    static = statistics.median(s for _, s in times[0][1:])
+    return totals[0], static, (totals[1] if baseline is not None else None), scenarios[0].simulation.duration
+
+
+def _reference_run_rss(model: str, queue) -> None:  # runs in a fresh process
+    scenario = load_scenario("reference")
+    with captured_stdout():
+        family(model).load().simulate(scenario)
+    queue.put(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0)  # kB on Linux
+
+
+def peak_rss_mb(model: str) -> float:
+    """Peak resident set size of one reference run of ``model`` in a fresh
+    process (imports included), MB."""
+    context = multiprocessing.get_context("spawn")
+    queue = context.Queue()
+    process = context.Process(target=_reference_run_rss, args=(model, queue))
+    process.start()
+    value = float(queue.get())
+    process.join()
+    return value
 
 
 def run_bench(args: argparse.Namespace) -> int:
-    """Print one line per benchmark row."""
-    print(f"{'model':9} {'setting':44} {'static [s]':>10} {'total [s]':>10} {'x real time':>12}")
-    for model, label, overrides in BENCH_ROWS:
+    """Print one line per benchmark row, then the peak memory per model."""
+    repeat = max(1, args.repeat)
+    print(f"{'model':9} {'setting':44} {'static [s]':>10} {'total [s]':>10} {'x real time':>12} "
+          f"{'earlier [s]':>11} {'speed-up':>9}")
+    models = []
+    for model, label, overrides, baseline in BENCH_ROWS:
         if args.only and model != args.only:
             continue
-        total, static, duration = _time_row(model, overrides, max(1, args.repeat))
-        print(f"{model:9} {label:44} {static:10.3f} {total:10.3f} {duration / total:12.1f}", flush=True)
+        models += [] if model in models else [model]
+        total, static, earlier, duration = _time_row(model, overrides, baseline, repeat)
+        tail = f" {earlier:11.3f} {earlier / total:8.2f}x" if earlier is not None else ""
+        print(f"{model:9} {label:44} {static:10.3f} {total:10.3f} {duration / total:12.2f}{tail}", flush=True)
+    if baseline_rows := [r for r in BENCH_ROWS if r[3] is not None and (not args.only or r[0] == args.only)]:
+        print("earlier: " + "; ".join(f"{m} {' '.join(b or [])}" for m, _, _, b in baseline_rows))
+    for model in models:
+        print(f"peak RSS of one reference run, {model}: {peak_rss_mb(model):.0f} MB", flush=True)
     return 0

@@ -95,19 +95,38 @@ def execute(specs: list[RunSpec], cache: RunCache, workers: int = 2,
     return records
 
 
+#: CPU seconds per simulated second of the reference scenario, per model and
+#: solver (measured on the 2-core machine; only their order matters: the
+#: pool starts the longest runs first so the workers finish together). The
+#: implicit solve_ivp methods cost far more than the modal marcher and the
+#: multibody run, and started last they would leave one core idle.
+GALERKIN_COST = {"modal": 0.15, "RK45": 6.5, "DOP853": 2.4, "LSODA": 30.0, "Radau": 100.0, "BDF": 100.0}
+MBS_COST = 2.0
+"""CPU seconds per simulated second of the 200-element, 1 ms multibody run."""
+
+
 def _cost(spec: RunSpec) -> float:
-    """A rough relative cost of a run (for ordering only)."""
+    """A rough cost of a run, CPU seconds (for ordering only)."""
     s = spec.scenario
     if spec.kind == "static":
         return 0.0
+    duration = getattr(getattr(s, "simulation", None), "duration", 1.0)
     if spec.model == "mbs":
-        return s.simulation.duration * s.mbs.elements / s.mbs.step * 1e-5
-    return s.simulation.duration * s.galerkin.modes * 1e-2
+        return MBS_COST * duration * (s.mbs.elements / 200) ** 1.2 * (1e-3 / s.mbs.step)
+    if spec.model == "galerkin":
+        g = s.galerkin
+        per_second = GALERKIN_COST.get(g.solver, 30.0) * g.modes / 128
+        if g.solver != "modal":  # an explicit pair at rtol 1e-8 costs 2.5x that at 1e-6
+            per_second *= (1e-6 / g.rtol) ** 0.2
+        return per_second * duration
+    return 1.0
 
 
 def _run_all(todo: list[RunSpec], workers: int, describe: Callable[[RunSpec], str]):
     """Yield (spec, (result, error)) as runs finish."""
-    if workers <= 1 or len(todo) <= 1:
+    if workers <= 1 or len(todo) <= 1 or all(spec.kind == "static" for spec in todo):
+        # static solves take a fraction of a second: starting worker processes
+        # (each imports numpy, scipy and Exudyn) would cost more than they save
         for spec in todo:
             yield spec, _solve_in_worker(spec, describe(spec))
         return
