@@ -20,7 +20,8 @@ from matplotlib.figure import Figure
 from cableway.params import Cableway, Study, load_cableway, study
 from ropeway_spec.console import captured_stdout
 from ropeway_spec.family import family
-from validation.outputs import staged_output, write_csv, write_json
+from ropeway_spec.tomlio import fail_if
+from validation.outputs import check_out, staged_output, write_csv, write_json
 from validation.provenance import provenance
 from cableway.result import CablewayResult
 from validation.signals import peak
@@ -119,12 +120,25 @@ def default_out(model: str, study_name: str | None) -> Path:
     return Path("results") / (f"cableway-study-{study_name}" if study_name else f"cableway-{model}")
 
 
+def check_sizes(cases: list[Cableway], model: str, allow_large: bool) -> None:
+    """Raise a one-line ScenarioError when a case is above the size limits (ropeway_spec.limits)."""
+    entry = family(f"cableway-{model}")
+    for case in cases:
+        fail_if(entry.run_problems(case, "dynamic", allow_large), "cableway")
+
+
 def run_cableway(args: argparse.Namespace, command_line: str) -> int:
-    """Run the model (or a study) given by the parsed arguments and write its files."""
-    cableway = load_cableway(None, args.overrides)
+    """Run the model (or a study) given by the parsed arguments and write its files.
+
+    The parameters (``args.file``, a TOML file with a ``[cableway]`` table,
+    and ``--set``), the sizes and the output folder are checked before any solving.
+    """
+    cableway = load_cableway(args.file, args.overrides)
     out = args.out or default_out(args.model, args.study)
-    if args.study:
-        plan = study(args.study, cableway, args.model)
+    plan = study(args.study, cableway, args.model) if args.study else None
+    check_sizes([c.cableway for c in plan.cases] if plan else [cableway], args.model, args.allow_large)
+    check_out(out)
+    if plan:
         results = run_study(plan, args.model)
         with staged_output(out) as stage:
             for case, result in zip(plan.cases, results):

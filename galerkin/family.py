@@ -1,7 +1,7 @@
 """This formulation's row of the family table (light: imports no solver code)."""
 
-from galerkin.settings import SOLVERS, GalerkinSettings, check
+from galerkin.settings import SOLVERS, GalerkinSettings, check, estimate
 from ropeway_spec.family import FamilyEntry
 
 FAMILY = FamilyEntry(name="galerkin", system="ropeway", module="galerkin.model", order=0,
-                     settings=GalerkinSettings, check=check, solvers=SOLVERS)
+                     settings=GalerkinSettings, check=check, solvers=SOLVERS, estimate=estimate)

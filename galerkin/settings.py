@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from ropeway_spec.limits import COPIES, FLOAT, Estimate, samples
 from ropeway_spec.tomlio import one_of, positive
 
 #: Integrator names: scipy's solve_ivp methods plus the model's own "modal"
@@ -45,3 +46,30 @@ def check(g: GalerkinSettings, scenario: Any) -> list[str]:
     problems += positive("galerkin.atol", g.atol)
     problems += positive("galerkin.step", g.step)
     return problems
+
+
+#: solve_ivp methods that factor the dense Jacobian (a few n x n matrices).
+IMPLICIT = ("Radau", "BDF", "LSODA")
+#: Bytes per mode of the modal marcher's order-8 tables (about 700 floats).
+MARCHER_BYTES = 6_000.0
+
+
+def estimate(g: GalerkinSettings, scenario: Any, kind: str) -> list[Estimate]:
+    """Memory, time steps and output samples of a run (see ropeway_spec.limits).
+
+    Lower bounds for the adaptive solve_ivp methods (at least one step per
+    output sample); "modal" steps at most galerkin.step and at most the output step.
+    """
+    out, sim = scenario.output, scenario.simulation
+    n = g.modes + 3  # modes and at most three body coordinates
+    memory = FLOAT * COPIES * n * (out.static_points + out.map_points + len(out.probes) + 16)
+    memory += MARCHER_BYTES * n + (FLOAT * 5 * n * n if g.solver in IMPLICIT else 0.0)
+    if kind == "static":
+        return [Estimate("memory", memory, "galerkin.modes, output.static_points")]
+    nt = samples(sim.duration, sim.output_step)
+    memory += FLOAT * COPIES * nt * (2 * n + out.map_points + len(out.probes) + 16)
+    modal = g.solver == "modal"
+    steps = sim.duration / g.step if modal else nt
+    return [Estimate("memory", memory, "galerkin.modes, simulation.duration/output_step, output.map_points"),
+            Estimate("steps", steps, "simulation.duration/" + ("galerkin.step" if modal else "output_step")),
+            Estimate("samples", nt, "simulation.duration/output_step")]

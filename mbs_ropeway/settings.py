@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from ropeway_spec.limits import COPIES, FLOAT, Estimate, samples
 from ropeway_spec.tomlio import one_of, positive
 
 #: Integrator names (the keys of mbs_ropeway.integrators.INTEGRATORS; a test
@@ -54,13 +55,8 @@ class MbsSettings:
 
 def check(m: MbsSettings, scenario: Any) -> list[str]:
     """Every range problem of the [mbs] table, each naming its dotted key."""
-    sim = scenario.simulation
     problems = [] if m.elements >= 2 else [f"mbs.elements: must be >= 2, got {m.elements}"]
     problems += positive("mbs.step", m.step)
-    if m.step > 0 and sim.output_step > 0:
-        ratio = sim.output_step / m.step
-        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
-            problems.append(f"mbs.step: {m.step} s must divide simulation.output_step = {sim.output_step} s")
     problems += one_of("mbs.integrator", m.integrator, INTEGRATORS)
     if not 0 <= m.spectral_radius <= 1:
         problems.append(f"mbs.spectral_radius: must be in [0, 1], got {m.spectral_radius}")
@@ -74,3 +70,34 @@ def check(m: MbsSettings, scenario: Any) -> list[str]:
     problems += positive("mbs.carriage_mass", m.carriage_mass)
     problems += positive("mbs.pretension_rtol", m.pretension_rtol)
     return problems
+
+
+def run_check(m: MbsSettings, scenario: Any) -> list[str]:
+    """Rules that matter only when this formulation runs (it samples on its own steps)."""
+    sim = scenario.simulation
+    ratio = sim.output_step / m.step
+    if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
+        return [f"mbs.step: {m.step} s must divide simulation.output_step = {sim.output_step} s"]
+    return []
+
+
+#: Exudyn's own memory per cable element (objects, nodes, markers, sparse
+#: Jacobian rows), bytes: a generous bound, measured well below it.
+ELEMENT_BYTES = 20_000.0
+#: float64 values stored per rope node and output time: Exudyn's sensor rows
+#: (t and 4 coordinates), their stacked copy and the element ends derived from it.
+NODE_VALUES = 16.0
+
+
+def estimate(m: MbsSettings, scenario: Any, kind: str) -> list[Estimate]:
+    """Memory, time steps and output samples of a run (see ropeway_spec.limits)."""
+    nodes = m.elements + 1 + 2 * scenario.support.sheave_count  # a hinge splits the node at each sheave
+    memory = ELEMENT_BYTES * nodes
+    if kind == "static":
+        return [Estimate("memory", memory, "mbs.elements")]
+    sim, out = scenario.simulation, scenario.output
+    nt = samples(sim.duration, sim.output_step)
+    memory += FLOAT * nt * (NODE_VALUES * nodes + COPIES * (out.map_points + len(out.probes) + 16))
+    return [Estimate("memory", memory, "mbs.elements, simulation.duration/output_step, output.map_points"),
+            Estimate("steps", sim.duration / m.step, "simulation.duration/mbs.step"),
+            Estimate("samples", nt, "simulation.duration/output_step")]

@@ -17,6 +17,8 @@ from functools import lru_cache
 from importlib import metadata
 from typing import Any, Protocol
 
+from ropeway_spec.limits import Estimate, size_problems
+
 ENTRY_POINT_GROUP = "ropeway_xcheck.families"
 #: The systems a family can model: the rope over the tower, the cable-way cabin.
 SYSTEMS = ("ropeway", "cableway")
@@ -49,7 +51,16 @@ class FamilyEntry:
     table: str = ""
     """Name of that table in a scenario (default: ``name``)."""
     check: Callable[[Any, Any], list[str]] | None = None
-    """``check(settings, scenario) -> problems`` naming dotted keys of the table."""
+    """``check(settings, scenario) -> problems`` naming dotted keys of the table:
+    the table's own ranges, checked whenever a scenario is loaded."""
+    run_check: Callable[[Any, Any], list[str]] | None = None
+    """``run_check(settings, scenario) -> problems``: rules that tie the table to
+    the rest of the scenario and matter only when this family runs (the
+    multibody step must divide the output step); another family's run never
+    sees them. Applied by :meth:`run_problems`."""
+    estimate: Callable[[Any, Any, str], list[Estimate]] | None = None
+    """``estimate(settings, scenario, kind) -> [Estimate]``: the size of a
+    "static" or "dynamic" run, held against :data:`ropeway_spec.limits.LIMITS`."""
     solvers: tuple[str, ...] = ()
     """The names its solver setting accepts (the keys of the family's own integrator table)."""
 
@@ -57,6 +68,14 @@ class FamilyEntry:
     def table_name(self) -> str:
         """The scenario table the family owns."""
         return self.table or self.name
+
+    def run_problems(self, scenario: Any, kind: str = "dynamic", allow_large: bool = False) -> list[str]:
+        """Why this family cannot run ``scenario`` ("static" or "dynamic"): run rules, then sizes."""
+        settings = getattr(scenario, self.table_name) if self.settings is not None else None
+        problems = list(self.run_check(settings, scenario)) if self.run_check is not None else []
+        if self.estimate is not None and not problems:
+            problems += size_problems(self.name, self.estimate(settings, scenario, kind), allow_large)
+        return problems
 
     def load(self) -> ModelFamily:
         """The module implementing the entry points (imported now)."""

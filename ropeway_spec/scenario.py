@@ -17,17 +17,18 @@ import dataclasses
 import json
 import math
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from ropeway_spec.errors import ScenarioError
-from ropeway_spec.family import FamilyEntry, families
+from ropeway_spec.family import FamilyEntry, families, family
 from ropeway_spec.tomlio import apply_overrides, set_dotted, build, data_hash, fail_if, non_negative, one_of, positive, read_toml
 
 SUPPORT_TYPES = ("none", "fixed", "sprung", "rocker")
 LOAD_MODELS = ("none", "force", "mass", "oscillator")
 ANCHORS = ("fixed", "counterweight")
+#: The built-in scenarios (package data; a plain path: importlib.resources costs 0.2 s of start-up).
+BUILTIN_FOLDER = Path(__file__).resolve().parent / "scenarios"
 
 
 @dataclass(frozen=True)
@@ -166,17 +167,22 @@ class Scenario:
         """Transverse wave speed c = sqrt(S / mu), m/s."""
         return math.sqrt(self.rope.tension / self.rope.mass_per_length)
 
-    def to_dict(self) -> dict[str, Any]:
-        """The resolved scenario as plain data (tuples as lists), one key per table."""
+    def to_dict(self, with_name: bool = True) -> dict[str, Any]:
+        """The resolved scenario as plain data (tuples as lists), one key per table (and ``name``)."""
         data = {f.name: dataclasses.asdict(getattr(self, f.name)) for f in dataclasses.fields(self)
                 if f.name not in ("models", "name")}
         data |= {key: dataclasses.asdict(settings) for key, settings in self.models}
-        data["name"] = self.name
+        if with_name:
+            data["name"] = self.name
         return json.loads(json.dumps(data))
 
     def hash(self) -> str:
-        """SHA-256 (first 16 hex digits) of the resolved scenario."""
-        return data_hash(self.to_dict())
+        """SHA-256 (first 16 hex digits) of the resolved scenario without its name.
+
+        The name is a label: a copy of a scenario under another name has the
+        same hash (and reuses its cached runs).
+        """
+        return data_hash(self.to_dict(with_name=False))
 
     def replace(self, **tables: Any) -> "Scenario":
         """A copy with whole tables replaced (``scenario.replace(cabin=...)``, ``galerkin=...``)."""
@@ -199,7 +205,7 @@ def default_models() -> tuple[tuple[str, Any], ...]:
 
 def builtin_names() -> list[str]:
     """Names of the built-in scenarios shipped as package data."""
-    folder = resources.files("ropeway_spec") / "scenarios"
+    folder = BUILTIN_FOLDER
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
@@ -219,8 +225,7 @@ def load_scenario(source: str | Path | None = None, overrides: list[str] | None 
 def _locate(source: str | Path) -> tuple[Path, str]:
     text = str(source)
     if text in builtin_names():
-        path = resources.files("ropeway_spec") / "scenarios" / f"{text}.toml"
-        return Path(str(path)), text
+        return BUILTIN_FOLDER / f"{text}.toml", text
     path = Path(text)
     if path.suffix != ".toml" and not path.exists():
         raise ScenarioError(
@@ -253,6 +258,7 @@ def check(s: Scenario, own: dict[str, FamilyEntry] | None = None) -> list[str]:
     """Every range and consistency problem of a well-typed scenario."""
     own = own if own is not None else {e.table_name: e for e in families().values() if e.settings is not None}
     problems = [
+        *_check_name(s.name),
         *_check_rope(s.rope),
         *_check_support(s.support, s.rope.span),
         *_check_cabin(s.cabin, s.rope.span, _safe_wave_speed(s.rope)),
@@ -263,6 +269,29 @@ def check(s: Scenario, own: dict[str, FamilyEntry] | None = None) -> list[str]:
         if entry.check is not None:
             problems += entry.check(getattr(s, key), s)
     return problems
+
+
+def check_run(scenario: Scenario, model: str, kind: str = "dynamic", allow_large: bool = False) -> None:
+    """Raise a one-line ScenarioError unless family ``model`` may run ``scenario``.
+
+    The family's run rules (which another family's run never sees) and its
+    size estimate against ropeway_spec.limits; ``kind`` is "static" or "dynamic".
+    """
+    fail_if(family(model).run_problems(scenario, kind, allow_large), scenario.name)
+
+
+#: Longest scenario name, characters (it becomes part of a folder name).
+NAME_LENGTH = 100
+
+
+def _check_name(name: str) -> list[str]:
+    """The name goes into default output folders (results/<command>-<name>): one plain path component."""
+    if not name or len(name) > NAME_LENGTH:
+        return [f"name: must be 1 to {NAME_LENGTH} characters, got {len(name)}"]
+    bad = sorted({c for c in name if c in "/\\" or not c.isprintable()})
+    if bad:
+        return [f"name: {name!r} contains {', '.join(map(repr, bad))}; a name is one plain folder-name part"]
+    return []
 
 
 def _safe_wave_speed(r: Rope) -> float:
@@ -332,6 +361,19 @@ def _check_sheave_list(p: Support, span: float) -> list[str]:
             problems.append(f"support.sheave_x[{i}]: {x} m is outside the span (0, {span})")
     if any(b <= a for a, b in zip(p.sheave_x, p.sheave_x[1:])):
         problems.append("support.sheave_x: sheave positions must increase")
+    elif len(p.sheave_top) == len(p.sheave_x):
+        problems += _overlaps(p)
+    return problems
+
+
+def _overlaps(p: Support) -> list[str]:
+    """Neighbouring sheaves (circles of radius R below their tops) must not overlap."""
+    problems = []
+    for i in range(len(p.sheave_x) - 1):
+        gap = math.hypot(p.sheave_x[i + 1] - p.sheave_x[i], p.sheave_top[i + 1] - p.sheave_top[i])
+        if gap < 2 * p.sheave_radius:
+            problems.append(f"support.sheave_x: sheaves {i} and {i + 1} overlap (centres {gap:.4g} m apart, "
+                            f"less than two sheave radii, {2 * p.sheave_radius:.4g} m)")
     return problems
 
 
@@ -343,6 +385,9 @@ def _check_rocker(p: Support, span: float) -> list[str]:
         missing = [k for k in ("half_spacing", "axle_height") if getattr(p, k) is None]
         return [f"support.{k}: required for a rocker" for k in missing]
     problems += positive("support.half_spacing", p.half_spacing)
+    if 0 < p.half_spacing < p.sheave_radius:
+        problems.append(f"support.half_spacing: {p.half_spacing} m is below the sheave radius {p.sheave_radius} m "
+                        "(the two rocker sheaves overlap)")
     for side, x in (("left", p.pivot[0] - p.half_spacing), ("right", p.pivot[0] + p.half_spacing)):
         if not 0 < x < span:
             problems.append(f"support.pivot: the {side} sheave at x = {x} m is outside the span (0, {span})")

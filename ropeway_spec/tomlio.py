@@ -22,12 +22,24 @@ from ropeway_spec.errors import ScenarioError
 
 
 def read_toml(path: Path) -> dict[str, Any]:
-    """Read a TOML file; a syntax error becomes a one-line ScenarioError."""
+    """Read a TOML file; every file-system, encoding or syntax fault becomes a one-line ScenarioError.
+
+    The message names the path and the problem (missing, a directory,
+    unreadable, not UTF-8, malformed TOML).
+    """
     try:
         with open(path, "rb") as handle:
-            return tomllib.load(handle)
+            return tomllib.loads(handle.read().decode("utf-8"))
     except FileNotFoundError:
         raise ScenarioError(f"scenario file {path} does not exist") from None
+    except IsADirectoryError:
+        raise ScenarioError(f"scenario file {path}: is a directory, not a TOML file") from None
+    except PermissionError:
+        raise ScenarioError(f"scenario file {path}: not readable (permission denied)") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"scenario file {path}: not UTF-8 text (byte {exc.start})") from None
+    except OSError as exc:
+        raise ScenarioError(f"scenario file {path}: cannot be read ({exc.strerror or exc})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: malformed TOML: {exc}") from None
 

@@ -1,14 +1,21 @@
 """The ``ropeway`` command line: argument parsing and exit codes only.
 
-Exit codes: 0 success, 1 a solver failed or a validation check failed,
-2 bad input (the one-line message names the key and the problem).
+Exit codes: 0 success, 1 a solver failed, a validation check failed or a
+result left the models' validity, 2 bad input (the one-line message names
+the key or path and the problem), 128 + the signal number when interrupted:
+130 for SIGINT (Ctrl-C), 143 for SIGTERM, 129 for SIGHUP. SIGTERM and SIGHUP
+end a run the way Ctrl-C does, so staged output is cleaned up.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import shlex
+import signal
 import sys
+import threading
+from collections.abc import Iterator
 from pathlib import Path
 
 from ropeway_spec.errors import ScenarioError, SolverError
@@ -17,11 +24,16 @@ from ropeway_spec.family import families
 #: The --model names of ``ropeway cableway``: the cable way's rows of the family table.
 CABLEWAY_MODELS = tuple(name.removeprefix("cableway-") for name in families("cableway"))
 
+#: The signals that interrupt a run.
+INTERRUPTS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
 
 def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                         help="override one dotted scenario key, e.g. --set cabin.mass=800")
     parser.add_argument("--out", type=Path, default=None, metavar="DIR", help="output folder")
+    parser.add_argument("--allow-large", action="store_true",
+                        help="run even when the size estimate is above the limits (README: Size limits)")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -41,6 +53,7 @@ def parser() -> argparse.ArgumentParser:
     val.add_argument("--quick", action="store_true", help="coarse settings for a fast smoke check")
     _common(val)
     cab = sub.add_parser("cableway", help="the cable-way cabin (trolley, bearing, swinging cabin)")
+    cab.add_argument("file", nargs="?", default=None, help="TOML file with a [cableway] table (default: the seed's values)")
     cab.add_argument("--model", choices=CABLEWAY_MODELS, default=CABLEWAY_MODELS[0])
     cab.add_argument("--study", default=None, help="a parameter study by name")
     _common(cab)
@@ -55,14 +68,63 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     args = parser().parse_args(argv)
     command_line = "ropeway " + shlex.join(argv)
+    with interrupts() as received:
+        try:
+            return _dispatch(args, command_line)
+        except KeyboardInterrupt:
+            return _interrupted(received)
+        except ScenarioError as exc:
+            print(f"ropeway: error: {_one_line(exc)}", file=sys.stderr)
+            return 2
+        except SolverError as exc:
+            if received:  # a solver that reports the interrupt as its own failure
+                return _interrupted(received)
+            print(f"ropeway: solver failed: {exc}", file=sys.stderr)
+            return 1
+        except Exception as exc:
+            from validation.validity import InvalidResult
+
+            if not isinstance(exc, InvalidResult):
+                raise
+            for finding in exc.findings:
+                print(f"ropeway: result outside the model's validity: {finding.sentence()}", file=sys.stderr)
+            return 1
+
+
+def _one_line(exc: Exception) -> str:
+    return " ".join(str(exc).split())
+
+
+def _interrupted(received: list[int]) -> int:
+    number = received[0] if received else int(signal.SIGINT)
+    print(f"ropeway: interrupted by {signal.Signals(number).name}", file=sys.stderr)
+    return 128 + number
+
+
+@contextlib.contextmanager
+def interrupts() -> Iterator[list[int]]:
+    """SIGINT, SIGTERM and SIGHUP raise KeyboardInterrupt (once); yields the signals received.
+
+    A second signal during the clean-up is recorded, not raised, so the
+    clean-up finishes. Only the main thread can take signals; elsewhere
+    nothing is installed.
+    """
+    received: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield received
+        return
+
+    def handler(number: int, frame: object) -> None:
+        received.append(number)
+        if len(received) == 1:
+            raise KeyboardInterrupt(signal.Signals(number).name)
+
+    previous = {number: signal.signal(number, handler) for number in INTERRUPTS}
     try:
-        return _dispatch(args, command_line)
-    except ScenarioError as exc:
-        print(f"ropeway: error: {exc}", file=sys.stderr)
-        return 2
-    except SolverError as exc:
-        print(f"ropeway: solver failed: {exc}", file=sys.stderr)
-        return 1
+        yield received
+    finally:
+        for number, old in previous.items():
+            signal.signal(number, old)
 
 
 def _dispatch(args: argparse.Namespace, command_line: str) -> int:

@@ -16,7 +16,7 @@ from ropeway_spec.errors import ScenarioError
 from ropeway_spec.scenario import builtin_names, load_scenario
 from validation import report
 from validation.api import Report, report_meta, validate
-from validation.outputs import staged_output
+from validation.outputs import check_out, staged_output
 from validation.sections import Section
 from validation.sections.context import Context
 
@@ -34,12 +34,14 @@ def run_validate(args: argparse.Namespace, command_line: str) -> int:
         what = "the cable-way validation takes no scenario overrides" if target == "cableway" else \
             "'validate all' runs the built-in scenarios as they are"
         raise ScenarioError(f"--set: {what}")
+    check_out(out)  # file-system faults are bad input, found before any solving
     if target == "cableway":
         return _finish(validate_cableway(out, args.quick, command_line))
     if target == "all":
-        return _finish(validate_all(out, args.quick, command_line))
+        return _finish(validate_all(out, args.quick, command_line, args.allow_large))
     scenario = load_scenario(target, args.overrides)  # bad input fails here, before any file exists
-    return _finish(validate(scenario, out, args.quick, command_line, extra_sections=(cableway_section,)))
+    return _finish(validate(scenario, out, args.quick, command_line, extra_sections=(cableway_section,),
+                            allow_large=args.allow_large))
 
 
 def _finish(result: Report) -> int:
@@ -64,22 +66,29 @@ def validate_cableway(out: Path, is_quick: bool, command_line: str) -> Report:
     return Report(sections, out)
 
 
-def validate_all(out: Path, is_quick: bool, command_line: str) -> Report:
-    """Every built-in scenario (each in its own folder) plus the cable way; an index report on top."""
+def validate_all(out: Path, is_quick: bool, command_line: str, allow_large: bool = False) -> Report:
+    """Every built-in scenario (each in its own folder) plus the cable way; an index report on top.
+
+    The whole folder is staged and replaces ``out`` at the end; the shared
+    cache ``out/cache`` is carried over.
+    """
     start = time.perf_counter()
     index = []
-    for name in builtin_names():
-        done = validate(load_scenario(name), out / name, is_quick, command_line, cache_dir=out / "cache")
-        index.append(_summary_section(name, done.sections))
-    index.append(_summary_section("cableway", validate_cableway(out / "cableway", is_quick, command_line).sections))
-    ctx = Context(load_scenario("reference"), is_quick, out)
-    meta = report_meta("Validation report: all built-in scenarios", command_line, None, is_quick, ctx, 0.0,
-                       time.perf_counter() - start, None)
-    report.write(out, index, meta)
+    cache_dir = Path(out).resolve() / "cache"
+    with staged_output(out, keep=("cache",)) as stage:
+        for name in builtin_names():
+            done = validate(load_scenario(name), stage / name, is_quick, command_line, cache_dir=cache_dir,
+                            allow_large=allow_large)
+            index.append(_summary_section(name, done))
+        index.append(_summary_section("cableway", validate_cableway(stage / "cableway", is_quick, command_line)))
+        ctx = Context(load_scenario("reference"), is_quick, stage)
+        meta = report_meta("Validation report: all built-in scenarios", command_line, None, is_quick, ctx, 0.0,
+                           time.perf_counter() - start, None)
+        report.write(stage, index, meta)
     return Report(index, out)
 
 
-def _summary_section(name: str, sections: list[Section]) -> Section:
-    checks = [dataclasses.replace(c, section=f"{name}/{c.section}") for c in report.all_checks(sections)]
+def _summary_section(name: str, done: Report) -> Section:
+    checks = [dataclasses.replace(c, section=f"{name}/{c.section}") for c in done.checks]
     return Section(name, name, intro=f"Full report: `{name}/report.html` (and `report.md`, `metrics.json`).",
-                   checks=checks, warnings=[f"{name}: {w}" for s in sections for w in s.warnings])
+                   checks=checks, warnings=[f"{name}: {w}" for w in done.warnings])

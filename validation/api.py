@@ -17,7 +17,7 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
 from types import ModuleType
@@ -26,8 +26,9 @@ from typing import Any
 from ropeway_spec.errors import ScenarioError
 from ropeway_spec.family import family
 from ropeway_spec.results import DynamicResult, StaticResult
-from ropeway_spec.scenario import Scenario
+from ropeway_spec.scenario import Scenario, check_run
 from validation import report as report_writer
+from validation import validity
 from validation.cache import RunCache, RunSpec
 from validation.checks import Check
 from validation.outputs import staged_output
@@ -46,6 +47,8 @@ class Report:
 
     sections: list[Section]
     out: Path
+    validity: list[str] = field(default_factory=list)
+    """Sentences of the results beyond a validity warning limit (validation.validity)."""
 
     @property
     def checks(self) -> list[Check]:
@@ -64,21 +67,25 @@ class Report:
 
     @property
     def warnings(self) -> list[str]:
-        """The highlighted warnings of every section."""
-        return [w for s in self.sections for w in s.warnings]
+        """The validity warnings, then the highlighted warnings of every section."""
+        return [*self.validity, *(w for s in self.sections for w in s.warnings)]
 
 
-def run(model: str, scenario: Scenario, progress: Callable[[float], None] | None = None) -> DynamicResult:
+def run(model: str, scenario: Scenario, progress: Callable[[float], None] | None = None,
+        allow_large: bool = False) -> DynamicResult:
     """One model family's dynamic run of a scenario (from its static equilibrium), in this process.
 
-    ``progress`` is called with the simulated time now and then (s).
+    ``progress`` is called with the simulated time now and then (s). The
+    family's run rules and size limits are checked first (ScenarioError).
     """
+    check_run(scenario, model, "dynamic", allow_large)
     result: DynamicResult = family(model).load().simulate(scenario, progress=progress)
     return result
 
 
-def run_static(model: str, scenario: Scenario) -> StaticResult:
-    """One model family's static equilibrium of a scenario, in this process."""
+def run_static(model: str, scenario: Scenario, allow_large: bool = False) -> StaticResult:
+    """One model family's static equilibrium of a scenario, in this process (checked as ``run``)."""
+    check_run(scenario, model, "static", allow_large)
     result: StaticResult = family(model).load().solve_static(scenario)
     return result
 
@@ -90,32 +97,48 @@ def workers() -> int:
 
 def validate(scenario: Scenario, out: str | Path, is_quick: bool = False, command_line: str = "",
              cache_dir: Path | None = None, extra_sections: Sequence[ModuleType] = (),
-             n_workers: int | None = None) -> Report:
+             n_workers: int | None = None, allow_large: bool = False) -> Report:
     """Run both models on ``scenario``, compare, write the report into ``out``.
 
     ``extra_sections`` are appended after the scenario's own (the cable way).
-    A scenario the models refuse raises ScenarioError before anything is written.
+    A scenario the models refuse (run rules, size limits, or a model's own
+    refusal) raises ScenarioError before anything is written; a result past a
+    hard validity limit raises validity.InvalidResult, also writing nothing.
+    The cache (default ``out/cache``) is carried over when ``out`` is replaced.
     """
     start = time.perf_counter()
     out = Path(out)
-    cache = RunCache(cache_dir or out / "cache")
     settled = quick(scenario) if is_quick else scenario
+    for model in MODELS:
+        check_run(settled, model, "dynamic", allow_large)
     modules = (*SECTIONS, *extra_sections)
-    with staged_output(out) as stage:
+    with staged_output(out, keep=() if cache_dir else ("cache",)) as stage:
+        cache = RunCache(cache_dir or out / "cache")
         ctx = Context(settled, is_quick, stage)
         describe = lambda s: s.label + _diff_label(s.scenario, settled)  # noqa: E731
         first = [static.spec(ctx, m, settled.cabin.position) for m in MODELS]  # cheap: refuse bad input early
         ctx.records = execute(first, cache, n_workers or workers(), describe)
         _raise_bad_scenario(ctx, first)
+        findings = _assess(ctx, first)
         specs = [s for module in modules for s in module.plan(ctx)]
         ctx.records = execute(specs, cache, n_workers or workers(), describe)
         _raise_bad_scenario(ctx, [ctx.dynamic_spec(m) for m in MODELS])
+        findings += _assess(ctx, [ctx.dynamic_spec(m) for m in MODELS])
         run_wall = time.perf_counter() - start
         sections = [module.build(ctx) for module in modules]
         meta = report_meta(f"Validation report: scenario {scenario.name}", command_line, settled, is_quick, ctx,
                            run_wall, time.perf_counter() - start, cache)
+        meta.validity = validity.warnings(findings)
         report_writer.write(stage, sections, meta)
-    return Report(sections, out)
+    return Report(sections, out, meta.validity)
+
+
+def _assess(ctx: Context, specs: list[RunSpec]) -> list[validity.Finding]:
+    """Validity findings of the runs that produced a result; InvalidResult past a hard limit."""
+    findings = [f for spec in specs if (r := ctx.result(spec)) is not None
+                for f in validity.assess(ctx.scenario, r)]
+    validity.raise_if_hard(findings)
+    return findings
 
 
 def _raise_bad_scenario(ctx: Context, specs: list[RunSpec]) -> None:
@@ -130,6 +153,7 @@ def report_meta(title: str, command_line: str, scenario: Scenario | None, is_qui
                 run_wall: float, total_wall: float, cache: RunCache | None) -> report_writer.ReportMeta:
     """What produced a report: settings, runs, provenance."""
     records = list(ctx.records.values())
+    notes = cache.notes if cache else []
     settings = [("scenario", scenario.name if scenario else "(several)"),
                 ("scenario hash", scenario.hash() if scenario else ""),
                 ("mode", "--quick (coarse settings, a smoke check)" if is_quick else "full validation"),
@@ -141,6 +165,7 @@ def report_meta(title: str, command_line: str, scenario: Scenario | None, is_qui
                 ("wall time of the runs", f"{run_wall:.1f} s"),
                 ("wall time in total", f"{total_wall:.1f} s"),
                 ("sum of model solve times", f"{sum(r.wall_time_s for r in records):.1f} s")]
+    settings += [("cache problems", " ".join(notes))] if notes else []
     runs = [[r.spec.label + _diff_label(r.spec.scenario, scenario), r.spec.key()[:10], "yes" if r.cached else "no",
              f"{r.wall_time_s:.3f}", "ok" if r.result is not None else f"FAILED: {ctx.error(r.spec)}"]
             for r in records]

@@ -8,20 +8,29 @@ imports, transitively), plus the versions of numpy, scipy, exudyn and numba:
 it changes with every edit that can change a result, committed or not, and
 not with edits to the report or to another formulation.
 A result is stored as ``<key>.npz`` (arrays) and ``<key>.json`` (scalars,
-solver statistics); a run is reused only when both files are there.
+solver statistics, and the entry's seal: the key it was stored under and the
+SHA-256 of the arrays file and of the scalars). A run is reused only when both
+files are there and the seal verifies; an entry that fails to load or to
+verify is reported once (its file named), deleted and recomputed. A cache
+folder that cannot be written is reported when the cache is opened and the
+validation then runs without a cache.
 """
 
 from __future__ import annotations
 
 import ast
+import contextlib
 import dataclasses
 import hashlib
 import importlib.util
+import io
 import json
 import os
+import sys
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import metadata
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -98,7 +107,8 @@ class RunSpec:
 
     def key(self) -> str:
         """The cache key (hex)."""
-        text = json.dumps({"model": self.model, "kind": self.kind, "scenario": self.scenario.to_dict(),
+        # the name is a label, not physics: a byte-identical copy of a built-in reuses its runs
+        text = json.dumps({"model": self.model, "kind": self.kind, "scenario": self.scenario.to_dict(with_name=False),
                            "code": model_code_version(self.model)}, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:24]
 
@@ -108,41 +118,126 @@ class RunSpec:
         return f"{self.model} {self.kind} {self.scenario.name}"
 
 
-class RunCache:
-    """Results stored in ``folder`` (no caching when ``folder`` is None)."""
+class CacheEntryError(ValueError):
+    """A stored entry does not verify against its seal."""
 
-    def __init__(self, folder: Path | None):
-        self.folder = None if folder is None else Path(folder)
+
+def _stderr_warning(message: str) -> None:
+    print(f"warning: {message}", file=sys.stderr, flush=True)
+
+
+class RunCache:
+    """Results stored in ``folder`` (no caching when ``folder`` is None).
+
+    ``warn`` receives every problem as one sentence naming the file (default:
+    printed to stderr); ``notes`` keeps them for the report.
+    """
+
+    def __init__(self, folder: Path | None, warn: Callable[[str], None] = _stderr_warning):
+        self.warn = warn
+        self.notes: list[str] = []
+        self._reported: set[str] = set()
+        self.folder = None if folder is None else self._writable(Path(folder))
+
+    def _writable(self, folder: Path) -> Path | None:
+        """``folder`` if a file can be written there now, else None (reported)."""
+        probe = folder / f".probe-{os.getpid()}.tmp"
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            probe.write_bytes(b"")
+            probe.unlink()
+        except OSError as exc:
+            self._note(f"cache folder {folder} cannot be written ({exc.strerror or exc}): "
+                       "running without a cache")
+            return None
+        return folder
+
+    def _note(self, message: str) -> None:
+        self.notes.append(message)
+        self.warn(message)
 
     def load(self, spec: RunSpec) -> StaticResult | DynamicResult | None:
-        """The stored result of ``spec``, or None."""
+        """The stored result of ``spec``, or None (also for an entry that fails to load or verify)."""
         if self.folder is None:
             return None
-        stem = self.folder / spec.key()
+        key = spec.key()
+        stem = self.folder / key
         if not (stem.with_suffix(".npz").exists() and stem.with_suffix(".json").exists()):
             return None
-        meta = json.loads(stem.with_suffix(".json").read_text())
-        with np.load(stem.with_suffix(".npz"), allow_pickle=False) as arrays:
-            data = {name: arrays[name] for name in arrays.files}
-        return _dynamic_from(data, meta) if spec.kind == "dynamic" else _static_from(data, meta, "")
+        try:
+            data, meta = _read_entry(stem, key)
+            return _dynamic_from(data, meta) if spec.kind == "dynamic" else _static_from(data, meta, "")
+        except Exception as exc:  # any fault of a stored file: the cache is only a cache
+            self._discard(stem, exc)
+            return None
+
+    def _discard(self, stem: Path, exc: Exception) -> None:
+        """Report an unusable entry once, naming its file, and delete it."""
+        if stem.name not in self._reported:
+            self._reported.add(stem.name)
+            reason = str(exc) if isinstance(exc, CacheEntryError) else f"{type(exc).__name__}: {exc}"
+            self._note(f"cache entry {stem}.npz/.json is unusable ({reason.splitlines()[0] if reason else ''}): "
+                       "deleted, the run is recomputed")
+        for suffix in (".npz", ".json"):
+            with contextlib.suppress(OSError):
+                stem.with_suffix(suffix).unlink()
 
     def store(self, spec: RunSpec, result: StaticResult | DynamicResult) -> None:
-        """Store ``result`` under the key of ``spec`` (atomically, arrays first)."""
+        """Store ``result`` under the key of ``spec`` (atomically, arrays first, sealed)."""
         if self.folder is None:
             return
-        self.folder.mkdir(parents=True, exist_ok=True)
-        stem = self.folder / spec.key()
+        key = spec.key()
+        stem = self.folder / key
         arrays, meta = _dynamic_parts(result) if isinstance(result, DynamicResult) else _static_parts(result, "")
         meta["label"] = spec.label
-        _atomic(stem.with_suffix(".npz"), lambda f: np.savez(f, **arrays))
-        _atomic(stem.with_suffix(".json"), lambda f: f.write(json.dumps(_jsonable(meta)).encode()))
+        buffer = io.BytesIO()
+        np.savez(buffer, **arrays)
+        blob = buffer.getvalue()
+        meta = _jsonable(meta)
+        meta["entry"] = {"key": key, "arrays_sha256": _sha(blob), "meta_sha256": _sha(_canonical(meta))}
+        try:
+            _atomic(stem.with_suffix(".npz"), blob)
+            _atomic(stem.with_suffix(".json"), json.dumps(meta).encode())
+        except OSError as exc:
+            self._note(f"cache folder {self.folder} cannot be written ({exc.strerror or exc}): "
+                       "running without a cache from now on")
+            self.folder = None
 
 
-def _atomic(path: Path, write: Any) -> None:
+def _sha(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def _canonical(meta: dict[str, Any]) -> bytes:
+    return json.dumps({k: v for k, v in meta.items() if k != "entry"}, sort_keys=True).encode()
+
+
+def _read_entry(stem: Path, key: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Arrays and scalars of an entry whose seal verifies; CacheEntryError otherwise."""
+    meta = json.loads(stem.with_suffix(".json").read_bytes().decode("utf-8"))
+    seal = meta.get("entry") if isinstance(meta, dict) else None
+    if not isinstance(seal, dict):
+        raise CacheEntryError("no seal: written by an older version or not a cache entry")
+    if seal.get("key") != key:
+        raise CacheEntryError(f"stored under key {seal.get('key')!r}, not {key!r}")
+    if seal.get("meta_sha256") != _sha(_canonical(meta)):
+        raise CacheEntryError("the scalars do not match their checksum")
+    blob = stem.with_suffix(".npz").read_bytes()
+    if seal.get("arrays_sha256") != _sha(blob):
+        raise CacheEntryError("the arrays do not match their checksum")
+    with np.load(io.BytesIO(blob), allow_pickle=False) as arrays:
+        data = {name: arrays[name] for name in arrays.files}
+    return data, meta
+
+
+def _atomic(path: Path, blob: bytes) -> None:
     tmp = path.with_name(path.name + f".{os.getpid()}.tmp")
-    with open(tmp, "wb") as handle:
-        write(handle)
-    os.replace(tmp, path)
+    try:
+        tmp.write_bytes(blob)
+        os.replace(tmp, path)
+    finally:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
 
 
 def _field_names(cls: type, kind: str) -> tuple[str, ...]:

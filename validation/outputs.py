@@ -1,18 +1,23 @@
 """Writing a run's files: static.json, timeseries.csv, summary.json, figures.
 
-Everything is first written into a staging folder beside the output folder
-and then moved into place file by file with ``os.replace``, so a failing run
-leaves nothing behind and a reader never sees half a file.
+Everything is first written into a staging folder beside the output folder;
+on success the complete staging folder replaces the output folder as a whole
+(one rename that exchanges the two, where the system offers it), so a reused
+folder never keeps stale files, a failing or interrupted run leaves nothing
+behind, and the old folder is kept until the swap has succeeded.
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import errno
 import io
 import json
 import os
 import shutil
 import tempfile
+import uuid
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -20,35 +25,132 @@ from typing import Any
 import numpy as np
 
 from validation.provenance import provenance
+from ropeway_spec.errors import ScenarioError
 from ropeway_spec.results import DynamicResult, StaticResult
 from ropeway_spec.scenario import Scenario
 from validation.signals import liftoff_intervals, peak
 
 #: static.json keys left out of the summary's static block (the grid and its deflection).
 STATIC_GRID = ("x", "w", "wall_time_s")
+#: renameat2 flag: swap two paths atomically (Linux 3.15+).
+_RENAME_EXCHANGE = 2
+_AT_FDCWD = -100
+
+
+def check_out(out_dir: str | Path, what: str = "--out") -> None:
+    """Raise a one-line ScenarioError unless a run can write ``out_dir``.
+
+    Found before any solving: ``out_dir`` must be a folder if it exists and
+    be writable (its cache is carried over), and the nearest existing folder
+    above it must be a writable folder (the stage is made beside it).
+    """
+    out = Path(out_dir).absolute()
+    if out.exists() and not out.is_dir():
+        raise ScenarioError(f"{what} {out_dir}: exists and is not a directory")
+    if out.is_dir() and not os.access(out, os.W_OK | os.X_OK):
+        raise ScenarioError(f"{what} {out_dir}: the folder is not writable")
+    base = out.parent
+    while not base.exists() and base != base.parent:
+        base = base.parent
+    if not base.is_dir():
+        raise ScenarioError(f"{what} {out_dir}: {base} is not a directory")
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise ScenarioError(f"{what} {out_dir}: {base} is not writable")
 
 
 @contextlib.contextmanager
-def staged_output(out_dir: Path) -> Iterator[Path]:
-    """Yield a staging folder; on success move its files into ``out_dir``.
+def staged_output(out_dir: Path, keep: tuple[str, ...] = ()) -> Iterator[Path]:
+    """Yield an empty staging folder; on success it replaces ``out_dir`` as a whole.
 
-    On an exception the staging folder is removed and ``out_dir`` is left as
-    it was (not even created).
+    ``keep`` names entries of the old folder carried into the new one (the
+    validation's ``cache``). On any exception, also KeyboardInterrupt (the
+    command line turns SIGTERM and SIGHUP into one), the stage is removed, the
+    old folder is left as it was, and parent folders made here are removed
+    again; on bad input (ScenarioError) a folder that did not exist before is
+    removed too, so nothing is written.
     """
     out_dir = Path(out_dir).resolve()  # absolute: paths built on the stage stay valid whatever the cwd
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    check_out(out_dir)
+    existed = out_dir.exists()
+    made = _make_parents(out_dir.parent)
     stage = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.staging-", dir=out_dir.parent))
     try:
         yield stage
-        out_dir.mkdir(parents=True, exist_ok=True)
-        for path in sorted(stage.rglob("*")):
-            target = out_dir / path.relative_to(stage)
-            if path.is_dir():
-                target.mkdir(exist_ok=True)
-            else:
-                os.replace(path, target)
+        _replace(out_dir, stage, keep)
+    except BaseException as exc:
+        if isinstance(exc, ScenarioError) and not existed:
+            shutil.rmtree(out_dir, ignore_errors=True)
+        shutil.rmtree(stage, ignore_errors=True)
+        _remove_empty(made)
+        raise
     finally:
         shutil.rmtree(stage, ignore_errors=True)
+
+
+def _make_parents(folder: Path) -> list[Path]:
+    """Create ``folder`` and its missing parents; return the created ones, deepest first."""
+    missing = []
+    while not folder.exists():
+        missing.append(folder)
+        folder = folder.parent
+    for path in reversed(missing):
+        path.mkdir(exist_ok=True)
+    return missing
+
+
+def _remove_empty(folders: list[Path]) -> None:
+    for folder in folders:  # deepest first; a folder someone else filled meanwhile stays
+        with contextlib.suppress(OSError):
+            folder.rmdir()
+
+
+def _replace(out_dir: Path, stage: Path, keep: tuple[str, ...]) -> None:
+    """Carry ``keep`` over, then swap ``stage`` in for ``out_dir`` (the old one ends in ``stage``)."""
+    carried = [name for name in keep if (out_dir / name).exists() and not (stage / name).exists()]
+    for name in carried:
+        os.rename(out_dir / name, stage / name)
+    try:
+        _swap(stage, out_dir)
+    except BaseException:
+        for name in carried:  # the old folder is still in place: give its entries back
+            with contextlib.suppress(OSError):
+                os.rename(stage / name, out_dir / name)
+        raise
+
+
+def _swap(stage: Path, out_dir: Path) -> None:
+    """Put ``stage`` at ``out_dir``; an old ``out_dir`` ends at ``stage`` (deleted with it)."""
+    if not out_dir.exists():
+        try:
+            os.rename(stage, out_dir)
+            return
+        except OSError as exc:  # another run made it meanwhile: swap with that one
+            if exc.errno not in (errno.ENOTEMPTY, errno.EEXIST):
+                raise
+    if _exchange(stage, out_dir):
+        return
+    old = out_dir.with_name(f".{out_dir.name}.old-{uuid.uuid4().hex[:8]}")
+    os.rename(out_dir, old)  # no exchange on this system: two renames, the old folder kept until the second
+    try:
+        os.rename(stage, out_dir)
+    except BaseException:
+        os.rename(old, out_dir)
+        raise
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two existing paths in one rename (Linux renameat2); False where unsupported."""
+    try:
+        renameat2 = ctypes.CDLL(None, use_errno=True).renameat2
+    except (AttributeError, OSError):
+        return False
+    if renameat2(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE) == 0:
+        return True
+    code = ctypes.get_errno()
+    if code in (errno.EINVAL, errno.ENOSYS, errno.ENOENT, errno.EXDEV, errno.EPERM):
+        return False
+    raise OSError(code, os.strerror(code), str(b))
 
 
 def write_json(path: Path, data: Any) -> None:
@@ -71,9 +173,11 @@ def static_block(static: StaticResult) -> dict[str, Any]:
     return {key: value for key, value in full.items() if key not in STATIC_GRID}
 
 
-def summary(scenario: Scenario, static: StaticResult, dynamic: DynamicResult | None, command: str) -> dict[str, Any]:
-    """The summary.json content of a run."""
+def summary(scenario: Scenario, static: StaticResult, dynamic: DynamicResult | None, command: str,
+            warnings: list[str] | None = None) -> dict[str, Any]:
+    """The summary.json content of a run; ``warnings``: validity sentences (validation.validity)."""
     data: dict[str, Any] = {
+        "warnings": list(warnings or []),
         "model": static.model,
         "command": command,
         "scenario_name": scenario.name,
@@ -103,15 +207,16 @@ def write_run(
     command: str,
     figures: bool = True,
     log_text: str | None = None,
+    warnings: list[str] | None = None,
 ) -> None:
-    """Write all files of a run into ``out_dir`` atomically."""
+    """Write all files of a run into ``out_dir`` atomically (the folder is replaced as a whole)."""
     from validation import plots  # matplotlib only when files are written
 
     with staged_output(out_dir) as stage:
         write_json(stage / "static.json", _finite(static.to_dict()))
         if dynamic is not None:
             write_csv(stage / "timeseries.csv", dynamic.columns(with_rocker=scenario.support.type == "rocker"))
-        write_json(stage / "summary.json", _finite(summary(scenario, static, dynamic, command)))
+        write_json(stage / "summary.json", _finite(summary(scenario, static, dynamic, command, warnings)))
         if log_text is not None:
             (stage / "solver.log").write_text(log_text)
         if figures:

@@ -34,6 +34,8 @@ class ReportMeta:
     scenario: dict[str, Any] = field(default_factory=dict)
     runs: list[list[str]] = field(default_factory=list)
     """Run table rows: label, cached, wall time, status."""
+    validity: list[str] = field(default_factory=list)
+    """Results beyond a validity limit (validation.validity), one sentence each; first page."""
 
 
 def all_checks(sections: list[Section]) -> list[Check]:
@@ -49,7 +51,7 @@ def metrics_json(sections: list[Section], meta: ReportMeta) -> dict[str, Any]:
         "passed": all(c.passed for c in checks), "checks_total": len(checks),
         "checks_failed": sum(not c.passed for c in checks),
         "settings": dict(meta.settings), **meta.provenance,
-        "warnings": [w for s in sections for w in s.warnings],
+        "warnings": [*meta.validity, *(w for s in sections for w in s.warnings)],
         "checks": [c.to_dict() for c in checks],
     })
 
@@ -132,6 +134,7 @@ def _md_table(t: Table) -> str:
 def markdown(sections: list[Section], meta: ReportMeta) -> str:
     """The report as Markdown (figures linked, not embedded)."""
     out = [f"# {meta.title}", "", f"**{_verdict(sections)}**", ""]
+    out += [f"> **VALIDITY WARNING** {w}" for w in meta.validity]
     out += [f"> **WARNING** {w}" for s in sections for w in s.warnings]
     failed = _failed_table(all_checks(sections))
     out += ["", _md_table(failed)] if failed else []
@@ -260,6 +263,7 @@ def html_report(out_dir: Path, sections: list[Section], meta: ReportMeta) -> str
     parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(meta.title)}</title>"
              f"<style>{CSS}</style></head><body>", f"<h1>{html.escape(meta.title)}</h1>",
              f"<div class='verdict {'pass' if passed else 'fail'}'>{html.escape(verdict)}</div>"]
+    parts += [f"<div class='warning'>VALIDITY WARNING: {html.escape(w)}</div>" for w in meta.validity]
     parts += [f"<div class='warning'>WARNING: {_inline(w)}</div>" for s in sections for w in s.warnings]
     failed = _failed_table(all_checks(sections))
     parts += [_html_table(failed, True)] if failed else []

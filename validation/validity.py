@@ -1,0 +1,168 @@
+"""Whether a result stays inside the assumptions both models make.
+
+Read from a result and its scenario after the static solve and after each
+run; the models themselves never check this. Both formulations describe a
+taut rope with small slopes under a horizontal tension S: the Galerkin model
+is a linear string (constant tension, vertical deflection only), the
+multibody rope is geometrically exact but its sheaves, contact and cabin
+sit on that same picture (vertical contact forces at the sheave tops, the
+rocker's contact points rotated with it, a penalty contact much shallower
+than a sheave). Each rule below states its quantity, a warning limit, a hard
+limit past which the result is not an answer of these models (the run then
+ends with exit 1), and the reason.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ropeway_spec.results import DynamicResult, StaticResult
+from ropeway_spec.scenario import Scenario
+
+
+@dataclass(frozen=True)
+class Rule:
+    """One assumption, with its limits."""
+
+    quantity: str
+    """What is measured (the start of the sentence)."""
+    warn: float
+    """Above this: a warning."""
+    hard: float | None
+    """Above this: the run has left the model (None: warning only)."""
+    reason: str
+
+
+RULES: dict[str, Rule] = {
+    "slope": Rule(
+        "largest rope slope |dw/dx| against the chord", 0.15, 0.5,
+        "the string takes the tension along the rope as S; it is S sqrt(1 + slope^2): 1.1 % more at 0.15, "
+        "12 % at 0.5, more than twice the 5 % agreement budget of the cross-check"),
+    "sag": Rule(
+        "sag-to-span ratio", 0.0375, 0.125,
+        "a parabola of sag f has the anchor slope 4 f/L, so these are the slope limits 0.15 and 0.5 "
+        "for the sag"),
+    "rocker": Rule(
+        "rocker angle |phi| (rad)", 0.1, 0.5,
+        "the contact forces act vertically at the rotated sheave points: at 0.1 rad they are 0.1 R off "
+        "the sheave tops and tilted 5.7 deg; at 0.5 rad (29 deg) the sheave heights move by half the "
+        "rocker spacing and the contact model has no meaning (real rockers have stops long before)"),
+    "penetration": Rule(
+        "sheave penetration F/k against the sheave radius", 0.1, 1.0,
+        "the penalty contact stands for a rigid sheave: a penetration of 0.1 R moves the contact point "
+        "noticeably, one radius puts the rope through the sheave's axle"),
+    "speed": Rule(
+        "cabin speed against the wave speed sqrt(S/mu)", 0.5, None,
+        "the moving-load response grows like 1/(1 - v^2/c^2) towards the wave speed c (4/3 of the "
+        "static value at c/2) and the front steepens, so results are sensitive to the discretisation; "
+        "speeds at or above c are refused as input"),
+    "force": Rule(
+        "largest point force (cabin or sheave) against the tension S", 0.3, 1.0,
+        "a point force F kinks the string by the slope change F/S: 0.3 is the 0.15 slope limit on "
+        "each side, a force as large as the tension kinks it by 45 deg"),
+}
+
+
+@dataclass(frozen=True)
+class Finding:
+    """A result beyond a rule's limit."""
+
+    model: str
+    stage: str
+    """"static" or "dynamic"."""
+    rule: str
+    """A key of RULES."""
+    value: float
+    limit: float
+    hard: bool
+
+    def sentence(self) -> str:
+        """One sentence naming the quantity, its value and the limit."""
+        r = RULES[self.rule]
+        kind = "hard limit" if self.hard else "warning limit"
+        return (f"{self.model} {self.stage}: {r.quantity} is {self.value:.4g}, above the {kind} "
+                f"{self.limit:.4g} ({r.reason.split(';')[0].split(':')[0]})")
+
+
+def assess(scenario: Scenario, result: StaticResult | DynamicResult) -> list[Finding]:
+    """Every rule a static or dynamic result exceeds (hard findings replace warnings of the same rule)."""
+    stage = "dynamic" if isinstance(result, DynamicResult) else "static"
+    found = []
+    for rule, value in measures(scenario, result).items():
+        r = RULES[rule]
+        if not math.isfinite(value) or value <= r.warn:
+            continue
+        hard = r.hard is not None and value > r.hard
+        found.append(Finding(result.model, stage, rule, value, r.hard if hard else r.warn, hard))
+    return found
+
+
+def measures(scenario: Scenario, result: StaticResult | DynamicResult) -> dict[str, float]:
+    """The measured value of every rule that applies to the scenario (dimensionless, rad for the rocker)."""
+    if isinstance(result, DynamicResult):
+        x, w = result.map_x, result.map_w
+        angle, sheave, cabin = result.rocker_angle, result.sheave_forces, result.cabin_force
+    else:
+        x, w = result.x, result.w
+        angle, sheave, cabin = result.rocker_angle, result.sheave_forces, result.cabin_force
+    rope, support = scenario.rope, scenario.support
+    values = {"slope": _largest_slope(np.asarray(x, float), np.asarray(w, float)),
+              "sag": max(0.0, -_nanmin(w)) / rope.span}
+    if support.type == "rocker":
+        values["rocker"] = _nanmax(np.abs(angle))
+    forces = np.asarray(sheave, float)
+    if support.type != "none" and forces.size:
+        values["penetration"] = _nanmax(forces) / support.contact_stiffness / support.sheave_radius
+    if scenario.cabin.load != "none":
+        values["speed"] = scenario.cabin.speed / scenario.wave_speed
+    values["force"] = max(_nanmax(np.abs(forces)), _nanmax(np.abs(np.asarray(cabin, float)))) / rope.tension
+    return values
+
+
+def _largest_slope(x: np.ndarray, w: np.ndarray) -> float:
+    """max |dw/dx| between neighbouring grid points (w: (points,) or (times, points))."""
+    dx = np.diff(x)
+    keep = dx > 0
+    if not keep.any():
+        return math.nan
+    slopes = np.diff(w, axis=-1)[..., keep] / dx[keep]
+    return _nanmax(np.abs(slopes))
+
+
+def _nanmax(values: np.ndarray) -> float:
+    values = np.asarray(values, float)
+    finite = values[np.isfinite(values)]
+    return float(finite.max()) if finite.size else 0.0
+
+
+def _nanmin(values: np.ndarray) -> float:
+    values = np.asarray(values, float)
+    finite = values[np.isfinite(values)]
+    return float(finite.min()) if finite.size else 0.0
+
+
+def warnings(findings: list[Finding]) -> list[str]:
+    """The sentences of all findings (for summary.json, the console and the report)."""
+    return [f.sentence() for f in findings]
+
+
+def hard(findings: list[Finding]) -> list[Finding]:
+    """The findings past a hard limit."""
+    return [f for f in findings if f.hard]
+
+
+class InvalidResult(Exception):
+    """A result past a hard limit: the run ends with exit 1 and these sentences."""
+
+    def __init__(self, findings: list[Finding]):
+        self.findings = findings
+        super().__init__("; ".join(f.sentence() for f in findings))
+
+
+def raise_if_hard(findings: list[Finding]) -> None:
+    """Raise InvalidResult when any finding is past its hard limit."""
+    if hard(findings):
+        raise InvalidResult(hard(findings))
