@@ -116,6 +116,18 @@ def _run_all(todo: list[RunSpec], workers: int, describe: Callable[[RunSpec], st
     with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_init_worker,
                              initargs=(counter,)) as pool:
         futures = {pool.submit(_solve_in_worker, spec, describe(spec)): spec for spec in todo}
-        for future in as_completed(futures):
-            yield futures[future], future.result()
+        try:
+            for future in as_completed(futures):
+                yield futures[future], future.result()
+        except BaseException:  # interrupted (Ctrl-C, SIGTERM): do not wait for the running solves
+            _stop(pool)
+            raise
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Cancel the queued runs and end the worker processes now."""
+    workers = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in workers:
+        process.terminate()
 

@@ -43,8 +43,7 @@ RULES: dict[str, Rule] = {
         "12 % at 0.5, more than twice the 5 % agreement budget of the cross-check"),
     "sag": Rule(
         "sag-to-span ratio", 0.0375, 0.125,
-        "a parabola of sag f has the anchor slope 4 f/L, so these are the slope limits 0.15 and 0.5 "
-        "for the sag"),
+        "a parabola's anchor slope is 4 f/L: these are the slope limits 0.15 and 0.5 as a sag"),
     "rocker": Rule(
         "rocker angle |phi| (rad)", 0.1, 0.5,
         "the contact forces act vertically at the rotated sheave points: at 0.1 rad they are 0.1 R off "
