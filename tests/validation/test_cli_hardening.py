@@ -27,6 +27,7 @@ def no_solving(monkeypatch):
     def solve(*args, **kwargs):
         raise AssertionError("the solver was reached")
     monkeypatch.setattr(validation.api, "run", solve)
+    monkeypatch.setattr(validation.api, "run_static", solve)
     monkeypatch.setattr(validation.api, "execute", solve)  # validate's runs
     import cableway.command
     monkeypatch.setattr(cableway.command, "solve", solve)

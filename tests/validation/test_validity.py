@@ -101,7 +101,7 @@ def test_the_rules_read_results_and_the_scenario_only():
 
 @pytest.mark.parametrize("name", ["level1", "level3", "liftoff", "reference"])
 def test_the_builtin_statics_are_inside_every_assumption(name):
-    from validation.api import run
+    from validation.api import run_static
 
     scenario = load_scenario(name)
-    assert assess(scenario, run("galerkin", scenario, static_only=True)) == []
+    assert assess(scenario, run_static("galerkin", scenario)) == []
