@@ -53,7 +53,8 @@ def parser() -> argparse.ArgumentParser:
     val.add_argument("--quick", action="store_true", help="coarse settings for a fast smoke check")
     _common(val)
     cab = sub.add_parser("cableway", help="the cable-way cabin (trolley, bearing, swinging cabin)")
-    cab.add_argument("file", nargs="?", default=None, help="TOML file with a [cableway] table (default: the seed's values)")
+    cab.add_argument("file", nargs="?", default=None,
+                     help="TOML file with a [cableway] table (default: the seed's values)")
     cab.add_argument("--model", choices=CABLEWAY_MODELS, default=CABLEWAY_MODELS[0])
     cab.add_argument("--study", default=None, help="a parameter study by name")
     _common(cab)

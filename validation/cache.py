@@ -191,7 +191,7 @@ class RunCache:
         arrays, meta = _dynamic_parts(result) if isinstance(result, DynamicResult) else _static_parts(result, "")
         meta["label"] = spec.label
         buffer = io.BytesIO()
-        np.savez(buffer, **arrays)
+        np.savez(buffer, **arrays)  # type: ignore[arg-type]
         blob = buffer.getvalue()
         meta = _jsonable(meta)
         meta["entry"] = {"key": key, "arrays_sha256": _sha(blob), "meta_sha256": _sha(_canonical(meta))}

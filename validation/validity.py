@@ -94,19 +94,16 @@ def assess(scenario: Scenario, result: StaticResult | DynamicResult) -> list[Fin
         r = RULES[rule]
         if not math.isfinite(value) or value <= r.warn:
             continue
-        hard = r.hard is not None and value > r.hard
-        found.append(Finding(result.model, stage, rule, value, r.hard if hard else r.warn, hard))
+        limit = r.hard if r.hard is not None and value > r.hard else None
+        found.append(Finding(result.model, stage, rule, value, r.warn if limit is None else limit, limit is not None))
     return found
 
 
 def measures(scenario: Scenario, result: StaticResult | DynamicResult) -> dict[str, float]:
     """The measured value of every rule that applies to the scenario (dimensionless, rad for the rocker)."""
-    if isinstance(result, DynamicResult):
-        x, w = result.map_x, result.map_w
-        angle, sheave, cabin = result.rocker_angle, result.sheave_forces, result.cabin_force
-    else:
-        x, w = result.x, result.w
-        angle, sheave, cabin = result.rocker_angle, result.sheave_forces, result.cabin_force
+    # the dynamic deflection is read on the map grid over all times, the static one on its own grid
+    x, w = (result.map_x, result.map_w) if isinstance(result, DynamicResult) else (result.x, result.w)
+    angle, sheave, cabin = result.rocker_angle, result.sheave_forces, result.cabin_force
     rope, support = scenario.rope, scenario.support
     values = {"slope": _largest_slope(np.asarray(x, float), np.asarray(w, float)),
               "sag": max(0.0, -_nanmin(w)) / rope.span}

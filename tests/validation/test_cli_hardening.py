@@ -183,7 +183,9 @@ def test_a_signal_while_the_outputs_are_staged_cleans_up(tmp_path, capsys, monke
     assert signal.getsignal(number) == before  # the handlers are the caller's again
 
 
-READY = "import sys, ropeway_xcheck.cli as c, validation.api, {module}; print('ready', flush=True); sys.exit(c.main(sys.argv[1:]))"
+#: The child imports everything first and says so: the signal then arrives inside the solve, not the imports.
+READY = ("import sys, ropeway_xcheck.cli as c, validation.api, {module}; print('ready', flush=True); "
+         "sys.exit(c.main(sys.argv[1:]))")
 
 
 @pytest.mark.parametrize("model, module, number, code", [
