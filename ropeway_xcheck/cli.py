@@ -24,8 +24,8 @@ from ropeway_spec.family import families
 #: The --model names of ``ropeway cableway``: the cable way's rows of the family table.
 CABLEWAY_MODELS = tuple(name.removeprefix("cableway-") for name in families("cableway"))
 
-#: The signals that interrupt a run.
-INTERRUPTS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+#: The signals that interrupt a run (SIGHUP only where the system has it).
+INTERRUPTS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name))
 
 
 def _common(parser: argparse.ArgumentParser) -> None:

@@ -1,6 +1,7 @@
 """Output folders are replaced as a whole; file-system faults are found before any solving."""
 
 import os
+import sys
 
 import pytest
 
@@ -101,3 +102,17 @@ def test_out_in_a_read_only_folder_is_refused(tmp_path, monkeypatch):
     with pytest.raises(ScenarioError, match="the folder is not writable"):
         check_out(locked)
     check_out(tmp_path / "fine" / "run")  # a missing folder below a writable one is fine
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="renameat2 exchange is Linux only")
+def test_on_linux_the_swap_is_one_exchanging_rename(tmp_path, monkeypatch):
+    out = tmp_path / "run"
+    with staged_output(out) as stage:
+        (stage / "a.txt").write_text("a")
+
+    def no_plain_rename(*args):
+        raise AssertionError("a plain rename was used: the folder was missing for a moment")
+    monkeypatch.setattr(outputs.os, "rename", no_plain_rename)
+    with staged_output(out) as stage:
+        (stage / "b.txt").write_text("b")
+    assert _names(out) == ["b.txt"] and _names(tmp_path) == ["run"]
