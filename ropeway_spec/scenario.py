@@ -8,7 +8,9 @@ rocker angle phi is counter-clockwise positive (a heavier left side gives
 phi > 0).
 
 A scenario is validated once, in :func:`load_scenario` / :func:`from_dict`;
-models receive a valid :class:`Scenario` and never re-check it.
+models receive a valid :class:`Scenario` and never re-check it. What only a
+run of one family needs (its run rules and its size limits) is checked by
+:func:`check_run` before that family runs.
 """
 
 from __future__ import annotations
