@@ -58,8 +58,8 @@ def static_checks(section: str, label: str, a: StaticResult, b: StaticResult,
     """Deflection line, max sag, rocker angle and each sheave force of ``a`` against ``b``.
 
     ``rocker_scale`` (rad) is the angle range the comparison is relative to
-    when larger than both angles (angles near zero); sheave forces are
-    relative to the total support load.
+    when larger than both angles (angles near zero); each sheave force is
+    relative to that sheave's own load (:func:`sheave_scale`).
     """
     pair = common_static(a, b)
     vs = f"{a.model} against {b.model}"
@@ -79,10 +79,18 @@ def static_checks(section: str, label: str, a: StaticResult, b: StaticResult,
                                "largest angle over all static positions)", scale=scale))
     total = max(float(np.sum(a.sheave_forces)), float(np.sum(b.sheave_forces)))
     for i, (fa, fb) in enumerate(zip(a.sheave_forces, b.sheave_forces)):
+        scale = sheave_scale(float(fa), float(fb), total)
         checks.append(relative(section, f"sheave {i + 1} force, {label}", "N", float(fa), float(fb),
-                               tolerances.FORCE_REL, f"static {vs}, relative to the total support load "
-                               f"{total:.1f} N", scale=total))
+                               tolerances.FORCE_REL, f"static {vs}, relative to the sheave's own load "
+                               f"{scale:.1f} N (the larger of both, at least "
+                               f"{100 * tolerances.FORCE_FLOOR_SHARE:g} % of the total support load)", scale=scale))
     return checks
+
+
+def sheave_scale(fa: float, fb: float, total: float) -> float:
+    """The load one sheave's force difference is relative to: the larger of its two forces, floored at
+    FORCE_FLOOR_SHARE of the total support load (a lifted or nearly lifted sheave)."""
+    return max(abs(fa), abs(fb), tolerances.FORCE_FLOOR_SHARE * abs(total))
 
 
 def exact_static_solution(scenario: Scenario, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -116,9 +124,10 @@ def exact_static_checks(section: str, label: str, scenario: Scenario, r: StaticR
                                float(np.interp(xc, r.x, w_exact)), tolerances.STATIC_REL, how))
     total = float(np.sum(f_exact))
     for i, (fm, fe) in enumerate(zip(r.sheave_forces, f_exact)):
+        scale = sheave_scale(float(fm), float(fe), total)
         checks.append(relative(section, f"sheave {i + 1} force, {label}", "N", float(fm), float(fe),
-                               tolerances.FORCE_REL, how + f"; relative to the total support load {total:.1f} N",
-                               scale=total))
+                               tolerances.FORCE_REL, how + f"; relative to the sheave's own load {scale:.1f} N",
+                               scale=scale))
     return checks
 
 

@@ -18,9 +18,19 @@ STATIC_REL = 0.01
 #: 1 % target then reads "1 % of the angle range the rocker actually covers".
 ROCKER_SCALE_FLOOR_RAD = 1.0e-4
 
-#: Sheave forces of a lifted sheave are zero: they are compared relative to the
-#: total support load (sum of the sheave forces), with the same 1 % target.
+#: Static sheave forces, each relative to that sheave's own load (the larger of
+#: the two forces compared), with the same 1 % target as the sag: relative to
+#: the total support load a 1 % tolerance would let 2 % per sheave pass on a
+#: two-sheave tower.
 FORCE_REL = 0.01
+
+#: A lifted sheave carries nothing and a nearly lifted one a load whose
+#: relative error is meaningless (its force is the contact stiffness times a
+#: fraction of a millimetre): the load a sheave's force difference is relative
+#: to is at least this share of the total support load. A sheave carrying more
+#: than a tenth of the total (every loaded sheave of the built-in scenarios) is
+#: held to 1 % of its own load.
+FORCE_FLOOR_SHARE = 0.1
 
 #: Dynamic deflection (under the cabin, at the probes) and rocker angle: the
 #: largest difference on the common time grid over the larger peak. 3 % is the

@@ -34,12 +34,28 @@ def test_static_checks_of_a_two_percent_copy_fail_and_of_a_half_percent_copy_pas
                                                      with_rocker=True)}
     assert bad["max sag, x"].difference == pytest.approx(-0.02 / 1.02, abs=EXACT)
     assert bad["deflection line, x"].difference == pytest.approx(0.02 / 1.02, abs=1e-9)
-    # each force is 4000 vs 4080, relative to the larger total support load 8160 N
-    assert bad["sheave 1 force, x"].difference == pytest.approx(-80.0 / 8160.0, abs=EXACT)
+    # each force is 4000 vs 4080, relative to that sheave's own (larger) load 4080 N: 2 % fails
+    assert bad["sheave 1 force, x"].difference == pytest.approx(-80.0 / 4080.0, abs=EXACT)
     assert bad["rocker angle, x"].difference == pytest.approx(-0.02e-3 / 1.02e-3, abs=EXACT)
-    assert not any(c.passed for name, c in bad.items() if "force" not in name)
+    assert not any(c.passed for c in bad.values())
     good = metrics.static_checks("static", "x", a, synthetic.static(1.005, model="mbs"), with_rocker=True)
     assert all(c.passed for c in good)
+
+
+def test_a_sheave_force_is_relative_to_its_own_load_floored_for_a_lifted_sheave():
+    a = synthetic.static(1.0, forces=(7000.0, 1000.0), model="galerkin")
+    # sheave 1 off by 1.5 % of its own load (0.75 % of the total: passed when relative to the total)
+    b = synthetic.static(1.0, forces=(7105.0, 1000.0), model="mbs")
+    checks = {c.name: c for c in metrics.static_checks("static", "x", a, b)}
+    assert checks["sheave 1 force, x"].difference == pytest.approx(-105.0 / 7105.0, abs=EXACT)
+    assert not checks["sheave 1 force, x"].passed
+    # a lifted sheave against one carrying 50 N: relative to the floor, a tenth of the total support load
+    lifted = synthetic.static(1.0, forces=(7000.0, 0.0), model="mbs")
+    near = synthetic.static(1.0, forces=(7000.0, 50.0), model="galerkin")
+    c = {c.name: c for c in metrics.static_checks("static", "x", near, lifted)}["sheave 2 force, x"]
+    assert c.difference == pytest.approx(50.0 / (tolerances.FORCE_FLOOR_SHARE * 7050.0), abs=EXACT)
+    assert not c.passed  # 50 N is 7 % of the floor 705 N
+    assert {c.name: c for c in metrics.static_checks("static", "x", lifted, lifted)}["sheave 2 force, x"].passed
 
 
 def test_static_lines_on_different_grids_are_compared_on_their_union():

@@ -41,7 +41,7 @@ def build(ctx: Context) -> Section:
         "Static equilibrium of both formulations with the cabin at the scenario's position and at "
         f"{len(positions(ctx)) - 1} more positions along the span (cabin as a point weight m g; the oscillator "
         "spring carries the same weight statically). Deflection lines are compared on the union of both x "
-        "grids; sheave forces relative to the total support load, rocker angles relative to the largest angle "
+        "grids; sheave forces relative to each sheave's own load, rocker angles relative to the largest angle "
         "of the sweep."))
     rocker = ctx.scenario.support.type == "rocker"
     pairs = {}
