@@ -33,6 +33,12 @@ def test_ci_runs_the_readme_test_command_verbatim():
     assert block, "README must show the test command in a bash block after 'Run the tests:'"
     ci = (ROOT / ".ci" / "run").read_text()
     assert block.group(1).strip() in ci
+    # and then the slow tests, with the command the README gives for them
+    slow = re.search(r"run them with `(.+?)`", readme)
+    assert slow, "README must give the command of the slow tests"
+    lines = [line.strip() for line in ci.splitlines()]
+    assert slow.group(1) in lines and lines.index(slow.group(1)) > next(
+        i for i, line in enumerate(lines) if block.group(1).strip() in line)
 
 
 def _imports(place: str) -> set[tuple[str, str]]:

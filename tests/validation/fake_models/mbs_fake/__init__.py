@@ -1,12 +1,13 @@
-"""The quasi-static stand-in scaled by SCALE (tests set it to pass or fail checks)."""
+"""Stand-in for the multibody family (tests only): exact solutions with an error C1 (L/elements) + C2 step^2,
+and the differences tests inject (INJECT, keys as fake_core.NO_INJECTION)."""
 import fake_core
 
-SCALE = {"value": 1.002}
+INJECT = dict(fake_core.NO_INJECTION)
 
 
 def solve_static(scenario):
-    return fake_core.solve_static(scenario, SCALE["value"], "mbs")
+    return fake_core.solve_static(scenario, "mbs", INJECT)
 
 
 def simulate(scenario, progress=None):
-    return fake_core.simulate(scenario, progress, SCALE["value"], "mbs")
+    return fake_core.simulate(scenario, "mbs", progress, INJECT)
