@@ -51,15 +51,28 @@ def test_energy_is_conserved_to_second_order_in_the_step():
     assert math.log2(drift[1e-3] / drift[5e-4]) == pytest.approx(2.0, abs=0.2)
 
 
+@pytest.fixture(scope="module")
+def strict_ode():
+    """The hand-derived equations at rtol 1e-10 (the independent reference), 2 s of the default run."""
+    from cableway import ode
+
+    return ode.simulate(load_cableway(None, ["cableway.duration=2.0"]).replace(ode_solver="DOP853", rtol=1e-10,
+                                                                             atol=1e-12))
+
+
 @pytest.mark.parametrize("solver", MBS_SOLVERS)
-def test_every_integrator_by_name_converges_to_the_same_motion(solver):
-    # 2 s of the default run at h = 1 ms against the same integrator at 0.25 ms:
-    # second-order error, measured ~2e-5 m and 4e-4 deg; limits 1e-4 m, 1e-2 deg.
+def test_every_integrator_by_name_agrees_with_the_strict_ode_model(solver, strict_ode):
+    # Each Exudyn integrator at the default step against the other formulation at rtol 1e-10, at the
+    # section's agreement limits (tolerances.AGREE_M, AGREE_DEG: 1e-4 m, 1e-2 deg).
+    from validation import tolerances
+
     cw = load_cableway(None, ["cableway.duration=2.0", f"cableway.mbs_solver='{solver}'"])
-    coarse, fine = mbs.simulate(cw), mbs.simulate(cw.replace(mbs_step=2.5e-4))
-    assert coarse.solver["solver"] == solver and coarse.model == "mbs"
-    assert np.max(np.abs(coarse.s - fine.s)) < 1e-4
-    assert np.max(np.abs(coarse.beta_deg - fine.beta_deg)) < 1e-2
+    result = mbs.simulate(cw)
+    assert result.solver["solver"] == solver and result.model == "mbs"
+    assert np.array_equal(result.t, strict_ode.t)
+    ds, db = np.max(np.abs(result.s - strict_ode.s)), np.max(np.abs(result.beta_deg - strict_ode.beta_deg))
+    print(f"{solver}: {ds:.2e} m, {db:.2e} deg")
+    assert ds < tolerances.AGREE_M and db < tolerances.AGREE_DEG
 
 
 def test_step_is_reduced_to_divide_the_output_step_and_outputs_fall_on_the_grid():

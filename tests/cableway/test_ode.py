@@ -40,18 +40,32 @@ def test_mass_matrix_is_the_kinetic_energy_of_the_three_bodies():
     assert 0.5 * qd @ M @ qd == pytest.approx(kinetic, rel=1e-9)
 
 
+def _potential(cw, q):
+    """Potential energy from the issue's definitions, derived here apart from the model: gravity on the
+    three centres of mass (_positions, y up) and the two springs, the towing spring cs on s (drum at rest)
+    and the bearing spring cf on u."""
+    s, u, _ = q
+    heights = [position[1] for position in _positions(cw, q)]
+    return cw.g * sum(m * y for m, y in zip((cw.m1, cw.m2, cw.m3), heights)) + 0.5 * cw.cs * s**2 + 0.5 * cw.cf * u**2
+
+
 def test_gravity_and_springs_are_the_gradient_of_the_potential():
-    # With q-dot = 0 and the drum at rest, Q = -dV/dq; central differences of the
-    # model's potential (energy at rest) agree to ~1e-6 N of forces ~3e3 N.
+    # With q-dot = 0 and the drum at rest, Q = -dV/dq with V derived in this file (not the model's energy());
+    # central differences (h = 1e-6, error ~1e-6 N) of forces ~3e3 N.
     cw = load_cableway(None, ["cableway.w0=0"])
     p, q, h = ode.parameters(cw), np.array([0.1, 0.03, 0.4]), 1e-6
     forces = ode.generalized_forces(p, 1.0, np.concatenate([q, np.zeros(3)]))
+    assert np.max(np.abs(forces)) > 1e3
     for k in range(3):
-        dq = np.zeros(6)
+        dq = np.zeros(3)
         dq[k] = h
-        state = np.concatenate([q, np.zeros(3)])
-        gradient = (ode.energy(cw, state + dq)[0] - ode.energy(cw, state - dq)[0]) / (2 * h)
+        gradient = (_potential(cw, q + dq) - _potential(cw, q - dq)) / (2 * h)
         assert forces[k] == pytest.approx(-gradient, abs=1e-5)
+    # and the model's energy() holds the same potential (up to a constant) at rest
+    states = [np.concatenate([q + dq, np.zeros(3)]) for dq in (np.zeros(3), np.array([0.2, -0.01, 0.3]))]
+    model = [ode.energy(cw, y)[0] for y in states]
+    mine = [_potential(cw, y[:3]) for y in states]
+    assert model[1] - model[0] == pytest.approx(mine[1] - mine[0], rel=1e-12)
 
 
 def test_static_start_is_an_equilibrium_held_with_the_drum_off():

@@ -60,10 +60,15 @@ def relative_error(a, b):
 def test_order_is_twice_the_hold_levels():
     # Bare string with the oscillator cabin (no contact events): the hold of L
     # derivative levels is of order 2L. Fit over h = 2 ms and 1 ms; accept 90 %.
+    # The default (4 levels, the README's order 8) over 4 ms and 2 ms: at 1 ms its
+    # error (5e-13) reaches the DOP853 reference's; measured 2.4e-8 and 1.2e-10,
+    # order 7.7.
     overrides = ["cabin.load=oscillator", "galerkin.modes=16", "simulation.duration=1.0"]
     ref, _ = states("bare-string", overrides, "DOP853")
-    for levels in (1, 2, 3):
-        errors = [relative_error(states("bare-string", overrides, "modal", levels, h)[0], ref) for h in (2e-3, 1e-3)]
+    from galerkin.modal import LEVELS
+    assert LEVELS == 4  # the default is the order-8 hold
+    for levels, steps in ((1, (2e-3, 1e-3)), (2, (2e-3, 1e-3)), (3, (2e-3, 1e-3)), (4, (4e-3, 2e-3))):
+        errors = [relative_error(states("bare-string", overrides, "modal", levels, h)[0], ref) for h in steps]
         order = math.log2(errors[0] / errors[1])
         print(f"hold levels {levels}: errors {errors[0]:.2e}, {errors[1]:.2e} -> observed order {order:.2f}")
         assert order > 0.9 * 2 * levels

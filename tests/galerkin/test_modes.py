@@ -1,24 +1,31 @@
 """Modal matrices: eigenfrequencies against the exact pinned string/beam."""
 
 import numpy as np
-from scipy.linalg import eigh
 
 from galerkin.modes import basis
 from validation import exact
 from ropeway_spec.scenario import load_scenario
 
 
-def test_frequencies_from_eigenvalues_of_mass_and_stiffness():
-    # The sines are the exact modes of the pinned string with bending stiffness,
-    # so the eigenvalues of M^-1 K are the exact frequencies to rounding (1e-12).
-    sc = load_scenario("bare-string", ["rope.bending_stiffness=5000", "galerkin.modes=40"])
-    m = basis(sc)
-    eigenvalues = eigh(np.diag(m.stiffness), np.diag(m.mass), eigvals_only=True)
-    f = np.sqrt(eigenvalues) / (2 * np.pi)
-    ref = exact.string_frequencies(np.arange(1, 41), 100.0, 196200.0, 6.4, bending_stiffness=5000.0)
-    assert np.allclose(f, ref, rtol=1e-12)
-    # fundamental of the bare string c / (2 L) with c = sqrt(S / mu) = 175.1 m/s
-    assert abs(f[0] - np.sqrt(196200 / 6.4) / 200) < 1e-3 * f[0]
+def test_frequencies_of_a_free_vibration_are_the_exact_beam_string_ones():
+    # A weight leaves the bare string (EI = 5000 N m^2, so bending shifts f_5 by 3e-4) at the right anchor;
+    # the free vibration after it at 37 m is fitted with 12 sinusoids (validation.metrics.fit_frequencies,
+    # as section 4) and the first 5 frequencies (those section 4 checks) must be k_n sqrt((S + EI k_n^2) / mu) / (2 pi) within
+    # 2e-5 (a tenth of the EI shift of f_5; below FREQUENCY_REL = 0.5 %).
+    from galerkin.model import simulate
+    from validation.metrics import fit_frequencies
+    from validation.sections.exact import RELEASE
+
+    sc = load_scenario("bare-string", ["rope.bending_stiffness=5000", "galerkin.modes=64"]).with_values(**RELEASE)
+    r = simulate(sc)
+    free = r.t >= (sc.rope.span - sc.cabin.position) / sc.cabin.speed + 0.1
+    ref = exact.string_frequencies(np.arange(1, 13), 100.0, 196200.0, 6.4, bending_stiffness=5000.0)
+    fitted = fit_frequencies(r.t[free], r.probe_w[free, 0], ref * 1.01)
+    error = np.abs(fitted[:5] / ref[:5] - 1)
+    print(f"relative frequency errors {error}")
+    assert np.all(error < 2e-5)
+    string = exact.string_frequencies(np.arange(1, 9), 100.0, 196200.0, 6.4)
+    assert abs(fitted[4] / string[4] - 1) > 2e-4  # the bending shift is seen, not only the string's n c / 2L
 
 
 def test_gravity_load_projects_the_uniform_weight():

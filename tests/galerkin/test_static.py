@@ -105,7 +105,8 @@ def test_lifted_off_sheave_carries_nothing():
 def test_rocker_moment_balance(name, overrides):
     # The pivot moment of the static solution (exact.rocker_moment, an independent
     # evaluation) vanishes to the root finder's precision: relative to the moment
-    # scale a * sum F it must be below 1e-9 (brentq stops at 1e-15 rad).
+    # scale a * sum F it must be below 1e-9 (brentq stops at 1e-15 rad). The angle
+    # itself against the exact string's root: tests/validation/test_reference_statics.py.
     sc = load_scenario(name, overrides)
     st = solve_static(sc)
     s = sc.support
@@ -114,7 +115,6 @@ def test_rocker_moment_balance(name, overrides):
                                  total, G)
     assert abs(moment) < 1e-9 * s.half_spacing * st.sheave_forces.sum()
     assert np.all(st.sheave_forces > 0)
-    assert st.solver["static_residual"] < st.solver["static_residual_tol"]
 
 
 def test_heavier_left_side_tilts_rocker_positive():
@@ -140,3 +140,22 @@ def test_static_grid_holds_supports_and_cabin():
     for x in (25.0, 50.0, 60.0):
         assert np.any(st.x == x)
     assert st.cabin_x == 25.0 and st.cabin_force == pytest.approx(400 * G)
+
+
+def test_sprung_sheaves_against_the_exact_string_on_series_springs():
+    # Level 1 with the sheaves on springs of 2e5 N/m (five times softer than the contact): the sheave
+    # tops are at support.sheave_top with no rope load, so each support is the contact spring in series
+    # with the sheave's, k = 1 / (1/k_c + 1/k_s), at the unloaded top (exact.string_static). EI = 0 and
+    # the residual flexibility: the self-weight series tail is the only error (bound of 64 modes).
+    k_s = 2e5
+    sc = load_scenario("level1", ["support.type=sprung", f"support.spring_stiffness={k_s}", "rope.bending_stiffness=0",
+                                  "galerkin.modes=64"])
+    st = solve_static(sc)
+    k = 1.0 / (1.0 / sc.support.contact_stiffness + 1.0 / k_s)
+    springs = [(x, y, k) for x, y in zip(sc.support.sheave_x, sc.support.sheave_top)]
+    w_ref, f_ref = exact.string_static(st.x, L, S, MU, G, springs=springs, loads=[(25.0, 400 * G)])
+    assert np.all(f_ref > 0)
+    assert np.max(np.abs(st.w - w_ref)) < self_weight_bound(64)
+    np.testing.assert_allclose(st.sheave_forces, f_ref, rtol=1e-4)
+    # the springs carry the load: they are compressed by F / k_s, 9 mm and 18 mm here
+    assert np.min(f_ref) / k_s > 5e-3

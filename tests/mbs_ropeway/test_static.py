@@ -151,3 +151,23 @@ def test_rocker_stiffness_sign_follows_the_weight():
     assert light > 0 and heavy > 0
     drop = (1e5 + 80.0) * G * 1.0 - 230.0 * G * 0.3
     assert light - heavy == pytest.approx(drop, rel=0.05)
+
+
+def test_sprung_sheaves_against_the_exact_string_on_series_springs():
+    # Level 1 with the sheaves on springs of 2e5 N/m (five times softer than the contact), tops at
+    # support.sheave_top with no rope load: each support is the contact in series with the sheave's
+    # spring, k = 1 / (1/k_c + 1/k_s), at the unloaded top. Held to the report's static tolerances
+    # (tolerances.STATIC_REL of the larger |w|, FORCE_REL of each sheave's load).
+    from validation import tolerances
+
+    k_s = 2e5
+    s = load_scenario("level1", ["support.type=sprung", f"support.spring_stiffness={k_s}"])
+    st = solve_static(s)
+    k = 1.0 / (1.0 / s.support.contact_stiffness + 1.0 / k_s)
+    springs = [(x, y, k) for x, y in zip(s.support.sheave_x, s.support.sheave_top)]
+    w, forces = string_static(st.x, s.rope.span, s.rope.tension, s.rope.mass_per_length, G,
+                              springs=springs, loads=[(25.0, s.cabin.mass * G)])
+    print(f"w error {np.max(np.abs(st.w - w)) / np.max(np.abs(w)):.2e}, forces {st.sheave_forces} vs {forces}")
+    assert np.max(np.abs(st.w - w)) < tolerances.STATIC_REL * np.max(np.abs(w))
+    np.testing.assert_allclose(st.sheave_forces, forces, rtol=tolerances.FORCE_REL)
+    assert np.min(forces) / k_s > 5e-3  # the springs are visibly compressed (9 mm and 18 mm)

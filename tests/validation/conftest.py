@@ -19,9 +19,12 @@ def run_cache_dir(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def reference_report(tmp_path_factory, run_cache_dir):
-    """The full validation of the reference scenario with both real models (about 7 min on 2 busy cores)."""
+    """The full validation of the reference scenario with both real models, with the sections ``ropeway
+    validate`` adds (the cable way), about 7 min on 2 busy cores."""
+    from cableway import section as cableway_section
     from ropeway_spec.scenario import load_scenario
     from validation.api import validate
 
     out = tmp_path_factory.mktemp("validate") / "reference"
-    return validate(load_scenario("reference"), out, command_line="pytest", cache_dir=run_cache_dir, n_workers=2)
+    return validate(load_scenario("reference"), out, command_line="pytest", cache_dir=run_cache_dir,
+                    extra_sections=(cableway_section,), n_workers=2)
