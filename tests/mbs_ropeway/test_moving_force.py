@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from mbs_ropeway.model import simulate
-from validation.exact import first_reflection_time, moving_force_modal, moving_force_under_load
 from ropeway_spec.scenario import load_scenario
 
 G = 9.81
@@ -25,26 +24,27 @@ def _dynamic_part(run, x, w):
 
 
 def test_probes_follow_the_modal_series(run):
-    # Against the undamped modal series at 25, 50, 75 m over the whole
-    # crossing; 1 % of the peak (0.46 m): measured 0.32 %, from EI = 100 N m^2,
-    # the C1 elements' smoothing of the kink under the load and the
-    # integrator's numerical damping of the highest modes.
-    s = load_scenario("bare-string")
-    exact = moving_force_modal(run.probe_x, run.t, s.rope.span, s.rope.tension, s.rope.mass_per_length,
-                               s.cabin.mass * G, s.cabin.speed)
-    error = _dynamic_part(run, run.probe_x, run.probe_w) - exact
-    assert np.max(np.abs(error)) < 1e-2 * np.max(np.abs(exact))
+    # Against the undamped modal series at 25, 50, 75 m over the whole crossing, each probe on its own
+    # (max difference over its larger peak, section 4's check) at tolerances.MOVING_FORCE_REL = 0.5 %
+    # (the issue's target). The rest is EI = 100 N m^2, the C1 elements' smoothing of the kink under the
+    # load and the integrator's numerical damping of the highest modes.
+    from validation import metrics, tolerances
+
+    checks = metrics.modal_series_checks("exact", load_scenario("bare-string"), run)
+    print([f"{c.name}: {c.difference:.3%}" for c in checks])
+    assert len(checks) == 3
+    assert all(c.tolerance == tolerances.MOVING_FORCE_REL and c.passed for c in checks), \
+        [(c.name, c.difference) for c in checks]
 
 
 def test_deflection_under_the_load_before_the_first_reflection(run):
-    # w(vt, t) = -P v t / (S (1 + v/c)) until the reflected front returns at
-    # 2L/(c + v) = 1.02 s; 1 % of its value at that time (measured 0.5 %).
-    s = load_scenario("bare-string")
-    t_end = first_reflection_time(s.rope.span, s.rope.tension, s.rope.mass_per_length, s.cabin.speed)
-    early = (run.t > 0.05) & (run.t < t_end)
-    under = run.rope_w_at_cabin - np.interp(run.cabin_x, run.static.x, run.static.w)
-    exact = moving_force_under_load(run.t, s.rope.tension, s.rope.mass_per_length, s.cabin.mass * G, s.cabin.speed)
-    assert np.max(np.abs(under[early] - exact[early])) < 1e-2 * np.max(np.abs(exact[early]))
+    # w(vt, t) = -P v t / (S (1 + v/c)) until the reflected front returns at 2L/(c + v) = 1.02 s; section
+    # 4's check, at tolerances.MOVING_FORCE_REL = 0.5 % of its peak (the report measured 0.46 %).
+    from validation import metrics, tolerances
+
+    c = metrics.under_load_check("exact", load_scenario("bare-string"), run)
+    print(f"{c.name}: {c.difference:.3%}")
+    assert c.tolerance == tolerances.MOVING_FORCE_REL and c.passed, c.difference
 
 
 def test_cabin_moves_at_speed_and_weighs_m_g(run):

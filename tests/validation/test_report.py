@@ -111,8 +111,10 @@ def test_the_convergence_section_recovers_the_injected_orders(baseline):
 
 def _term(parameter, name):
     """The stand-in's own discretisation term at the default (the distance from the exact value)."""
+    from validation.sections.context import quick
+
     family = "galerkin" if parameter.startswith("galerkin") else "mbs"
-    s = _cheap()
+    s = quick(_cheap())  # the settings the validation ran at
     for table_name, key, c, p in fake_core.DISCRETISATION[family]:
         if f"{table_name}.{key}" == parameter:
             value = getattr(getattr(s, table_name), key)

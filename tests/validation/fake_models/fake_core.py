@@ -27,10 +27,11 @@ from ropeway_spec.results import DynamicResult, StaticResult, map_grid, output_t
 from validation import exact
 
 #: Discretisation error per family: (scenario table, setting, C, p) with h = L / N for counts, the step for
-#: the step. At the defaults (128 modes; 200 elements, 1e-3 s) each term is about 2e-4: well inside the
-#: convergence tolerances, so the baseline passes, and far above rounding, so the orders are observable.
+#: the step. At the --quick settings the report tests run (32 modes; 50 elements, 2e-3 s) the terms are
+#: 1.6e-3, 8e-4 and 8e-4: inside every tolerance with room for the bare-string response's own 2e-3 (the
+#: 0.5 % moving-force checks), so the baseline passes; and far above rounding, so the orders are observable.
 DISCRETISATION = {
-    "galerkin": (("galerkin", "modes", 3.3e-4, 2.0),),
+    "galerkin": (("galerkin", "modes", 1.6e-4, 2.0),),
     "mbs": (("mbs", "elements", 4.0e-4, 1.0), ("mbs", "step", 200.0, 2.0)),
 }
 
