@@ -13,7 +13,7 @@ import pytest
 
 from ropeway_spec.scenario import load_scenario
 from validation import convergence
-from validation.api import run
+from validation.api import run_static
 
 #: The order each study must show on a quantity with a discretisation error above NOISE:
 #: galerkin modes 2 (with the residual flexibility the point forces are exact and the self-weight series
@@ -33,7 +33,7 @@ AT = 25.0
 
 def _study(model, parameter, levels, overrides=()):
     base = load_scenario("reference", [f"cabin.position={AT}", *overrides])
-    runs = [run(model, base.with_values(**{parameter: v}), static_only=True) for v in levels]
+    runs = [run_static(model, base.with_values(**{parameter: v})) for v in levels]
     h = np.array([convergence.resolution(parameter, v, base.rope.span) for v in levels])
     w = np.array([float(np.interp(AT, r.x, r.w)) for r in runs])
     return h, w

@@ -16,7 +16,7 @@ from scipy.optimize import brentq
 
 from ropeway_spec.scenario import load_scenario
 from validation import exact, metrics, tolerances
-from validation.api import run
+from validation.api import run_static
 from validation.sections.static import SWEEP
 
 REFERENCE = load_scenario("reference")
@@ -29,7 +29,7 @@ def statics():
     out = {}
     for p in POSITIONS:
         s = REFERENCE.with_values(**{"cabin.position": p})
-        out[p] = (s, run("galerkin", s, static_only=True), run("mbs", s, static_only=True))
+        out[p] = (s, run_static("galerkin", s), run_static("mbs", s))
     return out
 
 
