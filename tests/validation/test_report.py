@@ -110,7 +110,8 @@ def test_the_convergence_section_recovers_the_injected_orders(baseline):
 
 
 def _term(parameter, name):
-    """The stand-in's own discretisation term at the default (the distance from the exact value)."""
+    """The stand-in's discretisation term of ``parameter`` at the default, relative to the value converged in
+    that parameter (the other terms stay in it): the distance from the Richardson estimate."""
     from validation.sections.context import quick
 
     family = "galerkin" if parameter.startswith("galerkin") else "mbs"
@@ -119,7 +120,8 @@ def _term(parameter, name):
         if f"{table_name}.{key}" == parameter:
             value = getattr(getattr(s, table_name), key)
             h = value if key == "step" else s.rope.span / value
-            return c * h**p / fake_core.discretisation_factor(s, family)
+            term = c * h**p
+            return term / (fake_core.discretisation_factor(s, family) - term)  # relative to the converged value
     raise KeyError(parameter)
 
 
@@ -142,36 +144,54 @@ def _assert_fair_gates(by_key):
     assert any(n.endswith("cabin load force") for n in modelling)
 
 
-def _scaled(c, angle_range):
-    """Whether a 5 % scale of every multibody amplitude must fail this check.
+SCALED = 0.05 / 1.05  # a 5 % scale of one side is 4.76 % of the larger peak
 
-    Fails: every comparison of a multibody amplitude with galerkin or an exact solution whose tolerance
-    is below the 4.8 % the scale makes of the larger peak; the rocker angle only where 5 % of it exceeds
-    1 % of the sweep's angle range it is relative to. Passes: the multibody convergence and solver
-    checks (multibody against multibody), the moment balance and the frequencies (scale-free), lift-off.
+
+def _predicted(c, checks):
+    """The difference a 5 % scale of every multibody amplitude makes in this check, 0 where it makes none.
+
+    None: the multibody convergence and solver checks (multibody against multibody), the moment balance
+    and the frequencies (scale-free), lift-off (no lift-off on the reference). SCALED of the check's own
+    scale for every other comparison of a multibody amplitude (with galerkin or an exact solution); the
+    max sag is relative to the larger |w| of its deflection lines (the rope rises over the tower), the
+    rocker angle to the largest angle of the sweep; 5 % where the exact value itself is the scale.
     """
     if c.section in ("convergence", "solvers", "liftoff") or "moment balance" in c.name:
-        return False
+        return 0.0
     if c.section == "exact" and ("(mbs)" not in c.name or c.name.startswith("frequency")):
-        return False
-    if c.name.startswith("rocker angle") and c.section == "static":
-        return 0.05 * abs(c.value) > c.tolerance * angle_range
-    return c.tolerance < 0.05 / 1.05 * 0.99
+        return 0.0
+    if c.section == "exact" and c.name.startswith(("max sag", "w under cabin")):
+        return 0.05  # relative to the exact value itself
+    if c.section == "static" and c.name.startswith(("max sag", "rocker angle")):
+        label = c.name.split(", ", 1)[1]
+        if c.name.startswith("max sag"):
+            line = next(d for d in checks if d.name == f"deflection line, {label}")
+            scale = max(abs(line.value), abs(line.reference))
+        else:
+            scale = max(max(abs(d.value), abs(d.reference)) for d in checks if d.name.startswith("rocker angle"))
+        return SCALED * max(abs(c.value), abs(c.reference)) / scale
+    return SCALED
 
 
 def test_a_formulation_off_by_five_percent_fails_exactly_the_checks_it_must(five_percent):
+    # Every check whose predicted difference is clearly above its tolerance fails, every one clearly below
+    # passes; within 3 % of the tolerance (a max sag at one position: 4.76 % of 0.12 m over 0.58 m) the
+    # discretisation terms of the stand-ins decide, and such checks are only listed.
     from ropeway_xcheck.validate_cmd import _finish
 
     report = five_percent
-    angles = [c for c in report.checks if c.name.startswith("rocker angle") and c.section == "static"]
-    angle_range = max(max(abs(c.value), abs(c.reference)) for c in angles)
-    expected = sorted(c.name for c in report.checks if _scaled(c, angle_range))
+    predicted = {c.name: _predicted(c, report.checks) for c in report.checks}
+    tol = {c.name: c.tolerance for c in report.checks}
+    must_fail = sorted(n for n, d in predicted.items() if d > 1.03 * tol[n])
+    must_pass = {n for n, d in predicted.items() if d < 0.97 * tol[n]}
     failed = sorted(c.name for c in report.failed)
-    assert failed == expected
-    sections = {c.section for c in report.failed}
-    assert sections == {"static", "dynamic", "exact", "modelling"}
-    assert any(c.name.startswith("max sag") for c in report.failed)
-    assert not any("filtered" in c.name for c in report.failed)  # 4.8 % of the larger peak < 5 %
+    assert len(must_fail) + len(must_pass) >= len(report.checks) - 2, "more than two borderline checks"
+    assert set(must_fail) <= set(failed) and not (set(failed) & must_pass), (
+        sorted(set(must_fail) - set(failed)), sorted(set(failed) & must_pass))
+    for c in report.failed:  # each failed check measured the injected 4.76 % (of its own scale)
+        assert abs(c.difference) == pytest.approx(predicted[c.name], rel=0.05), (c.name, c.difference)
+    assert {c.section for c in report.failed} == {"static", "dynamic", "exact", "modelling"}
+    assert any(n.startswith("max sag") for n in failed) and not any("filtered" in n for n in failed)
     assert _finish(report) == 1  # the exit status of ``ropeway validate``
     html = (report.out / "report.html").read_text()
     assert f"FAIL: {len(failed)} of {len(report.checks)} checks" in html
