@@ -78,7 +78,7 @@ def _dynamic_result(scenario, system, static, t, states, stats, start: float) ->
     extra = {}
     if system.tower.kind == "sprung":
         extra = {f"sheave{i + 1}_displacement_m": states[:, system.n + i] for i in range(system.tower.dofs)}
-    probe_w, map_w = (system.deflection(T, x, pf.x, pf.forces) for x in (probes, map_x))
+    probe_w, map_w = (system.deflection(T, x, pf.x, pf.forces, pf.phi) for x in (probes, map_x))
     return DynamicResult(
         model=MODEL, static=static, t=t, cabin_x=cabin["cabin_x"], cabin_y=cabin["cabin_y"],
         rope_w_at_cabin=cabin["rope_w_at_cabin"],

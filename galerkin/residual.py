@@ -51,16 +51,18 @@ def compliance(xa: np.ndarray, xb: np.ndarray, modes: ModalBasis) -> np.ndarray:
 
 
 def deflection(modes: ModalBasis, T: np.ndarray, x: np.ndarray, points: np.ndarray,
-               forces: np.ndarray) -> np.ndarray:
+               forces: np.ndarray, point_rows: np.ndarray | None = None) -> np.ndarray:
     """w(x) = phi(x)^T T + sum_j R(x, p_j) F_j at fixed x, m.
 
     T (N,) or (nt, N); points, forces (r,) or (nt, r) (upward forces on the
     rope, N); returns (len(x),) or (nt, len(x)). The partial sum of R folds
     into the amplitudes, so the cost is that of the plain series.
+    ``point_rows``: modes.shapes(points) if the caller has them.
     """
     x = np.asarray(x, float)
     points, forces = np.asarray(points, float), np.asarray(forces, float)
-    folded = T - np.einsum("...j,...jn->...n", forces, modes.shapes(points)) * modes.inverse_string_stiffness
+    rows = modes.shapes(points) if point_rows is None else point_rows
+    folded = T - np.einsum("...j,...jn->...n", forces, rows) * modes.inverse_string_stiffness
     w = folded @ modes.shapes(x).T
     span, scale = modes.span, 1.0 / (modes.tension * modes.span)
     for j in range(points.shape[-1]):  # G(x, p) F: x (L - p) F left of p, p (L - x) F right of it

@@ -23,7 +23,9 @@ def cabin_signals(system: RopeSystem, t: np.ndarray, states: np.ndarray, pf: Poi
     T, z, V, _ = system.split(states)
     xp = np.minimum(cab.start + cab.speed * t, cab.span)
     on = t < cab.exit_time
-    shapes = system.modes.shapes(xp)
+    point = cab.load in ("force", "oscillator") and pf.x.shape[-1] > system.tower.sheaves
+    # the cabin's row of the point forces is sin(k x_p) already (a contiguous copy, as modes.shapes gives)
+    shapes = np.ascontiguousarray(pf.phi[:, system.tower.sheaves]) if point else system.modes.shapes(xp)
     wp = np.where(on, system.point_deflection(T, xp, shapes, pf), 0.0)
     if cab.load == "force":
         force, y = cab.weight + zero, wp

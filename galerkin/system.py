@@ -92,10 +92,11 @@ class RopeSystem:
             return compliance_rows(xa, xb, rows_a, rows_b, self.modes)
         return np.zeros((*rows_a.shape[:-1], rows_b.shape[-2]))
 
-    def deflection(self, T: np.ndarray, x: np.ndarray, points: np.ndarray, forces: np.ndarray) -> np.ndarray:
+    def deflection(self, T: np.ndarray, x: np.ndarray, points: np.ndarray, forces: np.ndarray,
+                   point_rows: np.ndarray | None = None) -> np.ndarray:
         """w at fixed x with the residual part of the point forces, m (see galerkin.residual.deflection)."""
         if self.residual:
-            return residual_deflection(self.modes, T, x, points, forces)
+            return residual_deflection(self.modes, T, x, points, forces, point_rows)
         return self.modes.deflection(T, x)
 
     def point_deflection(self, T, x, rows, pf: PointForces) -> np.ndarray:
@@ -160,9 +161,11 @@ class RopeSystem:
             given = np.concatenate([given, ~on_now if spring else on_now | True], axis=-1)
             force = np.concatenate([force, np.where(on_now & (not spring), -cab.weight, 0.0)], axis=-1)
         phi = modes.shapes(x)
-        rate = np.einsum("...jn,...n->...j", phi, V)
-        if tw.kind == "rocker":  # the contact point slides along the rope
-            rate = rate + np.einsum("...jn,...n->...j", modes.slopes(x), T) * xdot
+        rate = 0.0 * xdot  # only contact damping needs the penetration rate
+        if tw.contact_damping:
+            rate = np.einsum("...jn,...n->...j", phi, V)
+            if tw.kind == "rocker":  # the contact point slides along the rope
+                rate = rate + np.einsum("...jn,...n->...j", modes.slopes(x), T) * xdot
         gap = y - np.einsum("...jn,...n->...j", phi, T)
         R = self.compliance(x, x, phi, phi)
         F, active, A = solve_forces(R, gap, k, c * (ydot - rate), unilateral, given, force)
