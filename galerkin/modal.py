@@ -44,8 +44,9 @@ from galerkin.contact import presses
 from galerkin.holds import hermite_map
 from galerkin.marcher import (Levels, Operators, Propagation, StepEnd, active_rows, build_operators,
                               build_propagation, dense_propagation, levels_at, pass_time, step)
-from galerkin.system import RopeSystem
 from galerkin.settings import GalerkinSettings
+from galerkin.system import RopeSystem
+from ropeway_spec.errors import SolverError
 
 #: Derivatives of each point force carried at the step ends (order 2 LEVELS).
 LEVELS = 4
@@ -315,9 +316,35 @@ def step_length(settings: GalerkinSettings, dt_out: float, system: RopeSystem) -
     return dt_out / math.ceil(dt_out / target - 1e-9)
 
 
+def special_steps(ops: Operators, t_end: float) -> np.ndarray:
+    """Steps (index s over [s h, (s + 1) h]) that the compiled loop leaves to :func:`advance`.
+
+    The cabin's exit inside or at the end of a step, a pass of the cabin over a
+    fixed contact (a kink of R; the compiled loop finds a rocker's itself), and a
+    last step shorter than h. Marking a step that needs none costs time only.
+    """
+    h, cab = ops.step, ops.system.cabin
+    marks = ops.residual.passes.tolist() if ops.residual is not None and not ops.layout.rocker else []
+    last = int(t_end / h)
+    found = {s for s in range(max(0, last - 2), last + 3) if abs(min((s + 1) * h, t_end) - s * h - h) > 1e-9 * h}
+    if ops.layout.cabin_present and math.isfinite(cab.exit_time):
+        marks.append(cab.exit_time)
+    for p in marks:
+        for s in range(max(0, int(p / h) - 2), int(p / h) + 3):
+            if s * h - 1e-6 * h < p < min((s + 1) * h, t_end) + 1e-6 * h:
+                found.add(s)
+    return np.array(sorted(found), dtype=np.int64)
+
+
 def run_modal(system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: GalerkinSettings,
-              progress: Callable[[float], None] | None, levels: int = LEVELS) -> tuple[np.ndarray, dict[str, Any]]:
-    """March with the fixed step of :func:`step_length`; outputs inside a step by dense output."""
+              progress: Callable[[float], None] | None, levels: int = LEVELS,
+              kernel: str | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    """March with the fixed step of :func:`step_length`; outputs inside a step by dense output.
+
+    ``kernel`` (default galerkin.kernel of the settings): "numba" takes the runs of
+    plain steps in the compiled loop (galerkin.kernel), "numpy" every step in
+    :func:`galerkin.marcher.step` (the reference).
+    """
     dt_out = float(t_out[1] - t_out[0]) if len(t_out) > 1 else float(t_out[0])
     h = step_length(settings, dt_out, system)
     phi0 = float(y0[system.n]) if system.tower.kind == "rocker" else 0.0
@@ -329,8 +356,15 @@ def run_modal(system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: G
     states[0] = y0
     t_end, k, steps = float(t_out[-1]), 1, 0
     held = run.q[yc] if spring else 0.0
+    compiled = _compiled_plan(run, t_out) if (kernel or settings.kernel) == "numba" else None
     deferred: dict[float, list[tuple]] = {}  # dense outputs inside plain steps, done in one batch
     while k < len(t_out):
+        if compiled is not None:
+            steps, k, held = _compiled_steps(compiled, run, steps, k, held, states)
+            if progress is not None:
+                progress(run.t)
+            if k >= len(t_out):
+                break
         run.segments = []
         advance(run, min((steps + 1) * h, t_end))
         steps += 1
@@ -361,4 +395,37 @@ def run_modal(system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: G
         states[after, yc], states[after, no + yc] = held, 0.0
     return states, {"steps": steps, "step_s": h, "hold_levels": levels, "order": 2 * levels,
                     "contact_events": run.events, "event_substeps": run.substeps,
-                    "unresolved_switch_steps": run.chattered}
+                    "unresolved_switch_steps": run.chattered, "kernel": kernel or settings.kernel}
+
+
+def _compiled_plan(run: March, t_out: np.ndarray):
+    """The compiled loop's plan of a run (galerkin.kernel; imported here, so numpy runs load no Numba)."""
+    from galerkin import kernel
+
+    h = run.ops.step
+    return kernel.plan(run.ops, run.tables.propagation(h), run.tables.dense_output, run.tables.sample_weights(h),
+                       t_out, special_steps(run.ops, float(t_out[-1])))
+
+
+def _compiled_steps(pl, run: March, steps: int, k: int, held: float, states: np.ndarray) -> tuple[int, int, float]:
+    """Plain steps from ``steps`` up to the next special step or contact switch in the compiled loop.
+
+    Returns the next step, the next output and the held cabin coordinate; the
+    march state moves on (its arrays are replaced, never written: the numpy
+    path's deferred outputs hold references to them).
+    """
+    from galerkin import kernel
+
+    index = int(np.searchsorted(pl.special, steps))
+    if index < len(pl.special) and pl.special[index] == steps:
+        return steps, k, held
+    last = int(pl.special[index]) if index < len(pl.special) else pl.steps
+    q, v, U = run.q.copy(), run.v.copy(), np.ascontiguousarray(run.inputs.T)
+    F, P = run.forces.copy(), run.penetrations.copy()
+    h, exit_time = run.ops.step, run.ops.system.cabin.exit_time
+    s, k, held, status = kernel.run_plain(pl, h, exit_time, steps, last, q, v, U, F, P, run.active, held, k, states)
+    if status == 2:
+        raise SolverError(f"modal integrator: singular or non-finite point-force system at t = {(s + 1) * h:.6g} s")
+    if s > steps:
+        run.t, run.q, run.v, run.inputs, run.forces, run.penetrations = s * h, q, v, U.T.copy(), F, P
+    return s, k, held

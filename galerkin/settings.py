@@ -10,6 +10,8 @@ from ropeway_spec.tomlio import one_of, positive
 #: Integrator names: scipy's solve_ivp methods plus the model's own "modal"
 #: (the keys of galerkin.integrators.INTEGRATORS; a test holds the two equal).
 SOLVERS = ("RK45", "DOP853", "Radau", "BDF", "LSODA", "modal")
+#: Implementations of the "modal" steps (galerkin.modal.run_modal).
+KERNELS = ("numba", "numpy")
 
 
 @dataclass(frozen=True)
@@ -35,6 +37,11 @@ class GalerkinSettings:
     (galerkin.residual): w(x) = phi(x)^T T + sum_j R(x, p_j) F_j in the force
     laws, the static solve and every output. false gives the plain truncated
     series, whose point compliance is too small by about L / (pi^2 S N)."""
+    kernel: str = "numba"
+    """"modal" only: the implementation of its steps, one of KERNELS. "numba"
+    (galerkin.kernel) compiles the plain steps (about 50x faster; machine code
+    cached on disk after the first run), "numpy" (galerkin.marcher.step) is the
+    reference implementation the tests hold it against; the same equations."""
 
 
 def check(g: GalerkinSettings, scenario: Any) -> list[str]:
@@ -44,4 +51,5 @@ def check(g: GalerkinSettings, scenario: Any) -> list[str]:
     problems += positive("galerkin.rtol", g.rtol)
     problems += positive("galerkin.atol", g.atol)
     problems += positive("galerkin.step", g.step)
+    problems += one_of("galerkin.kernel", g.kernel, KERNELS)
     return problems

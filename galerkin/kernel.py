@@ -1,0 +1,640 @@
+"""The compiled march of the "modal" integrator: plain steps in one Numba loop.
+
+The same discrete equations as galerkin.marcher.step (the reference, numpy),
+written as loops over small arrays so that Numba compiles them; compiled
+once per machine (``cache=True`` keeps the machine code on disk, so a later
+process loads it). galerkin.modal hands this loop every run of plain steps
+(length h, fixed contact set, no exit of the cabin and no pass of a contact
+inside) and takes every other step itself with the numpy step: a step whose
+contact set changes is detected here, not taken, and handed back.
+
+Differences from the reference are rounding only: the sums run in another
+order, and the mode shapes sin(k_n x) come from a rotation recurrence
+re-anchored every ANCHOR modes (1e-14 relative), so that a step costs O(N).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from galerkin.marcher import Operators
+
+#: Modes between exact sin/cos evaluations in the shape recurrence.
+ANCHOR = 32
+
+
+class Constants(NamedTuple):
+    """galerkin.marcher.Operators flattened into arrays and numbers for the compiled loop."""
+
+    n: int
+    no: int
+    nc: int
+    r: int
+    L: int
+    Lc: int
+    nobs: int
+    count: int
+    yc: int
+    rocker: bool
+    spring: bool
+    inertial: bool
+    coupled: bool
+    present: bool
+    force_load: bool
+    body: np.ndarray
+    mass: np.ndarray
+    damp: np.ndarray
+    stiff: np.ndarray
+    k: np.ndarray
+    scale: np.ndarray
+    parity: np.ndarray
+    gravity_input: np.ndarray
+    """(L, no) oscillator-last (as every per-oscillator array of the loop)."""
+    fixed_dir: np.ndarray
+    """(L, r, no)."""
+    fixed_obs: np.ndarray
+    law: np.ndarray
+    law_const: np.ndarray
+    frame: np.ndarray
+    pivot_x: float
+    pivot_y: float
+    sheave_top: np.ndarray
+    weight_moment: float
+    rest_angle: float
+    cab_start: float
+    cab_speed: float
+    cab_span: float
+    cab_weight: float
+    vpow: np.ndarray
+    has_res: bool
+    res_cabin: bool
+    res_unknown: int
+    force_sign: np.ndarray
+    law_sign_rows: np.ndarray
+    leibniz: np.ndarray
+    inv_string: np.ndarray
+    fixed_positions: np.ndarray
+    tension: float
+    span: float
+    passes: np.ndarray
+    """Times the cabin passes a contact at the static angle, s (galerkin.marcher.ResidualConstants)."""
+    step_tol: float
+    """1e-12 h, s: the margin of a pass inside a step."""
+
+
+def constants(ops: Operators) -> Constants:
+    """The compiled loop's view of the operators of a run."""
+    lay, sy, res = ops.layout, ops.system, ops.residual
+    tw, cab = sy.tower, sy.cabin
+    f64 = np.ascontiguousarray
+    return Constants(
+        n=lay.modes, no=lay.oscillators, nc=lay.contacts, r=lay.forces, L=lay.levels, Lc=lay.cabin_levels,
+        nobs=lay.observations, count=lay.shape_derivatives, yc=lay.cabin_index, rocker=lay.rocker,
+        spring=lay.spring_cabin, inertial=lay.inertial_cabin, coupled=lay.coupled, present=lay.cabin_present,
+        force_load=lay.load == "force", body=f64(lay.contact_body, dtype=np.int64), mass=f64(ops.mass),
+        damp=f64(ops.damping), stiff=f64(ops.stiffness), k=f64(sy.modes.k), scale=f64(ops.shape_scale, dtype=float),
+        parity=f64(ops.shape_parity, dtype=np.int64), gravity_input=f64(ops.gravity_input.T),
+        fixed_dir=f64(ops.fixed_directions.transpose(1, 2, 0)), fixed_obs=f64(ops.fixed_observation), law=f64(ops.law_matrix),
+        law_const=f64(ops.law_constant), frame=f64(np.asarray(ops.frame, float).reshape(-1, 2)),
+        pivot_x=float(tw.pivot[0]), pivot_y=float(tw.pivot[1]),
+        sheave_top=f64(tw.sheave_top if not lay.rocker else np.zeros(lay.contacts), dtype=float),
+        weight_moment=float(ops.weight_moment), rest_angle=float(ops.rest_angle), cab_start=float(cab.start),
+        cab_speed=float(cab.speed), cab_span=float(cab.span), cab_weight=float(cab.weight),
+        vpow=f64(ops.speed_powers, dtype=float), has_res=res is not None,
+        res_cabin=bool(res is not None and res.cabin_point), res_unknown=res.unknown_points if res else 0,
+        force_sign=f64(res.force_sign if res else np.zeros(0)), law_sign_rows=f64(res.law_sign_rows if res
+                                                                                    else np.zeros(0)),
+        leibniz=f64(res.leibniz if res else np.zeros((1, 1, 1))),
+        inv_string=f64(res.inverse_string if res else np.zeros(0)),
+        fixed_positions=f64(res.fixed_positions if res else np.zeros((lay.levels, lay.contacts))),
+        tension=float(sy.modes.tension), span=float(sy.modes.span),
+        passes=f64(res.passes if res else np.zeros(0), dtype=float), step_tol=1e-12 * ops.step)
+
+
+# -- pieces of a step ---------------------------------------------------------------------------
+@njit(cache=True)
+def _shape_rows(c, x):
+    """d^a/dx^a sin(k x) at the points x (m), shape (count, len(x), N): rotation recurrence in n."""
+    N = c.k.shape[0]
+    out = np.empty((c.count, x.shape[0], N))
+    sines, cosines = np.empty(N), np.empty(N)
+    for p in range(x.shape[0]):
+        step = c.k[0] * x[p]  # k_n = n k_1
+        cs, sn = math.cos(step), math.sin(step)
+        s, co = 0.0, 1.0
+        for i in range(N):
+            if i % ANCHOR == 0:
+                arg = c.k[i] * x[p]
+                s, co = math.sin(arg), math.cos(arg)
+            else:
+                s, co = s * cs + co * sn, co * cs - s * sn
+            sines[i], cosines[i] = s, co
+        for a in range(c.count):
+            trig = cosines if c.parity[a] else sines
+            for i in range(N):
+                out[a, p, i] = trig[i] * c.scale[a, i]
+    return out
+
+
+@njit(cache=True)
+def _compliance_levels(c, positions, rows, scaled, side):
+    """d^m/dt^m R(p_a(t), p_b(t)), (L, rr, rr), m/N (galerkin.residual.compliance_levels)."""
+    L, rr, N = rows.shape
+    key = np.empty(rr)
+    for a in range(rr):
+        rate = positions[1, a] if L > 1 else 0.0
+        key[a] = positions[0, a] + side * 1e-9 * rate
+    pairs = np.dot(scaled.reshape(L * rr, N), rows.reshape(L * rr, N).T)  # [(i, a), (j, b)]
+    scale = 1.0 / (c.tension * c.span)
+    out = np.zeros((L, rr, rr))
+    for a in range(rr):
+        for b in range(rr):
+            first = key[a] <= key[b]
+            for m in range(L):
+                lo_m = positions[m, a] if first else positions[m, b]
+                total = 0.0
+                for i in range(m + 1):
+                    j = m - i
+                    lo_i = positions[i, a] if first else positions[i, b]
+                    hi_j = positions[j, b] if first else positions[j, a]
+                    total += c.leibniz[m, i, j] * (scale * lo_i * hi_j + pairs[i * rr + a, j * rr + b])
+                out[m, a, b] = scale * c.span * lo_m - total
+    return out
+
+
+@njit(cache=True)
+def _geometry(c, t, pred):
+    """(O, contact_y, S, xi, eta, xd (3, nc), ph (4), cabin_rows (L, N)) at time t (galerkin.marcher.geometry)."""
+    n, nc = c.n, c.nc
+    O = c.fixed_obs.copy()
+    ph = np.zeros(4)
+    xi, eta, xd = np.zeros(nc), np.zeros(nc), np.zeros((3, nc))
+    npts = nc if c.rocker else 0
+    x = np.empty(npts + (1 if c.present else 0))
+    contact_y = c.sheave_top.copy()
+    if c.rocker:
+        for a in range(min(4, pred.shape[1])):
+            ph[a] = pred[n, a]
+        co, s = math.cos(ph[0]), math.sin(ph[0])
+        for j in range(nc):
+            fx, fy = c.frame[j, 0], c.frame[j, 1]
+            xi[j] = co * fx - s * fy
+            eta[j] = s * fx + co * fy
+            xd[0, j] = -eta[j] * ph[1]
+            xd[1, j] = -eta[j] * ph[2] - xi[j] * ph[1] * ph[1]
+            xd[2, j] = -eta[j] * ph[3] - 3 * xi[j] * ph[1] * ph[2] + eta[j] * ph[1] ** 3
+            x[j] = c.pivot_x + xi[j]
+            contact_y[j] = c.pivot_y + eta[j]
+    if c.present:
+        x[npts] = min(c.cab_start + c.cab_speed * t, c.cab_span)
+    S = _shape_rows(c, x)
+    if c.rocker:
+        for j in range(nc):
+            for i in range(n):
+                O[j, i] = -S[0, j, i]
+    if c.present:
+        for a in range(c.Lc):
+            for i in range(n):
+                O[nc + a, i] = S[a, npts, i]
+    cabin_rows = np.zeros((c.L, n))
+    if c.present:
+        for a in range(c.L):
+            cabin_rows[a] = O[nc + a, :n]
+    return O, contact_y, S, xi, eta, xd, ph, cabin_rows
+
+
+@njit(cache=True)
+def _directions(c, on, S, xi, xd, cabin_rows):
+    """d^i/dt^i of the input per unit force, (L, r, no) (galerkin.marcher.directions)."""
+    n, nc, L = c.n, c.nc, c.L
+    D = c.fixed_dir.copy()
+    if c.rocker:
+        for j in range(nc):
+            x1, x2, x3 = xd[0, j], xd[1, j], xd[2, j]
+            for i in range(n):
+                D[0, j, i] = S[0, j, i]
+            if L > 1:
+                for i in range(n):
+                    D[1, j, i] = x1 * S[1, j, i]
+            if L > 2:
+                for i in range(n):
+                    D[2, j, i] = x2 * S[1, j, i] + x1 * x1 * S[2, j, i]
+            if L > 3:
+                for i in range(n):
+                    D[3, j, i] = x3 * S[1, j, i] + 3 * x1 * x2 * S[2, j, i] + x1**3 * S[3, j, i]
+            D[0, j, n] = -xi[j]
+            for lv in range(1, L):
+                D[lv, j, n] = -xd[lv - 1, j]
+    if c.coupled and on:
+        for lv in range(L):
+            for i in range(n):
+                D[lv, nc, i] = -(cabin_rows[lv, i] * c.vpow[lv])
+        if c.spring:
+            D[0, nc, c.yc] = 1.0
+    return D
+
+
+@njit(cache=True)
+def _known(c, on, ph, cabin_rows):
+    """Inputs without an unknown force, (L, no), N/s^l (galerkin.marcher.known_inputs)."""
+    n, L = c.n, c.L
+    K = c.gravity_input.copy()
+    if c.force_load and on:
+        for lv in range(L):
+            for i in range(n):
+                K[lv, i] -= c.cab_weight * (cabin_rows[lv, i] * c.vpow[lv])
+    if c.spring and on:
+        K[0, c.yc] = -c.cab_weight
+    if c.rocker:
+        p0, p1, p2, p3 = ph[0], ph[1], ph[2], ph[3]
+        s, co, c0, mgd = math.sin(p0), math.cos(p0), math.cos(c.rest_angle), c.weight_moment
+        rest = (mgd * (s - p0 * c0), mgd * (co - c0) * p1, mgd * ((co - c0) * p2 - s * p1**2),
+                mgd * ((co - c0) * p3 - 3 * s * p1 * p2 - co * p1**3))
+        for lv in range(L):
+            K[lv, n] += rest[lv]
+    return K
+
+
+@njit(cache=True)
+def _rocker_alpha(c, O, S, contact_y, xi, eta, xd, ph, pred, alpha):
+    """The rocker's penetration constants into alpha, and beta into O (galerkin.marcher._rocker_penetration)."""
+    n, nc, L = c.n, c.nc, c.L
+    T = np.zeros((n, 4))
+    for b in range(min(4, pred.shape[1])):
+        for i in range(n):
+            T[i, b] = pred[i, b]
+    rows = np.empty((4 * nc, n))
+    for a in range(4):
+        for j in range(nc):
+            rows[a * nc + j] = S[a, j, :n]
+    W = np.dot(rows, T).reshape(4, nc, 4)  # [a, j, b]
+    p0, p1, p2, p3 = ph[0], ph[1], ph[2], ph[3]
+    for j in range(nc):
+        x1, x2, x3 = xd[0, j], xd[1, j], xd[2, j]
+        b = xi[j] + eta[j] * W[1, j, 0]
+        O[j, c.body[j]] = b
+        rest = (contact_y[j] - b * p0, 0.0,
+                (xi[j] * p2 - eta[j] * p1 * p1) - (2 * W[1, j, 1] * x1 + W[2, j, 0] * x1 * x1 + W[1, j, 0] * x2)
+                - b * p2,
+                ((xi[j] * p3 - 3 * eta[j] * p1 * p2 - xi[j] * p1**3)
+                 - (3 * W[1, j, 2] * x1 + 3 * W[2, j, 1] * x1 * x1 + W[3, j, 0] * x1**3 + 3 * W[1, j, 1] * x2
+                    + 3 * W[2, j, 0] * x1 * x2 + W[1, j, 0] * x3) - b * p3))
+        for lv in range(min(4, L + 2)):
+            alpha[j, lv] = rest[lv]
+
+
+@njit(cache=True)
+def _residual(c, t, on, D, cabin_rows, xi, xd):
+    """(W (L r, L r), wk (L r)): the residual part of the point deflections' levels (galerkin.marcher)."""
+    n, nc, L, r = c.n, c.nc, c.L, c.r
+    rr = nc + (1 if c.res_cabin else 0)
+    positions = np.zeros((L, rr))
+    rows = np.empty((L, rr, n))
+    for j in range(nc):
+        for lv in range(L):
+            if c.rocker:
+                positions[lv, j] = c.pivot_x + xi[j] if lv == 0 else xd[lv - 1, j]
+            else:
+                positions[lv, j] = c.fixed_positions[lv, j]
+            for i in range(n):
+                rows[lv, j, i] = D[lv, j, i]
+    if c.res_cabin:
+        positions[0, nc] = min(c.cab_start + c.cab_speed * t, c.cab_span)
+        if L > 1:
+            positions[1, nc] = c.cab_speed
+        for lv in range(L):
+            for i in range(n):
+                rows[lv, nc, i] = cabin_rows[lv, i] * c.vpow[lv]
+    scaled = rows * c.inv_string
+    Rm = _compliance_levels(c, positions, rows, scaled, -1.0)
+    ku = c.res_unknown
+    Rx = np.zeros((L, r, r))
+    for m in range(L):
+        for a in range(ku):
+            for b in range(ku):
+                Rx[m, a, b] = Rm[m, a, b] * c.force_sign[b]
+    wk = np.zeros((L, r))
+    if c.res_cabin and not c.spring and on:
+        for m in range(L):
+            for j in range(nc):
+                wk[m, j] = -c.cab_weight * Rm[m, j, nc]
+    W = np.zeros((L * r, L * r))
+    for lv in range(L):
+        for l2 in range(lv + 1):
+            mm = lv - l2
+            coef = _binom(lv, mm)
+            for a in range(r):
+                for b in range(r):
+                    W[lv * r + a, l2 * r + b] = coef * Rx[mm, a, b]
+    return W, wk.ravel()
+
+
+@njit(cache=True)
+def _binom(a, b):
+    out = 1.0
+    for i in range(b):
+        out = out * (a - i) / (i + 1)
+    return out
+
+
+# -- the step ------------------------------------------------------------------------------------
+@njit(cache=True)
+def _solve(A, b):
+    """x of A x = b for a small dense system (Gaussian elimination, partial pivoting; A, b overwritten).
+
+    A zero pivot gives non-finite x, which the caller reports.
+    """
+    size = b.shape[0]
+    for col in range(size):
+        best, pivot = abs(A[col, col]), col
+        for row in range(col + 1, size):
+            if abs(A[row, col]) > best:
+                best, pivot = abs(A[row, col]), row
+        if pivot != col:
+            for j in range(size):
+                A[col, j], A[pivot, j] = A[pivot, j], A[col, j]
+            b[col], b[pivot] = b[pivot], b[col]
+        inverse = 1.0 / A[col, col]
+        for row in range(col + 1, size):
+            f = A[row, col] * inverse
+            if f != 0.0:
+                for j in range(col + 1, size):
+                    A[row, j] -= f * A[col, j]
+                b[row] -= f * b[col]
+    x = np.empty(size)
+    for row in range(size - 1, -1, -1):
+        acc = b[row]
+        for j in range(row + 1, size):
+            acc -= A[row, j] * x[j]
+        x[row] = acc / A[row, row]
+    return x
+
+
+@njit(cache=True)
+def step(c, full, predictor, gains, t0, tau, q, v, U0, active, on):
+    """One step of length tau (s) with the contact set held: (q1, v1, U1 (L, no), F (L, r), P (L, nc), ok).
+
+    galerkin.marcher.step with every per-oscillator array oscillator-last (the
+    innermost loops run over the oscillators): full (L + 2, 2L + 2, no),
+    predictor (L + 2, L + 2, no), gains ((L + 2) L, L, no), U0 (L, no). ok is
+    False where the force system is singular or not finite.
+    """
+    n, no, nc, r, L, nobs = c.n, c.no, c.nc, c.r, c.L, c.nobs
+    w = L + 2
+    start = np.empty((2 * L + 2, no))
+    start[0], start[1] = q, v
+    start[2:2 + L] = U0
+    pred = np.zeros((no, w))
+    if c.rocker:
+        for kk in range(w):
+            for i in range(w):
+                for o in range(no):
+                    pred[o, kk] += predictor[kk, i, o] * start[i, o]
+    t1 = t0 + tau
+    O, contact_y, S, xi, eta, xd, ph, cabin_rows = _geometry(c, t1, pred)
+    D = _directions(c, on, S, xi, xd, cabin_rows)
+    K = _known(c, on, ph, cabin_rows)
+    start[2 + L:] = K
+    base = np.zeros((w, no))
+    for kk in range(w):
+        for i in range(2 * L + 2):
+            for o in range(no):
+                base[kk, o] += full[kk, i, o] * start[i, o]
+    Lr = L * r
+    gain = np.zeros((w, Lr, no))  # gain[k, m r + j, o] = sum_i gains[k L + m, i, o] D[i, j, o]
+    for kk in range(w):
+        for m in range(L):
+            for i in range(L - m):
+                g = gains[kk * L + m, i]
+                for j in range(r):
+                    dj = D[i, j]
+                    row = gain[kk, m * r + j]
+                    for o in range(no):
+                        row[o] += g[o] * dj[o]
+    alpha = np.zeros((nc, w))
+    if c.rocker:
+        _rocker_alpha(c, O, S, contact_y, xi, eta, xd, ph, pred, alpha)
+    else:
+        for j in range(nc):
+            alpha[j, 0] = contact_y[j]
+    ob = np.dot(O, base.T)  # (nobs, w)
+    for j in range(nc):
+        for kk in range(w):
+            ob[j, kk] += alpha[j, kk]
+    law0 = np.dot(c.law, ob.ravel()) + c.law_const
+    og = np.dot(O, gain.reshape(w * Lr, no).T)  # (nobs, w Lr)
+    Lam = np.dot(c.law, og.reshape(nobs * w, Lr))
+    has_res = c.has_res
+    Wres, wk = np.zeros((Lr, Lr)), np.zeros(Lr)
+    if has_res:
+        Wres, wk = _residual(c, t1, on, D, cabin_rows, xi, xd)
+        for a in range(Lr):
+            law0[a] += c.law_sign_rows[a] * wk[a]
+            for b in range(Lr):
+                Lam[a, b] += c.law_sign_rows[a] * Wres[a, b]
+    rows_on = np.zeros(Lr)
+    for lv in range(L):
+        for j in range(r):
+            rows_on[lv * r + j] = 1.0 if active[j] else 0.0
+        if c.coupled:
+            rows_on[lv * r + nc] = 1.0 if on else 0.0
+    A = np.empty((Lr, Lr))
+    rhs = np.empty(Lr)
+    for a in range(Lr):
+        rhs[a] = law0[a] * rows_on[a]
+        for b in range(Lr):
+            A[a, b] = (1.0 if a == b else 0.0) - Lam[a, b] * (rows_on[a] * rows_on[b])
+    X = _solve(A, rhs)
+    ok = np.isfinite(X.sum())
+    F = X.reshape(L, r).copy()
+    P = np.zeros((L, nc))
+    for j in range(nc):
+        if not active[j]:
+            F[0, j] = law0[j] + np.dot(Lam[j], X)
+        for lv in range(L):
+            acc = ob[j, lv]
+            for b in range(Lr):
+                acc += og[j, lv * Lr + b] * X[b]
+            if has_res:
+                row = lv * r + j
+                acc -= np.dot(Wres[row], X) + wk[row]
+            P[lv, j] = acc
+    U1 = K.copy()
+    for lv in range(L):
+        for i in range(lv + 1):
+            m = lv - i
+            for j in range(r):
+                f = _binom(lv, i) * X[m * r + j]
+                if f != 0.0:
+                    dj = D[i, j]
+                    for o in range(no):
+                        U1[lv, o] += f * dj[o]
+    q1, v1 = base[0].copy(), base[1].copy()
+    for b in range(Lr):
+        xb = X[b]
+        g0, g1 = gain[0, b], gain[1, b]
+        for o in range(no):
+            q1[o] += g0[o] * xb
+            v1[o] += g1[o] * xb
+    return q1, v1, U1, F, P, ok
+
+
+@njit(cache=True)
+def switches(c, active, F0, P0, F1, P1, samples, reach):
+    """Whether a contact opens or closes in or at the end of a step (galerkin.modal._switches)."""
+    L = c.L
+    for j in range(c.nc):
+        on = active[j]
+        if on and F1[0, j] < 0:
+            return True
+        if not on and P1[0, j] > 0 and F1[0, j] > 0:
+            return True
+        g = np.empty(2 * L)
+        for lv in range(L):
+            g[lv] = F0[lv, j] if on else -P0[lv, j]
+            g[L + lv] = F1[lv, j] if on else -P1[lv, j]
+        bound = 0.0
+        for lv in range(1, L):
+            bound += reach[lv - 1] * max(abs(g[lv]), abs(g[L + lv]))
+        if min(g[0], g[L]) <= 4.0 * bound:
+            values = np.dot(samples, g)
+            for s in range(values.shape[0]):
+                if values[s] <= 0:
+                    return True
+    return False
+
+
+@njit(cache=True)
+def rocker_pass(c, t0, t1, q, v, h):
+    """Whether the cabin passes a moving rocker contact inside (t0, t1) (galerkin.marcher.pass_time)."""
+    near = False
+    for p in c.passes:
+        near = near or (t0 - 10 * h < p < t1 + 10 * h)
+    if not near:
+        return False
+    for j in range(c.nc):
+        fx, fy = c.frame[j, 0], c.frame[j, 1]
+        t = t0
+        for _ in range(4):
+            phi = q[c.n] + v[c.n] * (t - t0)
+            t = (c.pivot_x + math.cos(phi) * fx - math.sin(phi) * fy - c.cab_start) / c.cab_speed
+        if t0 + c.step_tol < t < t1 - c.step_tol:
+            return True
+    return False
+
+
+@njit(cache=True)
+def march(c, full, predictor, gains, dense, h, exit_time, first, last, q, v, U, F, P, active, held,
+          out_step, out_dense, k, states, samples, reach):
+    """Plain steps first..last-1 of length h (s), in place on q, v, U, F, P; outputs into states.
+
+    Stops before a step whose contact set changes or in which the cabin passes a
+    rocker contact. out_step[k] / out_dense[k]: the step after which output k is
+    due and its dense-output table (-1: the step end). Returns (the next step,
+    the next output, held y_c, status: 0 done, 1 switch or pass ahead, 2 failure).
+    """
+    no = c.no
+    s = first
+    while s < last:
+        t0 = s * h
+        on = c.present and t0 < exit_time
+        if c.rocker and c.passes.shape[0] and rocker_pass(c, t0, (s + 1) * h, q, v, h):
+            return s, k, held, 1
+        q1, v1, U1, F1, P1, ok = step(c, full, predictor, gains, t0, h, q, v, U, active, on)
+        if not ok:
+            return s, k, held, 2
+        if c.nc and switches(c, active, F, P, F1, P1, samples, reach):
+            return s, k, held, 1
+        t1 = (s + 1) * h
+        if c.spring:
+            if not (t1 < exit_time):  # the cabin has left: its coordinate stays put
+                q1[c.yc], v1[c.yc] = held, 0.0
+                U1[:, c.yc] = 0.0
+            else:
+                held = q1[c.yc]
+        while k < out_step.shape[0] and out_step[k] == s:
+            d = out_dense[k]
+            if d < 0:
+                for o in range(no):
+                    states[k, o], states[k, no + o] = q1[o], v1[o]
+            else:
+                C = dense[d]
+                L = U.shape[0]
+                for o in range(no):
+                    a0, a1 = C[o, 0, 0] * q[o] + C[o, 0, 1] * v[o], C[o, 1, 0] * q[o] + C[o, 1, 1] * v[o]
+                    for i in range(L):
+                        a0 += C[o, 0, 2 + i] * U[i, o] + C[o, 0, 2 + L + i] * U1[i, o]
+                        a1 += C[o, 1, 2 + i] * U[i, o] + C[o, 1, 2 + L + i] * U1[i, o]
+                    states[k, o], states[k, no + o] = a0, a1
+            k += 1
+        q[:], v[:], U[:, :], F[:, :], P[:, :] = q1, v1, U1, F1, P1
+        s += 1
+    return s, k, held, 0
+
+
+# -- the plan of a run ------------------------------------------------------------------------------
+class Plan(NamedTuple):
+    """What the compiled loop needs beyond the operators: tables of h, outputs, the steps it must leave."""
+
+    constants: Constants
+    full: np.ndarray
+    predictor: np.ndarray
+    gains: np.ndarray
+    dense: np.ndarray
+    """(tables, no, 2, 2L + 2) dense output of the distinct output offsets in a plain step."""
+    out_step: np.ndarray
+    """(outputs,) the step after which each output is due."""
+    out_dense: np.ndarray
+    """(outputs,) its dense table, -1 at the step end."""
+    special: np.ndarray
+    """Sorted steps the numpy march takes (the cabin's exit or a pass of a contact inside, a short step)."""
+    samples: np.ndarray
+    """(15, 2L) Hermite sample weights of h (galerkin.modal.Tables.sample_weights)."""
+    reach: np.ndarray
+    """(L - 1,) (h / 2)^l / l!."""
+    steps: int
+    """Steps of the whole run."""
+
+
+def plan(ops: Operators, prop, dense_output, sample_weights: np.ndarray, t_out: np.ndarray,
+         special: np.ndarray) -> Plan:
+    """The plan of a run: prop the Propagation of h; dense_output(sigma, h) the dense tables (s)."""
+    h, L = ops.step, ops.layout.levels
+    t_end = float(t_out[-1])
+    out_step = np.zeros(len(t_out), np.int64)
+    out_dense = np.full(len(t_out), -1, np.int64)
+    keys: dict[float, int] = {}
+    k, s = 1, 0
+    while k < len(t_out):  # the output bookkeeping of galerkin.modal.run_modal for plain steps
+        t1 = min((s + 1) * h, t_end)
+        while k < len(t_out) and t_out[k] <= t1 + 1e-9 * h:
+            sigma = float(t_out[k]) - s * h
+            out_step[k] = s
+            if sigma < h * (1 - 1e-9):
+                out_dense[k] = keys.setdefault(round(sigma, 12), len(keys))
+            k += 1
+        s += 1
+    no = ops.layout.oscillators
+    dense = np.zeros((max(len(keys), 1), no, 2, 2 * L + 2))
+    for sigma, index in keys.items():
+        dense[index] = dense_output(sigma, h)
+    reach = np.array([(h / 2) ** lv / math.factorial(lv) for lv in range(1, L)] or [0.0])
+
+    def last(a):  # oscillator-last copy
+        return np.ascontiguousarray(np.moveaxis(a, 0, -1))
+
+    return Plan(constants=constants(ops), full=last(prop.full), predictor=last(prop.predictor), gains=last(prop.gains),
+                dense=dense, out_step=out_step, out_dense=out_dense, special=np.asarray(special, np.int64),
+                samples=np.ascontiguousarray(sample_weights), reach=reach, steps=s)
+
+
+def run_plain(pl: Plan, h: float, exit_time: float, first: int, last: int, q, v, U, F, P, active, held: float,
+              k: int, states: np.ndarray) -> tuple[int, int, float, int]:
+    """Plain steps first..last-1 on copies of the march state; returns (step, output, held, status)
+    and leaves the state in q, v, U (L, no), F, P (status: 0 reached last, 1 a contact switch ahead, 2 failure)."""
+    return march(pl.constants, pl.full, pl.predictor, pl.gains, pl.dense, h, exit_time, first, last, q, v, U, F,
+                 P, active, held, pl.out_step, pl.out_dense, k, states, pl.samples, pl.reach)
