@@ -37,7 +37,7 @@ class Constants(NamedTuple):
     L: int
     Lc: int
     nobs: int
-    count: int
+    derivs: int
     yc: int
     rocker: bool
     spring: bool
@@ -93,12 +93,13 @@ def constants(ops: Operators) -> Constants:
     f64 = np.ascontiguousarray
     return Constants(
         n=lay.modes, no=lay.oscillators, nc=lay.contacts, r=lay.forces, L=lay.levels, Lc=lay.cabin_levels,
-        nobs=lay.observations, count=lay.shape_derivatives, yc=lay.cabin_index, rocker=lay.rocker,
+        nobs=lay.observations, derivs=lay.shape_derivatives, yc=lay.cabin_index, rocker=lay.rocker,
         spring=lay.spring_cabin, inertial=lay.inertial_cabin, coupled=lay.coupled, present=lay.cabin_present,
         force_load=lay.load == "force", body=f64(lay.contact_body, dtype=np.int64), mass=f64(ops.mass),
         damp=f64(ops.damping), stiff=f64(ops.stiffness), k=f64(sy.modes.k), scale=f64(ops.shape_scale, dtype=float),
         parity=f64(ops.shape_parity, dtype=np.int64), gravity_input=f64(ops.gravity_input.T),
-        fixed_dir=f64(ops.fixed_directions.transpose(1, 2, 0)), fixed_obs=f64(ops.fixed_observation), law=f64(ops.law_matrix),
+        fixed_dir=f64(ops.fixed_directions.transpose(1, 2, 0)), fixed_obs=f64(ops.fixed_observation),
+        law=f64(ops.law_matrix),
         law_const=f64(ops.law_constant), frame=f64(np.asarray(ops.frame, float).reshape(-1, 2)),
         pivot_x=float(tw.pivot[0]), pivot_y=float(tw.pivot[1]),
         sheave_top=f64(tw.sheave_top if not lay.rocker else np.zeros(lay.contacts), dtype=float),
@@ -120,7 +121,7 @@ def constants(ops: Operators) -> Constants:
 def _shape_rows(c, x):
     """d^a/dx^a sin(k x) at the points x (m), shape (count, len(x), N): rotation recurrence in n."""
     N = c.k.shape[0]
-    out = np.empty((c.count, x.shape[0], N))
+    out = np.empty((c.derivs, x.shape[0], N))
     sines, cosines = np.empty(N), np.empty(N)
     for p in range(x.shape[0]):
         step = c.k[0] * x[p]  # k_n = n k_1
@@ -133,7 +134,7 @@ def _shape_rows(c, x):
             else:
                 s, co = s * cs + co * sn, co * cs - s * sn
             sines[i], cosines[i] = s, co
-        for a in range(c.count):
+        for a in range(c.derivs):
             trig = cosines if c.parity[a] else sines
             for i in range(N):
                 out[a, p, i] = trig[i] * c.scale[a, i]
@@ -383,7 +384,7 @@ def step(c, full, predictor, gains, t0, tau, q, v, U0, active, on):
     predictor (L + 2, L + 2, no), gains ((L + 2) L, L, no), U0 (L, no). ok is
     False where the force system is singular or not finite.
     """
-    n, no, nc, r, L, nobs = c.n, c.no, c.nc, c.r, c.L, c.nobs
+    no, nc, r, L, nobs = c.no, c.nc, c.r, c.L, c.nobs
     w = L + 2
     start = np.empty((2 * L + 2, no))
     start[0], start[1] = q, v

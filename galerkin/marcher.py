@@ -413,7 +413,8 @@ def build_propagation(ops: Operators, tau: float) -> Propagation:
 def dense_propagation(ops: Operators, sigma: float, tau: float) -> np.ndarray:
     """C (no, 2, 2L + 2): [q, v](sigma) = C @ [q0, v0, U0, U1] inside a step of length tau, s."""
     E, Cq, Cv = propagators(ops.mass, ops.damping, ops.stiffness, sigma, ops.layout.levels, span=tau)
-    return np.concatenate([np.array([[E[0], E[1]], [E[2], E[3]]]), np.array([Cq, Cv])], axis=1).transpose(2, 0, 1).copy()
+    blocks = np.concatenate([np.array([[E[0], E[1]], [E[2], E[3]]]), np.array([Cq, Cv])], axis=1)
+    return blocks.transpose(2, 0, 1).copy()
 
 
 # -- geometry, directions, known inputs -----------------------------------------------------

@@ -42,8 +42,19 @@ import numpy as np
 
 from galerkin.contact import presses
 from galerkin.holds import hermite_map
-from galerkin.marcher import (Levels, Operators, Propagation, StepEnd, active_rows, build_operators,
-                              build_propagation, dense_propagation, levels_at, pass_time, step)
+from galerkin.marcher import (
+    Levels,
+    Operators,
+    Propagation,
+    StepEnd,
+    active_rows,
+    build_operators,
+    build_propagation,
+    dense_propagation,
+    levels_at,
+    pass_time,
+    step,
+)
 from galerkin.settings import GalerkinSettings
 from galerkin.system import RopeSystem
 from ropeway_spec.errors import SolverError

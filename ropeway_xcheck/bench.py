@@ -3,7 +3,11 @@
 Each row runs the reference scenario (static solve and the 5 s dynamic run)
 with one model and one setting, ``--repeat`` times in this process after a
 warm-up run, and prints the median of the wall times the models report
-(static plus dynamic solve, no file writing).
+(static plus dynamic solve, no file writing). The Galerkin rows are followed by
+the compiled "modal" steps against the numpy reference steps (their ratio,
+run in turn) and the peak memory of a Galerkin reference run;
+``--scaling`` adds the time and error per mode count
+(ropeway_xcheck.bench_galerkin).
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from ropeway_spec.scenario import load_scenario
 #: (model, setting label, scenario overrides) per benchmark row.
 BENCH_ROWS: list[tuple[str, str, list[str]]] = [
     ("galerkin", "128 modes, modal order 8 (default)", []),
+    ("galerkin", "128 modes, modal order 8, numpy steps", ["galerkin.kernel=numpy"]),
     ("galerkin", "64 modes, modal order 8, h 4 ms", ["galerkin.modes=64"]),
     ("galerkin", "64 modes, DOP853 rtol 1e-6", ["galerkin.modes=64", "galerkin.solver=DOP853"]),
     ("galerkin", "64 modes, RK45 rtol 1e-6", ["galerkin.modes=64", "galerkin.solver=RK45"]),
@@ -42,11 +47,19 @@ def _time_row(model: str, overrides: list[str], repeat: int) -> tuple[float, flo
 
 
 def run_bench(args: argparse.Namespace) -> int:
-    """Print one line per benchmark row."""
+    """Print one line per benchmark row, then the Galerkin kernel ratio, memory and scaling."""
+    from ropeway_xcheck import bench_galerkin
+
+    rss = bench_galerkin.peak_rss() if args.only in (None, "galerkin") else None  # first: a clean child maximum
     print(f"{'model':9} {'setting':44} {'static [s]':>10} {'total [s]':>10} {'x real time':>12}")
     for model, label, overrides in BENCH_ROWS:
         if args.only and model != args.only:
             continue
         total, static, duration = _time_row(model, overrides, max(1, args.repeat))
         print(f"{model:9} {label:44} {static:10.3f} {total:10.3f} {duration / total:12.1f}", flush=True)
+    if rss is not None:
+        bench_galerkin.kernel_gain(max(1, args.repeat))
+        print(f"\nGalerkin reference run, peak resident memory of a fresh process: {rss:.0f} MB")
+        if args.scaling:
+            bench_galerkin.scaling(max(1, args.repeat))
     return 0

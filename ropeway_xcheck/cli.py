@@ -47,6 +47,7 @@ def parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="time the reference scenario per model and setting")
     bench.add_argument("--repeat", type=int, default=3, help="timed runs per row (the median is printed)")
     bench.add_argument("--only", choices=("galerkin", "mbs"), default=None, help="one model's rows only")
+    bench.add_argument("--scaling", action="store_true", help="Galerkin time and error per mode count, 32..1024")
     return top
 
 

@@ -1,0 +1,86 @@
+"""The Galerkin parts of ``ropeway bench``: compiled against numpy steps, the N scaling, peak memory.
+
+- :func:`kernel_gain`: the reference scenario with the compiled "modal" steps
+  (galerkin.kernel = numba, the default) and the numpy reference steps, run
+  in turn (A B A B ...) so that a drift of the machine's speed hits both, and
+  the ratio of the medians of the wall times ``simulate()`` reports.
+- :func:`scaling`: the default solver at N = 32 .. 1024 modes: median wall
+  time, steps, time per step and mode, and the error of the sheave forces and
+  the deflections against the finest level (max difference over the run
+  relative to the signal's peak).
+- :func:`peak_rss`: the peak resident memory of one reference run in a fresh
+  process (the operating system's accounting of the finished child).
+"""
+
+from __future__ import annotations
+
+import resource
+import statistics
+import subprocess
+import sys
+from collections.abc import Sequence
+
+import numpy as np
+
+from ropeway_spec.console import captured_stdout
+from ropeway_spec.family import family
+from ropeway_spec.scenario import load_scenario
+
+#: Mode counts of the scaling table (the last is the finest level).
+SCALING_MODES = (32, 64, 128, 256, 512, 1024)
+
+
+def _simulate(overrides: Sequence[str]):
+    """One Galerkin run of the reference scenario with overrides, its console output captured."""
+    with captured_stdout():
+        return family("galerkin").load().simulate(load_scenario("reference", list(overrides)))
+
+
+def kernel_gain(repeat: int) -> None:
+    """Print the compiled and the numpy "modal" steps side by side and their ratio."""
+    rows = {"numba": [], "numpy": []}
+    for kernel in rows:  # warm-up: imports, compilation or the on-disk cache
+        _simulate([f"galerkin.kernel={kernel}"])
+    for _ in range(repeat):
+        for kernel, times in rows.items():
+            times.append(_simulate([f"galerkin.kernel={kernel}"]).wall_time_s)
+    fast, slow = (statistics.median(rows[k]) for k in ("numba", "numpy"))
+    print("\nGalerkin reference (128 modes, residual flexibility, 5 s): compiled against numpy modal steps")
+    print(f"  galerkin.kernel=numba  {fast:8.3f} s   (runs {', '.join(f'{t:.3f}' for t in rows['numba'])})")
+    print(f"  galerkin.kernel=numpy  {slow:8.3f} s   (runs {', '.join(f'{t:.3f}' for t in rows['numpy'])})")
+    print(f"  ratio numpy / numba    {slow / fast:8.1f} x")
+
+
+def _error(a: np.ndarray, b: np.ndarray) -> float:
+    """max |a - b| over the run relative to max |b|."""
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+
+
+def scaling(repeat: int, modes: Sequence[int] = SCALING_MODES) -> None:
+    """Print time per run and the error against the finest level for each mode count."""
+    results, times = {}, {}
+    for n in modes:
+        runs = [_simulate([f"galerkin.modes={n}"]) for _ in range(repeat + (n == modes[0]))]  # warm the first
+        results[n] = runs[-1]
+        times[n] = statistics.median(r.wall_time_s for r in runs[-repeat:])
+    finest = results[modes[-1]]
+    print(f"\nGalerkin scaling (reference scenario, default solver; errors against N = {modes[-1]})")
+    print(f"{'modes':>6} {'total [s]':>10} {'steps':>7} {'us/step':>9} {'ns/step/mode':>13} "
+          f"{'sheave F err':>13} {'deflection err':>15}")
+    for n in modes:
+        r, steps = results[n], results[n].solver["steps"]
+        per_step = (times[n] - r.static.wall_time_s) / steps
+        errors = (_error(r.sheave_forces, finest.sheave_forces), _error(r.probe_w, finest.probe_w))
+        shown = ("-", "-") if n == modes[-1] else tuple(f"{e:.2e}" for e in errors)
+        print(f"{n:6d} {times[n]:10.3f} {steps:7d} {per_step * 1e6:9.1f} {per_step / n * 1e9:13.1f} "
+              f"{shown[0]:>13} {shown[1]:>15}", flush=True)
+
+
+def peak_rss(overrides: Sequence[str] = ()) -> float:
+    """Peak resident memory of one Galerkin reference run in a fresh process, MB."""
+    code = ("import sys; from ropeway_spec.family import family; from ropeway_spec.scenario import load_scenario; "
+            "family('galerkin').load().simulate(load_scenario('reference', sys.argv[1:]))")
+    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    subprocess.run([sys.executable, "-c", code, *overrides], check=True, capture_output=True)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    return max(after, before) / 1024.0  # Linux reports KiB (the largest child so far: run this first)
