@@ -221,15 +221,15 @@ class Geometry:
     """(observations, no) observed levels ob = observation @ Q (the rocker's beta column still to add)."""
     cabin_rows: np.ndarray
     """(L, N) d^i/dx^i sin(k x_p), i < L, 1/m^i."""
-    contact_shapes: np.ndarray | None = None
+    contact_shapes: Any = None
     """rocker: (count, nc, N) shape rows at the contacts."""
-    frame_x: list | None = None
+    frame_x: Any = None
     """rocker: contact x relative to the pivot, m."""
-    frame_y: list | None = None
+    frame_y: Any = None
     """rocker: contact y relative to the pivot, m."""
-    frame_rates: tuple | None = None
+    frame_rates: Any = None
     """rocker: (x', x'', x''') of the contacts, m/s^l."""
-    angle_levels: list | None = None
+    angle_levels: Any = None
     """rocker: the predicted angle and its first three time derivatives, rad/s^l."""
 
 
@@ -312,7 +312,9 @@ def _oscillators(system: RopeSystem, lay: Layout, weight_moment: float,
                  rest_angle: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(mass, damping, stiffness) of every oscillator, in layout order."""
     modes, tw, cab = system.modes, system.tower, system.cabin
-    mass, damp, stiff = [modes.mass], [modes.damping], [modes.stiffness]
+    mass: list[Any] = [modes.mass]
+    damp: list[Any] = [modes.damping]
+    stiff: list[Any] = [modes.stiffness]
     if tw.kind == "sprung":
         mass.append(np.full(tw.dofs, tw.sheave_mass))
         damp.append(np.zeros(tw.dofs))
@@ -325,7 +327,8 @@ def _oscillators(system: RopeSystem, lay: Layout, weight_moment: float,
         mass.append([cab.mass])
         damp.append([0.0])
         stiff.append([0.0])
-    return tuple(np.concatenate([np.asarray(a, float) for a in arr]) for arr in (mass, damp, stiff))
+    m, c, k = (np.concatenate([np.asarray(a, float) for a in arr]) for arr in (mass, damp, stiff))
+    return m, c, k
 
 
 def _law_matrix(system: RopeSystem, lay: Layout) -> tuple[np.ndarray, np.ndarray]:
@@ -440,7 +443,7 @@ def cabin_x(ops: Operators, t: float) -> float:
     return min(cab.start + cab.speed * t, cab.span)
 
 
-def geometry(ops: Operators, t: float, pred: np.ndarray | None, on: bool) -> Geometry:
+def geometry(ops: Operators, t: float, pred: Any, on: bool) -> Geometry:
     """Contact points, their motion and the shape rows there, the cabin's, at time t (s).
 
     ``pred`` (no, >= 1): predicted state levels (the rocker's geometry needs its
@@ -513,7 +516,7 @@ def known_inputs(ops: Operators, geo: Geometry) -> np.ndarray:
 
 
 # -- force laws ------------------------------------------------------------------------------
-def _rocker_penetration(ops: Operators, geo: Geometry, pred: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _rocker_penetration(ops: Operators, geo: Geometry, pred: Any) -> tuple[np.ndarray, np.ndarray]:
     """(rest (nc, 4), beta (nc,)) of a rocker's penetration levels p^(l) = rest_l - R Q_l[:n] + beta phi^(l).
 
     rest: the predicted p*^(l) minus its part linear in T^(l) and phi^(l).
@@ -541,7 +544,7 @@ def _rocker_penetration(ops: Operators, geo: Geometry, pred: np.ndarray) -> tupl
     return np.array(rest), np.array(beta)
 
 
-def observation(ops: Operators, geo: Geometry, pred: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+def observation(ops: Operators, geo: Geometry, pred: Any) -> tuple[np.ndarray, np.ndarray]:
     """(O, alpha): observed levels ob = O @ Q; penetration p^(l) = alpha_l + ob[j, l], shape (nc, L + 2)."""
     lay = ops.layout
     nc, L, O = lay.contacts, lay.levels, geo.observation
@@ -558,7 +561,7 @@ def observation(ops: Operators, geo: Geometry, pred: np.ndarray | None) -> tuple
     return O, alpha
 
 
-def laws(ops: Operators, geo: Geometry, pred: np.ndarray | None, base: np.ndarray, gain: np.ndarray | None = None):
+def laws(ops: Operators, geo: Geometry, pred: Any, base: np.ndarray, gain: np.ndarray | None = None):
     """Force laws at the step end, X = law0 + Lam X on the active rows.
 
     ``base`` (no, L + 2) and ``gain`` (no, L + 2, L r): the end state levels
@@ -622,13 +625,13 @@ def pass_time(ops: Operators, t0: float, t1: float, q: np.ndarray, v: np.ndarray
         near = [t for t in times if t0 - 10 * h < t < t1 + 10 * h]
         if not near:
             return None
-        times = []
+        moving = []
         for fx, fy in ops.frame:
             t = t0
             for _ in range(4):
                 t = (rocker_x(ops.system, q[n] + v[n] * (t - t0), fx, fy) - cab.start) / cab.speed
-            times.append(t)
-        times = np.array(times)
+            moving.append(t)
+        times = np.array(moving)
     inside = times[(times > t0 + tol) & (times < t1 - tol)]
     return float(inside.min()) if inside.size else None
 
@@ -662,10 +665,10 @@ def step(ops: Operators, prop: Propagation, t0: float, q: np.ndarray, v: np.ndar
     base = np.einsum("nki,ni->nk", prop.full, start)
     gain = np.matmul(prop.gains, D).reshape(no, L + 2, L * r)
     law0, Lam, pen_base, pen_gain = laws(ops, geo, pred, base, gain)
-    res = residual_terms(ops, geo, D, -1.0)
-    if res is not None:  # the laws see the corrected point deflections
-        Lam = Lam + ops.residual.law_sign_rows[:, None] * res[0]
-        law0 = law0 + ops.residual.law_sign_rows * res[1]
+    res, rc = residual_terms(ops, geo, D, -1.0), ops.residual
+    if res is not None and rc is not None:  # the laws see the corrected point deflections
+        Lam = Lam + rc.law_sign_rows[:, None] * res[0]
+        law0 = law0 + rc.law_sign_rows * res[1]
     if L * r:
         rows_on, keep = masks if masks is not None else active_rows(ops, active, on)
         *_, X, info = dgesv(ops.identity - Lam * keep, law0 * rows_on)  # LAPACK directly: a tiny system
@@ -753,7 +756,7 @@ def levels_at(ops: Operators, t: float, q: np.ndarray, v: np.ndarray, active: np
             Q[:, lv + 2] = _oscillator_acceleration(ops, U, Q, lv)
             law0, _, pen, _ = laws(ops, geo, Q, Q)
             F[lv] = np.where(active, law0.reshape(L, r)[lv], 0.0)
-            if res is not None:  # corrected deflections: this level's forces solve a small system
+            if res is not None and ops.residual is not None:  # corrected deflections: a small system per level
                 _, _, Rx, wk = res
                 lower = wk[lv] + sum(math.comb(lv, m) * Rx[m] @ F[lv - m] for m in range(1, lv + 1))
                 on_sign = ops.residual.law_sign * active

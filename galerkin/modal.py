@@ -384,11 +384,10 @@ def run_modal(system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: G
             run.q[yc], run.v[yc], run.inputs[yc] = held, 0.0, 0.0
         else:
             held = run.q[yc] if spring else 0.0
-        first = run.segments[0] if run.segments else None
-        plain = len(run.segments) == 1 and first.tau == h
+        first = run.segments[0] if len(run.segments) == 1 and run.segments[0].tau == h else None  # a plain step
         while k < len(t_out) and t_out[k] <= run.t + 1e-9 * h:
-            sigma = float(t_out[k]) - first.t0 if plain else 0.0
-            if plain and sigma < h * (1 - 1e-9):
+            sigma = float(t_out[k]) - first.t0 if first is not None else 0.0
+            if first is not None and sigma < h * (1 - 1e-9):
                 deferred.setdefault(round(sigma, 12), []).append((k, first.q, first.v, first.inputs_start,
                                                                   first.inputs_end))
             else:

@@ -39,8 +39,8 @@ class GalerkinSettings:
     series, whose point compliance is too small by about L / (pi^2 S N)."""
     kernel: str = "numba"
     """"modal" only: the implementation of its steps, one of KERNELS. "numba"
-    (galerkin.kernel) compiles the plain steps (about 50x faster; machine code
-    cached on disk after the first run), "numpy" (galerkin.marcher.step) is the
+    (galerkin.kernel) compiles the plain steps (machine code cached on disk
+    after the first run), "numpy" (galerkin.marcher.step) is the
     reference implementation the tests hold it against; the same equations."""
 
 
