@@ -8,6 +8,9 @@ same model with its earlier settings) is timed in alternation with it, run
 by run, and prints the ratio of the two medians: the machine's speed may
 drift, the ratio stays meaningful. Last, the peak resident memory of one
 reference run of each model, each in a fresh process.
+The Galerkin rows are followed by the compiled "modal" steps against the numpy
+reference steps (their ratio, run in turn); ``--scaling`` adds the time and
+error per mode count (ropeway_xcheck.bench_galerkin).
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ MBS_EARLIER = ["mbs.distributed_forces=per_element", "mbs.store_every_step=true"
 #: (model, setting label, scenario overrides, baseline overrides or None) per row.
 BENCH_ROWS: list[tuple[str, str, list[str], list[str] | None]] = [
     ("galerkin", "128 modes, modal order 8 (default)", [], None),
+    ("galerkin", "128 modes, modal order 8, numpy steps", ["galerkin.kernel=numpy"], None),
     ("galerkin", "64 modes, modal order 8, h 4 ms", ["galerkin.modes=64"], None),
     ("galerkin", "64 modes, DOP853 rtol 1e-6", ["galerkin.modes=64", "galerkin.solver=DOP853"], None),
     ("galerkin", "64 modes, RK45 rtol 1e-6", ["galerkin.modes=64", "galerkin.solver=RK45"], None),
@@ -83,7 +87,9 @@ def peak_rss_mb(model: str) -> float:
 
 
 def run_bench(args: argparse.Namespace) -> int:
-    """Print one line per benchmark row, then the peak memory per model."""
+    """Print one line per benchmark row, the peak memory per model, the Galerkin kernel ratio and scaling."""
+    from ropeway_xcheck import bench_galerkin
+
     repeat = max(1, args.repeat)
     print(f"{'model':9} {'setting':44} {'static [s]':>10} {'total [s]':>10} {'x real time':>12} "
           f"{'earlier [s]':>11} {'speed-up':>9}")
@@ -99,4 +105,8 @@ def run_bench(args: argparse.Namespace) -> int:
         print("earlier: " + "; ".join(f"{m} {' '.join(b or [])}" for m, _, _, b in baseline_rows))
     for model in models:
         print(f"peak RSS of one reference run, {model}: {peak_rss_mb(model):.0f} MB", flush=True)
+    if args.only in (None, "galerkin"):
+        bench_galerkin.kernel_gain(repeat)
+        if args.scaling:
+            bench_galerkin.scaling(repeat)
     return 0
