@@ -10,7 +10,13 @@ w_p = w(x_p, t) the rope point under it, its force on the rope (down +) is
       d^2 w_p/dt^2 = phi^T T'' + 2 v phi'^T T' + v^2 phi''^T T,
   so the rope equations become (M + m phi phi^T) T'' = Q - m phi (g + 2 v
   phi'^T T' + v^2 phi''^T T): the consistent moving-mass matrix plus the
-  Coriolis and centripetal (convective) terms (galerkin.system);
+  Coriolis and centripetal (convective) terms (galerkin.system). That is the
+  plain series (``tail`` off). With the residual flexibility on (``tail``),
+  the modes beyond N stay in the model as a quasi-static spring of
+  compliance R(x_p, x_p) (galerkin.residual) between the series point and
+  the mass, which gets its own coordinate y_c: m y_c'' = -m g + F with F =
+  (phi^T T + sum_j R_pj F_j - y_c) / R_pp down on the rope, i.e. the
+  "oscillator" law with the spring replaced by the tail alone;
 - "oscillator": a mass on a zero-rest-length spring k (seed F_f = -K_R (y_f -
   w)), m y_c'' = -m g + k (w_p - y_c), force on the rope k (w_p - y_c); at
   rest y_c = w_p - m g / k.
@@ -42,6 +48,8 @@ class Cabin:
     """g, m/s^2."""
     span: float
     """L, m (where the cabin leaves)."""
+    tail: bool = False
+    """"mass": the truncated modes as a spring to the mass's own coordinate (see the module)."""
 
     @property
     def present(self) -> bool:
@@ -49,9 +57,19 @@ class Cabin:
         return self.load != "none"
 
     @property
+    def sprung(self) -> bool:
+        """True when the cabin has its own coordinate y_c on a spring (oscillator, mass with tail)."""
+        return self.load == "oscillator" or (self.load == "mass" and self.tail)
+
+    @property
+    def point(self) -> bool:
+        """True when the cabin is a point force of galerkin.points (all but the plain-series mass)."""
+        return self.load == "force" or self.sprung
+
+    @property
     def dofs(self) -> int:
-        """Own coordinates: y_c for the oscillator, none otherwise."""
-        return 1 if self.load == "oscillator" else 0
+        """Own coordinates: y_c when sprung, none otherwise."""
+        return 1 if self.sprung else 0
 
     @property
     def weight(self) -> float:
@@ -83,4 +101,5 @@ def cabin(scenario: Scenario) -> Cabin:
     """The cabin of a scenario."""
     c = scenario.cabin
     return Cabin(load=c.load, mass=c.mass, start=c.position, speed=c.speed, stiffness=c.suspension_stiffness,
-                 gravity=scenario.simulation.gravity, span=scenario.rope.span)
+                 gravity=scenario.simulation.gravity, span=scenario.rope.span,
+                 tail=c.load == "mass" and scenario.galerkin.residual_flexibility)

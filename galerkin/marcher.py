@@ -24,7 +24,11 @@ D (no, L, r) = the inputs per unit point force level; the unknown force levels
 X (L r) ordered level by level. Forces in N, coordinates in m (modes, sheave
 heights, the cabin) or rad (the rocker), time derivatives per s^l.
 
-The inertial "mass" cabin's load, m (g + d^2 w_p/dt^2) at the cabin point
+The "mass" cabin on the residual tail (the default) is the oscillator
+cabin with its spring replaced by the tail: its own y_c, the law 0 = (w_N -
+y_c) + R-part (scale 1, no own force: ``own_identity``, :func:`_own`), and
+no force at all while it sits on an anchor (R = 0). The plain-series
+inertial "mass" cabin's load, m (g + d^2 w_p/dt^2) at the cabin point
 x_p(t), is the last point force (index nc) of a coupled step: its law is the
 ``shift = 2`` row block of :func:`_law_matrix` (the weight m g in
 ``law_constant``), its direction is the cabin row in :func:`directions`; the
@@ -84,6 +88,8 @@ class Layout:
     """Cabin load: "none", "force", "mass" or "oscillator"."""
     cabin_present: bool
     """Whether the scenario has a cabin."""
+    tail: bool = False
+    """The "mass" cabin on the series' residual tail: its own y_c, law R F = y_c - w_N (galerkin.cabin)."""
 
     @property
     def rocker(self) -> bool:
@@ -92,13 +98,18 @@ class Layout:
 
     @property
     def spring_cabin(self) -> bool:
-        """The cabin hangs on its suspension spring (its own coordinate y_c)."""
-        return self.load == "oscillator"
+        """The cabin has its own coordinate y_c: on its suspension spring, or the tail mass."""
+        return self.load == "oscillator" or self.tail
+
+    @property
+    def rigid_cabin(self) -> bool:
+        """The tail mass: its law holds no force of its own (R F = y_c - w_N)."""
+        return self.tail
 
     @property
     def inertial_cabin(self) -> bool:
-        """The cabin's inertia loads the rope ("mass")."""
-        return self.load == "mass"
+        """The plain-series mass: its inertia m (g + w_p'') loads the rope."""
+        return self.load == "mass" and not self.tail
 
     @property
     def coupled(self) -> bool:
@@ -110,11 +121,12 @@ class Layout:
 class ResidualConstants:
     """Constants of the residual flexibility (galerkin.residual) at the point forces.
 
-    Points: the contacts, then the cabin for the "force" (known weight) and
-    "oscillator" (unknown) loads; the "mass" cabin keeps the plain series.
-    The residual part of the point deflections' levels is W X + wk, entering
-    the laws with ``law_sign`` (-k_c at a contact, F = k_c (y - w); +k_s at the
-    cabin, F_c = k_s (w - y_c)); ``force_sign`` turns X into upward forces.
+    Points: the contacts, then the cabin for the "force" (known weight),
+    "oscillator" and tail "mass" (unknown) loads; the plain-series "mass"
+    cabin has none. The residual part of the point deflections' levels is
+    W X + wk, entering the laws with ``law_sign`` (-k_c at a contact, F = k_c
+    (y - w); +k_s at the cabin, F_c = k_s (w - y_c); +1 for the tail mass,
+    0 = w - y_c); ``force_sign`` turns X into upward forces.
     """
 
     cabin_point: bool
@@ -183,6 +195,8 @@ class Operators:
     """Rocker contact points in its frame, [(x, y)], m."""
     identity: np.ndarray
     """(L r, L r) the identity of the step's force system."""
+    own_identity: np.ndarray
+    """(L r, L r) the same with the rigid cabin rows zeroed (used while the cabin is on the rope)."""
     residual: ResidualConstants | None
     """None for the plain series (or no point forces)."""
 
@@ -257,14 +271,16 @@ def build_layout(system: RopeSystem, levels: int) -> Layout:
     tw, cab, n = system.tower, system.cabin, system.n
     nc, load = tw.sheaves, cab.load
     coupled = load in ("oscillator", "mass")
-    cabin_levels = levels + 2 if load == "mass" else levels
+    tail = cab.sprung and load == "mass"
+    cabin_levels = levels + 2 if load == "mass" and not tail else levels
     contact_body = {"sprung": n + np.arange(nc), "rocker": np.full(nc, n)}.get(tw.kind, np.zeros(nc, int))
     return Layout(
         modes=n, oscillators=n + system.nz, contacts=nc, forces=nc + int(coupled), levels=levels,
         cabin_levels=cabin_levels,
-        observations=nc + (cabin_levels if cab.present else 0) + int(load == "oscillator"),
+        observations=nc + (cabin_levels if cab.present else 0) + int(cab.sprung),
         shape_derivatives=max(levels, 4 if tw.kind == "rocker" else 1, cabin_levels),
-        cabin_index=n + tw.dofs, contact_body=contact_body, tower=tw.kind, load=load, cabin_present=cab.present)
+        cabin_index=n + tw.dofs, contact_body=contact_body, tower=tw.kind, load=load, cabin_present=cab.present,
+        tail=tail)
 
 
 def build_operators(system: RopeSystem, h: float, levels: int, rest_angle: float) -> Operators:
@@ -305,7 +321,16 @@ def build_operators(system: RopeSystem, h: float, levels: int, rest_angle: float
         gravity_input=gravity_input, contact_weight=contact_weight, fixed_directions=fixed_directions,
         fixed_contact_shapes=fixed_shapes, law_matrix=law_matrix, law_constant=law_constant,
         fixed_observation=observation, hold_binomials=hold_binomials, speed_powers=cab.speed ** np.arange(L),
-        frame=frame, identity=np.eye(L * r), residual=_residual_constants(system, lay, frame, rest_angle))
+        frame=frame, identity=np.eye(L * r), own_identity=np.diag(_own(lay, True, L)),
+        residual=_residual_constants(system, lay, frame, rest_angle))
+
+
+def _own(lay: Layout, on: bool, levels: int = 1) -> np.ndarray:
+    """(levels r,) each force's coefficient in its own law: 1, 0 for the rigid cabin on the rope."""
+    own = np.ones(levels * lay.forces)
+    if lay.rigid_cabin and on:
+        own[lay.contacts::lay.forces] = 0.0
+    return own
 
 
 def _oscillators(system: RopeSystem, lay: Layout, weight_moment: float,
@@ -345,7 +370,7 @@ def _law_matrix(system: RopeSystem, lay: Layout) -> tuple[np.ndarray, np.ndarray
             A[lv * r + j, j * width + lv] = per_penetration
             A[lv * r + j, j * width + lv + 1] = per_rate
         if lay.coupled:
-            shift, scale = (2, cab.mass) if lay.inertial_cabin else (0, cab.stiffness)
+            shift, scale = (2, cab.mass) if lay.inertial_cabin else (0, 1.0 if lay.rigid_cabin else cab.stiffness)
             jj = lv + shift
             for i in range(jj + 1):
                 A[lv * r + nc, (nc + i) * width + jj - i] = scale * math.comb(jj, i) * cab.speed**i
@@ -359,13 +384,13 @@ def _law_matrix(system: RopeSystem, lay: Layout) -> tuple[np.ndarray, np.ndarray
 def _residual_constants(system: RopeSystem, lay: Layout, frame: list, rest_angle: float) -> ResidualConstants | None:
     """The constants of :class:`ResidualConstants`, or None without residual flexibility."""
     L, nc, r, cab = lay.levels, lay.contacts, lay.forces, system.cabin
-    cabin_point = cab.load in ("force", "oscillator")
+    cabin_point = cab.point
     if not (system.residual and (nc + int(cabin_point)) > 0):
         return None
     law_sign = np.zeros(r)
     law_sign[:nc] = -system.tower.contact_stiffness
     if lay.spring_cabin:
-        law_sign[nc] = cab.stiffness
+        law_sign[nc] = 1.0 if lay.rigid_cabin else cab.stiffness
     level_shift = np.zeros((L, L, L))  # [m, l, l2] = binom(l, m) where l - l2 = m
     for m in range(L):
         for lv in range(m, L):
@@ -572,9 +597,10 @@ def laws(ops: Operators, geo: Geometry, pred: np.ndarray | None, base: np.ndarra
     law0 = ops.law_matrix @ ob.ravel() + ops.law_constant
     if gain is None:
         return law0, None, ob[:nc], None
-    og = (O @ gain.reshape(lay.oscillators, -1)).reshape(lay.observations * (L + 2), -1)
+    width = L * lay.forces  # explicit: no point forces gives empty arrays, not a -1 to infer
+    og = (O @ gain.reshape(lay.oscillators, (L + 2) * width)).reshape(lay.observations * (L + 2), width)
     Lam = ops.law_matrix @ og
-    return law0, Lam, ob[:nc], og.reshape(lay.observations, L + 2, -1)[:nc]
+    return law0, Lam, ob[:nc], og.reshape(lay.observations, L + 2, width)[:nc]
 
 
 def residual_terms(ops: Operators, geo: Geometry, D: np.ndarray, side: float):
@@ -667,7 +693,8 @@ def step(ops: Operators, prop: Propagation, t0: float, q: np.ndarray, v: np.ndar
         law0 = law0 + ops.residual.law_sign_rows * res[1]
     if L * r:
         rows_on, keep = masks if masks is not None else active_rows(ops, active, on)
-        *_, X, info = dgesv(ops.identity - Lam * keep, law0 * rows_on)  # LAPACK directly: a tiny system
+        identity = ops.own_identity if on else ops.identity
+        *_, X, info = dgesv(identity - Lam * keep, law0 * rows_on)  # LAPACK directly: a tiny system
         if info:
             raise SolverError(f"modal integrator: singular point-force system at t = {t0 + tau:.6g} s")
     else:
@@ -744,8 +771,9 @@ def levels_at(ops: Operators, t: float, q: np.ndarray, v: np.ndarray, active: np
         if not given and nc:
             _, _, pen, _ = laws(ops, geo, Q, Q)
             active[:nc] = pen[:, 0] > 0
-        if lay.coupled:
-            active[nc] = on
+        if lay.coupled:  # a tail mass on an anchor loads the anchor, not the rope (R = 0 there)
+            active[nc] = on and not (lay.rigid_cabin and ops.system.on_anchor(cabin_x(ops, t)))
+        own = _own(lay, bool(active[nc])) if lay.coupled else np.ones(r)
         F, U = np.zeros((L, r)), np.zeros((no, L))
         for lv in range(L):
             U[:, lv] = K[:, lv] + sum(math.comb(lv, i) * D[:, i] @ F[lv - i] for i in range(1, lv + 1))
@@ -756,7 +784,7 @@ def levels_at(ops: Operators, t: float, q: np.ndarray, v: np.ndarray, active: np
                 _, _, Rx, wk = res
                 lower = wk[lv] + sum(math.comb(lv, m) * Rx[m] @ F[lv - m] for m in range(1, lv + 1))
                 on_sign = ops.residual.law_sign * active
-                F[lv] = np.linalg.solve(np.eye(r) - on_sign[:, None] * Rx[0], F[lv] + on_sign * lower)
+                F[lv] = np.linalg.solve(np.diag(own) - on_sign[:, None] * Rx[0], F[lv] + on_sign * lower)
             if lay.inertial_cabin and on:
                 F[lv, nc] = _inertial_level(ops, geo, D, Q, F, lv)
             U[:, lv] += D[:, 0] @ F[lv]

@@ -290,9 +290,12 @@ STEP_TIMES_COUPLING_FREQUENCY = 1.3
 def coupling_frequency(system: RopeSystem) -> float:
     """Frequency of the stiffest point spring between the rope and a body, rad/s.
 
-    A point of N sine modes carries the rope mass mu L / N; a contact or the
-    cabin suspension of stiffness k against it (and the sheave or cabin mass
-    on its other side) oscillates at sqrt(k (N / (mu L) + 1 / m_other)).
+    A point of N sine modes carries the rope mass mu L / N; a contact, the
+    cabin suspension or the tail under a "mass" cabin, of stiffness k against
+    it (and the sheave or cabin mass on its other side) oscillates at
+    sqrt(k (N / (mu L) + 1 / m_other)). For the mass that is about the
+    highest mode's frequency N pi c / L: a fixed step of 4 ms against it
+    (h omega = 11 at 512 modes) made the mass load diverge.
     """
     modes, tw, cab = system.modes, system.tower, system.cabin
     inverse_point = float(np.sum(1.0 / modes.mass)) / 2.0  # sum sin^2 / M_n, sin^2 ~ 1/2 on average
@@ -302,7 +305,18 @@ def coupling_frequency(system: RopeSystem) -> float:
         springs.append(tw.contact_stiffness * (inverse_point + other))
     if cab.load == "oscillator":
         springs.append(cab.stiffness * (inverse_point + 1.0 / cab.mass))
+    if cab.load == "mass":  # held by the tail of the series, 1/R ~ pi^2 S N / L (galerkin.residual)
+        springs.append(tail_stiffness(modes) * (inverse_point + 1.0 / cab.mass))
     return math.sqrt(max(springs)) if springs else 0.0
+
+
+def tail_stiffness(modes) -> float:
+    """1 / R(x, x) of the string modes beyond N away from the anchors, L / (pi^2 S N) inverted, N/m.
+
+    The plain-series mass (no tail) sits rigidly on the series point instead;
+    its force then carries the highest mode, of about the same frequency.
+    """
+    return math.pi**2 * modes.tension * len(modes.k) / modes.span
 
 
 def step_length(settings: GalerkinSettings, dt_out: float, system: RopeSystem) -> float:

@@ -36,6 +36,9 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
     static = _static_result(scenario, system, state, time.perf_counter() - start)
     t = output_times(scenario)
     y0 = np.concatenate([state.T, state.z, np.zeros(system.n + system.nz)])
+    if system.cabin.sprung and system.cabin.load == "mass" and system.cabin.on_rope(0.0):
+        y0[-1] = system.cabin.speed * system.slope(state.T, system.cabin.start,
+                                                   *point_load(system, state.contact_x, state.forces))
     states, stats = INTEGRATORS[settings.solver](system, y0, t, settings, progress)
     if not np.all(np.isfinite(states)):
         raise SolverError(f"galerkin.solver {settings.solver}: the solution is not finite")

@@ -69,6 +69,16 @@ def deflection(modes: ModalBasis, T: np.ndarray, x: np.ndarray, points: np.ndarr
     return w
 
 
+def slope(modes: ModalBasis, T: np.ndarray, x: float, points: np.ndarray, forces: np.ndarray) -> float:
+    """dw/dx at x of phi^T T + sum_j R(x, p_j) F_j, the mean of both sides at a kink (x = p_j), 1."""
+    points, forces = np.asarray(points, float), np.asarray(forces, float)
+    folded = T - (forces @ modes.shapes(points)) * modes.inverse_string_stiffness
+    span = modes.span
+    kink = np.where(x < points, span - points, np.where(x > points, -points, span / 2 - points))
+    kink = np.where((points > 0) & (points < span), kink, 0.0)  # G(x, p) = 0 for a point on an anchor
+    return float(modes.slopes(np.array([x]))[0] @ folded + np.sum(forces * kink) / (modes.tension * span))
+
+
 def leibniz(levels: int) -> np.ndarray:
     """C[m, i, j] = binom(m, i) where i + j = m, else 0: d^m (a b) = sum C[m, i, j] a^(i) b^(j)."""
     C = np.zeros((levels, levels, levels))

@@ -27,7 +27,7 @@ def cabin_signals(system: RopeSystem, t: np.ndarray, states: np.ndarray, pf: Poi
     wp = np.where(on, system.point_deflection(T, xp, shapes, pf), 0.0)
     if cab.load == "force":
         force, y = cab.weight + zero, wp
-    elif cab.load == "oscillator":
+    elif cab.sprung:  # the oscillator, or the mass on the tail (at y_c = w_p)
         yc = z[:, system.tower.dofs]
         force, y = -pf.forces[:, system.tower.sheaves], np.where(on, yc, -cab.rest_offset)
     else:

@@ -12,9 +12,9 @@ spring) follow their laws at the corrected point deflections w(p_i) =
 phi(p_i)^T T + sum_j R_ij F_j (galerkin.residual, galerkin.points), one
 small linear system per evaluation. Contact damping acts on the rate of the
 series part phi^T T' only (the rate of R F would need dF/dt, a state the
-model does not carry). The inertial "mass" cabin keeps the plain series
-under it (its tail would be a spring of 1/R between mass and modes, a
-coordinate this layout does not have).
+model does not carry). The inertial "mass" cabin is a point too, on the tail
+with its own coordinate y_c (galerkin.cabin); only with the residual
+flexibility off does it keep the plain series, through the mass matrix.
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ from galerkin.modes import ModalBasis, basis
 from galerkin.points import solve_forces
 from galerkin.residual import compliance_rows
 from galerkin.residual import deflection as residual_deflection
+from galerkin.residual import slope as residual_slope
 from galerkin.supports import Tower, contact_points, support_accelerations, tower
 from ropeway_spec.scenario import Scenario
 
@@ -36,9 +37,10 @@ from ropeway_spec.scenario import Scenario
 class PointForces:
     """The point forces at one state (or a batch, leading axes): sheave contacts, then the cabin.
 
-    The cabin is a point for the "force" (given weight) and "oscillator"
-    (suspension spring) loads while on the rope; the "mass" cabin is not a
-    point here (its inertia enters through the mass matrix, galerkin.system).
+    The cabin is a point for the "force" (given weight), "oscillator"
+    (suspension spring) and tail "mass" (rigid law) loads while on the rope;
+    the plain-series "mass" cabin is not a point (its inertia enters through
+    the mass matrix).
     """
 
     x: np.ndarray
@@ -98,23 +100,51 @@ class RopeSystem:
             return residual_deflection(self.modes, T, x, points, forces)
         return self.modes.deflection(T, x)
 
+    def slope(self, T: np.ndarray, x: float, points: np.ndarray, forces: np.ndarray) -> float:
+        """dw/dx at x with the point forces' residual part (mean of both sides at a kink), 1.
+
+        The tail mass starts with the vertical speed v dw/dx of the rope point under it.
+        """
+        if self.residual:
+            return residual_slope(self.modes, T, x, points, forces)
+        return float(self.modes.slopes(np.array([x]))[0] @ T)
+
     def point_deflection(self, T, x, rows, pf: PointForces) -> np.ndarray:
         """w at one moving point per state (x (...,), rows (..., N)) with the point forces' residual part, m."""
         w = np.einsum("...n,...n->...", rows, T)
         R = self.compliance(np.asarray(x)[..., None], pf.x, rows[..., None, :], pf.phi)[..., 0, :]
         return w + np.einsum("...j,...j->...", R, pf.forces)
 
-    def _laws(self, cabin_point: bool) -> tuple[np.ndarray, ...]:
-        """Constant law data of one state: k, c, unilateral, given, force (see galerkin.points)."""
-        tw, cab, nc = self.tower, self.cabin, self.tower.sheaves
-        spring = cab.load == "oscillator"
+    def _cabin_law(self) -> tuple[float, bool, float, float]:
+        """The cabin row's k, given, given force and own-force coefficient (galerkin.points)."""
+        cab = self.cabin
+        if cab.load == "oscillator":
+            return cab.stiffness, False, 0.0, 1.0
+        if cab.sprung:  # the mass on the tail: rigid law R F = y_c - w_N
+            return 1.0, False, 0.0, 0.0
+        return 0.0, True, -cab.weight, 1.0
+
+    def _laws(self, cabin_point: bool, held: bool = True) -> tuple[np.ndarray, ...]:
+        """Constant law data of one state: k, c, unilateral, given, force, own (see galerkin.points).
+
+        ``held``: False where a tail mass sits on an anchor (R = 0 there: no rope
+        between it and the support, its force goes to the anchor).
+        """
+        tw, nc = self.tower, self.tower.sheaves
+        kc, given_c, force_c, own_c = self._cabin_law() if held else (0.0, True, 0.0, 1.0)
         extra = int(cabin_point)
-        k = np.array([tw.contact_stiffness] * nc + [cab.stiffness if spring else 0.0] * extra)
-        c = np.array([tw.contact_damping] * nc + [0.0] * extra)
-        unilateral = np.array([True] * nc + [False] * extra)
-        given = np.array([False] * nc + [not spring] * extra)
-        force = np.array([0.0] * nc + [0.0 if spring else -cab.weight] * extra)
-        return k, c, unilateral, given, force
+        k = np.array([tw.contact_stiffness] * nc + [kc] * extra, dtype=float)
+        c = np.array([tw.contact_damping] * nc + [0.0] * extra, dtype=float)
+        unilateral = np.array([True] * nc + [False] * extra, dtype=bool)
+        given = np.array([False] * nc + [given_c] * extra, dtype=bool)
+        force = np.array([0.0] * nc + [force_c] * extra, dtype=float)
+        own = np.array([1.0] * nc + [own_c] * extra, dtype=float)
+        return k, c, unilateral, given, force, own
+
+    def on_anchor(self, xp) -> np.ndarray:
+        """True where a tail mass at x_p sits on an anchor (x_p at 0 or L), elementwise."""
+        xp, rigid = np.asarray(xp, float), self.cabin.sprung and self.cabin.load == "mass"
+        return rigid & ((xp <= 0.0) | (xp >= self.cabin.span))
 
     def point_one(self, t: float, T, z, V, zd, laws, cabin_point: bool) -> PointForces:
         """:meth:`points` at one state with the cabin on the rope or not (the right-hand side's lean path)."""
@@ -122,11 +152,14 @@ class RopeSystem:
         nt = tw.dofs
         x, y, xdot, ydot = contact_points(tw, z[:nt], zd[:nt])
         if cabin_point:
-            x = np.concatenate((x, [min(cab.start + cab.speed * t, cab.span)]))
-            y = np.concatenate((y, [z[nt] if cab.load == "oscillator" else 0.0]))
+            xp = min(cab.start + cab.speed * t, cab.span)
+            x = np.concatenate((x, [xp]))
+            y = np.concatenate((y, [z[nt] if cab.sprung else 0.0]))
             xdot, ydot = np.concatenate((xdot, [0.0])), np.concatenate((ydot, [0.0]))
+            if self.on_anchor(xp):
+                laws = self._laws(cabin_point, held=False)
         phi = modes.shapes(x)
-        k, c, unilateral, given, force = laws
+        k, c, unilateral, given, force, own = laws
         damping = 0.0 * k
         if tw.contact_damping:
             rate = phi @ V
@@ -134,7 +167,7 @@ class RopeSystem:
                 rate = rate + (modes.slopes(x) @ T) * xdot
             damping = c * (ydot - rate)
         R = self.compliance(x, x, phi, phi)
-        F, active, A = solve_forces(R, y - phi @ T, k, damping, unilateral, given, force)
+        F, active, A = solve_forces(R, y - phi @ T, k, damping, unilateral, given, force, own)
         return PointForces(x=x, phi=phi, forces=F, active=active, matrix=A, stiffness=k, damping=c, slide=xdot)
 
     def points(self, t, T, z, V, zd, on) -> PointForces:
@@ -145,27 +178,28 @@ class RopeSystem:
                             contact_points(tw, z[..., :nt], zd[..., :nt]))
         ones = np.ones((*lead, tw.sheaves))
         k, c, unilateral = tw.contact_stiffness * ones, tw.contact_damping * ones, ones > 0
-        given, force = ~unilateral, 0.0 * ones
-        cabin_point = cab.load in ("force", "oscillator") and np.any(on)
+        given, force, own = ~unilateral, 0.0 * ones, ones
+        cabin_point = cab.point and np.any(on)
         if cabin_point:
-            on_now = np.broadcast_to(on, lead)[..., None]
-            xp = np.minimum(cab.start + cab.speed * np.asarray(t, float), cab.span)
-            x = np.concatenate([x, np.broadcast_to(xp, lead)[..., None]], axis=-1)
-            spring = cab.load == "oscillator"
-            y = np.concatenate([y, z[..., nt:nt + 1] if spring else 0.0 * on_now], axis=-1)
-            xdot, ydot = (np.concatenate([a, 0.0 * on_now], axis=-1) for a in (xdot, ydot))
-            k = np.concatenate([k, np.where(on_now, cab.stiffness if spring else 0.0, 0.0)], axis=-1)
-            c = np.concatenate([c, 0.0 * on_now], axis=-1)
-            unilateral = np.concatenate([unilateral, on_now & False], axis=-1)
-            given = np.concatenate([given, ~on_now if spring else on_now | True], axis=-1)
-            force = np.concatenate([force, np.where(on_now & (not spring), -cab.weight, 0.0)], axis=-1)
+            xp = np.broadcast_to(np.minimum(cab.start + cab.speed * np.asarray(t, float), cab.span), lead)
+            kc, given_c, force_c, own_c = self._cabin_law()
+            law = (np.broadcast_to(on, lead) & ~self.on_anchor(xp))[..., None]  # the cabin row in force
+            x = np.concatenate([x, xp[..., None]], axis=-1)
+            y = np.concatenate([y, z[..., nt:nt + 1] if cab.sprung else 0.0 * law], axis=-1)
+            xdot, ydot = (np.concatenate([a, 0.0 * law], axis=-1) for a in (xdot, ydot))
+            k = np.concatenate([k, np.where(law, kc, 0.0)], axis=-1)
+            c = np.concatenate([c, 0.0 * law], axis=-1)
+            unilateral = np.concatenate([unilateral, law & False], axis=-1)
+            given = np.concatenate([given, ~law | given_c], axis=-1)
+            force = np.concatenate([force, np.where(law, force_c, 0.0)], axis=-1)
+            own = np.concatenate([own, np.where(law, own_c, 1.0)], axis=-1)
         phi = modes.shapes(x)
         rate = np.einsum("...jn,...n->...j", phi, V)
         if tw.kind == "rocker":  # the contact point slides along the rope
             rate = rate + np.einsum("...jn,...n->...j", modes.slopes(x), T) * xdot
         gap = y - np.einsum("...jn,...n->...j", phi, T)
         R = self.compliance(x, x, phi, phi)
-        F, active, A = solve_forces(R, gap, k, c * (ydot - rate), unilateral, given, force)
+        F, active, A = solve_forces(R, gap, k, c * (ydot - rate), unilateral, given, force, own)
         return PointForces(x=x, phi=phi, forces=F, active=active, matrix=A, stiffness=k, damping=c, slide=xdot)
 
     def rhs(self, on_rope: bool):
@@ -173,7 +207,7 @@ class RopeSystem:
         modes, cab, g = self.modes, self.cabin, self.gravity
         nt, nc = self.tower.dofs, self.tower.sheaves
         load = cab.load if on_rope else "none"
-        cabin_point = load in ("force", "oscillator")
+        cabin_point = on_rope and cab.point
         laws = self._laws(cabin_point)
 
         def f(t: float, y: np.ndarray) -> np.ndarray:
@@ -182,20 +216,20 @@ class RopeSystem:
             q = modes.gravity_load - modes.stiffness * T - modes.damping * V + pf.forces @ pf.phi
             z_acc = np.zeros(self.nz)
             z_acc[:nt] = support_accelerations(self.tower, z[:nt], pf.x[:nc], pf.forces[:nc], g)
-            if load == "oscillator":
+            if cabin_point and cab.sprung:
                 z_acc[nt] = -pf.forces[nc] / cab.mass - g
-            if load == "mass":
+            if load == "mass" and not cab.sprung:
                 xp = cab.position(t)
                 return np.concatenate([V, zd, self._mass_acceleration(q, xp, modes.shapes(xp), T, V), z_acc])
             return np.concatenate([V, zd, q / modes.mass, z_acc])
 
         def frozen(t: float, y: np.ndarray) -> np.ndarray:
             out = f(t, y)
-            if cab.load == "oscillator":  # the cabin has left: its coordinate stays put
+            if cab.sprung:  # the cabin has left: its coordinate stays put
                 out[self.n + nt] = out[-1] = 0.0
             return out
 
-        return frozen if (cab.load == "oscillator" and not on_rope) else f
+        return frozen if (cab.sprung and not on_rope) else f
 
     def _mass_acceleration(self, q, xp, phip, T, V) -> np.ndarray:
         """T'' of the moving-mass model by Sherman-Morrison on M + m phi phi^T."""
@@ -235,7 +269,7 @@ class RopeSystem:
         modes, n, nz, nt, nc = self.modes, self.n, self.nz, self.tower.dofs, self.tower.sheaves
         T, z, V, zd = self.split(y)
         load = self.cabin.load if on_rope else "none"
-        cabin_point = load in ("force", "oscillator")
+        cabin_point = on_rope and self.cabin.point
         pf = self.point_one(t, T, z, V, zd, self._laws(cabin_point), cabin_point)
         on = pf.active[:, None].astype(float)
         d_rhs_T = -on * pf.stiffness[:, None] * pf.phi
@@ -254,10 +288,10 @@ class RopeSystem:
             lever = (pf.x[:nc] - self.tower.pivot[0]) / self.tower.inertia
             J[zrows, :n] = -lever @ dF_dT[:nc]
             J[zrows, n + nz:2 * n + nz] = -lever @ dF_dV[:nc]
-        if load == "oscillator":
+        if cabin_point and self.cabin.sprung:
             J[zrows + nt, :n] = -dF_dT[nc] / self.cabin.mass
             J[zrows + nt, n + nz:2 * n + nz] = -dF_dV[nc] / self.cabin.mass
-        if load == "mass":
+        if load == "mass" and not self.cabin.sprung:
             v, m = self.cabin.speed, self.cabin.mass
             xp = self.cabin.position(t)
             phip = modes.shapes(xp)
