@@ -11,6 +11,9 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.interpolate import BarycentricInterpolator
+from scipy.special import j1
 
 
 def _green(x: np.ndarray, xi: float, span: float, tension: float) -> np.ndarray:
@@ -139,3 +142,133 @@ def rocker_moment(sheave_forces: Sequence[float], sheave_points: np.ndarray, piv
     rope_moment = -float(np.dot(levers, np.asarray(sheave_forces, dtype=float)))
     weight_moment = total_mass * gravity * axle_height * math.sin(angle)
     return rope_moment + weight_moment
+
+
+# -- a point mass crossing a taut string -------------------------------------------------
+#
+# A mass m enters the string at x = 0 at t = 0 and moves at constant speed v
+# (below c = sqrt(S / mu)), held to the string point under it, from the
+# string's static sag w_s(x) = mu g x (x - L) / (2 S). Its force on the
+# string (down +) is F = m d^2/dt^2 w(v t, t) + m g. With w = w_s + u, u
+# solves mu u_tt - S u_xx = -F(t) delta(x - v t) from rest, and along the
+# path w_s(v t)'' = v^2 mu g / S: the sag adds the effective gravity
+# g_eff = g (1 + v^2 / c^2). The string's Green's function in time (an impulse
+# at (xi, tau) lifts c / (2 S) over |x - xi| < c (t - tau), mirrored at the
+# anchor x = 0) gives the integral equation
+#
+#     u(v t, t) = -(c / 2S) int_0^t F(tau) [1 - H(c (t - tau) - v (t + tau))] dtau
+#               = -(c / 2S) (I(t) - I(alpha t)),  I' = F,  alpha = (c - v) / (c + v),
+#
+# valid until the front reflected at x = L meets the mass, t_r = 2 L / (c + v).
+# With F = m (g_eff + u'') it becomes a functional (pantograph) differential
+# equation in the force alone,
+#
+#     tau_m (F'(t) - alpha^2 F'(alpha t)) = m g_eff - F(t),  tau_m = m c / (2 S),
+#
+# with F(0) = 0: the mass enters with the vertical speed of the rope point
+# under it, v w_s'(0), and a finite force then makes u'(0+) = 0. Its
+# massless-string limit (c -> inf) is m v (t F)'' / S + F = m g, solved by
+# Bessel's function: F = m g (1 - 2 J1(z) / z), z = 2 sqrt(S t / (m v)).
+
+#: The power series of the pantograph equation up to t = tau_m (its terms then
+#: shrink monotonically, no cancellation); beyond, the method of steps.
+_SERIES_REACH = 1.0
+_SERIES_TERMS = 60
+#: Chebyshev nodes of F' on each piece of the method of steps (F is entire: 1e-13 at 24).
+_CHEBYSHEV = 24
+
+
+def _moving_mass_constants(tension, mass_per_length, mass, speed, gravity) -> tuple[float, float, float, float]:
+    """(alpha, tau_m [s], m g_eff [N], c [m/s]) of the pantograph equation."""
+    c = math.sqrt(tension / mass_per_length)
+    if not 0.0 < speed < c:
+        raise ValueError(f"moving mass: the speed {speed} m/s must lie in (0, c = {c:.6g} m/s)")
+    return (c - speed) / (c + speed), mass * c / (2.0 * tension), mass * gravity * (1.0 + (speed / c) ** 2), c
+
+
+def _pantograph_series(alpha: float, tau: float, load: float) -> np.ndarray:
+    """Taylor coefficients a_k of F(t) = sum_k a_k t^k with F(0) = 0."""
+    a = np.zeros(_SERIES_TERMS)
+    for k in range(1, _SERIES_TERMS):  # k a_k (1 - alpha^(k+1)) tau = [k = 1] m g_eff - a_(k-1)
+        a[k] = ((load if k == 1 else 0.0) - a[k - 1]) / (tau * k * (1.0 - alpha ** (k + 1)))
+    return a
+
+
+def moving_mass_force(t: np.ndarray, tension: float, mass_per_length: float, mass: float, speed: float,
+                      gravity: float) -> tuple[np.ndarray, np.ndarray]:
+    """(F, I): the force of a mass entering a string at its anchor (N, down +) and its time integral (N s).
+
+    The solution of the pantograph equation above (F(0) = 0) at times t >= 0,
+    s: a power series up to t0 = tau_m, then the method of steps on the
+    pieces [t0 / alpha^j, t0 / alpha^(j + 1)], where F'(alpha t) lies in a
+    piece already solved (DOP853, rtol 1e-11; F' of each solved piece kept
+    as a Chebyshev interpolant of the equation itself). A string without a
+    far end: the caller limits t to the first reflection
+    (:func:`moving_mass_under_load`).
+    """
+    alpha, tau, load, _ = _moving_mass_constants(tension, mass_per_length, mass, speed, gravity)
+    a = _pantograph_series(alpha, tau, load)
+    k = np.arange(_SERIES_TERMS)
+    t0 = _SERIES_REACH * tau
+    t = np.asarray(t, dtype=float)
+
+    def series(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        powers = np.asarray(s, dtype=float)[..., None] ** k
+        return powers @ a, powers[..., :-1] @ (a[1:] * k[1:]), (powers * np.asarray(s)[..., None]) @ (a / (k + 1))
+
+    pieces: list[tuple[float, float, object, object]] = []  # (start, end, [F, I](s), F'(s))
+
+    def rate(s: float) -> float:
+        """F'(s) below the piece being solved."""
+        if s <= t0:
+            return float(series(s)[1])
+        lo, hi, _, slope = next(p for p in reversed(pieces) if p[0] <= s)
+        return float(slope(min(s, hi)))
+
+    y, lo = np.array([float(v) for v in series(t0)[::2]]), t0
+    while lo < float(np.max(t, initial=0.0)):
+        hi = lo / alpha
+        sol = solve_ivp(lambda s, y: [(load - y[0]) / tau + alpha**2 * rate(alpha * s), y[0]], (lo, hi), y,
+                        method="DOP853", rtol=1e-11, atol=1e-11 * load, dense_output=True)
+        nodes = lo + (hi - lo) * (1 - np.cos(np.pi * (np.arange(_CHEBYSHEV) + 0.5) / _CHEBYSHEV)) / 2
+        values = [(load - sol.sol(s)[0]) / tau + alpha**2 * rate(alpha * s) for s in nodes]
+        pieces.append((lo, hi, sol.sol, BarycentricInterpolator(nodes, values)))
+        y, lo = sol.y[:, -1], hi
+    F, _, I = series(np.minimum(t, t0))
+    for lo, hi, dense, _ in pieces:
+        inside = (t > lo) & (t <= hi * (1 + 1e-12))
+        if inside.any():
+            F[inside], I[inside] = dense(np.minimum(t[inside], hi))
+    return F, I
+
+
+def moving_mass_under_load(t: np.ndarray, span: float, tension: float, mass_per_length: float, mass: float,
+                           speed: float, gravity: float) -> tuple[np.ndarray, np.ndarray]:
+    """(w, F) under a mass entering a sagging string at x = 0: deflection (m, up +) and force (N, down +).
+
+    w(v t, t) = w_s(v t) - (c / 2S) (I(t) - I(alpha t)); valid for t up to
+    :func:`first_reflection_time` (a ValueError beyond).
+    """
+    alpha, _, _, c = _moving_mass_constants(tension, mass_per_length, mass, speed, gravity)
+    t = np.asarray(t, dtype=float)
+    if np.any(t > first_reflection_time(span, tension, mass_per_length, speed) * (1 + 1e-12)):
+        raise ValueError("moving mass: t beyond the first reflection from the far anchor")
+    F, I = moving_mass_force(np.concatenate([t.ravel(), alpha * t.ravel()]), tension, mass_per_length, mass,
+                             speed, gravity)
+    F, I, I_back = F[: t.size].reshape(t.shape), I[: t.size].reshape(t.shape), I[t.size:].reshape(t.shape)
+    return self_weight(speed * t, span, tension, mass_per_length, gravity) - c / (2 * tension) * (I - I_back), F
+
+
+def moving_mass_massless(t: np.ndarray, tension: float, mass: float, speed: float,
+                         gravity: float) -> tuple[np.ndarray, np.ndarray]:
+    """(w, F) of the massless-string limit near the anchor (v t << L): w = -v t F / S, F = m g (1 - 2 J1(z) / z).
+
+    z = 2 sqrt(S t / (m v)); F(0) = 0, as in the pantograph equation.
+    """
+    t = np.asarray(t, dtype=float)
+    z = 2.0 * np.sqrt(tension * t / (mass * speed))
+    small = z < 1e-4
+    zs = np.where(small, 1.0, z)
+    ratio = np.where(small, 1.0 - z**2 / 8.0, 2.0 * j1(zs) / zs)
+    F = mass * gravity * (1.0 - ratio)
+    return -speed * t * F / tension, F

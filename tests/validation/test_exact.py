@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 
 from validation import exact
 
@@ -52,3 +53,62 @@ def test_rocker_moment_balances_symmetric_forces():
     assert exact.rocker_moment([1000.0, 1000.0], points, (55.0, 0.0), 0.0, 0.3, 230.0, G) == 0.0
     # A heavier left side turns the rocker counter-clockwise (positive).
     assert exact.rocker_moment([2000.0, 1000.0], points, (55.0, 0.0), 0.0, 0.3, 230.0, G) > 0
+
+
+# -- the moving mass (validation.exact.moving_mass_*) --------------------------------------
+
+def _geff(speed):
+    return G * (1.0 + speed**2 * MU / S)
+
+
+def test_a_light_mass_is_the_moving_force_with_effective_gravity():
+    # A 1 kg mass relaxes within tau_m = m c / (2 S) = 0.45 ms; from 50 ms on it is
+    # the moving force P = m g_eff (the sag's path curvature v^2 mu g / S added to g),
+    # whose deflection under the load is the closed form -P v t / (S (1 + v / c)).
+    # Both sides are exact: 1e-8 is the ODE tolerance with margin.
+    t = np.linspace(0.05, 1.0, 20)
+    w, F = exact.moving_mass_under_load(t, L, S, MU, 1.0, 20.0, G)
+    assert np.max(np.abs(F / _geff(20.0) - 1.0)) < 1e-8
+    expected = exact.self_weight(20.0 * t, L, S, MU, G) + exact.moving_force_under_load(t, S, MU, _geff(20.0), 20.0)
+    assert np.max(np.abs(w - expected)) < 1e-8 * np.max(np.abs(expected))
+
+
+def test_a_nearly_massless_string_gives_the_bessel_closed_form():
+    # c -> inf: the pantograph equation tends to the massless string's m v (t F)'' / S + F = m g,
+    # with a difference of order v / c (1.4e-3 at mu = 1e-3, 4.5e-4 at 1e-4; measured 1.1e-3,
+    # 3.5e-4 of m g): held to v / c, and it must shrink with it.
+    t = np.linspace(0.01, 0.5, 30)
+    errors = []
+    for mu in (1e-3, 1e-4):
+        _, F = exact.moving_mass_under_load(t, 1e9, S, mu, 400.0, 20.0, G)  # a far anchor: no reflection
+        _, F0 = exact.moving_mass_massless(t, S, 400.0, 20.0, G)
+        errors.append(np.max(np.abs(F - F0)) / (400.0 * G))
+        assert errors[-1] < 20.0 / math.sqrt(S / mu)
+    assert errors[1] < errors[0] / 2
+
+
+def test_the_bessel_form_solves_the_massless_string_equation():
+    # Second differences at h = 1 ms: truncation (h^2/12) d^4(tF)/dt^4, below 1e-5 m g here.
+    m, v, h = 400.0, 20.0, 1e-3
+    t = np.linspace(0.01, 1.0, 30)
+    tF = [s * exact.moving_mass_massless(s, S, m, v, G)[1] for s in (t - h, t, t + h)]
+    residual = m * v / S * (tF[2] - 2 * tF[1] + tF[0]) / h**2 + tF[1] / t - m * G
+    assert np.max(np.abs(residual)) < 1e-4 * m * G
+
+
+def test_the_force_is_the_mass_times_its_path_acceleration_plus_weight():
+    # F = m (g + d^2/dt^2 w(v t, t)) along the path, w from the integral equation: an independent
+    # check of the pantograph solve (the equation the solver integrates has F' only). Second
+    # differences at h = 0.25 ms: truncation below 1e-5 m g for tau_m >= 45 ms, so 1e-4 m g.
+    h = 2.5e-4
+    for m, v in ((400.0, 20.0), (800.0, 40.0), (100.0, 10.0)):
+        t = np.linspace(0.01, exact.first_reflection_time(L, S, MU, v) - 0.01, 30)
+        w, F = exact.moving_mass_under_load(np.stack([t - h, t, t + h]), L, S, MU, m, v, G)
+        assert np.max(np.abs(m * (G + (w[2] - 2 * w[1] + w[0]) / h**2) - F[1])) < 1e-4 * m * G, (m, v)
+    _, F = exact.moving_mass_under_load(np.array([0.0, 1e-3, 0.2]), L, S, MU, 400.0, 20.0, G)
+    assert F[0] == 0.0 and F[1] < 0.05 * 400.0 * G < 400.0 * G < F[2]  # free fall at entry, then it presses
+
+
+def test_the_moving_mass_refuses_times_past_the_first_reflection():
+    with pytest.raises(ValueError, match="reflection"):  # 2 L / (c + v) = 1.025 s here
+        exact.moving_mass_under_load([1.1], L, S, MU, 400.0, 20.0, G)
