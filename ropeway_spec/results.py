@@ -145,14 +145,17 @@ class DynamicResult:
     extra: dict[str, np.ndarray] = field(default_factory=dict)
     """Model-specific signals on ``t`` with units in the key."""
 
-    def columns(self, with_rocker: bool) -> dict[str, np.ndarray]:
-        """The timeseries.csv columns in their documented order."""
+    def columns(self, with_rocker: bool, with_cabin_force: bool = False) -> dict[str, np.ndarray]:
+        """The timeseries.csv columns in their documented order (cabin_force, N down +, for the
+        loads whose force varies: "mass" and "oscillator")."""
         cols = {
             "t": self.t,
             "cabin_x": self.cabin_x,
             "cabin_y": self.cabin_y,
             "rope_w_at_cabin": self.rope_w_at_cabin,
         }
+        if with_cabin_force:
+            cols["cabin_force"] = self.cabin_force
         if with_rocker:
             cols["rocker_angle"] = self.rocker_angle
         for i in range(self.sheave_forces.shape[1]):

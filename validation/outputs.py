@@ -110,7 +110,9 @@ def write_run(
     with staged_output(out_dir) as stage:
         write_json(stage / "static.json", _finite(static.to_dict()))
         if dynamic is not None:
-            write_csv(stage / "timeseries.csv", dynamic.columns(with_rocker=scenario.support.type == "rocker"))
+            write_csv(stage / "timeseries.csv", dynamic.columns(
+                with_rocker=scenario.support.type == "rocker",
+                with_cabin_force=scenario.cabin.load in ("mass", "oscillator")))
         write_json(stage / "summary.json", _finite(summary(scenario, static, dynamic, command)))
         if log_text is not None:
             (stage / "solver.log").write_text(log_text)

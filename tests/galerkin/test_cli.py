@@ -40,7 +40,35 @@ def test_rocker_run_has_the_rocker_angle_column(tmp_path):
     out = tmp_path / "rocker"
     assert main(["galerkin", *SHORT, "--no-figures", "--set", "output.probes=[37.5]", "--out", str(out)]) == 0
     header = (out / "timeseries.csv").read_text().splitlines()[0]
-    assert header == "t,cabin_x,cabin_y,rope_w_at_cabin,rocker_angle,sheave1_force,sheave2_force,w_at_37.5"
+    assert header == ("t,cabin_x,cabin_y,rope_w_at_cabin,cabin_force,rocker_angle,sheave1_force,sheave2_force,"
+                      "w_at_37.5")  # the reference cabin is an oscillator: its force is a column
+
+
+@pytest.mark.parametrize("load", ["mass", "oscillator"])
+def test_varying_cabin_force_is_a_column_equal_to_the_summary_peaks(tmp_path, load):
+    out = tmp_path / load
+    assert main(["galerkin", "bare-string", *SHORT, "--no-figures", "--set", f"cabin.load={load}",
+                 "--out", str(out)]) == 0
+    with open(out / "timeseries.csv") as handle:
+        rows = list(csv.reader(handle))
+    assert rows[0][:5] == ["t", "cabin_x", "cabin_y", "rope_w_at_cabin", "cabin_force"]
+    force = np.array(rows[1:], dtype=float)[:, 4]
+    peaks = json.loads((out / "summary.json").read_text())["peaks"]["cabin_force"]
+    assert peaks["max"] == pytest.approx(force.max(), rel=1e-8)
+    # the force varies about the weight (400 kg): not a constant, not zero
+    assert 0.5 * 400 * 9.81 < np.median(force[1:]) < 1.5 * 400 * 9.81 and np.ptp(force[1:]) > 1.0
+
+
+@pytest.mark.parametrize("solver", ["modal", "RK45"])
+def test_a_scenario_with_no_point_forces_runs(tmp_path, solver):
+    """No sheave, no cabin: nothing couples the modes (was: a reshape of size 0, a TypeError)."""
+    empty = tmp_path / "empty.toml"
+    empty.write_text("")
+    out = tmp_path / solver
+    assert main(["galerkin", str(empty), "--no-figures", "--set", "simulation.duration=0.05",
+                 "--set", f"galerkin.solver={solver}", "--out", str(out)]) == 0
+    table = np.loadtxt(out / "timeseries.csv", delimiter=",", skiprows=1)
+    assert np.all(np.isfinite(table)) and len(table) == 26
 
 
 def test_static_only_writes_no_timeseries(tmp_path, capsys):

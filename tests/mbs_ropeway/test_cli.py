@@ -53,7 +53,8 @@ def test_verbose_prints_exudyn_and_writes_no_log(tmp_path, capfd):
 def test_rocker_run_has_the_angle_column_and_static_only_has_figures(tmp_path):
     code, out = _run(tmp_path, "reference", "--no-figures", *SHORT)
     assert code == 0
-    assert _header(out / "timeseries.csv")[:5] == ["t", "cabin_x", "cabin_y", "rope_w_at_cabin", "rocker_angle"]
+    assert _header(out / "timeseries.csv")[:6] == ["t", "cabin_x", "cabin_y", "rope_w_at_cabin", "cabin_force",
+                                                   "rocker_angle"]  # an oscillator cabin: its force is a column
     code, out2 = main(["mbs", "--static", "--out", str(tmp_path / "static")]), tmp_path / "static"
     assert code == 0
     names = {p.name for p in out2.iterdir()}
