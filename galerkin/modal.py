@@ -3,12 +3,14 @@
 Every coordinate is a scalar oscillator m q'' + c q' + k q = u(t): each sine
 mode (M_n, C_n, K_n), each sprung sheave (m_s, 0, k_s), the rocker (J, 0,
 -m_tot g d cos phi_0: its weight moment linearised at the static angle) and
-the oscillator cabin (m, 0, 0). Only the point forces couple them. Over a
+the cabin's own coordinate y_c (m, 0, 0: the oscillator, the tail mass).
+Only the point forces couple them. Over a
 fixed step h each oscillator is propagated exactly (galerkin.holds) for an
 input equal to the Hermite interpolant of u and its first L - 1 time
 derivatives at both step ends (L = ``LEVELS`` = 4: order 2L = 8 in h; the
 free modal dynamics carries no step error at all). The point forces (sheave
-contacts, the cabin spring or the cabin's inertia m (g + d^2 w_p/dt^2)) and
+contacts, the cabin spring, the tail mass's law R F = y_c - w_N, or the
+plain-series mass's inertia m (g + d^2 w_p/dt^2)) and
 their first L - 1 derivatives at the step end are the unknowns of one small
 linear system (their laws and the time derivatives of the laws, which follow
 from the oscillator equations), so the stiff coupling is implicit and a step
@@ -21,7 +23,8 @@ output), so the step may be longer than the output step.
 The step is the largest whole multiple or fraction of the output step below
 galerkin.step and below STEP_TIMES_COUPLING_FREQUENCY / omega_c, omega_c the
 frequency of the stiffest point spring against the rope's point mass mu L / N
-(:func:`coupling_frequency`): that coupling, not the modes, limits h.
+(:func:`coupling_frequency`; for the mass cabin its tail, about the highest
+mode's frequency): that coupling, not the modes, limits h.
 
 Approximations beyond the hold, of higher order in the prediction error: the
 rocker's contact geometry (positions, levers, sliding terms) and the

@@ -14,6 +14,7 @@ import numpy as np
 from validation import exact, tolerances
 from validation.checks import Check, relative
 from validation.compare import DynamicPair, common_static
+from validation.filters import lowpass
 from ropeway_spec.results import LIFTOFF_FORCE, DynamicResult, StaticResult
 from ropeway_spec.scenario import Scenario
 from validation.signals import liftoff_intervals
@@ -303,3 +304,40 @@ def fit_frequencies(t: np.ndarray, y: np.ndarray, guesses: np.ndarray) -> np.nda
 
     fit = least_squares(residual, np.asarray(guesses, dtype=float), x_scale=0.01, xtol=1e-12, ftol=1e-14)
     return np.sort(fit.x)
+
+
+# --- the moving mass -----------------------------------------------------------
+
+def moving_mass_args(scenario: Scenario) -> tuple[float, float, float, float, float, float]:
+    """(L, S, mu, m, v, g) of a mass entering a bare string at x = 0 (ValueError otherwise)."""
+    rope, cab = scenario.rope, scenario.cabin
+    if scenario.support.type != "none" or cab.load != "mass" or cab.position != 0.0:
+        raise ValueError("the moving-mass solution needs a bare string and a mass entering at x = 0")
+    return rope.span, rope.tension, rope.mass_per_length, cab.mass, cab.speed, scenario.simulation.gravity
+
+
+def moving_mass_reference(scenario: Scenario, r: DynamicResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(keep, w, F): output times 0 < t <= 2L/(c+v) and the exact deflection and force there."""
+    span, tension, mu, mass, speed, g = moving_mass_args(scenario)
+    keep = (r.t > 0) & (r.t <= exact.first_reflection_time(span, tension, mu, speed))
+    w, F = exact.moving_mass_under_load(r.t[keep], span, tension, mu, mass, speed, g)
+    return keep, w, F
+
+
+def moving_mass_checks(section: str, scenario: Scenario, r: DynamicResult) -> list[Check]:
+    """Deflection under the mass and its 20 Hz filtered force against the exact pantograph solution."""
+    keep, w, F = moving_mass_reference(scenario, r)
+    t = r.t[keep]
+    inner = (t >= t[0] + tolerances.MOVING_MASS_EDGE_S) & (t <= t[-1] - tolerances.MOVING_MASS_EDGE_S)
+    m, v = scenario.cabin.mass, scenario.cabin.speed
+    label = f"{m:g} kg at {v:g} m/s ({r.model})"
+    return [
+        curve_check(section, f"w under a moving mass, {label}", "m", r.rope_w_at_cabin[keep], w,
+                    tolerances.MOVING_MASS_DEFLECTION_REL,
+                    "deflection under the mass against the exact solution of the integral equation for its force "
+                    "(validation.exact.moving_mass_under_load), on the output grid up to the first reflection"),
+        curve_check(section, f"filtered force of a moving mass, {label}", "N",
+                    lowpass(t, r.cabin_force[keep])[inner], lowpass(t, F)[inner], tolerances.MOVING_MASS_FORCE_REL,
+                    "the mass's force on the rope, both filtered alike (20 Hz zero-phase) over the times up to the "
+                    "first reflection, compared one cut-off period inside both ends"),
+    ]

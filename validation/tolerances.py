@@ -49,6 +49,18 @@ FILTERED_FORCE_REL = 0.05
 #: deflection under the load before the first reflection): the issue's 0.5 %.
 MOVING_FORCE_REL = 0.005
 
+#: The inertial mass crossing a bare string against the exact pantograph
+#: solution (validation.exact.moving_mass_under_load) before the first
+#: reflection: the deflection under the mass to the moving force's 0.5 % (the
+#: same discretisations; measured at 400-800 kg, 10-40 m/s: Galerkin 128
+#: modes <= 0.02 %, multibody 200 elements 0.11 %, first order in the element
+#: length), the 20 Hz filtered force of the mass to 1 %, the convergence
+#: target of the mass load (measured: Galerkin 128 modes <= 0.33 %, multibody
+#: 0.46 %; raw, the multibody force rings +-16 % as the carriage crosses
+#: element nodes, so only the filtered force is checked).
+MOVING_MASS_DEFLECTION_REL = 0.005
+MOVING_MASS_FORCE_REL = 0.01
+
 #: String frequencies against n c / (2 L) (with EI): both models discretise a
 #: smooth eigenproblem, the lowest modes converge fast; 0.5 % is far above the
 #: discretisation error of the first five modes and below any modelling error.
@@ -134,3 +146,8 @@ STATIC_M, STATIC_DEG = 1.0e-9, 1.0e-7
 ENERGY_ODE, ENERGY_MBS = 1.0e-7, 1.0e-4
 #: "The same period": swing periods of the lightest and heaviest cabin within 2 %.
 PERIOD_REL = 0.02
+
+#: The filtered force is compared from one cut-off period after the entry to
+#: one before the first reflection: the zero-phase filter's edge transients,
+#: and the reference ends there.
+MOVING_MASS_EDGE_S = 1.0 / FORCE_FILTER_HZ

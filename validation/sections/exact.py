@@ -18,6 +18,8 @@ LEVEL1_CASES = ((400.0, 25.0, 0.35), (800.0, 25.0, 0.6), (400.0, 75.0, None))
 #: right anchor; the probe sits where the first modes all move (not a node).
 RELEASE = {"cabin.position": 96.0, "cabin.speed": 20.0, "output.probes": [37.0], "simulation.duration": 6.0}
 FIT_MODES, SHOWN_MODES = 12, 5
+#: The inertial mass entering the bare string: (mass kg, speed m/s).
+MOVING_MASS_CASES = ((400.0, 20.0), (800.0, 20.0), (400.0, 40.0))
 
 
 def self_weight(ctx: Context) -> Scenario:
@@ -40,10 +42,21 @@ def release(ctx: Context) -> Scenario:
     return ctx.settle(load_scenario("bare-string").with_values(**RELEASE))
 
 
+def moving_mass(ctx: Context, mass: float, speed: float) -> Scenario:
+    """An inertial mass entering the bare string at x = 0, run until the first reflection returns."""
+    base = load_scenario("bare-string")
+    rope = base.rope
+    t_ref = exact.first_reflection_time(rope.span, rope.tension, rope.mass_per_length, speed)
+    return ctx.settle(base.with_values(**{
+        "cabin.load": "mass", "cabin.mass": mass, "cabin.speed": speed, "cabin.position": 0.0,
+        "simulation.duration": np.floor(t_ref * 1000.0) / 1000.0, "simulation.output_step": 0.001}))
+
+
 def plan(ctx: Context) -> list[RunSpec]:
     specs = [RunSpec(m, "static", self_weight(ctx)) for m in MODELS]
     specs += [RunSpec(m, "static", level1(ctx, mass, x)) for mass, x, _ in LEVEL1_CASES for m in MODELS]
     specs += [RunSpec(m, "dynamic", s) for s in (moving(ctx), release(ctx)) for m in MODELS]
+    specs += [RunSpec(m, "dynamic", moving_mass(ctx, *case)) for case in MOVING_MASS_CASES for m in MODELS]
     return specs
 
 
@@ -53,11 +66,65 @@ def build(ctx: Context) -> Section:
         "self-weight sag, the seed's level-1 static cases (two fixed sheaves at 50 m and 60 m, supports as "
         "springs of the contact stiffness at the sheave tops), the string frequencies, and a constant force "
         "crossing a bare string with a counterweight anchor (modal series; and the exact deflection under the "
-        "load w = -P v t / (S (1 + v/c)) until the wave reflected at the far anchor returns, t = 2 L / (c + v))."))
+        "load w = -P v t / (S (1 + v/c)) until the wave reflected at the far anchor returns, t = 2 L / (c + v)); "
+        "and an inertial mass entering the bare string, against the exact solution of the integral equation for "
+        "its force until that reflection (the string's Green's function in time: a functional differential "
+        "equation in the force, the self-weight sag entering as the effective gravity g (1 + v^2/c^2))."))
     _statics(ctx, sec)
     _frequencies(ctx, sec)
     _moving_force(ctx, sec)
+    _moving_mass(ctx, sec)
     return sec
+
+
+def _moving_mass(ctx: Context, sec: Section) -> None:
+    rows, shown = [], {}
+    for mass, speed in MOVING_MASS_CASES:
+        s = moving_mass(ctx, mass, speed)
+        for m in MODELS:
+            spec = RunSpec(m, "dynamic", s)
+            r = ctx.result(spec)
+            if r is None:
+                sec.checks.append(ctx.failed(KEY, f"moving mass {mass:g} kg at {speed:g} m/s", spec))
+                continue
+            checks = metrics.moving_mass_checks(KEY, s, r)
+            sec.checks += checks
+            rows.append([f"{mass:g} kg, {speed:g} m/s", m, *(f"{100 * c.difference:.3f} %" for c in checks)])
+            if (mass, speed) == MOVING_MASS_CASES[0]:
+                shown[m] = (s, r)
+    sec.tables.append(Table("Inertial mass entering the bare string: largest difference from the exact solution "
+                            "over its peak, up to the first reflection.",
+                            ["case", "model", "w under the mass", "filtered force"], rows))
+    if shown:
+        sec.figures.append(_mass_figure(ctx, shown))
+
+
+def _mass_figure(ctx, shown):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8, 5), layout="constrained")
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    s, r0 = next(iter(shown.values()))
+    keep, w, F = metrics.moving_mass_reference(s, r0)
+    t = r0.t[keep]
+    top.plot(t, w, color="k", lw=2.2, alpha=0.35, label="exact")
+    bottom.plot(t, F, color="k", lw=2.2, alpha=0.35, label="exact")
+    cols = {"t": t, "w_exact": w, "force_exact": F}
+    for k, (m, (_, r)) in enumerate(shown.items()):
+        ls = "-" if k == 0 else "--"
+        top.plot(t, r.rope_w_at_cabin[keep], color=COLORS[m], ls=ls, lw=1, label=m)
+        bottom.plot(t, r.cabin_force[keep], color=COLORS[m], ls=ls, lw=0.6, alpha=0.6, label=f"{m} (raw)")
+        cols[f"w_{m}"], cols[f"force_{m}"] = r.rope_w_at_cabin[keep], r.cabin_force[keep]
+    top.set_ylabel("w under the mass [m]")
+    bottom.set_ylabel("force on the rope [N]")
+    bottom.set_xlabel("t [s]")
+    top.set_title(f"Mass of {s.cabin.mass:g} kg entering the bare string at {s.cabin.speed:g} m/s", fontsize="medium")
+    for ax in (top, bottom):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="x-small")
+    return save(ctx.fig_dir, "exact_moving_mass", fig, cols,
+                "Moving mass: deflection under it and its force on the rope against the exact solution, until the "
+                "wave reflected at the far anchor returns.")
 
 
 def _statics(ctx: Context, sec: Section) -> None:

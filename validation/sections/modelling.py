@@ -3,7 +3,10 @@
 A modelling difference is stated with both values and the difference, in
 words and in a table; it is not an error and is not checked. Only real
 consistency checks are gated: both formulations must agree for every cabin
-load model (at a resolution where the load model is converged).
+load model, at the scenario's own resolution (the inertial mass rides on the
+Galerkin series' residual tail, galerkin.cabin: on the reference scenario 128
+modes agree with 512 within 0.05 % in the deflection under it and 0.8 % in
+the filtered sheave forces).
 """
 
 from __future__ import annotations
@@ -23,15 +26,6 @@ from validation.sections.figures import save
 KEY = "modelling"
 #: A near-point contact: a 5 cm sheave, its axle raised so the sheave top stays put.
 SMALL_RADIUS = 0.05
-#: Galerkin modes of the formulation check per cabin load model. An inertial
-#: mass riding on the rope couples every sine mode and takes impulsive vertical
-#: accelerations where it crosses the kinks at the sheaves, so the series
-#: converges only about first order in N: on the reference scenario 64 -> 128
-#: modes moves the filtered sheave forces by 16-31 % of the peak, 128 -> 256 by
-#: 10-12 %, while 256 modes agree with the multibody default within the
-#: targets (deflections <= 1.4 %, rocker 1.2 %, filtered forces <= 2.6 %).
-#: The check is made there; the default-mode comparison is shown as information.
-LOAD_CHECK_MODES = {"mass": 256}
 #: The quantities of the tables and the figure (name in convergence.quantities).
 SHOWN = ("static max |w| [m]", "peak |w| under cabin [m]", "peak |rocker angle| [rad]",
          "peak sheave 1 force, filtered [N]", "peak sheave 2 force, filtered [N]")
@@ -54,12 +48,6 @@ def load_variants(ctx: Context) -> list[str]:
     return [load for load in LOAD_MODELS if load not in ("none", ctx.scenario.cabin.load)]
 
 
-def check_overrides(ctx: Context, load: str) -> dict:
-    """Galerkin overrides of the formulation check of one load model (converged modes)."""
-    modes = max(LOAD_CHECK_MODES.get(load, 0), ctx.scenario.galerkin.modes)
-    return {"cabin.load": load} | ({"galerkin.modes": modes} if modes != ctx.scenario.galerkin.modes else {})
-
-
 def _spec(ctx: Context, model: str, overrides: dict) -> RunSpec:
     return RunSpec(model, "dynamic", ctx.scenario.with_values(**overrides))
 
@@ -71,7 +59,6 @@ def plan(ctx: Context) -> list[RunSpec]:
     if ctx.scenario.cabin.load != "none":
         for load in load_variants(ctx):
             specs += [_spec(ctx, m, {"cabin.load": load}) for m in MODELS]
-            specs.append(_spec(ctx, "galerkin", check_overrides(ctx, load)))
     return specs
 
 
@@ -210,8 +197,6 @@ def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) 
     rows = [_row(f"{m}, {load0} (scenario)", base[m], rocker) for m in MODELS]
     for load in load_variants(ctx):
         runs = {m: ctx.result(_spec(ctx, m, {"cabin.load": load})) for m in MODELS}
-        check_spec = _spec(ctx, "galerkin", check_overrides(ctx, load))
-        checked = ctx.result(check_spec)
         for m, r in runs.items():
             if r is None:
                 sec.checks.append(ctx.failed(KEY, f"cabin load {load}", _spec(ctx, m, {"cabin.load": load})))
@@ -219,46 +204,15 @@ def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) 
             rows += [_row(f"{m}, {load}", r, rocker), _diff_row(f"difference {m} {load} - {load0}", r, base[m],
                                                                 rocker)]
             effects[f"{m}: {load}\nagainst {load0}"] = _changes(r, base[m], rocker)
-        if runs["mbs"] is None or checked is None:
-            if checked is None:
-                sec.checks.append(ctx.failed(KEY, f"cabin load {load}", check_spec))
+        if runs["mbs"] is None or runs["galerkin"] is None:
             continue
-        modes = check_spec.scenario.galerkin.modes
-        if runs["galerkin"] is not None:
-            rows.append(_diff_row(f"difference galerkin - mbs, {load}", runs["galerkin"], runs["mbs"], rocker))
-        pair = common_dynamic(checked, runs["mbs"], rocker)
-        sec.checks += metrics.dynamic_checks(KEY, pair, (f"galerkin ({modes} modes)", "mbs"), ctx.scenario.rope.span,
-                                             label=f"cabin load {load}"
-                                             + (f", galerkin {modes} modes" if "galerkin.modes" in
-                                                check_overrides(ctx, load) else ""))
-        if "galerkin.modes" in check_overrides(ctx, load) and runs["galerkin"] is not None:
-            rows.append(_row(f"galerkin, {load}, {modes} modes (checked)", checked, rocker))
-            sec.notes += _converging_note(ctx, load, runs, checked, modes, rocker)
+        rows.append(_diff_row(f"difference galerkin - mbs, {load}", runs["galerkin"], runs["mbs"], rocker))
+        pair = common_dynamic(runs["galerkin"], runs["mbs"], rocker)
+        sec.checks += metrics.dynamic_checks(KEY, pair, ("galerkin", "mbs"), ctx.scenario.rope.span,
+                                             label=f"cabin load {load}")
     sec.tables.append(Table("The cabin's load model: a moving weight (force), an inertial mass on the rope (mass), "
                             "a mass on the suspension spring (oscillator); values and differences.",
                             _header(base["mbs"], rocker), rows))
-
-
-def _worst(a, b, rocker: bool, span: float) -> dict:
-    p = common_dynamic(a, b, rocker)
-    return max((r for r in metrics.peak_rows(p, metrics.checked_window(p, span)) if r["kind"] != "force"),
-               key=lambda r: r["max_diff_rel"])
-
-
-def _converging_note(ctx: Context, load: str, runs: dict, checked, modes: int, rocker: bool) -> str:
-    """Why a load model is checked at more Galerkin modes, with the numbers of this run."""
-    span, n = ctx.scenario.rope.span, ctx.scenario.galerkin.modes
-    own = _worst(runs["galerkin"], checked, rocker, span)
-    cross = _worst(runs["galerkin"], runs["mbs"], rocker, span)
-    fine = _worst(checked, runs["mbs"], rocker, span)
-    return (f"**Cabin load `{load}` needs more Galerkin modes:** an inertial mass riding on the rope couples every "
-            "sine mode and is jolted where it crosses the kinks at the sheaves, so the series converges slowly. At "
-            f"the default {n} modes the Galerkin run is {100 * own['max_diff_rel']:.1f} % of the peak away from "
-            f"{modes} modes ({own['signal']}) and {100 * cross['max_diff_rel']:.1f} % from the multibody run "
-            f"({cross['signal']}): that difference is the Galerkin discretisation, not a disagreement of the "
-            f"formulations. At {modes} modes the largest difference is {100 * fine['max_diff_rel']:.2f} % "
-            f"({fine['signal']}); this is the checked comparison. Use at least {modes} modes with "
-            f"`cabin.load = \"{load}\"`.\n\n")
 
 
 def _figure(ctx: Context, effects: dict[str, dict[str, float]]):
