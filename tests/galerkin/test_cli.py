@@ -24,15 +24,15 @@ def test_dynamic_run_writes_static_timeseries_summary_and_figures(tmp_path):
     assert 25.0 in static["x"] and 50.0 in static["x"] and static["cabin_x"] == 25.0
     with open(out / "timeseries.csv") as handle:
         rows = list(csv.reader(handle))
-    assert rows[0] == ["t", "cabin_x", "cabin_y", "rope_w_at_cabin", "sheave1_force", "sheave2_force",
-                       "w_at_25", "w_at_55", "w_at_75"]
+    assert rows[0] == ["t", "cabin_x", "cabin_y", "rope_w_at_cabin", "cabin_force", "sheave1_force",
+                       "sheave2_force", "w_at_25", "w_at_55", "w_at_75"]  # level 1: an oscillator cabin
     table = np.array(rows[1:], dtype=float)
     assert len(table) == 151 and np.allclose(table[:, 0], np.arange(151) * 0.002)
     summary = json.loads((out / "summary.json").read_text())
     for key in ("static", "peaks", "liftoff", "wall_time_s", "solver", "scenario", "scenario_hash"):
         assert key in summary
     assert summary["solver"]["solver"] == "modal" and summary["solver"]["steps"] > 0
-    assert summary["peaks"]["sheave1_force"]["max"] == pytest.approx(table[:, 4].max(), rel=1e-8)
+    assert summary["peaks"]["sheave1_force"]["max"] == pytest.approx(table[:, 5].max(), rel=1e-8)
     assert summary["scenario"]["galerkin"]["modes"] == 16
 
 

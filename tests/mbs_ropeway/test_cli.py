@@ -26,8 +26,8 @@ def test_dynamic_run_writes_the_galerkin_files(tmp_path, capfd):
     code, out = _run(tmp_path, "level1", "--no-figures", *SHORT)
     assert code == 0
     assert sorted(p.name for p in out.iterdir()) == ["solver.log", "static.json", "summary.json", "timeseries.csv"]
-    assert _header(out / "timeseries.csv") == ["t", "cabin_x", "cabin_y", "rope_w_at_cabin", "sheave1_force",
-                                               "sheave2_force", "w_at_25", "w_at_55", "w_at_75"]
+    assert _header(out / "timeseries.csv") == ["t", "cabin_x", "cabin_y", "rope_w_at_cabin", "cabin_force",
+                                               "sheave1_force", "sheave2_force", "w_at_25", "w_at_55", "w_at_75"]
     rows = (out / "timeseries.csv").read_text().splitlines()
     assert len(rows) == 1 + 51  # t = 0, 0.002, ..., 0.1
     static = json.loads((out / "static.json").read_text())

@@ -215,6 +215,12 @@ def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) 
                             _header(base["mbs"], rocker), rows))
 
 
+def _worst(a, b, rocker: bool, span: float) -> dict:
+    p = common_dynamic(a, b, rocker)
+    return max((r for r in metrics.peak_rows(p, metrics.checked_window(p, span)) if r["kind"] != "force"),
+               key=lambda r: r["max_diff_rel"])
+
+
 def _figure(ctx: Context, effects: dict[str, dict[str, float]]):
     """Bar chart: relative change of each peak quantity for each modelling switch."""
     labels = list(effects)
