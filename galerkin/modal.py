@@ -3,12 +3,14 @@
 Every coordinate is a scalar oscillator m q'' + c q' + k q = u(t): each sine
 mode (M_n, C_n, K_n), each sprung sheave (m_s, 0, k_s), the rocker (J, 0,
 -m_tot g d cos phi_0: its weight moment linearised at the static angle) and
-the oscillator cabin (m, 0, 0). Only the point forces couple them. Over a
+the cabin's own coordinate y_c (m, 0, 0: the oscillator, the tail mass).
+Only the point forces couple them. Over a
 fixed step h each oscillator is propagated exactly (galerkin.holds) for an
 input equal to the Hermite interpolant of u and its first L - 1 time
 derivatives at both step ends (L = ``LEVELS`` = 4: order 2L = 8 in h; the
 free modal dynamics carries no step error at all). The point forces (sheave
-contacts, the cabin spring or the cabin's inertia m (g + d^2 w_p/dt^2)) and
+contacts, the cabin spring, the tail mass's law R F = y_c - w_N, or the
+plain-series mass's inertia m (g + d^2 w_p/dt^2)) and
 their first L - 1 derivatives at the step end are the unknowns of one small
 linear system (their laws and the time derivatives of the laws, which follow
 from the oscillator equations), so the stiff coupling is implicit and a step
@@ -21,7 +23,8 @@ output), so the step may be longer than the output step.
 The step is the largest whole multiple or fraction of the output step below
 galerkin.step and below STEP_TIMES_COUPLING_FREQUENCY / omega_c, omega_c the
 frequency of the stiffest point spring against the rope's point mass mu L / N
-(:func:`coupling_frequency`): that coupling, not the modes, limits h.
+(:func:`coupling_frequency`; for the mass cabin its tail, about the highest
+mode's frequency): that coupling, not the modes, limits h.
 
 Approximations beyond the hold, of higher order in the prediction error: the
 rocker's contact geometry (positions, levers, sliding terms) and the
@@ -302,9 +305,12 @@ STEP_TIMES_COUPLING_FREQUENCY = 1.3
 def coupling_frequency(system: RopeSystem) -> float:
     """Frequency of the stiffest point spring between the rope and a body, rad/s.
 
-    A point of N sine modes carries the rope mass mu L / N; a contact or the
-    cabin suspension of stiffness k against it (and the sheave or cabin mass
-    on its other side) oscillates at sqrt(k (N / (mu L) + 1 / m_other)).
+    A point of N sine modes carries the rope mass mu L / N; a contact, the
+    cabin suspension or the tail under a "mass" cabin, of stiffness k against
+    it (and the sheave or cabin mass on its other side) oscillates at
+    sqrt(k (N / (mu L) + 1 / m_other)). For the mass that is about the
+    highest mode's frequency N pi c / L: a fixed step of 4 ms against it
+    (h omega = 11 at 512 modes) made the mass load diverge.
     """
     modes, tw, cab = system.modes, system.tower, system.cabin
     inverse_point = float(np.sum(1.0 / modes.mass)) / 2.0  # sum sin^2 / M_n, sin^2 ~ 1/2 on average
@@ -314,7 +320,18 @@ def coupling_frequency(system: RopeSystem) -> float:
         springs.append(tw.contact_stiffness * (inverse_point + other))
     if cab.load == "oscillator":
         springs.append(cab.stiffness * (inverse_point + 1.0 / cab.mass))
+    if cab.load == "mass":  # held by the tail of the series, 1/R ~ pi^2 S N / L (galerkin.residual)
+        springs.append(tail_stiffness(modes) * (inverse_point + 1.0 / cab.mass))
     return math.sqrt(max(springs)) if springs else 0.0
+
+
+def tail_stiffness(modes) -> float:
+    """1 / R(x, x) of the string modes beyond N away from the anchors, L / (pi^2 S N) inverted, N/m.
+
+    The plain-series mass (no tail) sits rigidly on the series point instead;
+    its force then carries the highest mode, of about the same frequency.
+    """
+    return math.pi**2 * modes.tension * len(modes.k) / modes.span
 
 
 def step_length(settings: GalerkinSettings, dt_out: float, system: RopeSystem) -> float:
