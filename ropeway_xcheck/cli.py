@@ -44,6 +44,15 @@ def parser() -> argparse.ArgumentParser:
     cab.add_argument("--model", choices=CABLEWAY_MODELS, default=CABLEWAY_MODELS[0])
     cab.add_argument("--study", default=None, help="a parameter study by name")
     _common(cab)
+    study = sub.add_parser("study", help="a parameter study on Dask (grid, sample, optimise, fit)")
+    study.add_argument("study", help="built-in study name or study TOML file")
+    study.add_argument("--address", default=None, metavar="ADDR",
+                       help="an existing Dask scheduler, tcp://HOST:PORT (default: a local cluster)")
+    study.add_argument("--workers", type=int, default=None, metavar="N",
+                       help="local cluster: worker processes (default: one per core)")
+    study.add_argument("--out", type=Path, default=None, metavar="DIR", help="output folder")
+    study.add_argument("--save-series", action="store_true",
+                       help="keep each run's timeseries.csv and summary.json under DIR/series/")
     bench = sub.add_parser("bench", help="time the reference scenario per model and setting")
     bench.add_argument("--repeat", type=int, default=3, help="timed runs per row (the median is printed)")
     bench.add_argument("--only", choices=("galerkin", "mbs"), default=None, help="one model's rows only")
@@ -83,6 +92,10 @@ def _dispatch(args: argparse.Namespace, command_line: str) -> int:
         from cableway.command import run_cableway
 
         return run_cableway(args, command_line)
+    if args.command == "study":
+        from studies.command import run_study
+
+        return run_study(args, command_line)
     from ropeway_xcheck.bench import run_bench
 
     return run_bench(args)

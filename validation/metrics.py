@@ -16,7 +16,8 @@ from validation.checks import Check, relative
 from validation.compare import DynamicPair, common_static
 from ropeway_spec.results import LIFTOFF_FORCE, DynamicResult, StaticResult
 from ropeway_spec.scenario import Scenario
-from validation.signals import liftoff_intervals
+from validation.filters import lowpass
+from validation.signals import liftoff_intervals, liftoff_time, local_maxima
 
 PEAK = "relative to peak"
 
@@ -303,3 +304,67 @@ def fit_frequencies(t: np.ndarray, y: np.ndarray, guesses: np.ndarray) -> np.nda
 
     fit = least_squares(residual, np.asarray(guesses, dtype=float), x_scale=0.01, xtol=1e-12, ftol=1e-14)
     return np.sort(fit.x)
+
+
+# --- metrics of one run (studies) ------------------------------------------------
+
+#: Largest number of ringing maxima kept per run (the bifurcation diagram's points).
+RINGING_MAXIMA = 40
+
+
+def run_metrics(r: DynamicResult, scenario: Scenario) -> dict[str, float | str]:
+    """The scalar metrics of one dynamic run, by the names of ``runs.csv``.
+
+    Per sheave i: ``peak_sheave<i>_force`` and ``min_sheave<i>_force`` (raw,
+    N), ``peak_sheave<i>_force_filtered`` (20 Hz zero-phase low-pass,
+    validation.filters, N), ``dynamic_factor_sheave<i>`` (peak filtered over
+    the static force with the cabin at its start, nan when that is zero) and
+    ``liftoff_time_sheave<i>`` (s below LIFTOFF_FORCE); then
+    ``peak_rocker_angle`` (largest |angle|, rad), ``peak_w_under_cabin``
+    (largest |w| under the cabin while on the rope, m),
+    ``peak_cabin_acceleration`` (m/s^2, mass and oscillator loads, nan
+    otherwise) and ``rocker_ringing_maxima`` (the local maxima of the rocker
+    angle after the cabin left the rope, rad, ";"-joined).
+    """
+    out: dict[str, float | str] = {}
+    filtered = lowpass(r.t, r.sheave_forces)
+    for i in range(r.sheave_forces.shape[1]):
+        raw, static_force = r.sheave_forces[:, i], float(r.static.sheave_forces[i])
+        peak_filtered = float(np.max(filtered[:, i]))
+        out[f"peak_sheave{i + 1}_force"] = float(np.max(raw))
+        out[f"min_sheave{i + 1}_force"] = float(np.min(raw))
+        out[f"peak_sheave{i + 1}_force_filtered"] = peak_filtered
+        out[f"dynamic_factor_sheave{i + 1}"] = peak_filtered / static_force if static_force > 0 else math.nan
+        out[f"liftoff_time_sheave{i + 1}"] = liftoff_time(r.t, raw)
+    on_rope = np.asarray(r.cabin_x) < scenario.rope.span
+    out["peak_rocker_angle"] = float(np.max(np.abs(r.rocker_angle)))
+    out["peak_w_under_cabin"] = float(np.max(np.abs(r.rope_w_at_cabin[on_rope]))) if on_rope.any() else math.nan
+    out["peak_cabin_acceleration"] = cabin_acceleration_peak(r, scenario, on_rope)
+    out["rocker_ringing_maxima"] = ";".join(f"{v:.6g}" for v in ringing_maxima(r, scenario))
+    return out
+
+
+def cabin_acceleration_peak(r: DynamicResult, scenario: Scenario, on_rope: np.ndarray) -> float:
+    """Largest |vertical acceleration| of the cabin on the rope, m/s^2 (nan for force/none loads).
+
+    From the cabin's force on the rope F (down): m a = F - m g for both the
+    mass and the oscillator load (the suspension spring or the contact is
+    the only other force on the cabin).
+    """
+    cab = scenario.cabin
+    if cab.load not in ("mass", "oscillator") or not on_rope.any():
+        return math.nan
+    accel = np.asarray(r.cabin_force)[on_rope] / cab.mass - scenario.simulation.gravity
+    return float(np.max(np.abs(accel)))
+
+
+def ringing_maxima(r: DynamicResult, scenario: Scenario) -> np.ndarray:
+    """Local maxima of the rocker angle (rad) once the cabin has left the rope (free ringing).
+
+    At most RINGING_MAXIMA values, the last ones; empty without a rocker or
+    when the cabin never leaves within the run.
+    """
+    if scenario.support.type != "rocker":
+        return np.zeros(0)
+    free = np.asarray(r.cabin_x) >= scenario.rope.span
+    return local_maxima(np.asarray(r.rocker_angle)[free])[-RINGING_MAXIMA:]

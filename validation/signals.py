@@ -36,3 +36,29 @@ def peak(t: np.ndarray, values: np.ndarray) -> dict[str, float]:
         "min": float(values[i_min]),
         "t_min": float(t[i_min]),
     }
+
+
+def liftoff_time(t: np.ndarray, force: np.ndarray, threshold: float = LIFTOFF_FORCE) -> float:
+    """Total time a sheave is lifted off, s: each sample below ``threshold`` N counts one output step.
+
+    The same samples as :func:`liftoff_intervals`; a single unloaded sample
+    counts one step (its interval has zero length).
+    """
+    t = np.asarray(t, dtype=float)
+    if len(t) < 2:
+        return 0.0
+    return float(np.count_nonzero(np.asarray(force) < threshold) * (t[1] - t[0]))
+
+
+def local_maxima(values: np.ndarray) -> np.ndarray:
+    """The interior samples larger than both neighbours (a plateau counts once, at its start)."""
+    v = np.asarray(values, dtype=float)
+    if len(v) < 3:
+        return np.zeros(0)
+    rise = np.diff(v)
+    nonzero = np.flatnonzero(rise != 0)  # skip flat stretches: compare each sample with the next change
+    if len(nonzero) < 2:
+        return np.zeros(0)
+    signs = np.sign(rise[nonzero])
+    peaks = nonzero[1:][(signs[:-1] > 0) & (signs[1:] < 0)]
+    return v[peaks]

@@ -1,0 +1,253 @@
+"""Running a study's runs on a Dask cluster, storing each row as it finishes.
+
+Without an address a local cluster is started (one single-threaded worker
+process per core, or ``workers``) and closed at the end; with
+``tcp://HOST:PORT`` an existing cluster (``dask scheduler`` + ``dask worker``)
+is used. Workers return rows (metrics only, see studies.task). The engine
+raises :class:`ClusterError` when the cluster goes away (exit 1; the rows
+stored so far stay) and :class:`ropeway_spec.errors.ScenarioError` for an
+address it cannot use (exit 2, within CONNECT_TIMEOUT_S).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import math
+import os
+import signal
+import sys
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from ropeway_spec.errors import ScenarioError
+from studies.design import Run
+from studies.store import RowStore
+from studies.task import run_row
+
+#: Seconds to reach a scheduler and to see its first worker (bad input within 10 s).
+CONNECT_TIMEOUT_S = 4.0
+WORKER_WAIT_S = 4.0
+#: Memory limit of each local worker process (Dask pauses, then restarts a worker above it).
+LOCAL_MEMORY_LIMIT = "1.5GiB"
+
+
+class ClusterError(RuntimeError):
+    """The cluster went away or lost the study's work (exit 1; the stored rows stay)."""
+
+
+@dataclass
+class EngineStats:
+    """What the engine measured: start-up, runs, wall and worker time, s."""
+
+    startup_s: float = 0.0
+    computed: int = 0
+    reused: int = 0
+    failed: int = 0
+    wall_s: float = 0.0
+    """Wall time from the first submission to the last row, summed over batches."""
+    task_s: float = 0.0
+    """Sum of the runs' wall times on the workers."""
+    store_s: float = 0.0
+    """Time spent storing rows and updating the progress bar in this process."""
+    workers: int = 0
+    cluster: dict[str, Any] = field(default_factory=dict)
+
+    def overhead_per_run_s(self) -> float:
+        """Engine overhead per computed run: wall x workers minus the worker time, over the runs."""
+        if not self.computed or not self.workers:
+            return math.nan
+        return max(0.0, self.wall_s * self.workers - self.task_s) / self.computed
+
+    def to_dict(self) -> dict[str, Any]:
+        """For study.json."""
+        return {"startup_s": self.startup_s, "runs_computed": self.computed, "runs_reused": self.reused,
+                "runs_failed": self.failed, "wall_time_of_runs_s": self.wall_s, "sum_of_run_times_s": self.task_s,
+                "store_time_s": self.store_s, "overhead_per_run_s": self.overhead_per_run_s(),
+                "workers": self.workers, **self.cluster}
+
+
+class Engine:
+    """A Dask client with its progress bar and the study's row store."""
+
+    def __init__(self, store: RowStore, address: str | None = None, workers: int | None = None,
+                 label: str = "study runs"):
+        self.store = store
+        self.address = address
+        self.n_workers = workers or max(1, os.cpu_count() or 1)
+        self.stats = EngineStats()
+        self.label = label
+        self.client: Any = None
+        self.cluster: Any = None
+        self.bar: tqdm | None = None
+
+    def __enter__(self) -> "Engine":
+        start = time.perf_counter()
+        _quiet_dask()
+        self.client, self.cluster = (_connect(self.address) if self.address else _local(self.n_workers))
+        workers = self.client.scheduler_info().get("workers", {})
+        self.stats.workers = sum(w.get("nthreads", 1) for w in workers.values())
+        self.stats.cluster = {"address": self.address or "local", "scheduler": self.client.scheduler.address,
+                              "dashboard": _dashboard(self.client), "worker_threads": self.stats.workers}
+        self.stats.startup_s = time.perf_counter() - start
+        print(f"dask: scheduler {self.client.scheduler.address}, {self.stats.workers} worker thread(s); "
+              f"dashboard: {self.stats.cluster['dashboard'] or 'none (install bokeh for it)'}", file=sys.stderr)
+        self.bar = tqdm(total=0, desc=self.label, unit="run", disable=None, file=sys.stderr, dynamic_ncols=True)
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.bar is not None:
+            self.bar.close()
+        self.stats.cluster["worker_memory_MiB"] = self.worker_memory()
+        with contextlib.suppress(Exception):
+            self.client.close(timeout=5)
+        if self.cluster is not None:
+            with contextlib.suppress(Exception):
+                self.cluster.close(timeout=10)
+
+    def worker_memory(self) -> dict[str, float]:
+        """Resident memory of each worker process, MiB (empty when the cluster is gone)."""
+        try:
+            return {k: round(v / 2**20, 1) for k, v in self.client.run(_rss, wait=True).items()}
+        except Exception:
+            return {}
+
+    def rows(self, runs: list[Run], series_root: Path | None = None,
+             measured: dict[str, Any] | None = None) -> dict[str, dict[str, Any]]:
+        """The row of every run: stored ones reused, the missing ones computed (and stored as they finish)."""
+        unique = {r.key: r for r in runs}
+        rows: dict[str, dict[str, Any]] = {}
+        todo = []
+        for key, run in unique.items():
+            row = self.store.load(key)
+            if row is None:
+                todo.append(run)
+            else:
+                rows[key] = row
+        self.stats.reused += len(rows)
+        assert self.bar is not None
+        self.bar.total += len(unique)
+        self.bar.update(len(rows))
+        if todo:
+            rows |= self._compute(sorted(todo, key=_cost, reverse=True), series_root, measured)
+        return rows
+
+    def _compute(self, todo: list[Run], series_root: Path | None,
+                 measured: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
+        from distributed import as_completed
+
+        start = time.perf_counter()
+        futures = {}
+        for run in todo:
+            series = None if series_root is None else str(series_root / f"{run.index:05d}-{run.model}")
+            future = self.client.submit(run_row, run.model, run.scenario.to_dict(), series, measured,
+                                        key=f"run-{run.key}", pure=False)
+            futures[future] = run
+        rows: dict[str, dict[str, Any]] = {}
+        try:
+            for future in as_completed(futures, loop=self.client.loop):
+                run = futures.pop(future)
+                rows[run.key] = self._finish(run, future)
+        except BaseException:
+            for future in futures:
+                future.cancel()
+            raise
+        finally:
+            self.stats.wall_s += time.perf_counter() - start
+        return rows
+
+    def _finish(self, run: Run, future: Any) -> dict[str, Any]:
+        """Store a finished future's row (a task error is a failed row; a cancelled one a lost cluster)."""
+        t0 = time.perf_counter()
+        if future.status == "cancelled":
+            raise ClusterError(f"the cluster lost run {run.key} (scheduler gone?); finished runs are kept, "
+                               "run the same command again to resume")
+        if future.status == "error":
+            exc = future.exception()
+            row = {"status": "failed", "message": f"worker lost while running it: {type(exc).__name__}: {exc}"[:400],
+                   "wall_time_s": 0.0}
+        else:
+            row = future.result()
+        stored = self.store.store(run, row)
+        self.stats.computed += 1
+        self.stats.task_s += row["wall_time_s"]
+        if row["status"] != "ok":
+            self.stats.failed += 1
+        assert self.bar is not None
+        self.bar.set_postfix_str(f"failed {self.stats.failed}", refresh=False)
+        self.bar.update(1)
+        self.stats.store_s += time.perf_counter() - t0
+        return stored
+
+
+def _cost(run: Run) -> float:
+    """Relative cost for ordering (longest first, so the workers finish together)."""
+    s = run.scenario
+    per_second = s.mbs.elements / s.mbs.step * 1e-3 if run.model == "mbs" else s.galerkin.modes * 1e-2
+    return s.simulation.duration * per_second
+
+
+def _connect(address: str) -> tuple[Any, None]:
+    """A client of an existing cluster, or a ScenarioError naming the address within the timeouts."""
+    from distributed import Client
+
+    if not address.startswith(("tcp://", "tls://", "inproc://", "ucx://", "ws://", "wss://")) or \
+            ":" not in address.split("://", 1)[1]:
+        raise ScenarioError(f"--address {address!r}: expected tcp://HOST:PORT")
+    try:
+        client = Client(address, timeout=f"{CONNECT_TIMEOUT_S}s", set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ScenarioError(f"--address {address!r}: cannot reach a Dask scheduler there "
+                            f"({type(exc).__name__})") from None
+    try:
+        client.wait_for_workers(1, timeout=WORKER_WAIT_S)
+    except (TimeoutError, OSError) as exc:
+        client.close(timeout=2)
+        raise ScenarioError(f"--address {address!r}: the scheduler has no worker ({type(exc).__name__})") from None
+    return client, None
+
+
+def _local(workers: int) -> tuple[Any, Any]:
+    """A local cluster of ``workers`` single-threaded processes that ignore Ctrl-C (this process handles it)."""
+    from distributed import Client, LocalCluster
+
+    with _sigint_ignored():
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address="127.0.0.1:0", memory_limit=LOCAL_MEMORY_LIMIT,
+                               silence_logs=logging.ERROR)
+    return Client(cluster, set_as_default=False), cluster
+
+
+@contextlib.contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """Child processes started inside inherit SIGINT ignored: Ctrl-C reaches this process only."""
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _dashboard(client: Any) -> str | None:
+    try:
+        import bokeh  # noqa: F401  (without it Dask serves no dashboard pages)
+    except ImportError:
+        return None
+    return client.dashboard_link
+
+
+def _rss() -> int:
+    import psutil
+
+    return psutil.Process().memory_info().rss
+
+
+def _quiet_dask() -> None:
+    for name in ("distributed", "distributed.client", "distributed.scheduler", "distributed.nanny",
+                 "distributed.worker", "distributed.core", "distributed.comm", "tornado"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
