@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from studies import design
-from studies.engine import ClusterError, Engine
+from studies.engine import ClusterError, Engine, check_address
 from studies.spec import Study, load_study
 from studies.store import RowStore, atomic_write, runs_csv
 
@@ -33,6 +33,8 @@ def run_study(args: Any, command_line: str) -> int:
         raise ScenarioError(f"--workers: must be >= 1, got {args.workers}")
     plan = _planner(study)
     prepared = plan.prepare(study)  # every point resolved and checked before anything runs
+    if args.address:
+        check_address(args.address)
     store = RowStore(out / "rows")
     start = time.perf_counter()
     try:

@@ -11,12 +11,11 @@ import hashlib
 import itertools
 import json
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.stats import qmc
 
 from ropeway_spec.errors import ScenarioError
 from ropeway_spec.scenario import Scenario
@@ -37,8 +36,11 @@ class Run:
     """(key, value) of every varied parameter, in the study's order."""
     model: str
     scenario: Scenario
-    key: str
-    """Hash of model, resolved scenario and code version (24 hex digits)."""
+
+    @cached_property
+    def key(self) -> str:
+        """Hash of model, resolved scenario and code version (24 hex digits; computed on first use)."""
+        return run_key(self.model, self.scenario)
 
 
 @lru_cache(maxsize=None)
@@ -71,6 +73,8 @@ def points(study: Study) -> list[dict[str, Any]]:
 
 def sample_points(study: Study, count: int) -> list[dict[str, float]]:
     """``count`` points of a scrambled Sobol or Latin-hypercube design in the parameter bounds (seeded)."""
+    from scipy.stats import qmc  # only here: scipy.stats takes seconds to import
+
     d = len(study.parameters)
     engine = qmc.Sobol(d, scramble=True, seed=study.seed) if study.method == "sobol" else \
         qmc.LatinHypercube(d, seed=study.seed)
@@ -117,5 +121,5 @@ def runs(study: Study, design: list[dict[str, Any]] | None = None) -> list[Run]:
                 and study.check_model not in models:
             models.append(study.check_model)
         for model in models:
-            out.append(Run(i, tuple(point.items()), model, scenario, run_key(model, scenario)))
+            out.append(Run(i, tuple(point.items()), model, scenario))
     return out

@@ -28,7 +28,6 @@ from tqdm import tqdm
 from ropeway_spec.errors import ScenarioError
 from studies.design import Run
 from studies.store import RowStore
-from studies.task import run_row
 
 #: Seconds to reach a scheduler and to see its first worker (bad input within 10 s).
 CONNECT_TIMEOUT_S = 4.0
@@ -141,6 +140,8 @@ class Engine:
                  measured: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
         from distributed import as_completed
 
+        from studies.task import run_row  # the models and metrics: imported once work is submitted
+
         start = time.perf_counter()
         futures = {}
         for run in todo:
@@ -192,13 +193,46 @@ def _cost(run: Run) -> float:
     return s.simulation.duration * per_second
 
 
+def check_address(address: str) -> None:
+    """A ScenarioError unless a Dask scheduler answers at ``address`` (tcp://HOST:PORT) within CONNECT_TIMEOUT_S.
+
+    The scheduler is asked for its identity over Dask's own protocol (an open
+    port that is not a scheduler does not pass); the command checks the
+    address before anything else is done.
+    """
+    import asyncio
+
+    host, sep, port = address.removeprefix("tcp://").rpartition(":")
+    if not address.startswith("tcp://") or not sep or not host or not port.isdigit():
+        raise ScenarioError(f"--address {address!r}: expected tcp://HOST:PORT")
+    try:
+        reply = asyncio.run(asyncio.wait_for(_identity(address), CONNECT_TIMEOUT_S + 0.5))
+        kind = reply.get("type") if isinstance(reply, dict) else None
+    except BaseException as exc:  # noqa: BLE001  (garbage from a non-Dask port may raise anything)
+        if isinstance(exc, KeyboardInterrupt):
+            raise
+        raise ScenarioError(f"--address {address!r}: cannot reach a Dask scheduler there "
+                            f"({type(exc).__name__})") from None
+    if kind != "Scheduler":
+        raise ScenarioError(f"--address {address!r}: the server there is not a Dask scheduler ({kind!r})")
+
+
+async def _identity(address: str) -> Any:
+    from distributed.comm import connect
+
+    comm = await connect(address, timeout=CONNECT_TIMEOUT_S)
+    try:
+        await comm.write({"op": "identity", "reply": True})
+        return await comm.read()
+    finally:
+        comm.abort()
+
+
 def _connect(address: str) -> tuple[Any, None]:
     """A client of an existing cluster, or a ScenarioError naming the address within the timeouts."""
     from distributed import Client
 
-    if not address.startswith(("tcp://", "tls://", "inproc://", "ucx://", "ws://", "wss://")) or \
-            ":" not in address.split("://", 1)[1]:
-        raise ScenarioError(f"--address {address!r}: expected tcp://HOST:PORT")
+    check_address(address)
     try:
         client = Client(address, timeout=f"{CONNECT_TIMEOUT_S}s", set_as_default=False)
     except (OSError, TimeoutError, ValueError) as exc:

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from studies import design, report
+from studies import design
 from studies.design import Run
 from studies.engine import Engine, EngineStats
 from studies.spec import Study
@@ -38,5 +38,7 @@ def execute(study: Study, runs: list[Run], engine: Engine, series_root: Path | N
 
 def write(study: Study, outcome: Outcome, out: Path, stats: EngineStats, command_line: str, wall: float) -> None:
     """runs.csv, study.json, study.html and the figures, moved into place together."""
+    from studies import report  # matplotlib: only once there is something to draw
+
     table = runs_csv(outcome.runs, outcome.rows, parameter_keys(study))
     report.write(out, study, outcome.runs, outcome.rows, table, stats, command_line, wall)
