@@ -319,7 +319,7 @@ def _oscillators(system: RopeSystem, lay: Layout, weight_moment: float,
         stiff.append(np.full(tw.dofs, tw.spring_stiffness))
     elif tw.kind == "rocker":
         mass.append([tw.inertia])
-        damp.append([0.0])
+        damp.append([tw.pivot_damping])
         stiff.append([-weight_moment * math.cos(rest_angle)])
     if lay.spring_cabin:
         mass.append([cab.mass])

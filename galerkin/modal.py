@@ -1,7 +1,7 @@
 """The "modal" integrator: exact oscillator propagation, Hermite hold on the point forces.
 
 Every coordinate is a scalar oscillator m q'' + c q' + k q = u(t): each sine
-mode (M_n, C_n, K_n), each sprung sheave (m_s, 0, k_s), the rocker (J, 0,
+mode (M_n, C_n, K_n), each sprung sheave (m_s, 0, k_s), the rocker (J, c_pivot,
 -m_tot g d cos phi_0: its weight moment linearised at the static angle) and
 the oscillator cabin (m, 0, 0). Only the point forces couple them. Over a
 fixed step h each oscillator is propagated exactly (galerkin.holds) for an

@@ -54,6 +54,8 @@ class Tower:
     """rocker: body plus both sheaves, kg."""
     inertia: float = 0.0
     """rocker: inertia about the pivot, kg m^2."""
+    pivot_damping: float = 0.0
+    """rocker: rotational damper at the pivot, N m s/rad."""
 
     @property
     def sheaves(self) -> int:
@@ -79,7 +81,8 @@ def tower(scenario: Scenario) -> Tower:
         a, d, r = s.half_spacing, s.axle_height, s.sheave_radius
         return Tower(**common, sheave_x=np.zeros(0), sheave_top=np.zeros(0), pivot=(s.pivot[0], s.pivot[1]),
                      frame_points=np.array([[-a, d + r], [a, d + r]]), axle_height=d,
-                     total_mass=s.body_mass + 2 * s.sheave_mass, inertia=s.pivot_inertia)
+                     total_mass=s.body_mass + 2 * s.sheave_mass, inertia=s.pivot_inertia,
+                     pivot_damping=s.pivot_damping)
     return Tower(**common, sheave_x=np.zeros(0), sheave_top=np.zeros(0))
 
 
@@ -107,12 +110,14 @@ def contact_points(tw: Tower, z: np.ndarray, zd: np.ndarray) -> tuple[np.ndarray
     return tw.sheave_x, tw.sheave_top, zero, zero
 
 
-def support_accelerations(tw: Tower, z: np.ndarray, x: np.ndarray, forces: np.ndarray, gravity: float) -> np.ndarray:
-    """Accelerations of the support coordinates (m/s^2 or rad/s^2)."""
+def support_accelerations(tw: Tower, z: np.ndarray, x: np.ndarray, forces: np.ndarray, gravity: float,
+                          zd: np.ndarray | None = None) -> np.ndarray:
+    """Accelerations of the support coordinates (m/s^2 or rad/s^2); ``zd`` their rates (pivot damper)."""
     if tw.kind == "sprung":
         return (-tw.spring_stiffness * z - forces) / tw.sheave_mass
     if tw.kind == "rocker":
-        return np.array([rocker_moment(tw, z[0], x, forces, gravity) / tw.inertia])
+        damper = tw.pivot_damping * zd[0] if zd is not None else 0.0
+        return np.array([(rocker_moment(tw, z[0], x, forces, gravity) - damper) / tw.inertia])
     return np.zeros(0)
 
 

@@ -181,7 +181,7 @@ class RopeSystem:
             pf = self.point_one(t, T, z, V, zd, laws, cabin_point)
             q = modes.gravity_load - modes.stiffness * T - modes.damping * V + pf.forces @ pf.phi
             z_acc = np.zeros(self.nz)
-            z_acc[:nt] = support_accelerations(self.tower, z[:nt], pf.x[:nc], pf.forces[:nc], g)
+            z_acc[:nt] = support_accelerations(self.tower, z[:nt], pf.x[:nc], pf.forces[:nc], g, zd[:nt])
             if load == "oscillator":
                 z_acc[nt] = -pf.forces[nc] / cab.mass - g
             if load == "mass":

@@ -100,6 +100,9 @@ def _add_rocker(mbs, scenario: Scenario, ground, ground_coordinate, centres: np.
     items.joint = mbs.AddObject(ei.ObjectJointRevolute2D(markerNumbers=[pin_ground, pin_body]))
     centre_marker = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
     mbs.AddLoad(ei.LoadForceVector(markerNumber=centre_marker, loadVector=[0.0, -mass * g, 0.0]))
+    if support.pivot_damping > 0:  # rotational damper at the pivot: moment -c phi' on the rocker
+        mbs.AddObject(ei.CoordinateSpringDamper(markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, 2)],
+                                                stiffness=0.0, damping=support.pivot_damping))
     items.lock = mbs.AddObject(ei.CoordinateConstraint(
         markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, 2)], activeConnector=False))
     items.body_nodes.append(node)

@@ -80,6 +80,8 @@ class Support:
     """rocker: mass of the rocker body without sheaves, kg."""
     body_inertia: float = 400.0
     """rocker: body inertia about its centre of mass, kg m^2."""
+    pivot_damping: float = 0.0
+    """rocker: rotational viscous damper at the pivot, N m s/rad (moment -c phi')."""
 
     @property
     def sheave_count(self) -> int:
@@ -285,7 +287,7 @@ def _check_rope(r: Rope) -> list[str]:
 _TYPE_KEYS = {
     "fixed": {"sheave_x", "sheave_top"},
     "sprung": {"sheave_x", "sheave_top", "spring_stiffness", "sheave_mass"},
-    "rocker": {"pivot", "half_spacing", "axle_height", "body_mass", "body_inertia", "sheave_mass"},
+    "rocker": {"pivot", "half_spacing", "axle_height", "body_mass", "body_inertia", "sheave_mass", "pivot_damping"},
 }
 
 
@@ -349,6 +351,7 @@ def _check_rocker(p: Support, span: float) -> list[str]:
     problems += non_negative("support.body_mass", p.body_mass)
     problems += non_negative("support.body_inertia", p.body_inertia)
     problems += non_negative("support.sheave_mass", p.sheave_mass)
+    problems += non_negative("support.pivot_damping", p.pivot_damping)
     if not problems and p.pivot_inertia <= 0:
         problems.append("support.body_inertia: the rocker has no inertia about its pivot")
     return problems
