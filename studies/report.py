@@ -11,6 +11,7 @@ import json
 import math
 from datetime import datetime, timezone
 from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 from ropeway_spec.results import _jsonable
@@ -34,13 +35,19 @@ CROSS_CHECKED = {"peak_sheave{i}_force_filtered": tolerances.FILTERED_FORCE_REL,
 
 
 def write(out: Path, study: Study, runs: list[Run], rows: dict[str, dict[str, Any]], table: str,
-          stats: EngineStats, command_line: str, wall: float, extra: list[Section] | None = None,
-          extra_json: dict[str, Any] | None = None) -> None:
-    """Write runs.csv, study.json, study.html and figures/ into ``out``."""
+          stats: EngineStats, command_line: str, wall: float,
+          extra: Callable[[Path], list[Section]] | None = None, extra_json: dict[str, Any] | None = None,
+          with_results: bool = True) -> None:
+    """Write runs.csv, study.json, study.html and figures/ into ``out``.
+
+    ``extra(stage)`` builds the sections of an optimisation or a fit (its figures into the stage);
+    ``with_results`` adds the figures of the metrics against the parameters (grid and sample).
+    """
     created = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC")
     with staged_output(out) as stage:
         (stage / "runs.csv").write_text(table)
-        sections = [overview(study, runs, rows), *results(stage, study, runs, rows), *(extra or [])]
+        sections = [overview(study, runs, rows), *(results(stage, study, runs, rows) if with_results else []),
+                    *(extra(stage) if extra else [])]
         meta = look.ReportMeta(study.title, command_line, created, provenance(), settings(study, stats, wall),
                                study.scenario.to_dict(), [])
         (stage / "study.json").write_text(json.dumps(_jsonable(study_json(study, runs, rows, stats, meta,
