@@ -61,6 +61,11 @@ def run_key(model: str, scenario: Scenario, extra: dict[str, Any] | None = None)
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
+def data_digest(data: Any) -> str:
+    """SHA-256 (16 hex) of plain data in canonical JSON (measured signals in a fit's run keys)."""
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
+
+
 def points(study: Study) -> list[dict[str, Any]]:
     """Every point of a grid (the product, first parameter slowest) or a sample (seeded, scrambled)."""
     if study.kind == "grid":

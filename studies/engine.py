@@ -34,6 +34,12 @@ CONNECT_TIMEOUT_S = 4.0
 WORKER_WAIT_S = 4.0
 #: Memory limit of each local worker process (Dask pauses, then restarts a worker above it).
 LOCAL_MEMORY_LIMIT = "1.5GiB"
+#: Dask settings of the local cluster: no statistical profiler (it costs a run 40 % more CPU) and slower
+#: housekeeping ticks (measured: a 64-mode run then costs 8 % more CPU on a worker than in a plain process).
+#: An external cluster's workers take the same from DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False etc.
+LOCAL_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
+                "distributed.admin.system-monitor.interval": "5s",
+                "distributed.worker.memory.monitor-interval": "1s"}
 
 
 class ClusterError(RuntimeError):
@@ -248,8 +254,10 @@ def _connect(address: str) -> tuple[Any, None]:
 
 def _local(workers: int) -> tuple[Any, Any]:
     """A local cluster of ``workers`` single-threaded processes that ignore Ctrl-C (this process handles it)."""
+    import dask
     from distributed import Client, LocalCluster
 
+    dask.config.set(LOCAL_CONFIG)
     with _sigint_ignored():
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                                dashboard_address="127.0.0.1:0", memory_limit=LOCAL_MEMORY_LIMIT,
