@@ -35,9 +35,10 @@ WORKER_WAIT_S = 4.0
 #: Memory limit of each local worker process (Dask pauses, then restarts a worker above it).
 LOCAL_MEMORY_LIMIT = "1.5GiB"
 #: Dask settings of the local cluster: no statistical profiler (it costs a run 40 % more CPU) and slower
-#: housekeeping ticks (measured: a 64-mode run then costs 8 % more CPU on a worker than in a plain process).
+#: housekeeping ticks (measured: a 64-mode run then costs 8 % more CPU on a worker than in a plain process);
+#: two tasks queued per worker thread, so a worker never waits for the scheduler between runs.
 #: An external cluster's workers take the same from DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False etc.
-LOCAL_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
+LOCAL_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.scheduler.worker-saturation": 2.0, "distributed.admin.tick.interval": "1s",
                 "distributed.admin.system-monitor.interval": "5s",
                 "distributed.worker.memory.monitor-interval": "1s"}
 
@@ -90,6 +91,7 @@ class Engine:
         self.client: Any = None
         self.cluster: Any = None
         self.bar: tqdm | None = None
+        self._warmed: set[str] = set()
 
     def __enter__(self) -> "Engine":
         start = time.perf_counter()
@@ -139,8 +141,18 @@ class Engine:
         self.bar.total += len(unique)
         self.bar.update(len(rows))
         if todo:
+            self._warm({r.model for r in todo})
             rows |= self._compute(sorted(todo, key=_cost, reverse=True), series_root, measured)
         return rows
+
+    def _warm(self, models: set[str]) -> None:
+        """Import the task and the models on every worker once (counted in the start-up, not in the runs)."""
+        missing = sorted(models - self._warmed)
+        if missing:
+            start = time.perf_counter()
+            self.client.run(_warm_worker, missing, wait=True)
+            self._warmed |= set(missing)
+            self.stats.startup_s += time.perf_counter() - start
 
     def _compute(self, todo: list[Run], series_root: Path | None,
                  measured: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
@@ -157,9 +169,12 @@ class Engine:
             futures[future] = run
         rows: dict[str, dict[str, Any]] = {}
         try:
-            for future in as_completed(futures, loop=self.client.loop):
-                run = futures.pop(future)
-                rows[run.key] = self._finish(run, future)
+            # results gathered in the background, many at a time: no round trip per run here
+            finished = as_completed(futures, loop=self.client.loop, with_results=True, raise_errors=False)
+            for batch in finished.batches():
+                for future, result in batch:
+                    run = futures.pop(future)
+                    rows[run.key] = self._finish(run, future, result)
         except BaseException:
             for future in futures:
                 future.cancel()
@@ -168,18 +183,17 @@ class Engine:
             self.stats.wall_s += time.perf_counter() - start
         return rows
 
-    def _finish(self, run: Run, future: Any) -> dict[str, Any]:
+    def _finish(self, run: Run, future: Any, result: Any) -> dict[str, Any]:
         """Store a finished future's row (a task error is a failed row; a cancelled one a lost cluster)."""
         t0 = time.perf_counter()
-        if future.status == "cancelled":
+        if future.status == "cancelled" or not isinstance(result, dict | BaseException):
             raise ClusterError(f"the cluster lost run {run.key} (scheduler gone?); finished runs are kept, "
                                "run the same command again to resume")
-        if future.status == "error":
-            exc = future.exception()
-            row = {"status": "failed", "message": f"worker lost while running it: {type(exc).__name__}: {exc}"[:400],
-                   "wall_time_s": 0.0}
+        if isinstance(result, BaseException):
+            row = {"status": "failed", "wall_time_s": 0.0,
+                   "message": f"worker lost while running it: {type(result).__name__}: {result}"[:400]}
         else:
-            row = future.result()
+            row = result
         stored = self.store.store(run, row)
         self.stats.computed += 1
         self.stats.task_s += row["wall_time_s"]
@@ -281,6 +295,15 @@ def _dashboard(client: Any) -> str | None:
     except ImportError:
         return None
     return client.dashboard_link
+
+
+def _warm_worker(models: list[str]) -> None:
+    """On a worker: import the row code and the models' packages."""
+    from ropeway_spec.family import family
+    from studies import task  # noqa: F401
+
+    for model in models:
+        family(model).load()
 
 
 def _rss() -> int:

@@ -125,7 +125,7 @@ def bifurcation(stage: Path, key: str, rows: list[dict[str, Any]], marks: list[R
         return None
     fig = Figure(figsize=(8, 4), layout="constrained")
     ax = fig.add_subplot()
-    ax.plot(xs, np.degrees(ys), ",", color="k", marker=".", ms=2, ls="none")
+    ax.plot(xs, np.degrees(ys), ".", color="k", ms=2, ls="none")
     _mark([ax], marks)
     ax.set_xlabel(key)
     ax.set_ylabel("local maxima of rocker angle [deg]")
