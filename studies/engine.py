@@ -1,0 +1,318 @@
+"""Running a study's runs on a Dask cluster, storing each row as it finishes.
+
+Without an address a local cluster is started (one single-threaded worker
+process per core, or ``workers``) and closed at the end; with
+``tcp://HOST:PORT`` an existing cluster (``dask scheduler`` + ``dask worker``)
+is used. Workers return rows (metrics only, see studies.task). The engine
+raises :class:`ClusterError` when the cluster goes away (exit 1; the rows
+stored so far stay) and :class:`ropeway_spec.errors.ScenarioError` for an
+address it cannot use (exit 2, within CONNECT_TIMEOUT_S).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import math
+import os
+import signal
+import sys
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from ropeway_spec.errors import ScenarioError
+from studies.design import Run
+from studies.store import RowStore
+
+#: Seconds to reach a scheduler and to see its first worker (bad input within 10 s).
+CONNECT_TIMEOUT_S = 4.0
+WORKER_WAIT_S = 4.0
+#: Memory limit of each local worker process (Dask pauses, then restarts a worker above it).
+LOCAL_MEMORY_LIMIT = "1.5GiB"
+#: Dask settings of the local cluster: no statistical profiler (it costs a run 40 % more CPU) and slower
+#: housekeeping ticks (measured: a 64-mode run then costs 8 % more CPU on a worker than in a plain process);
+#: two tasks queued per worker thread, so a worker never waits for the scheduler between runs.
+#: An external cluster's workers take the same from DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False etc.
+LOCAL_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.scheduler.worker-saturation": 2.0, "distributed.admin.tick.interval": "1s",
+                "distributed.admin.system-monitor.interval": "5s",
+                "distributed.worker.memory.monitor-interval": "1s"}
+
+
+class ClusterError(RuntimeError):
+    """The cluster went away or lost the study's work (exit 1; the stored rows stay)."""
+
+
+@dataclass
+class EngineStats:
+    """What the engine measured: start-up, runs, wall and worker time, s."""
+
+    startup_s: float = 0.0
+    computed: int = 0
+    reused: int = 0
+    failed: int = 0
+    wall_s: float = 0.0
+    """Wall time from the first submission to the last row, summed over batches."""
+    task_s: float = 0.0
+    """Sum of the runs' wall times on the workers."""
+    store_s: float = 0.0
+    """Time spent storing rows and updating the progress bar in this process."""
+    workers: int = 0
+    cluster: dict[str, Any] = field(default_factory=dict)
+
+    def overhead_per_run_s(self) -> float:
+        """Engine overhead per computed run: wall x workers minus the worker time, over the runs."""
+        if not self.computed or not self.workers:
+            return math.nan
+        return max(0.0, self.wall_s * self.workers - self.task_s) / self.computed
+
+    def to_dict(self) -> dict[str, Any]:
+        """For study.json."""
+        return {"startup_s": self.startup_s, "runs_computed": self.computed, "runs_reused": self.reused,
+                "runs_failed": self.failed, "wall_time_of_runs_s": self.wall_s, "sum_of_run_times_s": self.task_s,
+                "store_time_s": self.store_s, "overhead_per_run_s": self.overhead_per_run_s(),
+                "workers": self.workers, **self.cluster}
+
+
+class Engine:
+    """A Dask client with its progress bar and the study's row store."""
+
+    def __init__(self, store: RowStore, address: str | None = None, workers: int | None = None,
+                 label: str = "study runs"):
+        self.store = store
+        self.address = address
+        self.n_workers = workers or max(1, os.cpu_count() or 1)
+        self.stats = EngineStats()
+        self.label = label
+        self.client: Any = None
+        self.cluster: Any = None
+        self.bar: tqdm | None = None
+        self._warmed: set[str] = set()
+
+    def __enter__(self) -> "Engine":
+        start = time.perf_counter()
+        _quiet_dask()
+        self.client, self.cluster = (_connect(self.address) if self.address else _local(self.n_workers))
+        workers = self.client.scheduler_info().get("workers", {})
+        self.stats.workers = sum(w.get("nthreads", 1) for w in workers.values())
+        self.stats.cluster = {"address": self.address or "local", "scheduler": self.client.scheduler.address,
+                              "dashboard": _dashboard(self.client), "worker_threads": self.stats.workers}
+        self.stats.startup_s = time.perf_counter() - start
+        print(f"dask: scheduler {self.client.scheduler.address}, {self.stats.workers} worker thread(s); "
+              f"dashboard: {self.stats.cluster['dashboard'] or 'none (install bokeh for it)'}", file=sys.stderr)
+        self.bar = tqdm(total=0, desc=self.label, unit="run", disable=None, file=sys.stderr, dynamic_ncols=True)
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.bar is not None:
+            self.bar.close()
+        self.stats.cluster["worker_memory_MiB"] = self.worker_memory()
+        with contextlib.suppress(Exception):
+            self.client.close(timeout=5)
+        if self.cluster is not None:
+            with contextlib.suppress(Exception):
+                self.cluster.close(timeout=10)
+
+    def worker_memory(self) -> dict[str, float]:
+        """Resident memory of each worker process, MiB (empty when the cluster is gone)."""
+        try:
+            return {k: round(v / 2**20, 1) for k, v in self.client.run(_rss, wait=True).items()}
+        except Exception:
+            return {}
+
+    def rows(self, runs: list[Run], series_root: Path | None = None,
+             measured: dict[str, Any] | None = None) -> dict[str, dict[str, Any]]:
+        """The row of every run: stored ones reused, the missing ones computed (and stored as they finish)."""
+        unique = {r.key: r for r in runs}
+        rows: dict[str, dict[str, Any]] = {}
+        todo = []
+        for key, run in unique.items():
+            row = self.store.load(key)
+            if row is None:
+                todo.append(run)
+            else:
+                rows[key] = row
+        self.stats.reused += len(rows)
+        assert self.bar is not None
+        self.bar.total += len(unique)
+        self.bar.update(len(rows))
+        if todo:
+            self._warm({r.model for r in todo})
+            rows |= self._compute(sorted(todo, key=_cost, reverse=True), series_root, measured)
+        return rows
+
+    def _warm(self, models: set[str]) -> None:
+        """Import the task and the models on every worker once (counted in the start-up, not in the runs)."""
+        missing = sorted(models - self._warmed)
+        if missing:
+            start = time.perf_counter()
+            self.client.run(_warm_worker, missing, wait=True)
+            self._warmed |= set(missing)
+            self.stats.startup_s += time.perf_counter() - start
+
+    def _compute(self, todo: list[Run], series_root: Path | None,
+                 measured: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
+        from distributed import as_completed
+
+        from studies.task import run_row  # the models and metrics: imported once work is submitted
+
+        start = time.perf_counter()
+        futures = {}
+        for run in todo:
+            series = None if series_root is None else str(series_root / f"{run.index:05d}-{run.model}")
+            future = self.client.submit(run_row, run.model, run.scenario.to_dict(), series, measured,
+                                        key=f"run-{run.key}", pure=False)
+            futures[future] = run
+        rows: dict[str, dict[str, Any]] = {}
+        try:
+            # results gathered in the background, many at a time: no round trip per run here
+            finished = as_completed(futures, loop=self.client.loop, with_results=True, raise_errors=False)
+            for batch in finished.batches():
+                for future, result in batch:
+                    run = futures.pop(future)
+                    rows[run.key] = self._finish(run, future, result)
+        except BaseException:
+            for future in futures:
+                future.cancel()
+            raise
+        finally:
+            self.stats.wall_s += time.perf_counter() - start
+        return rows
+
+    def _finish(self, run: Run, future: Any, result: Any) -> dict[str, Any]:
+        """Store a finished future's row (a task error is a failed row; a cancelled one a lost cluster)."""
+        t0 = time.perf_counter()
+        if future.status == "cancelled" or not isinstance(result, dict | BaseException):
+            raise ClusterError(f"the cluster lost run {run.key} (scheduler gone?); finished runs are kept, "
+                               "run the same command again to resume")
+        if isinstance(result, BaseException):
+            row = {"status": "failed", "wall_time_s": 0.0,
+                   "message": f"worker lost while running it: {type(result).__name__}: {result}"[:400]}
+        else:
+            row = result
+        stored = self.store.store(run, row)
+        self.stats.computed += 1
+        self.stats.task_s += row["wall_time_s"]
+        if row["status"] != "ok":
+            self.stats.failed += 1
+        assert self.bar is not None
+        self.bar.set_postfix_str(f"failed {self.stats.failed}", refresh=False)
+        self.bar.update(1)
+        self.stats.store_s += time.perf_counter() - t0
+        return stored
+
+
+def _cost(run: Run) -> float:
+    """Relative cost for ordering (longest first, so the workers finish together)."""
+    s = run.scenario
+    per_second = s.mbs.elements / s.mbs.step * 1e-3 if run.model == "mbs" else s.galerkin.modes * 1e-2
+    return s.simulation.duration * per_second
+
+
+def check_address(address: str) -> None:
+    """A ScenarioError unless a Dask scheduler answers at ``address`` (tcp://HOST:PORT) within CONNECT_TIMEOUT_S.
+
+    The scheduler is asked for its identity over Dask's own protocol (an open
+    port that is not a scheduler does not pass); the command checks the
+    address before anything else is done.
+    """
+    import asyncio
+
+    host, sep, port = address.removeprefix("tcp://").rpartition(":")
+    if not address.startswith("tcp://") or not sep or not host or not port.isdigit():
+        raise ScenarioError(f"--address {address!r}: expected tcp://HOST:PORT")
+    try:
+        reply = asyncio.run(asyncio.wait_for(_identity(address), CONNECT_TIMEOUT_S + 0.5))
+        kind = reply.get("type") if isinstance(reply, dict) else None
+    except BaseException as exc:  # noqa: BLE001  (garbage from a non-Dask port may raise anything)
+        if isinstance(exc, KeyboardInterrupt):
+            raise
+        raise ScenarioError(f"--address {address!r}: cannot reach a Dask scheduler there "
+                            f"({type(exc).__name__})") from None
+    if kind != "Scheduler":
+        raise ScenarioError(f"--address {address!r}: the server there is not a Dask scheduler ({kind!r})")
+
+
+async def _identity(address: str) -> Any:
+    from distributed.comm import connect
+
+    comm = await connect(address, timeout=CONNECT_TIMEOUT_S)
+    try:
+        await comm.write({"op": "identity", "reply": True})
+        return await comm.read()
+    finally:
+        comm.abort()
+
+
+def _connect(address: str) -> tuple[Any, None]:
+    """A client of an existing cluster, or a ScenarioError naming the address within the timeouts."""
+    from distributed import Client
+
+    check_address(address)
+    try:
+        client = Client(address, timeout=f"{CONNECT_TIMEOUT_S}s", set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ScenarioError(f"--address {address!r}: cannot reach a Dask scheduler there "
+                            f"({type(exc).__name__})") from None
+    try:
+        client.wait_for_workers(1, timeout=WORKER_WAIT_S)
+    except (TimeoutError, OSError) as exc:
+        client.close(timeout=2)
+        raise ScenarioError(f"--address {address!r}: the scheduler has no worker ({type(exc).__name__})") from None
+    return client, None
+
+
+def _local(workers: int) -> tuple[Any, Any]:
+    """A local cluster of ``workers`` single-threaded processes that ignore Ctrl-C (this process handles it)."""
+    import dask
+    from distributed import Client, LocalCluster
+
+    dask.config.set(LOCAL_CONFIG)
+    with _sigint_ignored():
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address="127.0.0.1:0", memory_limit=LOCAL_MEMORY_LIMIT,
+                               silence_logs=logging.ERROR)
+    return Client(cluster, set_as_default=False), cluster
+
+
+@contextlib.contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """Child processes started inside inherit SIGINT ignored: Ctrl-C reaches this process only."""
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _dashboard(client: Any) -> str | None:
+    try:
+        import bokeh  # noqa: F401  (without it Dask serves no dashboard pages)
+    except ImportError:
+        return None
+    return client.dashboard_link
+
+
+def _warm_worker(models: list[str]) -> None:
+    """On a worker: import the row code and the models' packages."""
+    from ropeway_spec.family import family
+    from studies import task  # noqa: F401
+
+    for model in models:
+        family(model).load()
+
+
+def _rss() -> int:
+    import psutil
+
+    return psutil.Process().memory_info().rss
+
+
+def _quiet_dask() -> None:
+    for name in ("distributed", "distributed.client", "distributed.scheduler", "distributed.nanny",
+                 "distributed.worker", "distributed.core", "distributed.comm", "tornado"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
