@@ -12,7 +12,7 @@ import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-PROJECT = ("ropeway_spec", "galerkin", "mbs_ropeway", "cableway", "validation", "ropeway_xcheck")
+PROJECT = ("ropeway_spec", "galerkin", "mbs_ropeway", "cableway", "validation", "studies", "ropeway_xcheck")
 #: The cable way's system-wide modules, shared by its two formulations.
 CABLEWAY_SHARED = ("cableway.params", "cableway.result", "cableway.family")
 #: What each formulation module may import from the project.
@@ -70,7 +70,7 @@ def test_each_formulation_imports_only_the_contract_and_its_own():
 
 
 def test_validation_never_imports_the_application_or_a_system_above_it():
-    bad = [(f, m) for f, m in _imports("validation") if _allowed(m, ("ropeway_xcheck", "cableway"))]
+    bad = [(f, m) for f, m in _imports("validation") if _allowed(m, ("ropeway_xcheck", "cableway", "studies"))]
     assert not bad, bad
 
 
