@@ -384,7 +384,10 @@ def run_modal(system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: G
     states[0] = y0
     t_end, k, steps = float(t_out[-1]), 1, 0
     held = run.q[yc] if spring else 0.0
-    compiled = _compiled_plan(run, t_out) if (kernel or settings.kernel) == "numba" else None
+    # The compiled loop knows the point laws of contacts and the oscillator spring, not the
+    # "mass" cabin's inertia or its tail law (R F = y_c - w_N): that load takes the numpy steps.
+    compiled_ok = (kernel or settings.kernel) == "numba" and ops.layout.load != "mass"
+    compiled = _compiled_plan(run, t_out) if compiled_ok else None
     deferred: dict[float, list[tuple]] = {}  # dense outputs inside plain steps, done in one batch
     while k < len(t_out):
         if compiled is not None:
@@ -422,7 +425,8 @@ def run_modal(system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: G
         states[after, yc], states[after, no + yc] = held, 0.0
     return states, {"steps": steps, "step_s": h, "hold_levels": levels, "order": 2 * levels,
                     "contact_events": run.events, "event_substeps": run.substeps,
-                    "unresolved_switch_steps": run.chattered, "kernel": kernel or settings.kernel}
+                    "unresolved_switch_steps": run.chattered,
+                     "kernel": (kernel or settings.kernel) if compiled_ok else "numpy"}
 
 
 def _compiled_plan(run: March, t_out: np.ndarray):

@@ -31,9 +31,23 @@ def test_compiled_steps_match_numpy_steps(name, overrides):
     # signal's peak (measured 5e-12 at most), the same contact events.
     fast = simulate(load_scenario(name, [*overrides, "galerkin.kernel=numba"]))
     ref = simulate(load_scenario(name, [*overrides, "galerkin.kernel=numpy"]))
-    assert fast.solver["kernel"] == "numba" and ref.solver["kernel"] == "numpy"
+    # the compiled loop hands the "mass" cabin (inertia and tail law) to the numpy steps
+    expected = "numpy" if "cabin.load=mass" in overrides else "numba"
+    assert fast.solver["kernel"] == expected and ref.solver["kernel"] == "numpy"
     for key in ("steps", "contact_events", "event_substeps", "unresolved_switch_steps"):
         assert fast.solver[key] == ref.solver[key], key
     for key, series in _series(ref).items():
         error = np.max(np.abs(_series(fast)[key] - series)) / max(np.max(np.abs(series)), 1e-300)
         assert error < 1e-9, f"{key}: {error:.2e}"
+
+
+def test_the_mass_cabin_takes_the_numpy_steps_on_a_bare_string():
+    # Regression: the compiled loop once stepped the mass's tail coordinate with the
+    # oscillator's law, which drove the force to 30x the weight (the validity limits
+    # caught it). The force stays near m g, as the numpy steps give it.
+    scenario = load_scenario("bare-string", ["cabin.load=mass", "simulation.duration=0.3", "galerkin.modes=16"])
+    fast = simulate(scenario)
+    ref = simulate(scenario.with_values(**{"galerkin.kernel": "numpy"}))
+    assert fast.solver["kernel"] == "numpy"
+    assert np.array_equal(fast.cabin_force, ref.cabin_force)
+    assert np.max(fast.cabin_force) < 1.5 * scenario.cabin.mass * scenario.simulation.gravity
