@@ -12,10 +12,9 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from cableway.params import Cableway, Study, load_cableway, study
 from ropeway_spec.console import captured_stdout
@@ -25,6 +24,9 @@ from validation.outputs import check_out, staged_output, write_csv, write_json
 from validation.provenance import provenance
 from cableway.result import CablewayResult
 from validation.signals import peak
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 #: The plotted outputs: result field, axis label.
 PANELS = (("excursion", "s - s_d [m]"), ("u", "u [m]"), ("beta_deg", "beta [deg]"))
@@ -94,6 +96,8 @@ def series(label: str, result: CablewayResult, minus: CablewayResult | None = No
 
 def plot_series(lines: list[Series], title: str, difference: bool = False) -> Figure:
     """Three stacked panels (excursion, u, beta), one line per series."""
+    from matplotlib.figure import Figure  # only when a study is plotted: refusing bad input stays quick
+
     fig = Figure(figsize=(8, 7.5), layout="constrained")
     axes = fig.subplots(3, 1, sharex=True)
     for (field, label), ax in zip(PANELS, axes):

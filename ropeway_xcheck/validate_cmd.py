@@ -2,6 +2,8 @@
 
 Exit status 0 when every check passes, 1 when any fails (or a run of the
 scenario itself failed), 2 for bad input (raised before anything is written).
+The input (scenario, run rules, sizes, output folder) is checked before the
+comparison code is imported, so bad input is refused at once.
 """
 
 from __future__ import annotations
@@ -10,15 +12,15 @@ import argparse
 import dataclasses
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from cableway import section as cableway_section
 from ropeway_spec.errors import ScenarioError
-from ropeway_spec.scenario import builtin_names, load_scenario
-from validation import report
-from validation.api import Report, report_meta, validate
-from validation.outputs import check_out, staged_output
-from validation.sections import Section
-from validation.sections.context import Context
+from ropeway_spec.family import families
+from ropeway_spec.scenario import Scenario, builtin_names, check_run, load_scenario
+
+if TYPE_CHECKING:
+    from validation.api import Report
+    from validation.sections import Section
 
 
 def default_out(target: str) -> Path:
@@ -34,14 +36,38 @@ def run_validate(args: argparse.Namespace, command_line: str) -> int:
         what = "the cable-way validation takes no scenario overrides" if target == "cableway" else \
             "'validate all' runs the built-in scenarios as they are"
         raise ScenarioError(f"--set: {what}")
-    check_out(out)  # file-system faults are bad input, found before any solving
     if target == "cableway":
+        _check_out(out)
         return _finish(validate_cableway(out, args.quick, command_line))
     if target == "all":
+        _check_out(out)
         return _finish(validate_all(out, args.quick, command_line, args.allow_large))
     scenario = load_scenario(target, args.overrides)  # bad input fails here, before any file exists
+    _check_runs(scenario, args.quick, args.allow_large)
+    _check_out(out)
+    from cableway import section as cableway_section
+    from validation.api import validate
+
     return _finish(validate(scenario, out, args.quick, command_line, extra_sections=(cableway_section,),
                             allow_large=args.allow_large))
+
+
+def _check_out(out: Path) -> None:
+    """File-system faults of --out are bad input, found before any solving."""
+    from validation.outputs import check_out  # numpy: only after the scenario's own checks
+
+    check_out(out)
+
+
+def _check_runs(scenario: Scenario, is_quick: bool, allow_large: bool) -> None:
+    """Both families' run rules and size limits on the scenario as it will run (validate checks again)."""
+    settled = scenario
+    if is_quick:
+        from validation.sections.context import quick
+
+        settled = quick(scenario)
+    for model in families("ropeway"):
+        check_run(settled, model, "dynamic", allow_large)
 
 
 def _finish(result: Report) -> int:
@@ -56,6 +82,12 @@ def _finish(result: Report) -> int:
 
 def validate_cableway(out: Path, is_quick: bool, command_line: str) -> Report:
     """Only section 8, the cable-way cabin."""
+    from validation.outputs import staged_output
+    from cableway import section as cableway_section
+    from validation import report
+    from validation.api import Report, report_meta
+    from validation.sections.context import Context
+
     start = time.perf_counter()
     with staged_output(out) as stage:
         ctx = Context(load_scenario("reference"), is_quick, stage)
@@ -72,6 +104,11 @@ def validate_all(out: Path, is_quick: bool, command_line: str, allow_large: bool
     The whole folder is staged and replaces ``out`` at the end; the shared
     cache ``out/cache`` is carried over.
     """
+    from validation import report
+    from validation.api import Report, report_meta, validate
+    from validation.outputs import staged_output
+    from validation.sections.context import Context
+
     start = time.perf_counter()
     index = []
     cache_dir = Path(out).resolve() / "cache"
@@ -89,6 +126,8 @@ def validate_all(out: Path, is_quick: bool, command_line: str, allow_large: bool
 
 
 def _summary_section(name: str, done: Report) -> Section:
+    from validation.sections import Section
+
     checks = [dataclasses.replace(c, section=f"{name}/{c.section}") for c in done.checks]
     return Section(name, name, intro=f"Full report: `{name}/report.html` (and `report.md`, `metrics.json`).",
                    checks=checks, warnings=[f"{name}: {w}" for w in done.warnings])

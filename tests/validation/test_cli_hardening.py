@@ -7,6 +7,7 @@ and nothing is written.
 
 import json
 import os
+import resource
 import signal
 import subprocess
 import sys
@@ -103,6 +104,22 @@ def test_an_oversized_run_is_refused_in_under_a_second(tmp_path, capsys, no_solv
     err = _refused(capsys, [*argv, "--out", str(tmp_path / "o")], words, tmp_path)
     assert time.perf_counter() - start < 1.0
     assert "--allow-large" in err and "above the limit" in err
+
+
+@pytest.mark.parametrize("argv", [["galerkin", "--set", "galerkin.modes=100000"],
+                                  ["mbs", "--set", "mbs.elements=10000000"],
+                                  ["validate", "--set", "simulation.duration=1e9"],
+                                  ["cableway", "--set", "cableway.duration=1e9"]])
+def test_a_fresh_command_refuses_an_oversized_run_within_a_second_of_cpu(tmp_path, argv):
+    # CPU time, not wall time: the machine is shared; a fresh process shows what the refusal imports
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    proc = subprocess.run([sys.executable, "-m", "ropeway_xcheck.cli", *argv, "--out", str(tmp_path / "o")],
+                          capture_output=True, text=True, timeout=120)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    assert proc.returncode == 2 and "above the limit" in proc.stderr, proc.stderr
+    assert cpu < 1.0, f"{cpu:.2f} s of CPU to refuse"
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_allow_large_lifts_the_size_limits_only():
