@@ -74,6 +74,10 @@ def main(argv: list[str] | None = None) -> int:
             return _dispatch(args, command_line)
         except KeyboardInterrupt:
             return _interrupted(received)
+        except SystemExit as exc:  # a solver that ends on a signal with its exit status (128 + signal)
+            if not (isinstance(exc.code, int) and 128 < exc.code < 160):
+                raise
+            return _interrupted([exc.code - 128])
         except ScenarioError as exc:
             print(f"ropeway: error: {_one_line(exc)}", file=sys.stderr)
             return 2

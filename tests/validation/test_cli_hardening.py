@@ -221,3 +221,13 @@ def test_a_killed_run_exits_128_plus_the_signal_and_leaves_nothing(tmp_path, mod
     assert proc.returncode == code, err
     assert "Traceback" not in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_solver_ending_on_sigterm_with_its_status_is_exit_143(tmp_path, capsys, monkeypatch):
+    import validation.api
+
+    def stopped(*args, **kwargs):
+        raise SystemExit(128 + signal.SIGTERM)  # how a solver loop that caught SIGTERM ends
+    monkeypatch.setattr(validation.api, "run", stopped)
+    assert main(["mbs", "level1", "--no-figures", "--out", str(tmp_path / "o")]) == 143
+    assert "SIGTERM" in capsys.readouterr().err and list(tmp_path.iterdir()) == []
