@@ -22,7 +22,7 @@ L, S, MU, G = 100.0, 196200.0, 6.4, 9.81
 #: (EI = 100 N m^2, 100-800 kg, 10-40 m/s) 0.008-0.018 %; the bound leaves 5x.
 DEFLECTION_REL = 1e-3
 #: 20 Hz filtered force: the convergence claim of the mass load (1 %), measured <= 0.33 %.
-FORCE_REL = tolerances.MOVING_MASS_FORCE_REL
+FORCE_REL = 0.01
 
 _RUNS: dict = {}
 
@@ -60,8 +60,8 @@ def test_solve_ivp_matches_the_exact_solution_and_the_modal_integrator():
     dw, df = errors(sc, r)
     assert dw < DEFLECTION_REL and df < FORCE_REL, (dw, df)
     _, m = run(modes=64)
-    assert np.max(np.abs(r.rope_w_at_cabin - m.rope_w_at_cabin)) < tolerances.SOLVER_REL * np.max(np.abs(m.rope_w_at_cabin))
-    assert np.max(np.abs(r.cabin_force - m.cabin_force)) < tolerances.SOLVER_REL * np.max(np.abs(m.cabin_force))
+    for a, b in ((r.rope_w_at_cabin, m.rope_w_at_cabin), (r.cabin_force, m.cabin_force)):
+        assert np.max(np.abs(a - b)) < tolerances.SOLVER_REL * np.max(np.abs(b))
 
 
 @pytest.mark.parametrize("modes, solver, duration", [(512, "modal", None), (1024, "modal", None),
