@@ -66,9 +66,14 @@ def test_a_scenario_with_no_point_forces_runs(tmp_path, solver):
     empty.write_text("")
     out = tmp_path / solver
     assert main(["galerkin", str(empty), "--no-figures", "--set", "simulation.duration=0.05",
-                 "--set", f"galerkin.solver={solver}", "--out", str(out)]) == 0
-    table = np.loadtxt(out / "timeseries.csv", delimiter=",", skiprows=1)
-    assert np.all(np.isfinite(table)) and len(table) == 26
+                 "--set", "output.probes=[25.0, 50.0, 75.0]", "--set", f"galerkin.solver={solver}",
+                 "--out", str(out)]) == 0
+    with open(out / "timeseries.csv") as handle:
+        rows = list(csv.reader(handle))
+    probes = np.array([row[-3:] for row in rows[1:]], dtype=float)  # w_at_<x>: no cabin, so cabin_x is nan
+    assert rows[0][-3:] == ["w_at_25", "w_at_50", "w_at_75"] and len(probes) == 26
+    # it starts in its own static equilibrium and nothing loads it: the sag stays (below 1e-9 m of motion)
+    assert np.all(np.isfinite(probes)) and np.ptp(probes, axis=0).max() < 1e-9 and probes[0, 1] < -0.3
 
 
 def test_static_only_writes_no_timeseries(tmp_path, capsys):
