@@ -140,7 +140,8 @@ def _assert_fair_gates(by_key):
     assert len(history) == 3 * 7  # three studies; w under cabin, three probes, rocker, two filtered forces
     assert all(c.tolerance == tolerances.CONVERGED_TOLERANCE[_kind(c.name)] for c in history)
     modelling = {c.name for c in by_key["modelling"].checks}
-    assert any(n.endswith("cabin load mass, galerkin 256 modes") for n in modelling)  # at converged modes
+    # the mass load is gated at the scenario's own modes (it converges there: galerkin.cabin's tail)
+    assert any(n.endswith("cabin load mass") for n in modelling) and not any("modes" in n for n in modelling)
     assert any(n.endswith("cabin load force") for n in modelling)
 
 
