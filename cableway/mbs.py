@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import cast
 
 import exudyn as exu
 import exudyn.itemInterface as eii
@@ -255,8 +256,9 @@ def _motion(model: Model, cw: Cableway, step: float) -> Motion:
     count = int(np.floor(cw.duration / cw.output_step + 1e-9)) + 1
     position, velocity, t = {}, {}, None
     for name, (coords, rates) in model.sensors.items():
-        q = _on_grid(model.mbs.GetSensorStoredData(coords), cw.output_step, count)
-        qd = _on_grid(model.mbs.GetSensorStoredData(rates), cw.output_step, count)
+        # Exudyn's stub types GetSensorStoredData as ArrayLike; it returns an ndarray
+        q = _on_grid(cast(np.ndarray, model.mbs.GetSensorStoredData(coords)), cw.output_step, count)
+        qd = _on_grid(cast(np.ndarray, model.mbs.GetSensorStoredData(rates)), cw.output_step, count)
         position[name] = model.references[name] + q[:, 1:3]
         velocity[name] = qd[:, 1:3]
         t = q[:, 0]

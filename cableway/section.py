@@ -183,7 +183,8 @@ def _default_part(strict: Cableway, folder: Path) -> tuple[list[Check], list[Pat
 
 def _static_part(base: Cableway) -> tuple[list[Check], list[Path], str]:
     held = base.replace(w0=0.0, **STRICT)
-    checks, lines = [], []
+    checks: list[Check] = []
+    lines: list[Path] = []
     a = math.radians(base.alpha)
     u0 = (base.m2 + base.m3) * base.g * math.cos(a) / base.cf
     for model in ("ode", "mbs"):
@@ -251,6 +252,8 @@ def _findings(ode: dict[str, list[CablewayResult]]) -> tuple[list[Check], str]:
     m3, cf = ode["m3"], ode["cf"]
     rms = [swing_rms(r) for r in m3]
     periods = [swing_period(r) for r in m3]
+    lo: float
+    hi: float
     for (lo, hi), (a, b) in zip(((300, 450), (450, 600)), ((0, 1), (1, 2))):
         checks.append(at_most(f"heavier cabin swings more: RMS beta, m3 {lo} kg <= {hi} kg", "deg", rms[a], rms[b],
                               "root mean square of beta over 8 s, ode model"))

@@ -79,7 +79,7 @@ class FamilyEntry:
 
     def load(self) -> ModelFamily:
         """The module implementing the entry points (imported now)."""
-        module: ModelFamily = importlib.import_module(self.module)  # type: ignore[assignment]
+        module: ModelFamily = importlib.import_module(self.module)
         return module
 
 

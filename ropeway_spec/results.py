@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -51,7 +52,7 @@ def map_grid(scenario: Scenario) -> np.ndarray:
     return np.linspace(0.0, scenario.rope.span, scenario.output.map_points)
 
 
-def static_grid(scenario: Scenario, extra_points: np.ndarray | list[float] = ()) -> np.ndarray:
+def static_grid(scenario: Scenario, extra_points: np.ndarray | Sequence[float] = ()) -> np.ndarray:
     """Uniform static grid plus given points (supports, load), sorted, unique, m."""
     base = np.linspace(0.0, scenario.rope.span, scenario.output.static_points)
     points = np.asarray(extra_points, dtype=float).ravel()

@@ -173,7 +173,7 @@ class Scenario:
 
     def to_dict(self, with_name: bool = True) -> dict[str, Any]:
         """The resolved scenario as plain data (tuples as lists), one key per table (and ``name``)."""
-        data = {f.name: dataclasses.asdict(getattr(self, f.name)) for f in dataclasses.fields(self)
+        data: dict[str, Any] = {f.name: dataclasses.asdict(getattr(self, f.name)) for f in dataclasses.fields(self)
                 if f.name not in ("models", "name")}
         data |= {key: dataclasses.asdict(settings) for key, settings in self.models}
         if with_name:

@@ -112,7 +112,7 @@ def build(cls: type, table: Any, prefix: str, problems: list[str]) -> Any:
         key = _join(prefix, fld.name)
         hint = hints[fld.name]
         if dataclasses.is_dataclass(hint):
-            values[fld.name] = build(hint, table[fld.name], key, problems)
+            values[fld.name] = build(typing.cast(type, hint), table[fld.name], key, problems)
             continue
         converted = _convert(hint, table[fld.name], key, problems)
         if converted is not _BAD:

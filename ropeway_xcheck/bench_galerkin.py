@@ -38,7 +38,7 @@ def _simulate(overrides: Sequence[str]):
 
 def kernel_gain(repeat: int) -> None:
     """Print the compiled and the numpy "modal" steps side by side and their ratio."""
-    rows = {"numba": [], "numpy": []}
+    rows: dict[str, list[float]] = {"numba": [], "numpy": []}
     for kernel in rows:  # warm-up: imports, compilation or the on-disk cache
         _simulate([f"galerkin.kernel={kernel}"])
     for _ in range(repeat):
