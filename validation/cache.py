@@ -261,7 +261,7 @@ def _static_parts(r: StaticResult, prefix: str) -> tuple[dict[str, np.ndarray], 
 
 
 def _static_from(data: dict[str, np.ndarray], meta: dict[str, Any], prefix: str) -> StaticResult:
-    fields = {name: data[prefix + name] for name in _STATIC_ARRAYS}
+    fields: dict[str, Any] = {name: data[prefix + name] for name in _STATIC_ARRAYS}
     scalars = {name: meta[prefix + name] for name in _STATIC_SCALARS}
     scalars["cabin_x"] = float("nan") if scalars["cabin_x"] is None else scalars["cabin_x"]
     return StaticResult(**fields, **scalars)

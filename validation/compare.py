@@ -10,6 +10,7 @@ the union of the two grids after asserting they cover the same span.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,7 +27,7 @@ class GridMismatch(ValueError):
     """Two results that should share a grid do not."""
 
 
-def assert_same_grid(name: str, a: np.ndarray, b: np.ndarray, atol: float = GRID_ATOL) -> None:
+def assert_same_grid(name: str, a: np.ndarray | Sequence[float], b: np.ndarray | Sequence[float], atol: float = GRID_ATOL) -> None:
     """Raise GridMismatch unless ``a`` and ``b`` are the same grid."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     if a.shape != b.shape:

@@ -8,7 +8,8 @@ positive, support (spring) forces upward positive.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -130,7 +131,7 @@ def first_reflection_time(span: float, tension: float, mass_per_length: float, s
     return 2.0 * span / (math.sqrt(tension / mass_per_length) + speed)
 
 
-def rocker_moment(sheave_forces: Sequence[float], sheave_points: np.ndarray, pivot: Sequence[float],
+def rocker_moment(sheave_forces: np.ndarray | Sequence[float], sheave_points: np.ndarray, pivot: Sequence[float],
                   angle: float, axle_height: float, total_mass: float, gravity: float) -> float:
     """Moment about the pivot on the rocker, N m, counter-clockwise positive.
 
@@ -212,11 +213,11 @@ def moving_mass_force(t: np.ndarray, tension: float, mass_per_length: float, mas
     t0 = _SERIES_REACH * tau
     t = np.asarray(t, dtype=float)
 
-    def series(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def series(s: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         powers = np.asarray(s, dtype=float)[..., None] ** k
         return powers @ a, powers[..., :-1] @ (a[1:] * k[1:]), (powers * np.asarray(s)[..., None]) @ (a / (k + 1))
 
-    pieces: list[tuple[float, float, object, object]] = []  # (start, end, [F, I](s), F'(s))
+    pieces: list[tuple[float, float, Callable[[Any], np.ndarray], Callable[[Any], np.ndarray]]] = []  # (start, end, [F, I](s), F'(s))
 
     def rate(s: float) -> float:
         """F'(s) below the piece being solved."""

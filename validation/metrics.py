@@ -8,6 +8,7 @@ Nothing here runs a model or writes a file.
 from __future__ import annotations
 
 import math
+from typing import TypedDict
 
 import numpy as np
 
@@ -135,6 +136,7 @@ def exact_static_checks(section: str, label: str, scenario: Scenario, r: StaticR
 def rocker_moment_check(section: str, label: str, scenario: Scenario, r: StaticResult) -> Check:
     """Moment balance of the rocker about its pivot at a static solution."""
     sup = scenario.support
+    assert sup.pivot is not None and sup.axle_height is not None and sup.half_spacing is not None, "not a rocker"
     moment = exact.rocker_moment(r.sheave_forces, r.sheave_points, sup.pivot, r.rocker_angle, sup.axle_height,
                                  sup.body_mass + 2 * sup.sheave_mass, scenario.simulation.gravity)
     scale = max(float(np.max(r.sheave_forces)), 1.0) * sup.half_spacing
@@ -158,7 +160,7 @@ def checked_window(pair: DynamicPair, span: float) -> np.ndarray:
     return np.asarray(pair.cabin_x) <= span - tolerances.ANCHOR_EXCLUSION_M
 
 
-def dynamic_checks(section: str, pair: DynamicPair, names: tuple[str, str], span: float, label: str = "",
+def dynamic_checks(section: str, pair: DynamicPair, names: tuple[str, ...], span: float, label: str = "",
                    tolerance: float | dict[str, float] | None = None) -> list[Check]:
     """Checks of every signal except raw forces (not converged, reported only), on the checked window.
 
@@ -178,14 +180,30 @@ def dynamic_checks(section: str, pair: DynamicPair, names: tuple[str, str], span
     ]
 
 
-def peak_rows(pair: DynamicPair, keep: np.ndarray | None = None) -> list[dict[str, float | str]]:
+class PeakRow(TypedDict):
+    """One signal's row of :func:`peak_rows`."""
+
+    signal: str
+    unit: str
+    kind: str
+    peak_a: float
+    t_peak_a: float
+    peak_b: float
+    t_peak_b: float
+    rms_diff: float
+    max_diff: float
+    max_diff_rel: float
+    max_diff_all: float
+
+
+def peak_rows(pair: DynamicPair, keep: np.ndarray | None = None) -> list[PeakRow]:
     """Per signal: each run's signed peak and its time, RMS and max difference (on the ``keep`` samples).
 
     ``max_diff_all`` is the largest difference over the whole run.
     """
     keep = np.ones(len(pair.t), dtype=bool) if keep is None else np.asarray(keep)
     t = pair.t[keep]
-    rows = []
+    rows: list[PeakRow] = []
     for s in pair.signals:
         a, b = s.a[keep], s.b[keep]
         ia, ib = int(np.argmax(np.abs(a))), int(np.argmax(np.abs(b)))
@@ -201,11 +219,21 @@ def peak_rows(pair: DynamicPair, keep: np.ndarray | None = None) -> list[dict[st
     return rows
 
 
+class LiftoffRow(TypedDict):
+    """One sheave's row of :func:`liftoff_summary`."""
+
+    sheave: int
+    intervals: list[list[float]]
+    min_force: float
+    t_min: float
+    cabin_x_min: float
+
+
 # --- lift-off -----------------------------------------------------------------
 
-def liftoff_summary(r: DynamicResult) -> list[dict[str, object]]:
+def liftoff_summary(r: DynamicResult) -> list[LiftoffRow]:
     """Per sheave: lift-off intervals (s), smallest load (N) with its time and cabin position."""
-    rows = []
+    rows: list[LiftoffRow] = []
     for i in range(r.sheave_forces.shape[1]):
         force = r.sheave_forces[:, i]
         k = int(np.argmin(force))

@@ -4,6 +4,7 @@ returns the figure; nothing here shows a window or holds global state."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -15,7 +16,8 @@ from ropeway_spec.scenario import Scenario
 
 def _axes(ax: Axes | None, size: tuple[float, float] = (8, 4)) -> tuple[Figure, Axes]:
     if ax is not None:
-        return ax.figure, ax
+        # Axes.figure is Figure | SubFigure; the axes passed here are drawn on a Figure of their own
+        return cast(Figure, ax.figure), ax
     fig = Figure(figsize=size, layout="constrained")
     return fig, fig.add_subplot()
 

@@ -13,8 +13,12 @@ import traceback
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from tqdm import tqdm
+
+if TYPE_CHECKING:
+    from multiprocessing.sharedctypes import Synchronized
 
 from validation.cache import RunCache, RunSpec
 from ropeway_spec.console import captured_stdout
@@ -50,7 +54,7 @@ def solve(spec: RunSpec, position: int = 1, label: str | None = None) -> StaticR
             return module.simulate(spec.scenario, progress=lambda t: bar.update(max(0.0, min(t, duration) - bar.n)))
 
 
-def _init_worker(counter: multiprocessing.Value) -> None:  # type: ignore[valid-type]
+def _init_worker(counter: Synchronized[int]) -> None:
     with counter.get_lock():
         counter.value += 1
         _SLOT["position"] = counter.value

@@ -17,8 +17,8 @@ def liftoff_intervals(t: np.ndarray, force: np.ndarray, threshold: float = LIFTO
     if not off.any():
         return []
     edges = np.diff(off.astype(int))
-    starts = list(np.flatnonzero(edges == 1) + 1)
-    ends = list(np.flatnonzero(edges == -1))
+    starts: list[int | np.intp] = list(np.flatnonzero(edges == 1) + 1)
+    ends: list[int | np.intp] = list(np.flatnonzero(edges == -1))
     if off[0]:
         starts.insert(0, 0)
     if off[-1]:

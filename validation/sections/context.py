@@ -53,6 +53,18 @@ class Context:
         record = self.records.get(spec.key())
         return None if record is None else record.result
 
+    def static(self, spec: RunSpec) -> StaticResult | None:
+        """The result of a planned static run, None when it failed."""
+        result = self.result(spec)
+        assert result is None or isinstance(result, StaticResult), f"{spec.label}: not a static result"
+        return result
+
+    def dynamic(self, spec: RunSpec) -> DynamicResult | None:
+        """The result of a planned dynamic run, None when it failed."""
+        result = self.result(spec)
+        assert result is None or isinstance(result, DynamicResult), f"{spec.label}: not a dynamic result"
+        return result
+
     def error(self, spec: RunSpec) -> str:
         """Why a planned run has no result."""
         record = self.records.get(spec.key())

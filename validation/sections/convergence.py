@@ -12,7 +12,7 @@ from validation import convergence, metrics, tolerances
 from validation.cache import RunSpec
 from validation.checks import Check
 from validation.compare import common_dynamic
-from validation.sections import Section, Table
+from validation.sections import FigureRef, Section, Table
 from validation.sections.context import MODELS, Context
 from validation.sections.figures import save
 
@@ -30,8 +30,9 @@ def plan(ctx: Context) -> list[RunSpec]:
 
 def trends(ctx: Context, model: str, parameter: str) -> list[convergence.Trend] | None:
     """The study's trends, None when a run failed."""
-    runs = [ctx.result(s) for s in specs(ctx, model, parameter)]
-    if any(r is None for r in runs):
+    found = [ctx.dynamic(s) for s in specs(ctx, model, parameter)]
+    runs = [r for r in found if r is not None]
+    if len(runs) < len(found):
         return None
     h = [convergence.resolution(parameter, v, ctx.scenario.rope.span) for v in convergence.levels(parameter, ctx.quick)]
     return convergence.analyse(h, runs, ctx.scenario.support.type == "rocker")
@@ -54,7 +55,7 @@ def build(ctx: Context) -> Section:
         "default against the finest level in the measure of section 2 (largest difference over the larger peak, "
         "checked window), the finest level standing in for the converged history. Raw contact-force peaks are "
         "shown, not checked."))
-    defaults = {m: ctx.result(ctx.dynamic_spec(m)) for m in MODELS}
+    defaults = {m: ctx.dynamic(ctx.dynamic_spec(m)) for m in MODELS}
     rocker = ctx.scenario.support.type == "rocker"
     default_q = {m: (convergence.quantities(r, rocker) if r is not None else {}) for m, r in defaults.items()}
     for model, parameter in convergence.STUDIES:
@@ -90,7 +91,7 @@ def build(ctx: Context) -> Section:
 
 def _history_checks(ctx: Context, model: str, parameter: str, default: float, finest: float) -> list[Check]:
     """The default run's time histories against the finest level of the study."""
-    base, fine = ctx.result(ctx.dynamic_spec(model)), ctx.result(specs(ctx, model, parameter)[-1])
+    base, fine = ctx.dynamic(ctx.dynamic_spec(model)), ctx.dynamic(specs(ctx, model, parameter)[-1])
     span = ctx.scenario.rope.span
     if base is None or fine is None or convergence.resolution(parameter, default, span) <= convergence.resolution(
             parameter, finest, span):
@@ -104,7 +105,7 @@ def _history_checks(ctx: Context, model: str, parameter: str, default: float, fi
 def _finest_table(ctx: Context) -> Table | None:
     """The two formulations at their finest resolutions, side by side (not checked: information)."""
     (gm, gp), (mm, mp) = convergence.STUDIES[0], convergence.STUDIES[1]
-    a, b = ctx.result(specs(ctx, gm, gp)[-1]), ctx.result(specs(ctx, mm, mp)[-1])
+    a, b = ctx.dynamic(specs(ctx, gm, gp)[-1]), ctx.dynamic(specs(ctx, mm, mp)[-1])
     if a is None or b is None:
         return None
     pair = common_dynamic(a, b, ctx.scenario.support.type == "rocker")
@@ -165,12 +166,14 @@ def _figure(ctx: Context, model: str, parameter: str, trends: list[convergence.T
                 f"h ({parameter}); the CSV holds the values per level.")
 
 
-def _history_figure(ctx: Context, model: str, parameter: str, default: float):
+def _history_figure(ctx: Context, model: str, parameter: str, default: float) -> FigureRef:
     """Distance of each level's time histories from the finest level (the measure of the history checks)."""
     values = convergence.levels(parameter, ctx.quick)
-    runs = [ctx.result(s) for s in specs(ctx, model, parameter)]
+    found = [ctx.dynamic(s) for s in specs(ctx, model, parameter)]
+    runs = [r for r in found if r is not None]
+    assert len(runs) == len(found), "drawn only after trends() found every run"
     rocker = ctx.scenario.support.type == "rocker"
-    rows = {}
+    rows: dict[tuple[str, str], list[float]] = {}
     for run in runs[:-1]:
         pair = common_dynamic(run, runs[-1], rocker)
         for r in metrics.peak_rows(pair, metrics.checked_window(pair, ctx.scenario.rope.span)):

@@ -22,7 +22,7 @@ def plan(ctx: Context) -> list[RunSpec]:
 
 def pair(ctx: Context) -> DynamicPair | None:
     """Both dynamic runs on the common grid, None when one failed."""
-    a, b = (ctx.result(ctx.dynamic_spec(m)) for m in MODELS)
+    a, b = (ctx.dynamic(ctx.dynamic_spec(m)) for m in MODELS)
     if a is None or b is None:
         return None
     return common_dynamic(a, b, with_rocker=ctx.scenario.support.type == "rocker")
@@ -44,7 +44,7 @@ def build(ctx: Context) -> Section:
     p = pair(ctx)
     if p is None:
         sec.checks += [ctx.failed(KEY, f"dynamic {m}", ctx.dynamic_spec(m)) for m in MODELS
-                       if ctx.result(ctx.dynamic_spec(m)) is None]
+                       if ctx.dynamic(ctx.dynamic_spec(m)) is None]
         return sec
     sec.checks += metrics.dynamic_checks(KEY, p, MODELS, ctx.scenario.rope.span)
     sec.figures += figures(ctx, p, "dyn")

@@ -6,6 +6,7 @@ import numpy as np
 
 from validation import exact, metrics
 from validation.cache import RunSpec
+from ropeway_spec.results import DynamicResult
 from ropeway_spec.scenario import Scenario, load_scenario
 from validation.sections import Section, Table
 from validation.sections.context import MODELS, Context
@@ -85,7 +86,7 @@ def _moving_mass(ctx: Context, sec: Section) -> None:
         s = moving_mass(ctx, mass, speed)
         for m in MODELS:
             spec = RunSpec(m, "dynamic", s)
-            r = ctx.result(spec)
+            r = ctx.dynamic(spec)
             if r is None:
                 sec.checks.append(ctx.failed(KEY, f"moving mass {mass:g} kg at {speed:g} m/s", spec))
                 continue
@@ -131,12 +132,12 @@ def _mass_figure(ctx, shown):
 
 def _statics(ctx: Context, sec: Section) -> None:
     rows = []
-    cases = [("self-weight, bare string", self_weight(ctx), None)]
+    cases: list[tuple[str, Scenario, float | None]] = [("self-weight, bare string", self_weight(ctx), None)]
     cases += [(f"level 1, {mass:g} kg at {x:g} m", level1(ctx, mass, x), seed) for mass, x, seed in LEVEL1_CASES]
     for label, scenario, seed in cases:
         for m in MODELS:
             spec = RunSpec(m, "static", scenario)
-            r = ctx.result(spec)
+            r = ctx.static(spec)
             if r is None:
                 sec.checks.append(ctx.failed(KEY, label, spec))
                 continue
@@ -157,7 +158,7 @@ def _frequencies(ctx: Context, sec: Section) -> None:
     rows = []
     for m in MODELS:
         spec = RunSpec(m, "dynamic", s)
-        r = ctx.result(spec)
+        r = ctx.dynamic(spec)
         if r is None:
             sec.checks.append(ctx.failed(KEY, "frequencies", spec))
             continue
@@ -177,15 +178,15 @@ def _moving_force(ctx: Context, sec: Section) -> None:
     rope, cab = s.rope, s.cabin
     force = cab.mass * s.simulation.gravity
     t_ref = exact.first_reflection_time(rope.span, rope.tension, rope.mass_per_length, cab.speed)
-    runs = {}
+    runs: dict[str, DynamicResult | None] = {}
     for m in MODELS:
         spec = RunSpec(m, "dynamic", s)
-        runs[m] = ctx.result(spec)
-        if runs[m] is None:
+        r = runs[m] = ctx.dynamic(spec)
+        if r is None:
             sec.checks.append(ctx.failed(KEY, "moving force", spec))
             continue
-        sec.checks.append(metrics.under_load_check(KEY, s, runs[m]))
-        sec.checks += metrics.modal_series_checks(KEY, s, runs[m])
+        sec.checks.append(metrics.under_load_check(KEY, s, r))
+        sec.checks += metrics.modal_series_checks(KEY, s, r)
     done = {m: r for m, r in runs.items() if r is not None}
     if not done:
         return

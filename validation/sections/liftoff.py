@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any, cast
+
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -9,7 +11,7 @@ from validation import metrics, tolerances
 from validation.cache import RunSpec
 from ropeway_spec.results import LIFTOFF_FORCE, DynamicResult
 from ropeway_spec.scenario import load_scenario
-from validation.sections import Section, Table
+from validation.sections import FigureRef, Section, Table
 from validation.sections.context import MODELS, Context
 from validation.sections.figures import COLORS, save
 
@@ -37,12 +39,14 @@ def build(ctx: Context) -> Section:
     if ctx.scenario.support.type == "none":
         sec.intro += " The scenario has no support, so there is nothing to lift off."
         return sec
-    runs = {m: ctx.result(ctx.dynamic_spec(m)) for m in MODELS}
-    if all(runs.values()):
-        _report_runs(ctx, sec, runs, "scenario", ctx.scenario.name)
-    demo = {m: ctx.result(demo_spec(ctx, m)) for m in MODELS}
-    if not all(demo.values()):
-        sec.checks += [ctx.failed(KEY, "lift-off scenario", demo_spec(ctx, m)) for m in MODELS if demo[m] is None]
+    runs = {m: ctx.dynamic(ctx.dynamic_spec(m)) for m in MODELS}
+    finished = {m: r for m, r in runs.items() if r is not None}
+    if len(finished) == len(runs):
+        _report_runs(ctx, sec, finished, "scenario", ctx.scenario.name)
+    found = {m: ctx.dynamic(demo_spec(ctx, m)) for m in MODELS}
+    demo = {m: r for m, r in found.items() if r is not None}
+    if len(demo) < len(found):
+        sec.checks += [ctx.failed(KEY, "lift-off scenario", demo_spec(ctx, m)) for m in MODELS if found[m] is None]
         return sec
     sec.intro += (f"\n\n**Detector check on the built-in `{DEMO}` scenario:** its second sheave is 0.3 m below "
                   "the anchor line, so the rope rests on it only while the 800 kg weight is near (about 46 m to "
@@ -56,7 +60,7 @@ def build(ctx: Context) -> Section:
 
 def _report_runs(ctx: Context, sec: Section, runs: dict[str, DynamicResult], slug: str, name: str,
                  warn: bool = True) -> None:
-    rows = []
+    rows: list[list[str]] = []
     for m, r in runs.items():
         lifted = metrics.static_liftoff(r.static)
         for row in metrics.liftoff_summary(r):
@@ -79,11 +83,12 @@ def _report_runs(ctx: Context, sec: Section, runs: dict[str, DynamicResult], slu
     sec.figures.append(_figure(ctx, runs, slug, name))
 
 
-def _figure(ctx: Context, runs: dict[str, DynamicResult], slug: str, name: str):
+def _figure(ctx: Context, runs: dict[str, DynamicResult], slug: str, name: str) -> FigureRef:
     r0 = next(iter(runs.values()))
     n = r0.sheave_forces.shape[1]
     fig = Figure(figsize=(8, 2.2 * n), layout="constrained")
-    axes = np.atleast_1d(fig.subplots(n, 1, sharex=True))
+    # matplotlib's stub types subplots(n, 1) as Axes; for n > 1 it is an array of them
+    axes = np.atleast_1d(cast(Any, fig.subplots(n, 1, sharex=True)))
     cols = {"t": r0.t, "cabin_x": r0.cabin_x}
     for i, ax in enumerate(axes):
         for k, (m, r) in enumerate(runs.items()):

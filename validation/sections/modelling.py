@@ -39,6 +39,7 @@ def anchor_variant(ctx: Context) -> dict:
 def contact_variant(ctx: Context) -> dict:
     sup = ctx.scenario.support
     if sup.type == "rocker":
+        assert sup.axle_height is not None, "a rocker has an axle height"
         return {"support.sheave_radius": SMALL_RADIUS, "support.axle_height": sup.axle_height + sup.sheave_radius
                 - SMALL_RADIUS}
     return {"support.sheave_radius": SMALL_RADIUS}
@@ -71,7 +72,7 @@ def build(ctx: Context) -> Section:
         "They are effects of modelling choices, not errors, and are not checked. The one consistency check of "
         "this section: for every cabin load model both formulations must agree like in section 2, at a "
         "resolution where that load model is converged."))
-    base = {m: ctx.result(ctx.dynamic_spec(m)) for m in MODELS}
+    base = {m: ctx.dynamic(ctx.dynamic_spec(m)) for m in MODELS}
     if any(r is None for r in base.values()):
         return sec
     rocker = ctx.scenario.support.type == "rocker"
@@ -121,7 +122,7 @@ def _words(changes: dict[str, float]) -> str:
 
 def _anchor(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) -> None:
     spec = _spec(ctx, "mbs", anchor_variant(ctx))
-    other = ctx.result(spec)
+    other = ctx.dynamic(spec)
     anchor, swapped = ctx.scenario.rope.right_anchor, anchor_variant(ctx)["rope.right_anchor"]
     rows = [_row("galerkin (constant tension S)", base["galerkin"], rocker),
             _row(f"mbs, right anchor {anchor} (scenario)", base["mbs"], rocker),
@@ -152,7 +153,7 @@ def _anchor(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict)
 
 
 def _contact(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) -> None:
-    small = {m: ctx.result(_spec(ctx, m, contact_variant(ctx))) for m in MODELS}
+    small = {m: ctx.dynamic(_spec(ctx, m, contact_variant(ctx))) for m in MODELS}
     radius = ctx.scenario.support.sheave_radius
     rows = [_row(f"{m}, R = {radius:g} m (scenario)", base[m], rocker) for m in MODELS]
     rows.append(_diff_row(f"difference galerkin - mbs, R = {radius:g} m", base["galerkin"], base["mbs"], rocker))
@@ -196,7 +197,7 @@ def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) 
     load0 = ctx.scenario.cabin.load
     rows = [_row(f"{m}, {load0} (scenario)", base[m], rocker) for m in MODELS]
     for load in load_variants(ctx):
-        runs = {m: ctx.result(_spec(ctx, m, {"cabin.load": load})) for m in MODELS}
+        runs = {m: ctx.dynamic(_spec(ctx, m, {"cabin.load": load})) for m in MODELS}
         for m, r in runs.items():
             if r is None:
                 sec.checks.append(ctx.failed(KEY, f"cabin load {load}", _spec(ctx, m, {"cabin.load": load})))
@@ -204,10 +205,11 @@ def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) 
             rows += [_row(f"{m}, {load}", r, rocker), _diff_row(f"difference {m} {load} - {load0}", r, base[m],
                                                                 rocker)]
             effects[f"{m}: {load}\nagainst {load0}"] = _changes(r, base[m], rocker)
-        if runs["mbs"] is None or runs["galerkin"] is None:
+        ga, mb = runs["galerkin"], runs["mbs"]
+        if mb is None or ga is None:
             continue
-        rows.append(_diff_row(f"difference galerkin - mbs, {load}", runs["galerkin"], runs["mbs"], rocker))
-        pair = common_dynamic(runs["galerkin"], runs["mbs"], rocker)
+        rows.append(_diff_row(f"difference galerkin - mbs, {load}", ga, mb, rocker))
+        pair = common_dynamic(ga, mb, rocker)
         sec.checks += metrics.dynamic_checks(KEY, pair, ("galerkin", "mbs"), ctx.scenario.rope.span,
                                              label=f"cabin load {load}")
     sec.tables.append(Table("The cabin's load model: a moving weight (force), an inertial mass on the rope (mass), "

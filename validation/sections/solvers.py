@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from validation import metrics, tolerances
 from validation.cache import RunSpec
 from validation.compare import common_dynamic
@@ -16,14 +18,14 @@ STRICT = {"galerkin": {"galerkin.rtol": 1.0e-8, "galerkin.atol": 1.0e-11}, "mbs"
 EXPLICIT = ("RK45", "DOP853", "LSODA")
 SCIPY = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 #: Tolerance of each kind of comparison (reasons in validation/tolerances.py).
-GATES = {"solver": tolerances.SOLVER_REL, "scheme": tolerances.SCHEME_TOLERANCE}
+GATES: dict[str, float | dict[str, float]] = {"solver": tolerances.SOLVER_REL, "scheme": tolerances.SCHEME_TOLERANCE}
 
 
 #: Spectral radius of the second generalized-alpha run (the first is the scenario's).
 OTHER_RHO = 0.8
 
 
-def comparisons(ctx: Context) -> list[tuple[str, str, dict, dict, str]]:
+def comparisons(ctx: Context) -> list[tuple[str, str, dict[str, Any], dict[str, Any], str]]:
     """(model, label, overrides A, overrides B, gate) of every cross-check.
 
     gate: "solver" (same discrete equations, SOLVER_REL), "scheme" (two
@@ -33,7 +35,7 @@ def comparisons(ctx: Context) -> list[tuple[str, str, dict, dict, str]]:
     g = ctx.scenario.galerkin
     scipy_method = g.solver if g.solver in SCIPY else "RK45"
     explicit = g.solver if g.solver in EXPLICIT else "RK45"
-    out = []
+    out: list[tuple[str, str, dict[str, Any], dict[str, Any], str]] = []
     if g.solver not in SCIPY:
         out.append(("galerkin", f"{g.solver} (the model's own integrator) against solve_ivp DOP853 at strict rtol 1e-8",
                     {}, {"galerkin.solver": "DOP853", **STRICT["galerkin"]}, "solver"))
@@ -75,10 +77,10 @@ def build(ctx: Context) -> Section:
         f"{100 * tolerances.SCHEME_TOLERANCE['filtered force']:g} %; why: validation/tolerances.py). The "
         "first-order, dissipative Newmark variant (beta 0.3025, gamma 0.6) is compared for information only."))
     rocker = ctx.scenario.support.type == "rocker"
-    rows = []
+    rows: list[list[str]] = []
     for k, (model, label, oa, ob, gate) in enumerate(comparisons(ctx)):
         sa, sb = _spec(ctx, model, oa), _spec(ctx, model, ob)
-        a, b = ctx.result(sa), ctx.result(sb)
+        a, b = ctx.dynamic(sa), ctx.dynamic(sb)
         if a is None or b is None:
             sec.checks.append(ctx.failed(KEY, f"{model} {label}", sa if a is None else sb))
             continue

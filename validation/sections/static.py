@@ -8,7 +8,8 @@ from matplotlib.figure import Figure
 from validation import metrics
 from validation.cache import RunSpec
 from validation.compare import common_static
-from validation.sections import Section, Table
+from ropeway_spec.results import StaticResult
+from validation.sections import FigureRef, Section, Table
 from validation.sections.context import MODELS, Context
 from validation.sections.figures import COLORS, overlay, save
 
@@ -44,9 +45,9 @@ def build(ctx: Context) -> Section:
         "grids; sheave forces relative to each sheave's own load, rocker angles relative to the largest angle "
         "of the sweep."))
     rocker = ctx.scenario.support.type == "rocker"
-    pairs = {}
+    pairs: dict[float, tuple[StaticResult, StaticResult]] = {}
     for p in positions(ctx):
-        a, b = (ctx.result(spec(ctx, m, p)) for m in MODELS)
+        a, b = (ctx.static(spec(ctx, m, p)) for m in MODELS)
         if a is None or b is None:
             bad = spec(ctx, MODELS[0] if a is None else MODELS[1], p)
             sec.checks.append(ctx.failed(KEY, f"static, cabin at {p:g} m", bad))
@@ -79,7 +80,7 @@ def _label(ctx: Context, p: float) -> str:
     return "no cabin" if ctx.scenario.cabin.load == "none" else f"cabin at {p:g} m"
 
 
-def _sweep_lines(ctx: Context, pairs: dict) -> object:
+def _sweep_lines(ctx: Context, pairs: dict[float, tuple[StaticResult, StaticResult]]) -> FigureRef:
     fig = Figure(figsize=(8, 4.6), layout="constrained")
     top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=[3, 1.3])
     cols: dict[str, np.ndarray] = {}
@@ -103,7 +104,7 @@ def _sweep_lines(ctx: Context, pairs: dict) -> object:
                 "Static deflection lines for every cabin position, both formulations; differences below.")
 
 
-def _sweep_scalars(ctx: Context, pairs: dict, rocker: bool) -> object:
+def _sweep_scalars(ctx: Context, pairs: dict[float, tuple[StaticResult, StaticResult]], rocker: bool) -> FigureRef:
     ps = np.array(list(pairs))
     order = np.argsort(ps)
     nsheaves = len(next(iter(pairs.values()))[0].sheave_forces)
@@ -139,7 +140,7 @@ def _sweep_scalars(ctx: Context, pairs: dict, rocker: bool) -> object:
                 "Max sag, rocker angle and sheave forces against the cabin position, both formulations.")
 
 
-def _table(ctx: Context, pairs: dict, rocker: bool) -> Table:
+def _table(ctx: Context, pairs: dict[float, tuple[StaticResult, StaticResult]], rocker: bool) -> Table:
     nsheaves = len(next(iter(pairs.values()))[0].sheave_forces)
     header = ["cabin x [m]", "max sag G [m]", "max sag M [m]"]
     header += ["phi G [mrad]", "phi M [mrad]"] if rocker else []
