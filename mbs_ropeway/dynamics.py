@@ -85,6 +85,7 @@ def _start_motion(system: System) -> None:
 def _release_cabin(system: System) -> None:
     """The cabin has left: joint off, carriage held where it is, loads kept."""
     mbs, cabin = system.mbs, system.cabin
+    assert cabin is not None, "only a cabin on the rope is released"
     data = mbs.systemData
     for kind in ("ODE2", "ODE2_t"):
         getter = data.GetODE2Coordinates if kind == "ODE2" else data.GetODE2Coordinates_t

@@ -29,6 +29,7 @@ def sheave_centres(support: Support, angle: float = 0.0, lift: np.ndarray | None
     r = support.sheave_radius
     if support.type == "rocker":
         a, d = support.half_spacing, support.axle_height
+        assert a is not None and d is not None, "a rocker has a half spacing and an axle height"
         local = np.array([[-a, d], [a, d]])
         c, s = math.cos(angle), math.sin(angle)
         rotated = local @ np.array([[c, s], [-s, c]])

@@ -11,6 +11,7 @@ import signal
 import sys
 import threading
 from collections.abc import Callable
+from typing import Any
 
 import exudyn as exu
 
@@ -40,7 +41,7 @@ INTEGRATORS: dict[str, tuple[object, Callable]] = {
 }
 
 
-def _common() -> object:
+def _common() -> Any:
     ss = exu.SimulationSettings()
     ss.show.computationTime = False
     ss.show.statistics = False
@@ -50,7 +51,7 @@ def _common() -> object:
     return ss
 
 
-def static_settings(settings: MbsSettings) -> object:
+def static_settings(settings: MbsSettings) -> Any:
     """Settings of the static solve (sensors off: results are read directly)."""
     ss = _common()
     ss.solution.sensors.writePeriod = 1.0e9
@@ -62,7 +63,7 @@ def static_settings(settings: MbsSettings) -> object:
     return ss
 
 
-def dynamic_settings(settings: MbsSettings, start: float, end: float, write_period: float) -> object:
+def dynamic_settings(settings: MbsSettings, start: float, end: float, write_period: float) -> Any:
     """Settings of one dynamic segment [start, end] with fixed step ``settings.step``."""
     ss = _common()
     ti = ss.timeIntegration

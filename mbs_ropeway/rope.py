@@ -33,7 +33,7 @@ class RopeItems:
 
 
 def add_rope(mbs, scenario: Scenario, ground_coordinate, x_ref: np.ndarray, w0: np.ndarray,
-             slope0: np.ndarray, hinges: set[int] = frozenset()) -> RopeItems:
+             slope0: np.ndarray, hinges: set[int] | frozenset[int] = frozenset()) -> RopeItems:
     """Add nodes, elements, anchors, and gravity and damping (one object).
 
     At a mesh point in ``hinges`` the rope gets two nodes with equal

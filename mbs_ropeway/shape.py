@@ -11,7 +11,8 @@ from __future__ import annotations
 import numpy as np
 
 
-def _basis(lam: np.ndarray) -> tuple[np.ndarray, ...]:
+def _basis(lam: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+                                    tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
     """Hermite basis functions and their derivatives at local lam in [0, 1]."""
     lam2, lam3 = lam * lam, lam * lam * lam
     values = (2 * lam3 - 3 * lam2 + 1, lam3 - 2 * lam2 + lam, -2 * lam3 + 3 * lam2, lam3 - lam2)

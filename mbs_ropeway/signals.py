@@ -4,6 +4,7 @@ and as signals of a dynamic run on the output grids (from the sensors)."""
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import exudyn as exu
 import numpy as np
@@ -104,7 +105,7 @@ def _on_grid(records: list[dict], times: np.ndarray, leave: float) -> tuple[list
         t = record["rope_nodes"][0][:, 0]
         index = np.rint(t / step).astype(int)
         on = (np.abs(t - index * step) < 1e-6 * step) & (index < len(times)) & ~covered[np.clip(index, 0, len(times) - 1)]
-        rows = {}
+        rows: dict[int, int] = {}
         for i, row in zip(index[on], np.flatnonzero(on)):
             rows.setdefault(i, row)  # the first row at a time (a restart repeats it)
         keep = np.array(sorted(rows.values()), dtype=int)
@@ -143,7 +144,7 @@ def dynamic_signals(system: System, records: list[dict], times: np.ndarray, leav
     rope = system.rope
     probes = np.asarray(scenario.output.probes, dtype=float)
     x_map = map_grid(scenario)
-    signals = {
+    signals: dict[str, Any] = {
         "t": times,
         "probe_x": probes,
         "probe_w": shape.deflection(ends, rope.lengths, rope.x_ref, probes) if len(probes) else np.zeros((len(times), 0)),
@@ -193,6 +194,7 @@ def _cabin_signals(system: System, data: dict, gone: np.ndarray) -> dict:
 
 def _reference_y(system: System) -> float:
     """Reference y of the carriage node (its start height on the rope), m."""
+    assert system.cabin is not None, "only a system with a cabin on the rope has a carriage"
     q = system.mbs.GetNodeOutput(system.cabin.carriage, exu.OutputVariableType.Coordinates,
                                  configuration=exu.ConfigurationType.Reference)
     return float(q[1])

@@ -45,7 +45,7 @@ class SupportItems:
 
 
 def add_supports(mbs, scenario: Scenario, ground, ground_coordinate, rope: RopeItems,
-                 start_nodes: np.ndarray) -> SupportItems:
+                 start_nodes: tuple[np.ndarray, np.ndarray]) -> SupportItems:
     """Add the sheaves (fixed, sprung or rocker) and their contacts;
     ``start_nodes`` is the rope's start state (rope.element_ends)."""
     support = scenario.support
@@ -91,6 +91,7 @@ def _add_rocker(mbs, scenario: Scenario, ground, ground_coordinate, centres: np.
     centre of mass (0, d) of the rocker frame, pinned at the pivot."""
     support, g = scenario.support, scenario.simulation.gravity
     pivot, d, a = np.asarray(support.pivot, dtype=float), support.axle_height, support.half_spacing
+    assert d is not None and a is not None, "a rocker has an axle height and a half spacing"
     mass = support.body_mass + 2 * support.sheave_mass
     inertia_com = support.body_inertia + 2 * support.sheave_mass * a**2
     node = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[pivot[0], pivot[1] + d, 0.0]))
@@ -111,7 +112,7 @@ def _add_rocker(mbs, scenario: Scenario, ground, ground_coordinate, centres: np.
 
 
 def _add_contacts(mbs, scenario: Scenario, centre_marker, centre: np.ndarray, rope: RopeItems,
-                  x_contact: float, start_nodes: np.ndarray) -> list:
+                  x_contact: float, start_nodes: tuple[np.ndarray, np.ndarray]) -> list:
     """Contacts of one sheave with every element whose midpoint is within
     mbs.contact_range of the contact point, and always the two that meet at
     it (the hinge). Each data node starts with the

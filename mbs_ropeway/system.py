@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import exudyn as exu
 import numpy as np
@@ -21,9 +22,9 @@ OVT = exu.OutputVariableType
 class System:
     """One assembled multibody system and the handles to read it."""
 
-    sc: object
+    sc: Any
     """exudyn.SystemContainer (must outlive mbs)."""
-    mbs: object
+    mbs: Any
     """exudyn.MainSystem."""
     scenario: Scenario
     rope: RopeItems

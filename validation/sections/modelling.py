@@ -18,6 +18,7 @@ from validation import metrics
 from validation.cache import RunSpec
 from validation.compare import common_dynamic
 from validation.convergence import quantities
+from ropeway_spec.results import DynamicResult
 from ropeway_spec.scenario import LOAD_MODELS
 from validation.sections import Section, Table
 from validation.sections.context import MODELS, Context
@@ -158,9 +159,11 @@ def _contact(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict
     rows = [_row(f"{m}, R = {radius:g} m (scenario)", base[m], rocker) for m in MODELS]
     rows.append(_diff_row(f"difference galerkin - mbs, R = {radius:g} m", base["galerkin"], base["mbs"], rocker))
     rows += [_row(f"{m}, R = {SMALL_RADIUS:g} m", r, rocker) for m, r in small.items() if r is not None]
-    gaps = {label: _worst(pair["galerkin"], pair["mbs"], rocker, ctx.scenario.rope.span)
-            for label, pair in ((f"R = {radius:g} m", base), (f"R = {SMALL_RADIUS:g} m", small))
-            if all(r is not None for r in pair.values())}
+    gaps: dict[str, metrics.PeakRow] = {}
+    for label, pair in ((f"R = {radius:g} m", base), (f"R = {SMALL_RADIUS:g} m", small)):
+        done = {m: r for m, r in pair.items() if r is not None}
+        if len(done) == len(pair):
+            gaps[label] = _worst(done["galerkin"], done["mbs"], rocker, ctx.scenario.rope.span)
     if all(r is not None for r in small.values()):
         rows.append(_diff_row(f"difference galerkin - mbs, R = {SMALL_RADIUS:g} m", small["galerkin"],
                               small["mbs"], rocker))
@@ -180,7 +183,7 @@ def _contact(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict
                             f"R = {SMALL_RADIUS:g} m, and the differences.", _header(base["mbs"], rocker), rows))
 
 
-def _contact_verdict(gaps: list[dict]) -> str:
+def _contact_verdict(gaps: list[metrics.PeakRow]) -> str:
     """Whether the near-point sheave brings the formulations closer."""
     if len(gaps) < 2:
         return "."
@@ -217,7 +220,7 @@ def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) 
                             _header(base["mbs"], rocker), rows))
 
 
-def _worst(a, b, rocker: bool, span: float) -> dict:
+def _worst(a: DynamicResult, b: DynamicResult, rocker: bool, span: float) -> metrics.PeakRow:
     p = common_dynamic(a, b, rocker)
     return max((r for r in metrics.peak_rows(p, metrics.checked_window(p, span)) if r["kind"] != "force"),
                key=lambda r: r["max_diff_rel"])
