@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -71,14 +72,19 @@ class Tower:
 def tower(scenario: Scenario) -> Tower:
     """The tower of a scenario."""
     s = scenario.support
-    common = dict(kind=s.type, contact_stiffness=s.contact_stiffness, contact_damping=s.contact_damping)
+    common: dict[str, Any] = dict(kind=s.type, contact_stiffness=s.contact_stiffness, contact_damping=s.contact_damping)
     if s.type in ("fixed", "sprung"):
         sprung = s.type == "sprung"
+        stiffness = 0.0
+        if sprung:
+            assert s.spring_stiffness is not None, "a sprung support has a spring stiffness"
+            stiffness = float(s.spring_stiffness)
         return Tower(**common, sheave_x=np.array(s.sheave_x, float), sheave_top=np.array(s.sheave_top, float),
-                     spring_stiffness=float(s.spring_stiffness) if sprung else 0.0,
+                     spring_stiffness=stiffness,
                      sheave_mass=s.sheave_mass if sprung else 0.0)
     if s.type == "rocker":
         a, d, r = s.half_spacing, s.axle_height, s.sheave_radius
+        assert a is not None and d is not None and s.pivot is not None, "a rocker has its geometry"
         return Tower(**common, sheave_x=np.zeros(0), sheave_top=np.zeros(0), pivot=(s.pivot[0], s.pivot[1]),
                      frame_points=np.array([[-a, d + r], [a, d + r]]), axle_height=d,
                      total_mass=s.body_mass + 2 * s.sheave_mass, inertia=s.pivot_inertia,
@@ -86,7 +92,7 @@ def tower(scenario: Scenario) -> Tower:
     return Tower(**common, sheave_x=np.zeros(0), sheave_top=np.zeros(0))
 
 
-def rocker_points(tw: Tower, phi: float) -> tuple[np.ndarray, np.ndarray]:
+def rocker_points(tw: Tower, phi: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """World contact points of the rocker at angle phi: x (m), y (m)."""
     c, s = (math.cos(phi), math.sin(phi)) if np.ndim(phi) == 0 else (np.cos(phi), np.sin(phi))
     fx, fy = tw.frame_points[:, 0], tw.frame_points[:, 1]

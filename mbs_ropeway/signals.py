@@ -105,7 +105,7 @@ def _on_grid(records: list[dict], times: np.ndarray, leave: float) -> tuple[list
         t = record["rope_nodes"][0][:, 0]
         index = np.rint(t / step).astype(int)
         on = (np.abs(t - index * step) < 1e-6 * step) & (index < len(times)) & ~covered[np.clip(index, 0, len(times) - 1)]
-        rows: dict[int, int] = {}
+        rows: dict[int, np.intp] = {}
         for i, row in zip(index[on], np.flatnonzero(on)):
             rows.setdefault(i, row)  # the first row at a time (a restart repeats it)
         keep = np.array(sorted(rows.values()), dtype=int)

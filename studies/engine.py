@@ -189,6 +189,7 @@ class Engine:
         if future.status == "cancelled" or not isinstance(result, dict | BaseException):
             raise ClusterError(f"the cluster lost run {run.key} (scheduler gone?); finished runs are kept, "
                                "run the same command again to resume")
+        row: dict[str, Any]
         if isinstance(result, BaseException):
             row = {"status": "failed", "wall_time_s": 0.0,
                    "message": f"worker lost while running it: {type(result).__name__}: {result}"[:400]}

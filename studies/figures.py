@@ -61,7 +61,7 @@ def response(stage: Path, key: str, by_model: dict[str, list[dict[str, Any]]], m
     fig = Figure(figsize=(8, 9.5), layout="constrained")
     axes = fig.subplots(3, 1, sharex=True)
     columns: dict[str, np.ndarray] = {}
-    styles = {main: {"lw": 1.2}, **{m: {"ls": "none", "marker": "o", "ms": 4} for m in by_model if m != main}}
+    styles: dict[str, dict[str, Any]] = {main: {"lw": 1.2}, **{m: {"ls": "none", "marker": "o", "ms": 4} for m in by_model if m != main}}
     for model, model_rows in by_model.items():
         for i in range(1, n + 1):
             for metric, ax, scale, label in ((f"peak_sheave{i}_force", axes[0], 1e-3, "peak"),

@@ -110,7 +110,7 @@ class Residuals:
         self.extra = {"measured": design.data_digest(measured)}
 
     def _runs(self, us: list[np.ndarray]) -> list[Run]:
-        runs = []
+        runs: list[Run] = []
         for u in us:
             point = {p.key: float(v) for p, v in zip(self.study.parameters, u * self.p0)}
             scenario = design.resolve(self.study, point)

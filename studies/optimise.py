@@ -53,7 +53,7 @@ class Outcome:
 
 def options(study: Study) -> dict[str, Any]:
     """The [study.optimise] settings with defaults."""
-    opts = DEFAULTS | study.optimise
+    opts: dict[str, Any] = DEFAULTS | study.optimise
     if not opts["speeds"] or not all(isinstance(v, int | float) and v > 0 for v in opts["speeds"]):
         raise ScenarioError("study.optimise.speeds: expected a non-empty array of speeds > 0 m/s")
     for key in ("popsize", "maxiter", "sweep"):
@@ -154,7 +154,7 @@ def execute(study: Study, opts: dict[str, Any], engine: Engine, series_root: Pat
 
 def _sweep(study: Study, ev: Evaluator, best: np.ndarray, count: int) -> dict[str, list[tuple[float, float]]]:
     """Objective along each parameter's whole range through the optimum (others held)."""
-    lines = {}
+    lines: dict[str, list[tuple[float, float]]] = {}
     candidates, labels = [], []
     for i, p in enumerate(study.parameters):
         for v in np.linspace(p.low, p.high, count):

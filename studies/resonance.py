@@ -64,6 +64,7 @@ def passages(scenario: Scenario) -> list[tuple[str, float]]:
     """(name, length m) of the passages whose times the cabin's speed sets."""
     sup, span = scenario.support, scenario.rope.span
     if sup.type == "rocker":
+        assert sup.pivot is not None and sup.half_spacing is not None, "a rocker has a pivot and a half spacing"
         x1, x2 = sup.pivot[0] - sup.half_spacing, sup.pivot[0] + sup.half_spacing
     elif sup.type in ("fixed", "sprung"):
         x1, x2 = sup.sheave_x[0], sup.sheave_x[-1]
