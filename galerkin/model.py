@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -69,7 +70,8 @@ def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, w
     )
 
 
-def _dynamic_result(scenario, system, static, t, states, stats, start: float) -> DynamicResult:
+def _dynamic_result(scenario: Scenario, system: RopeSystem, static: StaticResult, t: np.ndarray, states: np.ndarray,
+                    stats: dict[str, Any], start: float) -> DynamicResult:
     modes = system.modes
     T = states[:, : system.n]
     pf = point_signals(system, t, states)
