@@ -18,6 +18,7 @@ from validation import metrics
 from validation.cache import RunSpec
 from validation.compare import common_dynamic
 from validation.convergence import quantities
+from ropeway_spec.results import DynamicResult
 from ropeway_spec.scenario import LOAD_MODELS
 from validation.sections import Section, Table
 from validation.sections.context import MODELS, Context
@@ -39,6 +40,7 @@ def anchor_variant(ctx: Context) -> dict:
 def contact_variant(ctx: Context) -> dict:
     sup = ctx.scenario.support
     if sup.type == "rocker":
+        assert sup.axle_height is not None, "a rocker has an axle height"
         return {"support.sheave_radius": SMALL_RADIUS, "support.axle_height": sup.axle_height + sup.sheave_radius
                 - SMALL_RADIUS}
     return {"support.sheave_radius": SMALL_RADIUS}
@@ -71,7 +73,7 @@ def build(ctx: Context) -> Section:
         "They are effects of modelling choices, not errors, and are not checked. The one consistency check of "
         "this section: for every cabin load model both formulations must agree like in section 2, at a "
         "resolution where that load model is converged."))
-    base = {m: ctx.result(ctx.dynamic_spec(m)) for m in MODELS}
+    base = {m: ctx.dynamic(ctx.dynamic_spec(m)) for m in MODELS}
     if any(r is None for r in base.values()):
         return sec
     rocker = ctx.scenario.support.type == "rocker"
@@ -121,7 +123,7 @@ def _words(changes: dict[str, float]) -> str:
 
 def _anchor(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) -> None:
     spec = _spec(ctx, "mbs", anchor_variant(ctx))
-    other = ctx.result(spec)
+    other = ctx.dynamic(spec)
     anchor, swapped = ctx.scenario.rope.right_anchor, anchor_variant(ctx)["rope.right_anchor"]
     rows = [_row("galerkin (constant tension S)", base["galerkin"], rocker),
             _row(f"mbs, right anchor {anchor} (scenario)", base["mbs"], rocker),
@@ -152,14 +154,16 @@ def _anchor(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict)
 
 
 def _contact(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) -> None:
-    small = {m: ctx.result(_spec(ctx, m, contact_variant(ctx))) for m in MODELS}
+    small = {m: ctx.dynamic(_spec(ctx, m, contact_variant(ctx))) for m in MODELS}
     radius = ctx.scenario.support.sheave_radius
     rows = [_row(f"{m}, R = {radius:g} m (scenario)", base[m], rocker) for m in MODELS]
     rows.append(_diff_row(f"difference galerkin - mbs, R = {radius:g} m", base["galerkin"], base["mbs"], rocker))
     rows += [_row(f"{m}, R = {SMALL_RADIUS:g} m", r, rocker) for m, r in small.items() if r is not None]
-    gaps = {label: _worst(pair["galerkin"], pair["mbs"], rocker, ctx.scenario.rope.span)
-            for label, pair in ((f"R = {radius:g} m", base), (f"R = {SMALL_RADIUS:g} m", small))
-            if all(r is not None for r in pair.values())}
+    gaps: dict[str, metrics.PeakRow] = {}
+    for label, pair in ((f"R = {radius:g} m", base), (f"R = {SMALL_RADIUS:g} m", small)):
+        done = {m: r for m, r in pair.items() if r is not None}
+        if len(done) == len(pair):
+            gaps[label] = _worst(done["galerkin"], done["mbs"], rocker, ctx.scenario.rope.span)
     if all(r is not None for r in small.values()):
         rows.append(_diff_row(f"difference galerkin - mbs, R = {SMALL_RADIUS:g} m", small["galerkin"],
                               small["mbs"], rocker))
@@ -179,7 +183,7 @@ def _contact(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict
                             f"R = {SMALL_RADIUS:g} m, and the differences.", _header(base["mbs"], rocker), rows))
 
 
-def _contact_verdict(gaps: list[dict]) -> str:
+def _contact_verdict(gaps: list[metrics.PeakRow]) -> str:
     """Whether the near-point sheave brings the formulations closer."""
     if len(gaps) < 2:
         return "."
@@ -196,7 +200,7 @@ def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) 
     load0 = ctx.scenario.cabin.load
     rows = [_row(f"{m}, {load0} (scenario)", base[m], rocker) for m in MODELS]
     for load in load_variants(ctx):
-        runs = {m: ctx.result(_spec(ctx, m, {"cabin.load": load})) for m in MODELS}
+        runs = {m: ctx.dynamic(_spec(ctx, m, {"cabin.load": load})) for m in MODELS}
         for m, r in runs.items():
             if r is None:
                 sec.checks.append(ctx.failed(KEY, f"cabin load {load}", _spec(ctx, m, {"cabin.load": load})))
@@ -204,10 +208,11 @@ def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) 
             rows += [_row(f"{m}, {load}", r, rocker), _diff_row(f"difference {m} {load} - {load0}", r, base[m],
                                                                 rocker)]
             effects[f"{m}: {load}\nagainst {load0}"] = _changes(r, base[m], rocker)
-        if runs["mbs"] is None or runs["galerkin"] is None:
+        ga, mb = runs["galerkin"], runs["mbs"]
+        if mb is None or ga is None:
             continue
-        rows.append(_diff_row(f"difference galerkin - mbs, {load}", runs["galerkin"], runs["mbs"], rocker))
-        pair = common_dynamic(runs["galerkin"], runs["mbs"], rocker)
+        rows.append(_diff_row(f"difference galerkin - mbs, {load}", ga, mb, rocker))
+        pair = common_dynamic(ga, mb, rocker)
         sec.checks += metrics.dynamic_checks(KEY, pair, ("galerkin", "mbs"), ctx.scenario.rope.span,
                                              label=f"cabin load {load}")
     sec.tables.append(Table("The cabin's load model: a moving weight (force), an inertial mass on the rope (mass), "
@@ -215,7 +220,7 @@ def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) 
                             _header(base["mbs"], rocker), rows))
 
 
-def _worst(a, b, rocker: bool, span: float) -> dict:
+def _worst(a: DynamicResult, b: DynamicResult, rocker: bool, span: float) -> metrics.PeakRow:
     p = common_dynamic(a, b, rocker)
     return max((r for r in metrics.peak_rows(p, metrics.checked_window(p, span)) if r["kind"] != "force"),
                key=lambda r: r["max_diff_rel"])
