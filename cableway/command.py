@@ -17,12 +17,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from cableway.params import Cableway, Study, load_cableway, study
+from cableway.result import CablewayResult
 from ropeway_spec.console import captured_stdout
 from ropeway_spec.family import family
 from ropeway_spec.tomlio import fail_if
 from validation.outputs import check_out, staged_output, write_csv, write_json
 from validation.provenance import provenance
-from cableway.result import CablewayResult
 from validation.signals import peak
 
 if TYPE_CHECKING:
@@ -66,21 +66,41 @@ def run_summary(cableway: Cableway, result: CablewayResult, command: str) -> dic
 
 def study_summary(plan: Study, results: list[CablewayResult], model: str, command: str) -> dict[str, Any]:
     """The summary.json content of a study: every case's parameters and extremes."""
-    cases = [{"label": case.label, "csv": f"{case.stem}.csv", "parameters_hash": case.cableway.hash(),
-              "parameters": case.cableway.to_dict(), "extremes": extremes(result), "solver": result.solver,
-              "wall_time_s": result.wall_time_s} for case, result in zip(plan.cases, results)]
-    pairs = [{"label": label, "max_abs_difference": pair_differences(results[i], results[j])}
-             for i, j, label in plan.pairs]
-    return {"study": plan.name, "title": plan.title, "model": model, "command": command,
-            "cases": cases, "pairs": pairs, **provenance()}
+    cases = [
+        {
+            "label": case.label,
+            "csv": f"{case.stem}.csv",
+            "parameters_hash": case.cableway.hash(),
+            "parameters": case.cableway.to_dict(),
+            "extremes": extremes(result),
+            "solver": result.solver,
+            "wall_time_s": result.wall_time_s,
+        }
+        for case, result in zip(plan.cases, results)
+    ]
+    pairs = [
+        {"label": label, "max_abs_difference": pair_differences(results[i], results[j])} for i, j, label in plan.pairs
+    ]
+    return {
+        "study": plan.name,
+        "title": plan.title,
+        "model": model,
+        "command": command,
+        "cases": cases,
+        "pairs": pairs,
+        **provenance(),
+    }
 
 
 def pair_differences(a: CablewayResult, b: CablewayResult) -> dict[str, float]:
     """max |a - b| of s, u and beta on the common output grid (m, m, deg)."""
     if a.t.shape != b.t.shape or not np.array_equal(a.t, b.t):
         raise ValueError("the two results are not on the same time grid")
-    return {"s": float(np.max(np.abs(a.s - b.s))), "u": float(np.max(np.abs(a.u - b.u))),
-            "beta_deg": float(np.max(np.abs(a.beta_deg - b.beta_deg)))}
+    return {
+        "s": float(np.max(np.abs(a.s - b.s))),
+        "u": float(np.max(np.abs(a.u - b.u))),
+        "beta_deg": float(np.max(np.abs(a.beta_deg - b.beta_deg))),
+    }
 
 
 Series = tuple[str, np.ndarray, dict[str, np.ndarray]]
@@ -89,8 +109,9 @@ Series = tuple[str, np.ndarray, dict[str, np.ndarray]]
 
 def series(label: str, result: CablewayResult, minus: CablewayResult | None = None) -> Series:
     """A result as a plotted line, or its difference to ``minus`` (same grid)."""
-    values = {field: getattr(result, field) - (getattr(minus, field) if minus is not None else 0.0)
-              for field, _ in PANELS}
+    values = {
+        field: getattr(result, field) - (getattr(minus, field) if minus is not None else 0.0) for field, _ in PANELS
+    }
     return label, result.t, values
 
 
@@ -156,7 +177,9 @@ def run_cableway(args: argparse.Namespace, command_line: str) -> int:
         write_csv(stage / "timeseries.csv", result.columns())
         write_json(stage / "summary.json", run_summary(cableway, result, command_line))
     big = extremes(result)
-    print(f"cableway {args.model}: -> {out} (|s - s_d| <= {max(-big['excursion']['min'], big['excursion']['max']):.4f} m, "
-          f"beta in [{big['beta_deg']['min']:.2f}, {big['beta_deg']['max']:.2f}] deg, "
-          f"wall time {result.wall_time_s:.3f} s)")
+    print(
+        f"cableway {args.model}: -> {out} (|s - s_d| <= {max(-big['excursion']['min'], big['excursion']['max']):.4f} m, "
+        f"beta in [{big['beta_deg']['min']:.2f}, {big['beta_deg']['max']:.2f}] deg, "
+        f"wall time {result.wall_time_s:.3f} s)"
+    )
     return 0

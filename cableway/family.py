@@ -18,16 +18,20 @@ def _outputs(c: Any) -> tuple[float, float]:
 def estimate_ode(settings: Any, c: Any, kind: str) -> list[Estimate]:
     """Memory and output samples of an equation-of-motion run (its adaptive steps are at least the samples)."""
     nt, memory = _outputs(c)
-    return [Estimate("memory", memory, "cableway.duration/output_step"),
-            Estimate("samples", nt, "cableway.duration/output_step")]
+    return [
+        Estimate("memory", memory, "cableway.duration/output_step"),
+        Estimate("samples", nt, "cableway.duration/output_step"),
+    ]
 
 
 def estimate_mbs(settings: Any, c: Any, kind: str) -> list[Estimate]:
     """Memory, time steps and output samples of a rigid-body run."""
     nt, memory = _outputs(c)
-    return [Estimate("memory", memory, "cableway.duration/output_step"),
-            Estimate("steps", c.duration / c.mbs_step, "cableway.duration/mbs_step"),
-            Estimate("samples", nt, "cableway.duration/output_step")]
+    return [
+        Estimate("memory", memory, "cableway.duration/output_step"),
+        Estimate("steps", c.duration / c.mbs_step, "cableway.duration/mbs_step"),
+        Estimate("samples", nt, "cableway.duration/output_step"),
+    ]
 
 
 ODE = FamilyEntry(name="cableway-ode", system="cableway", module="cableway.ode", order=0, estimate=estimate_ode)

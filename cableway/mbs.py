@@ -39,8 +39,8 @@ import exudyn.itemInterface as eii
 import numpy as np
 
 from cableway.params import Cableway
-from ropeway_spec.errors import SolverError
 from cableway.result import CablewayResult
+from ropeway_spec.errors import SolverError
 
 #: Integrator name -> Exudyn dynamic solver type (the one table of solvers).
 INTEGRATORS = {
@@ -103,8 +103,12 @@ def build(cw: Cableway) -> Model:
     set up for the static solve."""
     a = math.radians(cw.alpha)
     e_t, e_n = np.array([math.cos(a), math.sin(a)]), np.array([math.sin(a), -math.cos(a)])
-    refs = {"trolley": np.zeros(2), "bearing": cw.r * e_n, "cabin": cw.r * e_n + np.array([0.0, -cw.l]),
-            "drum": TOW_LENGTH * e_t}
+    refs = {
+        "trolley": np.zeros(2),
+        "bearing": cw.r * e_n,
+        "cabin": cw.r * e_n + np.array([0.0, -cw.l]),
+        "drum": TOW_LENGTH * e_t,
+    }
     container = exu.SystemContainer()
     mbs = container.AddSystem()
     ground = mbs.AddObject(eii.ObjectGround())
@@ -112,16 +116,24 @@ def build(cw: Cableway) -> Model:
     n2, b2 = _rigid_body(mbs, refs["bearing"], cw.m2, LOCKED_INERTIA)
     n3, b3 = _rigid_body(mbs, refs["cabin"], cw.m3, cw.I3)
     m1, m2 = _marker(mbs, b1), _marker(mbs, b2)
-    mbs.AddObject(eii.ObjectJointPrismatic2D(markerNumbers=[_marker(mbs, ground), m1],
-                                             axisMarker0=[*e_t, 0.0], normalMarker1=[*e_n, 0.0]))
-    mbs.AddObject(eii.ObjectJointPrismatic2D(markerNumbers=[m1, m2], axisMarker0=[*e_n, 0.0],
-                                             normalMarker1=[*e_t, 0.0]))
-    mbs.AddObject(eii.ObjectConnectorSpringDamper(markerNumbers=[m1, m2], referenceLength=cw.r,
-                                                  stiffness=cw.cf, damping=cw.d))
+    mbs.AddObject(
+        eii.ObjectJointPrismatic2D(
+            markerNumbers=[_marker(mbs, ground), m1], axisMarker0=[*e_t, 0.0], normalMarker1=[*e_n, 0.0]
+        )
+    )
+    mbs.AddObject(
+        eii.ObjectJointPrismatic2D(markerNumbers=[m1, m2], axisMarker0=[*e_n, 0.0], normalMarker1=[*e_t, 0.0])
+    )
+    mbs.AddObject(
+        eii.ObjectConnectorSpringDamper(markerNumbers=[m1, m2], referenceLength=cw.r, stiffness=cw.cf, damping=cw.d)
+    )
     mbs.AddObject(eii.ObjectJointRevolute2D(markerNumbers=[m2, _marker(mbs, b3, (0.0, cw.l))]))
     rotations = [mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=n, coordinate=2)) for n in (n2, n3)]
-    swing_damper = mbs.AddObject(eii.ObjectConnectorCoordinateSpringDamper(
-        markerNumbers=rotations, stiffness=STATIC_STIFFNESS_FACTOR * cw.m3 * cw.g * cw.l, damping=cw.Dbeta))
+    swing_damper = mbs.AddObject(
+        eii.ObjectConnectorCoordinateSpringDamper(
+            markerNumbers=rotations, stiffness=STATIC_STIFFNESS_FACTOR * cw.m3 * cw.g * cw.l, damping=cw.Dbeta
+        )
+    )
     drum_node, drum_constraints = _drum(mbs, refs["drum"], m1, cw.cs)
     for body in (b1, b2, b3):
         _gravity(mbs, body, cw.g)
@@ -136,14 +148,19 @@ def _drum(mbs: exu.MainSystem, position: np.ndarray, trolley_marker: int, cs: fl
     node = mbs.AddNode(eii.NodePoint2D(referenceCoordinates=list(position)))
     body = mbs.AddObject(eii.MassPoint2D(mass=1.0, nodeNumber=node))
     point = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=body))
-    mbs.AddObject(eii.ObjectConnectorSpringDamper(markerNumbers=[trolley_marker, point],
-                                                  referenceLength=TOW_LENGTH, stiffness=cs))
+    mbs.AddObject(
+        eii.ObjectConnectorSpringDamper(markerNumbers=[trolley_marker, point], referenceLength=TOW_LENGTH, stiffness=cs)
+    )
     fixed = mbs.AddNode(eii.NodePointGround())
     anchor = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=fixed, coordinate=0))
     constraints = tuple(
-        mbs.AddObject(eii.CoordinateConstraint(markerNumbers=[anchor, mbs.AddMarker(
-            eii.MarkerNodeCoordinate(nodeNumber=node, coordinate=i))]))
-        for i in (0, 1))
+        mbs.AddObject(
+            eii.CoordinateConstraint(
+                markerNumbers=[anchor, mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=node, coordinate=i))]
+            )
+        )
+        for i in (0, 1)
+    )
     return node, constraints
 
 
@@ -211,9 +228,10 @@ def _offset(model: Model, cw: Cableway, name: str) -> np.ndarray:
 
 def _sensors(mbs: exu.MainSystem, node: int) -> tuple[int, int]:
     """Coordinate and velocity sensors of a node, stored in memory."""
-    return tuple(mbs.AddSensor(eii.SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False,
-                                                 outputVariableType=kind))
-                 for kind in (exu.OutputVariableType.Coordinates, exu.OutputVariableType.Coordinates_t))
+    return tuple(
+        mbs.AddSensor(eii.SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False, outputVariableType=kind))
+        for kind in (exu.OutputVariableType.Coordinates, exu.OutputVariableType.Coordinates_t)
+    )
 
 
 @dataclass(frozen=True)
@@ -254,14 +272,13 @@ def run(cw: Cableway) -> Motion:
 
 def _motion(model: Model, cw: Cableway, step: float) -> Motion:
     count = int(np.floor(cw.duration / cw.output_step + 1e-9)) + 1
-    position, velocity, t = {}, {}, None
+    position, velocity = {}, {}
     for name, (coords, rates) in model.sensors.items():
         # Exudyn's stub types GetSensorStoredData as ArrayLike; it returns an ndarray
         q = _on_grid(cast(np.ndarray, model.mbs.GetSensorStoredData(coords)), cw.output_step, count)
         qd = _on_grid(cast(np.ndarray, model.mbs.GetSensorStoredData(rates)), cw.output_step, count)
         position[name] = model.references[name] + q[:, 1:3]
         velocity[name] = qd[:, 1:3]
-        t = q[:, 0]
         if name == "cabin":
             rotation, rate = q[:, 3], qd[:, 3]
     return Motion(np.arange(count) * cw.output_step, position, velocity, rotation, rate, step)
@@ -304,7 +321,20 @@ def simulate(cw: Cableway) -> CablewayResult:
     s = motion.position["trolley"] @ e_t
     u = (motion.position["bearing"] - motion.position["trolley"]) @ e_n - cw.r
     excursion = s - (cw.drum_speed * motion.t + cw.s0)
-    solver = {"solver": cw.mbs_solver, "step": motion.step, "spectral_radius": cw.mbs_spectral_radius,
-              "newton_relative_tolerance": NEWTON_RTOL}
-    return CablewayResult(model="mbs", t=motion.t, s=s, u=u, beta_deg=-np.degrees(motion.cabin_rotation),
-                          excursion=excursion, energy=energy(cw, motion), wall_time_s=wall, solver=solver)
+    solver = {
+        "solver": cw.mbs_solver,
+        "step": motion.step,
+        "spectral_radius": cw.mbs_spectral_radius,
+        "newton_relative_tolerance": NEWTON_RTOL,
+    }
+    return CablewayResult(
+        model="mbs",
+        t=motion.t,
+        s=s,
+        u=u,
+        beta_deg=-np.degrees(motion.cabin_rotation),
+        excursion=excursion,
+        energy=energy(cw, motion),
+        wall_time_s=wall,
+        solver=solver,
+    )

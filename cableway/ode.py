@@ -65,8 +65,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from cableway.params import Cableway
-from ropeway_spec.errors import SolverError
 from cableway.result import CablewayResult
+from ropeway_spec.errors import SolverError
 
 #: Integrator name -> solve_ivp method (the one table of solvers).
 METHODS = {"RK45": "RK45", "RK23": "RK23", "DOP853": "DOP853", "Radau": "Radau", "BDF": "BDF", "LSODA": "LSODA"}
@@ -91,8 +91,21 @@ class Parameters(NamedTuple):
 
 
 def parameters(cw: Cableway) -> Parameters:
-    return Parameters(cw.m1, cw.m2, cw.m3, cw.I3, cw.g, math.radians(cw.alpha), cw.drum_speed,
-                   cw.cf, cw.cs, cw.d, cw.Dbeta, cw.l, cw.r)
+    return Parameters(
+        cw.m1,
+        cw.m2,
+        cw.m3,
+        cw.I3,
+        cw.g,
+        math.radians(cw.alpha),
+        cw.drum_speed,
+        cw.cf,
+        cw.cs,
+        cw.d,
+        cw.Dbeta,
+        cw.l,
+        cw.r,
+    )
 
 
 def equilibrium(cw: Cableway) -> np.ndarray:
@@ -111,9 +124,7 @@ def mass_matrix(p: Parameters, beta: float) -> np.ndarray:
     """Symmetric mass matrix M(beta) of q = (s, u, beta), SI."""
     c, s = math.cos(p.a + beta), math.sin(p.a + beta)
     m13, m23 = -p.m3 * p.l * c, -p.m3 * p.l * s
-    return np.array([[p.m1 + p.m2 + p.m3, 0.0, m13],
-                     [0.0, p.m2 + p.m3, m23],
-                     [m13, m23, p.I3 + p.m3 * p.l**2]])
+    return np.array([[p.m1 + p.m2 + p.m3, 0.0, m13], [0.0, p.m2 + p.m3, m23], [m13, m23, p.I3 + p.m3 * p.l**2]])
 
 
 def generalized_forces(p: Parameters, t: float, y: np.ndarray) -> np.ndarray:
@@ -121,11 +132,13 @@ def generalized_forces(p: Parameters, t: float, y: np.ndarray) -> np.ndarray:
     s, u, beta, _, ud, bd = y
     drum = p.v * t if t > 0.0 else 0.0
     centrifugal = p.m3 * p.l * bd**2
-    return np.array([
-        -(p.m1 + p.m2 + p.m3) * p.g * math.sin(p.a) + p.cs * (drum - s) - centrifugal * math.sin(p.a + beta),
-        (p.m2 + p.m3) * p.g * math.cos(p.a) - p.cf * u - p.d * ud + centrifugal * math.cos(p.a + beta),
-        -p.m3 * p.g * p.l * math.sin(beta) - p.Dbeta * bd,
-    ])
+    return np.array(
+        [
+            -(p.m1 + p.m2 + p.m3) * p.g * math.sin(p.a) + p.cs * (drum - s) - centrifugal * math.sin(p.a + beta),
+            (p.m2 + p.m3) * p.g * math.cos(p.a) - p.cf * u - p.d * ud + centrifugal * math.cos(p.a + beta),
+            -p.m3 * p.g * p.l * math.sin(beta) - p.Dbeta * bd,
+        ]
+    )
 
 
 def rhs(t: float, y: np.ndarray, p: Parameters) -> np.ndarray:
@@ -158,12 +171,26 @@ def integrate(cw: Cableway) -> tuple[np.ndarray, np.ndarray, dict]:
     Raises :class:`SolverError` with solve_ivp's message on failure.
     """
     t = output_times(cw)
-    sol = solve_ivp(rhs, (0.0, t[-1]), initial_state(cw), method=METHODS[cw.ode_solver], t_eval=t,
-                    args=(parameters(cw),), rtol=cw.rtol, atol=cw.atol)
+    sol = solve_ivp(
+        rhs,
+        (0.0, t[-1]),
+        initial_state(cw),
+        method=METHODS[cw.ode_solver],
+        t_eval=t,
+        args=(parameters(cw),),
+        rtol=cw.rtol,
+        atol=cw.atol,
+    )
     if sol.status != 0 or sol.y.shape[1] != t.size:
         raise SolverError(f"solve_ivp ({cw.ode_solver}): {sol.message}")
-    stats = {"solver": cw.ode_solver, "rtol": cw.rtol, "atol": cw.atol,
-             "rhs_evaluations": int(sol.nfev), "jacobian_evaluations": int(sol.njev), "lu_decompositions": int(sol.nlu)}
+    stats = {
+        "solver": cw.ode_solver,
+        "rtol": cw.rtol,
+        "atol": cw.atol,
+        "rhs_evaluations": int(sol.nfev),
+        "jacobian_evaluations": int(sol.njev),
+        "lu_decompositions": int(sol.nlu),
+    }
     return t, sol.y.T, stats
 
 
@@ -173,5 +200,14 @@ def simulate(cw: Cableway) -> CablewayResult:
     t, y, stats = integrate(cw)
     wall = time.perf_counter() - start
     s_desired = cw.drum_speed * t + cw.s0
-    return CablewayResult(model="ode", t=t, s=y[:, 0], u=y[:, 1], beta_deg=np.degrees(y[:, 2]),
-                          excursion=y[:, 0] - s_desired, energy=energy(cw, y), wall_time_s=wall, solver=stats)
+    return CablewayResult(
+        model="ode",
+        t=t,
+        s=y[:, 0],
+        u=y[:, 1],
+        beta_deg=np.degrees(y[:, 2]),
+        excursion=y[:, 0] - s_desired,
+        energy=energy(cw, y),
+        wall_time_s=wall,
+        solver=stats,
+    )

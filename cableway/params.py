@@ -100,7 +100,7 @@ class Cableway:
         """SHA-256 (first 16 hex digits) of the resolved parameters."""
         return data_hash(self.to_dict())
 
-    def replace(self, **values: Any) -> "Cableway":
+    def replace(self, **values: Any) -> Cableway:
         """A copy with some parameters changed, validated again."""
         changed = dataclasses.replace(self, **values)
         fail_if(check(changed), "cableway")
@@ -142,8 +142,23 @@ def from_dict(data: dict[str, Any], source: str = "cableway") -> Cableway:
 
 def check(c: Cableway) -> list[str]:
     """Every range problem of well-typed parameters."""
-    positive = ("m1", "m2", "m3", "I3", "g", "R", "cf", "cs", "l", "r", "duration", "output_step",
-                "rtol", "atol", "mbs_step")
+    positive = (
+        "m1",
+        "m2",
+        "m3",
+        "I3",
+        "g",
+        "R",
+        "cf",
+        "cs",
+        "l",
+        "r",
+        "duration",
+        "output_step",
+        "rtol",
+        "atol",
+        "mbs_step",
+    )
     problems = [f"cableway.{k}: must be > 0, got {getattr(c, k)}" for k in positive if not getattr(c, k) > 0]
     problems += [f"cableway.{k}: must be >= 0, got {getattr(c, k)}" for k in ("d", "Dbeta") if getattr(c, k) < 0]
     if not -90.0 < c.alpha < 90.0:
@@ -189,8 +204,20 @@ PARAMETER_STUDIES: dict[str, tuple[str, str, str, tuple[float, ...], dict[str, f
     "cs": ("towing-rope stiffness cs", "cs", "N/m", (1.0e4, 5.5e4, 1.0e5), {}),
     "cf": ("suspension stiffness cf", "cf", "N/m", (1.0e4, 3.0e4, 5.0e4), {}),
     "d": ("suspension damping d", "d", "N s/m", (500.0, 1500.0, 2500.0), {}),
-    "Dbeta20": ("rotational damper Dbeta at alpha = 20 deg", "Dbeta", "N m s", (800.0, 2300.0, 3800.0), {"alpha": 20.0}),
-    "Dbeta70": ("rotational damper Dbeta at alpha = 70 deg", "Dbeta", "N m s", (800.0, 2300.0, 3800.0), {"alpha": 70.0}),
+    "Dbeta20": (
+        "rotational damper Dbeta at alpha = 20 deg",
+        "Dbeta",
+        "N m s",
+        (800.0, 2300.0, 3800.0),
+        {"alpha": 20.0},
+    ),
+    "Dbeta70": (
+        "rotational damper Dbeta at alpha = 70 deg",
+        "Dbeta",
+        "N m s",
+        (800.0, 2300.0, 3800.0),
+        {"alpha": 70.0},
+    ),
     "alpha": ("track-rope inclination alpha", "alpha", "deg", (20.0, 45.0, 70.0), {}),
 }
 #: The seed's numerical checks (their cases depend on the model family).
@@ -225,13 +252,19 @@ def _parameter_study(name: str, base: Cableway) -> Study:
 
 def _tolerance_study(base: Cableway, model: str) -> Study:
     if model == "ode":
-        runs = [(f"rtol {rt:g}, atol {at:g}", f"rtol={rt:g}", {"rtol": rt, "atol": at})
-                for rt, at in (DEFAULT_TOLERANCES, STRICT_TOLERANCES)]
+        runs = [
+            (f"rtol {rt:g}, atol {at:g}", f"rtol={rt:g}", {"rtol": rt, "atol": at})
+            for rt, at in (DEFAULT_TOLERANCES, STRICT_TOLERANCES)
+        ]
     else:
         runs = [(f"h = {h:g} s", f"step={h:g}", {"mbs_step": h}) for h in (base.mbs_step, base.mbs_step / 4)]
     cases = tuple(StudyCase(label, stem, base.replace(**changes)) for label, stem, changes in runs)
-    return Study("tolerance", "Difference between default and strict integration settings", cases,
-                 ((0, 1, f"({cases[0].label}) - ({cases[1].label})"),))
+    return Study(
+        "tolerance",
+        "Difference between default and strict integration settings",
+        cases,
+        ((0, 1, f"({cases[0].label}) - ({cases[1].label})"),),
+    )
 
 
 def _solver_study(base: Cableway, model: str) -> Study:
@@ -240,8 +273,13 @@ def _solver_study(base: Cableway, model: str) -> Study:
     cases, pairs = [], []
     for alpha in PARAMETER_STUDIES["alpha"][3]:
         for solver in SOLVER_PAIRS[model]:
-            cases.append(StudyCase(f"{solver}, alpha = {alpha:g} deg", f"{solver}_alpha={alpha:g}",
-                                   base.replace(alpha=alpha, **{key: solver}, **tolerances)))
+            cases.append(
+                StudyCase(
+                    f"{solver}, alpha = {alpha:g} deg",
+                    f"{solver}_alpha={alpha:g}",
+                    base.replace(alpha=alpha, **{key: solver}, **tolerances),
+                )
+            )
         pairs.append((len(cases) - 2, len(cases) - 1, f"alpha = {alpha:g} deg"))
     explicit, implicit = SOLVER_PAIRS[model]
     return Study("solvers", f"Difference {explicit} - {implicit} across the inclination", tuple(cases), tuple(pairs))

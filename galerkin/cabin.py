@@ -100,6 +100,13 @@ class Cabin:
 def cabin(scenario: Scenario) -> Cabin:
     """The cabin of a scenario."""
     c = scenario.cabin
-    return Cabin(load=c.load, mass=c.mass, start=c.position, speed=c.speed, stiffness=c.suspension_stiffness,
-                 gravity=scenario.simulation.gravity, span=scenario.rope.span,
-                 tail=c.load == "mass" and scenario.galerkin.residual_flexibility)
+    return Cabin(
+        load=c.load,
+        mass=c.mass,
+        start=c.position,
+        speed=c.speed,
+        stiffness=c.suspension_stiffness,
+        gravity=scenario.simulation.gravity,
+        span=scenario.rope.span,
+        tail=c.load == "mass" and scenario.galerkin.residual_flexibility,
+    )

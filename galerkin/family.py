@@ -3,5 +3,13 @@
 from galerkin.settings import SOLVERS, GalerkinSettings, check, estimate
 from ropeway_spec.family import FamilyEntry
 
-FAMILY = FamilyEntry(name="galerkin", system="ropeway", module="galerkin.model", order=0,
-                     settings=GalerkinSettings, check=check, solvers=SOLVERS, estimate=estimate)
+FAMILY = FamilyEntry(
+    name="galerkin",
+    system="ropeway",
+    module="galerkin.model",
+    order=0,
+    settings=GalerkinSettings,
+    check=check,
+    solvers=SOLVERS,
+    estimate=estimate,
+)

@@ -56,8 +56,9 @@ def hermite_map(levels: int, h: float) -> np.ndarray:
     return np.linalg.inv(H)
 
 
-def propagators(mass: np.ndarray, damp: np.ndarray, stiff: np.ndarray, h: float,
-                levels: int, span: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def propagators(
+    mass: np.ndarray, damp: np.ndarray, stiff: np.ndarray, h: float, levels: int, span: float | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(E, Cq, Cv) for every oscillator, propagating over h.
 
     E, shape (4, n): q1 = E0 q0 + E1 v0 + ..., v1 = E2 q0 + E3 v0 + ...
@@ -85,8 +86,7 @@ def propagators(mass: np.ndarray, damp: np.ndarray, stiff: np.ndarray, h: float,
         p1, p2 = phi_functions(l1 * h, count), phi_functions(l2 * h, count)
         d = l1 - l2
         e1, e2 = p1[0], p2[0]
-        E[:, live] = np.real([(l1 * e2 - l2 * e1) / d, (e1 - e2) / d, l1 * l2 * (e2 - e1) / d,
-                              (l1 * e1 - l2 * e2) / d])
+        E[:, live] = np.real([(l1 * e2 - l2 * e1) / d, (e1 - e2) / d, l1 * l2 * (e2 - e1) / d, (l1 * e1 - l2 * e2) / d])
         for j in range(count):
             scale = h ** (j + 1) / m
             J[0, j, live] = np.real(scale * (p1[j + 1] - p2[j + 1]) / d)

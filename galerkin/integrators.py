@@ -16,9 +16,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from galerkin.modal import run_modal
+from galerkin.settings import GalerkinSettings
 from galerkin.system import RopeSystem
 from ropeway_spec.errors import SolverError
-from galerkin.settings import GalerkinSettings
 
 #: Longest solve_ivp step in output steps. The run starts and ends in
 #: equilibrium-like states (the cabin's modal load vanishes at x = 0 and x = L),
@@ -36,8 +36,14 @@ def segments(system: RopeSystem, t_end: float) -> list[tuple[float, float, bool]
     return [(0.0, t_end, t_exit > 0.0)]
 
 
-def run_scipy(method: str, system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: GalerkinSettings,
-              progress: Callable[[float], None] | None) -> tuple[np.ndarray, dict[str, Any]]:
+def run_scipy(
+    method: str,
+    system: RopeSystem,
+    y0: np.ndarray,
+    t_out: np.ndarray,
+    settings: GalerkinSettings,
+    progress: Callable[[float], None] | None,
+) -> tuple[np.ndarray, dict[str, Any]]:
     """Integrate with scipy.integrate.solve_ivp(method), segment by segment."""
     states = np.empty((len(t_out), len(y0)))
     stats = {"nfev": 0, "njev": 0, "nlu": 0}
@@ -47,12 +53,22 @@ def run_scipy(method: str, system: RopeSystem, y0: np.ndarray, t_out: np.ndarray
         mask = (t_out >= t0) & ((t_out < t1) | (t1 == t_out[-1]))
         t_eval = np.unique(np.concatenate([t_out[mask], [t1]]))
         options = {"jac": system.jacobian(on_rope)} if method in IMPLICIT else {}
-        sol = solve_ivp(_reporting(system.rhs(on_rope), progress), (t0, t1), y, method=method, t_eval=t_eval,
-                        rtol=settings.rtol, atol=settings.atol, first_step=min(step, t1 - t0) / 10,
-                        max_step=MAX_STEP_OUTPUTS * step, **options)
+        sol = solve_ivp(
+            _reporting(system.rhs(on_rope), progress),
+            (t0, t1),
+            y,
+            method=method,
+            t_eval=t_eval,
+            rtol=settings.rtol,
+            atol=settings.atol,
+            first_step=min(step, t1 - t0) / 10,
+            max_step=MAX_STEP_OUTPUTS * step,
+            **options,
+        )
         if not sol.success:
-            raise SolverError(f"solve_ivp({method}) failed at t = {sol.t[-1] if sol.t.size else t0:.6g} s: "
-                              f"{sol.message}")
+            raise SolverError(
+                f"solve_ivp({method}) failed at t = {sol.t[-1] if sol.t.size else t0:.6g} s: {sol.message}"
+            )
         states[mask] = sol.y.T[np.isin(t_eval, t_out[mask])]
         y = sol.y[:, -1]
         for key in stats:

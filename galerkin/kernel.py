@@ -92,28 +92,57 @@ def constants(ops: Operators) -> Constants:
     tw, cab = sy.tower, sy.cabin
     f64 = np.ascontiguousarray
     return Constants(
-        n=lay.modes, no=lay.oscillators, nc=lay.contacts, r=lay.forces, L=lay.levels, Lc=lay.cabin_levels,
-        nobs=lay.observations, derivs=lay.shape_derivatives, yc=lay.cabin_index, rocker=lay.rocker,
-        spring=lay.spring_cabin, inertial=lay.inertial_cabin, coupled=lay.coupled, present=lay.cabin_present,
-        force_load=lay.load == "force", body=f64(lay.contact_body, dtype=np.int64), mass=f64(ops.mass),
-        damp=f64(ops.damping), stiff=f64(ops.stiffness), k=f64(sy.modes.k), scale=f64(ops.shape_scale, dtype=float),
-        parity=f64(ops.shape_parity, dtype=np.int64), gravity_input=f64(ops.gravity_input.T),
-        fixed_dir=f64(ops.fixed_directions.transpose(1, 2, 0)), fixed_obs=f64(ops.fixed_observation),
+        n=lay.modes,
+        no=lay.oscillators,
+        nc=lay.contacts,
+        r=lay.forces,
+        L=lay.levels,
+        Lc=lay.cabin_levels,
+        nobs=lay.observations,
+        derivs=lay.shape_derivatives,
+        yc=lay.cabin_index,
+        rocker=lay.rocker,
+        spring=lay.spring_cabin,
+        inertial=lay.inertial_cabin,
+        coupled=lay.coupled,
+        present=lay.cabin_present,
+        force_load=lay.load == "force",
+        body=f64(lay.contact_body, dtype=np.int64),
+        mass=f64(ops.mass),
+        damp=f64(ops.damping),
+        stiff=f64(ops.stiffness),
+        k=f64(sy.modes.k),
+        scale=f64(ops.shape_scale, dtype=float),
+        parity=f64(ops.shape_parity, dtype=np.int64),
+        gravity_input=f64(ops.gravity_input.T),
+        fixed_dir=f64(ops.fixed_directions.transpose(1, 2, 0)),
+        fixed_obs=f64(ops.fixed_observation),
         law=f64(ops.law_matrix),
-        law_const=f64(ops.law_constant), frame=f64(np.asarray(ops.frame, float).reshape(-1, 2)),
-        pivot_x=float(tw.pivot[0]), pivot_y=float(tw.pivot[1]),
+        law_const=f64(ops.law_constant),
+        frame=f64(np.asarray(ops.frame, float).reshape(-1, 2)),
+        pivot_x=float(tw.pivot[0]),
+        pivot_y=float(tw.pivot[1]),
         sheave_top=f64(tw.sheave_top if not lay.rocker else np.zeros(lay.contacts), dtype=float),
-        weight_moment=float(ops.weight_moment), rest_angle=float(ops.rest_angle), cab_start=float(cab.start),
-        cab_speed=float(cab.speed), cab_span=float(cab.span), cab_weight=float(cab.weight),
-        vpow=f64(ops.speed_powers, dtype=float), has_res=res is not None,
-        res_cabin=bool(res is not None and res.cabin_point), res_unknown=res.unknown_points if res else 0,
-        force_sign=f64(res.force_sign if res else np.zeros(0)), law_sign_rows=f64(res.law_sign_rows if res
-                                                                                    else np.zeros(0)),
+        weight_moment=float(ops.weight_moment),
+        rest_angle=float(ops.rest_angle),
+        cab_start=float(cab.start),
+        cab_speed=float(cab.speed),
+        cab_span=float(cab.span),
+        cab_weight=float(cab.weight),
+        vpow=f64(ops.speed_powers, dtype=float),
+        has_res=res is not None,
+        res_cabin=bool(res is not None and res.cabin_point),
+        res_unknown=res.unknown_points if res else 0,
+        force_sign=f64(res.force_sign if res else np.zeros(0)),
+        law_sign_rows=f64(res.law_sign_rows if res else np.zeros(0)),
         leibniz=f64(res.leibniz if res else np.zeros((1, 1, 1))),
         inv_string=f64(res.inverse_string if res else np.zeros(0)),
         fixed_positions=f64(res.fixed_positions if res else np.zeros((lay.levels, lay.contacts))),
-        tension=float(sy.modes.tension), span=float(sy.modes.span),
-        passes=f64(res.passes if res else np.zeros(0), dtype=float), step_tol=1e-12 * ops.step)
+        tension=float(sy.modes.tension),
+        span=float(sy.modes.span),
+        passes=f64(res.passes if res else np.zeros(0), dtype=float),
+        step_tol=1e-12 * ops.step,
+    )
 
 
 # -- pieces of a step ---------------------------------------------------------------------------
@@ -253,8 +282,12 @@ def _known(c, on, ph, cabin_rows):
     if c.rocker:
         p0, p1, p2, p3 = ph[0], ph[1], ph[2], ph[3]
         s, co, c0, mgd = math.sin(p0), math.cos(p0), math.cos(c.rest_angle), c.weight_moment
-        rest = (mgd * (s - p0 * c0), mgd * (co - c0) * p1, mgd * ((co - c0) * p2 - s * p1**2),
-                mgd * ((co - c0) * p3 - 3 * s * p1 * p2 - co * p1**3))
+        rest = (
+            mgd * (s - p0 * c0),
+            mgd * (co - c0) * p1,
+            mgd * ((co - c0) * p2 - s * p1**2),
+            mgd * ((co - c0) * p3 - 3 * s * p1 * p2 - co * p1**3),
+        )
         for lv in range(L):
             K[lv, n] += rest[lv]
     return K
@@ -278,12 +311,23 @@ def _rocker_alpha(c, O, S, contact_y, xi, eta, xd, ph, pred, alpha):
         x1, x2, x3 = xd[0, j], xd[1, j], xd[2, j]
         b = xi[j] + eta[j] * W[1, j, 0]
         O[j, c.body[j]] = b
-        rest = (contact_y[j] - b * p0, 0.0,
-                (xi[j] * p2 - eta[j] * p1 * p1) - (2 * W[1, j, 1] * x1 + W[2, j, 0] * x1 * x1 + W[1, j, 0] * x2)
-                - b * p2,
-                ((xi[j] * p3 - 3 * eta[j] * p1 * p2 - xi[j] * p1**3)
-                 - (3 * W[1, j, 2] * x1 + 3 * W[2, j, 1] * x1 * x1 + W[3, j, 0] * x1**3 + 3 * W[1, j, 1] * x2
-                    + 3 * W[2, j, 0] * x1 * x2 + W[1, j, 0] * x3) - b * p3))
+        rest = (
+            contact_y[j] - b * p0,
+            0.0,
+            (xi[j] * p2 - eta[j] * p1 * p1) - (2 * W[1, j, 1] * x1 + W[2, j, 0] * x1 * x1 + W[1, j, 0] * x2) - b * p2,
+            (
+                (xi[j] * p3 - 3 * eta[j] * p1 * p2 - xi[j] * p1**3)
+                - (
+                    3 * W[1, j, 2] * x1
+                    + 3 * W[2, j, 1] * x1 * x1
+                    + W[3, j, 0] * x1**3
+                    + 3 * W[1, j, 1] * x2
+                    + 3 * W[2, j, 0] * x1 * x2
+                    + W[1, j, 0] * x3
+                )
+                - b * p3
+            ),
+        )
         for lv in range(min(4, L + 2)):
             alpha[j, lv] = rest[lv]
 
@@ -388,7 +432,7 @@ def step(c, full, predictor, gains, t0, tau, q, v, U0, active, on):
     w = L + 2
     start = np.empty((2 * L + 2, no))
     start[0], start[1] = q, v
-    start[2:2 + L] = U0
+    start[2 : 2 + L] = U0
     pred = np.zeros((no, w))
     if c.rocker:
         for kk in range(w):
@@ -399,7 +443,7 @@ def step(c, full, predictor, gains, t0, tau, q, v, U0, active, on):
     O, contact_y, S, xi, eta, xd, ph, cabin_rows = _geometry(c, t1, pred)
     D = _directions(c, on, S, xi, xd, cabin_rows)
     K = _known(c, on, ph, cabin_rows)
-    start[2 + L:] = K
+    start[2 + L :] = K
     base = np.zeros((w, no))
     for kk in range(w):
         for i in range(2 * L + 2):
@@ -529,8 +573,30 @@ def rocker_pass(c, t0, t1, q, v, h):
 
 
 @njit(cache=True)
-def march(c, full, predictor, gains, dense, h, exit_time, first, last, q, v, U, F, P, active, held,
-          out_step, out_dense, k, states, samples, reach):
+def march(
+    c,
+    full,
+    predictor,
+    gains,
+    dense,
+    h,
+    exit_time,
+    first,
+    last,
+    q,
+    v,
+    U,
+    F,
+    P,
+    active,
+    held,
+    out_step,
+    out_dense,
+    k,
+    states,
+    samples,
+    reach,
+):
     """Plain steps first..last-1 of length h (s), in place on q, v, U, F, P; outputs into states.
 
     Stops before a step whose contact set changes or in which the cabin passes a
@@ -601,8 +667,9 @@ class Plan(NamedTuple):
     """Steps of the whole run."""
 
 
-def plan(ops: Operators, prop, dense_output, sample_weights: np.ndarray, t_out: np.ndarray,
-         special: np.ndarray) -> Plan:
+def plan(
+    ops: Operators, prop, dense_output, sample_weights: np.ndarray, t_out: np.ndarray, special: np.ndarray
+) -> Plan:
     """The plan of a run: prop the Propagation of h; dense_output(sigma, h) the dense tables (s)."""
     h, L = ops.step, ops.layout.levels
     t_end = float(t_out[-1])
@@ -628,14 +695,60 @@ def plan(ops: Operators, prop, dense_output, sample_weights: np.ndarray, t_out: 
     def last(a):  # oscillator-last copy
         return np.ascontiguousarray(np.moveaxis(a, 0, -1))
 
-    return Plan(constants=constants(ops), full=last(prop.full), predictor=last(prop.predictor), gains=last(prop.gains),
-                dense=dense, out_step=out_step, out_dense=out_dense, special=np.asarray(special, np.int64),
-                samples=np.ascontiguousarray(sample_weights), reach=reach, steps=s)
+    return Plan(
+        constants=constants(ops),
+        full=last(prop.full),
+        predictor=last(prop.predictor),
+        gains=last(prop.gains),
+        dense=dense,
+        out_step=out_step,
+        out_dense=out_dense,
+        special=np.asarray(special, np.int64),
+        samples=np.ascontiguousarray(sample_weights),
+        reach=reach,
+        steps=s,
+    )
 
 
-def run_plain(pl: Plan, h: float, exit_time: float, first: int, last: int, q, v, U, F, P, active, held: float,
-              k: int, states: np.ndarray) -> tuple[int, int, float, int]:
+def run_plain(
+    pl: Plan,
+    h: float,
+    exit_time: float,
+    first: int,
+    last: int,
+    q,
+    v,
+    U,
+    F,
+    P,
+    active,
+    held: float,
+    k: int,
+    states: np.ndarray,
+) -> tuple[int, int, float, int]:
     """Plain steps first..last-1 on copies of the march state; returns (step, output, held, status)
     and leaves the state in q, v, U (L, no), F, P (status: 0 reached last, 1 a contact switch ahead, 2 failure)."""
-    return march(pl.constants, pl.full, pl.predictor, pl.gains, pl.dense, h, exit_time, first, last, q, v, U, F,
-                 P, active, held, pl.out_step, pl.out_dense, k, states, pl.samples, pl.reach)
+    return march(
+        pl.constants,
+        pl.full,
+        pl.predictor,
+        pl.gains,
+        pl.dense,
+        h,
+        exit_time,
+        first,
+        last,
+        q,
+        v,
+        U,
+        F,
+        P,
+        active,
+        held,
+        pl.out_step,
+        pl.out_dense,
+        k,
+        states,
+        pl.samples,
+        pl.reach,
+    )

@@ -275,12 +275,21 @@ def build_layout(system: RopeSystem, levels: int) -> Layout:
     cabin_levels = levels + 2 if load == "mass" and not tail else levels
     contact_body = {"sprung": n + np.arange(nc), "rocker": np.full(nc, n)}.get(tw.kind, np.zeros(nc, int))
     return Layout(
-        modes=n, oscillators=n + system.nz, contacts=nc, forces=nc + int(coupled), levels=levels,
+        modes=n,
+        oscillators=n + system.nz,
+        contacts=nc,
+        forces=nc + int(coupled),
+        levels=levels,
         cabin_levels=cabin_levels,
         observations=nc + (cabin_levels if cab.present else 0) + int(cab.sprung),
         shape_derivatives=max(levels, 4 if tw.kind == "rocker" else 1, cabin_levels),
-        cabin_index=n + tw.dofs, contact_body=contact_body, tower=tw.kind, load=load, cabin_present=cab.present,
-        tail=tail)
+        cabin_index=n + tw.dofs,
+        contact_body=contact_body,
+        tower=tw.kind,
+        load=load,
+        cabin_present=cab.present,
+        tail=tail,
+    )
 
 
 def build_operators(system: RopeSystem, h: float, levels: int, rest_angle: float) -> Operators:
@@ -316,25 +325,43 @@ def build_operators(system: RopeSystem, h: float, levels: int, rest_angle: float
             hold_binomials[i * L + lv - i, lv] = math.comb(lv, i)
     frame = tw.frame_points.tolist() if lay.rocker else []
     return Operators(
-        system=system, layout=lay, step=h, rest_angle=rest_angle, mass=mass, damping=damping, stiffness=stiffness,
-        weight_moment=weight_moment, shape_scale=shape_scale, shape_parity=shape_parity,
-        gravity_input=gravity_input, contact_weight=contact_weight, fixed_directions=fixed_directions,
-        fixed_contact_shapes=fixed_shapes, law_matrix=law_matrix, law_constant=law_constant,
-        fixed_observation=observation, hold_binomials=hold_binomials, speed_powers=cab.speed ** np.arange(L),
-        frame=frame, identity=np.eye(L * r), own_identity=np.diag(_own(lay, True, L)),
-        residual=_residual_constants(system, lay, frame, rest_angle))
+        system=system,
+        layout=lay,
+        step=h,
+        rest_angle=rest_angle,
+        mass=mass,
+        damping=damping,
+        stiffness=stiffness,
+        weight_moment=weight_moment,
+        shape_scale=shape_scale,
+        shape_parity=shape_parity,
+        gravity_input=gravity_input,
+        contact_weight=contact_weight,
+        fixed_directions=fixed_directions,
+        fixed_contact_shapes=fixed_shapes,
+        law_matrix=law_matrix,
+        law_constant=law_constant,
+        fixed_observation=observation,
+        hold_binomials=hold_binomials,
+        speed_powers=cab.speed ** np.arange(L),
+        frame=frame,
+        identity=np.eye(L * r),
+        own_identity=np.diag(_own(lay, True, L)),
+        residual=_residual_constants(system, lay, frame, rest_angle),
+    )
 
 
 def _own(lay: Layout, on: bool, levels: int = 1) -> np.ndarray:
     """(levels r,) each force's coefficient in its own law: 1, 0 for the rigid cabin on the rope."""
     own = np.ones(levels * lay.forces)
     if lay.rigid_cabin and on:
-        own[lay.contacts::lay.forces] = 0.0
+        own[lay.contacts :: lay.forces] = 0.0
     return own
 
 
-def _oscillators(system: RopeSystem, lay: Layout, weight_moment: float,
-                 rest_angle: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _oscillators(
+    system: RopeSystem, lay: Layout, weight_moment: float, rest_angle: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(mass, damping, stiffness) of every oscillator, in layout order."""
     modes, tw, cab = system.modes, system.tower, system.cabin
     mass: list[Any] = [modes.mass]
@@ -409,10 +436,17 @@ def _residual_constants(system: RopeSystem, lay: Layout, frame: list, rest_angle
         t = (x - cab.start) / cab.speed
         passes = np.sort(t[(t > 0) & (t < cab.exit_time)])
     return ResidualConstants(
-        cabin_point=cabin_point, unknown_points=nc + int(lay.spring_cabin),
-        force_sign=np.array([1.0] * nc + [-1.0] * int(lay.spring_cabin)), law_sign=law_sign,
-        law_sign_rows=np.tile(law_sign, L), leibniz=leibniz(L), inverse_string=1.0 / string_stiffness(system.modes),
-        level_shift_T=level_shift.reshape(L, L * L).T.copy(), fixed_positions=fixed_positions, passes=passes)
+        cabin_point=cabin_point,
+        unknown_points=nc + int(lay.spring_cabin),
+        force_sign=np.array([1.0] * nc + [-1.0] * int(lay.spring_cabin)),
+        law_sign=law_sign,
+        law_sign_rows=np.tile(law_sign, L),
+        leibniz=leibniz(L),
+        inverse_string=1.0 / string_stiffness(system.modes),
+        level_shift_T=level_shift.reshape(L, L * L).T.copy(),
+        fixed_positions=fixed_positions,
+        passes=passes,
+    )
 
 
 def build_propagation(ops: Operators, tau: float) -> Propagation:
@@ -425,17 +459,21 @@ def build_propagation(ops: Operators, tau: float) -> Propagation:
     for k in range(L):  # higher levels from the oscillator equation
         Pi[k + 2] = (-ops.damping * Pi[k + 1] - ops.stiffness * Pi[k]) / ops.mass
         Pi[k + 2, 2 + L + k] += 1.0 / ops.mass
-    taylor = np.array([[tau ** (d - lv) / math.factorial(d - lv) if d >= lv else 0.0 for d in range(L)]
-                       for lv in range(L)])
+    taylor = np.array(
+        [[tau ** (d - lv) / math.factorial(d - lv) if d >= lv else 0.0 for d in range(L)] for lv in range(L)]
+    )
     predictor = Pi[:, : L + 2].copy()
-    predictor[:, 2:] += np.einsum("kln,ld->kdn", Pi[:, 2 + L:], taylor)
+    predictor[:, 2:] += np.einsum("kln,ld->kdn", Pi[:, 2 + L :], taylor)
     H = np.zeros((L + 2, L, L, no))
     for m in range(L):
         for i in range(L - m):
             H[:, m, i] = Pi[:, 2 + L + m + i] * math.comb(m + i, i)
-    return Propagation(tau=tau, full=np.ascontiguousarray(Pi.transpose(2, 0, 1)),
-                       predictor=np.ascontiguousarray(predictor.transpose(2, 0, 1)),
-                       gains=np.ascontiguousarray(H.transpose(3, 0, 1, 2).reshape(no, (L + 2) * L, L)))
+    return Propagation(
+        tau=tau,
+        full=np.ascontiguousarray(Pi.transpose(2, 0, 1)),
+        predictor=np.ascontiguousarray(predictor.transpose(2, 0, 1)),
+        gains=np.ascontiguousarray(H.transpose(3, 0, 1, 2).reshape(no, (L + 2) * L, L)),
+    )
 
 
 def dense_propagation(ops: Operators, sigma: float, tau: float) -> np.ndarray:
@@ -480,9 +518,15 @@ def geometry(ops: Operators, t: float, pred: Any, on: bool) -> Geometry:
     xp = [cabin_x(ops, t)] if lay.cabin_present else []
     if not lay.rocker:
         if xp:
-            O[nc:nc + lay.cabin_levels, :n] = shape_rows(ops, np.array(xp))[: lay.cabin_levels, 0]
-        return Geometry(t=t, on=on, contact_y=tw.sheave_top, observation=O, cabin_rows=O[nc:nc + lay.levels, :n],
-                        contact_shapes=ops.fixed_contact_shapes if nc else None)
+            O[nc : nc + lay.cabin_levels, :n] = shape_rows(ops, np.array(xp))[: lay.cabin_levels, 0]
+        return Geometry(
+            t=t,
+            on=on,
+            contact_y=tw.sheave_top,
+            observation=O,
+            cabin_rows=O[nc : nc + lay.levels, :n],
+            contact_shapes=ops.fixed_contact_shapes if nc else None,
+        )
     ph = [0.0] * 4
     ph[: min(4, pred.shape[1])] = pred[n, :4].tolist()
     c, s = math.cos(ph[0]), math.sin(ph[0])
@@ -495,10 +539,19 @@ def geometry(ops: Operators, t: float, pred: Any, on: bool) -> Geometry:
     S = shape_rows(ops, np.array([tw.pivot[0] + x for x in xi] + xp))
     O[:nc, :n] = -S[0, :nc]
     if xp:
-        O[nc:nc + lay.cabin_levels, :n] = S[: lay.cabin_levels, nc]
-    return Geometry(t=t, on=on, contact_y=[tw.pivot[1] + e for e in eta], observation=O,
-                    cabin_rows=O[nc:nc + lay.levels, :n], contact_shapes=S[:, :nc], frame_x=xi, frame_y=eta,
-                    frame_rates=(x1, x2, x3), angle_levels=ph)
+        O[nc : nc + lay.cabin_levels, :n] = S[: lay.cabin_levels, nc]
+    return Geometry(
+        t=t,
+        on=on,
+        contact_y=[tw.pivot[1] + e for e in eta],
+        observation=O,
+        cabin_rows=O[nc : nc + lay.levels, :n],
+        contact_shapes=S[:, :nc],
+        frame_x=xi,
+        frame_y=eta,
+        frame_rates=(x1, x2, x3),
+        angle_levels=ph,
+    )
 
 
 def directions(ops: Operators, geo: Geometry) -> np.ndarray:
@@ -509,8 +562,13 @@ def directions(ops: Operators, geo: Geometry) -> np.ndarray:
     if lay.rocker:
         S, (x1, x2, x3) = geo.contact_shapes, geo.frame_rates
         # d^l/dt^l sin(k x(t)) = sum_a C[l, a] d^a/dx^a sin(k x), a = 1..3 (chain rule)
-        C = np.array([[(a, 0.0, 0.0) for a in x1], [(b, a * a, 0.0) for a, b in zip(x1, x2)],
-                      [(c, 3 * a * b, a**3) for a, b, c in zip(x1, x2, x3)]])  # [l, j, a]
+        C = np.array(
+            [
+                [(a, 0.0, 0.0) for a in x1],
+                [(b, a * a, 0.0) for a, b in zip(x1, x2)],
+                [(c, 3 * a * b, a**3) for a, b, c in zip(x1, x2, x3)],
+            ]
+        )  # [l, j, a]
         D[:n, 0, :nc] = S[0].T
         if L > 1:
             D[:n, 1:L, :nc] = np.einsum("lja,ajn->nlj", C[: L - 1], S[1:4])
@@ -534,8 +592,12 @@ def known_inputs(ops: Operators, geo: Geometry) -> np.ndarray:
     if lay.rocker:  # weight moment beyond its linearisation at phi0
         p0, p1, p2, p3 = geo.angle_levels
         s, c, c0, mgd = math.sin(p0), math.cos(p0), math.cos(ops.rest_angle), ops.weight_moment
-        rest = [mgd * (s - p0 * c0), mgd * (c - c0) * p1, mgd * ((c - c0) * p2 - s * p1**2),
-                mgd * ((c - c0) * p3 - 3 * s * p1 * p2 - c * p1**3)]
+        rest = [
+            mgd * (s - p0 * c0),
+            mgd * (c - c0) * p1,
+            mgd * ((c - c0) * p2 - s * p1**2),
+            mgd * ((c - c0) * p3 - 3 * s * p1 * p2 - c * p1**3),
+        ]
         K[n] += rest[:L]
     return K
 
@@ -559,13 +621,25 @@ def _rocker_penetration(ops: Operators, geo: Geometry, pred: Any) -> tuple[np.nd
         x1, x2, x3 = (geo.frame_rates[a][j] for a in range(3))
         b = xi + eta * W1[0]
         beta.append(b)
-        rest.append([
-            y - b * p0,  # p = y - w, linear part -W0[0] + b phi
-            0.0,  # level 1 has no rest: x1 = -eta phi', y1 = xi phi'
-            (xi * p2 - eta * p1 * p1) - (2 * W1[1] * x1 + W2[0] * x1 * x1 + W1[0] * x2) - b * p2,
-            ((xi * p3 - 3 * eta * p1 * p2 - xi * p1**3)
-             - (3 * W1[2] * x1 + 3 * W2[1] * x1 * x1 + W3[0] * x1**3 + 3 * W1[1] * x2
-                + 3 * W2[0] * x1 * x2 + W1[0] * x3) - b * p3)])
+        rest.append(
+            [
+                y - b * p0,  # p = y - w, linear part -W0[0] + b phi
+                0.0,  # level 1 has no rest: x1 = -eta phi', y1 = xi phi'
+                (xi * p2 - eta * p1 * p1) - (2 * W1[1] * x1 + W2[0] * x1 * x1 + W1[0] * x2) - b * p2,
+                (
+                    (xi * p3 - 3 * eta * p1 * p2 - xi * p1**3)
+                    - (
+                        3 * W1[2] * x1
+                        + 3 * W2[1] * x1 * x1
+                        + W3[0] * x1**3
+                        + 3 * W1[1] * x2
+                        + 3 * W2[0] * x1 * x2
+                        + W1[0] * x3
+                    )
+                    - b * p3
+                ),
+            ]
+        )
     return np.array(rest), np.array(beta)
 
 
@@ -668,12 +742,21 @@ def active_rows(ops: Operators, active: np.ndarray, on: bool) -> tuple[np.ndarra
     lay = ops.layout
     rows = np.tile(active, lay.levels).astype(float)
     if lay.coupled:
-        rows[lay.contacts::lay.forces] = float(on)
+        rows[lay.contacts :: lay.forces] = float(on)
     return rows, np.outer(rows, rows)
 
 
-def step(ops: Operators, prop: Propagation, t0: float, q: np.ndarray, v: np.ndarray, U0: np.ndarray,
-         active: np.ndarray, on: bool, masks: tuple[np.ndarray, np.ndarray] | None = None) -> StepEnd:
+def step(
+    ops: Operators,
+    prop: Propagation,
+    t0: float,
+    q: np.ndarray,
+    v: np.ndarray,
+    U0: np.ndarray,
+    active: np.ndarray,
+    on: bool,
+    masks: tuple[np.ndarray, np.ndarray] | None = None,
+) -> StepEnd:
     """One step from t0 (s) of length prop.tau with the contact set held.
 
     q, v (no,) the start state, U0 (no, L) its input levels, ``active`` (r,)
@@ -683,11 +766,11 @@ def step(ops: Operators, prop: Propagation, t0: float, q: np.ndarray, v: np.ndar
     lay = ops.layout
     L, r, nc, no, tau = lay.levels, lay.forces, lay.contacts, lay.oscillators, prop.tau
     start = np.empty((no, 2 * L + 2))
-    start[:, 0], start[:, 1], start[:, 2:2 + L] = q, v, U0
+    start[:, 0], start[:, 1], start[:, 2 : 2 + L] = q, v, U0
     pred = np.einsum("nki,ni->nk", prop.predictor, start[:, : L + 2]) if lay.rocker else None
     geo = geometry(ops, t0 + tau, pred, on)
     D, K = directions(ops, geo), known_inputs(ops, geo)
-    start[:, 2 + L:] = K
+    start[:, 2 + L :] = K
     base = np.einsum("nki,ni->nk", prop.full, start)
     gain = np.matmul(prop.gains, D).reshape(no, L + 2, L * r)
     law0, Lam, pen_base, pen_gain = laws(ops, geo, pred, base, gain)

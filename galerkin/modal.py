@@ -188,20 +188,42 @@ class March:
 def start_march(ops: Operators, q: np.ndarray, v: np.ndarray) -> March:
     """The march at t = 0 from the state q, v (no,)."""
     lv = levels_at(ops, 0.0, q, v)
-    return March(ops=ops, tables=Tables(ops), t=0.0, q=q, v=v, inputs=lv.inputs, active=lv.active,
-                 forces=lv.forces, penetrations=lv.penetrations)
+    return March(
+        ops=ops,
+        tables=Tables(ops),
+        t=0.0,
+        q=q,
+        v=v,
+        inputs=lv.inputs,
+        active=lv.active,
+        forces=lv.forces,
+        penetrations=lv.penetrations,
+    )
 
 
 def _restart(run: March, levels: Levels) -> None:
     """Take the levels of a known state (after a switch, a pass or the cabin's exit)."""
-    run.inputs, run.active, run.forces, run.penetrations = (levels.inputs, levels.active, levels.forces,
-                                                            levels.penetrations)
+    run.inputs, run.active, run.forces, run.penetrations = (
+        levels.inputs,
+        levels.active,
+        levels.forces,
+        levels.penetrations,
+    )
 
 
 def _trial(run: March, tau: float, on: bool) -> StepEnd:
     """One step of length tau (s) from the march state with its contact set held."""
-    return step(run.ops, run.tables.propagation(tau), run.t, run.q, run.v, run.inputs, run.active, on,
-                run.tables.active_masks(run.active, on))
+    return step(
+        run.ops,
+        run.tables.propagation(tau),
+        run.t,
+        run.q,
+        run.v,
+        run.inputs,
+        run.active,
+        on,
+        run.tables.active_masks(run.active, on),
+    )
 
 
 def _accept(run: March, tau: float, end: StepEnd, t1: float | None = None) -> None:
@@ -364,9 +386,15 @@ def special_steps(ops: Operators, t_end: float) -> np.ndarray:
     return np.array(sorted(found), dtype=np.int64)
 
 
-def run_modal(system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: GalerkinSettings,
-              progress: Callable[[float], None] | None, levels: int = LEVELS,
-              kernel: str | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+def run_modal(
+    system: RopeSystem,
+    y0: np.ndarray,
+    t_out: np.ndarray,
+    settings: GalerkinSettings,
+    progress: Callable[[float], None] | None,
+    levels: int = LEVELS,
+    kernel: str | None = None,
+) -> tuple[np.ndarray, dict[str, Any]]:
     """March with the fixed step of :func:`step_length`; outputs inside a step by dense output.
 
     ``kernel`` (default galerkin.kernel of the settings): "numba" takes the runs of
@@ -408,8 +436,9 @@ def run_modal(system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: G
         while k < len(t_out) and t_out[k] <= run.t + 1e-9 * h:
             sigma = float(t_out[k]) - first.t0 if first is not None else 0.0
             if first is not None and sigma < h * (1 - 1e-9):
-                deferred.setdefault(round(sigma, 12), []).append((k, first.q, first.v, first.inputs_start,
-                                                                  first.inputs_end))
+                deferred.setdefault(round(sigma, 12), []).append(
+                    (k, first.q, first.v, first.inputs_start, first.inputs_end)
+                )
             else:
                 states[k] = state_at(run, float(t_out[k]))
             k += 1
@@ -423,10 +452,16 @@ def run_modal(system: RopeSystem, y0: np.ndarray, t_out: np.ndarray, settings: G
     if spring:  # after the exit the cabin coordinate is the frozen value
         after = t_out >= system.cabin.exit_time
         states[after, yc], states[after, no + yc] = held, 0.0
-    return states, {"steps": steps, "step_s": h, "hold_levels": levels, "order": 2 * levels,
-                    "contact_events": run.events, "event_substeps": run.substeps,
-                    "unresolved_switch_steps": run.chattered,
-                     "kernel": (kernel or settings.kernel) if compiled_ok else "numpy"}
+    return states, {
+        "steps": steps,
+        "step_s": h,
+        "hold_levels": levels,
+        "order": 2 * levels,
+        "contact_events": run.events,
+        "event_substeps": run.substeps,
+        "unresolved_switch_steps": run.chattered,
+        "kernel": (kernel or settings.kernel) if compiled_ok else "numpy",
+    }
 
 
 def _compiled_plan(run: March, t_out: np.ndarray):
@@ -434,8 +469,14 @@ def _compiled_plan(run: March, t_out: np.ndarray):
     from galerkin import kernel
 
     h = run.ops.step
-    return kernel.plan(run.ops, run.tables.propagation(h), run.tables.dense_output, run.tables.sample_weights(h),
-                       t_out, special_steps(run.ops, float(t_out[-1])))
+    return kernel.plan(
+        run.ops,
+        run.tables.propagation(h),
+        run.tables.dense_output,
+        run.tables.sample_weights(h),
+        t_out,
+        special_steps(run.ops, float(t_out[-1])),
+    )
 
 
 def _compiled_steps(pl, run: March, steps: int, k: int, held: float, states: np.ndarray) -> tuple[int, int, float]:

@@ -38,8 +38,9 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
     t = output_times(scenario)
     y0 = np.concatenate([state.T, state.z, np.zeros(system.n + system.nz)])
     if system.cabin.sprung and system.cabin.load == "mass" and system.cabin.on_rope(0.0):
-        y0[-1] = system.cabin.speed * system.slope(state.T, system.cabin.start,
-                                                   *point_load(system, state.contact_x, state.forces))
+        y0[-1] = system.cabin.speed * system.slope(
+            state.T, system.cabin.start, *point_load(system, state.contact_x, state.forces)
+        )
     states, stats = INTEGRATORS[settings.solver](system, y0, t, settings, progress)
     if not np.all(np.isfinite(states)):
         raise SolverError(f"galerkin.solver {settings.solver}: the solution is not finite")
@@ -48,8 +49,13 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
 
 def _solver_info(scenario: Scenario, state: StaticState) -> dict:
     g = scenario.galerkin
-    return {"modes": g.modes, "residual_flexibility": g.residual_flexibility, "static_residual": state.residual,
-            "static_residual_tol": static_solver.RESIDUAL_TOL, "static_contact_solves": state.evaluations}
+    return {
+        "modes": g.modes,
+        "residual_flexibility": g.residual_flexibility,
+        "static_residual": state.residual,
+        "static_residual_tol": static_solver.RESIDUAL_TOL,
+        "static_contact_solves": state.evaluations,
+    }
 
 
 def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, wall: float) -> StaticResult:
@@ -62,17 +68,29 @@ def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, w
     if cab.load == "oscillator":
         extra["cabin_y_m"] = float(state.z[-1]) if cab.on_rope(0.0) else -cab.rest_offset
     return StaticResult(
-        model=MODEL, x=x, w=system.deflection(state.T, x, *point_load(system, state.contact_x, state.forces)),
+        model=MODEL,
+        x=x,
+        w=system.deflection(state.T, x, *point_load(system, state.contact_x, state.forces)),
         rocker_angle=float(state.z[0]) if system.tower.kind == "rocker" else 0.0,
-        sheave_forces=state.forces.copy(), sheave_points=np.column_stack([state.contact_x, state.contact_y]),
-        cabin_x=cabin_x, cabin_force=state.cabin_force, wall_time_s=wall,
-        solver=_solver_info(scenario, state), extra=extra,
+        sheave_forces=state.forces.copy(),
+        sheave_points=np.column_stack([state.contact_x, state.contact_y]),
+        cabin_x=cabin_x,
+        cabin_force=state.cabin_force,
+        wall_time_s=wall,
+        solver=_solver_info(scenario, state),
+        extra=extra,
     )
 
 
-def _dynamic_result(scenario: Scenario, system: RopeSystem, static: StaticResult, t: np.ndarray, states: np.ndarray,
-                    stats: dict[str, Any], start: float) -> DynamicResult:
-    modes = system.modes
+def _dynamic_result(
+    scenario: Scenario,
+    system: RopeSystem,
+    static: StaticResult,
+    t: np.ndarray,
+    states: np.ndarray,
+    stats: dict[str, Any],
+    start: float,
+) -> DynamicResult:
     T = states[:, : system.n]
     pf = point_signals(system, t, states)
     forces = pf.forces[:, : system.tower.sheaves]
@@ -85,10 +103,20 @@ def _dynamic_result(scenario: Scenario, system: RopeSystem, static: StaticResult
         extra = {f"sheave{i + 1}_displacement_m": states[:, system.n + i] for i in range(system.tower.dofs)}
     probe_w, map_w = (system.deflection(T, x, pf.x, pf.forces, pf.phi) for x in (probes, map_x))
     return DynamicResult(
-        model=MODEL, static=static, t=t, cabin_x=cabin["cabin_x"], cabin_y=cabin["cabin_y"],
+        model=MODEL,
+        static=static,
+        t=t,
+        cabin_x=cabin["cabin_x"],
+        cabin_y=cabin["cabin_y"],
         rope_w_at_cabin=cabin["rope_w_at_cabin"],
         rocker_angle=states[:, system.n] if system.tower.kind == "rocker" else np.zeros_like(t),
-        sheave_forces=forces, cabin_force=cabin["cabin_force"], probe_x=probes,
-        probe_w=probe_w, map_x=map_x, map_w=map_w, wall_time_s=time.perf_counter() - start,
-        solver={"solver": g.solver, "rtol": g.rtol, "atol": g.atol, **static.solver, **stats}, extra=extra,
+        sheave_forces=forces,
+        cabin_force=cabin["cabin_force"],
+        probe_x=probes,
+        probe_w=probe_w,
+        map_x=map_x,
+        map_w=map_w,
+        wall_time_s=time.perf_counter() - start,
+        solver={"solver": g.solver, "rtol": g.rtol, "atol": g.atol, **static.solver, **stats},
+        extra=extra,
     )

@@ -62,7 +62,7 @@ class ModalBasis:
 
     def curvatures(self, x: np.ndarray | float) -> np.ndarray:
         """d2/dx2 sin(k_n x) = -k_n^2 sin(k_n x), 1/m^2."""
-        return -self.k**2 * self.shapes(x)
+        return -(self.k**2) * self.shapes(x)
 
     def deflection(self, amplitudes: np.ndarray, x: np.ndarray) -> np.ndarray:
         """w at x for modal amplitudes of shape (N,) or (nt, N), m."""

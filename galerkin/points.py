@@ -133,11 +133,14 @@ def _pinned(R, gap, k, d, unilateral, given, force, out, found, contacts, own=1.
         F = np.linalg.solve(A, b[..., None])[..., 0]
         pen = gap - np.einsum("...ij,...j->...i", R, F)
         law = active & ~pinned
-        ok = (np.all(~law | presses(pen, F), axis=-1)
-              & np.all(~pinned | ((F >= 0) & (F <= np.maximum(d, 0.0))), axis=-1)
-              & np.all(active | ~np.broadcast_to(unilateral, gap.shape) | ~presses(pen, contact_force(k, pen, d)),
-                       axis=-1)
-              & ~found)
+        ok = (
+            np.all(~law | presses(pen, F), axis=-1)
+            & np.all(~pinned | ((F >= 0) & (F <= np.maximum(d, 0.0))), axis=-1)
+            & np.all(
+                active | ~np.broadcast_to(unilateral, gap.shape) | ~presses(pen, contact_force(k, pen, d)), axis=-1
+            )
+            & ~found
+        )
         F_out[ok], act_out[ok], A_out[ok] = F[ok], active[ok], A[ok]
         found |= ok
     if not found.all():

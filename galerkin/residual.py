@@ -37,8 +37,9 @@ def string_stiffness(modes: ModalBasis) -> np.ndarray:
     return modes.tension * modes.k**2 * modes.span / 2.0
 
 
-def compliance_rows(xa: np.ndarray, xb: np.ndarray, rows_a: np.ndarray, rows_b: np.ndarray,
-                    modes: ModalBasis) -> np.ndarray:
+def compliance_rows(
+    xa: np.ndarray, xb: np.ndarray, rows_a: np.ndarray, rows_b: np.ndarray, modes: ModalBasis
+) -> np.ndarray:
     """R(xa_i, xb_j) from given shape rows (..., na, N), (..., nb, N): shape (..., na, nb), m/N."""
     xa, xb = np.asarray(xa, float), np.asarray(xb, float)
     green = string_green(xa[..., :, None], xb[..., None, :], modes.span, modes.tension)
@@ -50,8 +51,14 @@ def compliance(xa: np.ndarray, xb: np.ndarray, modes: ModalBasis) -> np.ndarray:
     return compliance_rows(xa, xb, modes.shapes(xa), modes.shapes(xb), modes)
 
 
-def deflection(modes: ModalBasis, T: np.ndarray, x: np.ndarray, points: np.ndarray,
-               forces: np.ndarray, point_rows: np.ndarray | None = None) -> np.ndarray:
+def deflection(
+    modes: ModalBasis,
+    T: np.ndarray,
+    x: np.ndarray,
+    points: np.ndarray,
+    forces: np.ndarray,
+    point_rows: np.ndarray | None = None,
+) -> np.ndarray:
     """w(x) = phi(x)^T T + sum_j R(x, p_j) F_j at fixed x, m.
 
     T (N,) or (nt, N); points, forces (r,) or (nt, r) (upward forces on the
@@ -90,8 +97,14 @@ def leibniz(levels: int) -> np.ndarray:
     return C
 
 
-def compliance_levels(positions: np.ndarray, rows: np.ndarray, modes: ModalBasis, C: np.ndarray,
-                      side: float = 1.0, scaled_rows: np.ndarray | None = None) -> np.ndarray:
+def compliance_levels(
+    positions: np.ndarray,
+    rows: np.ndarray,
+    modes: ModalBasis,
+    C: np.ndarray,
+    side: float = 1.0,
+    scaled_rows: np.ndarray | None = None,
+) -> np.ndarray:
     """d^m/dt^m R(p_a(t), p_b(t)) for m < L along moving points, shape (L, r, r), m/N (per s^m).
 
     positions (L, r): x and its time derivatives of each point; rows (L, r, N):

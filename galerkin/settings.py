@@ -78,6 +78,8 @@ def estimate(g: GalerkinSettings, scenario: Any, kind: str) -> list[Estimate]:
     memory += FLOAT * COPIES * nt * (2 * n + out.map_points + len(out.probes) + 16)
     modal = g.solver == "modal"
     steps = sim.duration / g.step if modal else nt
-    return [Estimate("memory", memory, "galerkin.modes, simulation.duration/output_step, output.map_points"),
-            Estimate("steps", steps, "simulation.duration/" + ("galerkin.step" if modal else "output_step")),
-            Estimate("samples", nt, "simulation.duration/output_step")]
+    return [
+        Estimate("memory", memory, "galerkin.modes, simulation.duration/output_step, output.map_points"),
+        Estimate("steps", steps, "simulation.duration/" + ("galerkin.step" if modal else "output_step")),
+        Estimate("samples", nt, "simulation.duration/output_step"),
+    ]

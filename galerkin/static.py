@@ -124,13 +124,17 @@ def _rocker(system: RopeSystem) -> StaticState:
     x, y = rocker_points(tw, phi)
     T, forces = contact_equilibrium(system, x, y, tw.contact_stiffness)
     if not (forces > 0).any():
-        raise ScenarioError("support: the rope is off both rocker sheaves, so the rocker has no stable "
-                            "equilibrium (check support.pivot, support.axle_height, support.sheave_radius)")
+        raise ScenarioError(
+            "support: the rope is off both rocker sheaves, so the rocker has no stable "
+            "equilibrium (check support.pivot, support.axle_height, support.sheave_radius)"
+        )
     step = 1e-7
     slope = (moment(phi + step) - moment(phi - step)) / (2 * step)
     if not slope < 0:
-        raise ScenarioError(f"support: the rocker's equilibrium at {phi:.4g} rad is unstable (dM/dphi = "
-                            f"{slope:.3g} N m/rad >= 0; check support.axle_height, support.body_mass, support.pivot)")
+        raise ScenarioError(
+            f"support: the rocker's equilibrium at {phi:.4g} rad is unstable (dM/dphi = "
+            f"{slope:.3g} N m/rad >= 0; check support.axle_height, support.body_mass, support.pivot)"
+        )
     return _finish(system, T, np.array([phi]), x, y, forces, next(calls) - 1)
 
 
@@ -146,9 +150,11 @@ def _moment_root(moment) -> float:
             a, b = sorted((direction * previous, direction * phi))
             return brentq(moment, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
         previous, phi = phi, 2 * phi
-    raise ScenarioError(f"support: the rocker has no static equilibrium within |phi| <= {MAX_ROCKER_ANGLE} rad "
-                        f"(the pivot moment keeps the sign of {m0:.4g} N m; check support.pivot, "
-                        "support.axle_height, support.body_mass, support.sheave_mass)")
+    raise ScenarioError(
+        f"support: the rocker has no static equilibrium within |phi| <= {MAX_ROCKER_ANGLE} rad "
+        f"(the pivot moment keeps the sign of {m0:.4g} N m; check support.pivot, "
+        "support.axle_height, support.body_mass, support.sheave_mass)"
+    )
 
 
 def _finish(system, T, z, x, y, forces, evaluations) -> StaticState:
@@ -161,8 +167,9 @@ def _finish(system, T, z, x, y, forces, evaluations) -> StaticState:
     if cab.dofs:
         w_p = system.deflection(T, np.array([xp]), *point_load(system, x, forces))[0]
         z = np.append(z, w_p - cab.rest_offset)
-    return StaticState(T=T, z=z, contact_x=x, contact_y=y, forces=forces, cabin_force=load,
-                       residual=residual, evaluations=evaluations)
+    return StaticState(
+        T=T, z=z, contact_x=x, contact_y=y, forces=forces, cabin_force=load, residual=residual, evaluations=evaluations
+    )
 
 
 def _residual(system, T, z, xp, load, solved) -> float:

@@ -79,16 +79,27 @@ def tower(scenario: Scenario) -> Tower:
         if sprung:
             assert s.spring_stiffness is not None, "a sprung support has a spring stiffness"
             stiffness = float(s.spring_stiffness)
-        return Tower(**common, sheave_x=np.array(s.sheave_x, float), sheave_top=np.array(s.sheave_top, float),
-                     spring_stiffness=stiffness,
-                     sheave_mass=s.sheave_mass if sprung else 0.0)
+        return Tower(
+            **common,
+            sheave_x=np.array(s.sheave_x, float),
+            sheave_top=np.array(s.sheave_top, float),
+            spring_stiffness=stiffness,
+            sheave_mass=s.sheave_mass if sprung else 0.0,
+        )
     if s.type == "rocker":
         a, d, r = s.half_spacing, s.axle_height, s.sheave_radius
         assert a is not None and d is not None and s.pivot is not None, "a rocker has its geometry"
-        return Tower(**common, sheave_x=np.zeros(0), sheave_top=np.zeros(0), pivot=(s.pivot[0], s.pivot[1]),
-                     frame_points=np.array([[-a, d + r], [a, d + r]]), axle_height=d,
-                     total_mass=s.body_mass + 2 * s.sheave_mass, inertia=s.pivot_inertia,
-                     pivot_damping=s.pivot_damping)
+        return Tower(
+            **common,
+            sheave_x=np.zeros(0),
+            sheave_top=np.zeros(0),
+            pivot=(s.pivot[0], s.pivot[1]),
+            frame_points=np.array([[-a, d + r], [a, d + r]]),
+            axle_height=d,
+            total_mass=s.body_mass + 2 * s.sheave_mass,
+            inertia=s.pivot_inertia,
+            pivot_damping=s.pivot_damping,
+        )
     return Tower(**common, sheave_x=np.zeros(0), sheave_top=np.zeros(0))
 
 
@@ -116,8 +127,9 @@ def contact_points(tw: Tower, z: np.ndarray, zd: np.ndarray) -> tuple[np.ndarray
     return tw.sheave_x, tw.sheave_top, zero, zero
 
 
-def support_accelerations(tw: Tower, z: np.ndarray, x: np.ndarray, forces: np.ndarray, gravity: float,
-                          zd: np.ndarray | None = None) -> np.ndarray:
+def support_accelerations(
+    tw: Tower, z: np.ndarray, x: np.ndarray, forces: np.ndarray, gravity: float, zd: np.ndarray | None = None
+) -> np.ndarray:
     """Accelerations of the support coordinates (m/s^2 or rad/s^2); ``zd`` their rates (pivot damper)."""
     if tw.kind == "sprung":
         return (-tw.spring_stiffness * z - forces) / tw.sheave_mass

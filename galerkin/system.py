@@ -86,7 +86,7 @@ class RopeSystem:
     def split(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(T, z, T', z') views of a state vector (or of the last axis of an array)."""
         n, m = self.n, self.n + self.nz
-        return y[..., :n], y[..., n:m], y[..., m:m + n], y[..., m + n:]
+        return y[..., :n], y[..., n:m], y[..., m : m + n], y[..., m + n :]
 
     def compliance(self, xa, xb, rows_a, rows_b) -> np.ndarray:
         """R between point sets (zero for the plain series), m/N, shape (..., na, nb)."""
@@ -94,8 +94,9 @@ class RopeSystem:
             return compliance_rows(xa, xb, rows_a, rows_b, self.modes)
         return np.zeros((*rows_a.shape[:-1], rows_b.shape[-2]))
 
-    def deflection(self, T: np.ndarray, x: np.ndarray, points: np.ndarray, forces: np.ndarray,
-                   point_rows: np.ndarray | None = None) -> np.ndarray:
+    def deflection(
+        self, T: np.ndarray, x: np.ndarray, points: np.ndarray, forces: np.ndarray, point_rows: np.ndarray | None = None
+    ) -> np.ndarray:
         """w at fixed x with the residual part of the point forces, m (see galerkin.residual.deflection)."""
         if self.residual:
             return residual_deflection(self.modes, T, x, points, forces, point_rows)
@@ -175,8 +176,9 @@ class RopeSystem:
         """Point forces at a state (or a batch of states, times t and cabin-on flags ``on``)."""
         tw, modes, cab = self.tower, self.modes, self.cabin
         nt, lead = tw.dofs, T.shape[:-1]
-        x, y, xdot, ydot = (np.broadcast_to(a, (*lead, tw.sheaves)) for a in
-                            contact_points(tw, z[..., :nt], zd[..., :nt]))
+        x, y, xdot, ydot = (
+            np.broadcast_to(a, (*lead, tw.sheaves)) for a in contact_points(tw, z[..., :nt], zd[..., :nt])
+        )
         ones = np.ones((*lead, tw.sheaves))
         k, c, unilateral = tw.contact_stiffness * ones, tw.contact_damping * ones, ones > 0
         given, force, own = ~unilateral, 0.0 * ones, ones
@@ -186,7 +188,7 @@ class RopeSystem:
             kc, given_c, force_c, own_c = self._cabin_law()
             law = (np.broadcast_to(on, lead) & ~self.on_anchor(xp))[..., None]  # the cabin row in force
             x = np.concatenate([x, xp[..., None]], axis=-1)
-            y = np.concatenate([y, z[..., nt:nt + 1] if cab.sprung else 0.0 * law], axis=-1)
+            y = np.concatenate([y, z[..., nt : nt + 1] if cab.sprung else 0.0 * law], axis=-1)
             xdot, ydot = (np.concatenate([a, 0.0 * law], axis=-1) for a in (xdot, ydot))
             k = np.concatenate([k, np.where(law, kc, 0.0)], axis=-1)
             c = np.concatenate([c, 0.0 * law], axis=-1)
@@ -251,7 +253,7 @@ class RopeSystem:
 
         def jac(t: float, y: np.ndarray) -> np.ndarray:
             J = np.zeros((size, size))
-            J[:n + nz, n + nz:] = np.eye(n + nz)
+            J[: n + nz, n + nz :] = np.eye(n + nz)
             self._modal_columns(J, t, y, on_rope)
             f0 = f(t, y)
             for col in [*range(n, n + nz), *range(2 * n + nz, size)]:
@@ -285,15 +287,15 @@ class RopeSystem:
         rows = slice(n + nz, 2 * n + nz)  # rope acceleration rows
         zrows = 2 * n + nz
         if self.tower.kind == "sprung":
-            J[zrows:zrows + nt, :n] = -dF_dT[:nc] / self.tower.sheave_mass
-            J[zrows:zrows + nt, n + nz:2 * n + nz] = -dF_dV[:nc] / self.tower.sheave_mass
+            J[zrows : zrows + nt, :n] = -dF_dT[:nc] / self.tower.sheave_mass
+            J[zrows : zrows + nt, n + nz : 2 * n + nz] = -dF_dV[:nc] / self.tower.sheave_mass
         elif self.tower.kind == "rocker":
             lever = (pf.x[:nc] - self.tower.pivot[0]) / self.tower.inertia
             J[zrows, :n] = -lever @ dF_dT[:nc]
-            J[zrows, n + nz:2 * n + nz] = -lever @ dF_dV[:nc]
+            J[zrows, n + nz : 2 * n + nz] = -lever @ dF_dV[:nc]
         if cabin_point and self.cabin.sprung:
             J[zrows + nt, :n] = -dF_dT[nc] / self.cabin.mass
-            J[zrows + nt, n + nz:2 * n + nz] = -dF_dV[nc] / self.cabin.mass
+            J[zrows + nt, n + nz : 2 * n + nz] = -dF_dV[nc] / self.cabin.mass
         if load == "mass" and not self.cabin.sprung:
             v, m = self.cabin.speed, self.cabin.mass
             xp = self.cabin.position(t)
@@ -301,10 +303,10 @@ class RopeSystem:
             dQ_dT -= m * v**2 * np.outer(phip, modes.curvatures(xp))
             dQ_dV -= 2 * m * v * np.outer(phip, modes.slopes(xp))
             inverse = self._inverse_mass(phip)
-            J[rows, :n], J[rows, n + nz:2 * n + nz] = inverse @ dQ_dT, inverse @ dQ_dV
+            J[rows, :n], J[rows, n + nz : 2 * n + nz] = inverse @ dQ_dT, inverse @ dQ_dV
             return
         J[rows, :n] = dQ_dT / modes.mass[:, None]
-        J[rows, n + nz:2 * n + nz] = dQ_dV / modes.mass[:, None]
+        J[rows, n + nz : 2 * n + nz] = dQ_dV / modes.mass[:, None]
 
     def _inverse_mass(self, phip: np.ndarray) -> np.ndarray:
         """(M + m phi phi^T)^-1, dense N x N."""
@@ -315,5 +317,10 @@ class RopeSystem:
 
 def build(scenario: Scenario) -> RopeSystem:
     """The equations of motion of a scenario."""
-    return RopeSystem(modes=basis(scenario), tower=tower(scenario), cabin=cabin(scenario),
-                      gravity=scenario.simulation.gravity, residual=scenario.galerkin.residual_flexibility)
+    return RopeSystem(
+        modes=basis(scenario),
+        tower=tower(scenario),
+        cabin=cabin(scenario),
+        gravity=scenario.simulation.gravity,
+        residual=scenario.galerkin.residual_flexibility,
+    )

@@ -55,10 +55,14 @@ def add_cabin(mbs, scenario: Scenario, ground_coordinate, rope: RopeItems, y0: f
     body = mbs.AddObject(ei.MassPoint2D(nodeNumber=carriage, mass=carriage_mass))
     marker = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
     joint = _add_sliding_joint(mbs, marker, rope, x0)
-    drive = mbs.AddObject(ei.CoordinateConstraint(
-        markerNumbers=[ground_coordinate, coordinate_marker(mbs, carriage, 0)]))
-    park = mbs.AddObject(ei.CoordinateConstraint(
-        markerNumbers=[ground_coordinate, coordinate_marker(mbs, carriage, 1)], activeConnector=False))
+    drive = mbs.AddObject(
+        ei.CoordinateConstraint(markerNumbers=[ground_coordinate, coordinate_marker(mbs, carriage, 0)])
+    )
+    park = mbs.AddObject(
+        ei.CoordinateConstraint(
+            markerNumbers=[ground_coordinate, coordinate_marker(mbs, carriage, 1)], activeConnector=False
+        )
+    )
     sprung = None
     if cabin.load == "oscillator":
         sprung = _add_sprung_mass(mbs, scenario, carriage, x0, y0)
@@ -74,9 +78,15 @@ def _add_sliding_joint(mbs, marker, rope: RopeItems, x0: float):
     offsets = np.concatenate([[0.0], np.cumsum(rope.lengths)[:-1]])
     start = int(np.clip(np.searchsorted(rope.x_ref, x0, side="right") - 1, 0, len(rope.elements) - 1))
     data = mbs.AddNode(ei.NodeGenericData(initialCoordinates=[float(start), x0], numberOfDataCoordinates=2))
-    return mbs.AddObject(ei.ObjectJointSliding2D(
-        markerNumbers=[marker, markers[start]], slidingMarkerNumbers=markers,
-        slidingMarkerOffsets=offsets.tolist(), nodeNumber=data, useClassicalFormulation=True))
+    return mbs.AddObject(
+        ei.ObjectJointSliding2D(
+            markerNumbers=[marker, markers[start]],
+            slidingMarkerNumbers=markers,
+            slidingMarkerOffsets=offsets.tolist(),
+            nodeNumber=data,
+            useClassicalFormulation=True,
+        )
+    )
 
 
 def _add_sprung_mass(mbs, scenario: Scenario, carriage, x0: float, y0: float):
@@ -84,14 +94,22 @@ def _add_sprung_mass(mbs, scenario: Scenario, carriage, x0: float, y0: float):
     Its reference equals the carriage's, so the spring's zero rest length is
     offset 0; it starts hanging m g / k below."""
     cabin, g = scenario.cabin, scenario.simulation.gravity
-    node = mbs.AddNode(ei.NodePoint2D(referenceCoordinates=[x0, y0],
-                                      initialCoordinates=[0.0, -cabin.mass * g / cabin.suspension_stiffness]))
+    node = mbs.AddNode(
+        ei.NodePoint2D(
+            referenceCoordinates=[x0, y0], initialCoordinates=[0.0, -cabin.mass * g / cabin.suspension_stiffness]
+        )
+    )
     body = mbs.AddObject(ei.MassPoint2D(nodeNumber=node, mass=cabin.mass))
     marker = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
     mbs.AddLoad(ei.LoadForceVector(markerNumber=marker, loadVector=[0.0, -cabin.mass * g, 0.0]))
-    mbs.AddObject(ei.CoordinateConstraint(
-        markerNumbers=[coordinate_marker(mbs, carriage, 0), coordinate_marker(mbs, node, 0)]))
-    mbs.AddObject(ei.CoordinateSpringDamper(
-        markerNumbers=[coordinate_marker(mbs, carriage, 1), coordinate_marker(mbs, node, 1)],
-        stiffness=cabin.suspension_stiffness, damping=0.0))
+    mbs.AddObject(
+        ei.CoordinateConstraint(markerNumbers=[coordinate_marker(mbs, carriage, 0), coordinate_marker(mbs, node, 0)])
+    )
+    mbs.AddObject(
+        ei.CoordinateSpringDamper(
+            markerNumbers=[coordinate_marker(mbs, carriage, 1), coordinate_marker(mbs, node, 1)],
+            stiffness=cabin.suspension_stiffness,
+            damping=0.0,
+        )
+    )
     return node

@@ -15,8 +15,8 @@ import exudyn as exu
 import numpy as np
 
 from mbs_ropeway import integrators, signals
-from mbs_ropeway.system import System, build
 from mbs_ropeway.static import equilibrate, restart_from_current, static_result
+from mbs_ropeway.system import System, build
 from ropeway_spec.results import DynamicResult, output_times
 from ropeway_spec.scenario import Scenario
 
@@ -41,11 +41,16 @@ def simulate(scenario: Scenario, progress=None) -> DynamicResult:
         stats.append(_run(system, t0, t1, progress))
         records.append(signals.sensor_records(system))
     outputs = signals.dynamic_signals(system, records, output_times(scenario), leave)
-    solver = {"name": f"exudyn {scenario.mbs.integrator}", "step_s": scenario.mbs.step,
-              "elements": scenario.mbs.elements, "spectral_radius": scenario.mbs.spectral_radius,
-              "newton_rtol": scenario.mbs.newton_rtol, "segments": stats, "exudyn_version": exu.__version__}
-    return DynamicResult(model="mbs", static=static, wall_time_s=time.perf_counter() - start, solver=solver,
-                         **outputs)
+    solver = {
+        "name": f"exudyn {scenario.mbs.integrator}",
+        "step_s": scenario.mbs.step,
+        "elements": scenario.mbs.elements,
+        "spectral_radius": scenario.mbs.spectral_radius,
+        "newton_rtol": scenario.mbs.newton_rtol,
+        "segments": stats,
+        "exudyn_version": exu.__version__,
+    }
+    return DynamicResult(model="mbs", static=static, wall_time_s=time.perf_counter() - start, solver=solver, **outputs)
 
 
 def _leave_step_time(scenario: Scenario, rope_end: float) -> float:
@@ -73,7 +78,7 @@ def _start_motion(system: System) -> None:
     velocities = np.zeros(mbs.systemData.ODE2Size())
     slope = signals.rope_slope_at(system, cabin.x0)
     first = mbs.GetNodeODE2Index(cabin.carriage)
-    velocities[first:first + 2] = [speed, speed * slope]
+    velocities[first : first + 2] = [speed, speed * slope]
     if cabin.cabin is not None:
         first = mbs.GetNodeODE2Index(cabin.cabin)
         velocities[first] = speed
@@ -104,8 +109,7 @@ def _run(system: System, t0: float, t1: float, progress=None) -> dict:
     settings = system.scenario.mbs
     ss = integrators.dynamic_settings(settings, t0, t1, write_period=_write_period(system.scenario, t0))
     integrators.solve_dynamic(system.mbs, ss, settings.integrator, progress)
-    return {"t_start": t0, "t_end": t1, "steps": round((t1 - t0) / settings.step),
-            **integrators.statistics(system.mbs)}
+    return {"t_start": t0, "t_end": t1, "steps": round((t1 - t0) / settings.step), **integrators.statistics(system.mbs)}
 
 
 def _write_period(scenario: Scenario, t0: float) -> float:

@@ -57,8 +57,10 @@ def mesh(scenario: Scenario) -> tuple[np.ndarray, set[int]]:
     for xc in contact_points(scenario.support, sheave_centres(scenario.support))[:, 0]:
         i = int(np.argmin(np.abs(x - xc)))
         if not 0 < i < count or i in moved:
-            raise ScenarioError(f"mbs.elements: {count} elements give the sheave at x = {xc:g} m no node of its "
-                                "own (it is too near an anchor or another sheave); use more elements")
+            raise ScenarioError(
+                f"mbs.elements: {count} elements give the sheave at x = {xc:g} m no node of its "
+                "own (it is too near an anchor or another sheave); use more elements"
+            )
         x[i] = xc
         moved.add(i)
     return x, moved

@@ -15,9 +15,9 @@ from typing import Any
 
 import exudyn as exu
 
+from mbs_ropeway.settings import MbsSettings
 from ropeway_spec.console import captured_stdout
 from ropeway_spec.errors import SolverError
-from mbs_ropeway.settings import MbsSettings
 
 
 def _generalized_alpha(ss, settings: MbsSettings) -> None:

@@ -32,8 +32,15 @@ class RopeItems:
     """Reference axial strain now set on every element."""
 
 
-def add_rope(mbs, scenario: Scenario, ground_coordinate, x_ref: np.ndarray, w0: np.ndarray,
-             slope0: np.ndarray, hinges: set[int] | frozenset[int] = frozenset()) -> RopeItems:
+def add_rope(
+    mbs,
+    scenario: Scenario,
+    ground_coordinate,
+    x_ref: np.ndarray,
+    w0: np.ndarray,
+    slope0: np.ndarray,
+    hinges: set[int] | frozenset[int] = frozenset(),
+) -> RopeItems:
     """Add nodes, elements, anchors, and gravity and damping (one object).
 
     At a mesh point in ``hinges`` the rope gets two nodes with equal
@@ -52,12 +59,24 @@ def add_rope(mbs, scenario: Scenario, ground_coordinate, x_ref: np.ndarray, w0: 
     for i, (x, w, s) in enumerate(zip(x_ref, w0, slope0)):
         copies = 2 if i in hinges else 1
         for _ in range(copies):
-            nodes.append(mbs.AddNode(ei.NodePoint2DSlope1(referenceCoordinates=[float(x), 0.0, 1.0, 0.0],
-                                                          initialCoordinates=[0.0, float(w), 0.0, float(s)])))
+            nodes.append(
+                mbs.AddNode(
+                    ei.NodePoint2DSlope1(
+                        referenceCoordinates=[float(x), 0.0, 1.0, 0.0],
+                        initialCoordinates=[0.0, float(w), 0.0, float(s)],
+                    )
+                )
+            )
         if copies == 2:
             for coordinate in (0, 1):
-                mbs.AddObject(ei.CoordinateConstraint(markerNumbers=[
-                    coordinate_marker(mbs, nodes[-2], coordinate), coordinate_marker(mbs, nodes[-1], coordinate)]))
+                mbs.AddObject(
+                    ei.CoordinateConstraint(
+                        markerNumbers=[
+                            coordinate_marker(mbs, nodes[-2], coordinate),
+                            coordinate_marker(mbs, nodes[-1], coordinate),
+                        ]
+                    )
+                )
         if i < len(lengths):
             element_nodes[i, 0] = len(nodes) - 1
         if i > 0:
@@ -65,15 +84,23 @@ def add_rope(mbs, scenario: Scenario, ground_coordinate, x_ref: np.ndarray, w0: 
     elements = []
     for i, ell in enumerate(lengths):
         first, second = element_nodes[i]
-        element = mbs.AddObject(ei.ObjectANCFCable2D(
-            nodeNumbers=[nodes[first], nodes[second]], length=float(ell), massPerLength=rope.mass_per_length,
-            axialStiffness=rope.axial_stiffness, bendingStiffness=rope.bending_stiffness,
-            referenceAxialStrain=prestrain, useReducedOrderIntegration=int(settings.reduced_integration)))
+        element = mbs.AddObject(
+            ei.ObjectANCFCable2D(
+                nodeNumbers=[nodes[first], nodes[second]],
+                length=float(ell),
+                massPerLength=rope.mass_per_length,
+                axialStiffness=rope.axial_stiffness,
+                bendingStiffness=rope.bending_stiffness,
+                referenceAxialStrain=prestrain,
+                useReducedOrderIntegration=int(settings.reduced_integration),
+            )
+        )
         elements.append(element)
     weight = rope.mass_per_length * scenario.simulation.gravity
     if settings.distributed_forces == "per_element":
-        _add_per_element_forces(mbs, ground_coordinate, nodes, elements, element_nodes, lengths,
-                                scenario.simulation.gravity, rope.damping)
+        _add_per_element_forces(
+            mbs, ground_coordinate, nodes, elements, element_nodes, lengths, scenario.simulation.gravity, rope.damping
+        )
     else:
         add_distributed_forces(mbs, nodes, element_nodes, lengths, weight, rope.damping)
     anchors = _add_anchors(mbs, scenario, ground_coordinate, nodes)
@@ -85,8 +112,9 @@ def coordinate_marker(mbs, node, coordinate: int):
     return mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=node, coordinate=coordinate))
 
 
-def add_distributed_forces(mbs, nodes: list, element_nodes: np.ndarray, lengths: np.ndarray, weight: float,
-                           damping: float) -> int:
+def add_distributed_forces(
+    mbs, nodes: list, element_nodes: np.ndarray, lengths: np.ndarray, weight: float, damping: float
+) -> int:
     """Self-weight and damping of the whole rope as one ObjectGenericODE2 over
     all rope nodes; returns its index.
 
@@ -110,10 +138,16 @@ def add_distributed_forces(mbs, nodes: list, element_nodes: np.ndarray, lengths:
         tributary[[first, second]] += 0.5 * ell
     rows = [[4 * k + 1, 4 * k + 1, float(damping * t)] for k, t in enumerate(tributary) if damping * t > 0]
     nothing = _sparse([], size)
-    return mbs.AddObject(ei.ObjectGenericODE2(
-        nodeNumbers=list(nodes), massMatrix=_sparse([], size), stiffnessMatrix=_sparse([], size),
-        dampingMatrix=_sparse(rows, size), forceVector=force.tolist(),
-        jacobianUserFunction=lambda mbs, t, item, q, q_t, f_ode2, f_ode2_t: nothing))
+    return mbs.AddObject(
+        ei.ObjectGenericODE2(
+            nodeNumbers=list(nodes),
+            massMatrix=_sparse([], size),
+            stiffnessMatrix=_sparse([], size),
+            dampingMatrix=_sparse(rows, size),
+            forceVector=force.tolist(),
+            jacobianUserFunction=lambda mbs, t, item, q, q_t, f_ode2, f_ode2_t: nothing,
+        )
+    )
 
 
 def _sparse(triplets: list, size: int):
@@ -123,8 +157,16 @@ def _sparse(triplets: list, size: int):
     return matrix
 
 
-def _add_per_element_forces(mbs, ground_coordinate, nodes: list, elements: list, element_nodes: np.ndarray,
-                            lengths: np.ndarray, gravity: float, damping: float) -> None:
+def _add_per_element_forces(
+    mbs,
+    ground_coordinate,
+    nodes: list,
+    elements: list,
+    element_nodes: np.ndarray,
+    lengths: np.ndarray,
+    gravity: float,
+    damping: float,
+) -> None:
     """The same self-weight and damping as add_distributed_forces, item by
     item (mbs.distributed_forces = "per_element", the formulation before
     the single object, kept as its reference): a mass-proportional gravity
@@ -139,24 +181,29 @@ def _add_per_element_forces(mbs, ground_coordinate, nodes: list, elements: list,
     np.add.at(tributary, element_nodes[:, 0], 0.5 * lengths)
     np.add.at(tributary, element_nodes[:, 1], 0.5 * lengths)
     for node, length in zip(nodes, tributary):
-        mbs.AddObject(ei.CoordinateSpringDamper(
-            markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, 1)], stiffness=0.0,
-            damping=float(damping * length)))
+        mbs.AddObject(
+            ei.CoordinateSpringDamper(
+                markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, 1)],
+                stiffness=0.0,
+                damping=float(damping * length),
+            )
+        )
 
 
 def _add_anchors(mbs, scenario: Scenario, ground_coordinate, nodes: list) -> dict:
     """Pinned anchors (positions held, slopes free); a counterweight end slides
     in x under the constant horizontal force S."""
+
     def hold(node, coordinate):
-        return mbs.AddObject(ei.CoordinateConstraint(
-            markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, coordinate)]))
+        return mbs.AddObject(
+            ei.CoordinateConstraint(markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, coordinate)])
+        )
 
     constraints = {"left_x": hold(nodes[0], 0), "left_y": hold(nodes[0], 1), "right_y": hold(nodes[-1], 1)}
     if scenario.rope.right_anchor == "fixed":
         constraints["right_x"] = hold(nodes[-1], 0)
     else:
-        mbs.AddLoad(ei.LoadCoordinate(markerNumber=coordinate_marker(mbs, nodes[-1], 0),
-                                      load=scenario.rope.tension))
+        mbs.AddLoad(ei.LoadCoordinate(markerNumber=coordinate_marker(mbs, nodes[-1], 0), load=scenario.rope.tension))
     return constraints
 
 

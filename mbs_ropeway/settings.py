@@ -113,6 +113,8 @@ def estimate(m: MbsSettings, scenario: Any, kind: str) -> list[Estimate]:
     sim, out = scenario.simulation, scenario.output
     nt = samples(sim.duration, sim.output_step)
     memory += FLOAT * nt * (NODE_VALUES * nodes + COPIES * (out.map_points + len(out.probes) + 16))
-    return [Estimate("memory", memory, "mbs.elements, simulation.duration/output_step, output.map_points"),
-            Estimate("steps", sim.duration / m.step, "simulation.duration/mbs.step"),
-            Estimate("samples", nt, "simulation.duration/output_step")]
+    return [
+        Estimate("memory", memory, "mbs.elements, simulation.duration/output_step, output.map_points"),
+        Estimate("steps", sim.duration / m.step, "simulation.duration/mbs.step"),
+        Estimate("samples", nt, "simulation.duration/output_step"),
+    ]

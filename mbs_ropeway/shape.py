@@ -11,8 +11,11 @@ from __future__ import annotations
 import numpy as np
 
 
-def _basis(lam: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
-                                    tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+def _basis(
+    lam: np.ndarray,
+) -> tuple[
+    tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+]:
     """Hermite basis functions and their derivatives at local lam in [0, 1]."""
     lam2, lam3 = lam * lam, lam * lam * lam
     values = (2 * lam3 - 3 * lam2 + 1, lam3 - 2 * lam2 + lam, -2 * lam3 + 3 * lam2, lam3 - lam2)
@@ -20,8 +23,9 @@ def _basis(lam: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray, n
     return values, slopes
 
 
-def positions(ends: tuple[np.ndarray, np.ndarray], lengths: np.ndarray, element: np.ndarray,
-              lam: np.ndarray) -> np.ndarray:
+def positions(
+    ends: tuple[np.ndarray, np.ndarray], lengths: np.ndarray, element: np.ndarray, lam: np.ndarray
+) -> np.ndarray:
     """Rope points at local coordinates ``lam`` of ``element``, m, shape (..., 2).
 
     ``ends`` holds the absolute [x, y, x', y'] of every element's first and
@@ -34,8 +38,9 @@ def positions(ends: tuple[np.ndarray, np.ndarray], lengths: np.ndarray, element:
     return h00 * a[..., :2] + h10 * ell * a[..., 2:] + h01 * b[..., :2] + h11 * ell * b[..., 2:]
 
 
-def deflection(ends: tuple[np.ndarray, np.ndarray], lengths: np.ndarray, x_ref: np.ndarray,
-               x: np.ndarray) -> np.ndarray:
+def deflection(
+    ends: tuple[np.ndarray, np.ndarray], lengths: np.ndarray, x_ref: np.ndarray, x: np.ndarray
+) -> np.ndarray:
     """Deflection w at span points ``x``, m, shape (..., len(x)).
 
     ``ends`` as for :func:`positions`; ``x_ref`` are the reference mesh

@@ -9,11 +9,11 @@ from typing import Any
 import exudyn as exu
 import numpy as np
 
-from mbs_ropeway import geometry, rope as rope_module, shape
+from mbs_ropeway import geometry, shape
+from mbs_ropeway import rope as rope_module
 from mbs_ropeway.system import System
 from ropeway_spec.errors import SolverError
 from ropeway_spec.results import map_grid
-
 
 OVT = exu.OutputVariableType
 #: Exudyn 1.13.6's static solver returns constraint forces (Lagrange
@@ -32,10 +32,12 @@ def element_ends(system: System) -> tuple[np.ndarray, np.ndarray]:
 def sheave_forces(system: System) -> np.ndarray:
     """Force of each sheave on the rope now, N (up, >= 0): the sum of -f_n
     over every segment of every contact of that sheave."""
-    return np.array([
-        sum(-float(np.sum(np.asarray(system.mbs.GetObjectOutput(c, OVT.ForceLocal))[1::2])) for c, _, _ in contacts)
-        for contacts in system.supports.contacts
-    ])
+    return np.array(
+        [
+            sum(-float(np.sum(np.asarray(system.mbs.GetObjectOutput(c, OVT.ForceLocal))[1::2])) for c, _, _ in contacts)
+            for contacts in system.supports.contacts
+        ]
+    )
 
 
 def support_state(system: System) -> tuple[float, np.ndarray]:
@@ -52,8 +54,10 @@ def support_state(system: System) -> tuple[float, np.ndarray]:
 def anchor_forces(system: System) -> dict[str, float]:
     """Horizontal tension and anchor tensions after a static solve, N."""
     rope = system.scenario.rope
-    force = {k: STATIC_SIGN * float(system.mbs.GetObjectOutput(o, OVT.Force))
-             for k, o in system.rope.anchor_constraints.items()}
+    force = {
+        k: STATIC_SIGN * float(system.mbs.GetObjectOutput(o, OVT.Force))
+        for k, o in system.rope.anchor_constraints.items()
+    }
     return anchor_summary(force, rope.tension)
 
 
@@ -101,10 +105,14 @@ def _on_grid(records: list[dict], times: np.ndarray, leave: float) -> tuple[list
     mask of output times after the cabin left."""
     step = times[1] - times[0] if len(times) > 1 else 1.0
     picked, covered = [], np.zeros(len(times), dtype=bool)
-    for k, record in enumerate(records):
+    for record in records:
         t = record["rope_nodes"][0][:, 0]
         index = np.rint(t / step).astype(int)
-        on = (np.abs(t - index * step) < 1e-6 * step) & (index < len(times)) & ~covered[np.clip(index, 0, len(times) - 1)]
+        on = (
+            (np.abs(t - index * step) < 1e-6 * step)
+            & (index < len(times))
+            & ~covered[np.clip(index, 0, len(times) - 1)]
+        )
         rows: dict[int, np.intp] = {}
         for i, row in zip(index[on], np.flatnonzero(on)):
             rows.setdefault(i, row)  # the first row at a time (a restart repeats it)
@@ -147,7 +155,9 @@ def dynamic_signals(system: System, records: list[dict], times: np.ndarray, leav
     signals: dict[str, Any] = {
         "t": times,
         "probe_x": probes,
-        "probe_w": shape.deflection(ends, rope.lengths, rope.x_ref, probes) if len(probes) else np.zeros((len(times), 0)),
+        "probe_w": shape.deflection(ends, rope.lengths, rope.x_ref, probes)
+        if len(probes)
+        else np.zeros((len(times), 0)),
         "map_x": x_map,
         "map_w": shape.deflection(ends, rope.lengths, rope.x_ref, x_map),
         "sheave_forces": _sheave_forces(data["contacts"], len(times)),
@@ -155,8 +165,9 @@ def dynamic_signals(system: System, records: list[dict], times: np.ndarray, leav
     }
     signals.update(_cabin_signals(system, data, gone))
     anchors = anchor_summary(data["anchors"] | {}, scenario.rope.tension)
-    signals["extra"] = {k: np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), times.shape).copy()
-                        for k, v in anchors.items()}
+    signals["extra"] = {
+        k: np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), times.shape).copy() for k, v in anchors.items()
+    }
     signals["extra"]["cabin_rope_force_N"] = signals["cabin_force"]
     return signals
 
@@ -177,8 +188,12 @@ def _cabin_signals(system: System, data: dict, gone: np.ndarray) -> dict:
         hanging = -cabin.mass * scenario.simulation.gravity / cabin.suspension_stiffness
         rest = hanging if cabin.load == "oscillator" else 0.0
         x = span if cabin.load != "none" else math.nan
-        return {"cabin_x": np.full(n, x), "cabin_y": np.full(n, rest if cabin.load != "none" else 0.0),
-                "rope_w_at_cabin": np.zeros(n), "cabin_force": np.zeros(n)}
+        return {
+            "cabin_x": np.full(n, x),
+            "cabin_y": np.full(n, rest if cabin.load != "none" else 0.0),
+            "rope_w_at_cabin": np.zeros(n),
+            "cabin_force": np.zeros(n),
+        }
     x0, y0 = system.cabin.x0, _reference_y(system)
     carriage = data["carriage"]
     cabin_x = np.where(gone, span, x0 + carriage[:, 0])
@@ -195,6 +210,7 @@ def _cabin_signals(system: System, data: dict, gone: np.ndarray) -> dict:
 def _reference_y(system: System) -> float:
     """Reference y of the carriage node (its start height on the rope), m."""
     assert system.cabin is not None, "only a system with a cabin on the rope has a carriage"
-    q = system.mbs.GetNodeOutput(system.cabin.carriage, exu.OutputVariableType.Coordinates,
-                                 configuration=exu.ConfigurationType.Reference)
+    q = system.mbs.GetNodeOutput(
+        system.cabin.carriage, exu.OutputVariableType.Coordinates, configuration=exu.ConfigurationType.Reference
+    )
     return float(q[1])

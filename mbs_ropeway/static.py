@@ -10,8 +10,8 @@ import exudyn as exu
 import numpy as np
 
 from mbs_ropeway import geometry, integrators, shape, signals
-from mbs_ropeway.system import System, build
 from mbs_ropeway.rope import set_prestrain
+from mbs_ropeway.system import System, build
 from ropeway_spec.errors import ScenarioError, SolverError
 from ropeway_spec.results import StaticResult, static_grid
 from ropeway_spec.scenario import Scenario
@@ -86,8 +86,10 @@ def _match_pretension(system: System, ss) -> int:
         if new_error != error:
             slope = (new_error - error) / (new_eps - eps)
         eps, error = new_eps, new_error
-    raise SolverError(f"fixed anchor: the mean horizontal tension stayed {error:+.1f} N from rope.tension "
-                      f"after {MAX_PRETENSION_STEPS} pretension corrections")
+    raise SolverError(
+        f"fixed anchor: the mean horizontal tension stayed {error:+.1f} N from rope.tension "
+        f"after {MAX_PRETENSION_STEPS} pretension corrections"
+    )
 
 
 def _mean_horizontal_tension(system: System) -> float:
@@ -105,13 +107,17 @@ def _check_above_sheaves(system: System) -> None:
     for i, centre in enumerate(centres):
         w = float(shape.deflection(ends, system.rope.lengths, system.rope.x_ref, centre[:1])[0])
         if w < centre[1] + 0.5 * radius:
-            raise SolverError(f"static equilibrium is wrong: the rope at x = {centre[0]:.3f} m (y = {w:.4f} m) "
-                              f"lies inside or below sheave {i + 1} (centre y = {centre[1]:.4f} m)")
+            raise SolverError(
+                f"static equilibrium is wrong: the rope at x = {centre[0]:.3f} m (y = {w:.4f} m) "
+                f"lies inside or below sheave {i + 1} (centre y = {centre[1]:.4f} m)"
+            )
 
 
 def _rocker_message(why: str) -> str:
-    return ("support: the rocker has no stable equilibrium with support.axle_height, support.body_mass, "
-            f"support.sheave_mass, support.half_spacing and support.pivot as given: {why}")
+    return (
+        "support: the rocker has no stable equilibrium with support.axle_height, support.body_mass, "
+        f"support.sheave_mass, support.half_spacing and support.pivot as given: {why}"
+    )
 
 
 def _check_rocker(system: System, ss) -> None:
@@ -124,8 +130,11 @@ def _check_rocker(system: System, ss) -> None:
         raise ScenarioError(_rocker_message("the rope is off both sheaves"))
     stiffness = rocker_stiffness(system, ss, angle)
     if not stiffness > 0:
-        raise ScenarioError(_rocker_message(f"its equilibrium at {angle:.4g} rad is unstable "
-                                            f"(rotational stiffness {stiffness:.3g} N m/rad)"))
+        raise ScenarioError(
+            _rocker_message(
+                f"its equilibrium at {angle:.4g} rad is unstable (rotational stiffness {stiffness:.3g} N m/rad)"
+            )
+        )
 
 
 def rocker_stiffness(system: System, ss, angle: float, delta: float = 1.0e-4) -> float:
@@ -159,7 +168,9 @@ def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
     cabin_force = 0.0
     extra_x = list(points[:, 0])
     if system.cabin is not None:
-        joint = signals.STATIC_SIGN * np.asarray(system.mbs.GetObjectOutput(system.cabin.joint, exu.OutputVariableType.Force))
+        joint = signals.STATIC_SIGN * np.asarray(
+            system.mbs.GetObjectOutput(system.cabin.joint, exu.OutputVariableType.Force)
+        )
         cabin_force = float(signals.cabin_force(joint))
         extra_x.append(cabin_x)
     x = static_grid(scenario, extra_x)
@@ -167,13 +178,35 @@ def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
     forces = signals.sheave_forces(system)
     extra = {k: float(v) for k, v in signals.anchor_forces(system).items()}
     if system.supports.joint is not None:
-        joint = signals.STATIC_SIGN * np.asarray(system.mbs.GetObjectOutput(system.supports.joint,
-                                                                           exu.OutputVariableType.Force))
+        joint = signals.STATIC_SIGN * np.asarray(
+            system.mbs.GetObjectOutput(system.supports.joint, exu.OutputVariableType.Force)
+        )
         extra.update({"rocker_joint_force_x_N": float(joint[0]), "rocker_joint_force_y_N": float(joint[1])})
-    extra.update({"cabin_rope_force_N": cabin_force, "reference_axial_strain": info["prestrain"],
-                  "right_end_shift_m": float(ends[1][-1, 0] - scenario.rope.span)})
-    solver = {"name": "exudyn SolveStatic", "static_rtol": scenario.mbs.static_rtol,
-              "load_steps": scenario.mbs.static_load_steps, "elements": scenario.mbs.elements,
-              "exudyn_version": exu.__version__, **info}
-    return StaticResult(model="mbs", x=x, w=w, rocker_angle=angle, sheave_forces=forces, sheave_points=points,
-                        cabin_x=cabin_x, cabin_force=cabin_force, wall_time_s=wall_time, solver=solver, extra=extra)
+    extra.update(
+        {
+            "cabin_rope_force_N": cabin_force,
+            "reference_axial_strain": info["prestrain"],
+            "right_end_shift_m": float(ends[1][-1, 0] - scenario.rope.span),
+        }
+    )
+    solver = {
+        "name": "exudyn SolveStatic",
+        "static_rtol": scenario.mbs.static_rtol,
+        "load_steps": scenario.mbs.static_load_steps,
+        "elements": scenario.mbs.elements,
+        "exudyn_version": exu.__version__,
+        **info,
+    }
+    return StaticResult(
+        model="mbs",
+        x=x,
+        w=w,
+        rocker_angle=angle,
+        sheave_forces=forces,
+        sheave_points=points,
+        cabin_x=cabin_x,
+        cabin_force=cabin_force,
+        wall_time_s=wall_time,
+        solver=solver,
+        extra=extra,
+    )

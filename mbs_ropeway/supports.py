@@ -44,8 +44,9 @@ class SupportItems:
     """Rocker: constraint on its angle, inactive except in the stability check."""
 
 
-def add_supports(mbs, scenario: Scenario, ground, ground_coordinate, rope: RopeItems,
-                 start_nodes: tuple[np.ndarray, np.ndarray]) -> SupportItems:
+def add_supports(
+    mbs, scenario: Scenario, ground, ground_coordinate, rope: RopeItems, start_nodes: tuple[np.ndarray, np.ndarray]
+) -> SupportItems:
     """Add the sheaves (fixed, sprung or rocker) and their contacts;
     ``start_nodes`` is the rope's start state (rope.element_ends)."""
     support = scenario.support
@@ -54,8 +55,9 @@ def add_supports(mbs, scenario: Scenario, ground, ground_coordinate, rope: RopeI
         return items
     centres = geometry.sheave_centres(support)
     if support.type == "fixed":
-        items.centre_markers = [mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=ground, localPosition=[*c, 0.0]))
-                                for c in centres]
+        items.centre_markers = [
+            mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=ground, localPosition=[*c, 0.0])) for c in centres
+        ]
     elif support.type == "sprung":
         _add_sprung(mbs, support, ground_coordinate, centres, items)
     else:
@@ -73,20 +75,23 @@ def _add_sprung(mbs, support, ground_coordinate, centres: np.ndarray, items: Sup
     for centre in centres:
         node = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[*centre, 0.0]))
         inertia = 0.5 * support.sheave_mass * support.sheave_radius**2
-        body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=node, mass=support.sheave_mass,
-                                                  inertia=inertia))
+        body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=node, mass=support.sheave_mass, inertia=inertia))
         for coordinate in (0, 2):
-            mbs.AddObject(ei.CoordinateConstraint(
-                markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, coordinate)]))
-        mbs.AddObject(ei.CoordinateSpringDamper(
-            markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, 1)],
-            stiffness=float(support.spring_stiffness), damping=0.0))
+            mbs.AddObject(
+                ei.CoordinateConstraint(markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, coordinate)])
+            )
+        mbs.AddObject(
+            ei.CoordinateSpringDamper(
+                markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, 1)],
+                stiffness=float(support.spring_stiffness),
+                damping=0.0,
+            )
+        )
         items.body_nodes.append(node)
         items.centre_markers.append(mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0])))
 
 
-def _add_rocker(mbs, scenario: Scenario, ground, ground_coordinate, centres: np.ndarray,
-                items: SupportItems) -> None:
+def _add_rocker(mbs, scenario: Scenario, ground, ground_coordinate, centres: np.ndarray, items: SupportItems) -> None:
     """One rigid body (body and both sheaves) with its node at the combined
     centre of mass (0, d) of the rocker frame, pinned at the pivot."""
     support, g = scenario.support, scenario.simulation.gravity
@@ -102,17 +107,33 @@ def _add_rocker(mbs, scenario: Scenario, ground, ground_coordinate, centres: np.
     centre_marker = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
     mbs.AddLoad(ei.LoadForceVector(markerNumber=centre_marker, loadVector=[0.0, -mass * g, 0.0]))
     if support.pivot_damping > 0:  # rotational damper at the pivot: moment -c phi' on the rocker
-        mbs.AddObject(ei.CoordinateSpringDamper(markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, 2)],
-                                                stiffness=0.0, damping=support.pivot_damping))
-    items.lock = mbs.AddObject(ei.CoordinateConstraint(
-        markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, 2)], activeConnector=False))
+        mbs.AddObject(
+            ei.CoordinateSpringDamper(
+                markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, 2)],
+                stiffness=0.0,
+                damping=support.pivot_damping,
+            )
+        )
+    items.lock = mbs.AddObject(
+        ei.CoordinateConstraint(
+            markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, 2)], activeConnector=False
+        )
+    )
     items.body_nodes.append(node)
-    items.centre_markers = [mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[x, 0.0, 0.0]))
-                            for x in (-a, a)]
+    items.centre_markers = [
+        mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[x, 0.0, 0.0])) for x in (-a, a)
+    ]
 
 
-def _add_contacts(mbs, scenario: Scenario, centre_marker, centre: np.ndarray, rope: RopeItems,
-                  x_contact: float, start_nodes: tuple[np.ndarray, np.ndarray]) -> list:
+def _add_contacts(
+    mbs,
+    scenario: Scenario,
+    centre_marker,
+    centre: np.ndarray,
+    rope: RopeItems,
+    x_contact: float,
+    start_nodes: tuple[np.ndarray, np.ndarray],
+) -> list:
     """Contacts of one sheave with every element whose midpoint is within
     mbs.contact_range of the contact point, and always the two that meet at
     it (the hinge). Each data node starts with the
@@ -127,19 +148,33 @@ def _add_contacts(mbs, scenario: Scenario, centre_marker, centre: np.ndarray, ro
         shape_marker = mbs.AddMarker(ei.MarkerBodyCable2DShape(bodyNumber=rope.elements[i], numberOfSegments=n))
         gaps = segment_gaps(start_nodes, rope, int(i), centre, support.sheave_radius, n)
         gaps = np.where(gaps < 0, gaps, CLEAR_GAP).tolist()
-        data = mbs.AddNode(ei.NodeGenericData(initialCoordinates=gaps + [-2.0] * n + [0.0] * n,
-                                              numberOfDataCoordinates=3 * n))
-        contact = mbs.AddObject(ei.ObjectContactFrictionCircleCable2D(
-            markerNumbers=[centre_marker, shape_marker], nodeNumber=data, numberOfContactSegments=n,
-            contactStiffness=support.contact_stiffness / CONTACT_SHARE,
-            contactDamping=support.contact_damping / CONTACT_SHARE, frictionCoefficient=0.0,
-            circleRadius=support.sheave_radius, useSegmentNormals=True))
+        data = mbs.AddNode(
+            ei.NodeGenericData(initialCoordinates=gaps + [-2.0] * n + [0.0] * n, numberOfDataCoordinates=3 * n)
+        )
+        contact = mbs.AddObject(
+            ei.ObjectContactFrictionCircleCable2D(
+                markerNumbers=[centre_marker, shape_marker],
+                nodeNumber=data,
+                numberOfContactSegments=n,
+                contactStiffness=support.contact_stiffness / CONTACT_SHARE,
+                contactDamping=support.contact_damping / CONTACT_SHARE,
+                frictionCoefficient=0.0,
+                circleRadius=support.sheave_radius,
+                useSegmentNormals=True,
+            )
+        )
         contacts.append((contact, data, int(i)))
     return contacts
 
 
-def segment_gaps(nodes: tuple[np.ndarray, np.ndarray], rope: RopeItems, element: int, centre: np.ndarray, radius: float,
-                 segments: int) -> np.ndarray:
+def segment_gaps(
+    nodes: tuple[np.ndarray, np.ndarray],
+    rope: RopeItems,
+    element: int,
+    centre: np.ndarray,
+    radius: float,
+    segments: int,
+) -> np.ndarray:
     """Gap (distance minus radius) of each straight contact segment of one
     element to a sheave circle, m; negative means penetration."""
     lam = np.linspace(0.0, 1.0, segments + 1)

@@ -39,8 +39,9 @@ def build(scenario: Scenario) -> System:
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
     ground = mbs.AddObject(ei.ObjectGround())
-    ground_coordinate = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=mbs.AddNode(ei.NodePointGround()),
-                                                              coordinate=0))
+    ground_coordinate = mbs.AddMarker(
+        ei.MarkerNodeCoordinate(nodeNumber=mbs.AddNode(ei.NodePointGround()), coordinate=0)
+    )
     x_ref, moved = geometry.mesh(scenario)
     w0, slope0 = geometry.start_shape(scenario, x_ref)
     hinges = moved if scenario.mbs.sheave_hinges else set()
@@ -60,6 +61,7 @@ def build(scenario: Scenario) -> System:
 
 def _add_sensors(mbs, system: System) -> dict:
     """In-memory sensors of everything the outputs need."""
+
     def node(n, what=OVT.Coordinates):
         return mbs.AddSensor(ei.SensorNode(nodeNumber=n, outputVariableType=what, storeInternal=True))
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from importlib import metadata
 from typing import Any, Protocol
 
@@ -83,7 +83,7 @@ class FamilyEntry:
         return module
 
 
-@lru_cache(maxsize=None)
+@cache
 def table() -> dict[str, FamilyEntry]:
     """Every installed family by name, ordered by system and order.
 

@@ -25,16 +25,28 @@ class Limit:
 
 #: The limits by quantity (the README's "Size limits" repeats them).
 LIMITS: dict[str, Limit] = {
-    "memory": Limit("memory", 2.0 * 2**30, "bytes",
-                    "2 GiB: a validation runs two models at once on a shared 2-core machine; the built-in "
-                    "scenarios need under 100 MB per run, so 2 GiB is 20x headroom and still leaves room "
-                    "for the second worker, the report and other users"),
-    "steps": Limit("steps", 1.0e6, "time steps",
-                   "10^6 steps: 200x the reference run's 5000 multibody steps; at the measured 5 ms per "
-                   "step of either model on the reference this is about 1.5 h of solving"),
-    "samples": Limit("samples", 1.0e6, "output samples",
-                     "10^6 samples: 2000 s at the default 2 ms output step; timeseries.csv is then about "
-                     "150 MB and the space-time map alone 1.6 GB at its default 201 points"),
+    "memory": Limit(
+        "memory",
+        2.0 * 2**30,
+        "bytes",
+        "2 GiB: a validation runs two models at once on a shared 2-core machine; the built-in "
+        "scenarios need under 100 MB per run, so 2 GiB is 20x headroom and still leaves room "
+        "for the second worker, the report and other users",
+    ),
+    "steps": Limit(
+        "steps",
+        1.0e6,
+        "time steps",
+        "10^6 steps: 200x the reference run's 5000 multibody steps; at the measured 5 ms per "
+        "step of either model on the reference this is about 1.5 h of solving",
+    ),
+    "samples": Limit(
+        "samples",
+        1.0e6,
+        "output samples",
+        "10^6 samples: 2000 s at the default 2 ms output step; timeseries.csv is then about "
+        "150 MB and the space-time map alone 1.6 GB at its default 201 points",
+    ),
 }
 
 #: Bytes of one float64.
@@ -68,9 +80,11 @@ def size_problems(model: str, estimates: list[Estimate], allow_large: bool = Fal
     for e in estimates:
         limit = LIMITS[e.quantity]
         if e.value > limit.value:
-            problems.append(f"{e.keys}: the {model} run needs about {_amount(e.value, limit.unit)} "
-                            f"{_noun(limit.unit)}, above the limit of {_amount(limit.value, limit.unit)} "
-                            "(--allow-large runs it anyway)")
+            problems.append(
+                f"{e.keys}: the {model} run needs about {_amount(e.value, limit.unit)} "
+                f"{_noun(limit.unit)}, above the limit of {_amount(limit.value, limit.unit)} "
+                "(--allow-large runs it anyway)"
+            )
     return problems
 
 

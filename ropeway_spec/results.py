@@ -26,8 +26,8 @@ down; the rocker angle is counter-clockwise positive. Units SI.
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field
 from collections.abc import Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np

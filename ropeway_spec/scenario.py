@@ -24,7 +24,17 @@ from typing import Any
 
 from ropeway_spec.errors import ScenarioError
 from ropeway_spec.family import FamilyEntry, families, family
-from ropeway_spec.tomlio import apply_overrides, set_dotted, build, data_hash, fail_if, non_negative, one_of, positive, read_toml
+from ropeway_spec.tomlio import (
+    apply_overrides,
+    build,
+    data_hash,
+    fail_if,
+    non_negative,
+    one_of,
+    positive,
+    read_toml,
+    set_dotted,
+)
 
 SUPPORT_TYPES = ("none", "fixed", "sprung", "rocker")
 LOAD_MODELS = ("none", "force", "mass", "oscillator")
@@ -173,8 +183,11 @@ class Scenario:
 
     def to_dict(self, with_name: bool = True) -> dict[str, Any]:
         """The resolved scenario as plain data (tuples as lists), one key per table (and ``name``)."""
-        data: dict[str, Any] = {f.name: dataclasses.asdict(getattr(self, f.name)) for f in dataclasses.fields(self)
-                if f.name not in ("models", "name")}
+        data: dict[str, Any] = {
+            f.name: dataclasses.asdict(getattr(self, f.name))
+            for f in dataclasses.fields(self)
+            if f.name not in ("models", "name")
+        }
         data |= {key: dataclasses.asdict(settings) for key, settings in self.models}
         if with_name:
             data["name"] = self.name
@@ -188,13 +201,13 @@ class Scenario:
         """
         return data_hash(self.to_dict(with_name=False))
 
-    def replace(self, **tables: Any) -> "Scenario":
+    def replace(self, **tables: Any) -> Scenario:
         """A copy with whole tables replaced (``scenario.replace(cabin=...)``, ``galerkin=...``)."""
         own = {k: v for k, v in tables.items() if k not in dict(self.models)}
         models = tuple((key, tables.get(key, settings)) for key, settings in self.models)
         return dataclasses.replace(self, models=models, **own)
 
-    def with_values(self, **dotted: Any) -> "Scenario":
+    def with_values(self, **dotted: Any) -> Scenario:
         """The scenario with dotted keys set (``with_values(**{"cabin.mass": 800})``), validated."""
         data = self.to_dict()
         for key, value in dotted.items():
@@ -232,9 +245,7 @@ def _locate(source: str | Path) -> tuple[Path, str]:
         return BUILTIN_FOLDER / f"{text}.toml", text
     path = Path(text)
     if path.suffix != ".toml" and not path.exists():
-        raise ScenarioError(
-            f"scenario {text!r} is neither a built-in ({', '.join(builtin_names())}) nor a file"
-        )
+        raise ScenarioError(f"scenario {text!r} is neither a built-in ({', '.join(builtin_names())}) nor a file")
     return path, path.stem
 
 
@@ -357,9 +368,7 @@ def _check_sheave_list(p: Support, span: float) -> list[str]:
         return [f"support.sheave_x: required for support type {p.type!r}"]
     problems = []
     if len(p.sheave_top) != len(p.sheave_x):
-        problems.append(
-            f"support.sheave_top: needs one height per sheave ({len(p.sheave_x)}), got {len(p.sheave_top)}"
-        )
+        problems.append(f"support.sheave_top: needs one height per sheave ({len(p.sheave_x)}), got {len(p.sheave_top)}")
     for i, x in enumerate(p.sheave_x):
         if not 0 < x < span:
             problems.append(f"support.sheave_x[{i}]: {x} m is outside the span (0, {span})")
@@ -376,8 +385,10 @@ def _overlaps(p: Support) -> list[str]:
     for i in range(len(p.sheave_x) - 1):
         gap = math.hypot(p.sheave_x[i + 1] - p.sheave_x[i], p.sheave_top[i + 1] - p.sheave_top[i])
         if gap < 2 * p.sheave_radius:
-            problems.append(f"support.sheave_x: sheaves {i} and {i + 1} overlap (centres {gap:.4g} m apart, "
-                            f"less than two sheave radii, {2 * p.sheave_radius:.4g} m)")
+            problems.append(
+                f"support.sheave_x: sheaves {i} and {i + 1} overlap (centres {gap:.4g} m apart, "
+                f"less than two sheave radii, {2 * p.sheave_radius:.4g} m)"
+            )
     return problems
 
 
@@ -390,8 +401,10 @@ def _check_rocker(p: Support, span: float) -> list[str]:
         return [f"support.{k}: required for a rocker" for k in missing]
     problems += positive("support.half_spacing", p.half_spacing)
     if 0 < p.half_spacing < p.sheave_radius:
-        problems.append(f"support.half_spacing: {p.half_spacing} m is below the sheave radius {p.sheave_radius} m "
-                        "(the two rocker sheaves overlap)")
+        problems.append(
+            f"support.half_spacing: {p.half_spacing} m is below the sheave radius {p.sheave_radius} m "
+            "(the two rocker sheaves overlap)"
+        )
     for side, x in (("left", p.pivot[0] - p.half_spacing), ("right", p.pivot[0] + p.half_spacing)):
         if not 0 < x < span:
             problems.append(f"support.pivot: the {side} sheave at x = {x} m is outside the span (0, {span})")
@@ -432,9 +445,7 @@ def _check_simulation(s: Simulation) -> list[str]:
 
 def _check_output(o: Output, span: float) -> list[str]:
     problems = [
-        f"output.probes[{i}]: {x} m is outside the span (0, {span})"
-        for i, x in enumerate(o.probes)
-        if not 0 < x < span
+        f"output.probes[{i}]: {x} m is outside the span (0, {span})" for i, x in enumerate(o.probes) if not 0 < x < span
     ]
     if o.map_points < 2:
         problems.append(f"output.map_points: must be >= 2, got {o.map_points}")

@@ -49,8 +49,9 @@ def _timed_run(module, scenario) -> tuple[float, float]:
     return result.wall_time_s, result.static.wall_time_s
 
 
-def _time_row(model: str, overrides: list[str], baseline: list[str] | None,
-              repeat: int) -> tuple[float, float, float | None, float]:
+def _time_row(
+    model: str, overrides: list[str], baseline: list[str] | None, repeat: int
+) -> tuple[float, float, float | None, float]:
     """Median total and static wall time of a row, the median total of its
     baseline (None without one; runs alternate row, baseline, row, ...), and
     the simulated duration, s."""
@@ -91,8 +92,10 @@ def run_bench(args: argparse.Namespace) -> int:
     from ropeway_xcheck import bench_galerkin
 
     repeat = max(1, args.repeat)
-    print(f"{'model':9} {'setting':44} {'static [s]':>10} {'total [s]':>10} {'x real time':>12} "
-          f"{'earlier [s]':>11} {'speed-up':>9}")
+    print(
+        f"{'model':9} {'setting':44} {'static [s]':>10} {'total [s]':>10} {'x real time':>12} "
+        f"{'earlier [s]':>11} {'speed-up':>9}"
+    )
     models = []
     for model, label, overrides, baseline in BENCH_ROWS:
         if args.only and model != args.only:

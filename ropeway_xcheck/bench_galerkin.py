@@ -65,21 +65,28 @@ def scaling(repeat: int, modes: Sequence[int] = SCALING_MODES) -> None:
         times[n] = statistics.median(r.wall_time_s for r in runs[-repeat:])
     finest = results[modes[-1]]
     print(f"\nGalerkin scaling (reference scenario, default solver; errors against N = {modes[-1]})")
-    print(f"{'modes':>6} {'total [s]':>10} {'steps':>7} {'us/step':>9} {'ns/step/mode':>13} "
-          f"{'sheave F err':>13} {'deflection err':>15}")
+    print(
+        f"{'modes':>6} {'total [s]':>10} {'steps':>7} {'us/step':>9} {'ns/step/mode':>13} "
+        f"{'sheave F err':>13} {'deflection err':>15}"
+    )
     for n in modes:
         r, steps = results[n], results[n].solver["steps"]
         per_step = (times[n] - r.static.wall_time_s) / steps
         errors = (_error(r.sheave_forces, finest.sheave_forces), _error(r.probe_w, finest.probe_w))
         shown = ("-", "-") if n == modes[-1] else tuple(f"{e:.2e}" for e in errors)
-        print(f"{n:6d} {times[n]:10.3f} {steps:7d} {per_step * 1e6:9.1f} {per_step / n * 1e9:13.1f} "
-              f"{shown[0]:>13} {shown[1]:>15}", flush=True)
+        print(
+            f"{n:6d} {times[n]:10.3f} {steps:7d} {per_step * 1e6:9.1f} {per_step / n * 1e9:13.1f} "
+            f"{shown[0]:>13} {shown[1]:>15}",
+            flush=True,
+        )
 
 
 def peak_rss(overrides: Sequence[str] = ()) -> float:
     """Peak resident memory of one Galerkin reference run in a fresh process, MB."""
-    code = ("import sys; from ropeway_spec.family import family; from ropeway_spec.scenario import load_scenario; "
-            "family('galerkin').load().simulate(load_scenario('reference', sys.argv[1:]))")
+    code = (
+        "import sys; from ropeway_spec.family import family; from ropeway_spec.scenario import load_scenario; "
+        "family('galerkin').load().simulate(load_scenario('reference', sys.argv[1:]))"
+    )
     before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     subprocess.run([sys.executable, "-c", code, *overrides], check=True, capture_output=True)
     after = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss

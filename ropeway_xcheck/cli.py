@@ -29,11 +29,20 @@ INTERRUPTS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGH
 
 
 def _common(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                        help="override one dotted scenario key, e.g. --set cabin.mass=800")
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one dotted scenario key, e.g. --set cabin.mass=800",
+    )
     parser.add_argument("--out", type=Path, default=None, metavar="DIR", help="output folder")
-    parser.add_argument("--allow-large", action="store_true",
-                        help="run even when the size estimate is above the limits (README: Size limits)")
+    parser.add_argument(
+        "--allow-large",
+        action="store_true",
+        help="run even when the size estimate is above the limits (README: Size limits)",
+    )
 
 
 def parser() -> argparse.ArgumentParser:
@@ -53,20 +62,27 @@ def parser() -> argparse.ArgumentParser:
     val.add_argument("--quick", action="store_true", help="coarse settings for a fast smoke check")
     _common(val)
     cab = sub.add_parser("cableway", help="the cable-way cabin (trolley, bearing, swinging cabin)")
-    cab.add_argument("file", nargs="?", default=None,
-                     help="TOML file with a [cableway] table (default: the seed's values)")
+    cab.add_argument(
+        "file", nargs="?", default=None, help="TOML file with a [cableway] table (default: the seed's values)"
+    )
     cab.add_argument("--model", choices=CABLEWAY_MODELS, default=CABLEWAY_MODELS[0])
     cab.add_argument("--study", default=None, help="a parameter study by name")
     _common(cab)
     study = sub.add_parser("study", help="a parameter study on Dask (grid, sample, optimise, fit)")
     study.add_argument("study", help="built-in study name or study TOML file")
-    study.add_argument("--address", default=None, metavar="ADDR",
-                       help="an existing Dask scheduler, tcp://HOST:PORT (default: a local cluster)")
-    study.add_argument("--workers", type=int, default=None, metavar="N",
-                       help="local cluster: worker processes (default: one per core)")
+    study.add_argument(
+        "--address",
+        default=None,
+        metavar="ADDR",
+        help="an existing Dask scheduler, tcp://HOST:PORT (default: a local cluster)",
+    )
+    study.add_argument(
+        "--workers", type=int, default=None, metavar="N", help="local cluster: worker processes (default: one per core)"
+    )
     study.add_argument("--out", type=Path, default=None, metavar="DIR", help="output folder")
-    study.add_argument("--save-series", action="store_true",
-                       help="keep each run's timeseries.csv and summary.json under DIR/series/")
+    study.add_argument(
+        "--save-series", action="store_true", help="keep each run's timeseries.csv and summary.json under DIR/series/"
+    )
     bench = sub.add_parser("bench", help="time the reference scenario per model and setting")
     bench.add_argument("--repeat", type=int, default=3, help="timed runs per row (the median is printed)")
     bench.add_argument("--only", choices=("galerkin", "mbs"), default=None, help="one model's rows only")

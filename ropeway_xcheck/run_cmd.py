@@ -41,10 +41,20 @@ def run_model(args: argparse.Namespace, command_line: str) -> int:
     findings = validity.assess(scenario, static) + (validity.assess(scenario, dynamic) if dynamic else [])
     validity.raise_if_hard(findings)
     warnings = validity.warnings(findings)
-    write_run(out, scenario, static, dynamic, command_line, figures=not args.no_figures,
-              log_text=None if args.verbose else "".join(log), warnings=warnings)
+    write_run(
+        out,
+        scenario,
+        static,
+        dynamic,
+        command_line,
+        figures=not args.no_figures,
+        log_text=None if args.verbose else "".join(log),
+        warnings=warnings,
+    )
     for sentence in warnings:
         print(f"WARNING {sentence}", file=sys.stderr)
-    print(f"{args.command}: {scenario.name} -> {out} (max static sag {static.max_sag:.4f} m, "
-          f"wall time {(dynamic or static).wall_time_s:.3f} s)")
+    print(
+        f"{args.command}: {scenario.name} -> {out} (max static sag {static.max_sag:.4f} m, "
+        f"wall time {(dynamic or static).wall_time_s:.3f} s)"
+    )
     return 0

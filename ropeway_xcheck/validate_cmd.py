@@ -33,8 +33,11 @@ def run_validate(args: argparse.Namespace, command_line: str) -> int:
     target = args.scenario or "reference"
     out = Path(args.out) if args.out else default_out(Path(target).stem if target.endswith(".toml") else target)
     if target in ("cableway", "all") and args.overrides:
-        what = "the cable-way validation takes no scenario overrides" if target == "cableway" else \
-            "'validate all' runs the built-in scenarios as they are"
+        what = (
+            "the cable-way validation takes no scenario overrides"
+            if target == "cableway"
+            else "'validate all' runs the built-in scenarios as they are"
+        )
         raise ScenarioError(f"--set: {what}")
     if target == "cableway":
         _check_out(out)
@@ -48,8 +51,11 @@ def run_validate(args: argparse.Namespace, command_line: str) -> int:
     from cableway import section as cableway_section
     from validation.api import validate
 
-    return _finish(validate(scenario, out, args.quick, command_line, extra_sections=(cableway_section,),
-                            allow_large=args.allow_large))
+    return _finish(
+        validate(
+            scenario, out, args.quick, command_line, extra_sections=(cableway_section,), allow_large=args.allow_large
+        )
+    )
 
 
 def _check_out(out: Path) -> None:
@@ -82,18 +88,26 @@ def _finish(result: Report) -> int:
 
 def validate_cableway(out: Path, is_quick: bool, command_line: str) -> Report:
     """Only section 8, the cable-way cabin."""
-    from validation.outputs import staged_output
     from cableway import section as cableway_section
     from validation import report
     from validation.api import Report, report_meta
+    from validation.outputs import staged_output
     from validation.sections.context import Context
 
     start = time.perf_counter()
     with staged_output(out) as stage:
         ctx = Context(load_scenario("reference"), is_quick, stage)
         sections = [cableway_section.build(ctx)]
-        meta = report_meta("Validation report: cable-way cabin", command_line, None, is_quick, ctx, 0.0,
-                           time.perf_counter() - start, None)
+        meta = report_meta(
+            "Validation report: cable-way cabin",
+            command_line,
+            None,
+            is_quick,
+            ctx,
+            0.0,
+            time.perf_counter() - start,
+            None,
+        )
         report.write(stage, sections, meta)
     return Report(sections, out)
 
@@ -114,13 +128,22 @@ def validate_all(out: Path, is_quick: bool, command_line: str, allow_large: bool
     cache_dir = Path(out).resolve() / "cache"
     with staged_output(out, keep=("cache",)) as stage:
         for name in builtin_names():
-            done = validate(load_scenario(name), stage / name, is_quick, command_line, cache_dir=cache_dir,
-                            allow_large=allow_large)
+            done = validate(
+                load_scenario(name), stage / name, is_quick, command_line, cache_dir=cache_dir, allow_large=allow_large
+            )
             index.append(_summary_section(name, done))
         index.append(_summary_section("cableway", validate_cableway(stage / "cableway", is_quick, command_line)))
         ctx = Context(load_scenario("reference"), is_quick, stage)
-        meta = report_meta("Validation report: all built-in scenarios", command_line, None, is_quick, ctx, 0.0,
-                           time.perf_counter() - start, None)
+        meta = report_meta(
+            "Validation report: all built-in scenarios",
+            command_line,
+            None,
+            is_quick,
+            ctx,
+            0.0,
+            time.perf_counter() - start,
+            None,
+        )
         report.write(stage, index, meta)
     return Report(index, out)
 
@@ -129,5 +152,10 @@ def _summary_section(name: str, done: Report) -> Section:
     from validation.sections import Section
 
     checks = [dataclasses.replace(c, section=f"{name}/{c.section}") for c in done.checks]
-    return Section(name, name, intro=f"Full report: `{name}/report.html` (and `report.md`, `metrics.json`).",
-                   checks=checks, warnings=[f"{name}: {w}" for w in done.warnings])
+    return Section(
+        name,
+        name,
+        intro=f"Full report: `{name}/report.html` (and `report.md`, `metrics.json`).",
+        checks=checks,
+        warnings=[f"{name}: {w}" for w in done.warnings],
+    )

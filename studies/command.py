@@ -44,16 +44,20 @@ def run_study(args: Any, command_line: str) -> int:
             finally:
                 _partial_table(study, out, store)
     except KeyboardInterrupt:
-        print(f"ropeway: study interrupted; finished runs are kept in {out / 'rows'}; run the same command "
-              "to resume", file=sys.stderr)
+        print(
+            f"ropeway: study interrupted; finished runs are kept in {out / 'rows'}; run the same command to resume",
+            file=sys.stderr,
+        )
         return 130
     except ClusterError as exc:
         print(f"ropeway: cluster failed: {exc}", file=sys.stderr)
         return 1
     plan.write(study, outcome, out, engine.stats, command_line, time.perf_counter() - start)
     stats = engine.stats
-    print(f"study {study.name}: {stats.computed} runs computed, {stats.reused} reused, {stats.failed} failed; "
-          f"{out / 'study.html'}")
+    print(
+        f"study {study.name}: {stats.computed} runs computed, {stats.reused} reused, {stats.failed} failed; "
+        f"{out / 'study.html'}"
+    )
     return 0
 
 

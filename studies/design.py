@@ -11,7 +11,7 @@ import hashlib
 import itertools
 import json
 from dataclasses import dataclass
-from functools import cached_property, lru_cache
+from functools import cache, cached_property
 from pathlib import Path
 from typing import Any
 
@@ -43,7 +43,7 @@ class Run:
         return run_key(self.model, self.scenario)
 
 
-@lru_cache(maxsize=None)
+@cache
 def row_code_version() -> str:
     """SHA-256 (16 hex) of the sources that compute a row from a result (task, metrics, filters, signals)."""
     digest = hashlib.sha256()
@@ -56,8 +56,16 @@ def row_code_version() -> str:
 
 def run_key(model: str, scenario: Scenario, extra: dict[str, Any] | None = None) -> str:
     """The key of a run's stored row: model, resolved scenario, model and row code versions."""
-    text = json.dumps({"model": model, "scenario": scenario.to_dict(), "code": model_code_version(model),
-                       "row_code": row_code_version(), "extra": extra or {}}, sort_keys=True)
+    text = json.dumps(
+        {
+            "model": model,
+            "scenario": scenario.to_dict(),
+            "code": model_code_version(model),
+            "row_code": row_code_version(),
+            "extra": extra or {},
+        },
+        sort_keys=True,
+    )
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
@@ -81,8 +89,11 @@ def sample_points(study: Study, count: int) -> list[dict[str, float]]:
     from scipy.stats import qmc  # only here: scipy.stats takes seconds to import
 
     d = len(study.parameters)
-    engine = qmc.Sobol(d, scramble=True, seed=study.seed) if study.method == "sobol" else \
-        qmc.LatinHypercube(d, seed=study.seed)
+    engine = (
+        qmc.Sobol(d, scramble=True, seed=study.seed)
+        if study.method == "sobol"
+        else qmc.LatinHypercube(d, seed=study.seed)
+    )
     unit = engine.random(count)
     low = np.array([p.low for p in study.parameters])
     high = np.array([p.high for p in study.parameters])
@@ -122,8 +133,7 @@ def runs(study: Study, design: list[dict[str, Any]] | None = None) -> list[Run]:
     for i, point in enumerate(design):
         scenario = resolve(study, point)
         models = list(study.models)
-        if study.check_model and study.check_every and i % study.check_every == 0 \
-                and study.check_model not in models:
+        if study.check_model and study.check_every and i % study.check_every == 0 and study.check_model not in models:
             models.append(study.check_model)
         for model in models:
             out.append(Run(i, tuple(point.items()), model, scenario))

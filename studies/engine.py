@@ -38,9 +38,13 @@ LOCAL_MEMORY_LIMIT = "1.5GiB"
 #: housekeeping ticks (measured: a 64-mode run then costs 8 % more CPU on a worker than in a plain process);
 #: two tasks queued per worker thread, so a worker never waits for the scheduler between runs.
 #: An external cluster's workers take the same from DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False etc.
-LOCAL_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.scheduler.worker-saturation": 2.0, "distributed.admin.tick.interval": "1s",
-                "distributed.admin.system-monitor.interval": "5s",
-                "distributed.worker.memory.monitor-interval": "1s"}
+LOCAL_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.scheduler.worker-saturation": 2.0,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 
 
 class ClusterError(RuntimeError):
@@ -72,17 +76,26 @@ class EngineStats:
 
     def to_dict(self) -> dict[str, Any]:
         """For study.json."""
-        return {"startup_s": self.startup_s, "runs_computed": self.computed, "runs_reused": self.reused,
-                "runs_failed": self.failed, "wall_time_of_runs_s": self.wall_s, "sum_of_run_times_s": self.task_s,
-                "store_time_s": self.store_s, "overhead_per_run_s": self.overhead_per_run_s(),
-                "workers": self.workers, **self.cluster}
+        return {
+            "startup_s": self.startup_s,
+            "runs_computed": self.computed,
+            "runs_reused": self.reused,
+            "runs_failed": self.failed,
+            "wall_time_of_runs_s": self.wall_s,
+            "sum_of_run_times_s": self.task_s,
+            "store_time_s": self.store_s,
+            "overhead_per_run_s": self.overhead_per_run_s(),
+            "workers": self.workers,
+            **self.cluster,
+        }
 
 
 class Engine:
     """A Dask client with its progress bar and the study's row store."""
 
-    def __init__(self, store: RowStore, address: str | None = None, workers: int | None = None,
-                 label: str = "study runs"):
+    def __init__(
+        self, store: RowStore, address: str | None = None, workers: int | None = None, label: str = "study runs"
+    ):
         self.store = store
         self.address = address
         self.n_workers = workers or max(1, os.cpu_count() or 1)
@@ -93,17 +106,24 @@ class Engine:
         self.bar: tqdm | None = None
         self._warmed: set[str] = set()
 
-    def __enter__(self) -> "Engine":
+    def __enter__(self) -> Engine:
         start = time.perf_counter()
         _quiet_dask()
-        self.client, self.cluster = (_connect(self.address) if self.address else _local(self.n_workers))
+        self.client, self.cluster = _connect(self.address) if self.address else _local(self.n_workers)
         workers = self.client.scheduler_info().get("workers", {})
         self.stats.workers = sum(w.get("nthreads", 1) for w in workers.values())
-        self.stats.cluster = {"address": self.address or "local", "scheduler": self.client.scheduler.address,
-                              "dashboard": _dashboard(self.client), "worker_threads": self.stats.workers}
+        self.stats.cluster = {
+            "address": self.address or "local",
+            "scheduler": self.client.scheduler.address,
+            "dashboard": _dashboard(self.client),
+            "worker_threads": self.stats.workers,
+        }
         self.stats.startup_s = time.perf_counter() - start
-        print(f"dask: scheduler {self.client.scheduler.address}, {self.stats.workers} worker thread(s); "
-              f"dashboard: {self.stats.cluster['dashboard'] or 'none (install bokeh for it)'}", file=sys.stderr)
+        print(
+            f"dask: scheduler {self.client.scheduler.address}, {self.stats.workers} worker thread(s); "
+            f"dashboard: {self.stats.cluster['dashboard'] or 'none (install bokeh for it)'}",
+            file=sys.stderr,
+        )
         self.bar = tqdm(total=0, desc=self.label, unit="run", disable=None, file=sys.stderr, dynamic_ncols=True)
         return self
 
@@ -124,8 +144,9 @@ class Engine:
         except Exception:
             return {}
 
-    def rows(self, runs: list[Run], series_root: Path | None = None,
-             measured: dict[str, Any] | None = None) -> dict[str, dict[str, Any]]:
+    def rows(
+        self, runs: list[Run], series_root: Path | None = None, measured: dict[str, Any] | None = None
+    ) -> dict[str, dict[str, Any]]:
         """The row of every run: stored ones reused, the missing ones computed (and stored as they finish)."""
         unique = {r.key: r for r in runs}
         rows: dict[str, dict[str, Any]] = {}
@@ -154,8 +175,9 @@ class Engine:
             self._warmed |= set(missing)
             self.stats.startup_s += time.perf_counter() - start
 
-    def _compute(self, todo: list[Run], series_root: Path | None,
-                 measured: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
+    def _compute(
+        self, todo: list[Run], series_root: Path | None, measured: dict[str, Any] | None
+    ) -> dict[str, dict[str, Any]]:
         from distributed import as_completed
 
         from studies.task import run_row  # the models and metrics: imported once work is submitted
@@ -164,8 +186,9 @@ class Engine:
         futures = {}
         for run in todo:
             series = None if series_root is None else str(series_root / f"{run.index:05d}-{run.model}")
-            future = self.client.submit(run_row, run.model, run.scenario.to_dict(), series, measured,
-                                        key=f"run-{run.key}", pure=False)
+            future = self.client.submit(
+                run_row, run.model, run.scenario.to_dict(), series, measured, key=f"run-{run.key}", pure=False
+            )
             futures[future] = run
         rows: dict[str, dict[str, Any]] = {}
         try:
@@ -187,12 +210,17 @@ class Engine:
         """Store a finished future's row (a task error is a failed row; a cancelled one a lost cluster)."""
         t0 = time.perf_counter()
         if future.status == "cancelled" or not isinstance(result, dict | BaseException):
-            raise ClusterError(f"the cluster lost run {run.key} (scheduler gone?); finished runs are kept, "
-                               "run the same command again to resume")
+            raise ClusterError(
+                f"the cluster lost run {run.key} (scheduler gone?); finished runs are kept, "
+                "run the same command again to resume"
+            )
         row: dict[str, Any]
         if isinstance(result, BaseException):
-            row = {"status": "failed", "wall_time_s": 0.0,
-                   "message": f"worker lost while running it: {type(result).__name__}: {result}"[:400]}
+            row = {
+                "status": "failed",
+                "wall_time_s": 0.0,
+                "message": f"worker lost while running it: {type(result).__name__}: {result}"[:400],
+            }
         else:
             row = result
         stored = self.store.store(run, row)
@@ -232,8 +260,9 @@ def check_address(address: str) -> None:
     except BaseException as exc:  # noqa: BLE001  (garbage from a non-Dask port may raise anything)
         if isinstance(exc, KeyboardInterrupt):
             raise
-        raise ScenarioError(f"--address {address!r}: cannot reach a Dask scheduler there "
-                            f"({type(exc).__name__})") from None
+        raise ScenarioError(
+            f"--address {address!r}: cannot reach a Dask scheduler there ({type(exc).__name__})"
+        ) from None
     if kind != "Scheduler":
         raise ScenarioError(f"--address {address!r}: the server there is not a Dask scheduler ({kind!r})")
 
@@ -257,8 +286,9 @@ def _connect(address: str) -> tuple[Any, None]:
     try:
         client = Client(address, timeout=f"{CONNECT_TIMEOUT_S}s", set_as_default=False)
     except (OSError, TimeoutError, ValueError) as exc:
-        raise ScenarioError(f"--address {address!r}: cannot reach a Dask scheduler there "
-                            f"({type(exc).__name__})") from None
+        raise ScenarioError(
+            f"--address {address!r}: cannot reach a Dask scheduler there ({type(exc).__name__})"
+        ) from None
     try:
         client.wait_for_workers(1, timeout=WORKER_WAIT_S)
     except (TimeoutError, OSError) as exc:
@@ -274,9 +304,15 @@ def _local(workers: int) -> tuple[Any, Any]:
 
     dask.config.set(LOCAL_CONFIG)
     with _sigint_ignored():
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                               dashboard_address="127.0.0.1:0", memory_limit=LOCAL_MEMORY_LIMIT,
-                               silence_logs=logging.ERROR)
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address="127.0.0.1:0",
+            memory_limit=LOCAL_MEMORY_LIMIT,
+            silence_logs=logging.ERROR,
+        )
     return Client(cluster, set_as_default=False), cluster
 
 
@@ -314,6 +350,14 @@ def _rss() -> int:
 
 
 def _quiet_dask() -> None:
-    for name in ("distributed", "distributed.client", "distributed.scheduler", "distributed.nanny",
-                 "distributed.worker", "distributed.core", "distributed.comm", "tornado"):
+    for name in (
+        "distributed",
+        "distributed.client",
+        "distributed.scheduler",
+        "distributed.nanny",
+        "distributed.worker",
+        "distributed.core",
+        "distributed.comm",
+        "tornado",
+    ):
         logging.getLogger(name).setLevel(logging.CRITICAL)

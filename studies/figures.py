@@ -20,8 +20,14 @@ from studies.resonance import Resonance
 from validation.outputs import write_csv
 from validation.sections import FigureRef
 
-MAP_METRICS = ("dynamic_factor_sheave1", "dynamic_factor_sheave2", "min_sheave1_force", "min_sheave2_force",
-               "peak_rocker_angle", "peak_w_under_cabin")
+MAP_METRICS = (
+    "dynamic_factor_sheave1",
+    "dynamic_factor_sheave2",
+    "min_sheave1_force",
+    "min_sheave2_force",
+    "peak_rocker_angle",
+    "peak_w_under_cabin",
+)
 
 
 def table(rows: list[dict[str, Any]], key: str, metric: str) -> tuple[np.ndarray, np.ndarray]:
@@ -53,21 +59,27 @@ def save(stage: Path, name: str, fig: Figure, columns: dict[str, np.ndarray], ca
     return FigureRef(Path("figures") / f"{name}.png", Path("figures") / f"{name}.csv", caption)
 
 
-def response(stage: Path, key: str, by_model: dict[str, list[dict[str, Any]]], marks: list[Resonance],
-             main: str) -> FigureRef:
+def response(
+    stage: Path, key: str, by_model: dict[str, list[dict[str, Any]]], marks: list[Resonance], main: str
+) -> FigureRef:
     """Sheave forces, dynamic factors and rocker angle against one parameter, for every model."""
     rows = by_model[main]
     n = sheaves(rows)
     fig = Figure(figsize=(8, 9.5), layout="constrained")
     axes = fig.subplots(3, 1, sharex=True)
     columns: dict[str, np.ndarray] = {}
-    styles: dict[str, dict[str, Any]] = {main: {"lw": 1.2}, **{m: {"ls": "none", "marker": "o", "ms": 4} for m in by_model if m != main}}
+    styles: dict[str, dict[str, Any]] = {
+        main: {"lw": 1.2},
+        **{m: {"ls": "none", "marker": "o", "ms": 4} for m in by_model if m != main},
+    }
     for model, model_rows in by_model.items():
         for i in range(1, n + 1):
-            for metric, ax, scale, label in ((f"peak_sheave{i}_force", axes[0], 1e-3, "peak"),
-                                             (f"min_sheave{i}_force", axes[0], 1e-3, "min"),
-                                             (f"peak_sheave{i}_force_filtered", axes[0], 1e-3, "peak 20 Hz"),
-                                             (f"dynamic_factor_sheave{i}", axes[1], 1.0, "")):
+            for metric, ax, scale, label in (
+                (f"peak_sheave{i}_force", axes[0], 1e-3, "peak"),
+                (f"min_sheave{i}_force", axes[0], 1e-3, "min"),
+                (f"peak_sheave{i}_force_filtered", axes[0], 1e-3, "peak 20 Hz"),
+                (f"dynamic_factor_sheave{i}", axes[1], 1.0, ""),
+            ):
                 x, y = table(model_rows, key, metric)
                 columns[f"{model}.{key}"], columns[f"{model}.{metric}"] = x, y
                 ax.plot(x, y * scale, label=f"{model} sheave {i} {label}".strip(), **styles[model])
@@ -84,9 +96,11 @@ def response(stage: Path, key: str, by_model: dict[str, list[dict[str, Any]]], m
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize="x-small", ncol=2)
     fig.suptitle(f"Response against {key}")
-    caption = (f"Peak, minimum and 20 Hz filtered peak sheave forces, dynamic factors and the peak rocker angle "
-               f"against {key} ({main}: lines; other models: markers). Grey: a sheave lifts off. Dashed "
-               "verticals: resonance speeds (passage time = natural period, labelled mode/passage).")
+    caption = (
+        f"Peak, minimum and 20 Hz filtered peak sheave forces, dynamic factors and the peak rocker angle "
+        f"against {key} ({main}: lines; other models: markers). Grey: a sheave lifts off. Dashed "
+        "verticals: resonance speeds (passage time = natural period, labelled mode/passage)."
+    )
     return save(stage, "response", fig, columns, caption)
 
 
@@ -108,8 +122,15 @@ def _mark(axes: Any, marks: list[Resonance]) -> None:
     for r in marks:
         for ax in axes:
             ax.axvline(r.speed, color="tab:purple", ls="--", lw=0.7, alpha=0.7)
-        axes[0].annotate(f"{r.mode}/{r.passage} {r.frequency:.2f} Hz", (r.speed, 1.0),
-                         xycoords=("data", "axes fraction"), rotation=90, va="top", ha="right", fontsize=6)
+        axes[0].annotate(
+            f"{r.mode}/{r.passage} {r.frequency:.2f} Hz",
+            (r.speed, 1.0),
+            xycoords=("data", "axes fraction"),
+            rotation=90,
+            va="top",
+            ha="right",
+            fontsize=6,
+        )
 
 
 def bifurcation(stage: Path, key: str, rows: list[dict[str, Any]], marks: list[Resonance]) -> FigureRef | None:
@@ -131,14 +152,21 @@ def bifurcation(stage: Path, key: str, rows: list[dict[str, Any]], marks: list[R
     ax.set_ylabel("local maxima of rocker angle [deg]")
     ax.set_title("Ringing after the cabin has left the rope")
     ax.grid(True, alpha=0.3)
-    caption = (f"Bifurcation-style diagram: every local maximum of the rocker angle after the cabin has left the "
-               f"rope (free ringing, at most the last 40 per run) against {key}. One point per value: a single "
-               "decaying mode reads as a fan of points; scattered clouds would be irregular motion.")
+    caption = (
+        f"Bifurcation-style diagram: every local maximum of the rocker angle after the cabin has left the "
+        f"rope (free ringing, at most the last 40 per run) against {key}. One point per value: a single "
+        "decaying mode reads as a fan of points; scattered clouds would be irregular motion."
+    )
     return save(stage, "bifurcation", fig, {key: np.array(xs), "rocker_maximum_rad": np.array(ys)}, caption)
 
 
-def maps(stage: Path, keys: tuple[str, str], values: tuple[tuple[float, ...], tuple[float, ...]],
-         rows: list[dict[str, Any]], model: str) -> FigureRef:
+def maps(
+    stage: Path,
+    keys: tuple[str, str],
+    values: tuple[tuple[float, ...], tuple[float, ...]],
+    rows: list[dict[str, Any]],
+    model: str,
+) -> FigureRef:
     """Maps of the metrics over a two-parameter grid (one model)."""
     metrics = [m for m in MAP_METRICS if any(m in r.get("metrics", {}) for r in rows)]
     xa, xb = np.array(values[0], float), np.array(values[1], float)
@@ -148,8 +176,15 @@ def maps(stage: Path, keys: tuple[str, str], values: tuple[tuple[float, ...], tu
     columns: dict[str, np.ndarray] = {keys[0]: np.repeat(xa, len(xb)), keys[1]: np.tile(xb, len(xa))}
     lookup = {(float(r["point"][keys[0]]), float(r["point"][keys[1]])): r for r in rows}
     for ax, metric in zip(axes, metrics):
-        grid = np.array([[_value(lookup[(a, b)], metric) if (a, b) in lookup and lookup[(a, b)]["status"] == "ok"
-                          else np.nan for a in xa] for b in xb])
+        grid = np.array(
+            [
+                [
+                    _value(lookup[(a, b)], metric) if (a, b) in lookup and lookup[(a, b)]["status"] == "ok" else np.nan
+                    for a in xa
+                ]
+                for b in xb
+            ]
+        )
         columns[metric] = grid.T.ravel()
         mesh = ax.pcolormesh(xa, xb, grid, shading="nearest", cmap="viridis")
         fig.colorbar(mesh, ax=ax)
@@ -160,7 +195,7 @@ def maps(stage: Path, keys: tuple[str, str], values: tuple[tuple[float, ...], tu
             ax.set_yscale("log")
         if xa.min() > 0 and xa.max() / xa.min() > 20:
             ax.set_xscale("log")
-    for ax in axes[len(metrics):]:
+    for ax in axes[len(metrics) :]:
         ax.set_visible(False)
     caption = f"Metrics of the {model} runs over the grid {keys[0]} x {keys[1]} (white: failed runs)."
     return save(stage, f"maps-{model}", fig, columns, caption)
@@ -173,8 +208,9 @@ def scatter(stage: Path, keys: list[str], rows: list[dict[str, Any]], model: str
     axes = np.atleast_2d(fig.subplots(len(keys), 2))
     columns: dict[str, np.ndarray] = {}
     ok = [r for r in rows if r["status"] == "ok"]
-    factor = np.array([max((_value(r, f"dynamic_factor_sheave{i}") for i in range(1, n + 1)), default=np.nan)
-                       for r in ok])
+    factor = np.array(
+        [max((_value(r, f"dynamic_factor_sheave{i}") for i in range(1, n + 1)), default=np.nan) for r in ok]
+    )
     angle = np.array([_value(r, "peak_rocker_angle") for r in ok])
     columns["max_dynamic_factor"], columns["peak_rocker_angle"] = factor, angle
     for row_axes, key in zip(axes, keys):

@@ -79,9 +79,15 @@ def prepare(study: Study) -> dict[str, Any]:
         path = Path(study.source).parent / path
     measured = read_measured(path, study.fit.get("signals"))
     base = design.resolve(study, {p.key: _initial(study, p) for p in study.parameters})
-    probe = ["t", "cabin_x", "cabin_y", "rope_w_at_cabin", "rocker_angle",
-             *(f"sheave{i + 1}_force" for i in range(base.support.sheave_count)),
-             *(f"w_at_{x:g}" for x in base.output.probes)]
+    probe = [
+        "t",
+        "cabin_x",
+        "cabin_y",
+        "rope_w_at_cabin",
+        "rocker_angle",
+        *(f"sheave{i + 1}_force" for i in range(base.support.sheave_count)),
+        *(f"w_at_{x:g}" for x in base.output.probes),
+    ]
     unknown = [n for n in measured["signals"] if n not in probe]
     if unknown:
         raise ScenarioError(f"study.fit.signals: {unknown[0]!r} is not a timeseries.csv column of this scenario")
@@ -159,8 +165,14 @@ def execute(study: Study, measured: dict[str, Any], engine: Engine, series_root:
     low = np.array([p.low for p in study.parameters]) / p0
     high = np.array([p.high for p in study.parameters]) / p0
     lo, hi = np.minimum(low, high), np.maximum(low, high)
-    fit = least_squares(res.fun, np.clip(np.ones(len(p0)), lo, hi), jac=res.jac, bounds=(lo, hi),
-                        max_nfev=int(study.fit.get("max_nfev", 30)), x_scale="jac")
+    fit = least_squares(
+        res.fun,
+        np.clip(np.ones(len(p0)), lo, hi),
+        jac=res.jac,
+        bounds=(lo, hi),
+        max_nfev=int(study.fit.get("max_nfev", 30)),
+        x_scale="jac",
+    )
     out = res.outcome
     m, n = len(fit.fun), len(p0)
     jac = res.jac(fit.x)
@@ -180,9 +192,25 @@ def write(study: Study, outcome: Outcome, out: Path, stats: EngineStats, command
     from studies.store import runs_csv
 
     table = runs_csv(outcome.runs, outcome.rows, outcome.keys)
-    fitted = {k: {"initial": float(a), "fitted": float(b), "ci95_half_width": float(c)}
-              for k, a, b, c in zip(outcome.keys, outcome.initial, outcome.fitted, outcome.half_width)}
-    report.write(out, study, outcome.runs, outcome.rows, table, stats, command_line, wall,
-                 extra=lambda stage: [fit_report.section(stage, study, outcome)],
-                 extra_json={"fit": fitted, "cost": outcome.cost, "optimiser_message": outcome.message,
-                             "evaluations": outcome.evaluations}, with_results=False)
+    fitted = {
+        k: {"initial": float(a), "fitted": float(b), "ci95_half_width": float(c)}
+        for k, a, b, c in zip(outcome.keys, outcome.initial, outcome.fitted, outcome.half_width)
+    }
+    report.write(
+        out,
+        study,
+        outcome.runs,
+        outcome.rows,
+        table,
+        stats,
+        command_line,
+        wall,
+        extra=lambda stage: [fit_report.section(stage, study, outcome)],
+        extra_json={
+            "fit": fitted,
+            "cost": outcome.cost,
+            "optimiser_message": outcome.message,
+            "evaluations": outcome.evaluations,
+        },
+        with_results=False,
+    )

@@ -17,14 +17,21 @@ from validation.sections import Section, Table
 
 def section(stage: Path, study: Study, outcome: Any) -> Section:
     """Section 2 of a fit report (the fitted model is run once more here for the overlay)."""
-    rows = [[k, fmt(a), fmt(b), f"± {fmt(c)}", f"[{fmt(b - c)}, {fmt(b + c)}]"]
-            for k, a, b, c in zip(outcome.keys, outcome.initial, outcome.fitted, outcome.half_width)]
-    table = Table("Fitted parameters with 95 % confidence intervals from the Jacobian at the optimum "
-                  "(s^2 (J^T J)^-1, Student t).", ["parameter", "initial", "fitted", "95 % half-width", "interval"],
-                  rows)
-    intro = (f"scipy.optimize.least_squares on {', '.join(outcome.measured['signals'])} (each scaled by its "
-             f"measured standard deviation), {outcome.evaluations} residual evaluations; optimiser: "
-             f"{outcome.message}; final cost {fmt(outcome.cost)}.")
+    rows = [
+        [k, fmt(a), fmt(b), f"± {fmt(c)}", f"[{fmt(b - c)}, {fmt(b + c)}]"]
+        for k, a, b, c in zip(outcome.keys, outcome.initial, outcome.fitted, outcome.half_width)
+    ]
+    table = Table(
+        "Fitted parameters with 95 % confidence intervals from the Jacobian at the optimum "
+        "(s^2 (J^T J)^-1, Student t).",
+        ["parameter", "initial", "fitted", "95 % half-width", "interval"],
+        rows,
+    )
+    intro = (
+        f"scipy.optimize.least_squares on {', '.join(outcome.measured['signals'])} (each scaled by its "
+        f"measured standard deviation), {outcome.evaluations} residual evaluations; optimiser: "
+        f"{outcome.message}; final cost {fmt(outcome.cost)}."
+    )
     return Section("fit", "2 Fit", intro, figures=[_overlay(stage, study, outcome)], tables=[table])
 
 
@@ -47,5 +54,10 @@ def _overlay(stage: Path, study: Study, outcome: Any):
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize="x-small")
     axes[-1].set_xlabel("t [s]")
-    return figures.save(stage, "fit", fig, data, "Measured signals (points) and the model at the fitted "
-                        "parameters (line) on the measured time grid.")
+    return figures.save(
+        stage,
+        "fit",
+        fig,
+        data,
+        "Measured signals (points) and the model at the fitted parameters (line) on the measured time grid.",
+    )

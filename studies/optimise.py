@@ -28,8 +28,15 @@ from studies.engine import Engine, EngineStats
 from studies.spec import Study
 
 FAILED_OBJECTIVE = 10.0
-DEFAULTS = {"speeds": [10.0, 20.0, 30.0], "popsize": 5, "maxiter": 10, "seed": 1, "tol": 0.01,
-            "liftoff_penalty": 1.0, "sweep": 7}
+DEFAULTS = {
+    "speeds": [10.0, 20.0, 30.0],
+    "popsize": 5,
+    "maxiter": 10,
+    "seed": 1,
+    "tol": 0.01,
+    "liftoff_penalty": 1.0,
+    "sweep": 7,
+}
 
 
 @dataclass
@@ -129,9 +136,18 @@ def execute(study: Study, opts: dict[str, Any], engine: Engine, series_root: Pat
 
     ev = Evaluator(study, engine, opts, series_root)
     bounds = [(p.low, p.high) for p in study.parameters]
-    result = differential_evolution(lambda x: 0.0, bounds, workers=ev.map, updating="deferred", polish=False,
-                                    popsize=opts["popsize"], maxiter=opts["maxiter"], seed=opts["seed"],
-                                    tol=opts["tol"], init="sobol")
+    result = differential_evolution(
+        lambda x: 0.0,
+        bounds,
+        workers=ev.map,
+        updating="deferred",
+        polish=False,
+        popsize=opts["popsize"],
+        maxiter=opts["maxiter"],
+        seed=opts["seed"],
+        tol=opts["tol"],
+        init="sobol",
+    )
     out = ev.outcome
     out.message = str(result.message)
     keys = [p.key for p in study.parameters]
@@ -181,9 +197,23 @@ def write(study: Study, outcome: Outcome, out: Path, stats: EngineStats, command
 
     keys = [p.key for p in study.parameters] + ["cabin.speed"]
     table = runs_csv(outcome.runs, outcome.rows, keys)
-    report.write(out, study, outcome.runs, outcome.rows, table, stats, command_line, wall,
-                 extra=lambda stage: [optimise_report.section(stage, study, outcome)],
-                 extra_json={"optimum": outcome.best, "optimum_objective": outcome.best_objective,
-                             "reference": outcome.reference, "reference_objective": outcome.reference_objective,
-                             "history": outcome.history, "optimiser_message": outcome.message},
-                 with_results=False)
+    report.write(
+        out,
+        study,
+        outcome.runs,
+        outcome.rows,
+        table,
+        stats,
+        command_line,
+        wall,
+        extra=lambda stage: [optimise_report.section(stage, study, outcome)],
+        extra_json={
+            "optimum": outcome.best,
+            "optimum_objective": outcome.best_objective,
+            "reference": outcome.reference,
+            "reference_objective": outcome.reference_objective,
+            "history": outcome.history,
+            "optimiser_message": outcome.message,
+        },
+        with_results=False,
+    )

@@ -9,9 +9,9 @@ from __future__ import annotations
 import html
 import json
 import math
-from datetime import datetime, timezone
-from pathlib import Path
 from collections.abc import Callable
+from datetime import UTC, datetime
+from pathlib import Path
 from typing import Any
 
 from ropeway_spec.results import _jsonable
@@ -29,60 +29,103 @@ from validation.provenance import provenance
 from validation.sections import FigureRef, Section, Table
 
 #: Metrics compared between the models at common points, with the agreement budget of their kind.
-CROSS_CHECKED = {"peak_sheave{i}_force_filtered": tolerances.FILTERED_FORCE_REL,
-                 "dynamic_factor_sheave{i}": tolerances.FILTERED_FORCE_REL,
-                 "peak_rocker_angle": tolerances.DYNAMIC_REL, "peak_w_under_cabin": tolerances.DYNAMIC_REL}
+CROSS_CHECKED = {
+    "peak_sheave{i}_force_filtered": tolerances.FILTERED_FORCE_REL,
+    "dynamic_factor_sheave{i}": tolerances.FILTERED_FORCE_REL,
+    "peak_rocker_angle": tolerances.DYNAMIC_REL,
+    "peak_w_under_cabin": tolerances.DYNAMIC_REL,
+}
 
 
-def write(out: Path, study: Study, runs: list[Run], rows: dict[str, dict[str, Any]], table: str,
-          stats: EngineStats, command_line: str, wall: float,
-          extra: Callable[[Path], list[Section]] | None = None, extra_json: dict[str, Any] | None = None,
-          with_results: bool = True) -> None:
+def write(
+    out: Path,
+    study: Study,
+    runs: list[Run],
+    rows: dict[str, dict[str, Any]],
+    table: str,
+    stats: EngineStats,
+    command_line: str,
+    wall: float,
+    extra: Callable[[Path], list[Section]] | None = None,
+    extra_json: dict[str, Any] | None = None,
+    with_results: bool = True,
+) -> None:
     """Write runs.csv, study.json, study.html and figures/ into ``out``.
 
     ``extra(stage)`` builds the sections of an optimisation or a fit (its figures into the stage);
     ``with_results`` adds the figures of the metrics against the parameters (grid and sample).
     """
-    created = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC")
+    created = datetime.now(UTC).strftime("%Y-%m-%d %H:%M:%S UTC")
     with staged_output(out) as stage:
         (stage / "runs.csv").write_text(table)
-        sections = [overview(study, runs, rows), *(results(stage, study, runs, rows) if with_results else []),
-                    *(extra(stage) if extra else [])]
-        meta = look.ReportMeta(study.title, command_line, created, provenance(), settings(study, stats, wall),
-                               study.scenario.to_dict(), [])
-        (stage / "study.json").write_text(json.dumps(_jsonable(study_json(study, runs, rows, stats, meta,
-                                                                          extra_json or {})),
-                                                     indent=1, allow_nan=False) + "\n")
+        sections = [
+            overview(study, runs, rows),
+            *(results(stage, study, runs, rows) if with_results else []),
+            *(extra(stage) if extra else []),
+        ]
+        meta = look.ReportMeta(
+            study.title, command_line, created, provenance(), settings(study, stats, wall), study.scenario.to_dict(), []
+        )
+        (stage / "study.json").write_text(
+            json.dumps(
+                _jsonable(study_json(study, runs, rows, stats, meta, extra_json or {})), indent=1, allow_nan=False
+            )
+            + "\n"
+        )
         (stage / "study.html").write_text(html_page(stage, sections, meta))
 
 
-def study_json(study: Study, runs: list[Run], rows: dict[str, dict[str, Any]], stats: EngineStats,
-               meta: look.ReportMeta, extra: dict[str, Any]) -> dict[str, Any]:
+def study_json(
+    study: Study,
+    runs: list[Run],
+    rows: dict[str, dict[str, Any]],
+    stats: EngineStats,
+    meta: look.ReportMeta,
+    extra: dict[str, Any],
+) -> dict[str, Any]:
     """The study as resolved, versions, the cluster used and the run keys."""
-    return {"study": study.to_dict(), "command": meta.command, "created": meta.created, **meta.provenance,
-            "code_versions": {**{m: model_code_version(m) for m in {r.model for r in runs}},
-                              "rows": row_code_version()},
-            "cluster": stats.to_dict(),
-            "runs": [{"index": r.index, "model": r.model, "key": r.key, "point": dict(r.point),
-                      "status": rows[r.key]["status"] if r.key in rows else "missing"} for r in runs],
-            **extra}
+    return {
+        "study": study.to_dict(),
+        "command": meta.command,
+        "created": meta.created,
+        **meta.provenance,
+        "code_versions": {**{m: model_code_version(m) for m in {r.model for r in runs}}, "rows": row_code_version()},
+        "cluster": stats.to_dict(),
+        "runs": [
+            {
+                "index": r.index,
+                "model": r.model,
+                "key": r.key,
+                "point": dict(r.point),
+                "status": rows[r.key]["status"] if r.key in rows else "missing",
+            }
+            for r in runs
+        ],
+        **extra,
+    }
 
 
 def settings(study: Study, stats: EngineStats, wall: float) -> list[tuple[str, str]]:
     """The 'How it was produced' rows."""
     c = stats.to_dict()
     memory = c.get("worker_memory_MiB") or {}
-    return [("study", study.name), ("kind", study.kind), ("scenario", study.scenario_source),
-            ("base scenario hash", study.scenario.hash()), ("models", ", ".join(study.models)),
-            ("cluster", f"{c['address']} (scheduler {c['scheduler']}, {c['workers']} worker threads)"),
-            ("dashboard", str(c.get("dashboard") or "none")),
-            ("runs", f"{stats.computed} computed, {stats.reused} reused from rows/, {stats.failed} failed"),
-            ("cluster start-up", f"{stats.startup_s:.2f} s"), ("wall time of the runs", f"{stats.wall_s:.1f} s"),
-            ("sum of run times on the workers", f"{stats.task_s:.1f} s"),
-            ("engine overhead per run", _ms(stats.overhead_per_run_s())),
-            ("worker memory", ", ".join(f"{v:.0f} MiB" for v in memory.values()) or "n/a"),
-            ("wall time in total", f"{wall:.1f} s"),
-            ("row key", "SHA-256 of model, resolved scenario, the model's code version and the row code version")]
+    return [
+        ("study", study.name),
+        ("kind", study.kind),
+        ("scenario", study.scenario_source),
+        ("base scenario hash", study.scenario.hash()),
+        ("models", ", ".join(study.models)),
+        ("cluster", f"{c['address']} (scheduler {c['scheduler']}, {c['workers']} worker threads)"),
+        ("dashboard", str(c.get("dashboard") or "none")),
+        ("runs", f"{stats.computed} computed, {stats.reused} reused from rows/, {stats.failed} failed"),
+        ("cluster start-up", f"{stats.startup_s:.2f} s"),
+        ("wall time of the runs", f"{stats.wall_s:.1f} s"),
+        ("sum of run times on the workers", f"{stats.task_s:.1f} s"),
+        ("engine overhead per run", _ms(stats.overhead_per_run_s())),
+        ("worker memory", ", ".join(f"{v:.0f} MiB" for v in memory.values()) or "n/a"),
+        ("wall time in total", f"{wall:.1f} s"),
+        ("row key", "SHA-256 of model, resolved scenario, the model's code version and the row code version"),
+    ]
 
 
 def _ms(value: float) -> str:
@@ -92,17 +135,25 @@ def _ms(value: float) -> str:
 def overview(study: Study, runs: list[Run], rows: dict[str, dict[str, Any]]) -> Section:
     """What was varied, how many runs, which failed."""
     failed = [r for r in runs if r.key in rows and rows[r.key]["status"] != "ok"]
-    params = Table("Varied parameters.", ["key", "values / bounds"],
-                   [[p.key, _values(p.values) if p.values else f"[{p.low:g}, {p.high:g}]"]
-                    for p in study.parameters])
-    fixed = Table("Fixed overrides of every run ([study.set]).", ["key", "value"],
-                  [[k, str(v)] for k, v in study.fixed.items()])
-    fails = Table("Failed runs with the solver's message.", ["point", "model", "message"],
-                  [[_point(r), r.model, rows[r.key]["message"]] for r in failed[:200]])
-    intro = (f"{study.kind} study of scenario `{study.scenario_source}` with {', '.join(study.models)}: "
-             f"{len({r.index for r in runs})} points, {len(runs)} runs, {len(failed)} failed. "
-             "Metrics per run (runs.csv) are validation.metrics.run_metrics: raw and 20 Hz filtered sheave "
-             "forces, dynamic factors, lift-off time, rocker angle, deflection under the cabin, cabin acceleration.")
+    params = Table(
+        "Varied parameters.",
+        ["key", "values / bounds"],
+        [[p.key, _values(p.values) if p.values else f"[{p.low:g}, {p.high:g}]"] for p in study.parameters],
+    )
+    fixed = Table(
+        "Fixed overrides of every run ([study.set]).", ["key", "value"], [[k, str(v)] for k, v in study.fixed.items()]
+    )
+    fails = Table(
+        "Failed runs with the solver's message.",
+        ["point", "model", "message"],
+        [[_point(r), r.model, rows[r.key]["message"]] for r in failed[:200]],
+    )
+    intro = (
+        f"{study.kind} study of scenario `{study.scenario_source}` with {', '.join(study.models)}: "
+        f"{len({r.index for r in runs})} points, {len(runs)} runs, {len(failed)} failed. "
+        "Metrics per run (runs.csv) are validation.metrics.run_metrics: raw and 20 Hz filtered sheave "
+        "forces, dynamic factors, lift-off time, rocker angle, deflection under the cabin, cabin acceleration."
+    )
     warnings = [f"{len(failed)} of {len(runs)} runs failed (table below)."] if failed else []
     tables = [params] + ([fixed] if study.fixed else []) + ([fails] if failed else [])
     return Section("overview", "1 The study", intro, tables=tables, warnings=warnings)
@@ -134,17 +185,33 @@ def results(stage: Path, study: Study, runs: list[Run], rows: dict[str, dict[str
         notes = _marks_note(marks) if keys[0] == "cabin.speed" else ""
     elif main in by_model and len(keys) == 2 and study.kind == "grid":
         for model, model_rows in by_model.items():
-            refs.append(figures.maps(stage, (keys[0], keys[1]), (study.parameters[0].values,
-                                                                 study.parameters[1].values), model_rows, model))
+            refs.append(
+                figures.maps(
+                    stage,
+                    (keys[0], keys[1]),
+                    (study.parameters[0].values, study.parameters[1].values),
+                    model_rows,
+                    model,
+                )
+            )
     elif main in by_model:
         refs += [figures.scatter(stage, keys, model_rows, model) for model, model_rows in by_model.items()]
-    out = [Section("results", "2 Results", "The metrics of every run against the varied parameters.",
-                   figures=refs, notes=notes)]
+    out = [
+        Section(
+            "results", "2 Results", "The metrics of every run against the varied parameters.", figures=refs, notes=notes
+        )
+    ]
     checks = cross_checks(runs, rows)
     if checks:
-        out.append(Section("cross-check", "3 Cross-check of the two models",
-                           "At every point both models ran, their metrics are held against each other with the "
-                           "agreement budgets of the validation (validation.tolerances).", checks=checks))
+        out.append(
+            Section(
+                "cross-check",
+                "3 Cross-check of the two models",
+                "At every point both models ran, their metrics are held against each other with the "
+                "agreement budgets of the validation (validation.tolerances).",
+                checks=checks,
+            )
+        )
     return out
 
 
@@ -159,10 +226,12 @@ def _marks_note(marks: list[Resonance]) -> str:
     if not marks:
         return "No resonance speed lies in the range."
     lines = "\n".join(f"| {r.speed:.2f} | {r.mode} | {r.frequency:.3f} | {r.passage} | {r.length:g} |" for r in marks)
-    return ("Resonance speeds v = d f: a passage of length d lasts one natural period 1/f. The frequencies are the "
-            "eigenvalues of the linearised Galerkin system at its static equilibrium without the cabin "
-            "(studies.resonance); the rocker's is the mode with the largest rocker share.\n\n"
-            "| speed [m/s] | mode | f [Hz] | passage | d [m] |\n|---|---|---|---|---|\n" + lines)
+    return (
+        "Resonance speeds v = d f: a passage of length d lasts one natural period 1/f. The frequencies are the "
+        "eigenvalues of the linearised Galerkin system at its static equilibrium without the cabin "
+        "(studies.resonance); the rocker's is the mode with the largest rocker share.\n\n"
+        "| speed [m/s] | mode | f [Hz] | passage | d [m] |\n|---|---|---|---|---|\n" + lines
+    )
 
 
 def cross_checks(runs: list[Run], rows: dict[str, dict[str, Any]]) -> list[Check]:
@@ -182,8 +251,17 @@ def cross_checks(runs: list[Run], rows: dict[str, dict[str, Any]]) -> list[Check
             for name in sorted({pattern.format(i=i) for i in range(1, n + 1)}):
                 va, vb = figures._value(a, name), figures._value(b, name)
                 if math.isfinite(va) and math.isfinite(vb):
-                    checks.append(relative("study", f"{name}, {a['label']}", "", va, vb, tol,
-                                           "mbs (value) against galerkin (reference) at the same point"))
+                    checks.append(
+                        relative(
+                            "study",
+                            f"{name}, {a['label']}",
+                            "",
+                            va,
+                            vb,
+                            tol,
+                            "mbs (value) against galerkin (reference) at the same point",
+                        )
+                    )
     return checks
 
 
@@ -191,27 +269,44 @@ def html_page(stage: Path, sections: list[Section], meta: look.ReportMeta) -> st
     """The self-contained page, rendered with the validation report's CSS, tables and Markdown subset."""
     checks = look.all_checks(sections)
     failed = sum(not c.passed for c in checks)
-    verdict = (f"{failed} of {len(checks)} cross-checks outside tolerance" if failed else
-               f"all {len(checks)} cross-checks within tolerance" if checks else "no cross-checks (one model)")
+    verdict = (
+        f"{failed} of {len(checks)} cross-checks outside tolerance"
+        if failed
+        else f"all {len(checks)} cross-checks within tolerance"
+        if checks
+        else "no cross-checks (one model)"
+    )
     css = "pass" if not failed else "fail"
-    parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(meta.title)}</title>"
-             f"<style>{look.CSS}</style></head><body>", f"<h1>{html.escape(meta.title)}</h1>",
-             f"<div class='verdict {css}'>{html.escape(verdict)}</div>"]
+    parts = [
+        f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(meta.title)}</title>"
+        f"<style>{look.CSS}</style></head><body>",
+        f"<h1>{html.escape(meta.title)}</h1>",
+        f"<div class='verdict {css}'>{html.escape(verdict)}</div>",
+    ]
     parts += [f"<div class='warning'>WARNING: {look._inline(w)}</div>" for s in sections for w in s.warnings]
-    parts += ["<h2 class='first'>How it was produced</h2>",
-              look._html_table(Table("Settings and provenance.", ["item", "value"], look._produced_rows(meta)))]
+    parts += [
+        "<h2 class='first'>How it was produced</h2>",
+        look._html_table(Table("Settings and provenance.", ["item", "value"], look._produced_rows(meta))),
+    ]
     for s in sections:
         parts += [f"<h2>{html.escape(s.title)}</h2>", look.md_to_html(s.intro, look._embedder(stage))]
         for f in s.figures:
             data = f" Data: <code>{html.escape(f.csv.as_posix())}</code>" if f.csv else ""
-            parts.append(f"<figure>{look._img(stage, f.png)}<figcaption>{look._inline(f.caption)}{data}"
-                         "</figcaption></figure>")
+            parts.append(
+                f"<figure>{look._img(stage, f.png)}<figcaption>{look._inline(f.caption)}{data}</figcaption></figure>"
+            )
         parts += [look._html_table(t) for t in s.tables]
         if s.checks:
-            parts.append(look._html_table(Table(f"Checks of {s.title}.", look.CHECK_HEADER,
-                                                [look.check_cells(c) for c in s.checks]), True))
+            parts.append(
+                look._html_table(
+                    Table(f"Checks of {s.title}.", look.CHECK_HEADER, [look.check_cells(c) for c in s.checks]), True
+                )
+            )
         if s.notes:
             parts.append(look.md_to_html(s.notes, look._embedder(stage)))
-    parts += ["<h3>Base scenario</h3>", f"<pre>{html.escape(json.dumps(meta.scenario, indent=1))}</pre>",
-              "</body></html>"]
+    parts += [
+        "<h3>Base scenario</h3>",
+        f"<pre>{html.escape(json.dumps(meta.scenario, indent=1))}</pre>",
+        "</body></html>",
+    ]
     return "\n".join(parts)

@@ -80,6 +80,10 @@ def resonances(scenario: Scenario, low: float, high: float, rope_modes: int = 6)
     modes = [(f"rope {i + 1}", float(f)) for i, f in enumerate(rope[:rope_modes])]
     if rocker is not None:
         modes.insert(0, ("rocker", rocker))
-    found = [Resonance(length * f, f, mode, name, length)
-             for mode, f in modes for name, length in passages(scenario) if low <= length * f <= high]
+    found = [
+        Resonance(length * f, f, mode, name, length)
+        for mode, f in modes
+        for name, length in passages(scenario)
+        if low <= length * f <= high
+    ]
     return sorted(found, key=lambda r: r.speed)

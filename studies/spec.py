@@ -20,8 +20,22 @@ from ropeway_spec.tomlio import read_toml
 
 KINDS = ("grid", "sample", "optimise", "fit")
 MODELS = ("galerkin", "mbs")
-STUDY_KEYS = {"name", "scenario", "models", "kind", "count", "method", "seed", "ringing", "set", "parameter",
-              "check", "optimise", "fit", "title"}
+STUDY_KEYS = {
+    "name",
+    "scenario",
+    "models",
+    "kind",
+    "count",
+    "method",
+    "seed",
+    "ringing",
+    "set",
+    "parameter",
+    "check",
+    "optimise",
+    "fit",
+    "title",
+}
 PARAMETER_KEYS = {"key", "values", "start", "stop", "count", "low", "high", "initial", "scale"}
 CHECK_KEYS = {"model", "every"}
 OPTIMISE_KEYS = {"speeds", "popsize", "maxiter", "seed", "tol", "liftoff_penalty", "sweep"}
@@ -66,13 +80,33 @@ class Study:
 
     def to_dict(self) -> dict[str, Any]:
         """The study as resolved, for study.json."""
-        return {"name": self.name, "title": self.title, "scenario": self.scenario_source, "models": list(self.models),
-                "kind": self.kind, "set": self.fixed, "count": self.count, "method": self.method, "seed": self.seed,
-                "ringing": self.ringing, "check": {"model": self.check_model, "every": self.check_every},
-                "parameters": [{"key": p.key, "values": list(p.values), "low": _num(p.low), "high": _num(p.high),
-                                "initial": _num(p.initial)} for p in self.parameters],
-                "optimise": self.optimise, "fit": self.fit, "source": self.source,
-                "base_scenario": self.scenario.to_dict()}
+        return {
+            "name": self.name,
+            "title": self.title,
+            "scenario": self.scenario_source,
+            "models": list(self.models),
+            "kind": self.kind,
+            "set": self.fixed,
+            "count": self.count,
+            "method": self.method,
+            "seed": self.seed,
+            "ringing": self.ringing,
+            "check": {"model": self.check_model, "every": self.check_every},
+            "parameters": [
+                {
+                    "key": p.key,
+                    "values": list(p.values),
+                    "low": _num(p.low),
+                    "high": _num(p.high),
+                    "initial": _num(p.initial),
+                }
+                for p in self.parameters
+            ],
+            "optimise": self.optimise,
+            "fit": self.fit,
+            "source": self.source,
+            "base_scenario": self.scenario.to_dict(),
+        }
 
 
 def _num(value: float) -> float | None:
@@ -135,15 +169,27 @@ def _build(t: dict[str, Any], name: str, path: Path) -> Study:
         raise ScenarioError("study.parameter: a key appears twice")
     check = t.get("check", {})
     _unknown(check, CHECK_KEYS, "study.check")
-    study = Study(name=str(t.get("name", name)), title=str(t.get("title", f"Study {t.get('name', name)}")),
-                  scenario=base, scenario_source=scenario_source, models=tuple(models), kind=kind,
-                  parameters=params, fixed=dict(fixed), count=_count(t, kind), method=_method(t),
-                  seed=_int(t.get("seed", 0), "study.seed"), ringing=_ringing(t.get("ringing")),
-                  check_model=_check_model(check), check_every=_int(check.get("every", 0), "study.check.every"),
-                  optimise=_section(t, "optimise", OPTIMISE_KEYS, kind), fit=_section(t, "fit", FIT_KEYS, kind),
-                  source=str(path))
+    study = Study(
+        name=str(t.get("name", name)),
+        title=str(t.get("title", f"Study {t.get('name', name)}")),
+        scenario=base,
+        scenario_source=scenario_source,
+        models=tuple(models),
+        kind=kind,
+        parameters=params,
+        fixed=dict(fixed),
+        count=_count(t, kind),
+        method=_method(t),
+        seed=_int(t.get("seed", 0), "study.seed"),
+        ringing=_ringing(t.get("ringing")),
+        check_model=_check_model(check),
+        check_every=_int(check.get("every", 0), "study.check.every"),
+        optimise=_section(t, "optimise", OPTIMISE_KEYS, kind),
+        fit=_section(t, "fit", FIT_KEYS, kind),
+        source=str(path),
+    )
     if kind == "fit" and "measured" not in study.fit:
-        raise ScenarioError("study.fit.measured: required for kind = \"fit\" (a CSV file)")
+        raise ScenarioError('study.fit.measured: required for kind = "fit" (a CSV file)')
     return study
 
 
@@ -168,7 +214,7 @@ def _int(value: Any, key: str) -> int:
 def _count(t: dict[str, Any], kind: str) -> int:
     if kind != "sample":
         if "count" in t:
-            raise ScenarioError(f"study.count: only used by kind = \"sample\", not {kind!r}")
+            raise ScenarioError(f'study.count: only used by kind = "sample", not {kind!r}')
         return 0
     count = _int(t.get("count", 0), "study.count")
     if count < 1:

@@ -46,8 +46,14 @@ class RowStore:
 
     def store(self, run: Run, row: dict[str, Any]) -> dict[str, Any]:
         """Store a finished run's row with its point, model and key; returns the stored row."""
-        full = {"key": run.key, "index": run.index, "point": dict(run.point), "model": run.model,
-                "scenario_hash": run.scenario.hash(), **row}
+        full = {
+            "key": run.key,
+            "index": run.index,
+            "point": dict(run.point),
+            "model": run.model,
+            "scenario_hash": run.scenario.hash(),
+            **row,
+        }
         text = json.dumps(_finite(full), indent=1) + "\n"
         atomic_write(self.path(run.key), text)
         return json.loads(text)  # as a later resume reads it: the same table either way
@@ -78,8 +84,16 @@ def runs_csv(runs: list[Run], rows: dict[str, dict[str, Any]], parameter_keys: l
             continue
         values = row.get("metrics", {})
         point = dict(run.point)
-        writer.writerow([*(_cell(point.get(k)) for k in parameter_keys), run.model, row["status"], row["message"],
-                         *(_cell(values[m]) if m in values else "" for m in metrics), f"{row['wall_time_s']:.4f}"])
+        writer.writerow(
+            [
+                *(_cell(point.get(k)) for k in parameter_keys),
+                run.model,
+                row["status"],
+                row["message"],
+                *(_cell(values[m]) if m in values else "" for m in metrics),
+                f"{row['wall_time_s']:.4f}",
+            ]
+        )
     return buffer.getvalue()
 
 

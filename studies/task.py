@@ -27,8 +27,9 @@ from validation.metrics import run_metrics
 MESSAGE_CHARS = 400
 
 
-def run_row(model: str, scenario_data: dict[str, Any], series_dir: str | None = None,
-            measured: dict[str, Any] | None = None) -> dict[str, Any]:
+def run_row(
+    model: str, scenario_data: dict[str, Any], series_dir: str | None = None, measured: dict[str, Any] | None = None
+) -> dict[str, Any]:
     """Solve one run and return its row: status, message, metrics, wall_time_s, worker.
 
     ``measured`` (fit): {"t": times, "signals": {column: values}, "scale": {column: s}}; the
@@ -48,8 +49,9 @@ def run_row(model: str, scenario_data: dict[str, Any], series_dir: str | None = 
     except (SolverError, ScenarioError) as exc:
         row.update(status="failed", message=_one_line(str(exc)))
     except Exception as exc:  # a model bug: a failed row with its cause, not a dead study
-        row.update(status="failed", message=_one_line(f"{type(exc).__name__}: {exc}"),
-                   traceback=traceback.format_exc(limit=-4))
+        row.update(
+            status="failed", message=_one_line(f"{type(exc).__name__}: {exc}"), traceback=traceback.format_exc(limit=-4)
+        )
     row["wall_time_s"] = time.perf_counter() - start
     return row
 

@@ -18,7 +18,7 @@ import os
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -71,8 +71,9 @@ class Report:
         return [*self.validity, *(w for s in self.sections for w in s.warnings)]
 
 
-def run(model: str, scenario: Scenario, progress: Callable[[float], None] | None = None,
-        allow_large: bool = False) -> DynamicResult:
+def run(
+    model: str, scenario: Scenario, progress: Callable[[float], None] | None = None, allow_large: bool = False
+) -> DynamicResult:
     """One model family's dynamic run of a scenario (from its static equilibrium), in this process.
 
     ``progress`` is called with the simulated time now and then (s). The
@@ -95,9 +96,16 @@ def workers() -> int:
     return max(1, os.cpu_count() or 1)
 
 
-def validate(scenario: Scenario, out: str | Path, is_quick: bool = False, command_line: str = "",
-             cache_dir: Path | None = None, extra_sections: Sequence[ModuleType] = (),
-             n_workers: int | None = None, allow_large: bool = False) -> Report:
+def validate(
+    scenario: Scenario,
+    out: str | Path,
+    is_quick: bool = False,
+    command_line: str = "",
+    cache_dir: Path | None = None,
+    extra_sections: Sequence[ModuleType] = (),
+    n_workers: int | None = None,
+    allow_large: bool = False,
+) -> Report:
     """Run both models on ``scenario``, compare, write the report into ``out``.
 
     ``extra_sections`` are appended after the scenario's own (the cable way).
@@ -126,8 +134,16 @@ def validate(scenario: Scenario, out: str | Path, is_quick: bool = False, comman
         findings += _assess(ctx, [ctx.dynamic_spec(m) for m in MODELS])
         run_wall = time.perf_counter() - start
         sections = [module.build(ctx) for module in modules]
-        meta = report_meta(f"Validation report: scenario {scenario.name}", command_line, settled, is_quick, ctx,
-                           run_wall, time.perf_counter() - start, cache)
+        meta = report_meta(
+            f"Validation report: scenario {scenario.name}",
+            command_line,
+            settled,
+            is_quick,
+            ctx,
+            run_wall,
+            time.perf_counter() - start,
+            cache,
+        )
         meta.validity = validity.warnings(findings)
         report_writer.write(stage, sections, meta)
     return Report(sections, out, meta.validity)
@@ -135,8 +151,7 @@ def validate(scenario: Scenario, out: str | Path, is_quick: bool = False, comman
 
 def _assess(ctx: Context, specs: list[RunSpec]) -> list[validity.Finding]:
     """Validity findings of the runs that produced a result; InvalidResult past a hard limit."""
-    findings = [f for spec in specs if (r := ctx.result(spec)) is not None
-                for f in validity.assess(ctx.scenario, r)]
+    findings = [f for spec in specs if (r := ctx.result(spec)) is not None for f in validity.assess(ctx.scenario, r)]
     validity.raise_if_hard(findings)
     return findings
 
@@ -149,29 +164,55 @@ def _raise_bad_scenario(ctx: Context, specs: list[RunSpec]) -> None:
             raise record.error
 
 
-def report_meta(title: str, command_line: str, scenario: Scenario | None, is_quick: bool, ctx: Context,
-                run_wall: float, total_wall: float, cache: RunCache | None) -> report_writer.ReportMeta:
+def report_meta(
+    title: str,
+    command_line: str,
+    scenario: Scenario | None,
+    is_quick: bool,
+    ctx: Context,
+    run_wall: float,
+    total_wall: float,
+    cache: RunCache | None,
+) -> report_writer.ReportMeta:
     """What produced a report: settings, runs, provenance."""
     records = list(ctx.records.values())
     notes = cache.notes if cache else []
-    settings = [("scenario", scenario.name if scenario else "(several)"),
-                ("scenario hash", scenario.hash() if scenario else ""),
-                ("mode", "--quick (coarse settings, a smoke check)" if is_quick else "full validation"),
-                ("runs", f"{len(records)} ({sum(r.cached for r in records)} reused from the cache)"),
-                ("cache", str(cache.folder) if cache and cache.folder else "none"),
-                ("cache key", "SHA-256 of model, run kind, resolved scenario and the model's code version "
-                              "(hash of the sources a run executes and numpy/scipy/exudyn/numba versions)"),
-                ("worker processes", str(workers())),
-                ("wall time of the runs", f"{run_wall:.1f} s"),
-                ("wall time in total", f"{total_wall:.1f} s"),
-                ("sum of model solve times", f"{sum(r.wall_time_s for r in records):.1f} s")]
+    settings = [
+        ("scenario", scenario.name if scenario else "(several)"),
+        ("scenario hash", scenario.hash() if scenario else ""),
+        ("mode", "--quick (coarse settings, a smoke check)" if is_quick else "full validation"),
+        ("runs", f"{len(records)} ({sum(r.cached for r in records)} reused from the cache)"),
+        ("cache", str(cache.folder) if cache and cache.folder else "none"),
+        (
+            "cache key",
+            "SHA-256 of model, run kind, resolved scenario and the model's code version "
+            "(hash of the sources a run executes and numpy/scipy/exudyn/numba versions)",
+        ),
+        ("worker processes", str(workers())),
+        ("wall time of the runs", f"{run_wall:.1f} s"),
+        ("wall time in total", f"{total_wall:.1f} s"),
+        ("sum of model solve times", f"{sum(r.wall_time_s for r in records):.1f} s"),
+    ]
     settings += [("cache problems", " ".join(notes))] if notes else []
-    runs = [[r.spec.label + _diff_label(r.spec.scenario, scenario), r.spec.key()[:10], "yes" if r.cached else "no",
-             f"{r.wall_time_s:.3f}", "ok" if r.result is not None else f"FAILED: {ctx.error(r.spec)}"]
-            for r in records]
-    return report_writer.ReportMeta(title, command_line,
-                                    datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC"),
-                                    provenance(), settings, scenario.to_dict() if scenario else {}, runs)
+    runs = [
+        [
+            r.spec.label + _diff_label(r.spec.scenario, scenario),
+            r.spec.key()[:10],
+            "yes" if r.cached else "no",
+            f"{r.wall_time_s:.3f}",
+            "ok" if r.result is not None else f"FAILED: {ctx.error(r.spec)}",
+        ]
+        for r in records
+    ]
+    return report_writer.ReportMeta(
+        title,
+        command_line,
+        datetime.now(UTC).strftime("%Y-%m-%d %H:%M:%S UTC"),
+        provenance(),
+        settings,
+        scenario.to_dict() if scenario else {},
+        runs,
+    )
 
 
 def _diff_label(s: Scenario, base: Scenario | None) -> str:

@@ -27,10 +27,10 @@ import io
 import json
 import os
 import sys
-from dataclasses import dataclass
-from functools import lru_cache
-from importlib import metadata
 from collections.abc import Callable
+from dataclasses import dataclass
+from functools import cache
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -43,7 +43,7 @@ from ropeway_spec.scenario import Scenario
 VERSIONED = ("numpy", "scipy", "exudyn", "numba")
 
 
-@lru_cache(maxsize=None)
+@cache
 def model_code_version(model: str) -> str:
     """SHA-256 (16 hex digits) of the code a run of ``model`` executes, and library versions.
 
@@ -108,8 +108,15 @@ class RunSpec:
     def key(self) -> str:
         """The cache key (hex)."""
         # the name is a label, not physics: a byte-identical copy of a built-in reuses its runs
-        text = json.dumps({"model": self.model, "kind": self.kind, "scenario": self.scenario.to_dict(with_name=False),
-                           "code": model_code_version(self.model)}, sort_keys=True)
+        text = json.dumps(
+            {
+                "model": self.model,
+                "kind": self.kind,
+                "scenario": self.scenario.to_dict(with_name=False),
+                "code": model_code_version(self.model),
+            },
+            sort_keys=True,
+        )
         return hashlib.sha256(text.encode()).hexdigest()[:24]
 
     @property
@@ -147,8 +154,7 @@ class RunCache:
             probe.write_bytes(b"")
             probe.unlink()
         except OSError as exc:
-            self._note(f"cache folder {folder} cannot be written ({exc.strerror or exc}): "
-                       "running without a cache")
+            self._note(f"cache folder {folder} cannot be written ({exc.strerror or exc}): running without a cache")
             return None
         return folder
 
@@ -176,8 +182,10 @@ class RunCache:
         if stem.name not in self._reported:
             self._reported.add(stem.name)
             reason = str(exc) if isinstance(exc, CacheEntryError) else f"{type(exc).__name__}: {exc}"
-            self._note(f"cache entry {stem}.npz/.json is unusable ({reason.splitlines()[0] if reason else ''}): "
-                       "deleted, the run is recomputed")
+            self._note(
+                f"cache entry {stem}.npz/.json is unusable ({reason.splitlines()[0] if reason else ''}): "
+                "deleted, the run is recomputed"
+            )
         for suffix in (".npz", ".json"):
             with contextlib.suppress(OSError):
                 stem.with_suffix(suffix).unlink()
@@ -199,8 +207,10 @@ class RunCache:
             _atomic(stem.with_suffix(".npz"), blob)
             _atomic(stem.with_suffix(".json"), json.dumps(meta).encode())
         except OSError as exc:
-            self._note(f"cache folder {self.folder} cannot be written ({exc.strerror or exc}): "
-                       "running without a cache from now on")
+            self._note(
+                f"cache folder {self.folder} cannot be written ({exc.strerror or exc}): "
+                "running without a cache from now on"
+            )
             self.folder = None
 
 
@@ -277,8 +287,10 @@ def _dynamic_parts(r: DynamicResult) -> tuple[dict[str, np.ndarray], dict[str, A
 
 def _dynamic_from(data: dict[str, np.ndarray], meta: dict[str, Any]) -> DynamicResult:
     return DynamicResult(
-        model=meta["model"], static=_static_from(data, meta, "static."),
+        model=meta["model"],
+        static=_static_from(data, meta, "static."),
         **{name: data[name] for name in _DYNAMIC_ARRAYS},
-        wall_time_s=meta["wall_time_s"], solver=meta["solver"],
+        wall_time_s=meta["wall_time_s"],
+        solver=meta["solver"],
         extra={name: data[f"extra.{name}"] for name in meta["extra_names"]},
     )

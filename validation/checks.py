@@ -45,14 +45,21 @@ class Check:
         return asdict(self) | {"passed": self.passed}
 
 
-def absolute(section: str, name: str, unit: str, value: float, reference: float,
-             tolerance: float, how: str) -> Check:
+def absolute(section: str, name: str, unit: str, value: float, reference: float, tolerance: float, how: str) -> Check:
     """A check on the absolute difference value - reference."""
     return Check(section, name, unit, value, reference, value - reference, tolerance, "absolute", how)
 
 
-def relative(section: str, name: str, unit: str, value: float, reference: float,
-             tolerance: float, how: str, scale: float | None = None) -> Check:
+def relative(
+    section: str,
+    name: str,
+    unit: str,
+    value: float,
+    reference: float,
+    tolerance: float,
+    how: str,
+    scale: float | None = None,
+) -> Check:
     """A check on (value - reference) / scale, scale = |reference| unless given."""
     scale = abs(reference) if scale is None else abs(scale)
     diff = (value - reference) / scale if scale > 0 else (0.0 if value == reference else math.inf)

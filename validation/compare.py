@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from validation.filters import lowpass
 from ropeway_spec.results import DynamicResult, StaticResult
+from validation.filters import lowpass
 
 #: Two grids match when every point agrees to this, in the grid's unit
 #: (s or m): far below any output step, far above rounding of k * step.
@@ -27,7 +27,9 @@ class GridMismatch(ValueError):
     """Two results that should share a grid do not."""
 
 
-def assert_same_grid(name: str, a: np.ndarray | Sequence[float], b: np.ndarray | Sequence[float], atol: float = GRID_ATOL) -> None:
+def assert_same_grid(
+    name: str, a: np.ndarray | Sequence[float], b: np.ndarray | Sequence[float], atol: float = GRID_ATOL
+) -> None:
     """Raise GridMismatch unless ``a`` and ``b`` are the same grid."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     if a.shape != b.shape:
@@ -105,4 +107,3 @@ def common_dynamic(a: DynamicResult, b: DynamicResult, with_rocker: bool) -> Dyn
         for (name, unit, kind, va), (_, _, _, vb) in zip(signal_table(a, with_rocker), signal_table(b, with_rocker))
     ]
     return DynamicPair(a.t, a.cabin_x, signals, a.map_x, a.map_w, b.map_w)
-

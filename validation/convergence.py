@@ -16,11 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ropeway_spec.results import DynamicResult
+from ropeway_spec.scenario import Scenario
 from validation import tolerances
 from validation.cache import RunSpec
 from validation.filters import lowpass
-from ropeway_spec.results import DynamicResult
-from ropeway_spec.scenario import Scenario
 
 #: Resolution levels of each study (full validation, --quick). MBS steps must
 #: divide the output step, so they halve from it; below 50 elements (2 m) the
@@ -61,8 +61,10 @@ def quantities(r: DynamicResult, with_rocker: bool) -> dict[str, tuple[str, floa
     ANCHOR_EXCLUSION_M before the right anchor); filtering uses the whole run.
     """
     keep = r.cabin_x <= r.map_x[-1] - tolerances.ANCHOR_EXCLUSION_M
-    q = {"static max |w| [m]": ("static", float(np.max(np.abs(r.static.w)))),
-         "peak |w| under cabin [m]": ("dynamic", float(np.max(np.abs(r.rope_w_at_cabin[keep]))))}
+    q = {
+        "static max |w| [m]": ("static", float(np.max(np.abs(r.static.w)))),
+        "peak |w| under cabin [m]": ("dynamic", float(np.max(np.abs(r.rope_w_at_cabin[keep])))),
+    }
     if with_rocker:
         q["static rocker angle [rad]"] = ("static", r.static.rocker_angle)
         q["peak |rocker angle| [rad]"] = ("dynamic", float(np.max(np.abs(r.rocker_angle[keep]))))

@@ -53,6 +53,7 @@ def string_static(
     Returns:
         (w at x [m], support forces F_i [N]).
     """
+
     def free(at: np.ndarray) -> np.ndarray:
         w = self_weight(at, span, tension, mass_per_length, gravity)
         for xp, force in loads:
@@ -73,8 +74,9 @@ def string_static(
     return w, forces
 
 
-def string_frequencies(n: np.ndarray | int, span: float, tension: float, mass_per_length: float,
-                       bending_stiffness: float = 0.0) -> np.ndarray:
+def string_frequencies(
+    n: np.ndarray | int, span: float, tension: float, mass_per_length: float, bending_stiffness: float = 0.0
+) -> np.ndarray:
     """Natural frequencies of a pinned string (optionally with EI), Hz.
 
     f_n = k_n sqrt((S + EI k_n^2) / mu) / (2 pi), k_n = n pi / L; for EI = 0
@@ -84,8 +86,16 @@ def string_frequencies(n: np.ndarray | int, span: float, tension: float, mass_pe
     return k * np.sqrt((tension + bending_stiffness * k**2) / mass_per_length) / (2.0 * math.pi)
 
 
-def moving_force_modal(x: np.ndarray, t: np.ndarray, span: float, tension: float, mass_per_length: float,
-                       force: float, speed: float, modes: int = 2000) -> np.ndarray:
+def moving_force_modal(
+    x: np.ndarray,
+    t: np.ndarray,
+    span: float,
+    tension: float,
+    mass_per_length: float,
+    force: float,
+    speed: float,
+    modes: int = 2000,
+) -> np.ndarray:
     """Modal series for a constant downward force crossing a pinned string.
 
     The force enters at x = 0 at t = 0 onto the string at rest and moves at
@@ -114,8 +124,9 @@ def moving_force_modal(x: np.ndarray, t: np.ndarray, span: float, tension: float
     return w
 
 
-def moving_force_under_load(t: np.ndarray, tension: float, mass_per_length: float, force: float,
-                            speed: float) -> np.ndarray:
+def moving_force_under_load(
+    t: np.ndarray, tension: float, mass_per_length: float, force: float, speed: float
+) -> np.ndarray:
     """Exact deflection under a force entering a string at rest at x = 0, m.
 
     w(v t, t) = -P v t / (S (1 + v / c)), from the d'Alembert solution with the
@@ -131,8 +142,15 @@ def first_reflection_time(span: float, tension: float, mass_per_length: float, s
     return 2.0 * span / (math.sqrt(tension / mass_per_length) + speed)
 
 
-def rocker_moment(sheave_forces: np.ndarray | Sequence[float], sheave_points: np.ndarray, pivot: Sequence[float],
-                  angle: float, axle_height: float, total_mass: float, gravity: float) -> float:
+def rocker_moment(
+    sheave_forces: np.ndarray | Sequence[float],
+    sheave_points: np.ndarray,
+    pivot: Sequence[float],
+    angle: float,
+    axle_height: float,
+    total_mass: float,
+    gravity: float,
+) -> float:
     """Moment about the pivot on the rocker, N m, counter-clockwise positive.
 
     The rope pushes each sheave down with its contact force F_i at the contact
@@ -195,8 +213,9 @@ def _pantograph_series(alpha: float, tau: float, load: float) -> np.ndarray:
     return a
 
 
-def moving_mass_force(t: np.ndarray, tension: float, mass_per_length: float, mass: float, speed: float,
-                      gravity: float) -> tuple[np.ndarray, np.ndarray]:
+def moving_mass_force(
+    t: np.ndarray, tension: float, mass_per_length: float, mass: float, speed: float, gravity: float
+) -> tuple[np.ndarray, np.ndarray]:
     """(F, I): the force of a mass entering a string at its anchor (N, down +) and its time integral (N s).
 
     The solution of the pantograph equation above (F(0) = 0) at times t >= 0,
@@ -217,7 +236,9 @@ def moving_mass_force(t: np.ndarray, tension: float, mass_per_length: float, mas
         powers = np.asarray(s, dtype=float)[..., None] ** k
         return powers @ a, powers[..., :-1] @ (a[1:] * k[1:]), (powers * np.asarray(s)[..., None]) @ (a / (k + 1))
 
-    pieces: list[tuple[float, float, Callable[[Any], np.ndarray], Callable[[Any], np.ndarray]]] = []  # (start, end, [F, I](s), F'(s))
+    pieces: list[
+        tuple[float, float, Callable[[Any], np.ndarray], Callable[[Any], np.ndarray]]
+    ] = []  # (start, end, [F, I](s), F'(s))
 
     def rate(s: float) -> float:
         """F'(s) below the piece being solved."""
@@ -229,8 +250,15 @@ def moving_mass_force(t: np.ndarray, tension: float, mass_per_length: float, mas
     y, lo = np.array([float(v) for v in series(t0)[::2]]), t0
     while lo < float(np.max(t, initial=0.0)):
         hi = lo / alpha
-        sol = solve_ivp(lambda s, y: [(load - y[0]) / tau + alpha**2 * rate(alpha * s), y[0]], (lo, hi), y,
-                        method="DOP853", rtol=1e-11, atol=1e-11 * load, dense_output=True)
+        sol = solve_ivp(
+            lambda s, y: [(load - y[0]) / tau + alpha**2 * rate(alpha * s), y[0]],
+            (lo, hi),
+            y,
+            method="DOP853",
+            rtol=1e-11,
+            atol=1e-11 * load,
+            dense_output=True,
+        )
         nodes = lo + (hi - lo) * (1 - np.cos(np.pi * (np.arange(_CHEBYSHEV) + 0.5) / _CHEBYSHEV)) / 2
         values = [(load - sol.sol(s)[0]) / tau + alpha**2 * rate(alpha * s) for s in nodes]
         pieces.append((lo, hi, sol.sol, BarycentricInterpolator(nodes, values)))
@@ -243,8 +271,9 @@ def moving_mass_force(t: np.ndarray, tension: float, mass_per_length: float, mas
     return F, I
 
 
-def moving_mass_under_load(t: np.ndarray, span: float, tension: float, mass_per_length: float, mass: float,
-                           speed: float, gravity: float) -> tuple[np.ndarray, np.ndarray]:
+def moving_mass_under_load(
+    t: np.ndarray, span: float, tension: float, mass_per_length: float, mass: float, speed: float, gravity: float
+) -> tuple[np.ndarray, np.ndarray]:
     """(w, F) under a mass entering a sagging string at x = 0: deflection (m, up +) and force (N, down +).
 
     w(v t, t) = w_s(v t) - (c / 2S) (I(t) - I(alpha t)); valid for t up to
@@ -254,14 +283,16 @@ def moving_mass_under_load(t: np.ndarray, span: float, tension: float, mass_per_
     t = np.asarray(t, dtype=float)
     if np.any(t > first_reflection_time(span, tension, mass_per_length, speed) * (1 + 1e-12)):
         raise ValueError("moving mass: t beyond the first reflection from the far anchor")
-    F, I = moving_mass_force(np.concatenate([t.ravel(), alpha * t.ravel()]), tension, mass_per_length, mass,
-                             speed, gravity)
-    F, I, I_back = F[: t.size].reshape(t.shape), I[: t.size].reshape(t.shape), I[t.size:].reshape(t.shape)
+    F, I = moving_mass_force(
+        np.concatenate([t.ravel(), alpha * t.ravel()]), tension, mass_per_length, mass, speed, gravity
+    )
+    F, I, I_back = F[: t.size].reshape(t.shape), I[: t.size].reshape(t.shape), I[t.size :].reshape(t.shape)
     return self_weight(speed * t, span, tension, mass_per_length, gravity) - c / (2 * tension) * (I - I_back), F
 
 
-def moving_mass_massless(t: np.ndarray, tension: float, mass: float, speed: float,
-                         gravity: float) -> tuple[np.ndarray, np.ndarray]:
+def moving_mass_massless(
+    t: np.ndarray, tension: float, mass: float, speed: float, gravity: float
+) -> tuple[np.ndarray, np.ndarray]:
     """(w, F) of the massless-string limit near the anchor (v t << L): w = -v t F / S, F = m g (1 - 2 J1(z) / z).
 
     z = 2 sqrt(S t / (m v)); F(0) = 0, as in the pantograph equation.

@@ -16,12 +16,18 @@ from validation import tolerances
 
 def describe() -> str:
     """One sentence naming the filter, for reports and metrics.json."""
-    return (f"zero-phase Butterworth low-pass, order {tolerances.FORCE_FILTER_ORDER}, "
-            f"cut-off {tolerances.FORCE_FILTER_HZ:g} Hz, applied forward and backward (scipy.signal.sosfiltfilt)")
+    return (
+        f"zero-phase Butterworth low-pass, order {tolerances.FORCE_FILTER_ORDER}, "
+        f"cut-off {tolerances.FORCE_FILTER_HZ:g} Hz, applied forward and backward (scipy.signal.sosfiltfilt)"
+    )
 
 
-def lowpass(t: np.ndarray, values: np.ndarray, cutoff_hz: float = tolerances.FORCE_FILTER_HZ,
-            order: int = tolerances.FORCE_FILTER_ORDER) -> np.ndarray:
+def lowpass(
+    t: np.ndarray,
+    values: np.ndarray,
+    cutoff_hz: float = tolerances.FORCE_FILTER_HZ,
+    order: int = tolerances.FORCE_FILTER_ORDER,
+) -> np.ndarray:
     """Zero-phase low-pass of ``values`` sampled uniformly on ``t`` (s), along axis 0.
 
     A cut-off at or above the Nyquist frequency returns the signal unchanged;

@@ -12,11 +12,11 @@ from typing import TypedDict
 
 import numpy as np
 
+from ropeway_spec.results import LIFTOFF_FORCE, DynamicResult, StaticResult
+from ropeway_spec.scenario import Scenario
 from validation import exact, tolerances
 from validation.checks import Check, relative
 from validation.compare import DynamicPair, common_static
-from ropeway_spec.results import LIFTOFF_FORCE, DynamicResult, StaticResult
-from ropeway_spec.scenario import Scenario
 from validation.filters import lowpass
 from validation.signals import liftoff_intervals, liftoff_time, local_maxima
 
@@ -44,19 +44,29 @@ def signed_peak(values: np.ndarray) -> float:
     return float(values[int(np.argmax(np.abs(values)))])
 
 
-def curve_check(section: str, name: str, unit: str, a: np.ndarray, b: np.ndarray,
-                tolerance: float, how: str) -> Check:
+def curve_check(section: str, name: str, unit: str, a: np.ndarray, b: np.ndarray, tolerance: float, how: str) -> Check:
     """max|a - b| over the larger peak; value and reference are the signed peaks."""
     scale = larger_peak(a, b)
     diff = max_difference(a, b) / scale if scale > 0 else 0.0
-    return Check(section, name, unit, signed_peak(a), signed_peak(b), diff, tolerance, PEAK,
-                 how + "; difference = max|a - b| / larger peak")
+    return Check(
+        section,
+        name,
+        unit,
+        signed_peak(a),
+        signed_peak(b),
+        diff,
+        tolerance,
+        PEAK,
+        how + "; difference = max|a - b| / larger peak",
+    )
 
 
 # --- static -----------------------------------------------------------------
 
-def static_checks(section: str, label: str, a: StaticResult, b: StaticResult,
-                  rocker_scale: float = 0.0, with_rocker: bool = False) -> list[Check]:
+
+def static_checks(
+    section: str, label: str, a: StaticResult, b: StaticResult, rocker_scale: float = 0.0, with_rocker: bool = False
+) -> list[Check]:
     """Deflection line, max sag, rocker angle and each sheave force of ``a`` against ``b``.
 
     ``rocker_scale`` (rad) is the angle range the comparison is relative to
@@ -66,26 +76,59 @@ def static_checks(section: str, label: str, a: StaticResult, b: StaticResult,
     pair = common_static(a, b)
     vs = f"{a.model} against {b.model}"
     checks = [
-        curve_check(section, f"deflection line, {label}", "m", pair.w_a, pair.w_b, tolerances.STATIC_REL,
-                    f"static {vs}, both interpolated onto the union of their x grids"),
-        relative(section, f"max sag, {label}", "m", a.max_sag, b.max_sag, tolerances.STATIC_REL,
-                 f"static {vs}: -min(w) on each model's own grid, relative to the largest |w| of both lines "
-                 f"({larger_peak(pair.w_a, pair.w_b):.4g} m; the rope may rise over the tower)",
-                 scale=larger_peak(pair.w_a, pair.w_b)),
+        curve_check(
+            section,
+            f"deflection line, {label}",
+            "m",
+            pair.w_a,
+            pair.w_b,
+            tolerances.STATIC_REL,
+            f"static {vs}, both interpolated onto the union of their x grids",
+        ),
+        relative(
+            section,
+            f"max sag, {label}",
+            "m",
+            a.max_sag,
+            b.max_sag,
+            tolerances.STATIC_REL,
+            f"static {vs}: -min(w) on each model's own grid, relative to the largest |w| of both lines "
+            f"({larger_peak(pair.w_a, pair.w_b):.4g} m; the rope may rise over the tower)",
+            scale=larger_peak(pair.w_a, pair.w_b),
+        ),
     ]
     if with_rocker:
         scale = max(abs(a.rocker_angle), abs(b.rocker_angle), rocker_scale, tolerances.ROCKER_SCALE_FLOOR_RAD)
-        checks.append(relative(section, f"rocker angle, {label}", "rad", a.rocker_angle, b.rocker_angle,
-                               tolerances.STATIC_REL,
-                               f"static {vs}, relative to {scale:.4g} rad (the larger of both angles and the "
-                               "largest angle over all static positions)", scale=scale))
+        checks.append(
+            relative(
+                section,
+                f"rocker angle, {label}",
+                "rad",
+                a.rocker_angle,
+                b.rocker_angle,
+                tolerances.STATIC_REL,
+                f"static {vs}, relative to {scale:.4g} rad (the larger of both angles and the "
+                "largest angle over all static positions)",
+                scale=scale,
+            )
+        )
     total = max(float(np.sum(a.sheave_forces)), float(np.sum(b.sheave_forces)))
     for i, (fa, fb) in enumerate(zip(a.sheave_forces, b.sheave_forces)):
         scale = sheave_scale(float(fa), float(fb), total)
-        checks.append(relative(section, f"sheave {i + 1} force, {label}", "N", float(fa), float(fb),
-                               tolerances.FORCE_REL, f"static {vs}, relative to the sheave's own load "
-                               f"{scale:.1f} N (the larger of both, at least "
-                               f"{100 * tolerances.FORCE_FLOOR_SHARE:g} % of the total support load)", scale=scale))
+        checks.append(
+            relative(
+                section,
+                f"sheave {i + 1} force, {label}",
+                "N",
+                float(fa),
+                float(fb),
+                tolerances.FORCE_REL,
+                f"static {vs}, relative to the sheave's own load "
+                f"{scale:.1f} N (the larger of both, at least "
+                f"{100 * tolerances.FORCE_FLOOR_SHARE:g} % of the total support load)",
+                scale=scale,
+            )
+        )
     return checks
 
 
@@ -104,8 +147,11 @@ def exact_static_solution(scenario: Scenario, x: np.ndarray) -> tuple[np.ndarray
     rope, sup, cab, g = scenario.rope, scenario.support, scenario.cabin, scenario.simulation.gravity
     if sup.type not in ("none", "fixed"):
         raise ValueError(f"no exact string solution for support type {sup.type!r}")
-    springs = [] if sup.type == "none" else [
-        (xs, top, sup.contact_stiffness) for xs, top in zip(sup.sheave_x, sup.sheave_top)]
+    springs = (
+        []
+        if sup.type == "none"
+        else [(xs, top, sup.contact_stiffness) for xs, top in zip(sup.sheave_x, sup.sheave_top)]
+    )
     loads = [] if cab.load == "none" else [(cab.position, cab.mass * g)]
     return exact.string_static(x, rope.span, rope.tension, rope.mass_per_length, g, springs, loads)
 
@@ -113,23 +159,44 @@ def exact_static_solution(scenario: Scenario, x: np.ndarray) -> tuple[np.ndarray
 def exact_static_checks(section: str, label: str, scenario: Scenario, r: StaticResult) -> list[Check]:
     """A static result against the exact constant-tension string with point supports."""
     w_exact, f_exact = exact_static_solution(scenario, r.x)
-    how = (f"{r.model} against the exact string (Green's functions, supports as springs of the contact "
-           "stiffness at the sheave tops), on the model's own x grid")
+    how = (
+        f"{r.model} against the exact string (Green's functions, supports as springs of the contact "
+        "stiffness at the sheave tops), on the model's own x grid"
+    )
     checks = [
         curve_check(section, f"deflection line, {label}", "m", r.w, w_exact, tolerances.STATIC_REL, how),
-        relative(section, f"max sag, {label}", "m", r.max_sag, max(0.0, -float(np.min(w_exact))),
-                 tolerances.STATIC_REL, how),
+        relative(
+            section, f"max sag, {label}", "m", r.max_sag, max(0.0, -float(np.min(w_exact))), tolerances.STATIC_REL, how
+        ),
     ]
     if scenario.cabin.load != "none":
         xc = scenario.cabin.position
-        checks.append(relative(section, f"w under cabin, {label}", "m", float(np.interp(xc, r.x, r.w)),
-                               float(np.interp(xc, r.x, w_exact)), tolerances.STATIC_REL, how))
+        checks.append(
+            relative(
+                section,
+                f"w under cabin, {label}",
+                "m",
+                float(np.interp(xc, r.x, r.w)),
+                float(np.interp(xc, r.x, w_exact)),
+                tolerances.STATIC_REL,
+                how,
+            )
+        )
     total = float(np.sum(f_exact))
     for i, (fm, fe) in enumerate(zip(r.sheave_forces, f_exact)):
         scale = sheave_scale(float(fm), float(fe), total)
-        checks.append(relative(section, f"sheave {i + 1} force, {label}", "N", float(fm), float(fe),
-                               tolerances.FORCE_REL, how + f"; relative to the sheave's own load {scale:.1f} N",
-                               scale=scale))
+        checks.append(
+            relative(
+                section,
+                f"sheave {i + 1} force, {label}",
+                "N",
+                float(fm),
+                float(fe),
+                tolerances.FORCE_REL,
+                how + f"; relative to the sheave's own load {scale:.1f} N",
+                scale=scale,
+            )
+        )
     return checks
 
 
@@ -137,13 +204,28 @@ def rocker_moment_check(section: str, label: str, scenario: Scenario, r: StaticR
     """Moment balance of the rocker about its pivot at a static solution."""
     sup = scenario.support
     assert sup.pivot is not None and sup.axle_height is not None and sup.half_spacing is not None, "not a rocker"
-    moment = exact.rocker_moment(r.sheave_forces, r.sheave_points, sup.pivot, r.rocker_angle, sup.axle_height,
-                                 sup.body_mass + 2 * sup.sheave_mass, scenario.simulation.gravity)
+    moment = exact.rocker_moment(
+        r.sheave_forces,
+        r.sheave_points,
+        sup.pivot,
+        r.rocker_angle,
+        sup.axle_height,
+        sup.body_mass + 2 * sup.sheave_mass,
+        scenario.simulation.gravity,
+    )
     scale = max(float(np.max(r.sheave_forces)), 1.0) * sup.half_spacing
-    return Check(section, f"rocker moment balance, {label} ({r.model})", "N m", moment, 0.0, moment / scale,
-                 tolerances.MOMENT_REL, "relative to the moment F_max a of one sheave force",
-                 "sum of the vertical sheave forces' moments at their contact points and the rocker weight's "
-                 "moment about the pivot, as validation.exact.rocker_moment")
+    return Check(
+        section,
+        f"rocker moment balance, {label} ({r.model})",
+        "N m",
+        moment,
+        0.0,
+        moment / scale,
+        tolerances.MOMENT_REL,
+        "relative to the moment F_max a of one sheave force",
+        "sum of the vertical sheave forces' moments at their contact points and the rocker weight's "
+        "moment about the pivot, as validation.exact.rocker_moment",
+    )
 
 
 # --- dynamic ----------------------------------------------------------------
@@ -160,23 +242,40 @@ def checked_window(pair: DynamicPair, span: float) -> np.ndarray:
     return np.asarray(pair.cabin_x) <= span - tolerances.ANCHOR_EXCLUSION_M
 
 
-def dynamic_checks(section: str, pair: DynamicPair, names: tuple[str, ...], span: float, label: str = "",
-                   tolerance: float | dict[str, float] | None = None) -> list[Check]:
+def dynamic_checks(
+    section: str,
+    pair: DynamicPair,
+    names: tuple[str, ...],
+    span: float,
+    label: str = "",
+    tolerance: float | dict[str, float] | None = None,
+) -> list[Check]:
     """Checks of every signal except raw forces (not converged, reported only), on the checked window.
 
     ``tolerance`` replaces the per-kind tolerance: one number for every
     signal (solver cross-checks) or a table by kind (convergence).
     """
-    table = DYNAMIC_TOLERANCE if tolerance is None else (
-        tolerance if isinstance(tolerance, dict) else dict.fromkeys(DYNAMIC_TOLERANCE, tolerance))
+    table = (
+        DYNAMIC_TOLERANCE
+        if tolerance is None
+        else (tolerance if isinstance(tolerance, dict) else dict.fromkeys(DYNAMIC_TOLERANCE, tolerance))
+    )
     suffix = f", {label}" if label else ""
     keep = checked_window(pair, span)
     end = float(pair.t[keep][-1]) if keep.any() else 0.0
     return [
-        curve_check(section, s.name + suffix, s.unit, s.a[keep], s.b[keep], table[s.kind],
-                    f"{names[0]} against {names[1]} on the common output grid (asserted equal), t <= {end:.3f} s "
-                    f"(cabin until {tolerances.ANCHOR_EXCLUSION_M:g} m before the right anchor)")
-        for s in pair.signals if s.kind in DYNAMIC_TOLERANCE
+        curve_check(
+            section,
+            s.name + suffix,
+            s.unit,
+            s.a[keep],
+            s.b[keep],
+            table[s.kind],
+            f"{names[0]} against {names[1]} on the common output grid (asserted equal), t <= {end:.3f} s "
+            f"(cabin until {tolerances.ANCHOR_EXCLUSION_M:g} m before the right anchor)",
+        )
+        for s in pair.signals
+        if s.kind in DYNAMIC_TOLERANCE
     ]
 
 
@@ -208,14 +307,21 @@ def peak_rows(pair: DynamicPair, keep: np.ndarray | None = None) -> list[PeakRow
         a, b = s.a[keep], s.b[keep]
         ia, ib = int(np.argmax(np.abs(a))), int(np.argmax(np.abs(b)))
         scale = larger_peak(a, b)
-        rows.append({
-            "signal": s.name, "unit": s.unit, "kind": s.kind,
-            "peak_a": float(a[ia]), "t_peak_a": float(t[ia]),
-            "peak_b": float(b[ib]), "t_peak_b": float(t[ib]),
-            "rms_diff": rms_difference(a, b), "max_diff": max_difference(a, b),
-            "max_diff_rel": max_difference(a, b) / scale if scale > 0 else 0.0,
-            "max_diff_all": max_difference(s.a, s.b),
-        })
+        rows.append(
+            {
+                "signal": s.name,
+                "unit": s.unit,
+                "kind": s.kind,
+                "peak_a": float(a[ia]),
+                "t_peak_a": float(t[ia]),
+                "peak_b": float(b[ib]),
+                "t_peak_b": float(t[ib]),
+                "rms_diff": rms_difference(a, b),
+                "max_diff": max_difference(a, b),
+                "max_diff_rel": max_difference(a, b) / scale if scale > 0 else 0.0,
+                "max_diff_all": max_difference(s.a, s.b),
+            }
+        )
     return rows
 
 
@@ -231,14 +337,22 @@ class LiftoffRow(TypedDict):
 
 # --- lift-off -----------------------------------------------------------------
 
+
 def liftoff_summary(r: DynamicResult) -> list[LiftoffRow]:
     """Per sheave: lift-off intervals (s), smallest load (N) with its time and cabin position."""
     rows: list[LiftoffRow] = []
     for i in range(r.sheave_forces.shape[1]):
         force = r.sheave_forces[:, i]
         k = int(np.argmin(force))
-        rows.append({"sheave": i + 1, "intervals": liftoff_intervals(r.t, force),
-                     "min_force": float(force[k]), "t_min": float(r.t[k]), "cabin_x_min": float(r.cabin_x[k])})
+        rows.append(
+            {
+                "sheave": i + 1,
+                "intervals": liftoff_intervals(r.t, force),
+                "min_force": float(force[k]),
+                "t_min": float(r.t[k]),
+                "cabin_x_min": float(r.cabin_x[k]),
+            }
+        )
     return rows
 
 
@@ -262,19 +376,34 @@ def liftoff_agreement(section: str, a: DynamicResult, b: DynamicResult) -> list[
         elif not ia or not ib:
             diff = math.inf
         else:
-            diff = max(abs(ia[0][0] - ib[0][0]), abs(ia[0][1] - ib[0][1]), abs(ia[-1][0] - ib[-1][0]),
-                       abs(ia[-1][1] - ib[-1][1]))
+            diff = max(
+                abs(ia[0][0] - ib[0][0]),
+                abs(ia[0][1] - ib[0][1]),
+                abs(ia[-1][0] - ib[-1][0]),
+                abs(ia[-1][1] - ib[-1][1]),
+            )
         final_a = ia[-1][0] if ia else math.nan
         final_b = ib[-1][0] if ib else math.nan
-        checks.append(Check(section, f"sheave {sa['sheave']} lift-off", "s", final_a, final_b, diff,
-                            tolerances.LIFTOFF_TIME_S, "absolute",
-                            f"value/reference: start of the last interval with force < {LIFTOFF_FORCE:g} N "
-                            f"({a.model}: {len(ia)} intervals, {b.model}: {len(ib)}); difference: largest time "
-                            "difference of the first and the last interval's ends (inf when only one lifts off)"))
+        checks.append(
+            Check(
+                section,
+                f"sheave {sa['sheave']} lift-off",
+                "s",
+                final_a,
+                final_b,
+                diff,
+                tolerances.LIFTOFF_TIME_S,
+                "absolute",
+                f"value/reference: start of the last interval with force < {LIFTOFF_FORCE:g} N "
+                f"({a.model}: {len(ia)} intervals, {b.model}: {len(ib)}); difference: largest time "
+                "difference of the first and the last interval's ends (inf when only one lifts off)",
+            )
+        )
     return checks
 
 
 # --- exact dynamic ------------------------------------------------------------
+
 
 def _moving_force_args(scenario: Scenario) -> tuple[float, float, float, float, float]:
     rope, cab = scenario.rope, scenario.cabin
@@ -289,10 +418,16 @@ def under_load_check(section: str, scenario: Scenario, r: DynamicResult) -> Chec
     keep = r.t <= exact.first_reflection_time(span, tension, mu, speed)
     w_exact = exact.moving_force_under_load(r.t[keep], tension, mu, force, speed)
     w_model = r.rope_w_at_cabin[keep] - np.interp(r.cabin_x[keep], r.static.x, r.static.w)
-    return curve_check(section, f"w under a moving force, t < 2L/(c+v) ({r.model})", "m", w_model,
-                       w_exact, tolerances.MOVING_FORCE_REL,
-                       "deflection from the self-weight line (the static result) against the exact d'Alembert "
-                       "deflection under the load, on the output grid up to the first reflection")
+    return curve_check(
+        section,
+        f"w under a moving force, t < 2L/(c+v) ({r.model})",
+        "m",
+        w_model,
+        w_exact,
+        tolerances.MOVING_FORCE_REL,
+        "deflection from the self-weight line (the static result) against the exact d'Alembert "
+        "deflection under the load, on the output grid up to the first reflection",
+    )
 
 
 def modal_series_checks(section: str, scenario: Scenario, r: DynamicResult, modes: int = 4000) -> list[Check]:
@@ -302,10 +437,16 @@ def modal_series_checks(section: str, scenario: Scenario, r: DynamicResult, mode
     w_exact = exact.moving_force_modal(r.probe_x, r.t[keep], span, tension, mu, force, speed, modes=modes)
     w_model = r.probe_w[keep] - np.interp(r.probe_x, r.static.x, r.static.w)
     return [
-        curve_check(section, f"w at {x:g} m under a moving force ({r.model})", "m", w_model[:, i], w_exact[:, i],
-                    tolerances.MOVING_FORCE_REL,
-                    f"deflection from the self-weight line against the undamped modal series ({modes} modes, "
-                    "closed-form quasi-static tail) while the force is on the string")
+        curve_check(
+            section,
+            f"w at {x:g} m under a moving force ({r.model})",
+            "m",
+            w_model[:, i],
+            w_exact[:, i],
+            tolerances.MOVING_FORCE_REL,
+            f"deflection from the self-weight line against the undamped modal series ({modes} modes, "
+            "closed-form quasi-static tail) while the force is on the string",
+        )
         for i, x in enumerate(r.probe_x)
     ]
 
@@ -315,9 +456,18 @@ def frequency_checks(section: str, scenario: Scenario, model: str, frequencies: 
     rope = scenario.rope
     n = np.arange(1, len(frequencies) + 1)
     f_exact = exact.string_frequencies(n, rope.span, rope.tension, rope.mass_per_length, rope.bending_stiffness)
-    return [relative(section, f"frequency f{k} ({model})", "Hz", float(fm), float(fe), tolerances.FREQUENCY_REL,
-                     "eigenvalue of the model's linearised system against k_n sqrt((S + EI k_n^2)/mu)/(2 pi)")
-            for k, fm, fe in zip(n, frequencies, f_exact)]
+    return [
+        relative(
+            section,
+            f"frequency f{k} ({model})",
+            "Hz",
+            float(fm),
+            float(fe),
+            tolerances.FREQUENCY_REL,
+            "eigenvalue of the model's linearised system against k_n sqrt((S + EI k_n^2)/mu)/(2 pi)",
+        )
+        for k, fm, fe in zip(n, frequencies, f_exact)
+    ]
 
 
 def fit_frequencies(t: np.ndarray, y: np.ndarray, guesses: np.ndarray) -> np.ndarray:
@@ -345,6 +495,7 @@ def fit_frequencies(t: np.ndarray, y: np.ndarray, guesses: np.ndarray) -> np.nda
 
 # --- the moving mass -----------------------------------------------------------
 
+
 def moving_mass_args(scenario: Scenario) -> tuple[float, float, float, float, float, float]:
     """(L, S, mu, m, v, g) of a mass entering a bare string at x = 0 (ValueError otherwise)."""
     rope, cab = scenario.rope, scenario.cabin
@@ -369,15 +520,28 @@ def moving_mass_checks(section: str, scenario: Scenario, r: DynamicResult) -> li
     m, v = scenario.cabin.mass, scenario.cabin.speed
     label = f"{m:g} kg at {v:g} m/s ({r.model})"
     return [
-        curve_check(section, f"w under a moving mass, {label}", "m", r.rope_w_at_cabin[keep], w,
-                    tolerances.MOVING_MASS_DEFLECTION_REL,
-                    "deflection under the mass against the exact solution of the integral equation for its force "
-                    "(validation.exact.moving_mass_under_load), on the output grid up to the first reflection"),
-        curve_check(section, f"filtered force of a moving mass, {label}", "N",
-                    lowpass(t, r.cabin_force[keep])[inner], lowpass(t, F)[inner], tolerances.MOVING_MASS_FORCE_REL,
-                    "the mass's force on the rope, both filtered alike (20 Hz zero-phase) over the times up to the "
-                    "first reflection, compared one cut-off period inside both ends"),
+        curve_check(
+            section,
+            f"w under a moving mass, {label}",
+            "m",
+            r.rope_w_at_cabin[keep],
+            w,
+            tolerances.MOVING_MASS_DEFLECTION_REL,
+            "deflection under the mass against the exact solution of the integral equation for its force "
+            "(validation.exact.moving_mass_under_load), on the output grid up to the first reflection",
+        ),
+        curve_check(
+            section,
+            f"filtered force of a moving mass, {label}",
+            "N",
+            lowpass(t, r.cabin_force[keep])[inner],
+            lowpass(t, F)[inner],
+            tolerances.MOVING_MASS_FORCE_REL,
+            "the mass's force on the rope, both filtered alike (20 Hz zero-phase) over the times up to the "
+            "first reflection, compared one cut-off period inside both ends",
+        ),
     ]
+
 
 # --- metrics of one run (studies) ------------------------------------------------
 

@@ -24,10 +24,10 @@ from typing import Any
 
 import numpy as np
 
-from validation.provenance import provenance
 from ropeway_spec.errors import ScenarioError
 from ropeway_spec.results import DynamicResult, StaticResult
 from ropeway_spec.scenario import Scenario
+from validation.provenance import provenance
 from validation.signals import liftoff_intervals, peak
 
 #: static.json keys left out of the summary's static block (the grid and its deflection).
@@ -173,8 +173,13 @@ def static_block(static: StaticResult) -> dict[str, Any]:
     return {key: value for key, value in full.items() if key not in STATIC_GRID}
 
 
-def summary(scenario: Scenario, static: StaticResult, dynamic: DynamicResult | None, command: str,
-            warnings: list[str] | None = None) -> dict[str, Any]:
+def summary(
+    scenario: Scenario,
+    static: StaticResult,
+    dynamic: DynamicResult | None,
+    command: str,
+    warnings: list[str] | None = None,
+) -> dict[str, Any]:
     """The summary.json content of a run; ``warnings``: validity sentences (validation.validity)."""
     data: dict[str, Any] = {
         "warnings": list(warnings or []),
@@ -215,9 +220,13 @@ def write_run(
     with staged_output(out_dir) as stage:
         write_json(stage / "static.json", _finite(static.to_dict()))
         if dynamic is not None:
-            write_csv(stage / "timeseries.csv", dynamic.columns(
-                with_rocker=scenario.support.type == "rocker",
-                with_cabin_force=scenario.cabin.load in ("mass", "oscillator")))
+            write_csv(
+                stage / "timeseries.csv",
+                dynamic.columns(
+                    with_rocker=scenario.support.type == "rocker",
+                    with_cabin_force=scenario.cabin.load in ("mass", "oscillator"),
+                ),
+            )
         write_json(stage / "summary.json", _finite(summary(scenario, static, dynamic, command, warnings)))
         if log_text is not None:
             (stage / "solver.log").write_text(log_text)

@@ -11,13 +11,13 @@ import base64
 import html
 import json
 import re
-from dataclasses import dataclass, field
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from validation.checks import Check
 from ropeway_spec.results import _jsonable
+from validation.checks import Check
 from validation.sections import Section, Table
 
 
@@ -46,14 +46,20 @@ def all_checks(sections: list[Section]) -> list[Check]:
 def metrics_json(sections: list[Section], meta: ReportMeta) -> dict[str, Any]:
     """The metrics.json content: every compared quantity with its verdict."""
     checks = all_checks(sections)
-    return _jsonable({
-        "title": meta.title, "command": meta.command, "created": meta.created,
-        "passed": all(c.passed for c in checks), "checks_total": len(checks),
-        "checks_failed": sum(not c.passed for c in checks),
-        "settings": dict(meta.settings), **meta.provenance,
-        "warnings": [*meta.validity, *(w for s in sections for w in s.warnings)],
-        "checks": [c.to_dict() for c in checks],
-    })
+    return _jsonable(
+        {
+            "title": meta.title,
+            "command": meta.command,
+            "created": meta.created,
+            "passed": all(c.passed for c in checks),
+            "checks_total": len(checks),
+            "checks_failed": sum(not c.passed for c in checks),
+            "settings": dict(meta.settings),
+            **meta.provenance,
+            "warnings": [*meta.validity, *(w for s in sections for w in s.warnings)],
+            "checks": [c.to_dict() for c in checks],
+        }
+    )
 
 
 def write(out_dir: Path, sections: list[Section], meta: ReportMeta) -> None:
@@ -65,6 +71,7 @@ def write(out_dir: Path, sections: list[Section], meta: ReportMeta) -> None:
 
 
 # --- formatting -----------------------------------------------------------------
+
 
 def fmt(value: float) -> str:
     """A number for a table cell."""
@@ -81,8 +88,15 @@ def check_cells(c: Check) -> list[str]:
         diff, tol = f"{fmt(c.difference)} {c.unit}", f"{fmt(c.tolerance)} {c.unit}"
     else:
         diff, tol = f"{100 * c.difference:.3g} %", f"{100 * c.tolerance:.3g} %"
-    return [c.section, c.name, f"{fmt(c.value)} {c.unit}".strip(), f"{fmt(c.reference)} {c.unit}".strip(),
-            diff, tol, "pass" if c.passed else "FAIL"]
+    return [
+        c.section,
+        c.name,
+        f"{fmt(c.value)} {c.unit}".strip(),
+        f"{fmt(c.reference)} {c.unit}".strip(),
+        diff,
+        tol,
+        "pass" if c.passed else "FAIL",
+    ]
 
 
 CHECK_HEADER = ["section", "check", "value", "reference", "difference", "tolerance", "result"]
@@ -96,8 +110,12 @@ def _checks_table(checks: list[Check], caption: str) -> Table:
 def _summary_table(checks: list[Check]) -> Table:
     """Every check in short form (values are in the section tables and metrics.json)."""
     rows = [[cells[0], cells[1], cells[4], cells[5], cells[6]] for cells in map(check_cells, checks)]
-    return Table("Every check with its tolerance and result (values and how each was computed: in its section "
-                 "and in metrics.json).", SUMMARY_HEADER, rows)
+    return Table(
+        "Every check with its tolerance and result (values and how each was computed: in its section "
+        "and in metrics.json).",
+        SUMMARY_HEADER,
+        rows,
+    )
 
 
 def _failed_table(checks: list[Check]) -> Table | None:
@@ -105,24 +123,39 @@ def _failed_table(checks: list[Check]) -> Table | None:
     failed = [c for c in checks if not c.passed]
     if not failed:
         return None
-    return Table("Failed checks: value, reference, difference, tolerance and how each was computed.",
-                 CHECK_HEADER + ["how"], [check_cells(c) + [c.how] for c in failed])
+    return Table(
+        "Failed checks: value, reference, difference, tolerance and how each was computed.",
+        CHECK_HEADER + ["how"],
+        [check_cells(c) + [c.how] for c in failed],
+    )
 
 
 def _count_table(sections: list[Section]) -> Table:
-    rows = [[s.title, str(len(s.checks)), str(sum(c.passed for c in s.checks)),
-             str(sum(not c.passed for c in s.checks)), str(len(s.warnings))] for s in sections]
+    rows = [
+        [
+            s.title,
+            str(len(s.checks)),
+            str(sum(c.passed for c in s.checks)),
+            str(sum(not c.passed for c in s.checks)),
+            str(len(s.warnings)),
+        ]
+        for s in sections
+    ]
     return Table("Checks per section.", ["section", "checks", "passed", "failed", "warnings"], rows)
 
 
 def _verdict(sections: list[Section]) -> str:
     checks = all_checks(sections)
     failed = sum(not c.passed for c in checks)
-    return (f"PASS: all {len(checks)} checks within tolerance" if not failed
-            else f"FAIL: {failed} of {len(checks)} checks outside tolerance")
+    return (
+        f"PASS: all {len(checks)} checks within tolerance"
+        if not failed
+        else f"FAIL: {failed} of {len(checks)} checks outside tolerance"
+    )
 
 
 # --- Markdown -------------------------------------------------------------------
+
 
 def _md_table(t: Table) -> str:
     cells = [h.replace("|", "\\|") for h in t.header]
@@ -138,22 +171,42 @@ def markdown(sections: list[Section], meta: ReportMeta) -> str:
     out += [f"> **WARNING** {w}" for s in sections for w in s.warnings]
     failed = _failed_table(all_checks(sections))
     out += ["", _md_table(failed)] if failed else []
-    out += ["", "## Summary of checks", "", _md_table(_count_table(sections)),
-            _md_table(_summary_table(all_checks(sections))), "## How it was produced",
-            "", _md_table(Table("Settings and provenance.", ["item", "value"], _produced_rows(meta)))]
+    out += [
+        "",
+        "## Summary of checks",
+        "",
+        _md_table(_count_table(sections)),
+        _md_table(_summary_table(all_checks(sections))),
+        "## How it was produced",
+        "",
+        _md_table(Table("Settings and provenance.", ["item", "value"], _produced_rows(meta))),
+    ]
     for s in sections:
         out += [f"## {s.title}", "", s.intro, ""]
         out += [f"> **WARNING** {w}" for w in s.warnings] + [""]
         for f in s.figures:
-            out += [f"![{f.caption}]({f.png.as_posix()})", "", f"*{f.caption}*"
-                    + (f" Data: [{f.csv.name}]({f.csv.as_posix()})" if f.csv else ""), ""]
+            out += [
+                f"![{f.caption}]({f.png.as_posix()})",
+                "",
+                f"*{f.caption}*" + (f" Data: [{f.csv.name}]({f.csv.as_posix()})" if f.csv else ""),
+                "",
+            ]
         out += [_md_table(t) for t in s.tables]
         if s.checks:
             out.append(_md_table(_checks_table(s.checks, f"Checks of section {s.title}.")))
         if s.notes:
             out += [s.notes, ""]
-    out += ["## Runs", "", _md_table(Table("Every model run (cached runs were reused from an earlier validation).",
-                                           ["run", "key", "cached", "wall time [s]", "status"], meta.runs))]
+    out += [
+        "## Runs",
+        "",
+        _md_table(
+            Table(
+                "Every model run (cached runs were reused from an earlier validation).",
+                ["run", "key", "cached", "wall time [s]", "status"],
+                meta.runs,
+            )
+        ),
+    ]
     return "\n".join(out) + "\n"
 
 
@@ -199,8 +252,10 @@ def _html_table(t: Table, check_cols: bool = False, css_class: str = "") -> str:
             cls = verdict if check_cols else ""
             cells.append(f"<td{cls}>{_inline(cell)}</td>")
         body.append("<tr>" + "".join(cells) + "</tr>")
-    return (f"<table class='{css_class}'><caption>{_inline(t.caption)}</caption><thead><tr>{head}</tr></thead>"
-            f"<tbody>{''.join(body)}</tbody></table>")
+    return (
+        f"<table class='{css_class}'><caption>{_inline(t.caption)}</caption><thead><tr>{head}</tr></thead>"
+        f"<tbody>{''.join(body)}</tbody></table>"
+    )
 
 
 def _inline(text: str, image: Callable[[str, str], str] | None = None) -> str:
@@ -248,11 +303,13 @@ def _img(out_dir: Path, png: Path) -> str:
 
 def _embedder(out_dir: Path) -> Callable[[str, str], str]:
     """Markdown image -> embedded figure (a missing file is named, not fatal)."""
+
     def embed(alt: str, path: str) -> str:
         full = out_dir / path
         if not full.exists():
             return f"[missing figure {html.escape(path)}]"
         return f"<figure>{_img(out_dir, Path(path))}<figcaption>{html.escape(alt)}</figcaption></figure>"
+
     return embed
 
 
@@ -260,17 +317,23 @@ def html_report(out_dir: Path, sections: list[Section], meta: ReportMeta) -> str
     """The self-contained HTML report."""
     verdict = _verdict(sections)
     passed = verdict.startswith("PASS")
-    parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(meta.title)}</title>"
-             f"<style>{CSS}</style></head><body>", f"<h1>{html.escape(meta.title)}</h1>",
-             f"<div class='verdict {'pass' if passed else 'fail'}'>{html.escape(verdict)}</div>"]
+    parts = [
+        f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(meta.title)}</title>"
+        f"<style>{CSS}</style></head><body>",
+        f"<h1>{html.escape(meta.title)}</h1>",
+        f"<div class='verdict {'pass' if passed else 'fail'}'>{html.escape(verdict)}</div>",
+    ]
     parts += [f"<div class='warning'>VALIDITY WARNING: {html.escape(w)}</div>" for w in meta.validity]
     parts += [f"<div class='warning'>WARNING: {_inline(w)}</div>" for s in sections for w in s.warnings]
     failed = _failed_table(all_checks(sections))
     parts += [_html_table(failed, True)] if failed else []
-    parts += ["<h2 class='first'>Summary of checks</h2>", _html_table(_count_table(sections)),
-              _html_table(_summary_table(all_checks(sections)), True, "summary"),
-              "<h2 class='first'>How it was produced</h2>",
-              _html_table(Table("Settings and provenance.", ["item", "value"], _produced_rows(meta)))]
+    parts += [
+        "<h2 class='first'>Summary of checks</h2>",
+        _html_table(_count_table(sections)),
+        _html_table(_summary_table(all_checks(sections)), True, "summary"),
+        "<h2 class='first'>How it was produced</h2>",
+        _html_table(Table("Settings and provenance.", ["item", "value"], _produced_rows(meta))),
+    ]
     for s in sections:
         parts += [f"<h2>{html.escape(s.title)}</h2>", md_to_html(s.intro, _embedder(out_dir))]
         parts += [f"<div class='warning'>WARNING: {_inline(w)}</div>" for w in s.warnings]
@@ -282,9 +345,17 @@ def html_report(out_dir: Path, sections: list[Section], meta: ReportMeta) -> str
             parts.append(_html_table(_checks_table(s.checks, f"Checks of section {s.title}."), True))
         if s.notes:
             parts.append(md_to_html(s.notes, _embedder(out_dir)))
-    parts += ["<h2>Runs</h2>", _html_table(Table("Every model run (cached runs were reused from an earlier "
-                                                 "validation).", ["run", "key", "cached", "wall time [s]", "status"],
-                                                 meta.runs)),
-              "<h3>Resolved scenario</h3>",
-              f"<pre>{html.escape(json.dumps(meta.scenario, indent=1))}</pre>", "</body></html>"]
+    parts += [
+        "<h2>Runs</h2>",
+        _html_table(
+            Table(
+                "Every model run (cached runs were reused from an earlier validation).",
+                ["run", "key", "cached", "wall time [s]", "status"],
+                meta.runs,
+            )
+        ),
+        "<h3>Resolved scenario</h3>",
+        f"<pre>{html.escape(json.dumps(meta.scenario, indent=1))}</pre>",
+        "</body></html>",
+    ]
     return "\n".join(parts)

@@ -20,11 +20,11 @@ from tqdm import tqdm
 if TYPE_CHECKING:
     from multiprocessing.sharedctypes import Synchronized
 
-from validation.cache import RunCache, RunSpec
 from ropeway_spec.console import captured_stdout
 from ropeway_spec.errors import ScenarioError, SolverError
 from ropeway_spec.family import family
 from ropeway_spec.results import DynamicResult, StaticResult
+from validation.cache import RunCache, RunSpec
 
 _SLOT: dict[str, int] = {}
 
@@ -49,8 +49,15 @@ def solve(spec: RunSpec, position: int = 1, label: str | None = None) -> StaticR
         if spec.kind == "static":
             return module.solve_static(spec.scenario)
         duration = spec.scenario.simulation.duration
-        with tqdm(total=round(duration, 6), desc=(label or spec.label)[:60], unit="s", disable=None, leave=False,
-                  position=position, bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:.2f} s") as bar:
+        with tqdm(
+            total=round(duration, 6),
+            desc=(label or spec.label)[:60],
+            unit="s",
+            disable=None,
+            leave=False,
+            position=position,
+            bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:.2f} s",
+        ) as bar:
             return module.simulate(spec.scenario, progress=lambda t: bar.update(max(0.0, min(t, duration) - bar.n)))
 
 
@@ -73,8 +80,9 @@ def _solve_in_worker(spec: RunSpec, label: str) -> tuple[StaticResult | DynamicR
         return None, ModelError(f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=-3)}")
 
 
-def execute(specs: list[RunSpec], cache: RunCache, workers: int = 2,
-            describe: Callable[[RunSpec], str] | None = None) -> dict[str, RunRecord]:
+def execute(
+    specs: list[RunSpec], cache: RunCache, workers: int = 2, describe: Callable[[RunSpec], str] | None = None
+) -> dict[str, RunRecord]:
     """Run every distinct spec (cache first); returns records by cache key.
 
     ``describe`` names a run for its progress bar (default: model, kind, scenario).
@@ -89,8 +97,9 @@ def execute(specs: list[RunSpec], cache: RunCache, workers: int = 2,
         else:
             records[key] = RunRecord(spec, result, None, True, result.wall_time_s)
     todo.sort(key=_cost, reverse=True)  # longest first: two workers then finish together
-    with tqdm(total=len(unique), initial=len(records), desc="validation runs", unit="run", disable=None,
-              position=0) as overall:
+    with tqdm(
+        total=len(unique), initial=len(records), desc="validation runs", unit="run", disable=None, position=0
+    ) as overall:
         for spec, (result, error) in _run_all(todo, workers, describe or (lambda s: s.label)):
             if result is not None:
                 cache.store(spec, result)
@@ -136,8 +145,9 @@ def _run_all(todo: list[RunSpec], workers: int, describe: Callable[[RunSpec], st
         return
     context = multiprocessing.get_context("spawn")
     counter = context.Value("i", 0)
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_init_worker,
-                             initargs=(counter,)) as pool:
+    with ProcessPoolExecutor(
+        max_workers=workers, mp_context=context, initializer=_init_worker, initargs=(counter,)
+    ) as pool:
         futures = {pool.submit(_solve_in_worker, spec, describe(spec)): spec for spec in todo}
         try:
             for future in as_completed(futures):
@@ -153,4 +163,3 @@ def _stop(pool: ProcessPoolExecutor) -> None:
     pool.shutdown(wait=False, cancel_futures=True)
     for process in workers:
         process.terminate()
-

@@ -38,30 +38,48 @@ class Rule:
 
 RULES: dict[str, Rule] = {
     "slope": Rule(
-        "largest rope slope |dw/dx| against the chord", 0.15, 0.5,
+        "largest rope slope |dw/dx| against the chord",
+        0.15,
+        0.5,
         "the string takes the tension along the rope as S; it is S sqrt(1 + slope^2): 1.1 % more at 0.15, "
-        "12 % at 0.5, more than twice the 5 % agreement budget of the cross-check"),
+        "12 % at 0.5, more than twice the 5 % agreement budget of the cross-check",
+    ),
     "sag": Rule(
-        "sag-to-span ratio", 0.0375, 0.125,
-        "a parabola's anchor slope is 4 f/L: these are the slope limits 0.15 and 0.5 as a sag"),
+        "sag-to-span ratio",
+        0.0375,
+        0.125,
+        "a parabola's anchor slope is 4 f/L: these are the slope limits 0.15 and 0.5 as a sag",
+    ),
     "rocker": Rule(
-        "rocker angle |phi| (rad)", 0.1, 0.5,
+        "rocker angle |phi| (rad)",
+        0.1,
+        0.5,
         "the contact forces act vertically at the rotated sheave points: at 0.1 rad they are 0.1 R off "
         "the sheave tops and tilted 5.7 deg; at 0.5 rad (29 deg) the sheave heights move by half the "
-        "rocker spacing and the contact model has no meaning (real rockers have stops long before)"),
+        "rocker spacing and the contact model has no meaning (real rockers have stops long before)",
+    ),
     "penetration": Rule(
-        "sheave penetration F/k against the sheave radius", 0.1, 1.0,
+        "sheave penetration F/k against the sheave radius",
+        0.1,
+        1.0,
         "the penalty contact stands for a rigid sheave: a penetration of 0.1 R moves the contact point "
-        "noticeably, one radius puts the rope through the sheave's axle"),
+        "noticeably, one radius puts the rope through the sheave's axle",
+    ),
     "speed": Rule(
-        "cabin speed against the wave speed sqrt(S/mu)", 0.5, None,
+        "cabin speed against the wave speed sqrt(S/mu)",
+        0.5,
+        None,
         "the moving-load response grows like 1/(1 - v^2/c^2) towards the wave speed c (4/3 of the "
         "static value at c/2) and the front steepens, so results are sensitive to the discretisation; "
-        "speeds at or above c are refused as input"),
+        "speeds at or above c are refused as input",
+    ),
     "force": Rule(
-        "largest point force (cabin or sheave) against the tension S", 0.3, 1.0,
+        "largest point force (cabin or sheave) against the tension S",
+        0.3,
+        1.0,
         "a point force F kinks the string by the slope change F/S: 0.3 is the 0.15 slope limit on "
-        "each side, a force as large as the tension kinks it by 45 deg"),
+        "each side, a force as large as the tension kinks it by 45 deg",
+    ),
 }
 
 
@@ -82,8 +100,10 @@ class Finding:
         """One sentence naming the quantity, its value and the limit."""
         r = RULES[self.rule]
         kind = "hard limit" if self.hard else "warning limit"
-        return (f"{self.model} {self.stage}: {r.quantity} is {self.value:.4g}, above the {kind} "
-                f"{self.limit:.4g} ({r.reason.split(';')[0].split(':')[0]})")
+        return (
+            f"{self.model} {self.stage}: {r.quantity} is {self.value:.4g}, above the {kind} "
+            f"{self.limit:.4g} ({r.reason.split(';')[0].split(':')[0]})"
+        )
 
 
 def assess(scenario: Scenario, result: StaticResult | DynamicResult) -> list[Finding]:
@@ -105,8 +125,10 @@ def measures(scenario: Scenario, result: StaticResult | DynamicResult) -> dict[s
     x, w = (result.map_x, result.map_w) if isinstance(result, DynamicResult) else (result.x, result.w)
     angle, sheave, cabin = result.rocker_angle, result.sheave_forces, result.cabin_force
     rope, support = scenario.rope, scenario.support
-    values = {"slope": _largest_slope(np.asarray(x, float), np.asarray(w, float)),
-              "sag": max(0.0, -_nanmin(w)) / rope.span}
+    values = {
+        "slope": _largest_slope(np.asarray(x, float), np.asarray(w, float)),
+        "sag": max(0.0, -_nanmin(w)) / rope.span,
+    }
     if support.type == "rocker":
         values["rocker"] = _nanmax(np.abs(angle))
     forces = np.asarray(sheave, float)

@@ -56,8 +56,9 @@ def strict_ode():
     """The hand-derived equations at rtol 1e-10 (the independent reference), 2 s of the default run."""
     from cableway import ode
 
-    return ode.simulate(load_cableway(None, ["cableway.duration=2.0"]).replace(ode_solver="DOP853", rtol=1e-10,
-                                                                             atol=1e-12))
+    return ode.simulate(
+        load_cableway(None, ["cableway.duration=2.0"]).replace(ode_solver="DOP853", rtol=1e-10, atol=1e-12)
+    )
 
 
 @pytest.mark.parametrize("solver", MBS_SOLVERS)

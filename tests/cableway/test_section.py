@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 from cableway import section as cv
-from ropeway_spec.scenario import load_scenario
-from validation.sections.context import Context
 from cableway.command import run_study, solve
 from cableway.params import STUDY_NAMES, from_dict, load_cableway, study
-from ropeway_xcheck.cli import main
-from ropeway_spec.errors import ScenarioError
 from cableway.result import CablewayResult
+from ropeway_spec.errors import ScenarioError
+from ropeway_spec.scenario import load_scenario
+from ropeway_xcheck.cli import main
+from validation.sections.context import Context
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +37,9 @@ def test_the_two_formulations_agree_over_8_s_at_strict_tolerances(strict, alpha)
 
 def test_agreement_checks_fail_on_a_known_difference(strict):
     ode = solve(strict.replace(duration=1.0), "ode")
-    shifted = CablewayResult("mbs", ode.t, ode.s + 2e-4, ode.u, ode.beta_deg + 0.005, ode.excursion + 2e-4, ode.energy, 0.0)
+    shifted = CablewayResult(
+        "mbs", ode.t, ode.s + 2e-4, ode.u, ode.beta_deg + 0.005, ode.excursion + 2e-4, ode.energy, 0.0
+    )
     s, u, beta = cv.agreement("shifted", shifted, ode, 1e-4, 1e-2, "test")
     assert (s.passed, u.passed, beta.passed) == (False, True, True)
     assert s.difference == pytest.approx(2e-4) and beta.difference == pytest.approx(0.005)
@@ -99,19 +101,25 @@ def test_parameters_load_from_a_toml_table_and_i3_does_not_follow_m3(tmp_path):
 
 def test_the_m3_study_sets_i3_with_m3_and_every_study_builds_for_both_models():
     assert [(c.cableway.m3, c.cableway.I3) for c in study("m3", load_cableway()).cases] == [
-        (300.0, 300.0), (450.0, 450.0), (600.0, 600.0)]
+        (300.0, 300.0),
+        (450.0, 450.0),
+        (600.0, 600.0),
+    ]
     for name in STUDY_NAMES:
         for model in ("ode", "mbs"):
             assert study(name, load_cableway(), model).cases
 
 
-@pytest.mark.parametrize("overrides, fragment", [
-    (["cableway.m3=-5"], "cableway.m3: must be > 0"),
-    (["cableway.colour=1"], "cableway.colour: unknown key"),
-    (["cableway.alpha='steep'"], "cableway.alpha: expected a number"),
-    (["cableway.ode_solver=ode45"], "cableway.ode_solver: must be one of"),
-    (["rope.span=3"], "rope: unknown key"),
-])
+@pytest.mark.parametrize(
+    "overrides, fragment",
+    [
+        (["cableway.m3=-5"], "cableway.m3: must be > 0"),
+        (["cableway.colour=1"], "cableway.colour: unknown key"),
+        (["cableway.alpha='steep'"], "cableway.alpha: expected a number"),
+        (["cableway.ode_solver=ode45"], "cableway.ode_solver: must be one of"),
+        (["rope.span=3"], "rope: unknown key"),
+    ],
+)
 def test_bad_parameters_name_the_key_on_one_line(overrides, fragment):
     with pytest.raises(ScenarioError) as info:
         load_cableway(None, overrides)
@@ -135,15 +143,23 @@ def test_cli_study_writes_one_csv_per_value_and_the_figure(tmp_path):
     out = tmp_path / "study"
     assert main(["cableway", "--study", "cf", "--set", "cableway.duration=0.5", "--out", str(out)]) == 0
     assert sorted(p.name for p in out.iterdir()) == [
-        "cf.png", "cf=10000.csv", "cf=30000.csv", "cf=50000.csv", "summary.json"]
+        "cf.png",
+        "cf=10000.csv",
+        "cf=30000.csv",
+        "cf=50000.csv",
+        "summary.json",
+    ]
     assert json.loads((out / "summary.json").read_text())["cases"][1]["parameters"]["cf"] == 3e4
 
 
-@pytest.mark.parametrize("argv", [
-    ["cableway", "--set", "cableway.cf=0"],
-    ["cableway", "--set", "cableway.bogus=1"],
-    ["cableway", "--study", "nope"],
-])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["cableway", "--set", "cableway.cf=0"],
+        ["cableway", "--set", "cableway.bogus=1"],
+        ["cableway", "--study", "nope"],
+    ],
+)
 def test_cli_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, argv):
     out = tmp_path / "bad"
     assert main([*argv, "--out", str(out)]) == 2

@@ -11,6 +11,7 @@ from ropeway_spec.scenario import load_scenario
 
 def _frequency(t, y, low, high):
     """Frequency of the sinusoid in y(t) over a quadratic trend (least squares, the frequency by minimisation)."""
+
     def residual(f):
         w = 2 * math.pi * f
         basis = np.column_stack([np.cos(w * t), np.sin(w * t), np.ones_like(t), t, t * t])
@@ -25,8 +26,9 @@ def test_the_cabin_bounces_at_the_suspension_frequency_on_a_stiff_rope():
     # first 10 m) and its inertia (first mode 620 Hz) leave the spring alone: the spring elongation rings at
     # sqrt(k / m) / (2 pi) = 7.958 Hz. Fitted over 0.5 s: measured 6e-5 low (the rope's series compliance
     # is at most 5e-5 of the frequency here); tolerance 2e-4.
-    s = load_scenario("bare-string", ["cabin.load=oscillator", "rope.tension=1e11", "simulation.duration=0.5",
-                                      "galerkin.modes=32"])
+    s = load_scenario(
+        "bare-string", ["cabin.load=oscillator", "rope.tension=1e11", "simulation.duration=0.5", "galerkin.modes=32"]
+    )
     r = simulate(s)
     elongation = r.cabin_y - r.rope_w_at_cabin
     assert np.ptp(elongation) > 1e-8  # it does bounce

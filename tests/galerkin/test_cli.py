@@ -15,8 +15,14 @@ def test_dynamic_run_writes_static_timeseries_summary_and_figures(tmp_path):
     out = tmp_path / "run"
     assert main(["galerkin", "level1", *SHORT, "--out", str(out)]) == 0
     assert sorted(p.name for p in out.iterdir()) == [
-        "deflection_map.png", "solver.log", "static.json", "static.png", "summary.json", "timeseries.csv",
-        "timeseries.png"]
+        "deflection_map.png",
+        "solver.log",
+        "static.json",
+        "static.png",
+        "summary.json",
+        "timeseries.csv",
+        "timeseries.png",
+    ]
     static = json.loads((out / "static.json").read_text())
     for key in ("x", "w", "max_sag", "rocker_angle", "sheave_forces", "sheave_points", "cabin_x"):
         assert key in static
@@ -24,8 +30,18 @@ def test_dynamic_run_writes_static_timeseries_summary_and_figures(tmp_path):
     assert 25.0 in static["x"] and 50.0 in static["x"] and static["cabin_x"] == 25.0
     with open(out / "timeseries.csv") as handle:
         rows = list(csv.reader(handle))
-    assert rows[0] == ["t", "cabin_x", "cabin_y", "rope_w_at_cabin", "cabin_force", "sheave1_force",
-                       "sheave2_force", "w_at_25", "w_at_55", "w_at_75"]  # level 1: an oscillator cabin
+    assert rows[0] == [
+        "t",
+        "cabin_x",
+        "cabin_y",
+        "rope_w_at_cabin",
+        "cabin_force",
+        "sheave1_force",
+        "sheave2_force",
+        "w_at_25",
+        "w_at_55",
+        "w_at_75",
+    ]  # level 1: an oscillator cabin
     table = np.array(rows[1:], dtype=float)
     assert len(table) == 151 and np.allclose(table[:, 0], np.arange(151) * 0.002)
     summary = json.loads((out / "summary.json").read_text())
@@ -40,15 +56,17 @@ def test_rocker_run_has_the_rocker_angle_column(tmp_path):
     out = tmp_path / "rocker"
     assert main(["galerkin", *SHORT, "--no-figures", "--set", "output.probes=[37.5]", "--out", str(out)]) == 0
     header = (out / "timeseries.csv").read_text().splitlines()[0]
-    assert header == ("t,cabin_x,cabin_y,rope_w_at_cabin,cabin_force,rocker_angle,sheave1_force,sheave2_force,"
-                      "w_at_37.5")  # the reference cabin is an oscillator: its force is a column
+    assert header == (
+        "t,cabin_x,cabin_y,rope_w_at_cabin,cabin_force,rocker_angle,sheave1_force,sheave2_force,w_at_37.5"
+    )  # the reference cabin is an oscillator: its force is a column
 
 
 @pytest.mark.parametrize("load", ["mass", "oscillator"])
 def test_varying_cabin_force_is_a_column_equal_to_the_summary_peaks(tmp_path, load):
     out = tmp_path / load
-    assert main(["galerkin", "bare-string", *SHORT, "--no-figures", "--set", f"cabin.load={load}",
-                 "--out", str(out)]) == 0
+    assert (
+        main(["galerkin", "bare-string", *SHORT, "--no-figures", "--set", f"cabin.load={load}", "--out", str(out)]) == 0
+    )
     with open(out / "timeseries.csv") as handle:
         rows = list(csv.reader(handle))
     assert rows[0][:5] == ["t", "cabin_x", "cabin_y", "rope_w_at_cabin", "cabin_force"]
@@ -65,9 +83,24 @@ def test_a_scenario_with_no_point_forces_runs(tmp_path, solver):
     empty = tmp_path / "empty.toml"
     empty.write_text("")
     out = tmp_path / solver
-    assert main(["galerkin", str(empty), "--no-figures", "--set", "simulation.duration=0.05",
-                 "--set", "output.probes=[25.0, 50.0, 75.0]", "--set", f"galerkin.solver={solver}",
-                 "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "galerkin",
+                str(empty),
+                "--no-figures",
+                "--set",
+                "simulation.duration=0.05",
+                "--set",
+                "output.probes=[25.0, 50.0, 75.0]",
+                "--set",
+                f"galerkin.solver={solver}",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     with open(out / "timeseries.csv") as handle:
         rows = list(csv.reader(handle))
     probes = np.array([row[-3:] for row in rows[1:]], dtype=float)  # w_at_<x>: no cabin, so cabin_x is nan
@@ -87,16 +120,21 @@ def test_static_only_writes_no_timeseries(tmp_path, capsys):
 MALFORMED = "[rope]\nspan = = 100\n"
 
 
-@pytest.mark.parametrize("argv, words", [
-    (["MALFORMED"], "malformed TOML"),
-    (["level1", "--set", "rope.colour=1"], "rope.colour: unknown key"),
-    (["level1", "--set", "cabin.mass=-400"], "cabin.mass: must be > 0"),
-    (["level1", "--set", "support.sheave_x=[50.0, 150.0]"], "support.sheave_x[1]: 150.0 m is outside the span"),
-    (["bare-string", "--set", "cabin.speed=200"], "cabin.speed: 200.0 m/s is at or above the rope's wave speed"),
-    (["reference", "--set", "support.body_mass=1e6", "--set", "support.axle_height=2.0"],
-     "support: the rocker has no static equilibrium"),
-    (["reference", "--set", "support.pivot=[55.0, -5.0]"], "support: the rope is off both rocker sheaves"),
-])
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["MALFORMED"], "malformed TOML"),
+        (["level1", "--set", "rope.colour=1"], "rope.colour: unknown key"),
+        (["level1", "--set", "cabin.mass=-400"], "cabin.mass: must be > 0"),
+        (["level1", "--set", "support.sheave_x=[50.0, 150.0]"], "support.sheave_x[1]: 150.0 m is outside the span"),
+        (["bare-string", "--set", "cabin.speed=200"], "cabin.speed: 200.0 m/s is at or above the rope's wave speed"),
+        (
+            ["reference", "--set", "support.body_mass=1e6", "--set", "support.axle_height=2.0"],
+            "support: the rocker has no static equilibrium",
+        ),
+        (["reference", "--set", "support.pivot=[55.0, -5.0]"], "support: the rope is off both rocker sheaves"),
+    ],
+)
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, argv, words):
     if argv[0] == "MALFORMED":
         bad = tmp_path / "bad.toml"

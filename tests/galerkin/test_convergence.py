@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from galerkin.model import simulate, solve_static
-from validation import exact
 from ropeway_spec.scenario import load_scenario
+from validation import exact
 
 L, S, MU, G = 100.0, 196200.0, 6.4, 9.81
 SPRINGS = [(50.0, 0.0, 1e6), (60.0, 0.0, 1e6)]
@@ -22,9 +22,17 @@ def observed_order(ns, errors):
 
 
 def static_error(n, load="force", residual=False):
-    st = solve_static(load_scenario("level1", ["rope.bending_stiffness=0", f"galerkin.modes={n}",
-                                               f"cabin.load={load}",
-                                               f"galerkin.residual_flexibility={str(residual).lower()}"]))
+    st = solve_static(
+        load_scenario(
+            "level1",
+            [
+                "rope.bending_stiffness=0",
+                f"galerkin.modes={n}",
+                f"cabin.load={load}",
+                f"galerkin.residual_flexibility={str(residual).lower()}",
+            ],
+        )
+    )
     w_ref, _ = exact.string_static(st.x, L, S, MU, G, springs=SPRINGS, loads=[(25.0, 400 * G)])
     return np.max(np.abs(st.w - w_ref))
 
@@ -55,8 +63,9 @@ def test_self_weight_converges_second_order():
     ns = np.array([8, 16, 32, 64, 128])
     errors = []
     for n in ns:
-        st = solve_static(load_scenario("bare-string", ["cabin.load=none", "rope.bending_stiffness=0",
-                                                        f"galerkin.modes={n}"]))
+        st = solve_static(
+            load_scenario("bare-string", ["cabin.load=none", "rope.bending_stiffness=0", f"galerkin.modes={n}"])
+        )
         errors.append(np.max(np.abs(st.w - exact.self_weight(st.x, L, S, MU, G))))
     order = observed_order(ns, errors)
     print(f"self-weight: max error {fmt(errors)} -> observed order {-order:.3f}")
@@ -65,9 +74,16 @@ def test_self_weight_converges_second_order():
 
 def moving_force_error(n, duration=0.8):
     """Max error at the probes of the bare-string moving force against the converged series."""
-    sc = load_scenario("bare-string", ["rope.bending_stiffness=0", f"galerkin.modes={n}",
-                                       f"simulation.duration={duration}", "galerkin.rtol=1e-8",
-                                       "galerkin.atol=1e-11"])
+    sc = load_scenario(
+        "bare-string",
+        [
+            "rope.bending_stiffness=0",
+            f"galerkin.modes={n}",
+            f"simulation.duration={duration}",
+            "galerkin.rtol=1e-8",
+            "galerkin.atol=1e-11",
+        ],
+    )
     r = simulate(sc)
     moving = r.probe_w - exact.self_weight(r.probe_x, L, S, MU, G)
     ref = exact.moving_force_modal(r.probe_x, r.t, L, S, MU, 400 * G, 20.0, modes=4000)
@@ -92,8 +108,9 @@ def test_moving_mass_converges_like_the_force():
     ns = [16, 32, 64, 128]
     w = []
     for n in ns:
-        r = simulate(load_scenario("bare-string", ["cabin.load=mass", f"galerkin.modes={n}",
-                                                   "simulation.duration=4.0"]))
+        r = simulate(
+            load_scenario("bare-string", ["cabin.load=mass", f"galerkin.modes={n}", "simulation.duration=4.0"])
+        )
         w.append(r.rope_w_at_cabin)
     diffs = [np.max(np.abs(a - b)) for a, b in zip(w[1:], w[:-1])]
     order = observed_order(ns[1:], diffs)

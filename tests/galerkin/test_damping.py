@@ -1,6 +1,7 @@
 """Rope damping: every mode of the uniformly damped string decays at c / (2 mu)."""
 
 from free_vibration import free_decay
+
 from galerkin.model import simulate
 
 C = 5.0  # N s/m^2: decay rate 0.39 1/s, the free vibration falls to a third over 3 s

@@ -13,19 +13,25 @@ SHORT = ["galerkin.modes=32", "simulation.duration=1.5", "cabin.position=35"]
 
 def _series(result) -> dict[str, np.ndarray]:
     """Every time series of a dynamic result (the arrays of the result dataclass)."""
-    return {f.name: getattr(result, f.name) for f in dataclasses.fields(result)
-            if isinstance(getattr(result, f.name), np.ndarray) and getattr(result, f.name).size}
+    return {
+        f.name: getattr(result, f.name)
+        for f in dataclasses.fields(result)
+        if isinstance(getattr(result, f.name), np.ndarray) and getattr(result, f.name).size
+    }
 
 
-@pytest.mark.parametrize("name, overrides", [
-    ("reference", []),  # the benchmark case: rocker, oscillator cabin, 128 modes, residual flexibility, 5 s
-    ("level1", SHORT),  # fixed sheaves with lift-off and touch-down (contact switches)
-    ("level2", [*SHORT, "cabin.load=force"]),  # sprung sheaves, the moving weight as a point of R
-    ("level3", [*SHORT, "cabin.load=mass"]),  # rocker, the inertial mass
-    ("level2", [*SHORT, "galerkin.residual_flexibility=false"]),
-    ("liftoff", [*SHORT, "support.contact_damping=2000"]),
-    ("bare-string", SHORT),  # no point force to solve for
-])
+@pytest.mark.parametrize(
+    "name, overrides",
+    [
+        ("reference", []),  # the benchmark case: rocker, oscillator cabin, 128 modes, residual flexibility, 5 s
+        ("level1", SHORT),  # fixed sheaves with lift-off and touch-down (contact switches)
+        ("level2", [*SHORT, "cabin.load=force"]),  # sprung sheaves, the moving weight as a point of R
+        ("level3", [*SHORT, "cabin.load=mass"]),  # rocker, the inertial mass
+        ("level2", [*SHORT, "galerkin.residual_flexibility=false"]),
+        ("liftoff", [*SHORT, "support.contact_damping=2000"]),
+        ("bare-string", SHORT),  # no point force to solve for
+    ],
+)
 def test_compiled_steps_match_numpy_steps(name, overrides):
     # Same discrete equations, sums in another order: time series to 1e-9 of each
     # signal's peak (measured 5e-12 at most), the same contact events.

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from galerkin.model import simulate
 from galerkin.holds import propagators
 from galerkin.integrators import INTEGRATORS
 from galerkin.modal import run_modal
+from galerkin.model import simulate
 from galerkin.static import solve as static_solve
 from galerkin.system import build
 from ropeway_spec.results import output_times
@@ -49,8 +49,9 @@ def states(name, overrides, integrator, levels=None, step=None):
     t = output_times(sc)
     if integrator == "modal":
         return run_modal(system, y0, t, sc.galerkin, None, levels=levels)
-    return INTEGRATORS[integrator](system, y0, t, sc.galerkin.__class__(modes=sc.galerkin.modes, solver="DOP853",
-                                                                         rtol=1e-12, atol=1e-15), None)
+    return INTEGRATORS[integrator](
+        system, y0, t, sc.galerkin.__class__(modes=sc.galerkin.modes, solver="DOP853", rtol=1e-12, atol=1e-15), None
+    )
 
 
 def relative_error(a, b):
@@ -66,6 +67,7 @@ def test_order_is_twice_the_hold_levels():
     overrides = ["cabin.load=oscillator", "galerkin.modes=16", "simulation.duration=1.0"]
     ref, _ = states("bare-string", overrides, "DOP853")
     from galerkin.modal import LEVELS
+
     assert LEVELS == 4  # the default is the order-8 hold
     for levels, steps in ((1, (2e-3, 1e-3)), (2, (2e-3, 1e-3)), (3, (2e-3, 1e-3)), (4, (4e-3, 2e-3))):
         errors = [relative_error(states("bare-string", overrides, "modal", levels, h)[0], ref) for h in steps]
@@ -81,12 +83,15 @@ def test_default_modal_matches_solve_ivp(name, load):
     # sheaves with lift-off: solve_ivp(RK45) at rtol 1e-6 is 1e-5..5e-5 off here
     # (signals relative to their peaks); the modal integrator must do no worse.
     base = ["galerkin.modes=32", "simulation.duration=1.5", "cabin.position=35", f"cabin.load={load}"]
-    ref = simulate(load_scenario(name, base + ["galerkin.solver=DOP853", "galerkin.rtol=1e-12",
-                                               "galerkin.atol=1e-15"]))
+    ref = simulate(load_scenario(name, base + ["galerkin.solver=DOP853", "galerkin.rtol=1e-12", "galerkin.atol=1e-15"]))
     fast = simulate(load_scenario(name, base))
     assert fast.solver["solver"] == "modal"
-    for a, b in ((fast.sheave_forces, ref.sheave_forces), (fast.probe_w, ref.probe_w),
-                 (fast.cabin_force, ref.cabin_force), (fast.rope_w_at_cabin, ref.rope_w_at_cabin)):
+    for a, b in (
+        (fast.sheave_forces, ref.sheave_forces),
+        (fast.probe_w, ref.probe_w),
+        (fast.cabin_force, ref.cabin_force),
+        (fast.rope_w_at_cabin, ref.rope_w_at_cabin),
+    ):
         assert relative_error(a, b) < 1e-5
 
 
@@ -96,8 +101,9 @@ def test_reference_scenario_modal_against_solve_ivp():
     # span, 5 s. Each signal of the default modal run within 1e-4 of its peak from
     # DOP853 at rtol 1e-11, and within 3x the error of RK45 at rtol 1e-6.
     bench = ["galerkin.modes=64"]  # the benchmark setting (the reference runs 128)
-    ref = simulate(load_scenario("reference", [*bench, "galerkin.solver=DOP853", "galerkin.rtol=1e-11",
-                                               "galerkin.atol=1e-14"]))
+    ref = simulate(
+        load_scenario("reference", [*bench, "galerkin.solver=DOP853", "galerkin.rtol=1e-11", "galerkin.atol=1e-14"])
+    )
     fast = simulate(load_scenario("reference", bench))
     rk = simulate(load_scenario("reference", [*bench, "galerkin.solver=RK45"]))
     for name in ("sheave_forces", "probe_w", "cabin_force", "rope_w_at_cabin", "rocker_angle", "cabin_y"):

@@ -3,8 +3,8 @@
 import numpy as np
 
 from galerkin.modes import basis
-from validation import exact
 from ropeway_spec.scenario import load_scenario
+from validation import exact
 
 
 def test_frequencies_of_a_free_vibration_are_the_exact_beam_string_ones():

@@ -5,8 +5,8 @@ import math
 import numpy as np
 
 from galerkin.model import simulate
-from validation import exact
 from ropeway_spec.scenario import load_scenario
+from validation import exact
 
 L, S, MU, G = 100.0, 196200.0, 6.4, 9.81
 P, V = 400 * G, 20.0
@@ -14,10 +14,18 @@ C = math.sqrt(S / MU)
 
 
 def run(modes, duration, solver="DOP853", rtol=1e-8, residual=True):
-    sc = load_scenario("bare-string", ["rope.bending_stiffness=0", f"galerkin.modes={modes}",
-                                       f"simulation.duration={duration}", f"galerkin.solver={solver}",
-                                       f"galerkin.rtol={rtol}", f"galerkin.atol={rtol * 1e-3}",
-                                       f"galerkin.residual_flexibility={str(residual).lower()}"])
+    sc = load_scenario(
+        "bare-string",
+        [
+            "rope.bending_stiffness=0",
+            f"galerkin.modes={modes}",
+            f"simulation.duration={duration}",
+            f"galerkin.solver={solver}",
+            f"galerkin.rtol={rtol}",
+            f"galerkin.atol={rtol * 1e-3}",
+            f"galerkin.residual_flexibility={str(residual).lower()}",
+        ],
+    )
     return simulate(sc)
 
 

@@ -32,11 +32,21 @@ def run(mass=400.0, speed=20.0, modes=128, solver="modal", duration=None, bendin
     key = (mass, speed, modes, solver, duration, bending, residual)
     if key not in _RUNS:
         t_r = exact.first_reflection_time(L, S, MU, speed)
-        sc = load_scenario("bare-string", [
-            "cabin.load=mass", "cabin.position=0", f"cabin.mass={mass}", f"cabin.speed={speed}",
-            f"simulation.duration={duration or math.floor(t_r * 1000) / 1000}", "simulation.output_step=0.001",
-            f"galerkin.modes={modes}", f"galerkin.solver={solver}", f"rope.bending_stiffness={bending}",
-            f"galerkin.residual_flexibility={str(residual).lower()}"])
+        sc = load_scenario(
+            "bare-string",
+            [
+                "cabin.load=mass",
+                "cabin.position=0",
+                f"cabin.mass={mass}",
+                f"cabin.speed={speed}",
+                f"simulation.duration={duration or math.floor(t_r * 1000) / 1000}",
+                "simulation.output_step=0.001",
+                f"galerkin.modes={modes}",
+                f"galerkin.solver={solver}",
+                f"rope.bending_stiffness={bending}",
+                f"galerkin.residual_flexibility={str(residual).lower()}",
+            ],
+        )
         _RUNS[key] = (sc, simulate(sc))
     return _RUNS[key]
 
@@ -64,8 +74,9 @@ def test_solve_ivp_matches_the_exact_solution_and_the_modal_integrator():
         assert np.max(np.abs(a - b)) < tolerances.SOLVER_REL * np.max(np.abs(b))
 
 
-@pytest.mark.parametrize("modes, solver, duration", [(512, "modal", None), (1024, "modal", None),
-                                                     (512, "RK45", 0.3), (1024, "RK45", 0.15)])
+@pytest.mark.parametrize(
+    "modes, solver, duration", [(512, "modal", None), (1024, "modal", None), (512, "RK45", 0.3), (1024, "RK45", 0.15)]
+)
 def test_stable_and_converging_at_many_modes(modes, solver, duration):
     # EI = 0: the exact string exactly (with EI = 100 N m^2 the modes above ~500 feel the
     # bending, 0.03 % in w at 1024 modes). Measured w 0.0015 % (512), 0.0008 % (1024), first

@@ -9,8 +9,8 @@ from scipy.signal import butter, filtfilt
 from galerkin.model import simulate, solve_static
 from galerkin.modes import basis
 from galerkin.residual import compliance, deflection
-from validation import exact
 from ropeway_spec.scenario import load_scenario
+from validation import exact
 
 L, S, MU, G = 100.0, 196200.0, 6.4, 9.81
 SPRINGS = [(50.0, 0.0, 1e6), (60.0, 0.0, 1e6)]  # level 1: the penalty springs k = contact_stiffness
@@ -45,8 +45,16 @@ def test_deflection_of_a_point_force_is_the_exact_green_function():
 
 
 def level1_static(modes, residual=True):
-    st = solve_static(load_scenario("level1", ["rope.bending_stiffness=0", f"galerkin.modes={modes}",
-                                               f"galerkin.residual_flexibility={str(residual).lower()}"]))
+    st = solve_static(
+        load_scenario(
+            "level1",
+            [
+                "rope.bending_stiffness=0",
+                f"galerkin.modes={modes}",
+                f"galerkin.residual_flexibility={str(residual).lower()}",
+            ],
+        )
+    )
     w_ref, f_ref = exact.string_static(st.x, L, S, MU, G, springs=SPRINGS, loads=[(25.0, 400 * G)])
     return st, w_ref, f_ref
 
@@ -64,8 +72,10 @@ def test_static_level1_is_the_exact_string_solution(modes):
     st, w_ref, f_ref = level1_static(modes)
     at = np.flatnonzero(st.x == 25.0)[0]
     bound = MU * G * L**2 / (math.pi**3 * S * modes**2)
-    print(f"N = {modes}: w under the cabin {st.w[at]:.7f} m (exact {w_ref[at]:.7f}), "
-          f"forces {st.sheave_forces} (exact {f_ref})")
+    print(
+        f"N = {modes}: w under the cabin {st.w[at]:.7f} m (exact {w_ref[at]:.7f}), "
+        f"forces {st.sheave_forces} (exact {f_ref})"
+    )
     assert np.max(np.abs(st.w - w_ref)) < bound
     assert np.max(np.abs(st.sheave_forces - f_ref)) < 2.4e4 * bound
     if modes == 64:
@@ -91,9 +101,17 @@ def test_moving_force_under_the_load_with_64_modes():
     # of the peak at 64 modes (the plain series is 1 % off, the 3 mm tail itself).
     speed, modes = 20.0, 64
     t_end = exact.first_reflection_time(L, S, MU, speed)
-    sc = load_scenario("bare-string", ["rope.bending_stiffness=0", f"galerkin.modes={modes}",
-                                       f"simulation.duration={0.9 * t_end}", "galerkin.solver=DOP853",
-                                       "galerkin.rtol=1e-8", "galerkin.atol=1e-11"])
+    sc = load_scenario(
+        "bare-string",
+        [
+            "rope.bending_stiffness=0",
+            f"galerkin.modes={modes}",
+            f"simulation.duration={0.9 * t_end}",
+            "galerkin.solver=DOP853",
+            "galerkin.rtol=1e-8",
+            "galerkin.atol=1e-11",
+        ],
+    )
     r = simulate(sc)
     ref = exact.moving_force_under_load(r.t, S, MU, 400 * G, speed)
     moving = r.rope_w_at_cabin - exact.self_weight(r.cabin_x, L, S, MU, G)
@@ -105,8 +123,17 @@ def test_moving_force_under_the_load_with_64_modes():
 def filtered_sheave_forces(modes, residual):
     """Level 1 from 40 m for 1.2 s (the cabin crosses both sheaves): sheave forces
     through a 20 Hz zero-phase 4th-order Butterworth low-pass, N."""
-    r = simulate(load_scenario("level1", ["cabin.position=40", "simulation.duration=1.2", f"galerkin.modes={modes}",
-                                          f"galerkin.residual_flexibility={str(residual).lower()}"]))
+    r = simulate(
+        load_scenario(
+            "level1",
+            [
+                "cabin.position=40",
+                "simulation.duration=1.2",
+                f"galerkin.modes={modes}",
+                f"galerkin.residual_flexibility={str(residual).lower()}",
+            ],
+        )
+    )
     b, a = butter(4, 20.0 / (0.5 / 0.002))
     return filtfilt(b, a, r.sheave_forces, axis=0)
 
@@ -120,21 +147,28 @@ def test_filtered_sheave_forces_converge_fast_in_modes():
     # the plain one, and the corrected N = 64 within 5 % and 5x better than plain.
     ref = filtered_sheave_forces(256, True)
     ns = np.array([16, 32, 64, 128])
-    errors = {flag: [np.max(np.abs(filtered_sheave_forces(n, flag) - ref)) / np.max(np.abs(ref)) for n in ns]
-              for flag in (True, False)}
+    errors = {
+        flag: [np.max(np.abs(filtered_sheave_forces(n, flag) - ref)) / np.max(np.abs(ref)) for n in ns]
+        for flag in (True, False)
+    }
     order = {flag: -float(np.polyfit(np.log(ns), np.log(e), 1)[0]) for flag, e in errors.items()}
     for flag in (True, False):
-        print(f"residual flexibility {flag}: filtered force errors {', '.join(f'{e:.3g}' for e in errors[flag])}"
-              f" -> observed order {order[flag]:.2f}")
+        print(
+            f"residual flexibility {flag}: filtered force errors {', '.join(f'{e:.3g}' for e in errors[flag])}"
+            f" -> observed order {order[flag]:.2f}"
+        )
     assert order[True] > 1.2 and order[True] > order[False] + 0.5
     assert errors[True][2] < 0.05 and errors[True][2] < errors[False][2] / 5
 
 
-@pytest.mark.parametrize("name, overrides", [
-    ("level1", ["cabin.load=force", "cabin.position=35", "simulation.duration=1.5", "galerkin.modes=32"]),
-    ("level2", ["cabin.position=35", "simulation.duration=1.5", "galerkin.modes=32"]),
-    ("reference", ["simulation.duration=1.0"]),
-])
+@pytest.mark.parametrize(
+    "name, overrides",
+    [
+        ("level1", ["cabin.load=force", "cabin.position=35", "simulation.duration=1.5", "galerkin.modes=32"]),
+        ("level2", ["cabin.position=35", "simulation.duration=1.5", "galerkin.modes=32"]),
+        ("reference", ["simulation.duration=1.0"]),
+    ],
+)
 def test_modal_integrator_with_the_correction_matches_solve_ivp(name, overrides):
     # The modal integrator carries R and its time derivatives along the moving
     # points and splits its steps where the cabin passes a contact (R's kink);
@@ -143,8 +177,9 @@ def test_modal_integrator_with_the_correction_matches_solve_ivp(name, overrides)
     # difference measured 1e-10..1.3e-7 of each peak: accept 1e-6 (100 rtol; ten
     # times tighter than what the issue asks, the accuracy of solve_ivp at 1e-6).
     fast = simulate(load_scenario(name, overrides))
-    ref = simulate(load_scenario(name, overrides + ["galerkin.solver=DOP853", "galerkin.rtol=1e-8",
-                                                    "galerkin.atol=1e-11"]))
+    ref = simulate(
+        load_scenario(name, overrides + ["galerkin.solver=DOP853", "galerkin.rtol=1e-8", "galerkin.atol=1e-11"])
+    )
     assert fast.solver["solver"] == "modal" and fast.solver["residual_flexibility"]
     for key in ("sheave_forces", "probe_w", "cabin_force", "rope_w_at_cabin", "map_w"):
         a, b = getattr(fast, key), getattr(ref, key)

@@ -16,8 +16,11 @@ def signals(r):
 
 
 def run(solver, rtol):
-    return simulate(load_scenario("level2", BASE + [f"galerkin.solver={solver}", f"galerkin.rtol={rtol}",
-                                                     f"galerkin.atol={rtol * 1e-3}"]))
+    return simulate(
+        load_scenario(
+            "level2", BASE + [f"galerkin.solver={solver}", f"galerkin.rtol={rtol}", f"galerkin.atol={rtol * 1e-3}"]
+        )
+    )
 
 
 @pytest.fixture(scope="module")

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from galerkin.model import solve_static
-from validation import exact
 from ropeway_spec.errors import ScenarioError
 from ropeway_spec.scenario import load_scenario
+from validation import exact
 
 L, S, MU, G = 100.0, 196200.0, 6.4, 9.81
 
@@ -51,8 +51,14 @@ def test_point_load_between_fixed_sheaves_and_reactions(residual):
     # the point-force tail for the plain series (256 modes), only the self-weight's
     # with the residual flexibility (64 modes: a bound 130 times tighter).
     modes = 64 if residual else 256
-    sc = load_scenario("level1", ["rope.bending_stiffness=0", f"galerkin.modes={modes}",
-                                  f"galerkin.residual_flexibility={str(residual).lower()}"])
+    sc = load_scenario(
+        "level1",
+        [
+            "rope.bending_stiffness=0",
+            f"galerkin.modes={modes}",
+            f"galerkin.residual_flexibility={str(residual).lower()}",
+        ],
+    )
     st = solve_static(sc)
     springs = [(50.0, 0.0, 1e6), (60.0, 0.0, 1e6)]
     w_ref, f_ref = exact.string_static(st.x, L, S, MU, G, springs=springs, loads=[(25.0, 400 * G)])
@@ -80,8 +86,9 @@ def test_sprung_sheaves_sink_by_force_over_stiffness():
     sc = load_scenario("level2", ["rope.bending_stiffness=0", f"galerkin.modes={modes}"])
     st = solve_static(sc)
     k = 1e6 * 2e5 / (1e6 + 2e5)
-    w_ref, f_ref = exact.string_static(st.x, L, S, MU, G, springs=[(50.0, 0.0, k), (60.0, 0.0, k)],
-                                       loads=[(25.0, 400 * G)])
+    w_ref, f_ref = exact.string_static(
+        st.x, L, S, MU, G, springs=[(50.0, 0.0, k), (60.0, 0.0, k)], loads=[(25.0, 400 * G)]
+    )
     bound = self_weight_bound(modes)
     assert np.max(np.abs(st.w - w_ref)) < bound
     sink = np.array([st.extra["sheave1_displacement_m"], st.extra["sheave2_displacement_m"]])
@@ -92,8 +99,7 @@ def test_sprung_sheaves_sink_by_force_over_stiffness():
 def test_lifted_off_sheave_carries_nothing():
     # A sheave 1 m below the rope line is clear of the rope: zero force, and the
     # rope is the single-support exact solution (up to the self-weight's series tail).
-    sc = load_scenario("level1", ["support.sheave_top=[0.0, -1.0]", "rope.bending_stiffness=0",
-                                  "galerkin.modes=64"])
+    sc = load_scenario("level1", ["support.sheave_top=[0.0, -1.0]", "rope.bending_stiffness=0", "galerkin.modes=64"])
     st = solve_static(sc)
     assert st.sheave_forces[1] == 0.0
     w_ref, f_ref = exact.string_static(st.x, L, S, MU, G, springs=[(50.0, 0.0, 1e6)], loads=[(25.0, 400 * G)])
@@ -111,8 +117,7 @@ def test_rocker_moment_balance(name, overrides):
     st = solve_static(sc)
     s = sc.support
     total = s.body_mass + 2 * s.sheave_mass
-    moment = exact.rocker_moment(st.sheave_forces, st.sheave_points, s.pivot, st.rocker_angle, s.axle_height,
-                                 total, G)
+    moment = exact.rocker_moment(st.sheave_forces, st.sheave_points, s.pivot, st.rocker_angle, s.axle_height, total, G)
     assert abs(moment) < 1e-9 * s.half_spacing * st.sheave_forces.sum()
     assert np.all(st.sheave_forces > 0)
 
@@ -125,10 +130,13 @@ def test_heavier_left_side_tilts_rocker_positive():
     assert left.rocker_angle > 0 > right.rocker_angle
 
 
-@pytest.mark.parametrize("overrides, words", [
-    (["support.pivot=[55.0, -5.0]"], "off both rocker sheaves"),
-    (["support.body_mass=1e6", "support.axle_height=2.0"], "support."),
-])
+@pytest.mark.parametrize(
+    "overrides, words",
+    [
+        (["support.pivot=[55.0, -5.0]"], "off both rocker sheaves"),
+        (["support.body_mass=1e6", "support.axle_height=2.0"], "support."),
+    ],
+)
 def test_rocker_without_stable_equilibrium_is_a_scenario_error(overrides, words):
     with pytest.raises(ScenarioError, match=words) as info:
         solve_static(load_scenario("reference", overrides))
@@ -148,8 +156,10 @@ def test_sprung_sheaves_against_the_exact_string_on_series_springs():
     # with the sheave's, k = 1 / (1/k_c + 1/k_s), at the unloaded top (exact.string_static). EI = 0 and
     # the residual flexibility: the self-weight series tail is the only error (bound of 64 modes).
     k_s = 2e5
-    sc = load_scenario("level1", ["support.type=sprung", f"support.spring_stiffness={k_s}", "rope.bending_stiffness=0",
-                                  "galerkin.modes=64"])
+    sc = load_scenario(
+        "level1",
+        ["support.type=sprung", f"support.spring_stiffness={k_s}", "rope.bending_stiffness=0", "galerkin.modes=64"],
+    )
     st = solve_static(sc)
     k = 1.0 / (1.0 / sc.support.contact_stiffness + 1.0 / k_s)
     springs = [(x, y, k) for x, y in zip(sc.support.sheave_x, sc.support.sheave_top)]

@@ -26,8 +26,18 @@ def test_dynamic_run_writes_the_galerkin_files(tmp_path, capfd):
     code, out = _run(tmp_path, "level1", "--no-figures", *SHORT)
     assert code == 0
     assert sorted(p.name for p in out.iterdir()) == ["solver.log", "static.json", "summary.json", "timeseries.csv"]
-    assert _header(out / "timeseries.csv") == ["t", "cabin_x", "cabin_y", "rope_w_at_cabin", "cabin_force",
-                                               "sheave1_force", "sheave2_force", "w_at_25", "w_at_55", "w_at_75"]
+    assert _header(out / "timeseries.csv") == [
+        "t",
+        "cabin_x",
+        "cabin_y",
+        "rope_w_at_cabin",
+        "cabin_force",
+        "sheave1_force",
+        "sheave2_force",
+        "w_at_25",
+        "w_at_55",
+        "w_at_75",
+    ]
     rows = (out / "timeseries.csv").read_text().splitlines()
     assert len(rows) == 1 + 51  # t = 0, 0.002, ..., 0.1
     static = json.loads((out / "static.json").read_text())
@@ -53,8 +63,14 @@ def test_verbose_prints_exudyn_and_writes_no_log(tmp_path, capfd):
 def test_rocker_run_has_the_angle_column_and_static_only_has_figures(tmp_path):
     code, out = _run(tmp_path, "reference", "--no-figures", *SHORT)
     assert code == 0
-    assert _header(out / "timeseries.csv")[:6] == ["t", "cabin_x", "cabin_y", "rope_w_at_cabin", "cabin_force",
-                                                   "rocker_angle"]  # an oscillator cabin: its force is a column
+    assert _header(out / "timeseries.csv")[:6] == [
+        "t",
+        "cabin_x",
+        "cabin_y",
+        "rope_w_at_cabin",
+        "cabin_force",
+        "rocker_angle",
+    ]  # an oscillator cabin: its force is a column
     code, out2 = main(["mbs", "--static", "--out", str(tmp_path / "static")]), tmp_path / "static"
     assert code == 0
     names = {p.name for p in out2.iterdir()}
@@ -62,14 +78,17 @@ def test_rocker_run_has_the_angle_column_and_static_only_has_figures(tmp_path):
     assert any(name.endswith(".png") for name in names)
 
 
-@pytest.mark.parametrize("args, words", [
-    (["--set", "rope.colour=1"], "rope.colour"),
-    (["--set", "cabin.mass=-1"], "cabin.mass"),
-    (["level1", "--set", "support.sheave_x=[50.0, 150.0]"], "support.sheave_x"),
-    (["--set", "cabin.speed=200"], "cabin.speed"),
-    (["--set", "mbs.step=0.003"], "mbs.step"),
-    (["--set", "support.body_mass=1e6", "--set", "support.axle_height=2.0"], "no stable equilibrium"),
-])
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--set", "rope.colour=1"], "rope.colour"),
+        (["--set", "cabin.mass=-1"], "cabin.mass"),
+        (["level1", "--set", "support.sheave_x=[50.0, 150.0]"], "support.sheave_x"),
+        (["--set", "cabin.speed=200"], "cabin.speed"),
+        (["--set", "mbs.step=0.003"], "mbs.step"),
+        (["--set", "support.body_mass=1e6", "--set", "support.axle_height=2.0"], "no stable equilibrium"),
+    ],
+)
 def test_bad_input_is_exit_2_with_nothing_written(tmp_path, capfd, args, words):
     code, out = _run(tmp_path, *args, "--no-figures", *SHORT)
     err = capfd.readouterr().err

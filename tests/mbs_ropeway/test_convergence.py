@@ -14,9 +14,9 @@ import math
 import numpy as np
 import pytest
 
-from mbs_ropeway.model import simulate, solve_static
-from validation.exact import string_static
+from mbs_ropeway.model import solve_static
 from ropeway_spec.scenario import load_scenario
+from validation.exact import string_static
 
 G = 9.81
 
@@ -30,8 +30,15 @@ def _level1_error(elements: int) -> float:
     s = load_scenario("level1", [f"mbs.elements={elements}"])
     st = solve_static(s)
     springs = [(x, y, s.support.contact_stiffness) for x, y in zip(s.support.sheave_x, s.support.sheave_top)]
-    w, _ = string_static([25.0], s.rope.span, s.rope.tension, s.rope.mass_per_length, G,
-                         springs=springs, loads=[(25.0, s.cabin.mass * G)])
+    w, _ = string_static(
+        [25.0],
+        s.rope.span,
+        s.rope.tension,
+        s.rope.mass_per_length,
+        G,
+        springs=springs,
+        loads=[(25.0, s.cabin.mass * G)],
+    )
     return float(st.w[np.argmin(np.abs(st.x - 25.0))] - w[0]) / abs(w[0])
 
 

@@ -1,6 +1,7 @@
 """Rope damping: the uniformly damped rope's free vibration decays at c / (2 mu)."""
 
 from free_vibration import free_decay
+
 from mbs_ropeway.model import simulate
 
 C = 5.0  # N s/m^2: decay rate 0.39 1/s

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from mbs_ropeway import integrators as solvers
-from mbs_ropeway.system import build
 from mbs_ropeway.static import equilibrate, restart_from_current
-from validation.exact import string_frequencies
+from mbs_ropeway.system import build
 from ropeway_spec.scenario import load_scenario
+from validation.exact import string_frequencies
 
 
 def _frequencies(anchor: str, count: int) -> tuple[np.ndarray, object]:
@@ -22,8 +22,13 @@ def _frequencies(anchor: str, count: int) -> tuple[np.ndarray, object]:
     system = build(s)
     equilibrate(system)
     restart_from_current(system.mbs)
-    f, _ = exu.solver.ComputeODE2Eigenvalues(system.mbs, solvers.static_settings(s.mbs), useSparseSolver=False,
-                                             numberOfEigenvalues=count, convert2Frequencies=True)
+    f, _ = exu.solver.ComputeODE2Eigenvalues(
+        system.mbs,
+        solvers.static_settings(s.mbs),
+        useSparseSolver=False,
+        numberOfEigenvalues=count,
+        convert2Frequencies=True,
+    )
     return np.asarray(f), s
 
 
@@ -33,8 +38,7 @@ def test_string_frequencies_and_axial_mode(anchor, axial_quarters):
     # under 1e-4 (measured 1e-5); the tolerance is 1e-4 of f_n = n c / 2L.
     f, s = _frequencies(anchor, 24)  # transverse up to 21 Hz, above the axial mode
     rope = s.rope
-    exact = string_frequencies(np.arange(1, 11), rope.span, rope.tension, rope.mass_per_length,
-                               rope.bending_stiffness)
+    exact = string_frequencies(np.arange(1, 11), rope.span, rope.tension, rope.mass_per_length, rope.bending_stiffness)
     np.testing.assert_allclose(f[:10], exact, rtol=1e-4)
     c = math.sqrt(rope.tension / rope.mass_per_length)
     assert f[0] == pytest.approx(c / (2 * rope.span), rel=1e-4)

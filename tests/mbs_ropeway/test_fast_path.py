@@ -36,5 +36,6 @@ def test_dynamic_run_is_that_of_the_per_element_forces():
     scale = np.max(np.abs(earlier.sheave_forces))
     np.testing.assert_allclose(fast.sheave_forces, earlier.sheave_forces, rtol=0, atol=1e-7 * scale)
     np.testing.assert_allclose(fast.map_w, earlier.map_w, rtol=0, atol=1e-9 * np.max(np.abs(earlier.map_w)))
-    np.testing.assert_allclose(fast.rocker_angle, earlier.rocker_angle, rtol=0,
-                               atol=1e-7 * np.max(np.abs(earlier.rocker_angle)))
+    np.testing.assert_allclose(
+        fast.rocker_angle, earlier.rocker_angle, rtol=0, atol=1e-7 * np.max(np.abs(earlier.rocker_angle))
+    )

@@ -33,8 +33,9 @@ def test_probes_follow_the_modal_series(run):
     checks = metrics.modal_series_checks("exact", load_scenario("bare-string"), run)
     print([f"{c.name}: {c.difference:.3%}" for c in checks])
     assert len(checks) == 3
-    assert all(c.tolerance == tolerances.MOVING_FORCE_REL and c.passed for c in checks), \
-        [(c.name, c.difference) for c in checks]
+    assert all(c.tolerance == tolerances.MOVING_FORCE_REL and c.passed for c in checks), [
+        (c.name, c.difference) for c in checks
+    ]
 
 
 def test_deflection_under_the_load_before_the_first_reflection(run):

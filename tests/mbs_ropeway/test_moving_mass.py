@@ -20,9 +20,17 @@ def test_mass_matches_the_exact_solution(mass, speed):
     # EI = 100 N m^2 smoothing the kink); the 20 Hz filtered force to its 2 % (measured 0.46 %
     # and 1.02 %; raw it rings +-16 % as the carriage crosses the nodes).
     t_r = exact.first_reflection_time(L, S, MU, speed)
-    sc = load_scenario("bare-string", [
-        "cabin.load=mass", "cabin.position=0", f"cabin.mass={mass}", f"cabin.speed={speed}",
-        f"simulation.duration={math.floor(t_r * 1000) / 1000}", "simulation.output_step=0.001"])
+    sc = load_scenario(
+        "bare-string",
+        [
+            "cabin.load=mass",
+            "cabin.position=0",
+            f"cabin.mass={mass}",
+            f"cabin.speed={speed}",
+            f"simulation.duration={math.floor(t_r * 1000) / 1000}",
+            "simulation.output_step=0.001",
+        ],
+    )
     w_check, f_check = metrics.moving_mass_checks("test", sc, simulate(sc))
     assert w_check.difference < tolerances.MOVING_MASS_DEFLECTION_REL, w_check
     assert f_check.difference < tolerances.MOVING_MASS_FORCE_REL, f_check

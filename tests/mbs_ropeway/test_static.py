@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import exudyn as exu
 import numpy as np
 import pytest
@@ -13,8 +11,8 @@ from mbs_ropeway.model import simulate, solve_static
 from mbs_ropeway.static import equilibrate
 from mbs_ropeway.system import build
 from ropeway_spec.errors import ScenarioError, SolverError
-from validation.exact import rocker_moment, self_weight, string_static
 from ropeway_spec.scenario import load_scenario
+from validation.exact import rocker_moment, self_weight, string_static
 
 G = 9.81
 
@@ -68,8 +66,10 @@ def test_fixed_anchor_tensions_differ_by_the_kinks_over_the_sheaves():
     jump = 0.0
     for i in sorted(moved):
         cosines = []
-        for node in (system.rope.nodes[system.rope.element_nodes[i - 1, 1]],
-                     system.rope.nodes[system.rope.element_nodes[i, 0]]):
+        for node in (
+            system.rope.nodes[system.rope.element_nodes[i - 1, 1]],
+            system.rope.nodes[system.rope.element_nodes[i, 0]],
+        ):
             slope = np.asarray(system.mbs.GetNodeOutput(node, exu.OutputVariableType.Coordinates))[2:] + [1.0, 0.0]
             cosines.append(slope[0] / np.hypot(*slope))
         tension = 0.5 * (left + right) / np.mean(cosines)
@@ -88,8 +88,9 @@ def test_level1_static_deflection_matches_string_with_penalty_supports(mass, see
     s = load_scenario("level1", [f"cabin.mass={mass}"])
     st = solve_static(s)
     springs = [(x, y, s.support.contact_stiffness) for x, y in zip(s.support.sheave_x, s.support.sheave_top)]
-    w, forces = string_static(st.x, s.rope.span, s.rope.tension, s.rope.mass_per_length, G,
-                              springs=springs, loads=[(25.0, mass * G)])
+    w, forces = string_static(
+        st.x, s.rope.span, s.rope.tension, s.rope.mass_per_length, G, springs=springs, loads=[(25.0, mass * G)]
+    )
     assert _at(st, 25.0) == pytest.approx(float(w[np.argmin(np.abs(st.x - 25.0))]), rel=1e-2)
     assert np.max(np.abs(st.w - w)) < 1e-2 * np.max(np.abs(w))
     np.testing.assert_allclose(st.sheave_forces, forces, rtol=1e-2)
@@ -106,14 +107,23 @@ def test_contact_stiffness_is_calibrated_to_a_point_contact(stiffness):
     # pulls the hinge node 1.4 mm beside the sheave top, which shifts the
     # measured penetration by slope x 1.4 mm = 2e-5 m (0.4 % of the 5.5 mm at
     # 1e6 N/m, up to 4 % of the 0.55 mm at 1e7 N/m; 0.7 % measured there).
-    s = load_scenario("bare-string", ["cabin.load=none", "support.type=fixed", "support.sheave_x=[50.0]",
-                                      "support.sheave_top=[0.3]", f"support.contact_stiffness={stiffness}"])
+    s = load_scenario(
+        "bare-string",
+        [
+            "cabin.load=none",
+            "support.type=fixed",
+            "support.sheave_x=[50.0]",
+            "support.sheave_top=[0.3]",
+            f"support.contact_stiffness={stiffness}",
+        ],
+    )
     st = solve_static(s)
     penetration = 0.3 - _at(st, 50.0)
     assert penetration > 0
     assert st.sheave_forces[0] / penetration == pytest.approx(stiffness, rel=1e-2)
-    _, exact = string_static([50.0], s.rope.span, s.rope.tension, s.rope.mass_per_length, G,
-                             springs=[(50.0, 0.3, stiffness)])
+    _, exact = string_static(
+        [50.0], s.rope.span, s.rope.tension, s.rope.mass_per_length, G, springs=[(50.0, 0.3, stiffness)]
+    )
     assert st.sheave_forces[0] == pytest.approx(exact[0], rel=5e-3)
 
 
@@ -157,10 +167,13 @@ def test_rope_started_below_a_sheave_is_refused(monkeypatch):
         solve_static(load_scenario("level1"))
 
 
-@pytest.mark.parametrize("overrides", [
-    ["support.pivot=[55.0, -5.0]"],
-    ["support.body_mass=1e6", "support.axle_height=2.0"],
-])
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ["support.pivot=[55.0, -5.0]"],
+        ["support.body_mass=1e6", "support.axle_height=2.0"],
+    ],
+)
 def test_rocker_without_stable_equilibrium_is_a_scenario_error(overrides):
     with pytest.raises(ScenarioError, match="support.axle_height") as info:
         solve_static(load_scenario("reference", overrides))
@@ -200,8 +213,9 @@ def test_sprung_sheaves_against_the_exact_string_on_series_springs():
     st = solve_static(s)
     k = 1.0 / (1.0 / s.support.contact_stiffness + 1.0 / k_s)
     springs = [(x, y, k) for x, y in zip(s.support.sheave_x, s.support.sheave_top)]
-    w, forces = string_static(st.x, s.rope.span, s.rope.tension, s.rope.mass_per_length, G,
-                              springs=springs, loads=[(25.0, s.cabin.mass * G)])
+    w, forces = string_static(
+        st.x, s.rope.span, s.rope.tension, s.rope.mass_per_length, G, springs=springs, loads=[(25.0, s.cabin.mass * G)]
+    )
     print(f"w error {np.max(np.abs(st.w - w)) / np.max(np.abs(w)):.2e}, forces {st.sheave_forces} vs {forces}")
     assert np.max(np.abs(st.w - w)) < tolerances.STATIC_REL * np.max(np.abs(w))
     np.testing.assert_allclose(st.sheave_forces, forces, rtol=tolerances.FORCE_REL)

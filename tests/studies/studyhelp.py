@@ -29,13 +29,31 @@ class Cluster:
         self.port = free_port()
         self.address = f"tcp://127.0.0.1:{self.port}"
         log = open(workdir / "cluster.log", "ab")
-        self.scheduler = subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port",
-                                           str(self.port), "--no-dashboard"], stdout=log, stderr=log,
-                                          start_new_session=True)
+        self.scheduler = subprocess.Popen(
+            [str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", str(self.port), "--no-dashboard"],
+            stdout=log,
+            stderr=log,
+            start_new_session=True,
+        )
         _wait_port(self.port)
-        self.worker = subprocess.Popen([str(BIN / "dask"), "worker", self.address, "--nthreads", "1", "--nworkers", "1",
-                                        "--no-dashboard", "--memory-limit", "1.5GiB"], stdout=log, stderr=log,
-                                       start_new_session=True, cwd=workdir)
+        self.worker = subprocess.Popen(
+            [
+                str(BIN / "dask"),
+                "worker",
+                self.address,
+                "--nthreads",
+                "1",
+                "--nworkers",
+                "1",
+                "--no-dashboard",
+                "--memory-limit",
+                "1.5GiB",
+            ],
+            stdout=log,
+            stderr=log,
+            start_new_session=True,
+            cwd=workdir,
+        )
         _wait_worker(self.address)
 
     def kill_scheduler(self) -> None:
@@ -75,8 +93,7 @@ def _wait_worker(address: str, timeout: float = 90.0) -> None:
 
 def ropeway(*args: str, timeout: float = 300, **kwargs) -> subprocess.CompletedProcess:
     """Run the ropeway command as a separate process."""
-    return subprocess.run([str(BIN / "ropeway"), *args], capture_output=True, text=True, timeout=timeout,
-                          **kwargs)
+    return subprocess.run([str(BIN / "ropeway"), *args], capture_output=True, text=True, timeout=timeout, **kwargs)
 
 
 def study_file(folder: Path, name: str, body: str) -> Path:

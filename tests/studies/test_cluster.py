@@ -13,14 +13,26 @@ from pathlib import Path
 
 from studyhelp import BIN, SMALL, Cluster, ropeway, study_file
 
-METRICS = ["peak_sheave1_force", "min_sheave1_force", "peak_sheave1_force_filtered", "dynamic_factor_sheave1",
-           "liftoff_time_sheave1", "peak_sheave2_force", "min_sheave2_force", "peak_sheave2_force_filtered",
-           "dynamic_factor_sheave2", "liftoff_time_sheave2", "peak_rocker_angle", "peak_w_under_cabin",
-           "peak_cabin_acceleration"]
+METRICS = [
+    "peak_sheave1_force",
+    "min_sheave1_force",
+    "peak_sheave1_force_filtered",
+    "dynamic_factor_sheave1",
+    "liftoff_time_sheave1",
+    "peak_sheave2_force",
+    "min_sheave2_force",
+    "peak_sheave2_force_filtered",
+    "dynamic_factor_sheave2",
+    "liftoff_time_sheave2",
+    "peak_rocker_angle",
+    "peak_w_under_cabin",
+    "peak_cabin_acceleration",
+]
 
 #: Six cheap points, slow enough in total to be killed midway.
-SIX = SMALL.replace("values = [10.0, 25.0]", "values = [8.0, 12.0, 16.0, 20.0, 24.0, 28.0]") \
-    .replace("values = [0.3, 40.0]", "values = [0.3]")
+SIX = SMALL.replace("values = [10.0, 25.0]", "values = [8.0, 12.0, 16.0, 20.0, 24.0, 28.0]").replace(
+    "values = [0.3, 40.0]", "values = [0.3]"
+)
 
 
 def table(out: Path) -> list[dict[str, str]]:
@@ -31,15 +43,26 @@ def table(out: Path) -> list[dict[str, str]]:
 
 def test_small_study_through_address(cluster, tmp_path):
     out = tmp_path / "out"
-    done = ropeway("study", str(study_file(tmp_path, "small", SMALL)), "--address", cluster.address,
-                   "--out", str(out), "--save-series")
+    done = ropeway(
+        "study",
+        str(study_file(tmp_path, "small", SMALL)),
+        "--address",
+        cluster.address,
+        "--out",
+        str(out),
+        "--save-series",
+    )
     assert done.returncode == 0, done.stderr
     header = (out / "runs.csv").read_text().splitlines()[0].split(",")
     assert header[:5] == ["cabin.speed", "support.axle_height", "model", "status", "message"]
-    assert header[5:5 + len(METRICS)] == METRICS and header[-1] == "wall_time_s"
+    assert header[5 : 5 + len(METRICS)] == METRICS and header[-1] == "wall_time_s"
     rows = table(out)
     assert [(r["cabin.speed"], r["support.axle_height"]) for r in rows] == [
-        ("10.0", "0.3"), ("10.0", "40.0"), ("25.0", "0.3"), ("25.0", "40.0")]
+        ("10.0", "0.3"),
+        ("10.0", "40.0"),
+        ("25.0", "0.3"),
+        ("25.0", "40.0"),
+    ]
     assert [r["status"] for r in rows] == ["ok", "failed", "ok", "failed"]
     assert "no static equilibrium" in rows[1]["message"]  # the solver's own words
     assert float(rows[2]["dynamic_factor_sheave1"]) > 1.0
@@ -49,15 +72,19 @@ def test_small_study_through_address(cluster, tmp_path):
     series = sorted(p.name for p in (out / "series").iterdir())
     assert series == ["00000-galerkin", "00002-galerkin"]  # failed runs leave nothing behind
     assert (out / "series" / "00000-galerkin" / "timeseries.csv").exists()
-    again = ropeway("study", str(study_file(tmp_path, "small", SMALL)), "--address", cluster.address,
-                    "--out", str(out))
+    again = ropeway("study", str(study_file(tmp_path, "small", SMALL)), "--address", cluster.address, "--out", str(out))
     assert again.returncode == 0 and "0 runs computed, 4 reused" in again.stdout
     assert table(out) == rows
 
 
 def _start(path: Path, out: Path, *args: str) -> subprocess.Popen:
-    return subprocess.Popen([str(BIN / "ropeway"), "study", str(path), "--out", str(out), *args],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    return subprocess.Popen(
+        [str(BIN / "ropeway"), "study", str(path), "--out", str(out), *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
 
 
 def _wait_rows(out: Path, count: int, proc: subprocess.Popen, timeout: float = 240) -> int:

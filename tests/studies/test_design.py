@@ -8,12 +8,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from studyhelp import SMALL, study_file
 
 from ropeway_spec.results import DynamicResult, StaticResult
 from ropeway_spec.scenario import load_scenario
 from studies import design
 from studies.spec import builtin_names, load_study
-from studyhelp import SMALL, study_file
 from validation.metrics import run_metrics
 from validation.signals import liftoff_time, local_maxima
 
@@ -22,16 +22,21 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def test_grid_is_the_product_first_parameter_slowest(tmp_path):
     study = load_study(str(study_file(tmp_path, "s", SMALL)))
-    assert design.points(study) == [{"cabin.speed": 10.0, "support.axle_height": 0.3},
-                                    {"cabin.speed": 10.0, "support.axle_height": 40.0},
-                                    {"cabin.speed": 25.0, "support.axle_height": 0.3},
-                                    {"cabin.speed": 25.0, "support.axle_height": 40.0}]
+    assert design.points(study) == [
+        {"cabin.speed": 10.0, "support.axle_height": 0.3},
+        {"cabin.speed": 10.0, "support.axle_height": 40.0},
+        {"cabin.speed": 25.0, "support.axle_height": 0.3},
+        {"cabin.speed": 25.0, "support.axle_height": 40.0},
+    ]
 
 
 @pytest.mark.parametrize("method", ["sobol", "lhs"])
 def test_sample_is_seeded_and_inside_the_bounds(tmp_path, method):
-    body = SMALL.replace('kind = "grid"', f'kind = "sample"\ncount = 8\nmethod = "{method}"\nseed = 3') \
-        .replace("values = [10.0, 25.0]", "low = 10.0\nhigh = 25.0").replace("values = [0.3, 40.0]", "low = 0.2\nhigh = 0.4")
+    body = (
+        SMALL.replace('kind = "grid"', f'kind = "sample"\ncount = 8\nmethod = "{method}"\nseed = 3')
+        .replace("values = [10.0, 25.0]", "low = 10.0\nhigh = 25.0")
+        .replace("values = [0.3, 40.0]", "low = 0.2\nhigh = 0.4")
+    )
     study = load_study(str(study_file(tmp_path, "s", body)))
     a, b = design.points(study), design.points(study)
     assert a == b and len(a) == 8 and len({p["cabin.speed"] for p in a}) == 8
@@ -49,7 +54,9 @@ def test_run_key_follows_the_resolved_scenario_and_model(tmp_path):
 
 
 def test_ringing_sets_the_duration_from_the_speed(tmp_path):
-    body = SMALL.replace('kind = "grid"', 'kind = "grid"\nringing = 2.0').replace("values = [0.3, 40.0]", "values = [0.3]")
+    body = SMALL.replace('kind = "grid"', 'kind = "grid"\nringing = 2.0').replace(
+        "values = [0.3, 40.0]", "values = [0.3]"
+    )
     study = load_study(str(study_file(tmp_path, "s", body)))
     durations = [r.scenario.simulation.duration for r in design.runs(study)]
     assert durations == pytest.approx([100 / 10 + 2, 100 / 25 + 2])
@@ -78,13 +85,27 @@ def test_run_metrics_on_a_made_up_run():
     t = np.arange(0, 1.0001, 0.002)
     n = len(t)
     forces = np.column_stack([4000 + 1000 * np.sin(np.pi * t), np.where(t > 0.5, 0.0, 4000.0)])
-    static = StaticResult("galerkin", np.zeros(2), np.zeros(2), 0.0, np.array([4000.0, 4000.0]),
-                          np.zeros((2, 2)), 0.0, 3924.0, 0.0)
+    static = StaticResult(
+        "galerkin", np.zeros(2), np.zeros(2), 0.0, np.array([4000.0, 4000.0]), np.zeros((2, 2)), 0.0, 3924.0, 0.0
+    )
     cabin_x = np.minimum(200 * t, 100.0)
     angle = 0.01 * np.sin(20 * t)
-    r = DynamicResult("galerkin", static, t, cabin_x, np.zeros(n), -0.1 * t, angle, forces,
-                      np.full(n, 400 * 9.81 + 400 * 2.0), np.zeros(0), np.zeros((n, 0)), np.zeros(2),
-                      np.zeros((n, 2)), 0.0)
+    r = DynamicResult(
+        "galerkin",
+        static,
+        t,
+        cabin_x,
+        np.zeros(n),
+        -0.1 * t,
+        angle,
+        forces,
+        np.full(n, 400 * 9.81 + 400 * 2.0),
+        np.zeros(0),
+        np.zeros((n, 0)),
+        np.zeros(2),
+        np.zeros((n, 2)),
+        0.0,
+    )
     m = run_metrics(r, scenario)
     assert m["peak_sheave1_force"] == pytest.approx(5000, rel=1e-6)
     assert m["dynamic_factor_sheave1"] == pytest.approx(5000 / 4000, rel=1e-3)  # smooth: filtering keeps it

@@ -6,13 +6,18 @@ import csv
 import json
 
 import numpy as np
+from studyhelp import ropeway, study_file
 
 from ropeway_spec.scenario import load_scenario
-from studyhelp import ropeway, study_file
 from validation.api import run
 
-SET = {"galerkin.modes": 16, "simulation.duration": 1.0, "cabin.position": 40.0, "cabin.speed": 20.0,
-       "output.map_points": 11}
+SET = {
+    "galerkin.modes": 16,
+    "simulation.duration": 1.0,
+    "cabin.position": 40.0,
+    "cabin.speed": 20.0,
+    "output.map_points": 11,
+}
 TRUE = {"support.contact_stiffness": 1.6e6, "support.body_inertia": 650.0}
 SIGNALS = ["sheave1_force", "sheave2_force", "rocker_angle"]
 

@@ -7,12 +7,12 @@ import signal
 import time
 
 import psutil
-
 from studyhelp import SMALL, ropeway, study_file
 from test_cluster import _start, _wait_rows, table
 
-FIVE = SMALL.replace("values = [10.0, 25.0]", "values = [8.0, 12.0, 16.0, 20.0, 24.0]") \
-    .replace("values = [0.3, 40.0]", "values = [0.3]")
+FIVE = SMALL.replace("values = [10.0, 25.0]", "values = [8.0, 12.0, 16.0, 20.0, 24.0]").replace(
+    "values = [0.3, 40.0]", "values = [0.3]"
+)
 
 
 def test_ctrl_c_stops_the_local_cluster_and_keeps_the_rows(tmp_path):

@@ -20,7 +20,9 @@ def rocker_eigenvalue(scenario) -> complex:
     y0 = np.concatenate([state.T, state.z, np.zeros(system.n + system.nz)])
     values, vectors = np.linalg.eig(system.jacobian(on_rope=False)(0.0, y0))
     a = scenario.support.half_spacing
-    share = np.abs(vectors[system.n]) * a / (np.abs(vectors[system.n]) * a + np.linalg.norm(vectors[:system.n], axis=0))
+    share = (
+        np.abs(vectors[system.n]) * a / (np.abs(vectors[system.n]) * a + np.linalg.norm(vectors[: system.n], axis=0))
+    )
     return complex(values[int(np.argmax(np.where(values.imag > 0, share, 0.0)))])
 
 
@@ -38,8 +40,10 @@ def test_free_decay_of_the_rocker_is_c_over_2j():
 def _change(model: str, extra: list[str]) -> np.ndarray:
     """Rocker angle with a strong pivot damper minus without, t <= 0.5 s (cabin on the tower)."""
     common = ["galerkin.modes=16", "cabin.speed=40", "cabin.position=30", "simulation.duration=0.5", *extra]
-    angles = [run(model, load_scenario("reference", [*common, f"support.pivot_damping={c}"])).rocker_angle
-              for c in (0.0, 3.0e4)]
+    angles = [
+        run(model, load_scenario("reference", [*common, f"support.pivot_damping={c}"])).rocker_angle
+        for c in (0.0, 3.0e4)
+    ]
     return angles[1] - angles[0]
 
 

@@ -26,5 +26,11 @@ def reference_report(tmp_path_factory, run_cache_dir):
     from validation.api import validate
 
     out = tmp_path_factory.mktemp("validate") / "reference"
-    return validate(load_scenario("reference"), out, command_line="pytest", cache_dir=run_cache_dir,
-                    extra_sections=(cableway_section,), n_workers=2)
+    return validate(
+        load_scenario("reference"),
+        out,
+        command_line="pytest",
+        cache_dir=run_cache_dir,
+        extra_sections=(cableway_section,),
+        n_workers=2,
+    )

@@ -16,8 +16,7 @@ def static(scale: float = 1.0, forces=(4000.0, 4000.0), angle: float = 1e-3, x=N
     x = np.linspace(0.0, SPAN, 1001) if x is None else np.asarray(x, dtype=float)
     w = -0.5 * scale * np.sin(math.pi * x / SPAN)
     points = np.array([[50.0, 0.0], [60.0, 0.0]])
-    return StaticResult(model, x, w, angle * scale, np.asarray(forces, dtype=float) * scale, points, 25.0,
-                        3924.0, 0.0)
+    return StaticResult(model, x, w, angle * scale, np.asarray(forces, dtype=float) * scale, points, 25.0, 3924.0, 0.0)
 
 
 def dynamic(scale: float = 1.0, nt: int = 501, dt: float = 0.01, model="a", force=None) -> DynamicResult:
@@ -33,5 +32,19 @@ def dynamic(scale: float = 1.0, nt: int = 501, dt: float = 0.01, model="a", forc
     if force is not None:
         forces = force
     map_w = -0.4 * scale * np.outer(np.sin(math.pi * t / t[-1]), np.sin(math.pi * x_map / SPAN))
-    return DynamicResult(model, static(scale, model=model), t, cabin_x, w_cab, w_cab, phi, forces,
-                         np.full(nt, 3924.0), probes, probe_w, x_map, map_w, 0.0)
+    return DynamicResult(
+        model,
+        static(scale, model=model),
+        t,
+        cabin_x,
+        w_cab,
+        w_cab,
+        phi,
+        forces,
+        np.full(nt, 3924.0),
+        probes,
+        probe_w,
+        x_map,
+        map_w,
+        0.0,
+    )

@@ -3,8 +3,8 @@
 import numpy as np
 import synthetic
 
-from validation.cache import RunCache, RunSpec
 from ropeway_spec.scenario import load_scenario
+from validation.cache import RunCache, RunSpec
 
 
 def test_dynamic_result_round_trips_exactly(tmp_path):

@@ -27,10 +27,12 @@ def no_solving(monkeypatch):
 
     def solve(*args, **kwargs):
         raise AssertionError("the solver was reached")
+
     monkeypatch.setattr(validation.api, "run", solve)
     monkeypatch.setattr(validation.api, "run_static", solve)
     monkeypatch.setattr(validation.api, "execute", solve)  # validate's runs
     import cableway.command
+
     monkeypatch.setattr(cableway.command, "solve", solve)
     monkeypatch.setattr(cableway.command, "run_study", solve)
 
@@ -47,7 +49,7 @@ def _refused(capsys, argv, words, tmp_path):
 @pytest.mark.parametrize("command", [["galerkin"], ["mbs"], ["validate"], ["cableway"]])
 def test_file_system_faults_of_the_input_file(tmp_path, capsys, no_solving, command):
     binary = tmp_path / "latin1.toml"
-    binary.write_bytes(b"[rope]\nname = \"Seilbahn \xfc\"\n")
+    binary.write_bytes(b'[rope]\nname = "Seilbahn \xfc"\n')
     folder = tmp_path / "folder.toml"
     folder.mkdir()
     out = str(tmp_path / "out")
@@ -64,13 +66,13 @@ def test_an_unreadable_file_is_bad_input(tmp_path, capsys, no_solving, monkeypat
 
     def denied(path, mode="r"):
         raise PermissionError(13, "Permission denied", str(path))
+
     monkeypatch.setattr(tomlio, "open", denied, raising=False)
     err = _refused(capsys, ["galerkin", str(locked), "--out", str(tmp_path / "o")], "not readable", tmp_path)
     assert str(locked) in err
 
 
-@pytest.mark.parametrize("command", [["galerkin", "level1"], ["mbs", "level1"], ["validate", "level1"],
-                                     ["cableway"]])
+@pytest.mark.parametrize("command", [["galerkin", "level1"], ["mbs", "level1"], ["validate", "level1"], ["cableway"]])
 def test_out_that_is_a_file_or_below_one(tmp_path, capsys, no_solving, command):
     blocker = tmp_path / "file"
     blocker.write_text("x")
@@ -86,19 +88,24 @@ def test_out_in_a_read_only_folder(tmp_path, capsys, no_solving, monkeypatch):
     _refused(capsys, ["galerkin", "level1", "--out", str(tmp_path / "run")], "is not writable", tmp_path)
 
 
-@pytest.mark.parametrize("argv, words", [
-    (["galerkin", "--set", "galerkin.modes=100000"], "galerkin.modes"),
-    (["galerkin", "--static", "--set", "galerkin.modes=10000000"], "galerkin.modes"),
-    (["mbs", "--set", "mbs.elements=10000000"], "mbs.elements"),
-    (["galerkin", "--set", "simulation.duration=1e9"], "simulation.duration/galerkin.step"),
-    (["mbs", "--set", "simulation.duration=1e5"], "simulation.duration/mbs.step"),
-    (["galerkin", "--set", "simulation.output_step=1e-9", "--set", "galerkin.solver='RK45'"],
-     "simulation.duration/output_step"),
-    (["galerkin", "--set", "output.map_points=100000000"], "output.map_points"),
-    (["validate", "--set", "galerkin.modes=100000"], "galerkin.modes"),
-    (["cableway", "--set", "cableway.duration=1e9"], "cableway.duration/output_step"),
-    (["cableway", "--model", "mbs", "--set", "cableway.mbs_step=1e-9"], "cableway.duration/mbs_step"),
-])
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["galerkin", "--set", "galerkin.modes=100000"], "galerkin.modes"),
+        (["galerkin", "--static", "--set", "galerkin.modes=10000000"], "galerkin.modes"),
+        (["mbs", "--set", "mbs.elements=10000000"], "mbs.elements"),
+        (["galerkin", "--set", "simulation.duration=1e9"], "simulation.duration/galerkin.step"),
+        (["mbs", "--set", "simulation.duration=1e5"], "simulation.duration/mbs.step"),
+        (
+            ["galerkin", "--set", "simulation.output_step=1e-9", "--set", "galerkin.solver='RK45'"],
+            "simulation.duration/output_step",
+        ),
+        (["galerkin", "--set", "output.map_points=100000000"], "output.map_points"),
+        (["validate", "--set", "galerkin.modes=100000"], "galerkin.modes"),
+        (["cableway", "--set", "cableway.duration=1e9"], "cableway.duration/output_step"),
+        (["cableway", "--model", "mbs", "--set", "cableway.mbs_step=1e-9"], "cableway.duration/mbs_step"),
+    ],
+)
 def test_an_oversized_run_is_refused_in_under_a_second(tmp_path, capsys, no_solving, argv, words):
     start = time.perf_counter()
     err = _refused(capsys, [*argv, "--out", str(tmp_path / "o")], words, tmp_path)
@@ -106,15 +113,24 @@ def test_an_oversized_run_is_refused_in_under_a_second(tmp_path, capsys, no_solv
     assert "--allow-large" in err and "above the limit" in err
 
 
-@pytest.mark.parametrize("argv", [["galerkin", "--set", "galerkin.modes=100000"],
-                                  ["mbs", "--set", "mbs.elements=10000000"],
-                                  ["validate", "--set", "simulation.duration=1e9"],
-                                  ["cableway", "--set", "cableway.duration=1e9"]])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["galerkin", "--set", "galerkin.modes=100000"],
+        ["mbs", "--set", "mbs.elements=10000000"],
+        ["validate", "--set", "simulation.duration=1e9"],
+        ["cableway", "--set", "cableway.duration=1e9"],
+    ],
+)
 def test_a_fresh_command_refuses_an_oversized_run_within_a_second_of_cpu(tmp_path, argv):
     # CPU time, not wall time: the machine is shared; a fresh process shows what the refusal imports
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    proc = subprocess.run([sys.executable, "-m", "ropeway_xcheck.cli", *argv, "--out", str(tmp_path / "o")],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "ropeway_xcheck.cli", *argv, "--out", str(tmp_path / "o")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     assert proc.returncode == 2 and "above the limit" in proc.stderr, proc.stderr
@@ -139,8 +155,9 @@ def test_the_multibody_step_rule_applies_to_multibody_runs_only(tmp_path, capsys
     assert (out / "summary.json").exists()
     capsys.readouterr()
     for command in (["mbs", "level1", "--static"], ["validate", "level1"]):
-        _refused(capsys, [*command, "--set", "mbs.step=3e-3", "--out", str(tmp_path / "m")], "mbs.step: 0.003 s",
-                 tmp_path)
+        _refused(
+            capsys, [*command, "--set", "mbs.step=3e-3", "--out", str(tmp_path / "m")], "mbs.step: 0.003 s", tmp_path
+        )
 
 
 @pytest.mark.parametrize("name", ["../../x", "a/b", "..\\\\x", "tab\\tname", ""])
@@ -152,10 +169,13 @@ def test_a_scenario_name_that_is_not_one_folder_name_part_is_refused(tmp_path, c
     assert not (tmp_path / "results").exists() and not (tmp_path.parent / "x").exists()
 
 
-@pytest.mark.parametrize("overrides, words", [
-    (["support.sheave_x=[50.0, 50.3]"], "support.sheave_x: sheaves 0 and 1 overlap"),
-    (["support.sheave_x=[50.0, 51.0]", "support.sheave_radius=0.6"], "sheaves 0 and 1 overlap"),
-])
+@pytest.mark.parametrize(
+    "overrides, words",
+    [
+        (["support.sheave_x=[50.0, 50.3]"], "support.sheave_x: sheaves 0 and 1 overlap"),
+        (["support.sheave_x=[50.0, 51.0]", "support.sheave_radius=0.6"], "sheaves 0 and 1 overlap"),
+    ],
+)
 def test_overlapping_sheaves_are_refused(overrides, words):
     with pytest.raises(ScenarioError, match=words):
         load_scenario("level1", overrides)
@@ -191,6 +211,7 @@ def test_a_signal_while_the_outputs_are_staged_cleans_up(tmp_path, capsys, monke
         os.kill(os.getpid(), number)
         time.sleep(0.5)  # the handler runs here
         raise AssertionError("the signal did not end the run")
+
     monkeypatch.setattr(outputs, "write_json", write_then_signal)
     out = tmp_path / "deep" / "run"
     before = signal.getsignal(number)
@@ -201,19 +222,39 @@ def test_a_signal_while_the_outputs_are_staged_cleans_up(tmp_path, capsys, monke
 
 
 #: The child imports everything first and says so: the signal then arrives inside the solve, not the imports.
-READY = ("import sys, ropeway_xcheck.cli as c, validation.api, {module}; print('ready', flush=True); "
-         "sys.exit(c.main(sys.argv[1:]))")
+READY = (
+    "import sys, ropeway_xcheck.cli as c, validation.api, {module}; print('ready', flush=True); "
+    "sys.exit(c.main(sys.argv[1:]))"
+)
 
 
-@pytest.mark.parametrize("model, module, number, code", [
-    ("galerkin", "galerkin.model", signal.SIGTERM, 143), ("galerkin", "galerkin.model", signal.SIGINT, 130),
-    ("mbs", "mbs_ropeway.model", signal.SIGTERM, 143), ("mbs", "mbs_ropeway.model", signal.SIGINT, 130),
-])
+@pytest.mark.parametrize(
+    "model, module, number, code",
+    [
+        ("galerkin", "galerkin.model", signal.SIGTERM, 143),
+        ("galerkin", "galerkin.model", signal.SIGINT, 130),
+        ("mbs", "mbs_ropeway.model", signal.SIGTERM, 143),
+        ("mbs", "mbs_ropeway.model", signal.SIGINT, 130),
+    ],
+)
 def test_a_killed_run_exits_128_plus_the_signal_and_leaves_nothing(tmp_path, model, module, number, code):
     out = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "-c", READY.format(module=module), model, "--no-figures",
-                             "--set", "simulation.duration=60", "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            READY.format(module=module),
+            model,
+            "--no-figures",
+            "--set",
+            "simulation.duration=60",
+            "--out",
+            str(out),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     assert proc.stdout.readline().strip() == "ready"
     time.sleep(3.0)  # inside the solve
     proc.send_signal(number)
@@ -228,6 +269,7 @@ def test_a_solver_ending_on_sigterm_with_its_status_is_exit_143(tmp_path, capsys
 
     def stopped(*args, **kwargs):
         raise SystemExit(128 + signal.SIGTERM)  # how a solver loop that caught SIGTERM ends
+
     monkeypatch.setattr(validation.api, "run", stopped)
     assert main(["mbs", "level1", "--no-figures", "--out", str(tmp_path / "o")]) == 143
     assert "SIGTERM" in capsys.readouterr().err and list(tmp_path.iterdir()) == []

@@ -42,8 +42,9 @@ def _study(model, parameter, levels, overrides=()):
 def test_galerkin_statics_converge_second_order_in_the_modes_on_a_string():
     # EI = 0, the rope the residual flexibility is exact for (galerkin/residual.py): w under the cabin at
     # 16..256 modes (measured changes 4.7e-4 .. 1.4e-6 of w, order 2.5).
-    h, w = _study("galerkin", "galerkin.modes", convergence.levels("galerkin.modes", False),
-                  ["rope.bending_stiffness=0"])
+    h, w = _study(
+        "galerkin", "galerkin.modes", convergence.levels("galerkin.modes", False), ["rope.bending_stiffness=0"]
+    )
     changes = np.abs(np.diff(w)) / abs(w[-1])
     assert changes[0] > NOISE  # above the noise floor: the order is observable
     order = convergence.observed_order(h, w)

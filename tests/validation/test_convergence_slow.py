@@ -9,8 +9,8 @@ MIN_ORDER); here the claims of the README on the defaults against the finest lev
 import math
 
 import pytest
-
 from test_convergence_orders import MIN_ORDER, NOISE
+
 from ropeway_spec.scenario import load_scenario
 from validation import convergence, metrics, tolerances
 from validation.cache import RunCache
@@ -78,11 +78,14 @@ def test_the_default_is_within_the_readme_claim_of_the_finest_level(model, param
     default = getattr(getattr(scenario, table), key)
     levels = convergence.levels(parameter, quick=False)
     pair = common_dynamic(runs[levels.index(default)], runs[-1], with_rocker=True)
-    checks = metrics.dynamic_checks("convergence", pair, ("default", "finest"), scenario.rope.span,
-                                    tolerance=CLAIMS[parameter])
+    checks = metrics.dynamic_checks(
+        "convergence", pair, ("default", "finest"), scenario.rope.span, tolerance=CLAIMS[parameter]
+    )
     for c in checks:
-        print(f"{parameter} default {default:g} against {levels[-1]:g}: {c.name} {c.difference:.4%} "
-              f"(claim {c.tolerance:.2%})")
+        print(
+            f"{parameter} default {default:g} against {levels[-1]:g}: {c.name} {c.difference:.4%} "
+            f"(claim {c.tolerance:.2%})"
+        )
     assert all(c.passed for c in checks), [(c.name, c.difference, c.tolerance) for c in checks if not c.passed]
 
 
@@ -92,6 +95,7 @@ def test_the_two_finest_levels_agree_within_the_convergence_tolerance(model, par
     within the convergence tolerance of each kind, in section 2's measure (max difference over the larger peak)."""
     scenario, runs = _runs(model, parameter, run_cache_dir)
     pair = common_dynamic(runs[-2], runs[-1], with_rocker=True)
-    checks = metrics.dynamic_checks("convergence", pair, ("second finest", "finest"), scenario.rope.span,
-                                    tolerance=tolerances.CONVERGED_TOLERANCE)
+    checks = metrics.dynamic_checks(
+        "convergence", pair, ("second finest", "finest"), scenario.rope.span, tolerance=tolerances.CONVERGED_TOLERANCE
+    )
     assert all(c.passed for c in checks), [(c.name, c.difference) for c in checks if not c.passed]

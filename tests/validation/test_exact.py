@@ -21,8 +21,9 @@ def test_rigid_supports_carry_the_load_and_hold_the_rope():
     # Rigid supports at 50 and 60 m: w there is the support height, and the
     # reactions plus the anchors' reactions carry the whole load (vertical balance).
     x = np.linspace(0, L, 2001)
-    w, forces = exact.string_static(x, L, S, MU, G, springs=[(50.0, 0.0, math.inf), (60.0, 0.0, math.inf)],
-                                    loads=[(25.0, 3924.0)])
+    w, forces = exact.string_static(
+        x, L, S, MU, G, springs=[(50.0, 0.0, math.inf), (60.0, 0.0, math.inf)], loads=[(25.0, 3924.0)]
+    )
     assert np.allclose(np.interp([50.0, 60.0], x, w), 0.0, atol=1e-12)
     slope_left, slope_right = (w[1] - w[0]) / (x[1] - x[0]), (w[-1] - w[-2]) / (x[1] - x[0])
     anchors = -S * slope_left + S * slope_right  # upward anchor forces on the rope
@@ -56,6 +57,7 @@ def test_rocker_moment_balances_symmetric_forces():
 
 
 # -- the moving mass (validation.exact.moving_mass_*) --------------------------------------
+
 
 def _geff(speed):
     return G * (1.0 + speed**2 * MU / S)

@@ -17,10 +17,30 @@ from ropeway_xcheck.cli import main
 
 #: Real keys (so that many documents get past the first check) and a few unknown ones.
 KEYS = {
-    "rope": ["span", "tension", "mass_per_length", "damping", "axial_stiffness", "bending_stiffness",
-             "right_anchor", "colour"],
-    "support": ["type", "contact_stiffness", "sheave_radius", "sheave_x", "sheave_top", "spring_stiffness",
-                "pivot", "half_spacing", "axle_height", "body_mass", "body_inertia", "sheave_mass"],
+    "rope": [
+        "span",
+        "tension",
+        "mass_per_length",
+        "damping",
+        "axial_stiffness",
+        "bending_stiffness",
+        "right_anchor",
+        "colour",
+    ],
+    "support": [
+        "type",
+        "contact_stiffness",
+        "sheave_radius",
+        "sheave_x",
+        "sheave_top",
+        "spring_stiffness",
+        "pivot",
+        "half_spacing",
+        "axle_height",
+        "body_mass",
+        "body_inertia",
+        "sheave_mass",
+    ],
     "cabin": ["load", "mass", "position", "speed", "suspension_stiffness"],
     "simulation": ["duration", "output_step", "gravity"],
     "output": ["probes", "map_points", "static_points"],
@@ -32,11 +52,17 @@ WORDS = ["none", "fixed", "sprung", "rocker", "force", "mass", "oscillator", "co
 
 text = st.text(alphabet=st.characters(blacklist_categories=("Cs",)), max_size=12)
 integers = st.one_of(st.integers(-3, 300), st.sampled_from([0, 2, 10**6, 10**9, 2**63 - 1, -(2**63)]))
-floats = st.one_of(st.floats(-1e3, 1e6), st.floats(allow_nan=True, allow_infinity=True),
-                   st.sampled_from([0.0, -0.0, 1e-300, 1e300, 0.25, 55.0, 196200.0]))
+floats = st.one_of(
+    st.floats(-1e3, 1e6),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.sampled_from([0.0, -0.0, 1e-300, 1e300, 0.25, 55.0, 196200.0]),
+)
 scalars = st.one_of(integers, floats, st.booleans(), st.sampled_from(WORDS), text)
-values = st.one_of(scalars, st.lists(st.one_of(integers, floats), max_size=3),
-                   st.dictionaries(st.sampled_from(["a", "span"]), scalars, max_size=2))
+values = st.one_of(
+    scalars,
+    st.lists(st.one_of(integers, floats), max_size=3),
+    st.dictionaries(st.sampled_from(["a", "span"]), scalars, max_size=2),
+)
 
 
 def toml_value(value) -> str:
@@ -68,12 +94,23 @@ def documents(draw) -> bytes:
 
 
 #: Values a user would plausibly set, so that many examples get through to a solve.
-PLAUSIBLE = {"rope.span": ["80", "100.0"], "rope.tension": ["1e5", "196200", "1000"], "rope.damping": ["0", "2.5"],
-             "cabin.mass": ["200", "800"], "cabin.position": ["0", "30", "100"], "cabin.speed": ["0", "20", "150"],
-             "cabin.load": ["force", "mass", "oscillator", "none"], "support.type": ["none", "fixed"],
-             "support.sheave_x": ["[40.0, 60.0]", "[50.0]"], "support.sheave_top": ["[0.0, 0.5]", "[-0.2]"],
-             "output.probes": ["[10.0]", "[]"], "output.map_points": ["2", "11"], "output.static_points": ["3", "50"],
-             "galerkin.solver": ["RK45", "modal"], "galerkin.residual_flexibility": ["false"]}
+PLAUSIBLE = {
+    "rope.span": ["80", "100.0"],
+    "rope.tension": ["1e5", "196200", "1000"],
+    "rope.damping": ["0", "2.5"],
+    "cabin.mass": ["200", "800"],
+    "cabin.position": ["0", "30", "100"],
+    "cabin.speed": ["0", "20", "150"],
+    "cabin.load": ["force", "mass", "oscillator", "none"],
+    "support.type": ["none", "fixed"],
+    "support.sheave_x": ["[40.0, 60.0]", "[50.0]"],
+    "support.sheave_top": ["[0.0, 0.5]", "[-0.2]"],
+    "output.probes": ["[10.0]", "[]"],
+    "output.map_points": ["2", "11"],
+    "output.static_points": ["3", "50"],
+    "galerkin.solver": ["RK45", "modal"],
+    "galerkin.residual_flexibility": ["false"],
+}
 ALL_KEYS = [f"{t}.{k}" for t, ks in KEYS.items() for k in ks] + ["", "rope", "rope..span"]
 
 

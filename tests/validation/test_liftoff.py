@@ -8,14 +8,13 @@ when its free deflection at the sheave reaches the sheave top).
 
 import math
 
-import numpy as np
 import pytest
 from scipy.optimize import brentq
 
+from ropeway_spec.scenario import load_scenario
 from validation import exact, metrics
 from validation.cache import RunCache, RunSpec
 from validation.runs import execute
-from ropeway_spec.scenario import load_scenario
 from validation.sections import liftoff
 from validation.sections.context import Context
 
@@ -31,9 +30,15 @@ def _touch_times(s):
     rope, sup, cab, g = s.rope, s.support, s.cabin, s.simulation.gravity
 
     def gap(xc):
-        w, _ = exact.string_static([sup.sheave_x[1]], rope.span, rope.tension, rope.mass_per_length, g,
-                                   [(sup.sheave_x[0], sup.sheave_top[0], sup.contact_stiffness)],
-                                   [(xc, cab.mass * g)])
+        w, _ = exact.string_static(
+            [sup.sheave_x[1]],
+            rope.span,
+            rope.tension,
+            rope.mass_per_length,
+            g,
+            [(sup.sheave_x[0], sup.sheave_top[0], sup.contact_stiffness)],
+            [(xc, cab.mass * g)],
+        )
         return w[0] - sup.sheave_top[1]
 
     on, off = brentq(gap, cab.position + 0.1, sup.sheave_x[1]), brentq(gap, sup.sheave_x[1], rope.span - 0.1)

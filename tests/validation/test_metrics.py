@@ -30,8 +30,10 @@ def test_two_percent_scaled_sine_passes_three_percent_and_fails_one_percent():
 
 def test_static_checks_of_a_two_percent_copy_fail_and_of_a_half_percent_copy_pass():
     a = synthetic.static(1.0, model="galerkin")
-    bad = {c.name: c for c in metrics.static_checks("static", "x", a, synthetic.static(1.02, model="mbs"),
-                                                     with_rocker=True)}
+    bad = {
+        c.name: c
+        for c in metrics.static_checks("static", "x", a, synthetic.static(1.02, model="mbs"), with_rocker=True)
+    }
     assert bad["max sag, x"].difference == pytest.approx(-0.02 / 1.02, abs=EXACT)
     assert bad["deflection line, x"].difference == pytest.approx(0.02 / 1.02, abs=1e-9)
     # each force is 4000 vs 4080, relative to that sheave's own (larger) load 4080 N: 2 % fails
@@ -71,13 +73,18 @@ def test_dynamic_checks_pass_within_and_fail_beyond_the_tolerance():
     a, b = synthetic.dynamic(1.0, model="galerkin"), synthetic.dynamic(1.02, model="mbs")
     pair = common_dynamic(a, b, with_rocker=True)
     checks = {c.name: c for c in metrics.dynamic_checks("dynamic", pair, ("galerkin", "mbs"), synthetic.SPAN)}
-    assert set(checks) == {"w under cabin", "w at 25 m", "w at 75 m", "rocker angle",
-                           "sheave 1 force, filtered", "sheave 2 force, filtered"}  # raw forces: reported only
+    assert set(checks) == {
+        "w under cabin",
+        "w at 25 m",
+        "w at 75 m",
+        "rocker angle",
+        "sheave 1 force, filtered",
+        "sheave 2 force, filtered",
+    }  # raw forces: reported only
     assert checks["w under cabin"].difference == pytest.approx(0.02 / 1.02, abs=EXACT)
     assert all(c.passed for c in checks.values())
     worse = common_dynamic(a, synthetic.dynamic(1.04, model="mbs"), with_rocker=True)
-    failed = [c for c in metrics.dynamic_checks("dynamic", worse, ("galerkin", "mbs"), synthetic.SPAN)
-              if not c.passed]
+    failed = [c for c in metrics.dynamic_checks("dynamic", worse, ("galerkin", "mbs"), synthetic.SPAN) if not c.passed]
     assert {c.name for c in failed} == {"w under cabin", "w at 25 m", "w at 75 m", "rocker angle"}
 
 
@@ -87,7 +94,7 @@ def test_peak_rows_give_peaks_times_and_differences():
     row = rows["w under cabin"]
     assert row["peak_a"] == pytest.approx(-0.4, abs=1e-6) and row["t_peak_a"] == pytest.approx(2.5)
     assert row["max_diff"] == pytest.approx(0.008, abs=1e-6)
-    assert row["rms_diff"] == pytest.approx(0.02 * np.sqrt(np.mean(a.rope_w_at_cabin ** 2)), rel=1e-9)
+    assert row["rms_diff"] == pytest.approx(0.02 * np.sqrt(np.mean(a.rope_w_at_cabin**2)), rel=1e-9)
 
 
 def test_mismatched_time_grids_are_refused_not_resampled():
@@ -155,8 +162,9 @@ def test_the_convergence_tolerance_is_half_the_cross_model_budget_per_kind():
     a = synthetic.dynamic(1.0, model="galerkin")
     for scale, failing in ((1.02, {"w under cabin", "w at 25 m", "w at 75 m", "rocker angle"}), (1.01, set())):
         pair = common_dynamic(a, synthetic.dynamic(scale, model="galerkin"), with_rocker=True)
-        checks = metrics.dynamic_checks("convergence", pair, ("default", "finest"), synthetic.SPAN,
-                                        tolerance=tolerances.CONVERGED_TOLERANCE)
+        checks = metrics.dynamic_checks(
+            "convergence", pair, ("default", "finest"), synthetic.SPAN, tolerance=tolerances.CONVERGED_TOLERANCE
+        )
         assert {c.name for c in checks if not c.passed} == failing
         for c in checks:
             assert c.difference == pytest.approx((scale - 1) / scale, abs=1e-9)

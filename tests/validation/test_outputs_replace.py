@@ -47,6 +47,7 @@ def test_a_failed_swap_gives_the_carried_entries_back(tmp_path, monkeypatch):
 
     def broken(stage, target):
         raise OSError("disk gone")
+
     monkeypatch.setattr(outputs, "_swap", broken)
     with pytest.raises(OSError):
         with staged_output(out, keep=("cache",)) as stage:
@@ -112,6 +113,7 @@ def test_on_linux_the_swap_is_one_exchanging_rename(tmp_path, monkeypatch):
 
     def no_plain_rename(*args):
         raise AssertionError("a plain rename was used: the folder was missing for a moment")
+
     monkeypatch.setattr(outputs.os, "rename", no_plain_rename)
     with staged_output(out) as stage:
         (stage / "b.txt").write_text("b")

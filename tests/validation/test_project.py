@@ -33,12 +33,10 @@ def test_ci_runs_the_readme_test_command_verbatim():
     assert block, "README must show the test command in a bash block after 'Run the tests:'"
     ci = (ROOT / ".ci" / "run").read_text()
     assert block.group(1).strip() in ci
-    # and then the slow tests, with the command the README gives for them
-    slow = re.search(r"run them with `(.+?)`", readme)
-    assert slow, "README must give the command of the slow tests"
+    # lint and type check before the tests
     lines = [line.strip() for line in ci.splitlines()]
-    assert slow.group(1) in lines and lines.index(slow.group(1)) > next(
-        i for i, line in enumerate(lines) if block.group(1).strip() in line)
+    lint = next(i for i, line in enumerate(lines) if "ruff check" in line and "mypy" in line)
+    assert lint < next(i for i, line in enumerate(lines) if block.group(1).strip() in line)
 
 
 def _imports(place: str) -> set[tuple[str, str]]:
@@ -48,8 +46,13 @@ def _imports(place: str) -> set[tuple[str, str]]:
     found = set()
     for file in files:
         for node in ast.walk(ast.parse(file.read_text())):
-            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
-                [node.module] if isinstance(node, ast.ImportFrom) and node.module else []
+            names = (
+                [a.name for a in node.names]
+                if isinstance(node, ast.Import)
+                else [node.module]
+                if isinstance(node, ast.ImportFrom) and node.module
+                else []
+            )
             found |= {(file.relative_to(ROOT).as_posix(), n) for n in names if n.split(".")[0] in PROJECT}
     return found
 

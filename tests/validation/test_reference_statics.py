@@ -52,8 +52,12 @@ def _rotated_tops(s, angle):
     sup = s.support
     height = sup.axle_height + sup.sheave_radius
     c, sn = math.cos(angle), math.sin(angle)
-    return np.array([[sup.pivot[0] + dx * c - height * sn, sup.pivot[1] + dx * sn + height * c]
-                     for dx in (-sup.half_spacing, sup.half_spacing)])
+    return np.array(
+        [
+            [sup.pivot[0] + dx * c - height * sn, sup.pivot[1] + dx * sn + height * c]
+            for dx in (-sup.half_spacing, sup.half_spacing)
+        ]
+    )
 
 
 def exact_rocker_angle(s) -> tuple[float, np.ndarray]:
@@ -67,15 +71,22 @@ def exact_rocker_angle(s) -> tuple[float, np.ndarray]:
 
     def solve(angle):
         tops = _rotated_tops(s, angle)
-        _, forces = exact.string_static(tops[:, 0], r.span, r.tension, r.mass_per_length, g,
-                                        [(x, y, sup.contact_stiffness) for x, y in tops],
-                                        [(s.cabin.position, s.cabin.mass * g)])
+        _, forces = exact.string_static(
+            tops[:, 0],
+            r.span,
+            r.tension,
+            r.mass_per_length,
+            g,
+            [(x, y, sup.contact_stiffness) for x, y in tops],
+            [(s.cabin.position, s.cabin.mass * g)],
+        )
         return tops, forces
 
     def moment(angle):
         tops, forces = solve(angle)
-        return exact.rocker_moment(forces, tops, sup.pivot, angle, sup.axle_height,
-                                   sup.body_mass + 2 * sup.sheave_mass, g)
+        return exact.rocker_moment(
+            forces, tops, sup.pivot, angle, sup.axle_height, sup.body_mass + 2 * sup.sheave_mass, g
+        )
 
     angle = brentq(moment, -0.1, 0.1, xtol=1e-15)
     tops, forces = solve(angle)
@@ -90,7 +101,7 @@ def test_both_rocker_angles_are_the_root_of_the_exact_string_moment(statics):
     angles = {p: exact_rocker_angle(s) for p, (s, _, _) in statics.items()}
     scale = max(abs(a) for a, _ in angles.values())
     assert scale > 5e-3  # the sweep turns the rocker both ways by several mrad
-    for p, (s, a, b) in statics.items():
+    for p, (_, a, b) in statics.items():
         angle, forces = angles[p]
         for r in (a, b):
             assert abs(r.rocker_angle - angle) <= tolerances.STATIC_REL * scale, (p, r.model, r.rocker_angle, angle)

@@ -8,20 +8,26 @@ into the multibody stand-in and assert which checks catch it.
 
 import dataclasses
 import json
-import math
 
+import fake_core
 import numpy as np
 import pytest
 
-import fake_core
 from ropeway_spec.family import table
 from ropeway_spec.scenario import load_scenario
 from validation import metrics, tolerances
 from validation.api import validate
 from validation.compare import common_dynamic
 
-TITLES = ["1 Static equilibrium", "2 Dynamic run", "3 Lift-off", "4 Exact solutions", "5 Convergence",
-          "6 Solvers", "7 Modelling differences that are not errors"]
+TITLES = [
+    "1 Static equilibrium",
+    "2 Dynamic run",
+    "3 Lift-off",
+    "4 Exact solutions",
+    "5 Convergence",
+    "6 Solvers",
+    "7 Modelling differences that are not errors",
+]
 
 
 @pytest.fixture(scope="module")
@@ -188,7 +194,9 @@ def test_a_formulation_off_by_five_percent_fails_exactly_the_checks_it_must(five
     failed = sorted(c.name for c in report.failed)
     assert len(must_fail) + len(must_pass) >= len(report.checks) - 2, "more than two borderline checks"
     assert set(must_fail) <= set(failed) and not (set(failed) & must_pass), (
-        sorted(set(must_fail) - set(failed)), sorted(set(failed) & must_pass))
+        sorted(set(must_fail) - set(failed)),
+        sorted(set(failed) & must_pass),
+    )
     for c in report.failed:  # each failed check measured the injected 4.76 % (of its own scale)
         assert abs(c.difference) == pytest.approx(predicted[c.name], rel=0.05), (c.name, c.difference)
     assert {c.section for c in report.failed} == {"static", "dynamic", "exact", "modelling"}
@@ -201,6 +209,7 @@ def test_a_formulation_off_by_five_percent_fails_exactly_the_checks_it_must(five
 
 
 # --- injected differences, measured by the comparison functions directly (no report) ----------------
+
 
 def _pair(s, inject, **what):
     """The multibody stand-in without and with an injected difference (so only the injection differs)."""

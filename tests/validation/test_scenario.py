@@ -19,7 +19,12 @@ def test_reference_holds_the_values_of_the_issue():
     s = load_scenario("reference")
     assert (s.rope.span, s.rope.tension, s.rope.mass_per_length, s.rope.damping) == (100.0, 196200.0, 6.4, 1.0)
     assert s.rope.right_anchor == "counterweight"
-    assert (s.support.type, s.support.pivot, s.support.half_spacing, s.support.axle_height) == ("rocker", (55.0, 0.0), 5.0, 0.3)
+    assert (s.support.type, s.support.pivot, s.support.half_spacing, s.support.axle_height) == (
+        "rocker",
+        (55.0, 0.0),
+        5.0,
+        0.3,
+    )
     assert (s.support.body_mass, s.support.body_inertia, s.support.sheave_mass) == (150.0, 400.0, 40.0)
     assert (s.cabin.load, s.cabin.mass, s.cabin.suspension_stiffness, s.cabin.speed) == ("oscillator", 400.0, 1e6, 20.0)
     assert s.output.probes == (25.0, 50.0, 75.0) and s.galerkin.modes == 128 and s.simulation.duration == 5.0

@@ -25,6 +25,7 @@ def fakes(monkeypatch):
     def no_drawing(folder, name, fig, columns, caption):  # rendering PNGs is most of the time; not tested here
         fig.savefig = lambda path, dpi: path.write_bytes(b"\x89PNG")
         return real_save(folder, name, fig, columns, caption)
+
     real_save = figures.save
     for module in (static, dynamic):
         monkeypatch.setattr(module, "save", no_drawing)
@@ -35,8 +36,10 @@ def _cheap(**values):
 
 
 def _checks(out):
-    return [(c["name"], c["value"], c["reference"], c["passed"])
-            for c in json.loads((out / "metrics.json").read_text())["checks"]]
+    return [
+        (c["name"], c["value"], c["reference"], c["passed"])
+        for c in json.loads((out / "metrics.json").read_text())["checks"]
+    ]
 
 
 def _damage(cache):

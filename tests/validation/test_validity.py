@@ -31,8 +31,9 @@ def test_a_result_inside_every_assumption_has_no_finding():
 
 def test_a_rocker_turned_over_and_multi_meganewton_forces_are_past_the_hard_limits():
     run = synthetic.dynamic(model="mbs")
-    turned = dataclasses.replace(run, rocker_angle=np.linspace(0.0, np.radians(195.0), len(run.t)),
-                                 cabin_force=np.full(len(run.t), 3.0e6))
+    turned = dataclasses.replace(
+        run, rocker_angle=np.linspace(0.0, np.radians(195.0), len(run.t)), cabin_force=np.full(len(run.t), 3.0e6)
+    )
     found = _rules(assess(REFERENCE, turned))
     assert found["rocker"] and found["force"]
     sentence = [f for f in assess(REFERENCE, turned) if f.rule == "rocker"][0].sentence()
@@ -70,8 +71,18 @@ def test_the_command_line_prints_warnings_and_writes_them_to_the_summary(tmp_pat
 
 def test_a_68_m_sag_on_a_100_m_span_ends_with_exit_1_and_the_sentence(tmp_path, capsys):
     out = tmp_path / "sag"
-    argv = ["galerkin", "level1", "--static", "--no-figures", "--set", "rope.tension=1000", "--set", "cabin.speed=0",
-            "--out", str(out)]
+    argv = [
+        "galerkin",
+        "level1",
+        "--static",
+        "--no-figures",
+        "--set",
+        "rope.tension=1000",
+        "--set",
+        "cabin.speed=0",
+        "--out",
+        str(out),
+    ]
     assert main(argv) == 1
     err = capsys.readouterr().err
     assert "sag-to-span ratio is 0.68" in err and "hard limit 0.125" in err and "Traceback" not in err

@@ -6,12 +6,12 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ropeway_spec.family import families
+from ropeway_spec.results import DynamicResult, StaticResult
+from ropeway_spec.scenario import Scenario
 from validation.cache import RunSpec
 from validation.checks import Check
-from ropeway_spec.results import DynamicResult, StaticResult
 from validation.runs import RunRecord
-from ropeway_spec.family import families
-from ropeway_spec.scenario import Scenario
 
 #: The two formulations, in the order "value, reference" of every cross-check
 #: (the rope's rows of the family table).
@@ -74,5 +74,14 @@ class Context:
 
     def failed(self, section: str, name: str, spec: RunSpec) -> Check:
         """A failed check standing for a run that did not produce a result."""
-        return Check(section, f"{name}: run failed", "", math.nan, math.nan, math.inf, 0.0, "absolute",
-                     f"{spec.label}: {self.error(spec)}")
+        return Check(
+            section,
+            f"{name}: run failed",
+            "",
+            math.nan,
+            math.nan,
+            math.inf,
+            0.0,
+            "absolute",
+            f"{spec.label}: {self.error(spec)}",
+        )

@@ -32,19 +32,27 @@ def build(ctx: Context) -> Section:
     """The section; its peak table says per force signal how converged its peak is (section 5's studies)."""
     force_convergence = convergence.force_notes(ctx)
     s = ctx.scenario
-    sec = Section(KEY, "2 Dynamic run", intro=(
-        f"The cabin ({s.cabin.load}, {s.cabin.mass:g} kg) enters at {s.cabin.position:g} m at {s.cabin.speed:g} m/s; "
-        f"{s.simulation.duration:g} s sampled every {s.simulation.output_step:g} s. Both runs are on the contract's "
-        "output grid t_k = k dt (asserted identical, not resampled). Deflections and the rocker angle are checked "
-        "as the largest difference over the larger peak. Contact forces are shown raw and low-pass filtered "
-        f"({filters.describe()}); only the filtered forces are checked, because raw penalty-contact peaks ring "
-        "and are not converged (see the convergence column of the peak table). The checks end when the cabin is "
-        f"{tolerances.ANCHOR_EXCLUSION_M:g} m before the right anchor (grey in the figures; why: validation/"
-        "tolerances.py); the peak table covers the whole run."))
+    sec = Section(
+        KEY,
+        "2 Dynamic run",
+        intro=(
+            f"The cabin ({s.cabin.load}, {s.cabin.mass:g} kg) enters at {s.cabin.position:g} m at {s.cabin.speed:g} m/s; "
+            f"{s.simulation.duration:g} s sampled every {s.simulation.output_step:g} s. Both runs are on the contract's "
+            "output grid t_k = k dt (asserted identical, not resampled). Deflections and the rocker angle are checked "
+            "as the largest difference over the larger peak. Contact forces are shown raw and low-pass filtered "
+            f"({filters.describe()}); only the filtered forces are checked, because raw penalty-contact peaks ring "
+            "and are not converged (see the convergence column of the peak table). The checks end when the cabin is "
+            f"{tolerances.ANCHOR_EXCLUSION_M:g} m before the right anchor (grey in the figures; why: validation/"
+            "tolerances.py); the peak table covers the whole run."
+        ),
+    )
     p = pair(ctx)
     if p is None:
-        sec.checks += [ctx.failed(KEY, f"dynamic {m}", ctx.dynamic_spec(m)) for m in MODELS
-                       if ctx.dynamic(ctx.dynamic_spec(m)) is None]
+        sec.checks += [
+            ctx.failed(KEY, f"dynamic {m}", ctx.dynamic_spec(m))
+            for m in MODELS
+            if ctx.dynamic(ctx.dynamic_spec(m)) is None
+        ]
         return sec
     sec.checks += metrics.dynamic_checks(KEY, p, MODELS, ctx.scenario.rope.span)
     sec.figures += figures(ctx, p, "dyn")
@@ -69,19 +77,40 @@ def figures(ctx: Context, p: DynamicPair, prefix: str) -> list:
             base = p.signal(sig.name.replace(", filtered", ""))
             raw = {MODELS[0]: base.a, MODELS[1]: base.b}
             cols |= {f"{MODELS[0]}_raw": base.a, f"{MODELS[1]}_raw": base.b}
-        fig = overlay(p.t, curves, f"{sig.name.replace(', filtered', '')} [{unit}]", sig.name, raw=raw, scale=scale,
-                      unchecked_from=unchecked)
-        refs.append(save(ctx.fig_dir, slug, fig, cols, f"{sig.name}: both formulations, difference below"
-                         + (" (of the filtered forces; raw forces drawn light)" if raw else "")
-                         + ("; grey: the cabin's last metres before the anchor, shown but not checked." if unchecked
-                            else ".")))
+        fig = overlay(
+            p.t,
+            curves,
+            f"{sig.name.replace(', filtered', '')} [{unit}]",
+            sig.name,
+            raw=raw,
+            scale=scale,
+            unchecked_from=unchecked,
+        )
+        refs.append(
+            save(
+                ctx.fig_dir,
+                slug,
+                fig,
+                cols,
+                f"{sig.name}: both formulations, difference below"
+                + (" (of the filtered forces; raw forces drawn light)" if raw else "")
+                + ("; grey: the cabin's last metres before the anchor, shown but not checked." if unchecked else "."),
+            )
+        )
     stride = max(1, len(p.t) // MAP_ROWS)  # the map is drawn (and stored) on every stride-th sample
     t, a, b = p.t[::stride], p.map_a[::stride], p.map_b[::stride]
     fig = maps(p.map_x, t, {MODELS[0]: a, MODELS[1]: b}, p.cabin_x[::stride])
     cols = {"t": t} | {f"{m}_w_at_{x:g}": w[:, j] for m, w in zip(MODELS, (a, b)) for j, x in enumerate(p.map_x)}
-    refs.append(save(ctx.fig_dir, f"{prefix}_map", fig, cols,
-                     "Space-time deflection maps w(x, t) of both formulations and their difference; dotted: cabin "
-                     f"(every {stride}. output sample)."))
+    refs.append(
+        save(
+            ctx.fig_dir,
+            f"{prefix}_map",
+            fig,
+            cols,
+            "Space-time deflection maps w(x, t) of both formulations and their difference; dotted: cabin "
+            f"(every {stride}. output sample).",
+        )
+    )
     return refs
 
 
@@ -92,16 +121,39 @@ def peak_table(p: DynamicPair, convergence: dict[str, str], span: float) -> Tabl
     for r in metrics.peak_rows(p, keep):
         factor = 1e3 if r["unit"] == "rad" else 1.0
         unit = "mrad" if r["unit"] == "rad" else r["unit"]
-        rows.append([f"{r['signal']} [{unit}]", f"{r['peak_a'] * factor:.5g}", f"{r['t_peak_a']:.3f}",
-                     f"{r['peak_b'] * factor:.5g}", f"{r['t_peak_b']:.3f}", f"{r['rms_diff'] * factor:.3g}",
-                     f"{r['max_diff'] * factor:.3g}", f"{100 * r['max_diff_rel']:.2f} %",
-                     f"{r['max_diff_all'] * factor:.3g}", convergence.get(r["signal"], "")])
+        rows.append(
+            [
+                f"{r['signal']} [{unit}]",
+                f"{r['peak_a'] * factor:.5g}",
+                f"{r['t_peak_a']:.3f}",
+                f"{r['peak_b'] * factor:.5g}",
+                f"{r['t_peak_b']:.3f}",
+                f"{r['rms_diff'] * factor:.3g}",
+                f"{r['max_diff'] * factor:.3g}",
+                f"{100 * r['max_diff_rel']:.2f} %",
+                f"{r['max_diff_all'] * factor:.3g}",
+                convergence.get(r["signal"], ""),
+            ]
+        )
     end = float(p.t[keep][-1]) if keep.any() else 0.0
-    return Table(f"Peaks (largest magnitude, signed) and their times, RMS and max differences on the common grid, "
-                 f"t <= {end:.3f} s (the checked window); the max difference over the whole run beside them. Peak "
-                 "convergence: change of the peak between the two finest levels of each study (section 5).",
-                 ["signal", "peak G", "t G [s]", "peak M", "t M [s]", "RMS diff", "max diff", "max diff / peak",
-                  "max diff, whole run", "peak convergence"], rows)
+    return Table(
+        f"Peaks (largest magnitude, signed) and their times, RMS and max differences on the common grid, "
+        f"t <= {end:.3f} s (the checked window); the max difference over the whole run beside them. Peak "
+        "convergence: change of the peak between the two finest levels of each study (section 5).",
+        [
+            "signal",
+            "peak G",
+            "t G [s]",
+            "peak M",
+            "t M [s]",
+            "RMS diff",
+            "max diff",
+            "max diff / peak",
+            "max diff, whole run",
+            "peak convergence",
+        ],
+        rows,
+    )
 
 
 def _slug(name: str) -> str:

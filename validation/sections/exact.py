@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from validation import exact, metrics
-from validation.cache import RunSpec
 from ropeway_spec.results import DynamicResult
 from ropeway_spec.scenario import Scenario, load_scenario
+from validation import exact, metrics
+from validation.cache import RunSpec
 from validation.sections import Section, Table
 from validation.sections.context import MODELS, Context
 from validation.sections.figures import COLORS, save
@@ -50,9 +50,18 @@ def moving_mass(ctx: Context, mass: float, speed: float) -> Scenario:
     base = load_scenario("bare-string")
     rope = base.rope
     t_ref = exact.first_reflection_time(rope.span, rope.tension, rope.mass_per_length, speed)
-    return ctx.settle(base.with_values(**{
-        "cabin.load": "mass", "cabin.mass": mass, "cabin.speed": speed, "cabin.position": 0.0,
-        "simulation.duration": np.floor(t_ref * 1000.0) / 1000.0, "simulation.output_step": 0.001}))
+    return ctx.settle(
+        base.with_values(
+            **{
+                "cabin.load": "mass",
+                "cabin.mass": mass,
+                "cabin.speed": speed,
+                "cabin.position": 0.0,
+                "simulation.duration": np.floor(t_ref * 1000.0) / 1000.0,
+                "simulation.output_step": 0.001,
+            }
+        )
+    )
 
 
 def plan(ctx: Context) -> list[RunSpec]:
@@ -64,15 +73,20 @@ def plan(ctx: Context) -> list[RunSpec]:
 
 
 def build(ctx: Context) -> Section:
-    sec = Section(KEY, "4 Exact solutions", intro=(
-        "Both formulations against closed-form solutions of the constant-tension string (validation.exact): "
-        "self-weight sag, the seed's level-1 static cases (two fixed sheaves at 50 m and 60 m, supports as "
-        "springs of the contact stiffness at the sheave tops), the string frequencies, and a constant force "
-        "crossing a bare string with a counterweight anchor (modal series; and the exact deflection under the "
-        "load w = -P v t / (S (1 + v/c)) until the wave reflected at the far anchor returns, t = 2 L / (c + v)); "
-        "and an inertial mass entering the bare string, against the exact solution of the integral equation for "
-        "its force until that reflection (the string's Green's function in time: a functional differential "
-        "equation in the force, the self-weight sag entering as the effective gravity g (1 + v^2/c^2))."))
+    sec = Section(
+        KEY,
+        "4 Exact solutions",
+        intro=(
+            "Both formulations against closed-form solutions of the constant-tension string (validation.exact): "
+            "self-weight sag, the seed's level-1 static cases (two fixed sheaves at 50 m and 60 m, supports as "
+            "springs of the contact stiffness at the sheave tops), the string frequencies, and a constant force "
+            "crossing a bare string with a counterweight anchor (modal series; and the exact deflection under the "
+            "load w = -P v t / (S (1 + v/c)) until the wave reflected at the far anchor returns, t = 2 L / (c + v)); "
+            "and an inertial mass entering the bare string, against the exact solution of the integral equation for "
+            "its force until that reflection (the string's Green's function in time: a functional differential "
+            "equation in the force, the self-weight sag entering as the effective gravity g (1 + v^2/c^2))."
+        ),
+    )
     _statics(ctx, sec)
     _frequencies(ctx, sec)
     _moving_force(ctx, sec)
@@ -95,9 +109,14 @@ def _moving_mass(ctx: Context, sec: Section) -> None:
             rows.append([f"{mass:g} kg, {speed:g} m/s", m, *(f"{100 * c.difference:.3f} %" for c in checks)])
             if (mass, speed) == MOVING_MASS_CASES[0]:
                 shown[m] = (s, r)
-    sec.tables.append(Table("Inertial mass entering the bare string: largest difference from the exact solution "
-                            "over its peak, up to the first reflection.",
-                            ["case", "model", "w under the mass", "filtered force"], rows))
+    sec.tables.append(
+        Table(
+            "Inertial mass entering the bare string: largest difference from the exact solution "
+            "over its peak, up to the first reflection.",
+            ["case", "model", "w under the mass", "filtered force"],
+            rows,
+        )
+    )
     if shown:
         sec.figures.append(_mass_figure(ctx, shown))
 
@@ -125,9 +144,14 @@ def _mass_figure(ctx, shown):
     for ax in (top, bottom):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="x-small")
-    return save(ctx.fig_dir, "exact_moving_mass", fig, cols,
-                "Moving mass: deflection under it and its force on the rope against the exact solution, until the "
-                "wave reflected at the far anchor returns.")
+    return save(
+        ctx.fig_dir,
+        "exact_moving_mass",
+        fig,
+        cols,
+        "Moving mass: deflection under it and its force on the rope against the exact solution, until the "
+        "wave reflected at the far anchor returns.",
+    )
 
 
 def _statics(ctx: Context, sec: Section) -> None:
@@ -143,18 +167,31 @@ def _statics(ctx: Context, sec: Section) -> None:
                 continue
             sec.checks += metrics.exact_static_checks(KEY, f"{label} ({m})", scenario, r)
             w_exact, _ = metrics.exact_static_solution(scenario, r.x)
-            rows.append([label, m, f"{r.max_sag:.5f}", f"{-np.min(w_exact):.5f}",
-                         f"{100 * (r.max_sag / -np.min(w_exact) - 1):+.3f} %", "" if seed is None else f"{seed:g}"])
-    sec.tables.append(Table("Static cases: max sag of each formulation against the exact string (and the seed's "
-                            "rounded value).", ["case", "model", "max sag [m]", "exact [m]", "difference",
-                                                "seed [m]"], rows))
+            rows.append(
+                [
+                    label,
+                    m,
+                    f"{r.max_sag:.5f}",
+                    f"{-np.min(w_exact):.5f}",
+                    f"{100 * (r.max_sag / -np.min(w_exact) - 1):+.3f} %",
+                    "" if seed is None else f"{seed:g}",
+                ]
+            )
+    sec.tables.append(
+        Table(
+            "Static cases: max sag of each formulation against the exact string (and the seed's rounded value).",
+            ["case", "model", "max sag [m]", "exact [m]", "difference", "seed [m]"],
+            rows,
+        )
+    )
 
 
 def _frequencies(ctx: Context, sec: Section) -> None:
     s = release(ctx)
     rope = s.rope
-    f_exact = exact.string_frequencies(np.arange(1, FIT_MODES + 1), rope.span, rope.tension, rope.mass_per_length,
-                                       rope.bending_stiffness)
+    f_exact = exact.string_frequencies(
+        np.arange(1, FIT_MODES + 1), rope.span, rope.tension, rope.mass_per_length, rope.bending_stiffness
+    )
     rows = []
     for m in MODELS:
         spec = RunSpec(m, "dynamic", s)
@@ -165,12 +202,18 @@ def _frequencies(ctx: Context, sec: Section) -> None:
         free = r.t >= (rope.span - s.cabin.position) / s.cabin.speed + 0.1  # after the weight has left
         fitted = metrics.fit_frequencies(r.t[free], r.probe_w[free, 0], f_exact * 1.01)[:SHOWN_MODES]
         sec.checks += metrics.frequency_checks(KEY, s, m, fitted)
-        rows += [[m, str(n + 1), f"{f:.5f}", f"{fe:.5f}", f"{100 * (f / fe - 1):+.4f} %"]
-                 for n, (f, fe) in enumerate(zip(fitted, f_exact))]
-    sec.tables.append(Table(
-        f"String frequencies identified from the free vibration at x = {s.output.probes[0]:g} m after a weight "
-        f"has left the bare string (least-squares fit of {FIT_MODES} sinusoids, first {SHOWN_MODES} checked).",
-        ["model", "n", "f [Hz]", "exact [Hz]", "difference"], rows))
+        rows += [
+            [m, str(n + 1), f"{f:.5f}", f"{fe:.5f}", f"{100 * (f / fe - 1):+.4f} %"]
+            for n, (f, fe) in enumerate(zip(fitted, f_exact))
+        ]
+    sec.tables.append(
+        Table(
+            f"String frequencies identified from the free vibration at x = {s.output.probes[0]:g} m after a weight "
+            f"has left the bare string (least-squares fit of {FIT_MODES} sinusoids, first {SHOWN_MODES} checked).",
+            ["model", "n", "f [Hz]", "exact [Hz]", "difference"],
+            rows,
+        )
+    )
 
 
 def _moving_force(ctx: Context, sec: Section) -> None:
@@ -194,8 +237,9 @@ def _moving_force(ctx: Context, sec: Section) -> None:
     keep = r0.t <= rope.span / cab.speed
     t = r0.t[keep]
     under = exact.moving_force_under_load(t, rope.tension, rope.mass_per_length, force, cab.speed)
-    modal = exact.moving_force_modal(np.concatenate([r0.probe_x, [0.0]]), t, rope.span, rope.tension,
-                                     rope.mass_per_length, force, cab.speed)
+    modal = exact.moving_force_modal(
+        np.concatenate([r0.probe_x, [0.0]]), t, rope.span, rope.tension, rope.mass_per_length, force, cab.speed
+    )
     sec.figures.append(_figure(ctx, t, t_ref, under, modal[:, :-1], r0.probe_x, done, keep))
 
 
@@ -225,11 +269,17 @@ def _figure(ctx, t, t_ref, under, modal, probe_x, runs, keep):
     mid.set_ylabel("w at probes [m]")
     bottom.set_ylabel("model - exact [m]", fontsize="small")
     bottom.set_xlabel("t [s]")
-    top.set_title("Moving force on a bare string (w from the self-weight line); dotted: t = 2L/(c+v)",
-                  fontsize="medium")
+    top.set_title(
+        "Moving force on a bare string (w from the self-weight line); dotted: t = 2L/(c+v)", fontsize="medium"
+    )
     for ax in (top, mid, bottom):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="x-small")
-    return save(ctx.fig_dir, "exact_moving_force", fig, cols,
-                "Moving force: deflection under the load against the exact early-time solution, probes against the "
-                "modal series; model minus exact under the load below (until the first reflection).")
+    return save(
+        ctx.fig_dir,
+        "exact_moving_force",
+        fig,
+        cols,
+        "Moving force: deflection under the load against the exact early-time solution, probes against the "
+        "modal series; model minus exact under the load below (until the first reflection).",
+    )

@@ -26,9 +26,16 @@ def save(folder: Path, name: str, fig: Figure, columns: dict[str, np.ndarray], c
     return FigureRef(rel / f"{name}.png", rel / f"{name}.csv", caption)
 
 
-def overlay(x: np.ndarray, curves: dict[str, np.ndarray], ylabel: str, title: str, xlabel: str = "t [s]",
-            raw: dict[str, np.ndarray] | None = None, scale: float = 1.0,
-            unchecked_from: float | None = None) -> Figure:
+def overlay(
+    x: np.ndarray,
+    curves: dict[str, np.ndarray],
+    ylabel: str,
+    title: str,
+    xlabel: str = "t [s]",
+    raw: dict[str, np.ndarray] | None = None,
+    scale: float = 1.0,
+    unchecked_from: float | None = None,
+) -> Figure:
     """Two (or more) curves on one axis; the difference of the first two below.
 
     ``raw`` curves (e.g. unfiltered forces) are drawn thin and light behind;

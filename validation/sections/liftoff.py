@@ -7,10 +7,10 @@ from typing import Any, cast
 import numpy as np
 from matplotlib.figure import Figure
 
-from validation import metrics, tolerances
-from validation.cache import RunSpec
 from ropeway_spec.results import LIFTOFF_FORCE, DynamicResult
 from ropeway_spec.scenario import load_scenario
+from validation import metrics, tolerances
+from validation.cache import RunSpec
 from validation.sections import FigureRef, Section, Table
 from validation.sections.context import MODELS, Context
 from validation.sections.figures import COLORS, save
@@ -32,10 +32,15 @@ def plan(ctx: Context) -> list[RunSpec]:
 
 
 def build(ctx: Context) -> Section:
-    sec = Section(KEY, "3 Lift-off", intro=(
-        f"A sheave is lifted off while its contact force is below {LIFTOFF_FORCE:g} N (penalty contact gives "
-        "exactly zero when the rope is clear). Intervals are bounded by the output samples around the unloaded "
-        "stretch."))
+    sec = Section(
+        KEY,
+        "3 Lift-off",
+        intro=(
+            f"A sheave is lifted off while its contact force is below {LIFTOFF_FORCE:g} N (penalty contact gives "
+            "exactly zero when the rope is clear). Intervals are bounded by the output samples around the unloaded "
+            "stretch."
+        ),
+    )
     if ctx.scenario.support.type == "none":
         sec.intro += " The scenario has no support, so there is nothing to lift off."
         return sec
@@ -48,38 +53,61 @@ def build(ctx: Context) -> Section:
     if len(demo) < len(found):
         sec.checks += [ctx.failed(KEY, "lift-off scenario", demo_spec(ctx, m)) for m in MODELS if found[m] is None]
         return sec
-    sec.intro += (f"\n\n**Detector check on the built-in `{DEMO}` scenario:** its second sheave is 0.3 m below "
-                  "the anchor line, so the rope rests on it only while the 800 kg weight is near (about 46 m to "
-                  "87 m). Both formulations must find the same first take-up of load and final lift-off; short "
-                  "bounces in between are listed. These are expected lift-offs, not warnings about the validated "
-                  "scenario.")
+    sec.intro += (
+        f"\n\n**Detector check on the built-in `{DEMO}` scenario:** its second sheave is 0.3 m below "
+        "the anchor line, so the rope rests on it only while the 800 kg weight is near (about 46 m to "
+        "87 m). Both formulations must find the same first take-up of load and final lift-off; short "
+        "bounces in between are listed. These are expected lift-offs, not warnings about the validated "
+        "scenario."
+    )
     sec.checks += metrics.liftoff_agreement(KEY, demo["galerkin"], demo["mbs"])
     _report_runs(ctx, sec, demo, "demo", DEMO, warn=False)
     return sec
 
 
-def _report_runs(ctx: Context, sec: Section, runs: dict[str, DynamicResult], slug: str, name: str,
-                 warn: bool = True) -> None:
+def _report_runs(
+    ctx: Context, sec: Section, runs: dict[str, DynamicResult], slug: str, name: str, warn: bool = True
+) -> None:
     rows: list[list[str]] = []
     for m, r in runs.items():
         lifted = metrics.static_liftoff(r.static)
         for row in metrics.liftoff_summary(r):
             spans = ", ".join(f"{a:.3f}-{b:.3f} s" for a, b in row["intervals"]) or "none"
-            rows.append([m, str(row["sheave"]), spans, f"{row['min_force']:.1f}", f"{row['t_min']:.3f}",
-                         f"{row['cabin_x_min']:.2f}", "yes" if row["sheave"] in lifted else "no"])
+            rows.append(
+                [
+                    m,
+                    str(row["sheave"]),
+                    spans,
+                    f"{row['min_force']:.1f}",
+                    f"{row['t_min']:.3f}",
+                    f"{row['cabin_x_min']:.2f}",
+                    "yes" if row["sheave"] in lifted else "no",
+                ]
+            )
             if warn and (row["intervals"] or row["sheave"] in lifted):
-                near = [a for a, _ in row["intervals"]
-                        if np.interp(a, r.t, r.cabin_x) > r.map_x[-1] - tolerances.ANCHOR_EXCLUSION_M]
-                where = (f" (all with the cabin in the last {tolerances.ANCHOR_EXCLUSION_M:g} m before the anchor)"
-                         if row["intervals"] and len(near) == len(row["intervals"]) else "")
+                near = [
+                    a
+                    for a, _ in row["intervals"]
+                    if np.interp(a, r.t, r.cabin_x) > r.map_x[-1] - tolerances.ANCHOR_EXCLUSION_M
+                ]
+                where = (
+                    f" (all with the cabin in the last {tolerances.ANCHOR_EXCLUSION_M:g} m before the anchor)"
+                    if row["intervals"] and len(near) == len(row["intervals"])
+                    else ""
+                )
                 sec.warnings.append(
                     f"LIFT-OFF ({name}, {m}): sheave {row['sheave']} carries no load during {spans}"
                     + (" and in the static equilibrium" if row["sheave"] in lifted else "")
                     + f"{where}; smallest load {row['min_force']:.1f} N at t = {row['t_min']:.3f} s, cabin at "
-                    f"{row['cabin_x_min']:.2f} m.")
-    sec.tables.append(Table(f"Lift-off intervals and smallest sheave load, scenario `{name}`.",
-                            ["model", "sheave", "lift-off intervals", "min load [N]", "at t [s]", "cabin x [m]",
-                             "lifted in static"], rows))
+                    f"{row['cabin_x_min']:.2f} m."
+                )
+    sec.tables.append(
+        Table(
+            f"Lift-off intervals and smallest sheave load, scenario `{name}`.",
+            ["model", "sheave", "lift-off intervals", "min load [N]", "at t [s]", "cabin x [m]", "lifted in static"],
+            rows,
+        )
+    )
     sec.figures.append(_figure(ctx, runs, slug, name))
 
 
@@ -101,5 +129,10 @@ def _figure(ctx: Context, runs: dict[str, DynamicResult], slug: str, name: str) 
         ax.legend(fontsize="x-small")
     axes[0].set_title(f"Sheave contact forces, `{name}`; shaded: lift-off intervals", fontsize="medium")
     axes[-1].set_xlabel("t [s]")
-    return save(ctx.fig_dir, f"liftoff_{slug}", fig, cols,
-                f"Sheave forces of both formulations in `{name}`, lift-off intervals shaded per formulation.")
+    return save(
+        ctx.fig_dir,
+        f"liftoff_{slug}",
+        fig,
+        cols,
+        f"Sheave forces of both formulations in `{name}`, lift-off intervals shaded per formulation.",
+    )

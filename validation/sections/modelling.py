@@ -14,12 +14,12 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
+from ropeway_spec.results import DynamicResult
+from ropeway_spec.scenario import LOAD_MODELS
 from validation import metrics
 from validation.cache import RunSpec
 from validation.compare import common_dynamic
 from validation.convergence import quantities
-from ropeway_spec.results import DynamicResult
-from ropeway_spec.scenario import LOAD_MODELS
 from validation.sections import Section, Table
 from validation.sections.context import MODELS, Context
 from validation.sections.figures import save
@@ -28,8 +28,13 @@ KEY = "modelling"
 #: A near-point contact: a 5 cm sheave, its axle raised so the sheave top stays put.
 SMALL_RADIUS = 0.05
 #: The quantities of the tables and the figure (name in convergence.quantities).
-SHOWN = ("static max |w| [m]", "peak |w| under cabin [m]", "peak |rocker angle| [rad]",
-         "peak sheave 1 force, filtered [N]", "peak sheave 2 force, filtered [N]")
+SHOWN = (
+    "static max |w| [m]",
+    "peak |w| under cabin [m]",
+    "peak |rocker angle| [rad]",
+    "peak sheave 1 force, filtered [N]",
+    "peak sheave 2 force, filtered [N]",
+)
 
 
 def anchor_variant(ctx: Context) -> dict:
@@ -41,8 +46,10 @@ def contact_variant(ctx: Context) -> dict:
     sup = ctx.scenario.support
     if sup.type == "rocker":
         assert sup.axle_height is not None, "a rocker has an axle height"
-        return {"support.sheave_radius": SMALL_RADIUS, "support.axle_height": sup.axle_height + sup.sheave_radius
-                - SMALL_RADIUS}
+        return {
+            "support.sheave_radius": SMALL_RADIUS,
+            "support.axle_height": sup.axle_height + sup.sheave_radius - SMALL_RADIUS,
+        }
     return {"support.sheave_radius": SMALL_RADIUS}
 
 
@@ -65,14 +72,19 @@ def plan(ctx: Context) -> list[RunSpec]:
 
 
 def build(ctx: Context) -> Section:
-    sec = Section(KEY, "7 Modelling differences that are not errors", intro=(
-        "The formulations differ on purpose in three places: the rope's tension (constant in the Galerkin string, "
-        "elastic in the multibody rope), the contact (a point force at the sheave top against a rope wrapping a "
-        "circle) and, by the user's choice, the cabin's load model. Each difference is quantified by runs that "
-        "switch it off or swap it: both values and their difference are given below, in words and in the tables. "
-        "They are effects of modelling choices, not errors, and are not checked. The one consistency check of "
-        "this section: for every cabin load model both formulations must agree like in section 2, at a "
-        "resolution where that load model is converged."))
+    sec = Section(
+        KEY,
+        "7 Modelling differences that are not errors",
+        intro=(
+            "The formulations differ on purpose in three places: the rope's tension (constant in the Galerkin string, "
+            "elastic in the multibody rope), the contact (a point force at the sheave top against a rope wrapping a "
+            "circle) and, by the user's choice, the cabin's load model. Each difference is quantified by runs that "
+            "switch it off or swap it: both values and their difference are given below, in words and in the tables. "
+            "They are effects of modelling choices, not errors, and are not checked. The one consistency check of "
+            "this section: for every cabin load model both formulations must agree like in section 2, at a "
+            "resolution where that load model is converged."
+        ),
+    )
     base = {m: ctx.dynamic(ctx.dynamic_spec(m)) for m in MODELS}
     if any(r is None for r in base.values()):
         return sec
@@ -115,9 +127,12 @@ def _header(r, rocker: bool) -> list[str]:
 
 def _words(changes: dict[str, float]) -> str:
     """The changes of the peak deflection, rocker angle and filtered forces in words."""
-    names = {"peak |w| under cabin [m]": "peak deflection under the cabin", "peak |rocker angle| [rad]":
-             "peak rocker angle", "peak sheave 1 force, filtered [N]": "filtered sheave 1 force",
-             "peak sheave 2 force, filtered [N]": "filtered sheave 2 force"}
+    names = {
+        "peak |w| under cabin [m]": "peak deflection under the cabin",
+        "peak |rocker angle| [rad]": "peak rocker angle",
+        "peak sheave 1 force, filtered [N]": "filtered sheave 1 force",
+        "peak sheave 2 force, filtered [N]": "filtered sheave 2 force",
+    }
     return ", ".join(f"{names[k]} {v:+.2f} %" for k, v in changes.items() if k in names)
 
 
@@ -125,32 +140,45 @@ def _anchor(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict)
     spec = _spec(ctx, "mbs", anchor_variant(ctx))
     other = ctx.dynamic(spec)
     anchor, swapped = ctx.scenario.rope.right_anchor, anchor_variant(ctx)["rope.right_anchor"]
-    rows = [_row("galerkin (constant tension S)", base["galerkin"], rocker),
-            _row(f"mbs, right anchor {anchor} (scenario)", base["mbs"], rocker),
-            _diff_row(f"difference galerkin - mbs ({anchor})", base["galerkin"], base["mbs"], rocker)]
+    rows = [
+        _row("galerkin (constant tension S)", base["galerkin"], rocker),
+        _row(f"mbs, right anchor {anchor} (scenario)", base["mbs"], rocker),
+        _diff_row(f"difference galerkin - mbs ({anchor})", base["galerkin"], base["mbs"], rocker),
+    ]
     if other is None:
         sec.warnings.append(f"run failed: {spec.label}: {ctx.error(spec)}")
     else:
-        rows += [_row(f"mbs, right anchor {swapped}", other, rocker),
-                 _diff_row(f"difference mbs {swapped} - mbs {anchor}", other, base["mbs"], rocker)]
+        rows += [
+            _row(f"mbs, right anchor {swapped}", other, rocker),
+            _diff_row(f"difference mbs {swapped} - mbs {anchor}", other, base["mbs"], rocker),
+        ]
         change = _changes(other, base["mbs"], rocker)
         effects[f"mbs: anchor {swapped}\nagainst {anchor}"] = change
-        sec.notes += (f"**Tension (constant against elastic):** the Galerkin string keeps the tension S = "
-                      f"{ctx.scenario.rope.tension:.0f} N; the multibody rope is elastic (EA = "
-                      f"{ctx.scenario.rope.axial_stiffness:.3g} N). With the scenario's {anchor} anchor the "
-                      "multibody rope's tension stays near S, which is what the Galerkin model assumes. Switching "
-                      f"the multibody anchor to {swapped} changes: {_words(change)}. ")
+        sec.notes += (
+            f"**Tension (constant against elastic):** the Galerkin string keeps the tension S = "
+            f"{ctx.scenario.rope.tension:.0f} N; the multibody rope is elastic (EA = "
+            f"{ctx.scenario.rope.axial_stiffness:.3g} N). With the scenario's {anchor} anchor the "
+            "multibody rope's tension stays near S, which is what the Galerkin model assumes. Switching "
+            f"the multibody anchor to {swapped} changes: {_words(change)}. "
+        )
         tensions = [np.asarray(v) for k, v in other.extra.items() if "tension" in k]
         if tensions:
-            sec.notes += (f"With the {swapped} anchor the multibody rope's tension (anchors and horizontal "
-                          f"component, both ends) ranges over {min(t.min() for t in tensions):.0f} .. "
-                          f"{max(t.max() for t in tensions):.0f} N, against the constant S of the Galerkin model; "
-                          "the Galerkin model has no such option, so this is the size of the effect it leaves "
-                          "out when the real rope is anchored. ")
+            sec.notes += (
+                f"With the {swapped} anchor the multibody rope's tension (anchors and horizontal "
+                f"component, both ends) ranges over {min(t.min() for t in tensions):.0f} .. "
+                f"{max(t.max() for t in tensions):.0f} N, against the constant S of the Galerkin model; "
+                "the Galerkin model has no such option, so this is the size of the effect it leaves "
+                "out when the real rope is anchored. "
+            )
         sec.notes += "\n\n"
-    sec.tables.append(Table(
-        "Constant tension against an elastic rope: values of both formulations and the differences (relative to "
-        "the second-named run).", _header(base["mbs"], rocker), rows))
+    sec.tables.append(
+        Table(
+            "Constant tension against an elastic rope: values of both formulations and the differences (relative to "
+            "the second-named run).",
+            _header(base["mbs"], rocker),
+            rows,
+        )
+    )
 
 
 def _contact(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) -> None:
@@ -165,22 +193,32 @@ def _contact(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict
         if len(done) == len(pair):
             gaps[label] = _worst(done["galerkin"], done["mbs"], rocker, ctx.scenario.rope.span)
     if all(r is not None for r in small.values()):
-        rows.append(_diff_row(f"difference galerkin - mbs, R = {SMALL_RADIUS:g} m", small["galerkin"],
-                              small["mbs"], rocker))
+        rows.append(
+            _diff_row(f"difference galerkin - mbs, R = {SMALL_RADIUS:g} m", small["galerkin"], small["mbs"], rocker)
+        )
     for m, r in small.items():
         if r is not None:
             rows.append(_diff_row(f"difference {m} R = {SMALL_RADIUS:g} m - R = {radius:g} m", r, base[m], rocker))
             effects[f"{m}: R = {SMALL_RADIUS:g} m\nagainst {radius:g} m"] = _changes(r, base[m], rocker)
     own = {m: max(abs(v) for v in _changes(r, base[m], rocker).values()) for m, r in small.items() if r is not None}
-    sec.notes += ("**Contact (point against circle):** the Galerkin force acts at the sheave top; the multibody "
-                  "rope wraps the circle and its contact point moves with the rope's slope. Shrinking the sheave to "
-                  f"R = {SMALL_RADIUS:g} m with its top height kept changes each formulation's peaks by at most "
-                  + ", ".join(f"{v:.2f} % ({m})" for m, v in own.items())
-                  + ". Largest galerkin-mbs difference over the larger peak (section 2's measure): "
-                  + "; ".join(f"{label}: {100 * w['max_diff_rel']:.2f} % ({w['signal']})" for label, w in gaps.items())
-                  + _contact_verdict(list(gaps.values())) + "\n\n")
-    sec.tables.append(Table("Point against circle contact: both formulations at the scenario's sheave radius and at "
-                            f"R = {SMALL_RADIUS:g} m, and the differences.", _header(base["mbs"], rocker), rows))
+    sec.notes += (
+        "**Contact (point against circle):** the Galerkin force acts at the sheave top; the multibody "
+        "rope wraps the circle and its contact point moves with the rope's slope. Shrinking the sheave to "
+        f"R = {SMALL_RADIUS:g} m with its top height kept changes each formulation's peaks by at most "
+        + ", ".join(f"{v:.2f} % ({m})" for m, v in own.items())
+        + ". Largest galerkin-mbs difference over the larger peak (section 2's measure): "
+        + "; ".join(f"{label}: {100 * w['max_diff_rel']:.2f} % ({w['signal']})" for label, w in gaps.items())
+        + _contact_verdict(list(gaps.values()))
+        + "\n\n"
+    )
+    sec.tables.append(
+        Table(
+            "Point against circle contact: both formulations at the scenario's sheave radius and at "
+            f"R = {SMALL_RADIUS:g} m, and the differences.",
+            _header(base["mbs"], rocker),
+            rows,
+        )
+    )
 
 
 def _contact_verdict(gaps: list[metrics.PeakRow]) -> str:
@@ -188,12 +226,16 @@ def _contact_verdict(gaps: list[metrics.PeakRow]) -> str:
     if len(gaps) < 2:
         return "."
     if gaps[1]["max_diff_rel"] < gaps[0]["max_diff_rel"]:
-        return (". The near-point sheave brings the formulations closer: the circle contact explains part of "
-                "their difference.")
-    return (". The near-point sheave does not bring them closer, so the circle contact is not what separates the "
-            "formulations at the scenario's radius. Their larger difference on the small sheave is not explained "
-            "here (the multibody contact on a small sheave has not been studied for convergence in elements); the "
-            "validated quantity is the scenario's sheave.")
+        return (
+            ". The near-point sheave brings the formulations closer: the circle contact explains part of "
+            "their difference."
+        )
+    return (
+        ". The near-point sheave does not bring them closer, so the circle contact is not what separates the "
+        "formulations at the scenario's radius. Their larger difference on the small sheave is not explained "
+        "here (the multibody contact on a small sheave has not been studied for convergence in elements); the "
+        "validated quantity is the scenario's sheave."
+    )
 
 
 def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) -> None:
@@ -205,25 +247,32 @@ def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) 
             if r is None:
                 sec.checks.append(ctx.failed(KEY, f"cabin load {load}", _spec(ctx, m, {"cabin.load": load})))
                 continue
-            rows += [_row(f"{m}, {load}", r, rocker), _diff_row(f"difference {m} {load} - {load0}", r, base[m],
-                                                                rocker)]
+            rows += [_row(f"{m}, {load}", r, rocker), _diff_row(f"difference {m} {load} - {load0}", r, base[m], rocker)]
             effects[f"{m}: {load}\nagainst {load0}"] = _changes(r, base[m], rocker)
         ga, mb = runs["galerkin"], runs["mbs"]
         if mb is None or ga is None:
             continue
         rows.append(_diff_row(f"difference galerkin - mbs, {load}", ga, mb, rocker))
         pair = common_dynamic(ga, mb, rocker)
-        sec.checks += metrics.dynamic_checks(KEY, pair, ("galerkin", "mbs"), ctx.scenario.rope.span,
-                                             label=f"cabin load {load}")
-    sec.tables.append(Table("The cabin's load model: a moving weight (force), an inertial mass on the rope (mass), "
-                            "a mass on the suspension spring (oscillator); values and differences.",
-                            _header(base["mbs"], rocker), rows))
+        sec.checks += metrics.dynamic_checks(
+            KEY, pair, ("galerkin", "mbs"), ctx.scenario.rope.span, label=f"cabin load {load}"
+        )
+    sec.tables.append(
+        Table(
+            "The cabin's load model: a moving weight (force), an inertial mass on the rope (mass), "
+            "a mass on the suspension spring (oscillator); values and differences.",
+            _header(base["mbs"], rocker),
+            rows,
+        )
+    )
 
 
 def _worst(a: DynamicResult, b: DynamicResult, rocker: bool, span: float) -> metrics.PeakRow:
     p = common_dynamic(a, b, rocker)
-    return max((r for r in metrics.peak_rows(p, metrics.checked_window(p, span)) if r["kind"] != "force"),
-               key=lambda r: r["max_diff_rel"])
+    return max(
+        (r for r in metrics.peak_rows(p, metrics.checked_window(p, span)) if r["kind"] != "force"),
+        key=lambda r: r["max_diff_rel"],
+    )
 
 
 def _figure(ctx: Context, effects: dict[str, dict[str, float]]):
@@ -245,7 +294,11 @@ def _figure(ctx: Context, effects: dict[str, dict[str, float]]):
     ax.set_title("Effect of each modelling choice on the peaks (run against the scenario's run)", fontsize="medium")
     ax.grid(True, axis="y", alpha=0.3)
     ax.legend(fontsize="x-small")
-    return save(ctx.fig_dir, "modelling_effects", fig, cols,
-                "Relative change of the peak deflection under the cabin, rocker angle and filtered sheave forces "
-                "when one modelling choice is swapped (cases: " + "; ".join(lab.replace("\n", " ") for lab in labels)
-                + ").")
+    return save(
+        ctx.fig_dir,
+        "modelling_effects",
+        fig,
+        cols,
+        "Relative change of the peak deflection under the cabin, rocker angle and filtered sheave forces "
+        "when one modelling choice is swapped (cases: " + "; ".join(lab.replace("\n", " ") for lab in labels) + ").",
+    )

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
+from ropeway_spec.results import StaticResult
 from validation import metrics
 from validation.cache import RunSpec
 from validation.compare import common_static
-from ropeway_spec.results import StaticResult
 from validation.sections import FigureRef, Section, Table
 from validation.sections.context import MODELS, Context
 from validation.sections.figures import COLORS, overlay, save
@@ -38,12 +38,17 @@ def plan(ctx: Context) -> list[RunSpec]:
 
 
 def build(ctx: Context) -> Section:
-    sec = Section(KEY, "1 Static equilibrium", intro=(
-        "Static equilibrium of both formulations with the cabin at the scenario's position and at "
-        f"{len(positions(ctx)) - 1} more positions along the span (cabin as a point weight m g; the oscillator "
-        "spring carries the same weight statically). Deflection lines are compared on the union of both x "
-        "grids; sheave forces relative to each sheave's own load, rocker angles relative to the largest angle "
-        "of the sweep."))
+    sec = Section(
+        KEY,
+        "1 Static equilibrium",
+        intro=(
+            "Static equilibrium of both formulations with the cabin at the scenario's position and at "
+            f"{len(positions(ctx)) - 1} more positions along the span (cabin as a point weight m g; the oscillator "
+            "spring carries the same weight statically). Deflection lines are compared on the union of both x "
+            "grids; sheave forces relative to each sheave's own load, rocker angles relative to the largest angle "
+            "of the sweep."
+        ),
+    )
     rocker = ctx.scenario.support.type == "rocker"
     pairs: dict[float, tuple[StaticResult, StaticResult]] = {}
     for p in positions(ctx):
@@ -60,15 +65,28 @@ def build(ctx: Context) -> Section:
         label = _label(ctx, p)
         sec.checks += metrics.static_checks(KEY, label, a, b, rocker_scale=scale, with_rocker=rocker)
         if rocker:
-            sec.checks += [metrics.rocker_moment_check(KEY, label, ctx.scenario.with_values(**{"cabin.position": p}), r)
-                           for r in (a, b)]
+            sec.checks += [
+                metrics.rocker_moment_check(KEY, label, ctx.scenario.with_values(**{"cabin.position": p}), r)
+                for r in (a, b)
+            ]
     first = next(iter(pairs))
     pair = common_static(*pairs[first])
-    fig = overlay(pair.x, {m: w for m, w in zip(MODELS, (pair.w_a, pair.w_b))}, "w [m]",
-                  f"Static deflection, {_label(ctx, first)}", xlabel="x [m]")
-    sec.figures.append(save(ctx.fig_dir, "static_line", fig, {"x": pair.x, "w_galerkin": pair.w_a,
-                                                             "w_mbs": pair.w_b},
-                            f"Static deflection lines, {_label(ctx, first)}; difference below."))
+    fig = overlay(
+        pair.x,
+        {m: w for m, w in zip(MODELS, (pair.w_a, pair.w_b))},
+        "w [m]",
+        f"Static deflection, {_label(ctx, first)}",
+        xlabel="x [m]",
+    )
+    sec.figures.append(
+        save(
+            ctx.fig_dir,
+            "static_line",
+            fig,
+            {"x": pair.x, "w_galerkin": pair.w_a, "w_mbs": pair.w_b},
+            f"Static deflection lines, {_label(ctx, first)}; difference below.",
+        )
+    )
     if len(pairs) > 1:
         sec.figures.append(_sweep_lines(ctx, pairs))
         sec.figures.append(_sweep_scalars(ctx, pairs, rocker))
@@ -89,7 +107,7 @@ def _sweep_lines(ctx: Context, pairs: dict[float, tuple[StaticResult, StaticResu
     for p, (a, b) in pairs.items():
         pair = common_static(a, b)
         wa, wb = np.interp(x, pair.x, pair.w_a), np.interp(x, pair.x, pair.w_b)
-        line, = top.plot(x, wa, lw=1.1, label=f"{p:g} m")
+        (line,) = top.plot(x, wa, lw=1.1, label=f"{p:g} m")
         top.plot(x, wb, lw=1.1, ls="--", color=line.get_color())
         bottom.plot(pair.x, pair.w_a - pair.w_b, lw=0.8, color=line.get_color())
         cols[f"w_galerkin_cabin_{p:g}"], cols[f"w_mbs_cabin_{p:g}"] = wa, wb
@@ -100,8 +118,13 @@ def _sweep_lines(ctx: Context, pairs: dict[float, tuple[StaticResult, StaticResu
     bottom.set_xlabel("x [m]")
     for ax in (top, bottom):
         ax.grid(True, alpha=0.3)
-    return save(ctx.fig_dir, "static_sweep_lines", fig, cols,
-                "Static deflection lines for every cabin position, both formulations; differences below.")
+    return save(
+        ctx.fig_dir,
+        "static_sweep_lines",
+        fig,
+        cols,
+        "Static deflection lines for every cabin position, both formulations; differences below.",
+    )
 
 
 def _sweep_scalars(ctx: Context, pairs: dict[float, tuple[StaticResult, StaticResult]], rocker: bool) -> FigureRef:
@@ -124,8 +147,9 @@ def _sweep_scalars(ctx: Context, pairs: dict[float, tuple[StaticResult, StaticRe
             cols[f"rocker_angle_{m}"] = phi
         for i in range(nsheaves):
             f = np.array([r.sheave_forces[i] for r in res])
-            axes[-1].plot(ps[order], f / 1e3, **(style | {"label": f"{m} sheave {i + 1}"}),
-                          alpha=1.0 if i == 0 else 0.6)
+            axes[-1].plot(
+                ps[order], f / 1e3, **(style | {"label": f"{m} sheave {i + 1}"}), alpha=1.0 if i == 0 else 0.6
+            )
             cols[f"sheave{i + 1}_force_{m}"] = f
     axes[0].set_ylabel("max sag [m]")
     if rocker:
@@ -136,8 +160,13 @@ def _sweep_scalars(ctx: Context, pairs: dict[float, tuple[StaticResult, StaticRe
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="x-small", ncol=2)
-    return save(ctx.fig_dir, "static_sweep_scalars", fig, cols,
-                "Max sag, rocker angle and sheave forces against the cabin position, both formulations.")
+    return save(
+        ctx.fig_dir,
+        "static_sweep_scalars",
+        fig,
+        cols,
+        "Max sag, rocker angle and sheave forces against the cabin position, both formulations.",
+    )
 
 
 def _table(ctx: Context, pairs: dict[float, tuple[StaticResult, StaticResult]], rocker: bool) -> Table:

@@ -54,6 +54,7 @@ def discretisation_factor(s, family: str) -> float:
 
 # --- statics -------------------------------------------------------------------------------------------
 
+
 def _tops(s, angle: float, inject) -> np.ndarray:
     """Sheave tops (x, y), (n, 2): the rocker's rotated by ``angle`` about its pivot."""
     sup = s.support
@@ -62,8 +63,12 @@ def _tops(s, angle: float, inject) -> np.ndarray:
     if sup.type == "rocker":
         height = sup.axle_height + sup.sheave_radius
         c, sn = math.cos(angle), math.sin(angle)
-        tops = np.array([[sup.pivot[0] + dx * c - height * sn, sup.pivot[1] + dx * sn + height * c]
-                         for dx in (-sup.half_spacing, sup.half_spacing)])
+        tops = np.array(
+            [
+                [sup.pivot[0] + dx * c - height * sn, sup.pivot[1] + dx * sn + height * c]
+                for dx in (-sup.half_spacing, sup.half_spacing)
+            ]
+        )
     else:
         tops = np.array([[x, y] for x, y in zip(sup.sheave_x, sup.sheave_top)], dtype=float)
     if inject["sheave_drop"] is not None:
@@ -78,8 +83,9 @@ def _string(s, x, tops, cabin_x, load):
     loads = [(cabin_x, load)] if load > 0 and cabin_x < rope.span else []
     active = list(range(len(tops)))
     while True:
-        w, f = exact.string_static(x, rope.span, rope.tension, rope.mass_per_length, g,
-                                   [(tops[i, 0], tops[i, 1], k) for i in active], loads)
+        w, f = exact.string_static(
+            x, rope.span, rope.tension, rope.mass_per_length, g, [(tops[i, 0], tops[i, 1], k) for i in active], loads
+        )
         if np.all(f >= 0):
             break
         active.pop(int(np.argmin(f)))
@@ -90,17 +96,20 @@ def _string(s, x, tops, cabin_x, load):
 
 def _moment(s, forces, tops, angle):
     sup = s.support
-    return exact.rocker_moment(forces, tops, sup.pivot, angle, sup.axle_height,
-                               sup.body_mass + 2 * sup.sheave_mass, s.simulation.gravity)
+    return exact.rocker_moment(
+        forces, tops, sup.pivot, angle, sup.axle_height, sup.body_mass + 2 * sup.sheave_mass, s.simulation.gravity
+    )
 
 
 def equilibrium(s, x, cabin_x: float, load: float, inject=NO_INJECTION):
     """(w on x, sheave forces, rocker angle, sheave tops) of the exact string, the rocker balanced."""
     angle = 0.0
     if s.support.type == "rocker":
+
         def moment(a):
             tops = _tops(s, a, inject)
             return _moment(s, _string(s, tops[:, 0], tops, cabin_x, load)[1], tops, a)
+
         angle = brentq(moment, -0.2, 0.2, xtol=1e-15)
     tops = _tops(s, angle, inject)
     w, forces = _string(s, x, tops, cabin_x, load)
@@ -122,6 +131,7 @@ def solve_static(s, family: str, inject=NO_INJECTION) -> StaticResult:
 
 
 # --- dynamics ------------------------------------------------------------------------------------------
+
 
 def _green(x, xi, span, tension):
     """Unit-force string deflection, (len(xi), len(x)), m/N."""
@@ -162,13 +172,15 @@ def _quasi_static(s, x, cabin_x, inject):
         else:
             tops = np.broadcast_to(_tops(s, 0.0, inject), (nt, r, 2))
         xs, ys = tops[..., 0], tops[..., 1]
-        free = exact.self_weight(xs, rope.span, rope.tension, rope.mass_per_length, g) \
-            - load[:, None] * pair_green(xs, cabin_x[:, None])
+        free = exact.self_weight(xs, rope.span, rope.tension, rope.mass_per_length, g) - load[:, None] * pair_green(
+            xs, cabin_x[:, None]
+        )
         matrix = pair_green(xs[:, :, None], xs[:, None, :]) + np.eye(r)[None] / k_c
         active = np.ones((nt, r), dtype=bool)
         for _ in range(r + 1):
-            reduced = np.where(active[:, :, None] & active[:, None, :], matrix, 0.0) \
-                + (~active)[:, :, None] * np.eye(r)[None]  # a lifted sheave's row: F_i = 0
+            reduced = (
+                np.where(active[:, :, None] & active[:, None, :], matrix, 0.0) + (~active)[:, :, None] * np.eye(r)[None]
+            )  # a lifted sheave's row: F_i = 0
             f = np.linalg.solve(reduced, np.where(active, ys - free, 0.0)[..., None])[..., 0]
             bad = np.flatnonzero(np.any(active & (f < 0), axis=1))
             if not len(bad):
@@ -193,8 +205,11 @@ def _quasi_static(s, x, cabin_x, inject):
         angles = a1
     forces, tops = linear(angles)
     w = w + np.einsum("kj,kjx->kx", forces, pair_green(np.asarray(x)[None, None, :], tops[..., 0, None]))
-    unbalanced = np.abs(moments(angles)) > 1e-9 * max(1.0, float(np.max(np.abs(forces)))) if \
-        sup.type == "rocker" else np.zeros(nt, dtype=bool)
+    unbalanced = (
+        np.abs(moments(angles)) > 1e-9 * max(1.0, float(np.max(np.abs(forces))))
+        if sup.type == "rocker"
+        else np.zeros(nt, dtype=bool)
+    )
     for k in np.flatnonzero(unbalanced):  # the secant did not settle (a kink of the moment): the scalar root
         w[k], forces[k], angles[k], _ = equilibrium(s, x, cabin_x[k], load[k], inject)
     return w, forces, angles
@@ -205,7 +220,8 @@ def _under_cabin(s, cabin_x, forces, angles, inject):
     rope, g = s.rope, s.simulation.gravity
     load = _cabin_weight(s) * (cabin_x < rope.span)
     w = exact.self_weight(cabin_x, rope.span, rope.tension, rope.mass_per_length, g) - load * cabin_x * (
-        rope.span - cabin_x) / (rope.tension * rope.span)
+        rope.span - cabin_x
+    ) / (rope.tension * rope.span)
     for k in range(len(cabin_x)):
         tops = _tops(s, angles[k], inject)
         w[k] += forces[k] @ _green([cabin_x[k]], tops[:, 0], rope.span, rope.tension)[:, 0] if len(tops) else 0.0
@@ -224,7 +240,8 @@ def _bare_string(s, x, t):
     cabin_x = np.minimum(x0 + v * t, span)
     # the quasi-static string part of every mode in closed form (zero once the weight has left)
     w = exact.self_weight(x, span, tension, mu, g)[None, :] - (force / (1 - (v / c) ** 2)) * on[:, None] * _green(
-        x, cabin_x, span, tension)
+        x, cabin_x, span, tension
+    )
     n = np.arange(1, DYNAMIC_MODES + 1, dtype=float)
     k = n * math.pi / span
     omega = k * np.sqrt((tension + rope.bending_stiffness * k**2) / mu)
@@ -245,9 +262,25 @@ def _bare_string(s, x, t):
     tau = np.maximum(t - te, 0.0)[:, None]
     free = np.exp(-rate * tau) * (q_e * np.cos(omega * tau) + v_e / omega * np.sin(omega * tau))
     amplitudes = np.where(on[:, None], dynamic, free)
-    under = exact.self_weight(cabin_x, span, tension, mu, g) - (force / (1 - (v / c) ** 2)) * on * cabin_x * (
-        span - cabin_x) / (tension * span) + np.sum(amplitudes * np.sin(np.outer(cabin_x, k)), axis=1)
+    under = (
+        exact.self_weight(cabin_x, span, tension, mu, g)
+        - (force / (1 - (v / c) ** 2)) * on * cabin_x * (span - cabin_x) / (tension * span)
+        + np.sum(amplitudes * np.sin(np.outer(cabin_x, k)), axis=1)
+    )
     return w + amplitudes @ np.sin(np.outer(k, x)), np.where(on, under, 0.0)
+
+
+def _moving_mass(s, t, w_cab, cab_f):
+    """The inertial mass entering a bare string: the exact solution until the first reflection returns
+    (validation.exact, as the report's section 4 checks it); the quasi-static weight response after it."""
+    rope, cab = s.rope, s.cabin
+    keep = (t > 0) & (t <= exact.first_reflection_time(rope.span, rope.tension, rope.mass_per_length, cab.speed))
+    w, force = exact.moving_mass_under_load(
+        t[keep], rope.span, rope.tension, rope.mass_per_length, cab.mass, cab.speed, s.simulation.gravity
+    )
+    w_cab, cab_f = np.array(w_cab, dtype=float), np.array(cab_f, dtype=float)
+    w_cab[keep], cab_f[keep] = w, force
+    return w_cab, cab_f
 
 
 def simulate(s, family: str, progress=None, inject=NO_INJECTION) -> DynamicResult:
@@ -266,7 +299,7 @@ def simulate(s, family: str, progress=None, inject=NO_INJECTION) -> DynamicResul
     else:
         w, forces, angles = _quasi_static(s, grid, lag_x, inject)
         w_cab = _under_cabin(s, lag_x, forces, angles, inject)
-    map_w, probe_w = w[:, :len(mx)], w[:, len(mx):]
+    map_w, probe_w = w[:, : len(mx)], w[:, len(mx) :]
     if inject["bump"] is not None:
         index, amplitude, t0, width = inject["bump"]
         probe_w[:, index] += amplitude * np.exp(-(((t - t0) / width) ** 2))
@@ -275,5 +308,22 @@ def simulate(s, family: str, progress=None, inject=NO_INJECTION) -> DynamicResul
     if progress:
         progress(t[-1])
     cab_f = np.where(on, _cabin_weight(s), 0.0)
-    return DynamicResult(family, static, t, cabin_x, scale * w_cab, scale * w_cab, scale * angles, scale * forces,
-                         cab_f, probes, scale * probe_w, mx, scale * map_w, 0.01, {"solver": "fake"})
+    if s.support.type == "none" and s.cabin.load == "mass" and s.cabin.position == 0.0:
+        w_cab, cab_f = _moving_mass(s, t, w_cab, cab_f)
+    return DynamicResult(
+        family,
+        static,
+        t,
+        cabin_x,
+        scale * w_cab,
+        scale * w_cab,
+        scale * angles,
+        scale * forces,
+        cab_f,
+        probes,
+        scale * probe_w,
+        mx,
+        scale * map_w,
+        0.01,
+        {"solver": "fake"},
+    )

@@ -1,4 +1,5 @@
 """Stand-in for the Galerkin family (tests only): exact solutions with an error C (L/modes)^2."""
+
 import fake_core
 
 
