@@ -56,7 +56,7 @@ def write(
     ``with_results`` adds the figures of the metrics against the parameters (grid and sample).
     """
     created = datetime.now(UTC).strftime("%Y-%m-%d %H:%M:%S UTC")
-    with staged_output(out) as stage:
+    with staged_output(out, keep=("rows", "series")) as stage:  # the row store and saved series stay
         (stage / "runs.csv").write_text(table)
         sections = [
             overview(study, runs, rows),

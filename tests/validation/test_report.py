@@ -200,7 +200,10 @@ def test_a_formulation_off_by_five_percent_fails_exactly_the_checks_it_must(five
     for c in report.failed:  # each failed check measured the injected 4.76 % (of its own scale)
         assert abs(c.difference) == pytest.approx(predicted[c.name], rel=0.05), (c.name, c.difference)
     assert {c.section for c in report.failed} == {"static", "dynamic", "exact", "modelling"}
-    assert any(n.startswith("max sag") for n in failed) and not any("filtered" in n for n in failed)
+    # the filtered sheave forces have a 5 % budget (4.76 % passes); the moving mass's filtered force has 2 %
+    assert any(n.startswith("max sag") for n in failed)
+    assert not any("filtered" in n and "moving mass" not in n for n in failed)
+    assert any(n.startswith("filtered force of a moving mass") for n in failed)
     assert _finish(report) == 1  # the exit status of ``ropeway validate``
     html = (report.out / "report.html").read_text()
     assert f"FAIL: {len(failed)} of {len(report.checks)} checks" in html

@@ -310,6 +310,7 @@ def simulate(s, family: str, progress=None, inject=NO_INJECTION) -> DynamicResul
     cab_f = np.where(on, _cabin_weight(s), 0.0)
     if s.support.type == "none" and s.cabin.load == "mass" and s.cabin.position == 0.0:
         w_cab, cab_f = _moving_mass(s, t, w_cab, cab_f)
+        cab_f = scale * cab_f  # the injected error reaches the mass's force as it does the deflections
     return DynamicResult(
         family,
         static,
