@@ -17,6 +17,7 @@ import sys
 import threading
 from collections.abc import Iterator
 from pathlib import Path
+from types import FrameType
 
 from ropeway_spec.errors import ScenarioError, SolverError
 from ropeway_spec.family import families
@@ -26,6 +27,8 @@ CABLEWAY_MODELS = tuple(name.removeprefix("cableway-") for name in families("cab
 
 #: The signals that interrupt a run (SIGHUP only where the system has it).
 INTERRUPTS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name))
+#: Delay before a signal that arrived inside a finaliser is delivered again, s.
+REDELIVER_S = 0.05
 
 
 def _common(parser: argparse.ArgumentParser) -> None:
@@ -145,7 +148,13 @@ def interrupts() -> Iterator[list[int]]:
         yield received
         return
 
-    def handler(number: int, frame: object) -> None:
+    def handler(number: int, frame: FrameType | None) -> None:
+        if _in_finaliser(frame):  # Python drops an exception raised in __del__: deliver the signal again after it
+            main = threading.main_thread().ident
+            redeliver = threading.Timer(REDELIVER_S, signal.pthread_kill, (main, number))
+            redeliver.daemon = True
+            redeliver.start()
+            return
         received.append(number)
         if len(received) == 1:
             raise KeyboardInterrupt(signal.Signals(number).name)
@@ -156,6 +165,15 @@ def interrupts() -> Iterator[list[int]]:
     finally:
         for number, old in previous.items():
             signal.signal(number, old)
+
+
+def _in_finaliser(frame: FrameType | None) -> bool:
+    """Whether ``frame`` runs inside a ``__del__`` (where a raised KeyboardInterrupt is printed and ignored)."""
+    while frame is not None:
+        if frame.f_code.co_name == "__del__":
+            return True
+        frame = frame.f_back
+    return False
 
 
 def _dispatch(args: argparse.Namespace, command_line: str) -> int:
