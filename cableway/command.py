@@ -1,11 +1,13 @@
-"""``ropeway cableway``: run the cable-way cabin, or one of its studies, and write files.
+"""``ropeway cableway``: run the cable-way cabin and write files; the pieces of its studies.
 
 A run writes ``timeseries.csv`` (t, s, u, beta_deg, excursion on the output
 grid) and ``summary.json`` (extremes, resolved parameters and their hash,
-solver settings, wall time, provenance). A study writes one CSV per case,
-``<study>.png`` (three stacked panels, one line per case, or per pair the
-difference of the pair) and a ``summary.json``. Everything is written
-atomically: a failing run leaves nothing behind.
+solver settings, wall time, provenance), atomically: a failing run leaves
+nothing behind. A study (``--study NAME``) runs through the studies engine
+(studies.cableway_study) and writes with the functions here: one CSV per
+case, ``<study>.png`` (three stacked panels, one line per case, or per pair
+the difference of the pair) and a ``summary.json``. :func:`run_study` runs a
+study's cases in this process, for the validation report's section.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from cableway.params import Cableway, Study, load_cableway, study
+from cableway.params import Cableway, Study, load_cableway
 from cableway.result import CablewayResult
 from ropeway_spec.console import captured_stdout
 from ropeway_spec.family import family
@@ -41,7 +43,7 @@ def solve(cableway: Cableway, model: str) -> CablewayResult:
 
 
 def run_study(plan: Study, model: str) -> list[CablewayResult]:
-    """Every case of a study, in order."""
+    """Every case of a study, in order, in this process (the report section's few short cases)."""
     return [solve(case.cableway, model) for case in plan.cases]
 
 
@@ -153,25 +155,15 @@ def check_sizes(cases: list[Cableway], model: str, allow_large: bool) -> None:
 
 
 def run_cableway(args: argparse.Namespace, command_line: str) -> int:
-    """Run the model (or a study) given by the parsed arguments and write its files.
+    """Run the model given by the parsed arguments and write its files.
 
     The parameters (``args.file``, a TOML file with a ``[cableway]`` table,
     and ``--set``), the sizes and the output folder are checked before any solving.
     """
     cableway = load_cableway(args.file, args.overrides)
-    out = args.out or default_out(args.model, args.study)
-    plan = study(args.study, cableway, args.model) if args.study else None
-    check_sizes([c.cableway for c in plan.cases] if plan else [cableway], args.model, args.allow_large)
+    out = args.out or default_out(args.model, None)
+    check_sizes([cableway], args.model, args.allow_large)
     check_out(out)
-    if plan:
-        results = run_study(plan, args.model)
-        with staged_output(out) as stage:
-            for case, result in zip(plan.cases, results):
-                write_csv(stage / f"{case.stem}.csv", result.columns())
-            plot_study(plan, results).savefig(stage / f"{plan.name}.png", dpi=110)
-            write_json(stage / "summary.json", study_summary(plan, results, args.model, command_line))
-        print(f"cableway {args.model}: study {plan.name} ({len(plan.cases)} runs) -> {out}")
-        return 0
     result = solve(cableway, args.model)
     with staged_output(out) as stage:
         write_csv(stage / "timeseries.csv", result.columns())

@@ -35,3 +35,18 @@ class CablewayResult:
     def columns(self) -> dict[str, np.ndarray]:
         """The timeseries.csv columns in their documented order."""
         return {"t": self.t, "s": self.s, "u": self.u, "beta_deg": self.beta_deg, "excursion": self.excursion}
+
+    def to_dict(self) -> dict[str, Any]:
+        """The result as plain data (arrays as lists), for a study's stored row."""
+        data: dict[str, Any] = {name: getattr(self, name).tolist() for name in ARRAYS}
+        return data | {"model": self.model, "wall_time_s": self.wall_time_s, "solver": dict(self.solver)}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> CablewayResult:
+        """The result of :meth:`to_dict` back (the same numbers: JSON floats round-trip exactly)."""
+        arrays = {name: np.asarray(data[name], dtype=float) for name in ARRAYS}
+        return cls(model=data["model"], wall_time_s=float(data["wall_time_s"]), solver=dict(data["solver"]), **arrays)
+
+
+#: The array fields of a result, in order.
+ARRAYS = ("t", "s", "u", "beta_deg", "excursion", "energy")

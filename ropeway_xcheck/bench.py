@@ -10,7 +10,8 @@ drift, the ratio stays meaningful. Last, the peak resident memory of one
 reference run of each model, each in a fresh process.
 The Galerkin rows are followed by the compiled "modal" steps against the numpy
 reference steps (their ratio, run in turn); ``--scaling`` adds the time and
-error per mode count (ropeway_xcheck.bench_galerkin).
+error per mode count (ropeway_xcheck.bench_galerkin). ``--study`` times the
+studies engine's overhead per run instead (ropeway_xcheck.bench_study).
 """
 
 from __future__ import annotations
@@ -92,6 +93,11 @@ def run_bench(args: argparse.Namespace) -> int:
     from ropeway_xcheck import bench_galerkin
 
     repeat = max(1, args.repeat)
+    if args.study:
+        from ropeway_xcheck import bench_study
+
+        bench_study.study_overhead(repeat)
+        return 0
     print(
         f"{'model':9} {'setting':44} {'static [s]':>10} {'total [s]':>10} {'x real time':>12} "
         f"{'earlier [s]':>11} {'speed-up':>9}"

@@ -48,6 +48,18 @@ def _common(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _cluster(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--address",
+        default=None,
+        metavar="ADDR",
+        help="an existing Dask scheduler, tcp://HOST:PORT (default: a local cluster)",
+    )
+    parser.add_argument(
+        "--workers", type=int, default=None, metavar="N", help="local cluster: worker processes (default: one per core)"
+    )
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand."""
     top = argparse.ArgumentParser(prog="ropeway", description="Rope-over-tower dynamics, cross-checked.")
@@ -69,19 +81,12 @@ def parser() -> argparse.ArgumentParser:
         "file", nargs="?", default=None, help="TOML file with a [cableway] table (default: the seed's values)"
     )
     cab.add_argument("--model", choices=CABLEWAY_MODELS, default=CABLEWAY_MODELS[0])
-    cab.add_argument("--study", default=None, help="a parameter study by name")
+    cab.add_argument("--study", default=None, help="a parameter study by name (runs on Dask, as `ropeway study`)")
+    _cluster(cab)
     _common(cab)
     study = sub.add_parser("study", help="a parameter study on Dask (grid, sample, optimise, fit)")
     study.add_argument("study", help="built-in study name or study TOML file")
-    study.add_argument(
-        "--address",
-        default=None,
-        metavar="ADDR",
-        help="an existing Dask scheduler, tcp://HOST:PORT (default: a local cluster)",
-    )
-    study.add_argument(
-        "--workers", type=int, default=None, metavar="N", help="local cluster: worker processes (default: one per core)"
-    )
+    _cluster(study)
     study.add_argument("--out", type=Path, default=None, metavar="DIR", help="output folder")
     study.add_argument(
         "--save-series", action="store_true", help="keep each run's timeseries.csv and summary.json under DIR/series/"
@@ -90,6 +95,9 @@ def parser() -> argparse.ArgumentParser:
     bench.add_argument("--repeat", type=int, default=3, help="timed runs per row (the median is printed)")
     bench.add_argument("--only", choices=("galerkin", "mbs"), default=None, help="one model's rows only")
     bench.add_argument("--scaling", action="store_true", help="Galerkin time and error per mode count, 32..1024")
+    bench.add_argument(
+        "--study", action="store_true", help="only the studies engine's overhead per run (a local cluster, 2 workers)"
+    )
     return top
 
 
@@ -190,6 +198,10 @@ def _dispatch(args: argparse.Namespace, command_line: str) -> int:
         from ropeway_xcheck.validate_cmd import run_validate
 
         return run_validate(args, command_line)
+    if args.command == "cableway" and args.study:
+        from studies.cableway_study import run_cableway_study
+
+        return run_cableway_study(args, command_line)
     if args.command == "cableway":
         from cableway.command import run_cableway
 

@@ -13,10 +13,11 @@ import json
 from dataclasses import dataclass
 from functools import cache, cached_property
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
+from cableway.params import Cableway
 from ropeway_spec.errors import ScenarioError
 from ropeway_spec.scenario import Scenario
 from studies.spec import Study
@@ -26,21 +27,83 @@ from validation.cache import executed_files, model_code_version
 ROW_CODE = ("studies.task", "validation.metrics")
 
 
+class Job(Protocol):
+    """What the engine runs: one model on one resolved scenario (a studies.design.Run, a cable-way case)."""
+
+    @property
+    def index(self) -> int:
+        """Position in the study (names its series folder)."""
+
+    @property
+    def point(self) -> tuple[tuple[str, Any], ...]:
+        """(key, value) of the varied parameters."""
+
+    @property
+    def model(self) -> str:
+        """Family name (studies.task runs it)."""
+
+    @property
+    def scenario(self) -> Any:
+        """The resolved scenario (sent to the worker as it is)."""
+
+    @property
+    def key(self) -> str:
+        """Key of its stored row."""
+
+    @property
+    def scenario_hash(self) -> str:
+        """Hash of the resolved scenario."""
+
+    @property
+    def cost(self) -> float:
+        """Relative cost among the jobs of its model (longest first, so the workers finish together)."""
+
+    def short(self) -> Any:
+        """Its scenario cut short (a worker's warm-up run)."""
+
+
 @dataclass(frozen=True)
-class Run:
-    """One model run of a study point."""
+class Keyed:
+    """A job's fields, with its key and scenario hash from ``model`` and ``scenario`` (each computed on first use)."""
 
     index: int
     """Position of the point in the design."""
     point: tuple[tuple[str, Any], ...]
     """(key, value) of every varied parameter, in the study's order."""
     model: str
-    scenario: Scenario
+    """The family that runs it."""
+    scenario: Any
+    """The resolved scenario."""
 
     @cached_property
     def key(self) -> str:
-        """Hash of model, resolved scenario and code version (24 hex digits; computed on first use)."""
+        """Hash of model, resolved scenario and code version (24 hex digits, :func:`run_key`)."""
         return run_key(self.model, self.scenario)
+
+    @cached_property
+    def scenario_hash(self) -> str:
+        """The resolved scenario's own hash (its ``hash()``)."""
+        return str(self.scenario.hash())
+
+
+@dataclass(frozen=True)
+class Run(Keyed):
+    """One model run of a study point."""
+
+    scenario: Scenario
+
+    @property
+    def cost(self) -> float:
+        """Relative cost among the runs of its model (simulated time x model size), for ordering and grouping."""
+        s = self.scenario
+        if self.model == "mbs":
+            return s.simulation.duration * s.mbs.elements / s.mbs.step * 1e-3
+        return s.simulation.duration * s.galerkin.modes * 1e-2
+
+    def short(self) -> Scenario:
+        """Its scenario cut to a few output steps (a worker's warm-up run)."""
+        sim = self.scenario.simulation
+        return self.scenario.with_values(**{"simulation.duration": min(sim.duration, 4 * sim.output_step)})
 
 
 @cache
@@ -54,7 +117,7 @@ def row_code_version() -> str:
     return digest.hexdigest()[:16]
 
 
-def run_key(model: str, scenario: Scenario, extra: dict[str, Any] | None = None) -> str:
+def run_key(model: str, scenario: Scenario | Cableway, extra: dict[str, Any] | None = None) -> str:
     """The key of a run's stored row: model, resolved scenario, model and row code versions."""
     text = json.dumps(
         {

@@ -12,13 +12,15 @@ address it cannot use (exit 2, within CONNECT_TIMEOUT_S).
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import logging
 import math
 import os
 import signal
+import statistics
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -26,12 +28,20 @@ from typing import Any
 from tqdm import tqdm
 
 from ropeway_spec.errors import ScenarioError
-from studies.design import Run
+from studies.design import Job
 from studies.store import RowStore
 
 #: Seconds to reach a scheduler and to see its first worker (bad input within 10 s).
 CONNECT_TIMEOUT_S = 4.0
 WORKER_WAIT_S = 4.0
+#: Seconds of work a Dask task aims at: shorter runs go several to a task (a task costs the cluster about
+#: 5-10 ms of CPU), longer ones alone. A row is stored when its task finishes, so a kill loses at most about
+#: this much finished work per worker.
+TASK_S = 1.0
+#: Most runs in one task.
+TASK_RUNS = 64
+#: Finished runs per model the run-time estimate is the median of.
+RATE_RUNS = 50
 #: Memory limit of each local worker process (Dask pauses, then restarts a worker above it).
 LOCAL_MEMORY_LIMIT = "1.5GiB"
 #: Dask settings of the local cluster: no statistical profiler (it costs a run 40 % more CPU) and slower
@@ -63,6 +73,10 @@ class EngineStats:
     """Wall time from the first submission to the last row, summed over batches."""
     task_s: float = 0.0
     """Sum of the runs' wall times on the workers."""
+    task_cpu_s: float = 0.0
+    """Sum of the runs' CPU times on the workers."""
+    tasks: int = 0
+    """Dask tasks submitted (a task runs one or more runs)."""
     store_s: float = 0.0
     """Time spent storing rows and updating the progress bar in this process."""
     workers: int = 0
@@ -83,6 +97,8 @@ class EngineStats:
             "runs_failed": self.failed,
             "wall_time_of_runs_s": self.wall_s,
             "sum_of_run_times_s": self.task_s,
+            "sum_of_run_cpu_times_s": self.task_cpu_s,
+            "tasks": self.tasks,
             "store_time_s": self.store_s,
             "overhead_per_run_s": self.overhead_per_run_s(),
             "workers": self.workers,
@@ -91,7 +107,11 @@ class EngineStats:
 
 
 class Engine:
-    """A Dask client with its progress bar and the study's row store."""
+    """A Dask client with its progress bar and the study's row store.
+
+    The cluster is reached (or started) when the first run is missing from the store: a study whose
+    rows are all stored needs no cluster.
+    """
 
     def __init__(
         self, store: RowStore, address: str | None = None, workers: int | None = None, label: str = "study runs"
@@ -99,14 +119,21 @@ class Engine:
         self.store = store
         self.address = address
         self.n_workers = workers or max(1, os.cpu_count() or 1)
-        self.stats = EngineStats()
+        self.stats = EngineStats(cluster={"address": address or "local", "scheduler": None, "dashboard": None})
         self.label = label
         self.client: Any = None
         self.cluster: Any = None
         self.bar: tqdm | None = None
         self._warmed: set[str] = set()
+        self.seconds: dict[str, list[float]] = {}
+        """Per model: wall time over the cost of its last finished runs, s per cost unit."""
 
     def __enter__(self) -> Engine:
+        self.bar = tqdm(total=0, desc=self.label, unit="run", disable=None, file=sys.stderr, dynamic_ncols=True)
+        return self
+
+    def _start(self) -> None:
+        """Connect to the cluster at the address or start the local one; print the scheduler and dashboard."""
         start = time.perf_counter()
         _quiet_dask()
         self.client, self.cluster = _connect(self.address) if self.address else _local(self.n_workers)
@@ -118,18 +145,18 @@ class Engine:
             "dashboard": _dashboard(self.client),
             "worker_threads": self.stats.workers,
         }
-        self.stats.startup_s = time.perf_counter() - start
-        print(
+        self.stats.startup_s += time.perf_counter() - start
+        tqdm.write(
             f"dask: scheduler {self.client.scheduler.address}, {self.stats.workers} worker thread(s); "
             f"dashboard: {self.stats.cluster['dashboard'] or 'none (install bokeh for it)'}",
             file=sys.stderr,
         )
-        self.bar = tqdm(total=0, desc=self.label, unit="run", disable=None, file=sys.stderr, dynamic_ncols=True)
-        return self
 
     def __exit__(self, *exc: Any) -> None:
         if self.bar is not None:
             self.bar.close()
+        if self.client is None:
+            return
         self.stats.cluster["worker_memory_MiB"] = self.worker_memory()
         with contextlib.suppress(Exception):
             self.client.close(timeout=5)
@@ -145,7 +172,7 @@ class Engine:
             return {}
 
     def rows(
-        self, runs: list[Run], series_root: Path | None = None, measured: dict[str, Any] | None = None
+        self, runs: Sequence[Job], series_root: Path | None = None, measured: dict[str, Any] | None = None
     ) -> dict[str, dict[str, Any]]:
         """The row of every run: stored ones reused, the missing ones computed (and stored as they finish)."""
         unique = {r.key: r for r in runs}
@@ -162,72 +189,108 @@ class Engine:
         self.bar.total += len(unique)
         self.bar.update(len(rows))
         if todo:
-            self._warm({r.model for r in todo})
-            rows |= self._compute(sorted(todo, key=_cost, reverse=True), series_root, measured)
+            if self.client is None:
+                self._start()
+            self._warm(todo)
+            rows |= self._compute(sorted(todo, key=lambda r: r.cost, reverse=True), series_root, measured)
         return rows
 
-    def _warm(self, models: set[str]) -> None:
-        """Import the task and the models on every worker once (counted in the start-up, not in the runs)."""
-        missing = sorted(models - self._warmed)
-        if missing:
+    def _warm(self, todo: list[Job]) -> None:
+        """Import the task and the models on every worker and load their compiled code once, by a short run of
+        each new model (counted in the start-up, not in the runs)."""
+        samples = {}
+        for run in todo:
+            if run.model not in self._warmed and run.model not in samples:
+                samples[run.model] = run.short()
+        if samples:
             start = time.perf_counter()
-            self.client.run(_warm_worker, missing, wait=True)
-            self._warmed |= set(missing)
+            self.client.run(_warm_worker, list(samples.items()), wait=True)
+            self._warmed |= set(samples)
             self.stats.startup_s += time.perf_counter() - start
 
     def _compute(
-        self, todo: list[Run], series_root: Path | None, measured: dict[str, Any] | None
+        self, todo: list[Job], series_root: Path | None, measured: dict[str, Any] | None
     ) -> dict[str, dict[str, Any]]:
+        """Submit the runs (alone until a model's run time is known, then grouped into tasks of about TASK_S),
+        store every row as its task finishes."""
         from distributed import as_completed
 
-        from studies.task import run_row  # the models and metrics: imported once work is submitted
+        from studies.task import run_rows  # the models and metrics: imported once work is submitted
 
         start = time.perf_counter()
-        futures = {}
-        for run in todo:
-            series = None if series_root is None else str(series_root / f"{run.index:05d}-{run.model}")
-            future = self.client.submit(
-                run_row, run.model, run.scenario.to_dict(), series, measured, key=f"run-{run.key}", pure=False
-            )
-            futures[future] = run
+        waiting = list(todo)  # longest first
+        tasks: dict[Any, list[Job]] = {}
+        finished = as_completed(loop=self.client.loop, with_results=True, raise_errors=False)
+
+        def submit(chunk: list[Job]) -> None:
+            items = [(r.model, r.scenario, _series(series_root, r)) for r in chunk]
+            future = self.client.submit(run_rows, items, measured, key=_task_key(chunk), pure=False)
+            tasks[future] = chunk
+            finished.add(future)
+            self.stats.tasks += 1
+
         rows: dict[str, dict[str, Any]] = {}
         try:
-            # results gathered in the background, many at a time: no round trip per run here
-            finished = as_completed(futures, loop=self.client.loop, with_results=True, raise_errors=False)
-            for batch in finished.batches():
+            self._top_up(waiting, submit, len(tasks))
+            for batch in finished.batches():  # results gathered in the background, many at a time
                 for future, result in batch:
-                    run = futures.pop(future)
-                    rows[run.key] = self._finish(run, future, result)
+                    chunk = tasks.pop(future)
+                    if isinstance(result, BaseException) and len(chunk) > 1 and future.status != "cancelled":
+                        for run in chunk:  # a lost worker: each run alone again, so only the culprit fails
+                            submit([run])
+                        continue
+                    for run, row in zip(chunk, self._results(chunk, future, result)):
+                        rows[run.key] = self._finish(run, row)
+                self._top_up(waiting, submit, len(tasks))
         except BaseException:
-            for future in futures:
+            for future in tasks:
                 future.cancel()
             raise
         finally:
             self.stats.wall_s += time.perf_counter() - start
         return rows
 
-    def _finish(self, run: Run, future: Any, result: Any) -> dict[str, Any]:
-        """Store a finished future's row (a task error is a failed row; a cancelled one a lost cluster)."""
-        t0 = time.perf_counter()
-        if future.status == "cancelled" or not isinstance(result, dict | BaseException):
+    def _top_up(self, waiting: list[Job], submit: Any, running: int) -> None:
+        """Submit what can be submitted: every waiting run of a model whose run time is known (grouped), and
+        single runs of the others while fewer than two tasks per worker are queued."""
+        known = [r for r in waiting if r.model in self.seconds]
+        for chunk in _chunks(known, self._estimate):
+            submit(chunk)
+        unknown = [r for r in waiting if r.model not in self.seconds]
+        waiting[:] = unknown
+        while waiting and running < 2 * max(1, self.stats.workers):
+            submit([waiting.pop(0)])
+            running += 1
+
+    def _estimate(self, run: Job) -> float:
+        """Expected wall time of a run from the finished ones of its model (median s per cost unit), s."""
+        return statistics.median(self.seconds[run.model]) * run.cost
+
+    def _results(self, chunk: list[Job], future: Any, result: Any) -> list[dict[str, Any]]:
+        """The rows a finished task returned (a task error is a failed row; a cancelled one a lost cluster)."""
+        if future.status == "cancelled" or not isinstance(result, list | BaseException):
             raise ClusterError(
-                f"the cluster lost run {run.key} (scheduler gone?); finished runs are kept, "
+                f"the cluster lost run {chunk[0].key} (scheduler gone?); finished runs are kept, "
                 "run the same command again to resume"
             )
-        row: dict[str, Any]
         if isinstance(result, BaseException):
-            row = {
-                "status": "failed",
-                "wall_time_s": 0.0,
-                "message": f"worker lost while running it: {type(result).__name__}: {result}"[:400],
-            }
-        else:
-            row = result
+            message = f"worker lost while running it: {type(result).__name__}: {result}"[:400]
+            return [{"status": "failed", "wall_time_s": 0.0, "message": message}]
+        return result
+
+    def _finish(self, run: Job, row: dict[str, Any]) -> dict[str, Any]:
+        """Store a finished run's row, count it, learn its model's run time, move the progress bar."""
+        t0 = time.perf_counter()
         stored = self.store.store(run, row)
         self.stats.computed += 1
         self.stats.task_s += row["wall_time_s"]
+        self.stats.task_cpu_s += row.get("cpu_time_s", 0.0)
         if row["status"] != "ok":
             self.stats.failed += 1
+        elif row["wall_time_s"] > 0:
+            times = self.seconds.setdefault(run.model, [])
+            times.append(row["wall_time_s"] / run.cost)
+            del times[:-RATE_RUNS]
         assert self.bar is not None
         self.bar.set_postfix_str(f"failed {self.stats.failed}", refresh=False)
         self.bar.update(1)
@@ -235,11 +298,29 @@ class Engine:
         return stored
 
 
-def _cost(run: Run) -> float:
-    """Relative cost for ordering (longest first, so the workers finish together)."""
-    s = run.scenario
-    per_second = s.mbs.elements / s.mbs.step * 1e-3 if run.model == "mbs" else s.galerkin.modes * 1e-2
-    return s.simulation.duration * per_second
+def _series(root: Path | None, run: Job) -> str | None:
+    return None if root is None else str(root / f"{run.index:05d}-{run.model}")
+
+
+def _task_key(chunk: list[Job]) -> str:
+    """The Dask key of a task: its runs' keys (a re-submitted run alone gets another key)."""
+    if len(chunk) == 1:
+        return f"run-{chunk[0].key}"
+    return "runs-" + hashlib.sha256("".join(r.key for r in chunk).encode()).hexdigest()[:24]
+
+
+def _chunks(runs: list[Job], estimate: Any) -> list[list[Job]]:
+    """Consecutive runs grouped so that each group's expected time reaches TASK_S (at most TASK_RUNS runs)."""
+    chunks: list[list[Job]] = []
+    chunk: list[Job] = []
+    total = 0.0
+    for run in runs:
+        chunk.append(run)
+        total += estimate(run)
+        if total >= TASK_S or len(chunk) >= TASK_RUNS:
+            chunks.append(chunk)
+            chunk, total = [], 0.0
+    return chunks + ([chunk] if chunk else [])
 
 
 def check_address(address: str) -> None:
@@ -334,13 +415,15 @@ def _dashboard(client: Any) -> str | None:
     return client.dashboard_link
 
 
-def _warm_worker(models: list[str]) -> None:
-    """On a worker: import the row code and the models' packages."""
+def _warm_worker(samples: list[tuple[str, Any]]) -> None:
+    """On a worker: import the row code and the models' packages, run each model briefly (its failure is
+    the real runs' to report)."""
     from ropeway_spec.family import family
-    from studies import task  # noqa: F401
+    from studies import task
 
-    for model in models:
+    for model, scenario in samples:
         family(model).load()
+        task.run_row(model, scenario)
 
 
 def _rss() -> int:

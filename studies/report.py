@@ -20,6 +20,7 @@ from studies.design import Run, row_code_version
 from studies.engine import EngineStats
 from studies.resonance import Resonance, resonances
 from studies.spec import Study
+from studies.store import runs_csv
 from validation import report as look
 from validation import tolerances
 from validation.cache import model_code_version
@@ -75,6 +76,39 @@ def write(
         (stage / "study.html").write_text(html_page(stage, sections, meta))
 
 
+def write_evaluations(
+    out: Path,
+    study: Study,
+    runs: list[Run],
+    rows: dict[str, dict[str, Any]],
+    keys: list[str],
+    produced: tuple[EngineStats, str, float],
+    section: Callable[[Path], Section],
+    extra_json: dict[str, Any],
+) -> None:
+    """The report of an optimisation or a fit: every evaluation in runs.csv (parameter columns ``keys``),
+    the kind's own ``section(stage)`` instead of the metric figures, ``extra_json`` added to study.json.
+
+    ``produced``: the engine's figures, the command line and the total wall time (s).
+    """
+    stats, command_line, wall = produced
+    table = runs_csv(runs, rows, keys)
+    extra = [section]
+    write(
+        out,
+        study,
+        runs,
+        rows,
+        table,
+        stats,
+        command_line,
+        wall,
+        lambda stage: [f(stage) for f in extra],
+        extra_json,
+        False,
+    )
+
+
 def study_json(
     study: Study,
     runs: list[Run],
@@ -115,7 +149,7 @@ def settings(study: Study, stats: EngineStats, wall: float) -> list[tuple[str, s
         ("scenario", study.scenario_source),
         ("base scenario hash", study.scenario.hash()),
         ("models", ", ".join(study.models)),
-        ("cluster", f"{c['address']} (scheduler {c['scheduler']}, {c['workers']} worker threads)"),
+        ("cluster", _cluster(c)),
         ("dashboard", str(c.get("dashboard") or "none")),
         ("runs", f"{stats.computed} computed, {stats.reused} reused from rows/, {stats.failed} failed"),
         ("cluster start-up", f"{stats.startup_s:.2f} s"),
@@ -126,6 +160,12 @@ def settings(study: Study, stats: EngineStats, wall: float) -> list[tuple[str, s
         ("wall time in total", f"{wall:.1f} s"),
         ("row key", "SHA-256 of model, resolved scenario, the model's code version and the row code version"),
     ]
+
+
+def _cluster(c: dict[str, Any]) -> str:
+    if c["scheduler"] is None:
+        return f"{c['address']}, not started (every row was stored)"
+    return f"{c['address']} (scheduler {c['scheduler']}, {c['workers']} worker threads)"
 
 
 def _ms(value: float) -> str:

@@ -16,12 +16,13 @@ import os
 from pathlib import Path
 from typing import Any
 
-from studies.design import Run
+from studies.design import Job, Run
 
 
-def atomic_write(path: Path, text: str) -> None:
+def atomic_write(path: Path, text: str, make_folder: bool = True) -> None:
     """Write ``text`` to ``path`` through a temporary file in the same folder and os.replace."""
-    path.parent.mkdir(parents=True, exist_ok=True)
+    if make_folder:
+        path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     tmp.write_text(text)
     os.replace(tmp, path)
@@ -32,6 +33,7 @@ class RowStore:
 
     def __init__(self, folder: Path):
         self.folder = Path(folder)
+        self._made = False
 
     def path(self, key: str) -> Path:
         """The file of a run's row."""
@@ -44,18 +46,19 @@ class RowStore:
         except (FileNotFoundError, json.JSONDecodeError):
             return None
 
-    def store(self, run: Run, row: dict[str, Any]) -> dict[str, Any]:
+    def store(self, run: Job, row: dict[str, Any]) -> dict[str, Any]:
         """Store a finished run's row with its point, model and key; returns the stored row."""
         full = {
             "key": run.key,
             "index": run.index,
             "point": dict(run.point),
             "model": run.model,
-            "scenario_hash": run.scenario.hash(),
+            "scenario_hash": run.scenario_hash,
             **row,
         }
         text = json.dumps(_finite(full), indent=1) + "\n"
-        atomic_write(self.path(run.key), text)
+        atomic_write(self.path(run.key), text, make_folder=not self._made)
+        self._made = True
         return json.loads(text)  # as a later resume reads it: the same table either way
 
 

@@ -8,6 +8,8 @@ load the tower structure actually sees and the quantity that converges.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from scipy import signal
 
@@ -40,6 +42,18 @@ def lowpass(
     nyquist = 0.5 / float(np.median(np.diff(t)))
     if cutoff_hz >= nyquist:
         return values.copy()
-    sos = signal.butter(order, cutoff_hz / nyquist, output="sos")
+    sos = _design(order, cutoff_hz / nyquist).copy()  # scipy wants a writable array
     padlen = min(3 * (2 * len(sos) + 1), len(t) - 1)
     return signal.sosfiltfilt(sos, values, axis=0, padlen=padlen)
+
+
+@lru_cache(maxsize=64)
+def _design(order: int, cutoff: float) -> np.ndarray:
+    """Second-order sections of the Butterworth low-pass at ``cutoff`` (fraction of Nyquist), read-only.
+
+    Designing it costs about as much as filtering a run's forces, and a study filters thousands of runs
+    on the same grid: the design is kept per (order, cut-off).
+    """
+    sos = signal.butter(order, cutoff, output="sos")
+    sos.setflags(write=False)
+    return sos

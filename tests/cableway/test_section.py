@@ -139,19 +139,6 @@ def test_cli_run_writes_timeseries_and_summary(tmp_path):
     assert summary["extremes"]["beta_deg"]["max"] == pytest.approx(table[:, 3].max())
 
 
-def test_cli_study_writes_one_csv_per_value_and_the_figure(tmp_path):
-    out = tmp_path / "study"
-    assert main(["cableway", "--study", "cf", "--set", "cableway.duration=0.5", "--out", str(out)]) == 0
-    assert sorted(p.name for p in out.iterdir()) == [
-        "cf.png",
-        "cf=10000.csv",
-        "cf=30000.csv",
-        "cf=50000.csv",
-        "summary.json",
-    ]
-    assert json.loads((out / "summary.json").read_text())["cases"][1]["parameters"]["cf"] == 3e4
-
-
 @pytest.mark.parametrize(
     "argv",
     [
