@@ -189,28 +189,18 @@ def execute(study: Study, measured: dict[str, Any], engine: Engine, series_root:
 def write(study: Study, outcome: Outcome, out: Path, stats: EngineStats, command_line: str, wall: float) -> None:
     """runs.csv of every evaluation, study.json with the parameters and intervals, study.html with the overlay."""
     from studies import fit_report, report
-    from studies.store import runs_csv
 
-    table = runs_csv(outcome.runs, outcome.rows, outcome.keys)
     fitted = {
         k: {"initial": float(a), "fitted": float(b), "ci95_half_width": float(c)}
         for k, a, b, c in zip(outcome.keys, outcome.initial, outcome.fitted, outcome.half_width)
     }
-    report.write(
+    report.write_evaluations(
         out,
         study,
         outcome.runs,
         outcome.rows,
-        table,
-        stats,
-        command_line,
-        wall,
-        extra=lambda stage: [fit_report.section(stage, study, outcome)],
-        extra_json={
-            "fit": fitted,
-            "cost": outcome.cost,
-            "optimiser_message": outcome.message,
-            "evaluations": outcome.evaluations,
-        },
-        with_results=False,
+        outcome.keys,
+        (stats, command_line, wall),
+        lambda stage: fit_report.section(stage, study, outcome),
+        {"fit": fitted, "cost": outcome.cost, "optimiser_message": outcome.message, "evaluations": outcome.evaluations},
     )

@@ -193,21 +193,16 @@ def _value(data: dict[str, Any], key: str) -> Any:
 def write(study: Study, outcome: Outcome, out: Path, stats: EngineStats, command_line: str, wall: float) -> None:
     """runs.csv (every evaluation), study.json (optimum, history), study.html with the optimisation section."""
     from studies import optimise_report, report
-    from studies.store import runs_csv
 
-    keys = [p.key for p in study.parameters] + ["cabin.speed"]
-    table = runs_csv(outcome.runs, outcome.rows, keys)
-    report.write(
+    report.write_evaluations(
         out,
         study,
         outcome.runs,
         outcome.rows,
-        table,
-        stats,
-        command_line,
-        wall,
-        extra=lambda stage: [optimise_report.section(stage, study, outcome)],
-        extra_json={
+        [p.key for p in study.parameters] + ["cabin.speed"],
+        (stats, command_line, wall),
+        lambda stage: optimise_report.section(stage, study, outcome),
+        {
             "optimum": outcome.best,
             "optimum_objective": outcome.best_objective,
             "reference": outcome.reference,
@@ -215,5 +210,4 @@ def write(study: Study, outcome: Outcome, out: Path, stats: EngineStats, command
             "history": outcome.history,
             "optimiser_message": outcome.message,
         },
-        with_results=False,
     )
