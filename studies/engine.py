@@ -40,6 +40,8 @@ WORKER_WAIT_S = 4.0
 TASK_S = 1.0
 #: Most runs in one task.
 TASK_RUNS = 64
+#: Tasks kept submitted per worker thread (the estimate of a run's time is taken afresh for each task).
+QUEUED = 3
 #: Finished runs per model the run-time estimate is the median of.
 RATE_RUNS = 50
 #: Memory limit of each local worker process (Dask pauses, then restarts a worker above it).
@@ -211,8 +213,8 @@ class Engine:
     def _compute(
         self, todo: list[Job], series_root: Path | None, measured: dict[str, Any] | None
     ) -> dict[str, dict[str, Any]]:
-        """Submit the runs (alone until a model's run time is known, then grouped into tasks of about TASK_S),
-        store every row as its task finishes."""
+        """Submit the runs a few tasks ahead of the workers (alone until a model's run time is known, then
+        grouped into tasks of about TASK_S), store every row as its task finishes."""
         from distributed import as_completed
 
         from studies.task import run_rows  # the models and metrics: imported once work is submitted
@@ -250,17 +252,24 @@ class Engine:
             self.stats.wall_s += time.perf_counter() - start
         return rows
 
-    def _top_up(self, waiting: list[Job], submit: Any, running: int) -> None:
-        """Submit what can be submitted: every waiting run of a model whose run time is known (grouped), and
-        single runs of the others while fewer than two tasks per worker are queued."""
-        known = [r for r in waiting if r.model in self.seconds]
-        for chunk in _chunks(known, self._estimate):
-            submit(chunk)
-        unknown = [r for r in waiting if r.model not in self.seconds]
-        waiting[:] = unknown
-        while waiting and running < 2 * max(1, self.stats.workers):
-            submit([waiting.pop(0)])
-            running += 1
+    def _top_up(self, waiting: list[Job], submit: Any, queued: int) -> None:
+        """Keep QUEUED tasks per worker submitted, taking the next runs off the front of ``waiting``."""
+        while waiting and queued < QUEUED * max(1, self.stats.workers):
+            submit(self.next_chunk(waiting))
+            queued += 1
+
+    def next_chunk(self, waiting: list[Job]) -> list[Job]:
+        """The runs of the next task, taken off the front of ``waiting``: consecutive runs whose expected times
+        add up to TASK_S (at most TASK_RUNS), or one run alone while its model's run time is unknown."""
+        chunk: list[Job] = []
+        total = 0.0
+        while waiting and len(chunk) < TASK_RUNS and total < TASK_S:
+            if waiting[0].model not in self.seconds:
+                return chunk or [waiting.pop(0)]
+            run = waiting.pop(0)
+            chunk.append(run)
+            total += self._estimate(run)
+        return chunk
 
     def _estimate(self, run: Job) -> float:
         """Expected wall time of a run from the finished ones of its model (median s per cost unit), s."""
@@ -307,20 +316,6 @@ def _task_key(chunk: list[Job]) -> str:
     if len(chunk) == 1:
         return f"run-{chunk[0].key}"
     return "runs-" + hashlib.sha256("".join(r.key for r in chunk).encode()).hexdigest()[:24]
-
-
-def _chunks(runs: list[Job], estimate: Any) -> list[list[Job]]:
-    """Consecutive runs grouped so that each group's expected time reaches TASK_S (at most TASK_RUNS runs)."""
-    chunks: list[list[Job]] = []
-    chunk: list[Job] = []
-    total = 0.0
-    for run in runs:
-        chunk.append(run)
-        total += estimate(run)
-        if total >= TASK_S or len(chunk) >= TASK_RUNS:
-            chunks.append(chunk)
-            chunk, total = [], 0.0
-    return chunks + ([chunk] if chunk else [])
 
 
 def check_address(address: str) -> None:
