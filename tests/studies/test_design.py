@@ -12,7 +12,7 @@ from studyhelp import SMALL, study_file
 
 from ropeway_spec.results import DynamicResult, StaticResult
 from ropeway_spec.scenario import load_scenario
-from studies import design
+from studies import design, fit
 from studies.spec import builtin_names, load_study
 from validation.metrics import run_metrics
 from validation.signals import liftoff_time, local_maxima
@@ -63,7 +63,7 @@ def test_ringing_sets_the_duration_from_the_speed(tmp_path):
 
 
 def test_builtin_studies_resolve():
-    assert {"speed-response", "mass-stiffness", "rocker-design"} <= set(builtin_names())
+    assert {"speed-response", "mass-stiffness", "rocker-design", "fit"} <= set(builtin_names())
     speed = load_study("speed-response")
     runs = design.runs(speed)
     speeds = sorted({dict(r.point)["cabin.speed"] for r in runs})
@@ -72,6 +72,8 @@ def test_builtin_studies_resolve():
     grid = design.runs(load_study("mass-stiffness"))
     assert len(grid) == 36
     assert load_study("rocker-design").kind == "optimise"
+    measured = fit.prepare(load_study("fit"))  # its shipped measurement is found and read
+    assert set(measured["signals"]) == {"sheave1_force", "sheave2_force", "rocker_angle"}
 
 
 def test_local_maxima_and_liftoff_time():
