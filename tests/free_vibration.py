@@ -45,3 +45,64 @@ def free_decay(model_simulate, damping, overrides=()):
     r = model_simulate(s)
     free = r.t >= (s.rope.span - s.cabin.position) / s.cabin.speed + 0.1
     return decay_rate(r.t[free], r.probe_w[free, 0], s.rope), damping / (2 * s.rope.mass_per_length)
+
+
+def spectral_peaks(t, y, f_max, count):
+    """The ``count`` largest local maxima of the Hann-windowed, 16x zero-padded spectrum of y below f_max:
+    (frequencies in Hz ascending, their heights relative to the largest)."""
+    n = 16 * len(t)
+    spectrum = np.abs(np.fft.rfft((y - y.mean()) * np.hanning(len(y)), n))
+    f = np.fft.rfftfreq(n, t[1] - t[0])
+    peaks = [i for i in range(1, len(f) - 1) if spectrum[i - 1] < spectrum[i] > spectrum[i + 1] and f[i] < f_max]
+    chosen = sorted(sorted(peaks, key=lambda i: -spectrum[i])[:count])
+    return f[chosen], spectrum[chosen] / spectrum[chosen].max()
+
+
+def rocker_swing(simulate, solve_static, overrides=(), f_max=6.0, count=6):
+    """(fitted, heights, exact) of the rocker's free swing on the undamped reference rope: the fitted
+    frequencies (Hz, ascending), their spectral heights (relative to the largest) and the exact ones (Hz).
+
+    A 100 kg weight crosses at 40 m/s (no lift-off); after it has left, the rocker angle is fitted with
+    ``count`` sinusoids started from its spectral peaks (validation.metrics.fit_frequencies), and the exact
+    frequencies are the roots of validation.exact.rocker_swing_matrix linearised about the model's own
+    static equilibrium without the cabin (contact points, forces, angle, the rope's mean slope there).
+    """
+    from validation.metrics import fit_frequencies
+
+    s = load_scenario(
+        "reference",
+        [
+            "rope.damping=0",
+            "cabin.load=force",
+            "cabin.mass=100",
+            "cabin.speed=40",
+            "simulation.duration=10",
+            "simulation.output_step=0.005",
+            *overrides,
+        ],
+    )
+    sup, rope = s.support, s.rope
+    st = solve_static(s.with_values(**{"cabin.load": "none"}))
+    points = np.asarray(st.sheave_points).reshape(-1, 2)
+    rel_x, rel_y = points[:, 0] - sup.pivot[0], points[:, 1] - sup.pivot[1]
+    slope = np.interp(points[:, 0] + 0.5, st.x, st.w) - np.interp(points[:, 0] - 0.5, st.x, st.w)  # over 1 m
+    weight = (sup.body_mass + 2 * sup.sheave_mass) * s.simulation.gravity
+    roots = exact.rocker_swing_frequencies(
+        f_max,
+        span=rope.span,
+        tension=rope.tension,
+        mass_per_length=rope.mass_per_length,
+        contact_x=points[:, 0],
+        levers=rel_x + slope * rel_y,
+        moment_arms=rel_x,
+        contact_stiffness=sup.contact_stiffness,
+        inertia=sup.pivot_inertia,
+        geometric_stiffness=float(np.dot(st.sheave_forces, rel_y))
+        + weight * sup.axle_height * math.cos(st.rocker_angle),
+    )
+    r = simulate(s)
+    assert r.sheave_forces.min() > 0.3 * min(st.sheave_forces), "the swing stays in contact (linear)"
+    free = r.t > rope.span / s.cabin.speed + 0.2
+    t, angle = r.t[free], r.rocker_angle[free]
+    guesses, heights = spectral_peaks(t, angle, f_max, count)
+    return fit_frequencies(t, angle, guesses), heights, roots

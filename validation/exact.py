@@ -304,3 +304,72 @@ def moving_mass_massless(
     ratio = np.where(small, 1.0 - z**2 / 8.0, 2.0 * j1(zs) / zs)
     F = mass * gravity * (1.0 - ratio)
     return -speed * t * F / tension, F
+
+
+# -- the rocker's small swing on the string ------------------------------------------------
+#
+# About a static equilibrium (contact points x_j, vertical contact forces F_j on the
+# rope, angle phi_0) the rocker turns by theta; its contact points (frame (fx, fy)
+# rotated by phi_0 about the pivot: X_j, Y_j relative to the pivot) move by
+# (-Y_j, X_j) theta. The penetration of contact j changes by l_j theta - w_j with the
+# kinematic lever l_j = X_j + s_j Y_j (s_j the string's mean slope there: the contact
+# slides along the rope), so the rope feels f_j = k_c (l_j theta - w_j) up. The string
+# answers harmonic forces through its dynamic Green's function
+#     G(x, xi; omega) = sin(k x<) sin(k (L - x>)) / (S k sin(k L)),  k = omega / c,
+# and the rocker through J theta'' = -sum X_j f_j + K_g theta, with the geometric
+# stiffness K_g = sum F_j Y_j + m_tot g d cos(phi_0) (the loads act above the pivot).
+# The frequencies are the roots of the determinant of that linear system in (w, theta),
+# with its rope rows multiplied by S k sin(k L) so that it has no poles. The residue of G
+# at a mode of the whole span is of rank one, so that product has a zero of order n - 1
+# at every such mode (n contacts): it is divided out, otherwise they would pass for roots.
+
+
+def rocker_swing_matrix(
+    omega: float,
+    span: float,
+    tension: float,
+    mass_per_length: float,
+    contact_x: Sequence[float],
+    levers: Sequence[float],
+    moment_arms: Sequence[float],
+    contact_stiffness: float,
+    inertia: float,
+    geometric_stiffness: float,
+) -> np.ndarray:
+    """The (n + 1, n + 1) matrix of the linearised string-rocker system at omega (rad/s), rows scaled to O(1)."""
+    k = omega * math.sqrt(mass_per_length / tension)
+    x = np.asarray(contact_x, dtype=float)
+    lo, hi = np.minimum.outer(x, x), np.maximum.outer(x, x)
+    green = np.sin(k * lo) * np.sin(k * (span - hi)) * contact_stiffness  # G S k sin(kL) times k_c
+    lever, arm = np.asarray(levers, dtype=float), np.asarray(moment_arms, dtype=float)
+    n = len(x)
+    m = np.zeros((n + 1, n + 1))
+    m[:n, :n] = tension * k * math.sin(k * span) * np.eye(n) + green
+    m[:n, n] = -green @ lever
+    m[n, :n] = -contact_stiffness * arm
+    m[n, n] = contact_stiffness * float(arm @ lever) - geometric_stiffness - inertia * omega**2
+    scale = np.array([tension * k + contact_stiffness] * n + [contact_stiffness * float(arm @ arm)])
+    return m / scale[:, None]
+
+
+def rocker_swing_frequencies(f_max: float, points: int = 20000, **system: Any) -> np.ndarray:
+    """Natural frequencies (Hz, ascending, up to f_max) of the undamped string with the rocker.
+
+    ``system`` holds the arguments of :func:`rocker_swing_matrix` after omega.
+    The determinant is scanned on ``points`` frequencies and each sign change
+    refined by Brent's method; a sign change across a pole (at a whole-span mode when
+    the divided determinant has no root there) is left out.
+    """
+    from scipy.optimize import brentq
+
+    n = len(system["contact_x"])
+    span, speed = system["span"], math.sqrt(system["tension"] / system["mass_per_length"])
+
+    def det(f: float) -> float:
+        spurious = math.sin(2 * math.pi * f * span / speed) ** (n - 1)
+        return float(np.linalg.det(rocker_swing_matrix(2 * math.pi * f, **system))) / spurious
+
+    grid = np.linspace(f_max / points, f_max, points)
+    values = np.array([det(f) for f in grid])
+    roots = [brentq(det, a, b, xtol=1e-12) for a, b, va, vb in zip(grid, grid[1:], values, values[1:]) if va * vb < 0]
+    return np.array([f for f in roots if abs(det(f)) < 1e-6 * max(1.0, float(np.median(np.abs(values))))])

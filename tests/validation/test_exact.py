@@ -114,3 +114,52 @@ def test_the_force_is_the_mass_times_its_path_acceleration_plus_weight():
 def test_the_moving_mass_refuses_times_past_the_first_reflection():
     with pytest.raises(ValueError, match="reflection"):  # 2 L / (c + v) = 1.025 s here
         exact.moving_mass_under_load([1.1], L, S, MU, 400.0, 20.0, G)
+
+
+def test_rocker_swing_roots_in_the_rigid_limits():
+    # Contacts and rocker made rigid (k_c = 1e12, J = 1e12): the string is pinned at 50 and 60 m, so its
+    # frequencies are those of the three segments, n c / (2 l) for l = 50, 10, 40 m.
+    L, S, mu = 100.0, 196200.0, 6.4
+    c = math.sqrt(S / mu)
+    system = dict(
+        span=L,
+        tension=S,
+        mass_per_length=mu,
+        contact_x=[50.0, 60.0],
+        levers=[-5.0, 5.0],
+        moment_arms=[-5.0, 5.0],
+        contact_stiffness=1e12,
+        inertia=1e12,
+        geometric_stiffness=0.0,
+    )
+    roots = exact.rocker_swing_frequencies(12.0, points=40000, **system)
+    segments = np.unique(np.round([n * c / (2 * seg) for seg in (50.0, 10.0, 40.0) for n in range(1, 60)], 9))
+    segments = segments[segments < 12.0]
+    assert len(roots) == len(segments)
+    np.testing.assert_allclose(roots, segments, rtol=1e-6)
+
+
+def test_rocker_swing_on_a_massless_rope_is_the_quasi_static_pendulum():
+    # With a nearly massless rope the single root is sqrt(K / J) / 2 pi, K = a^2 (k1 + k2 - 2 k12) with the
+    # rope's static stiffness at the contacts in series with the contact springs (the string's Green's
+    # function inverted), minus the geometric stiffness.
+    L, S, kc, J, Kg = 100.0, 196200.0, 1.0e6, 2400.0, 5000.0
+    x = np.array([50.0, 60.0])
+    compliance = np.array([[xi * (L - xj) / (S * L) if xi <= xj else xj * (L - xi) / (S * L) for xj in x] for xi in x])
+    stiffness = np.linalg.inv(compliance + np.eye(2) / kc)
+    lever = np.array([-5.0, 5.0])
+    expected = math.sqrt((lever @ stiffness @ lever - Kg) / J) / (2 * math.pi)
+    roots = exact.rocker_swing_frequencies(
+        5.0,
+        span=L,
+        tension=S,
+        mass_per_length=1e-9,
+        contact_x=x,
+        levers=lever,
+        moment_arms=lever,
+        contact_stiffness=kc,
+        inertia=J,
+        geometric_stiffness=Kg,
+    )
+    assert len(roots) == 1
+    assert roots[0] == pytest.approx(expected, rel=1e-9)
