@@ -3,10 +3,19 @@
 A modelling difference is stated with both values and the difference, in
 words and in a table; it is not an error and is not checked. Only real
 consistency checks are gated: both formulations must agree for every cabin
-load model, at the scenario's own resolution (the inertial mass rides on the
-Galerkin series' residual tail, galerkin.cabin: on the reference scenario 128
-modes agree with 512 within 0.05 % in the deflection under it and 0.8 % in
-the filtered sheave forces).
+load model, at a resolution where that load model is converged. For the
+moving force and the oscillator that is the scenario's own. The inertial mass
+rides on the Galerkin series' residual tail (galerkin.cabin: on the reference
+scenario 128 modes agree with 512 within 0.05 % in the deflection under it and
+0.8 % in the filtered sheave forces). In the multibody rope it shares an
+element with the sheave contact as it crosses a sheave, so its filtered sheave
+forces there converge only with the element length. Measured on the
+reference (filtered sheave-2 force against Galerkin, of the peak): 6.0 % at
+200 elements, 4.9 % at 300 and 3.9 % at 400. Its gate therefore runs the
+multibody model at MASS_ELEMENT_FACTOR times the scenario's elements. Both
+runs end ANCHOR_MARGIN before the right anchor, where that finer rope's Newton
+iteration fails as the mass reaches the anchor. The checked window ends 5 m
+before it anyway.
 """
 
 from __future__ import annotations
@@ -35,6 +44,10 @@ SHOWN = (
     "peak sheave 1 force, filtered [N]",
     "peak sheave 2 force, filtered [N]",
 )
+#: The inertial mass's cross-model gate: the multibody elements times this (see the module's docstring).
+MASS_ELEMENT_FACTOR = 2
+#: ... and both runs end when the mass is this far from the right anchor, m.
+ANCHOR_MARGIN = 3.0
 
 
 def anchor_variant(ctx: Context) -> dict:
@@ -61,6 +74,20 @@ def _spec(ctx: Context, model: str, overrides: dict) -> RunSpec:
     return RunSpec(model, "dynamic", ctx.scenario.with_values(**overrides))
 
 
+def gate_overrides(ctx: Context, model: str, load: str) -> dict:
+    """Overrides of the run that gates ``load`` across the models: the load variant at a converged resolution."""
+    overrides: dict = {"cabin.load": load}
+    if load != "mass":
+        return overrides
+    s = ctx.scenario
+    if s.cabin.speed > 0:
+        to_anchor = (s.rope.span - ANCHOR_MARGIN - s.cabin.position) / s.cabin.speed
+        overrides["simulation.duration"] = min(s.simulation.duration, max(to_anchor, s.simulation.output_step))
+    if model == "mbs":
+        overrides["mbs.elements"] = MASS_ELEMENT_FACTOR * s.mbs.elements
+    return overrides
+
+
 def plan(ctx: Context) -> list[RunSpec]:
     specs = [_spec(ctx, "mbs", anchor_variant(ctx))]
     if ctx.scenario.support.type != "none":
@@ -68,6 +95,8 @@ def plan(ctx: Context) -> list[RunSpec]:
     if ctx.scenario.cabin.load != "none":
         for load in load_variants(ctx):
             specs += [_spec(ctx, m, {"cabin.load": load}) for m in MODELS]
+        if "mass" in load_variants(ctx):
+            specs += [_spec(ctx, m, gate_overrides(ctx, m, "mass")) for m in MODELS]
     return specs
 
 
@@ -238,6 +267,21 @@ def _contact_verdict(gaps: list[metrics.PeakRow]) -> str:
     )
 
 
+def _gate(ctx: Context, sec: Section, load: str, rocker: bool, runs: dict) -> None:
+    """Both formulations agree on ``load`` like in section 2 (its own converged runs for the mass)."""
+    label = f"cabin load {load}"
+    if load == "mass":
+        specs = {m: _spec(ctx, m, gate_overrides(ctx, m, load)) for m in MODELS}
+        runs = {m: ctx.dynamic(spec) for m, spec in specs.items()}
+        failed = [m for m, r in runs.items() if r is None]
+        if failed:
+            sec.checks += [ctx.failed(KEY, f"{label}, converged resolution", specs[m]) for m in failed]
+            return
+        label += f" (mbs at {MASS_ELEMENT_FACTOR * ctx.scenario.mbs.elements} elements)"
+    pair = common_dynamic(runs["galerkin"], runs["mbs"], rocker)
+    sec.checks += metrics.dynamic_checks(KEY, pair, ("galerkin", "mbs"), ctx.scenario.rope.span, label=label)
+
+
 def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) -> None:
     load0 = ctx.scenario.cabin.load
     rows = [_row(f"{m}, {load0} (scenario)", base[m], rocker) for m in MODELS]
@@ -253,10 +297,7 @@ def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) 
         if mb is None or ga is None:
             continue
         rows.append(_diff_row(f"difference galerkin - mbs, {load}", ga, mb, rocker))
-        pair = common_dynamic(ga, mb, rocker)
-        sec.checks += metrics.dynamic_checks(
-            KEY, pair, ("galerkin", "mbs"), ctx.scenario.rope.span, label=f"cabin load {load}"
-        )
+        _gate(ctx, sec, load, rocker, runs)
     sec.tables.append(
         Table(
             "The cabin's load model: a moving weight (force), an inertial mass on the rope (mass), "
