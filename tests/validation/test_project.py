@@ -36,7 +36,10 @@ def test_ci_runs_the_readme_test_command_verbatim():
     # lint and type check before the tests
     lines = [line.strip() for line in ci.splitlines()]
     lint = next(i for i, line in enumerate(lines) if "ruff check" in line and "mypy" in line)
-    assert lint < next(i for i, line in enumerate(lines) if block.group(1).strip() in line)
+    tests = next(i for i, line in enumerate(lines) if block.group(1).strip() in line)
+    assert lint < tests
+    # then the slow tests (the reference validation must pass every check), never skipped silently
+    assert any(line.endswith("pytest -m slow") for line in lines[tests + 1 :])
 
 
 def _imports(place: str) -> set[tuple[str, str]]:
