@@ -13,7 +13,7 @@ from galerkin.integrators import INTEGRATORS
 from galerkin.signals import cabin_signals, point_signals
 from galerkin.static import StaticState, point_load
 from galerkin.system import RopeSystem, build
-from ropeway_spec.errors import SolverError
+from ropeway_spec.errors import ScenarioError, SolverError
 from ropeway_spec.results import DynamicResult, StaticResult, map_grid, output_times, static_grid
 from ropeway_spec.scenario import Scenario
 
@@ -33,6 +33,11 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
     start = time.perf_counter()
     settings = scenario.galerkin
     system = build(scenario)
+    if system.tower.tree is not None and settings.solver == "modal":
+        raise ScenarioError(
+            "galerkin.solver: the modal integrator carries one turning beam (a rocker or a one-level battery); "
+            f"a battery of {len(scenario.support.level)} levels needs a solve_ivp method (e.g. LSODA, Radau)"
+        )
     state = static_solver.solve(system)
     static = _static_result(scenario, system, state, time.perf_counter() - start)
     t = output_times(scenario)
@@ -71,7 +76,7 @@ def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, w
         model=MODEL,
         x=x,
         w=system.deflection(state.T, x, *point_load(system, state.contact_x, state.forces)),
-        rocker_angle=float(state.z[0]) if system.tower.kind == "rocker" else 0.0,
+        rocker_angle=float(state.z[0]) if system.tower.moving else 0.0,
         sheave_forces=state.forces.copy(),
         sheave_points=np.column_stack([state.contact_x, state.contact_y]),
         cabin_x=cabin_x,
@@ -79,6 +84,7 @@ def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, w
         wall_time_s=wall,
         solver=_solver_info(scenario, state),
         extra=extra,
+        beam_angles=state.z[: system.tower.dofs].copy() if system.tower.moving else np.zeros(0),
     )
 
 
@@ -109,7 +115,7 @@ def _dynamic_result(
         cabin_x=cabin["cabin_x"],
         cabin_y=cabin["cabin_y"],
         rope_w_at_cabin=cabin["rope_w_at_cabin"],
-        rocker_angle=states[:, system.n] if system.tower.kind == "rocker" else np.zeros_like(t),
+        rocker_angle=states[:, system.n] if system.tower.moving else np.zeros_like(t),
         sheave_forces=forces,
         cabin_force=cabin["cabin_force"],
         probe_x=probes,
@@ -119,4 +125,7 @@ def _dynamic_result(
         wall_time_s=time.perf_counter() - start,
         solver={"solver": g.solver, "rtol": g.rtol, "atol": g.atol, **static.solver, **stats},
         extra=extra,
+        beam_angles=states[:, system.n : system.n + system.tower.dofs]
+        if system.tower.moving
+        else np.zeros((len(t), 0)),
     )

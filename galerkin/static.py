@@ -11,7 +11,10 @@ F_i = k_i (y_i - w_i) (galerkin.contact)
 the active set is iterated until no active contact pulls and no free one
 penetrates. The rocker angle is the root of the pivot moment M(phi), found by
 bracketing outward from phi = 0 and Brent's method; a stable equilibrium
-needs dM/dphi < 0 there and at least one sheave in contact.
+needs dM/dphi < 0 there and at least one sheave in contact. A battery's beam
+angles are the root of its generalized forces Q(theta) (galerkin.battery),
+found by Powell's hybrid method from level beams; stable where -dQ/dtheta is
+positive definite.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from itertools import count
 import numpy as np
 from scipy.optimize import brentq
 
+from galerkin import battery
 from galerkin.contact import contact_force, presses
 from galerkin.supports import contact_points, rocker_moment, rocker_points
 from galerkin.system import RopeSystem
@@ -30,6 +34,10 @@ from ropeway_spec.errors import ScenarioError, SolverError
 
 #: Largest rocker angle searched for an equilibrium, rad (small-slope model).
 MAX_ROCKER_ANGLE = 0.2
+#: Largest change of a beam angle in one Newton step of the battery, rad.
+MAX_BATTERY_STEP = 0.01
+#: Newton steps allowed for the battery's beam angles.
+MAX_BATTERY_ITERATIONS = 60
 #: Relative residual the static solution must reach.
 RESIDUAL_TOL = 1e-9
 
@@ -100,6 +108,8 @@ def solve(system: RopeSystem) -> StaticState:
     tw = system.tower
     if tw.kind == "rocker":
         return _rocker(system)
+    if tw.tree is not None:
+        return _battery(system)
     x, y, _, _ = contact_points(tw, np.zeros(tw.dofs), np.zeros(tw.dofs))
     k = tw.contact_stiffness
     if tw.kind == "sprung":  # contact and sheave spring in series
@@ -136,6 +146,62 @@ def _rocker(system: RopeSystem) -> StaticState:
             f"{slope:.3g} N m/rad >= 0; check support.axle_height, support.body_mass, support.pivot)"
         )
     return _finish(system, T, np.array([phi]), x, y, forces, next(calls) - 1)
+
+
+def _battery(system: RopeSystem) -> StaticState:
+    tw, g = system.tower, system.gravity
+    tree, calls = tw.tree, count(1)
+    assert tree is not None, "a battery has its tree"
+    rest = np.zeros(tree.beams)
+
+    def solved(theta: np.ndarray) -> tuple[np.ndarray, ...]:
+        next(calls)
+        x, y, _, _ = battery.contact_points(tree, theta, rest)
+        T, forces = contact_equilibrium(system, x, y, tw.contact_stiffness)
+        return x, y, T, forces
+
+    def moments(theta: np.ndarray) -> np.ndarray:
+        return battery.static_moments(tree, theta, solved(theta)[3], g)
+
+    theta = _newton(moments, rest)
+    if not np.all(np.isfinite(theta)) or np.max(np.abs(theta)) > MAX_ROCKER_ANGLE:
+        raise ScenarioError(
+            f"support: the battery has no static equilibrium with every beam within {MAX_ROCKER_ANGLE} rad "
+            "of level (check support.pivot and support.level)"
+        )
+    x, y, T, forces = solved(theta)
+    if not (forces > 0).any():
+        raise ScenarioError("support: the rope is off every roller of the battery (check support.pivot, support.level)")
+    _battery_stability(-_derivative(moments, theta))
+    return _finish(system, T, theta, x, y, forces, next(calls) - 1)
+
+
+def _derivative(moments, theta: np.ndarray, step: float = 1e-7) -> np.ndarray:
+    """dQ/dtheta by central differences, N m/rad."""
+    return np.array(
+        [(moments(theta + step * e) - moments(theta - step * e)) / (2 * step) for e in np.eye(len(theta))]
+    ).T
+
+
+def _newton(moments, theta: np.ndarray) -> np.ndarray:
+    """Newton's method from level beams, each step at most MAX_BATTERY_STEP per beam (the moments
+    have other roots, beams turned until a roller lifts off, that an unlimited step can reach)."""
+    for _ in range(MAX_BATTERY_ITERATIONS):
+        step = np.linalg.solve(_derivative(moments, theta), moments(theta))
+        theta = theta - step * min(1.0, MAX_BATTERY_STEP / max(float(np.abs(step).max()), 1e-300))
+        if np.abs(step).max() < 1e-13 or np.abs(theta).max() > MAX_ROCKER_ANGLE:
+            break
+    return theta
+
+
+def _battery_stability(stiffness: np.ndarray) -> None:
+    """Refuse an unstable battery equilibrium: the stiffness -dQ/dtheta must be positive definite."""
+    lowest = float(np.linalg.eigvalsh(0.5 * (stiffness + stiffness.T)).min())
+    if not lowest > 0:
+        raise ScenarioError(
+            f"support: the battery's equilibrium is unstable (lowest rotational stiffness {lowest:.3g} N m/rad; "
+            "check support.level axle_height and mass, support.pivot)"
+        )
 
 
 def _moment_root(moment) -> float:
@@ -191,6 +257,10 @@ def _residual(system, T, z, xp, load, solved) -> float:
     residual = float(np.abs(balance).max() / scale)
     if tw.kind == "sprung":
         residual = max(residual, float(np.abs(tw.spring_stiffness * z + forces).max() / scale))
+    if tw.tree is not None:
+        reach = float(np.abs(x_now - tw.tree.pivot[0]).max())
+        moments = battery.static_moments(tw.tree, z[: tw.dofs], forces, system.gravity)
+        residual = max(residual, float(np.abs(moments).max()) / (reach * scale))
     if tw.kind == "rocker":
         lever = np.abs(x_now - tw.pivot[0]).max()
         moment = rocker_moment(tw, z[0], x_now, forces, system.gravity)

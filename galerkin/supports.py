@@ -14,17 +14,21 @@ residual compliance of the truncated modes in galerkin.points.
   pivot; the contact forces act vertically there (seed 2.4.3.1); the whole
   rocker mass m_tot = body + 2 sheaves sits at (0, d) rotated, so
   J phi'' = -sum_i (x_i - x_pivot) F_i + m_tot g d sin(phi), J = pivot_inertia.
+- battery: one angle per beam (galerkin.battery); a one-level battery is the
+  rocker (the same Tower, the same numbers).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from ropeway_spec.scenario import Scenario
+from galerkin import battery
+from ropeway_spec.scenario import Scenario, Support
 
 
 @dataclass(frozen=True, eq=False)
@@ -32,7 +36,7 @@ class Tower:
     """Support data in the form the model uses (arrays shape (sheaves,))."""
 
     kind: str
-    """"none", "fixed", "sprung" or "rocker"."""
+    """"none", "fixed", "sprung", "rocker" or "battery" (of two levels or more)."""
     contact_stiffness: float
     """k_c, N/m."""
     contact_damping: float
@@ -57,16 +61,27 @@ class Tower:
     """rocker: inertia about the pivot, kg m^2."""
     pivot_damping: float = 0.0
     """rocker: rotational damper at the pivot, N m s/rad."""
+    tree: battery.Tree | None = None
+    """battery: the beams."""
 
     @property
     def sheaves(self) -> int:
         """Number of contact points."""
+        if self.tree is not None:
+            return self.tree.rollers
         return len(self.frame_points) if self.kind == "rocker" else len(self.sheave_x)
 
     @property
     def dofs(self) -> int:
-        """Number of support coordinates (sprung heights or the rocker angle)."""
+        """Number of support coordinates (sprung heights, the rocker angle, the beam angles)."""
+        if self.tree is not None:
+            return self.tree.beams
         return {"sprung": self.sheaves, "rocker": 1}.get(self.kind, 0)
+
+    @property
+    def moving(self) -> bool:
+        """The contact points turn with the support coordinates (rocker, battery): they slide along the rope."""
+        return self.kind in ("rocker", "battery")
 
 
 def tower(scenario: Scenario) -> Tower:
@@ -86,6 +101,11 @@ def tower(scenario: Scenario) -> Tower:
             spring_stiffness=stiffness,
             sheave_mass=s.sheave_mass if sprung else 0.0,
         )
+    if s.type == "battery" and len(s.level) > 1:
+        return battery_tower(scenario)
+    if s.type == "battery":
+        s = one_level_rocker(s)
+        common["kind"] = s.type
     if s.type == "rocker":
         a, d, r = s.half_spacing, s.axle_height, s.sheave_radius
         assert a is not None and d is not None and s.pivot is not None, "a rocker has its geometry"
@@ -103,6 +123,35 @@ def tower(scenario: Scenario) -> Tower:
     return Tower(**common, sheave_x=np.zeros(0), sheave_top=np.zeros(0))
 
 
+def one_level_rocker(s: Support) -> Support:
+    """The rocker a one-level battery is: its beam the rocker body, its rollers the sheaves."""
+    (level,) = s.level
+    assert level.mass is not None and level.inertia is not None, "a valid level has its mass and inertia"
+    return dataclasses.replace(
+        s,
+        type="rocker",
+        half_spacing=level.half_spacing,
+        axle_height=level.axle_height,
+        body_mass=level.mass,
+        body_inertia=level.inertia,
+        pivot_damping=level.pivot_damping,
+        level=(),
+    )
+
+
+def battery_tower(scenario: Scenario) -> Tower:
+    """The tower of a battery support with its tree (any number of levels, also one)."""
+    s = scenario.support
+    return Tower(
+        kind="battery",
+        contact_stiffness=s.contact_stiffness,
+        contact_damping=s.contact_damping,
+        sheave_x=np.zeros(0),
+        sheave_top=np.zeros(0),
+        tree=battery.tree(s),
+    )
+
+
 def rocker_points(tw: Tower, phi: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """World contact points of the rocker at angle phi: x (m), y (m)."""
     c, s = (math.cos(phi), math.sin(phi)) if np.ndim(phi) == 0 else (np.cos(phi), np.sin(phi))
@@ -115,6 +164,8 @@ def contact_points(tw: Tower, z: np.ndarray, zd: np.ndarray) -> tuple[np.ndarray
 
     ``z``, ``zd``: the support coordinates and their rates (none for fixed).
     """
+    if tw.tree is not None:
+        return battery.contact_points(tw.tree, z, zd)
     if tw.kind == "rocker":
         # one state: scalars; a batch (nt, 1): broadcasts over the contacts
         phi, rate = (z[0], zd[0]) if z.ndim == 1 else (z[..., :1], zd[..., :1])
@@ -133,6 +184,8 @@ def support_accelerations(
     """Accelerations of the support coordinates (m/s^2 or rad/s^2); ``zd`` their rates (pivot damper)."""
     if tw.kind == "sprung":
         return (-tw.spring_stiffness * z - forces) / tw.sheave_mass
+    if tw.tree is not None:
+        return battery.accelerations(tw.tree, z, np.zeros_like(z) if zd is None else zd, forces, gravity)
     if tw.kind == "rocker":
         damper = tw.pivot_damping * zd[0] if zd is not None else 0.0
         return np.array([(rocker_moment(tw, z[0], x, forces, gravity) - damper) / tw.inertia])

@@ -1,8 +1,8 @@
 """The assembled equations of motion: rope modes, support and cabin coordinates.
 
 State layout (first order): y = [T (N), z (nz), T' (N), z' (nz)] with the
-modal amplitudes T (m) and the coordinates z = [sprung sheave heights (m) or
-the rocker angle (rad)], followed by the oscillator cabin's y_c (m).
+modal amplitudes T (m) and the coordinates z = [sprung sheave heights (m),
+the rocker angle or the battery's beam angles (rad)], followed by the oscillator cabin's y_c (m).
 
 Rope:     M T'' + C T' + K T = E_g + sum_j phi(p_j) F_j   (F_j up on the rope)
 Sheaves:  see galerkin.supports;  cabin: see galerkin.cabin.
@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from galerkin.battery import force_gain as battery_force_gain
 from galerkin.cabin import Cabin, cabin
 from galerkin.modes import ModalBasis, basis
 from galerkin.points import solve_forces
@@ -165,7 +166,7 @@ class RopeSystem:
         damping = 0.0 * k
         if tw.contact_damping:
             rate = phi @ V
-            if tw.kind == "rocker":
+            if tw.moving:
                 rate = rate + (modes.slopes(x) @ T) * xdot
             damping = c * (ydot - rate)
         R = self.compliance(x, x, phi, phi)
@@ -200,7 +201,7 @@ class RopeSystem:
         rate = 0.0 * xdot  # only contact damping needs the penetration rate
         if tw.contact_damping:
             rate = np.einsum("...jn,...n->...j", phi, V)
-            if tw.kind == "rocker":  # the contact point slides along the rope
+            if tw.moving:  # the contact point slides along the rope
                 rate = rate + np.einsum("...jn,...n->...j", modes.slopes(x), T) * xdot
         gap = y - np.einsum("...jn,...n->...j", phi, T)
         R = self.compliance(x, x, phi, phi)
@@ -279,7 +280,7 @@ class RopeSystem:
         on = pf.active[:, None].astype(float)
         d_rhs_T = -on * pf.stiffness[:, None] * pf.phi
         d_rhs_V = -on * pf.damping[:, None] * pf.phi
-        if self.tower.kind == "rocker":
+        if self.tower.moving:
             d_rhs_T = d_rhs_T - on * (pf.damping * pf.slide)[:, None] * modes.slopes(pf.x)
         dF_dT, dF_dV = np.linalg.solve(pf.matrix, d_rhs_T), np.linalg.solve(pf.matrix, d_rhs_V)
         dQ_dT = np.diag(-modes.stiffness) + pf.phi.T @ dF_dT
@@ -289,6 +290,10 @@ class RopeSystem:
         if self.tower.kind == "sprung":
             J[zrows : zrows + nt, :n] = -dF_dT[:nc] / self.tower.sheave_mass
             J[zrows : zrows + nt, n + nz : 2 * n + nz] = -dF_dV[:nc] / self.tower.sheave_mass
+        elif self.tower.tree is not None:
+            gain = battery_force_gain(self.tower.tree, z[:nt])
+            J[zrows : zrows + nt, :n] = gain @ dF_dT[:nc]
+            J[zrows : zrows + nt, n + nz : 2 * n + nz] = gain @ dF_dV[:nc]
         elif self.tower.kind == "rocker":
             lever = (pf.x[:nc] - self.tower.pivot[0]) / self.tower.inertia
             J[zrows, :n] = -lever @ dF_dT[:nc]

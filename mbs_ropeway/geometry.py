@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from mbs_ropeway import battery
 from ropeway_spec.errors import ScenarioError
 from ropeway_spec.scenario import Scenario, Support
 
@@ -27,6 +28,8 @@ def sheave_centres(support: Support, angle: float = 0.0, lift: np.ndarray | None
     vertical displacement of sprung sheaves.
     """
     r = support.sheave_radius
+    if support.type == "battery":  # every beam at ``angle``
+        return battery.centres(support, np.full(support.beam_count, angle))
     if support.type == "rocker":
         a, d = support.half_spacing, support.axle_height
         assert a is not None and d is not None, "a rocker has a half spacing and an axle height"
@@ -43,8 +46,9 @@ def sheave_centres(support: Support, angle: float = 0.0, lift: np.ndarray | None
 
 
 def contact_points(support: Support, centres: np.ndarray, angle: float = 0.0) -> np.ndarray:
-    """Nominal contact points [x, y] (the sheave tops, rotated with a rocker), m."""
-    up = np.array([-math.sin(angle), math.cos(angle)]) if support.type == "rocker" else np.array([0.0, 1.0])
+    """Nominal contact points [x, y] (the sheave tops, rotated with a rocker or every beam of a battery), m."""
+    turning = support.type in ("rocker", "battery")
+    up = np.array([-math.sin(angle), math.cos(angle)]) if turning else np.array([0.0, 1.0])
     return centres + support.sheave_radius * up
 
 

@@ -9,7 +9,7 @@ from typing import Any
 import exudyn as exu
 import numpy as np
 
-from mbs_ropeway import geometry, shape
+from mbs_ropeway import battery, geometry, shape
 from mbs_ropeway import rope as rope_module
 from mbs_ropeway.system import System
 from ropeway_spec.errors import SolverError
@@ -41,14 +41,32 @@ def sheave_forces(system: System) -> np.ndarray:
 
 
 def support_state(system: System) -> tuple[float, np.ndarray]:
-    """Rocker angle (rad, 0 without a rocker) and the sheave centres now, m."""
+    """Rocker angle (rad, the top beam's in a battery, 0 without) and the sheave centres now, m."""
     support, items = system.scenario.support, system.supports
     q = [np.asarray(system.mbs.GetNodeOutput(n, OVT.Coordinates)) for n in items.body_nodes]
+    if support.type == "battery":
+        return float(q[0][2]), battery.centres(support, np.array([c[2] for c in q]))
     if support.type == "rocker":
         return float(q[0][2]), geometry.sheave_centres(support, angle=float(q[0][2]))
     if support.type == "sprung":
         return 0.0, geometry.sheave_centres(support, lift=np.array([c[1] for c in q]))
     return 0.0, geometry.sheave_centres(support)
+
+
+def beam_angles(system: System) -> np.ndarray:
+    """Angle of every turning beam now (the rocker; a battery's in beam order), rad."""
+    if system.scenario.support.type not in ("rocker", "battery"):
+        return np.zeros(0)
+    return np.array([float(system.mbs.GetNodeOutput(n, OVT.Coordinates)[2]) for n in system.supports.body_nodes])
+
+
+def contact_points(system: System) -> np.ndarray:
+    """The sheaves' nominal contact points now (their tops in the frame that carries them), m."""
+    support = system.scenario.support
+    if support.type == "battery":
+        return battery.tops(support, beam_angles(system))
+    angle, centres = support_state(system)
+    return geometry.contact_points(support, centres, angle)
 
 
 def anchor_forces(system: System) -> dict[str, float]:
@@ -150,6 +168,7 @@ def dynamic_signals(system: System, records: list[dict], times: np.ndarray, leav
     q = np.stack(data["rope_nodes"], axis=1)  # (time, nodes, 4)
     ends = rope_module.element_ends(q, system.rope)
     rope = system.rope
+    turning = scenario.support.type in ("rocker", "battery")
     probes = np.asarray(scenario.output.probes, dtype=float)
     x_map = map_grid(scenario)
     signals: dict[str, Any] = {
@@ -161,7 +180,10 @@ def dynamic_signals(system: System, records: list[dict], times: np.ndarray, leav
         "map_x": x_map,
         "map_w": shape.deflection(ends, rope.lengths, rope.x_ref, x_map),
         "sheave_forces": _sheave_forces(data["contacts"], len(times)),
-        "rocker_angle": data["support_nodes"][0][:, 2] if scenario.support.type == "rocker" else np.zeros(len(times)),
+        "rocker_angle": data["support_nodes"][0][:, 2] if turning else np.zeros(len(times)),
+        "beam_angles": np.column_stack([n[:, 2] for n in data["support_nodes"]])
+        if turning
+        else np.zeros((len(times), 0)),
     }
     signals.update(_cabin_signals(system, data, gone))
     anchors = anchor_summary(data["anchors"] | {}, scenario.rope.tension)

@@ -9,7 +9,7 @@ import time
 import exudyn as exu
 import numpy as np
 
-from mbs_ropeway import geometry, integrators, shape, signals
+from mbs_ropeway import integrators, shape, signals
 from mbs_ropeway.rope import set_prestrain
 from mbs_ropeway.system import System, build
 from ropeway_spec.errors import ScenarioError, SolverError
@@ -42,6 +42,8 @@ def equilibrate(system: System) -> dict:
     _check_above_sheaves(system)
     if scenario.support.type == "rocker":
         _check_rocker(system, ss)
+    if scenario.support.type == "battery":
+        _check_battery(system, ss)
     return {"pretension_corrections": steps, "prestrain": system.rope.prestrain}
 
 
@@ -49,7 +51,7 @@ def _solve(system: System, ss) -> None:
     try:
         integrators.solve_static(system.mbs, ss)
     except SolverError as exc:
-        if system.scenario.support.type == "rocker":
+        if system.scenario.support.type in ("rocker", "battery"):
             raise ScenarioError(_rocker_message(f"the static solve found no equilibrium ({exc})")) from None
         raise
 
@@ -137,11 +139,28 @@ def _check_rocker(system: System, ss) -> None:
         )
 
 
-def rocker_stiffness(system: System, ss, angle: float, delta: float = 1.0e-4) -> float:
-    """Moment needed to hold the rocker turned by ``delta`` from its
+def _check_battery(system: System, ss) -> None:
+    """Refuse a battery with a beam tipped over, off the rope, or a beam that does not
+    return when turned alone (the others free; the diagonal of the stiffness)."""
+    angles = signals.beam_angles(system)
+    message = "support: the battery has no stable equilibrium with support.level and support.pivot as given: {}"
+    if np.max(np.abs(angles)) > MAX_ROCKER_ANGLE:
+        raise ScenarioError(message.format(f"a beam turns to {angles[np.argmax(np.abs(angles))]:.3f} rad"))
+    if max(signals.sheave_forces(system)) <= 0:
+        raise ScenarioError(message.format("the rope is off every roller"))
+    for j, (lock, angle) in enumerate(zip(system.supports.locks, angles)):
+        stiffness = rocker_stiffness(system, ss, float(angle), lock=lock)
+        if not stiffness > 0:
+            raise ScenarioError(
+                message.format(f"beam {j + 1} is unstable (rotational stiffness {stiffness:.3g} N m/rad)")
+            )
+
+
+def rocker_stiffness(system: System, ss, angle: float, delta: float = 1.0e-4, lock: int | None = None) -> float:
+    """Moment needed to hold the rocker (or the beam of ``lock``) turned by ``delta`` from its
     equilibrium, over delta, N m/rad (rope and cabin in equilibrium around
     it); positive for a stable rocker. The state is restored afterwards."""
-    mbs, lock = system.mbs, system.supports.lock
+    mbs, lock = system.mbs, system.supports.lock if lock is None else lock
     data = mbs.systemData
     saved = (data.GetODE2Coordinates(), data.GetDataCoordinates())
     mbs.SetObjectParameter(lock, "offset", float(angle + delta))
@@ -162,8 +181,8 @@ def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
     """The StaticResult of the system's current (equilibrium) state."""
     scenario = system.scenario
     ends = signals.element_ends(system)
-    angle, centres = signals.support_state(system)
-    points = geometry.contact_points(scenario.support, centres, angle)
+    angle, _ = signals.support_state(system)
+    points = signals.contact_points(system)
     cabin_x = scenario.cabin.position if scenario.cabin.load != "none" else np.nan
     cabin_force = 0.0
     extra_x = list(points[:, 0])
@@ -209,4 +228,5 @@ def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
         wall_time_s=wall_time,
         solver=solver,
         extra=extra,
+        beam_angles=signals.beam_angles(system),
     )

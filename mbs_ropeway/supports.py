@@ -16,8 +16,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from exudyn import itemInterface as ei
 
-from mbs_ropeway import geometry, shape
+from mbs_ropeway import battery, geometry, shape
 from mbs_ropeway.rope import RopeItems, coordinate_marker
+from ropeway_spec.battery import beam_level
 from ropeway_spec.scenario import Scenario
 
 #: Segments of the cable that carry one point contact at a mesh node.
@@ -37,11 +38,13 @@ class SupportItems:
     contacts: list = field(default_factory=list)
     """Per sheave: list of (contact object, data node, element index)."""
     body_nodes: list = field(default_factory=list)
-    """Rocker: [rigid-body node]; sprung: one node per sheave."""
+    """Rocker: [rigid-body node]; battery: one per beam, in beam order; sprung: one node per sheave."""
     joint: int | None = None
-    """Rocker: revolute joint to ground."""
+    """Rocker and battery: revolute joint of the (top) beam to ground."""
     lock: int | None = None
     """Rocker: constraint on its angle, inactive except in the stability check."""
+    locks: list = field(default_factory=list)
+    """Battery: one such constraint per beam."""
 
 
 def add_supports(
@@ -60,6 +63,8 @@ def add_supports(
         ]
     elif support.type == "sprung":
         _add_sprung(mbs, support, ground_coordinate, centres, items)
+    elif support.type == "battery":
+        _add_battery(mbs, scenario, ground, ground_coordinate, items)
     else:
         _add_rocker(mbs, scenario, ground, ground_coordinate, centres, items)
     tops = geometry.contact_points(support, centres)
@@ -123,6 +128,50 @@ def _add_rocker(mbs, scenario: Scenario, ground, ground_coordinate, centres: np.
     items.centre_markers = [
         mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[x, 0.0, 0.0])) for x in (-a, a)
     ]
+
+
+def _add_battery(mbs, scenario: Scenario, ground, ground_coordinate, items: SupportItems) -> None:
+    """One rigid body per beam (node at its centre of mass (0, d) of its frame), each on a
+    revolute joint at its pivot: the top beam to ground, the others to their parent's end.
+    The leaf beams carry their two rollers as point masses at their ends (as the rocker)."""
+    support, g = scenario.support, scenario.simulation.gravity
+    a, d = battery.beam_geometry(support)
+    at = battery.pivots(support, np.zeros(len(a)))
+    leaves = set(battery.leaves(support))
+    bodies: list[int] = []
+    for b, level in enumerate(support.level[beam_level(j)] for j in range(len(a))):
+        rollers = 2 * support.sheave_mass if b in leaves else 0.0
+        assert level.mass is not None and level.inertia is not None, "a valid level has its mass and inertia"
+        mass, inertia = level.mass + rollers, level.inertia + rollers * a[b] ** 2
+        node = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[at[b][0], at[b][1] + d[b], 0.0]))
+        body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=node, mass=mass, inertia=inertia))
+        pin_body = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, -d[b], 0.0]))
+        if b == 0:
+            pin = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=ground, localPosition=[*at[0], 0.0]))
+        else:
+            parent, side = (b - 1) // 2, -1.0 if b % 2 == 1 else 1.0
+            pin = mbs.AddMarker(
+                ei.MarkerBodyPosition(bodyNumber=bodies[parent], localPosition=[side * a[parent], 0.0, 0.0])
+            )
+        joint = mbs.AddObject(ei.ObjectJointRevolute2D(markerNumbers=[pin, pin_body]))
+        items.joint = joint if b == 0 else items.joint
+        centre = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
+        mbs.AddLoad(ei.LoadForceVector(markerNumber=centre, loadVector=[0.0, -mass * g, 0.0]))
+        turn = coordinate_marker(mbs, node, 2)
+        reference = ground_coordinate if b == 0 else coordinate_marker(mbs, items.body_nodes[(b - 1) // 2], 2)
+        if level.pivot_damping > 0:  # moment -c (rate relative to the parent) at the pivot
+            mbs.AddObject(
+                ei.CoordinateSpringDamper(markerNumbers=[reference, turn], stiffness=0.0, damping=level.pivot_damping)
+            )
+        items.locks.append(
+            mbs.AddObject(ei.CoordinateConstraint(markerNumbers=[ground_coordinate, turn], activeConnector=False))
+        )
+        bodies.append(body)
+        items.body_nodes.append(node)
+        if b in leaves:
+            items.centre_markers += [
+                mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[x, 0.0, 0.0])) for x in (-a[b], a[b])
+            ]
 
 
 def _add_contacts(

@@ -21,6 +21,10 @@ Every model family exposes the same two entry points::
 Signs: w and cabin_y up positive; sheave forces are the sheave's force on the
 rope (up, >= 0); ``cabin_force`` is the cabin's force on the rope, positive
 down; the rocker angle is counter-clockwise positive. Units SI.
+
+Beams (ropeway_spec.battery): ``beam_angles`` holds every turning beam's
+absolute angle, level by level, left to right (the rocker: its one angle);
+``rocker_angle`` is the top beam's. Sheaves (rollers) are numbered left to right.
 """
 
 from __future__ import annotations
@@ -91,6 +95,8 @@ class StaticResult:
     """Solver settings, residual reached and statistics."""
     extra: dict[str, float] = field(default_factory=dict)
     """Model-specific scalars with units in the key, e.g. ``anchor_tension_left_N``."""
+    beam_angles: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    """Angle of every beam, rad, level by level, left to right, shape (beams,) (a rocker: one)."""
 
     @property
     def max_sag(self) -> float:
@@ -145,10 +151,13 @@ class DynamicResult:
     """Solver settings and statistics (steps, function evaluations, ...)."""
     extra: dict[str, np.ndarray] = field(default_factory=dict)
     """Model-specific signals on ``t`` with units in the key."""
+    beam_angles: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    """Angle of every beam, rad, shape (nt, beams), level by level, left to right (a rocker: one)."""
 
     def columns(self, with_rocker: bool, with_cabin_force: bool = False) -> dict[str, np.ndarray]:
         """The timeseries.csv columns in their documented order (cabin_force, N down +, for the
-        loads whose force varies: "mass" and "oscillator")."""
+        loads whose force varies: "mass" and "oscillator"). With more than one beam the
+        ``rocker_angle`` column gives way to ``beam<j>_angle`` for every beam."""
         cols = {
             "t": self.t,
             "cabin_x": self.cabin_x,
@@ -157,8 +166,11 @@ class DynamicResult:
         }
         if with_cabin_force:
             cols["cabin_force"] = self.cabin_force
-        if with_rocker:
+        beams = self.beam_angles.shape[1] if self.beam_angles.ndim == 2 else 0
+        if with_rocker and beams <= 1:
             cols["rocker_angle"] = self.rocker_angle
+        for j in range(beams if beams > 1 else 0):
+            cols[f"beam{j + 1}_angle"] = self.beam_angles[:, j]
         for i in range(self.sheave_forces.shape[1]):
             cols[f"sheave{i + 1}_force"] = self.sheave_forces[:, i]
         for i, x in enumerate(self.probe_x):

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ropeway_spec.battery import Level, beam_count, check_levels
 from ropeway_spec.errors import ScenarioError
 from ropeway_spec.family import FamilyEntry, families, family
 from ropeway_spec.tomlio import (
@@ -36,7 +37,7 @@ from ropeway_spec.tomlio import (
     set_dotted,
 )
 
-SUPPORT_TYPES = ("none", "fixed", "sprung", "rocker")
+SUPPORT_TYPES = ("none", "fixed", "sprung", "rocker", "battery")
 LOAD_MODELS = ("none", "force", "mass", "oscillator")
 ANCHORS = ("fixed", "counterweight")
 #: The built-in scenarios (package data; a plain path: importlib.resources costs 0.2 s of start-up).
@@ -65,10 +66,10 @@ class Rope:
 
 @dataclass(frozen=True)
 class Support:
-    """The tower: sheaves fixed, on vertical springs, or on a rocker."""
+    """The tower: sheaves fixed, on vertical springs, on a rocker, or a roller battery."""
 
     type: str = "none"
-    """"none", "fixed", "sprung" or "rocker"."""
+    """"none", "fixed", "sprung", "rocker" or "battery"."""
     contact_stiffness: float = 1.0e6
     """Penalty stiffness of the rope-sheave contact, N/m."""
     contact_damping: float = 0.0
@@ -82,9 +83,9 @@ class Support:
     spring_stiffness: float | None = None
     """sprung: vertical spring stiffness of each sheave, N/m."""
     sheave_mass: float = 40.0
-    """sprung/rocker: mass of each sheave, kg."""
+    """sprung/rocker/battery: mass of each sheave (roller), kg."""
     pivot: tuple[float, ...] | None = None
-    """rocker: pivot position [x, y], m."""
+    """rocker/battery: pivot position [x, y] (of the top beam), m."""
     half_spacing: float | None = None
     """rocker: half the distance a between the sheave centres, m."""
     axle_height: float | None = None
@@ -95,13 +96,29 @@ class Support:
     """rocker: body inertia about its centre of mass, kg m^2."""
     pivot_damping: float = 0.0
     """rocker: rotational viscous damper at the pivot, N m s/rad (moment -c phi')."""
+    level: tuple[Level, ...] = ()
+    """battery: the levels of beams, top beam first ([[support.level]], ropeway_spec.battery)."""
 
     @property
     def sheave_count(self) -> int:
-        """Number of sheaves (two on a rocker)."""
+        """Number of sheaves (two on a rocker, 2^levels in a battery)."""
         if self.type == "rocker":
             return 2
+        if self.type == "battery":
+            return 2 ** len(self.level)
         return 0 if self.type == "none" else len(self.sheave_x)
+
+    @property
+    def beam_count(self) -> int:
+        """Number of turning beams: 1 for a rocker, 2^levels - 1 in a battery, else 0."""
+        if self.type == "battery":
+            return beam_count(len(self.level))
+        return 1 if self.type == "rocker" else 0
+
+    @property
+    def has_rocker_angle(self) -> bool:
+        """Whether the support is one turning beam (a rocker or a one-level battery): ``rocker_angle``."""
+        return self.beam_count == 1
 
     @property
     def pivot_inertia(self) -> float:
@@ -330,6 +347,7 @@ _TYPE_KEYS = {
     "fixed": {"sheave_x", "sheave_top"},
     "sprung": {"sheave_x", "sheave_top", "spring_stiffness", "sheave_mass"},
     "rocker": {"pivot", "half_spacing", "axle_height", "body_mass", "body_inertia", "sheave_mass", "pivot_damping"},
+    "battery": {"pivot", "sheave_mass", "level"},
 }
 
 
@@ -348,6 +366,8 @@ def _check_support(p: Support, span: float) -> list[str]:
         problems += positive("support.sheave_mass", p.sheave_mass)
     if p.type == "rocker":
         problems += _check_rocker(p, span)
+    if p.type == "battery":
+        problems += _check_battery(p, span)
     return problems
 
 
@@ -414,6 +434,15 @@ def _check_rocker(p: Support, span: float) -> list[str]:
     problems += non_negative("support.pivot_damping", p.pivot_damping)
     if not problems and p.pivot_inertia <= 0:
         problems.append("support.body_inertia: the rocker has no inertia about its pivot")
+    return problems
+
+
+def _check_battery(p: Support, span: float) -> list[str]:
+    if p.pivot is None or len(p.pivot) != 2:
+        return ["support.pivot: required for a battery as [x, y]"]
+    problems = non_negative("support.sheave_mass", p.sheave_mass)
+    if p.sheave_radius > 0:
+        problems += check_levels(p.level, p.pivot[0], p.sheave_radius, span)
     return problems
 
 

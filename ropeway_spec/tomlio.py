@@ -140,6 +140,10 @@ def _convert(hint: Any, value: Any, key: str, problems: list[str]) -> Any:
             problems.append(f"{key}: expected an array, got {_kind(value)}")
             return _BAD
         item_hint = typing.get_args(hint)[0]
+        if dataclasses.is_dataclass(item_hint):  # an array of tables
+            return tuple(
+                build(typing.cast(type, item_hint), item, f"{key}[{i}]", problems) for i, item in enumerate(value)
+            )
         items = [_convert(item_hint, item, f"{key}[{i}]", problems) for i, item in enumerate(value)]
         return _BAD if any(item is _BAD for item in items) else tuple(items)
     if hint is float:

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import BarycentricInterpolator
+from scipy.optimize import root
 from scipy.special import j1
 
 
@@ -161,6 +162,116 @@ def rocker_moment(
     rope_moment = -float(np.dot(levers, np.asarray(sheave_forces, dtype=float)))
     weight_moment = total_mass * gravity * axle_height * math.sin(angle)
     return rope_moment + weight_moment
+
+
+# -- a roller battery on the string -----------------------------------------------------
+#
+# The beams of a balanced battery (ropeway_spec.battery: heap order, absolute
+# angles, ends (+-a, d) and centre of mass (0, d) in a beam's frame, roller tops
+# (+-a, d + R) on the leaves) each in moment balance about their own pivot, on
+# the exact string polygon: every external force on the battery is vertical, so
+# a child beam loads its parent's end with its whole subtree's downward load.
+
+
+def _battery_frames(pivot: Sequence[float], levels: Sequence[tuple[float, float, float]], angles: np.ndarray):
+    """Pivot and (cos, sin) of every beam, heap order; ``levels``: (a, d, mass) per level."""
+    count = len(angles)
+    pivots, turns = np.zeros((count, 2)), np.column_stack([np.cos(angles), np.sin(angles)])
+    pivots[0] = pivot
+    for j in range(1, count):
+        parent = (j - 1) // 2
+        a, d, _ = levels[(parent + 1).bit_length() - 1]
+        c, s = turns[parent]
+        side = -a if j % 2 == 1 else a
+        pivots[j] = pivots[parent] + (c * side - s * d, s * side + c * d)
+    return pivots, turns
+
+
+def battery_tops(
+    pivot: Sequence[float], levels: Sequence[tuple[float, float, float]], radius: float, angles: np.ndarray
+) -> np.ndarray:
+    """Roller tops [x, y], m, left to right, at the beam ``angles`` (rad, heap order)."""
+    pivots, turns = _battery_frames(pivot, levels, angles)
+    a, d, _ = levels[-1]
+    first = 2 ** (len(levels) - 1) - 1
+    out = []
+    for j in range(first, len(angles)):
+        c, s = turns[j]
+        out += [pivots[j] + (c * x - s * (d + radius), s * x + c * (d + radius)) for x in (-a, a)]
+    return np.array(out)
+
+
+def battery_moments(
+    forces: np.ndarray,
+    pivot: Sequence[float],
+    levels: Sequence[tuple[float, float, float]],
+    radius: float,
+    roller_mass: float,
+    angles: np.ndarray,
+    gravity: float,
+) -> np.ndarray:
+    """Moment about its own pivot on every beam, N m, CCW +, heap order: zero at a static equilibrium.
+
+    A leaf beam carries its rollers' weights at its ends and the rope's push F_k
+    down at the roller tops; a beam above carries at each end the child's subtree
+    load (its rollers' forces and every weight below); each beam's weight acts at
+    its centre of mass.
+    """
+    pivots, turns = _battery_frames(pivot, levels, angles)
+    count, first = len(angles), 2 ** (len(levels) - 1) - 1
+    tops = battery_tops(pivot, levels, radius, angles)
+    load = np.zeros(count)  # downward load of each beam's subtree on its pivot, N
+    moments = np.zeros(count)
+    for j in range(count - 1, -1, -1):
+        a, d, mass = levels[(j + 1).bit_length() - 1]
+        c, s = turns[j]
+        moments[j] = -(-s * d) * mass * gravity  # the centre of mass at x = -d sin(theta) from the pivot
+        load[j] = mass * gravity
+        if j >= first:
+            for k, x in ((2 * (j - first), -a), (2 * (j - first) + 1, a)):
+                moments[j] -= (c * x - s * d) * roller_mass * gravity + (tops[k, 0] - pivots[j, 0]) * forces[k]
+                load[j] += roller_mass * gravity + forces[k]
+        else:
+            for child in (2 * j + 1, 2 * j + 2):
+                moments[j] -= (pivots[child, 0] - pivots[j, 0]) * load[child]
+                load[j] += load[child]
+    return moments
+
+
+def battery_statics(
+    span: float,
+    tension: float,
+    mass_per_length: float,
+    gravity: float,
+    pivot: Sequence[float],
+    levels: Sequence[tuple[float, float, float]],
+    radius: float,
+    roller_mass: float,
+    stiffness: float,
+    loads: Sequence[tuple[float, float]] = (),
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A battery's static beam angles (rad), roller forces (N) and tops (m) on the exact string.
+
+    For trial angles the string (:func:`string_static`) rests on the roller tops
+    as springs of the contact ``stiffness``; the angles are the root of every
+    beam's moment (:func:`battery_moments`, Powell's hybrid method from level
+    beams). Every roller must press (F > 0), else ValueError.
+    """
+
+    def solve(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        tops = battery_tops(pivot, levels, radius, angles)
+        springs = [(x, y, stiffness) for x, y in tops]
+        _, forces = string_static(tops[:, 0], span, tension, mass_per_length, gravity, springs, loads)
+        return tops, forces
+
+    def moments(angles: np.ndarray) -> np.ndarray:
+        return battery_moments(solve(angles)[1], pivot, levels, radius, roller_mass, angles, gravity)
+
+    found = root(moments, np.zeros(2 ** len(levels) - 1), method="hybr", options={"xtol": 1e-14})
+    tops, forces = solve(found.x)
+    if not np.all(forces > 0):
+        raise ValueError(f"a roller is off the string (forces {forces}): the spring solution is not the contact one")
+    return found.x, forces, tops
 
 
 # -- a point mass crossing a taut string -------------------------------------------------

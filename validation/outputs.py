@@ -27,8 +27,9 @@ import numpy as np
 from ropeway_spec.errors import ScenarioError
 from ropeway_spec.results import DynamicResult, StaticResult
 from ropeway_spec.scenario import Scenario
+from validation.filters import lowpass
 from validation.provenance import provenance
-from validation.signals import liftoff_intervals, peak
+from validation.signals import liftoff_intervals, liftoff_time, peak
 
 #: static.json keys left out of the summary's static block (the grid and its deflection).
 STATIC_GRID = ("x", "w", "wall_time_s")
@@ -194,14 +195,39 @@ def summary(
         **provenance(),
     }
     if dynamic is not None:
-        columns = dynamic.columns(with_rocker=scenario.support.type == "rocker")
+        columns = dynamic.columns(with_rocker=scenario.support.beam_count >= 1)
         columns["cabin_force"] = dynamic.cabin_force
         data["peaks"] = {name: peak(dynamic.t, values) for name, values in columns.items() if name != "t"}
         data["liftoff"] = {
             f"sheave{i + 1}": liftoff_intervals(dynamic.t, dynamic.sheave_forces[:, i])
             for i in range(dynamic.sheave_forces.shape[1])
         }
+        data["rollers"] = rollers(dynamic)
     return data
+
+
+def rollers(dynamic: DynamicResult) -> list[dict[str, Any]]:
+    """Per sheave (roller), left to right: its static force, raw peak and minimum, 20 Hz
+    filtered peak (validation.filters), dynamic factor (filtered peak over the static
+    force; None when that is zero), lift-off intervals and their total time; N, s."""
+    t, forces = dynamic.t, dynamic.sheave_forces
+    filtered = lowpass(t, forces) if forces.shape[1] and len(t) > 1 else forces
+    out = []
+    for i in range(forces.shape[1]):
+        static_force, top = float(dynamic.static.sheave_forces[i]), float(np.max(filtered[:, i]))
+        out.append(
+            {
+                "roller": i + 1,
+                "static_force_N": static_force,
+                "peak_force_N": float(np.max(forces[:, i])),
+                "min_force_N": float(np.min(forces[:, i])),
+                "peak_filtered_force_N": top,
+                "dynamic_factor": top / static_force if static_force > 0 else None,
+                "liftoff_intervals": liftoff_intervals(t, forces[:, i]),
+                "liftoff_time_s": liftoff_time(t, forces[:, i]),
+            }
+        )
+    return out
 
 
 def write_run(
@@ -223,7 +249,7 @@ def write_run(
             write_csv(
                 stage / "timeseries.csv",
                 dynamic.columns(
-                    with_rocker=scenario.support.type == "rocker",
+                    with_rocker=scenario.support.beam_count >= 1,
                     with_cabin_force=scenario.cabin.load in ("mass", "oscillator"),
                 ),
             )

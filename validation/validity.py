@@ -129,8 +129,9 @@ def measures(scenario: Scenario, result: StaticResult | DynamicResult) -> dict[s
         "slope": _largest_slope(np.asarray(x, float), np.asarray(w, float)),
         "sag": max(0.0, -_nanmin(w)) / rope.span,
     }
-    if support.type == "rocker":
-        values["rocker"] = _nanmax(np.abs(angle))
+    if support.beam_count >= 1:  # a battery: its largest beam angle
+        beams = np.asarray(result.beam_angles, float)
+        values["rocker"] = _nanmax(np.abs(beams if beams.size else np.asarray(angle, float)))
     forces = np.asarray(sheave, float)
     if support.type != "none" and forces.size:
         values["penetration"] = _nanmax(forces) / support.contact_stiffness / support.sheave_radius

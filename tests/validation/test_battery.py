@@ -1,0 +1,98 @@
+"""The roller battery at the contract: scenario input, outputs, and the exact reference itself."""
+
+import json
+
+import numpy as np
+import pytest
+from battery_cases import exact_battery, one_level
+from test_reference_statics import exact_rocker_angle
+
+from ropeway_spec.battery import roller_offsets
+from ropeway_spec.errors import ScenarioError
+from ropeway_spec.results import DynamicResult, StaticResult
+from ropeway_spec.scenario import load_scenario
+from validation import exact
+from validation.outputs import rollers, summary
+
+LEVEL = "{half_spacing=1.0, axle_height=0.2, mass=40.0, inertia=8.0}"
+
+
+def test_battery4_loads_as_a_tree_of_three_beams_and_four_rollers():
+    s = load_scenario("battery4")
+    assert s.support.type == "battery" and len(s.support.level) == 2
+    assert (s.support.sheave_count, s.support.beam_count, s.support.has_rocker_angle) == (4, 3, False)
+    assert [55.0 + x for x in roller_offsets(s.support.level)] == [51.5, 53.5, 56.5, 58.5]
+    assert load_scenario("reference").support.beam_count == 1 and one_level(load_scenario()).support.has_rocker_angle
+
+
+@pytest.mark.parametrize(
+    "overrides, fragment",
+    [
+        (["support.level=[]"], "support.level: a battery needs at least one level"),
+        ([f"support.level=[{LEVEL.replace('1.0', '0.0', 1)}]"], "support.level[0].half_spacing: must be > 0"),
+        ([f"support.level=[{LEVEL.replace('1.0', '-2.0', 1)}]"], "support.level[0].half_spacing: must be > 0"),
+        (
+            [f"support.level=[{LEVEL}, {LEVEL.replace('1.0', '1.1', 1)}]"],
+            "support.level[0].half_spacing: rollers 2 and 3",
+        ),
+        (
+            [f"support.level=[{LEVEL}, {LEVEL.replace('1.0', '0.2', 1)}]"],
+            "support.level[1].half_spacing: rollers 1 and 2",
+        ),
+        (["support.level=[{half_spacing=2.0}]"], "support.level[0].mass: required"),
+        (["support.level=[{half_spacing=2.0, axle_height=0.1, mass=1.0, inertia=1.0, colour=1}]"], "colour: unknown"),
+        (["support.half_spacing=2.0"], "support.half_spacing: not used by support type 'battery'"),
+        (["support.pivot=[98.0, 0.0]"], "support.pivot: roller 4"),
+    ],
+)
+def test_bad_battery_input_is_one_line_naming_the_key(overrides, fragment):
+    with pytest.raises(ScenarioError) as info:
+        load_scenario("battery4", overrides)
+    assert fragment in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_level_on_a_rocker_is_refused():
+    with pytest.raises(ScenarioError, match="support.level: not used by support type 'rocker'"):
+        load_scenario("reference", [f"support.level=[{LEVEL}]"])
+
+
+def test_exact_one_level_battery_is_the_exact_rocker():
+    # The battery reference (moment balance of each beam's free body) with one level against the
+    # rocker's (the moment of the whole rocker, tests/validation/test_reference_statics.py).
+    for position in (25.0, 70.0):
+        rocker = load_scenario("reference", [f"cabin.position={position}"])
+        angle, forces = exact_rocker_angle(rocker)
+        angles, battery_forces, _ = exact_battery(one_level(rocker))
+        assert abs(angles[0] - angle) < 1e-12 and np.allclose(battery_forces, forces, rtol=1e-10)
+
+
+def test_exact_battery_moments_vanish_and_balance_the_whole_battery():
+    # At the root every beam balances; the forces and weights together balance about the tower pivot too.
+    s = load_scenario("battery4", ["cabin.position=30", "cabin.load=force"])
+    angles, forces, tops = exact_battery(s)
+    sup, g = s.support, s.simulation.gravity
+    levels = [(lv.half_spacing, lv.axle_height, lv.mass) for lv in sup.level]
+    moments = exact.battery_moments(forces, sup.pivot, levels, sup.sheave_radius, sup.sheave_mass, angles, g)
+    assert np.abs(moments).max() < 1e-9 * forces.sum()
+    assert np.all(np.diff(tops[:, 0]) > 0) and np.all(forces > 0)
+
+
+def test_outputs_name_every_beam_and_summarise_every_roller(tmp_path):
+    s = load_scenario("battery4", ["simulation.duration=0.1"])
+    t = np.linspace(0.0, 0.1, 51)
+    forces = np.column_stack([2400.0 + 100 * np.sin(40 * t) * (i + 1) for i in range(4)])
+    forces[20:30, 1] = 0.0
+    static = StaticResult("x", t, 0 * t, 0.01, forces[0], np.zeros((4, 2)), 0.0, 0.0, 0.0, beam_angles=np.ones(3))
+    zeros = np.zeros_like(t)
+    run = DynamicResult(
+        "x", static, t, zeros, zeros, zeros, zeros, forces, zeros, np.zeros(0), np.zeros((51, 0)), np.zeros(2),
+        np.zeros((51, 2)), 0.0, beam_angles=np.column_stack([t, 2 * t, 3 * t]),
+    )  # fmt: skip
+    columns = run.columns(with_rocker=True)
+    assert [c for c in columns if "angle" in c] == ["beam1_angle", "beam2_angle", "beam3_angle"]
+    data = summary(s, static, run, "test")
+    assert {"beam3_angle", "sheave4_force"} <= set(data["peaks"]) and len(data["rollers"]) == 4
+    second = rollers(run)[1]
+    assert second["roller"] == 2 and second["min_force_N"] == 0.0 and second["liftoff_time_s"] > 0
+    assert second["dynamic_factor"] == pytest.approx(second["peak_filtered_force_N"] / forces[0, 1])
+    assert json.loads(json.dumps(static.to_dict()))["beam_angles"] == [1.0, 1.0, 1.0]
