@@ -106,3 +106,63 @@ def rocker_swing(simulate, solve_static, overrides=(), f_max=6.0, count=6):
     t, angle = r.t[free], r.rocker_angle[free]
     guesses, heights = spectral_peaks(t, angle, f_max, count)
     return fit_frequencies(t, angle, guesses), heights, roots
+
+
+def fit_damped(t, y, guesses):
+    """(frequencies Hz, decay rates 1/s) of y(t) = const + sum_i e^(-sigma_i t) (a_i cos + b_i sin)(2 pi f_i t)
+    by variable projection (the amplitudes a linear fit), from the guessed frequencies and no decay."""
+    from scipy.optimize import least_squares
+
+    t = np.asarray(t, dtype=float) - float(t[0])
+    n = len(guesses)
+
+    def basis(p):
+        envelope, phase = np.exp(-np.outer(t, p[n:])), 2 * np.pi * np.outer(t, p[:n])
+        return np.column_stack([np.ones_like(t), envelope * np.cos(phase), envelope * np.sin(phase)])
+
+    def residual(p):
+        b = basis(p)
+        return b @ np.linalg.lstsq(b, y, rcond=None)[0] - y
+
+    fit = least_squares(residual, np.concatenate([guesses, np.zeros(n)]), x_scale=0.01, xtol=1e-12, ftol=1e-14)
+    return fit.x[:n], fit.x[n:]
+
+
+def contact_decay(simulate, overrides=()):
+    """(fitted f Hz, fitted sigma 1/s, exact f Hz, exact sigma 1/s) of the strongest component of the free
+    vibration at 25 m of the undamped rope on level 1's two fixed sheaves with spring-dashpot contacts
+    (k_c = 1e5 N/m, c_c = 3000 N s/m), after a light weight has crossed; the rope stays on both sheaves."""
+    s = load_scenario(
+        "level1",
+        [
+            "rope.damping=0",
+            "support.contact_stiffness=1e5",
+            "support.contact_damping=3000",
+            "cabin.load=force",
+            "cabin.mass=100",
+            "cabin.position=0",
+            "cabin.speed=40",
+            "simulation.duration=8",
+            "simulation.output_step=0.01",
+            "output.probes=[25.0]",
+            *overrides,
+        ],
+    )
+    sup, rope = s.support, s.rope
+    r = simulate(s)
+    assert r.sheave_forces[r.t > 0.5].min() > 0, "the rope stays on the sheaves (the law is linear)"
+    free = r.t > rope.span / s.cabin.speed + 0.2
+    t, w = r.t[free], r.probe_w[free, 0]
+    guesses, heights = spectral_peaks(t, w, 6.0, 5)
+    f, sigma = fit_damped(t, w, guesses)
+    i = int(np.argmax(heights))
+    root = exact.damped_supports_root(
+        2 * math.pi * f[i] + 1j * sigma[i],
+        rope.span,
+        rope.tension,
+        rope.mass_per_length,
+        sup.sheave_x,
+        sup.contact_stiffness,
+        sup.contact_damping,
+    )
+    return f[i], sigma[i], root.real / (2 * math.pi), root.imag

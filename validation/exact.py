@@ -484,3 +484,39 @@ def rocker_swing_frequencies(f_max: float, points: int = 20000, **system: Any) -
     values = np.array([det(f) for f in grid])
     roots = [brentq(det, a, b, xtol=1e-12) for a, b, va, vb in zip(grid, grid[1:], values, values[1:]) if va * vb < 0]
     return np.array([f for f in roots if abs(det(f)) < 1e-6 * max(1.0, float(np.median(np.abs(values))))])
+
+
+# -- damped point supports -------------------------------------------------------------------
+#
+# Fixed sheaves in permanent contact through spring-dashpots (k_c, c_c): the rope feels
+# f_j = -(k_c + i omega c_c) w_j at x_j, so w = G f has a solution where
+# det(S k sin(k L) I + G~ K) / sin(k L)^(n - 1) = 0 (G~ = S k sin(k L) G, as for the rocker).
+# The roots are complex, omega = omega_d + i sigma for motions e^(i omega t): sigma is the
+# decay rate the dashpots give.
+
+
+def damped_supports_root(
+    guess: complex,
+    span: float,
+    tension: float,
+    mass_per_length: float,
+    contact_x: Sequence[float],
+    contact_stiffness: float,
+    contact_damping: float,
+) -> complex:
+    """The complex natural frequency omega (rad/s; its imaginary part the decay rate, 1/s) of the string on
+    spring-dashpot point supports, refined by the secant method from ``guess`` (e.g. 2 pi f + i sigma fitted)."""
+    from scipy.optimize import newton
+
+    x = np.asarray(contact_x, dtype=float)
+    lo, hi = np.minimum.outer(x, x), np.maximum.outer(x, x)
+    speed = math.sqrt(tension / mass_per_length)
+
+    def det(omega: complex) -> complex:
+        k = omega / speed
+        support = contact_stiffness + 1j * omega * contact_damping
+        sin_span = np.sin(k * span)
+        matrix = tension * k * sin_span * np.eye(len(x)) + np.sin(k * lo) * np.sin(k * (span - hi)) * support
+        return complex(np.linalg.det(matrix / (tension * k + support))) / sin_span ** (len(x) - 1)
+
+    return complex(newton(det, complex(guess), tol=1e-12, maxiter=200))

@@ -163,3 +163,16 @@ def test_rocker_swing_on_a_massless_rope_is_the_quasi_static_pendulum():
     )
     assert len(roots) == 1
     assert roots[0] == pytest.approx(expected, rel=1e-9)
+
+
+def test_damped_supports_root_without_damping_is_real_and_rigid_in_the_limit():
+    # c_c = 0, k_c = 1e12: a rope pinned at 50 and 60 m; the 50 m segment's first mode c / 100 is real.
+    c = math.sqrt(S / MU)
+    root = exact.damped_supports_root(2 * math.pi * 1.7, L, S, MU, [50.0, 60.0], 1e12, 0.0)
+    assert abs(root.imag) < 1e-9
+    assert root.real / (2 * math.pi) == pytest.approx(c / 100.0, rel=1e-7)  # k_c finite: 4e-9 off
+
+
+def test_damped_supports_root_decays_more_with_more_damping():
+    roots = [exact.damped_supports_root(2 * math.pi * 1.7, L, S, MU, [50.0, 60.0], 1e5, cd) for cd in (0.0, 1e3, 3e3)]
+    assert abs(roots[0].imag) < 1e-9 and 0 < roots[1].imag < roots[2].imag
