@@ -21,6 +21,7 @@ from ropeway_spec.scenario import Scenario, builtin_names, check_run, load_scena
 if TYPE_CHECKING:
     from validation.api import Report
     from validation.sections import Section
+    from validation.sections.context import Context
 
 
 def default_out(target: str) -> Path:
@@ -89,8 +90,7 @@ def _finish(result: Report) -> int:
 def validate_cableway(out: Path, is_quick: bool, command_line: str) -> Report:
     """Only section 8, the cable-way cabin."""
     from cableway import section as cableway_section
-    from validation import report
-    from validation.api import Report, report_meta
+    from validation.api import Report
     from validation.outputs import staged_output
     from validation.sections.context import Context
 
@@ -98,17 +98,7 @@ def validate_cableway(out: Path, is_quick: bool, command_line: str) -> Report:
     with staged_output(out) as stage:
         ctx = Context(load_scenario("reference"), is_quick, stage)
         sections = [cableway_section.build(ctx)]
-        meta = report_meta(
-            "Validation report: cable-way cabin",
-            command_line,
-            None,
-            is_quick,
-            ctx,
-            0.0,
-            time.perf_counter() - start,
-            None,
-        )
-        report.write(stage, sections, meta)
+        _write_report(stage, "Validation report: cable-way cabin", sections, ctx, command_line, start)
     return Report(sections, out)
 
 
@@ -118,8 +108,7 @@ def validate_all(out: Path, is_quick: bool, command_line: str, allow_large: bool
     The whole folder is staged and replaces ``out`` at the end; the shared
     cache ``out/cache`` is carried over.
     """
-    from validation import report
-    from validation.api import Report, report_meta, validate
+    from validation.api import Report, validate
     from validation.outputs import staged_output
     from validation.sections.context import Context
 
@@ -134,17 +123,7 @@ def validate_all(out: Path, is_quick: bool, command_line: str, allow_large: bool
             index.append(_summary_section(name, done))
         index.append(_summary_section("cableway", validate_cableway(stage / "cableway", is_quick, command_line)))
         ctx = Context(load_scenario("reference"), is_quick, stage)
-        meta = report_meta(
-            "Validation report: all built-in scenarios",
-            command_line,
-            None,
-            is_quick,
-            ctx,
-            0.0,
-            time.perf_counter() - start,
-            None,
-        )
-        report.write(stage, index, meta)
+        _write_report(stage, "Validation report: all built-in scenarios", index, ctx, command_line, start)
     return Report(index, out)
 
 
@@ -159,3 +138,14 @@ def _summary_section(name: str, done: Report) -> Section:
         checks=checks,
         warnings=[f"{name}: {w}" for w in done.warnings],
     )
+
+
+def _write_report(
+    stage: Path, title: str, sections: list[Section], ctx: Context, command_line: str, start: float
+) -> None:
+    """A report of ``sections`` without runs of its own (no scenario, no cache), timed from ``start``."""
+    from validation import report
+    from validation.api import report_meta
+
+    meta = report_meta(title, command_line, None, ctx.quick, ctx, 0.0, time.perf_counter() - start, None)
+    report.write(stage, sections, meta)
