@@ -27,7 +27,6 @@ import numpy as np
 from ropeway_spec.errors import ScenarioError
 from ropeway_spec.results import DynamicResult, StaticResult
 from ropeway_spec.scenario import Scenario
-from validation.filters import lowpass
 from validation.provenance import provenance
 from validation.signals import liftoff_intervals, liftoff_time, peak
 
@@ -210,6 +209,8 @@ def rollers(dynamic: DynamicResult) -> list[dict[str, Any]]:
     """Per sheave (roller), left to right: its static force, raw peak and minimum, 20 Hz
     filtered peak (validation.filters), dynamic factor (filtered peak over the static
     force; None when that is zero), lift-off intervals and their total time; N, s."""
+    from validation.filters import lowpass  # scipy.signal: imported when a run is written, not by a refusal
+
     t, forces = dynamic.t, dynamic.sheave_forces
     filtered = lowpass(t, forces) if forces.shape[1] and len(t) > 1 else forces
     out = []
