@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import BarycentricInterpolator
+from scipy.optimize import root
 from scipy.special import j1
 
 
@@ -163,6 +164,116 @@ def rocker_moment(
     return rope_moment + weight_moment
 
 
+# -- a roller battery on the string -----------------------------------------------------
+#
+# The beams of a balanced battery (ropeway_spec.battery: heap order, absolute
+# angles, ends (+-a, d) and centre of mass (0, d) in a beam's frame, roller tops
+# (+-a, d + R) on the leaves) each in moment balance about their own pivot, on
+# the exact string polygon: every external force on the battery is vertical, so
+# a child beam loads its parent's end with its whole subtree's downward load.
+
+
+def _battery_frames(pivot: Sequence[float], levels: Sequence[tuple[float, float, float]], angles: np.ndarray):
+    """Pivot and (cos, sin) of every beam, heap order; ``levels``: (a, d, mass) per level."""
+    count = len(angles)
+    pivots, turns = np.zeros((count, 2)), np.column_stack([np.cos(angles), np.sin(angles)])
+    pivots[0] = pivot
+    for j in range(1, count):
+        parent = (j - 1) // 2
+        a, d, _ = levels[(parent + 1).bit_length() - 1]
+        c, s = turns[parent]
+        side = -a if j % 2 == 1 else a
+        pivots[j] = pivots[parent] + (c * side - s * d, s * side + c * d)
+    return pivots, turns
+
+
+def battery_tops(
+    pivot: Sequence[float], levels: Sequence[tuple[float, float, float]], radius: float, angles: np.ndarray
+) -> np.ndarray:
+    """Roller tops [x, y], m, left to right, at the beam ``angles`` (rad, heap order)."""
+    pivots, turns = _battery_frames(pivot, levels, angles)
+    a, d, _ = levels[-1]
+    first = 2 ** (len(levels) - 1) - 1
+    out = []
+    for j in range(first, len(angles)):
+        c, s = turns[j]
+        out += [pivots[j] + (c * x - s * (d + radius), s * x + c * (d + radius)) for x in (-a, a)]
+    return np.array(out)
+
+
+def battery_moments(
+    forces: np.ndarray,
+    pivot: Sequence[float],
+    levels: Sequence[tuple[float, float, float]],
+    radius: float,
+    roller_mass: float,
+    angles: np.ndarray,
+    gravity: float,
+) -> np.ndarray:
+    """Moment about its own pivot on every beam, N m, CCW +, heap order: zero at a static equilibrium.
+
+    A leaf beam carries its rollers' weights at its ends and the rope's push F_k
+    down at the roller tops; a beam above carries at each end the child's subtree
+    load (its rollers' forces and every weight below); each beam's weight acts at
+    its centre of mass.
+    """
+    pivots, turns = _battery_frames(pivot, levels, angles)
+    count, first = len(angles), 2 ** (len(levels) - 1) - 1
+    tops = battery_tops(pivot, levels, radius, angles)
+    load = np.zeros(count)  # downward load of each beam's subtree on its pivot, N
+    moments = np.zeros(count)
+    for j in range(count - 1, -1, -1):
+        a, d, mass = levels[(j + 1).bit_length() - 1]
+        c, s = turns[j]
+        moments[j] = -(-s * d) * mass * gravity  # the centre of mass at x = -d sin(theta) from the pivot
+        load[j] = mass * gravity
+        if j >= first:
+            for k, x in ((2 * (j - first), -a), (2 * (j - first) + 1, a)):
+                moments[j] -= (c * x - s * d) * roller_mass * gravity + (tops[k, 0] - pivots[j, 0]) * forces[k]
+                load[j] += roller_mass * gravity + forces[k]
+        else:
+            for child in (2 * j + 1, 2 * j + 2):
+                moments[j] -= (pivots[child, 0] - pivots[j, 0]) * load[child]
+                load[j] += load[child]
+    return moments
+
+
+def battery_statics(
+    span: float,
+    tension: float,
+    mass_per_length: float,
+    gravity: float,
+    pivot: Sequence[float],
+    levels: Sequence[tuple[float, float, float]],
+    radius: float,
+    roller_mass: float,
+    stiffness: float,
+    loads: Sequence[tuple[float, float]] = (),
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A battery's static beam angles (rad), roller forces (N) and tops (m) on the exact string.
+
+    For trial angles the string (:func:`string_static`) rests on the roller tops
+    as springs of the contact ``stiffness``; the angles are the root of every
+    beam's moment (:func:`battery_moments`, Powell's hybrid method from level
+    beams). Every roller must press (F > 0), else ValueError.
+    """
+
+    def solve(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        tops = battery_tops(pivot, levels, radius, angles)
+        springs = [(x, y, stiffness) for x, y in tops]
+        _, forces = string_static(tops[:, 0], span, tension, mass_per_length, gravity, springs, loads)
+        return tops, forces
+
+    def moments(angles: np.ndarray) -> np.ndarray:
+        return battery_moments(solve(angles)[1], pivot, levels, radius, roller_mass, angles, gravity)
+
+    found = root(moments, np.zeros(2 ** len(levels) - 1), method="hybr", options={"xtol": 1e-14})
+    tops, forces = solve(found.x)
+    if not np.all(forces > 0):
+        raise ValueError(f"a roller is off the string (forces {forces}): the spring solution is not the contact one")
+    return found.x, forces, tops
+
+
 # -- a point mass crossing a taut string -------------------------------------------------
 #
 # A mass m enters the string at x = 0 at t = 0 and moves at constant speed v
@@ -304,3 +415,108 @@ def moving_mass_massless(
     ratio = np.where(small, 1.0 - z**2 / 8.0, 2.0 * j1(zs) / zs)
     F = mass * gravity * (1.0 - ratio)
     return -speed * t * F / tension, F
+
+
+# -- the rocker's small swing on the string ------------------------------------------------
+#
+# About a static equilibrium (contact points x_j, vertical contact forces F_j on the
+# rope, angle phi_0) the rocker turns by theta; its contact points (frame (fx, fy)
+# rotated by phi_0 about the pivot: X_j, Y_j relative to the pivot) move by
+# (-Y_j, X_j) theta. The penetration of contact j changes by l_j theta - w_j with the
+# kinematic lever l_j = X_j + s_j Y_j (s_j the string's mean slope there: the contact
+# slides along the rope), so the rope feels f_j = k_c (l_j theta - w_j) up. The string
+# answers harmonic forces through its dynamic Green's function
+#     G(x, xi; omega) = sin(k x<) sin(k (L - x>)) / (S k sin(k L)),  k = omega / c,
+# and the rocker through J theta'' = -sum X_j f_j + K_g theta, with the geometric
+# stiffness K_g = sum F_j Y_j + m_tot g d cos(phi_0) (the loads act above the pivot).
+# The frequencies are the roots of the determinant of that linear system in (w, theta),
+# with its rope rows multiplied by S k sin(k L) so that it has no poles. The residue of G
+# at a mode of the whole span is of rank one, so that product has a zero of order n - 1
+# at every such mode (n contacts): it is divided out, otherwise they would pass for roots.
+
+
+def rocker_swing_matrix(
+    omega: float,
+    span: float,
+    tension: float,
+    mass_per_length: float,
+    contact_x: Sequence[float],
+    levers: Sequence[float],
+    moment_arms: Sequence[float],
+    contact_stiffness: float,
+    inertia: float,
+    geometric_stiffness: float,
+) -> np.ndarray:
+    """The (n + 1, n + 1) matrix of the linearised string-rocker system at omega (rad/s), rows scaled to O(1)."""
+    k = omega * math.sqrt(mass_per_length / tension)
+    x = np.asarray(contact_x, dtype=float)
+    lo, hi = np.minimum.outer(x, x), np.maximum.outer(x, x)
+    green = np.sin(k * lo) * np.sin(k * (span - hi)) * contact_stiffness  # G S k sin(kL) times k_c
+    lever, arm = np.asarray(levers, dtype=float), np.asarray(moment_arms, dtype=float)
+    n = len(x)
+    m = np.zeros((n + 1, n + 1))
+    m[:n, :n] = tension * k * math.sin(k * span) * np.eye(n) + green
+    m[:n, n] = -green @ lever
+    m[n, :n] = -contact_stiffness * arm
+    m[n, n] = contact_stiffness * float(arm @ lever) - geometric_stiffness - inertia * omega**2
+    scale = np.array([tension * k + contact_stiffness] * n + [contact_stiffness * float(arm @ arm)])
+    return m / scale[:, None]
+
+
+def rocker_swing_frequencies(f_max: float, points: int = 20000, **system: Any) -> np.ndarray:
+    """Natural frequencies (Hz, ascending, up to f_max) of the undamped string with the rocker.
+
+    ``system`` holds the arguments of :func:`rocker_swing_matrix` after omega.
+    The determinant is scanned on ``points`` frequencies and each sign change
+    refined by Brent's method; a sign change across a pole (at a whole-span mode when
+    the divided determinant has no root there) is left out.
+    """
+    from scipy.optimize import brentq
+
+    n = len(system["contact_x"])
+    span, speed = system["span"], math.sqrt(system["tension"] / system["mass_per_length"])
+
+    def det(f: float) -> float:
+        spurious = math.sin(2 * math.pi * f * span / speed) ** (n - 1)
+        return float(np.linalg.det(rocker_swing_matrix(2 * math.pi * f, **system))) / spurious
+
+    grid = np.linspace(f_max / points, f_max, points)
+    values = np.array([det(f) for f in grid])
+    roots = [brentq(det, a, b, xtol=1e-12) for a, b, va, vb in zip(grid, grid[1:], values, values[1:]) if va * vb < 0]
+    return np.array([f for f in roots if abs(det(f)) < 1e-6 * max(1.0, float(np.median(np.abs(values))))])
+
+
+# -- damped point supports -------------------------------------------------------------------
+#
+# Fixed sheaves in permanent contact through spring-dashpots (k_c, c_c): the rope feels
+# f_j = -(k_c + i omega c_c) w_j at x_j, so w = G f has a solution where
+# det(S k sin(k L) I + G~ K) / sin(k L)^(n - 1) = 0 (G~ = S k sin(k L) G, as for the rocker).
+# The roots are complex, omega = omega_d + i sigma for motions e^(i omega t): sigma is the
+# decay rate the dashpots give.
+
+
+def damped_supports_root(
+    guess: complex,
+    span: float,
+    tension: float,
+    mass_per_length: float,
+    contact_x: Sequence[float],
+    contact_stiffness: float,
+    contact_damping: float,
+) -> complex:
+    """The complex natural frequency omega (rad/s; its imaginary part the decay rate, 1/s) of the string on
+    spring-dashpot point supports, refined by the secant method from ``guess`` (e.g. 2 pi f + i sigma fitted)."""
+    from scipy.optimize import newton
+
+    x = np.asarray(contact_x, dtype=float)
+    lo, hi = np.minimum.outer(x, x), np.maximum.outer(x, x)
+    speed = math.sqrt(tension / mass_per_length)
+
+    def det(omega: complex) -> complex:
+        k = omega / speed
+        support = contact_stiffness + 1j * omega * contact_damping
+        sin_span = np.sin(k * span)
+        matrix = tension * k * sin_span * np.eye(len(x)) + np.sin(k * lo) * np.sin(k * (span - hi)) * support
+        return complex(np.linalg.det(matrix / (tension * k + support))) / sin_span ** (len(x) - 1)
+
+    return complex(newton(det, complex(guess), tol=1e-12, maxiter=200))
