@@ -11,26 +11,30 @@ for folder in (HERE, HERE / "fake_models"):
 
 
 @pytest.fixture(scope="session")
-def run_cache_dir(tmp_path_factory):
-    """One run cache for the slow tests of a session: the reference validation and the convergence studies
-    run the same runs (same keys), so each is solved once per session."""
-    return tmp_path_factory.mktemp("run-cache")
+def validate_out(tmp_path_factory):
+    """The output folder of the slow tests' ``ropeway validate`` of the reference scenario."""
+    return tmp_path_factory.mktemp("validate") / "reference"
 
 
 @pytest.fixture(scope="session")
-def reference_report(tmp_path_factory, run_cache_dir):
-    """The full validation of the reference scenario with both real models, with the sections ``ropeway
-    validate`` adds (the cable way), about 7 min on 2 busy cores."""
-    from cableway import section as cableway_section
-    from ropeway_spec.scenario import load_scenario
-    from validation.api import validate
+def run_cache_dir(validate_out):
+    """One run cache for the slow tests of a session, the validation's own (``out/cache``): the reference
+    validation and the convergence studies run the same runs (same keys), so each is solved once."""
+    cache = validate_out / "cache"
+    cache.mkdir(parents=True, exist_ok=True)
+    return cache
 
-    out = tmp_path_factory.mktemp("validate") / "reference"
-    return validate(
-        load_scenario("reference"),
-        out,
-        command_line="pytest",
-        cache_dir=run_cache_dir,
-        extra_sections=(cableway_section,),
-        n_workers=2,
+
+@pytest.fixture(scope="session")
+def reference_validation(validate_out, run_cache_dir):
+    """``ropeway validate`` of the reference scenario with both real models (and the cable way's section),
+    run once as a command: (the finished process, its output folder). About 7 min on 2 busy cores."""
+    import subprocess
+
+    proc = subprocess.run(
+        [sys.executable, "-m", "ropeway_xcheck.cli", "validate", "--out", str(validate_out)],
+        capture_output=True,
+        text=True,
+        timeout=3000,
     )
+    return proc, validate_out

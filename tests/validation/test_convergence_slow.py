@@ -17,7 +17,8 @@ from validation.cache import RunCache
 from validation.compare import common_dynamic
 from validation.runs import execute
 
-pytestmark = pytest.mark.slow
+# The validation (its runs in parallel) fills the shared cache first; these studies then read their runs.
+pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("reference_validation")]
 
 
 def _runs(model, parameter, cache_dir):

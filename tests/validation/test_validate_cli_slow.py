@@ -1,14 +1,11 @@
 """The central claim: the reference validation passes every check with both real models (slow).
 
-``validation.api.validate`` runs what ``ropeway validate`` runs (sections 1-7 of the reference scenario);
-every check with its tolerance is in validation/tolerances.py. A failure names each failed check with its
-difference and tolerance.
+``ropeway validate`` (sections 1-7 of the reference scenario and the cable way's section 8) runs once as a
+command (tests/validation/conftest.py); every check with its tolerance is in validation/tolerances.py. A
+failure names each failed check with its difference and tolerance.
 """
 
 import json
-import shutil
-import subprocess
-import sys
 
 import pytest
 
@@ -16,13 +13,15 @@ pytestmark = pytest.mark.slow
 
 
 def _describe(c):
-    return f"[{c.section}] {c.name}: difference {c.difference:.4g} > tolerance {c.tolerance:g} ({c.measure})"
+    return f"[{c['section']}] {c['name']}: difference {c['difference']:.4g} > tolerance {c['tolerance']:g} ({c['measure']})"
 
 
-def test_the_reference_validation_passes_every_check(reference_report):
-    report = reference_report
-    assert len(report.checks) > 300  # sections 1-7 of the reference: 314 checks when this was written
-    assert {c.section for c in report.checks} >= {
+def test_the_reference_validation_passes_every_check(reference_validation):
+    proc, out = reference_validation
+    metrics = json.loads((out / "metrics.json").read_text())
+    checks = metrics["checks"]
+    assert len(checks) > 300  # sections 1-7 of the reference and the cable way: 326 checks when this was written
+    assert {c["section"] for c in checks} >= {
         "static",
         "dynamic",
         "liftoff",
@@ -30,26 +29,17 @@ def test_the_reference_validation_passes_every_check(reference_report):
         "convergence",
         "solvers",
         "modelling",
+        "cableway",
     }
-    failed = [_describe(c) for c in report.failed]
-    assert not failed, f"{len(failed)} of {len(report.checks)} checks failed:\n" + "\n".join(failed)
-    assert report.passed
+    failed = [_describe(c) for c in checks if not c["passed"]]
+    assert not failed, f"{len(failed)} of {len(checks)} checks failed:\n" + "\n".join(failed)
+    assert metrics["passed"] is True and metrics["checks_total"] == len(checks)
 
 
-def test_the_command_states_the_verdict_and_exits_0(reference_report, run_cache_dir, tmp_path):
-    # The command line over the same runs (the cache copied in: the report, not the models, is under test).
-    out = tmp_path / "v"
-    shutil.copytree(run_cache_dir, out / "cache")
-    proc = subprocess.run(
-        [sys.executable, "-m", "ropeway_xcheck.cli", "validate", "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=1800,
-    )
-    metrics = json.loads((out / "metrics.json").read_text())
+def test_the_command_states_the_verdict_and_exits_0(reference_validation):
+    proc, out = reference_validation
     assert proc.returncode == 0, proc.stderr[-2000:]
-    assert metrics["passed"] is True and metrics["checks_total"] == len(reference_report.checks)
-    assert not [c for c in metrics["checks"] if not c["passed"]]
+    assert f"{json.loads((out / 'metrics.json').read_text())['checks_total']} of" in proc.stdout + proc.stderr
     html = (out / "report.html").read_text()
     assert "PASS" in html
     for title in (
