@@ -158,6 +158,7 @@ def _section(out, quick):
     return cv.build(Context(load_scenario("reference"), quick, out))
 
 
+@pytest.mark.slow  # 45-120 s: keeps the default suite under 10 min; CI runs it with the full section
 def test_the_report_section_in_quick_mode(tmp_path):
     section = _section(tmp_path, quick=True)
     assert section.checks and all(c.passed for c in section.checks), [c.name for c in section.checks if not c.passed]
