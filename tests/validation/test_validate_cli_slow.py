@@ -8,6 +8,7 @@ failure names each failed check with its difference and tolerance.
 import json
 
 import pytest
+from test_report import TITLES  # the report's section titles, written once
 
 pytestmark = pytest.mark.slow
 
@@ -42,14 +43,6 @@ def test_the_command_states_the_verdict_and_exits_0(reference_validation):
     assert f"{json.loads((out / 'metrics.json').read_text())['checks_total']} of" in proc.stdout + proc.stderr
     html = (out / "report.html").read_text()
     assert "PASS" in html
-    for title in (
-        "1 Static equilibrium",
-        "2 Dynamic run",
-        "3 Lift-off",
-        "4 Exact solutions",
-        "5 Convergence",
-        "6 Solvers",
-        "7 Modelling differences",
-    ):
+    for title in TITLES:
         assert title in html
     assert (out / "report.md").exists() and any((out / "figures").glob("*.png"))
