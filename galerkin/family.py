@@ -1,6 +1,6 @@
 """This formulation's row of the family table (light: imports no solver code)."""
 
-from galerkin.settings import SOLVERS, GalerkinSettings, check, estimate
+from galerkin.settings import SOLVERS, GalerkinSettings, check, estimate, run_check
 from ropeway_spec.family import FamilyEntry
 
 FAMILY = FamilyEntry(
@@ -12,4 +12,5 @@ FAMILY = FamilyEntry(
     check=check,
     solvers=SOLVERS,
     estimate=estimate,
+    run_check=run_check,
 )

@@ -56,6 +56,13 @@ def check(g: GalerkinSettings, scenario: Any) -> list[str]:
     return problems
 
 
+def run_check(g: GalerkinSettings, scenario: Any) -> list[str]:
+    """Rules that matter only when this formulation runs."""
+    if scenario.cabin.load == "carriage":
+        return ["cabin.load: the carriage is not built in the Galerkin formulation yet"]
+    return []
+
+
 #: solve_ivp methods that factor the dense Jacobian (a few n x n matrices).
 IMPLICIT = ("Radau", "BDF", "LSODA")
 #: Bytes per mode of the modal marcher's order-8 tables (about 700 floats).

@@ -89,6 +89,8 @@ def check(m: MbsSettings, scenario: Any) -> list[str]:
 
 def run_check(m: MbsSettings, scenario: Any) -> list[str]:
     """Rules that matter only when this formulation runs (it samples on its own steps)."""
+    if scenario.cabin.load == "carriage":
+        return ["cabin.load: the carriage is not built in the multibody formulation yet"]
     sim = scenario.simulation
     ratio = sim.output_step / m.step
     if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:

@@ -38,7 +38,8 @@ from ropeway_spec.tomlio import (
 )
 
 SUPPORT_TYPES = ("none", "fixed", "sprung", "rocker", "battery")
-LOAD_MODELS = ("none", "force", "mass", "oscillator")
+LOAD_MODELS = ("none", "force", "mass", "oscillator", "carriage")
+DRIVES = ("step", "ramp")
 ANCHORS = ("fixed", "counterweight")
 #: The built-in scenarios (package data; a plain path: importlib.resources costs 0.2 s of start-up).
 BUILTIN_FOLDER = Path(__file__).resolve().parent / "scenarios"
@@ -132,15 +133,39 @@ class Cabin:
     """The vehicle travelling along the rope."""
 
     load: str = "none"
-    """"none", "force" (moving weight), "mass" (inertial), "oscillator" (sprung)."""
+    """"none", "force" (moving weight), "mass" (inertial), "oscillator" (sprung), "carriage"
+    (the cable-way vehicle: trolley, sprung bearing, swinging cabin, towed from a drive point)."""
     mass: float = 400.0
-    """Cabin mass, kg."""
+    """Cabin mass, kg (carriage: the cabin body m3 alone)."""
     position: float = 0.0
     """Static position and start of the run, m along the span."""
     speed: float = 0.0
     """Travel speed, m/s (the cabin leaves the rope at the right anchor)."""
     suspension_stiffness: float = 1.0e6
     """oscillator: suspension spring stiffness k_R, N/m."""
+    trolley_mass: float = 50.0
+    """carriage: trolley mass m1 (rides on the rope), kg."""
+    bearing_mass: float = 10.0
+    """carriage: bearing mass m2 (slides along the rope normal at the trolley), kg."""
+    cabin_inertia: float = 300.0
+    """carriage: cabin inertia I3 about its centre of mass, kg m^2 (the cabin's mass is ``mass``, m3)."""
+    hanger_length: float = 2.0
+    """carriage: distance l from the hinge on the bearing to the cabin's centre of mass, m."""
+    bearing_offset: float = 0.6
+    """carriage: distance r from the rope to the bearing at zero spring deflection, along the normal, m."""
+    bearing_stiffness: float = 8.0e4
+    """carriage: bearing spring cf along the rope normal, N/m."""
+    bearing_damping: float = 1.0e3
+    """carriage: bearing damper d, N s/m."""
+    swing_damping: float = 800.0
+    """carriage: rotational damper Dbeta at the hinge, N m s/rad."""
+    towing_stiffness: float = 5.0e4
+    """carriage: towing rope spring cs from the trolley to the drive point, N/m."""
+    drive: str = "step"
+    """carriage: "step" (the drive point moves at ``speed`` from t = 0) or "ramp" (speed rises
+    linearly to ``speed`` over ``ramp_time``)."""
+    ramp_time: float = 1.0
+    """carriage, drive = "ramp": time to reach ``speed``, s."""
 
 
 @dataclass(frozen=True)
@@ -460,6 +485,28 @@ def _check_cabin(c: Cabin, span: float, wave_speed: float) -> list[str]:
         )
     if c.load == "oscillator":
         problems += positive("cabin.suspension_stiffness", c.suspension_stiffness)
+    if c.load == "carriage":
+        problems += _check_carriage(c, span)
+    return problems
+
+
+def _check_carriage(c: Cabin, span: float) -> list[str]:
+    problems = [
+        *positive("cabin.trolley_mass", c.trolley_mass),
+        *positive("cabin.bearing_mass", c.bearing_mass),
+        *positive("cabin.cabin_inertia", c.cabin_inertia),
+        *positive("cabin.hanger_length", c.hanger_length),
+        *non_negative("cabin.bearing_offset", c.bearing_offset),
+        *positive("cabin.bearing_stiffness", c.bearing_stiffness),
+        *non_negative("cabin.bearing_damping", c.bearing_damping),
+        *non_negative("cabin.swing_damping", c.swing_damping),
+        *positive("cabin.towing_stiffness", c.towing_stiffness),
+        *one_of("cabin.drive", c.drive, DRIVES),
+    ]
+    if c.drive == "ramp":
+        problems += positive("cabin.ramp_time", c.ramp_time)
+    if not problems and not 0 < c.position < span:
+        problems.append(f"cabin.position: a carriage needs rope on both sides, got {c.position} m on a {span} m span")
     return problems
 
 

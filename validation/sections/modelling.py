@@ -67,7 +67,8 @@ def contact_variant(ctx: Context) -> dict:
 
 
 def load_variants(ctx: Context) -> list[str]:
-    return [load for load in LOAD_MODELS if load not in ("none", ctx.scenario.cabin.load)]
+    # the rope's own loads; the carriage is a vehicle with its own scenario and checks
+    return [load for load in LOAD_MODELS if load not in ("none", "carriage", ctx.scenario.cabin.load)]
 
 
 def _spec(ctx: Context, model: str, overrides: dict) -> RunSpec:
