@@ -114,6 +114,23 @@ class StaticResult:
         return data
 
 
+#: The carriage load's own signals (``cabin.load = "carriage"``), each a key of
+#: ``DynamicResult.extra`` and a timeseries.csv column after the standard ones,
+#: with its unit and sign. The swing angle is absolute (from the vertical), so
+#: the cabin's centre of mass is ``hanger_length * sin(angle)`` behind the
+#: hanger point horizontally. ``cabin_x``, ``cabin_y`` and ``rope_w_at_cabin``
+#: are the trolley's (on the rope), ``cabin_force`` the trolley's force on the
+#: rope (N, down positive).
+CARRIAGE_SIGNALS: dict[str, str] = {
+    "cabin_swing_angle": "rad, from the vertical, positive when the cabin trails the hanger point",
+    "cabin_bearing_deflection": "m, along the rope normal from the spring's rest, positive away from the rope",
+    "cabin_excursion": "m, the trolley's position minus the drive point's, along the rope",
+    "cabin_acceleration_x": "m/s^2, horizontal acceleration of the cabin's centre of mass",
+    "cabin_acceleration_y": "m/s^2, vertical acceleration of the cabin's centre of mass",
+    "towing_force": "N, tension of the towing spring cs (drive point minus trolley), positive pulling ahead",
+}
+
+
 @dataclass(frozen=True, eq=False)
 class DynamicResult:
     """A dynamic run from the static equilibrium, on the output time grid."""
@@ -175,6 +192,9 @@ class DynamicResult:
             cols[f"sheave{i + 1}_force"] = self.sheave_forces[:, i]
         for i, x in enumerate(self.probe_x):
             cols[probe_column(float(x))] = self.probe_w[:, i]
+        for name in CARRIAGE_SIGNALS:
+            if name in self.extra:
+                cols[name] = np.asarray(self.extra[name])
         return cols
 
 

@@ -251,7 +251,7 @@ def write_run(
                 stage / "timeseries.csv",
                 dynamic.columns(
                     with_rocker=scenario.support.beam_count >= 1,
-                    with_cabin_force=scenario.cabin.load in ("mass", "oscillator"),
+                    with_cabin_force=scenario.cabin.load in ("mass", "oscillator", "carriage"),
                 ),
             )
         write_json(stage / "summary.json", _finite(summary(scenario, static, dynamic, command, warnings)))
