@@ -44,8 +44,10 @@ TASK_RUNS = 64
 QUEUED = 3
 #: Finished runs per model the run-time estimate is the median of.
 RATE_RUNS = 50
-#: Memory limit of each local worker process (Dask pauses, then restarts a worker above it).
-LOCAL_MEMORY_LIMIT = "1.5GiB"
+#: Most memory of each local worker process, bytes (Dask pauses, then restarts a worker above it; a run that
+#: kills its worker each time it is tried is a failed row). The size limits let a run estimate up to 2 GiB;
+#: the multibody speed-response run at 2 m/s (34.5 s simulated) peaks at 1.9 GB resident in a plain process.
+LOCAL_MEMORY_LIMIT = 4 * 2**30
 #: Dask settings of the local cluster: no statistical profiler (it costs a run 40 % more CPU) and slower
 #: housekeeping ticks (measured: a 64-mode run then costs 8 % more CPU on a worker than in a plain process);
 #: two tasks queued per worker thread, so a worker never waits for the scheduler between runs.
@@ -237,11 +239,12 @@ class Engine:
             for batch in finished.batches():  # results gathered in the background, many at a time
                 for future, result in batch:
                     chunk = tasks.pop(future)
-                    if isinstance(result, BaseException) and len(chunk) > 1 and future.status != "cancelled":
+                    outcome = task_outcome(future, result)
+                    if isinstance(outcome, BaseException) and len(chunk) > 1:
                         for run in chunk:  # a lost worker: each run alone again, so only the culprit fails
                             submit([run])
                         continue
-                    for run, row in zip(chunk, self._results(chunk, future, result)):
+                    for run, row in zip(chunk, self._results(chunk, outcome)):
                         rows[run.key] = self._finish(run, row)
                 self._top_up(waiting, submit, len(tasks))
         except BaseException:
@@ -275,17 +278,17 @@ class Engine:
         """Expected wall time of a run from the finished ones of its model (median s per cost unit), s."""
         return statistics.median(self.seconds[run.model]) * run.cost
 
-    def _results(self, chunk: list[Job], future: Any, result: Any) -> list[dict[str, Any]]:
-        """The rows a finished task returned (a task error is a failed row; a cancelled one a lost cluster)."""
-        if future.status == "cancelled" or not isinstance(result, list | BaseException):
+    def _results(self, chunk: list[Job], outcome: list[dict[str, Any]] | BaseException | None) -> list[dict[str, Any]]:
+        """The rows of a finished task (a task error, such as a worker that died running it, is a failed row;
+        a cancelled task means a lost cluster)."""
+        if outcome is None:
             raise ClusterError(
                 f"the cluster lost run {chunk[0].key} (scheduler gone?); finished runs are kept, "
                 "run the same command again to resume"
             )
-        if isinstance(result, BaseException):
-            message = f"worker lost while running it: {type(result).__name__}: {result}"[:400]
-            return [{"status": "failed", "wall_time_s": 0.0, "message": message}]
-        return result
+        if isinstance(outcome, BaseException):
+            return [{"status": "failed", "wall_time_s": 0.0, "message": _task_error(outcome)}]
+        return outcome
 
     def _finish(self, run: Job, row: dict[str, Any]) -> dict[str, Any]:
         """Store a finished run's row, count it, learn its model's run time, move the progress bar."""
@@ -305,6 +308,34 @@ class Engine:
         self.bar.update(1)
         self.stats.store_s += time.perf_counter() - t0
         return stored
+
+
+def task_outcome(future: Any, result: Any) -> list[dict[str, Any]] | BaseException | None:
+    """What a task that ``as_completed(..., with_results=True, raise_errors=False)`` yielded means: its rows,
+    the exception it ended with, or None when it was cancelled or its result lost (the cluster went away).
+
+    An errored future comes back as the tuple (type, exception, traceback), not as the exception.
+    """
+    if future.status == "error":
+        if isinstance(result, tuple) and len(result) >= 2 and isinstance(result[1], BaseException):
+            return result[1]
+        return result if isinstance(result, BaseException) else RuntimeError(repr(result))
+    if future.status == "cancelled" or not isinstance(result, list):
+        return None
+    return result
+
+
+def _task_error(exc: BaseException) -> str:
+    """One line for a task that raised outside the run's own error handling, such as a killed worker."""
+    if type(exc).__name__ == "KilledWorker":
+        text = "the worker running it died each time it was tried (a crash, or its memory above the worker's limit)"
+    else:
+        text = f"worker lost while running it: {type(exc).__name__}: {exc}"
+    return _one_line(text)[:400]
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
 
 
 def _series(root: Path | None, run: Job) -> str | None:
@@ -386,10 +417,18 @@ def _local(workers: int) -> tuple[Any, Any]:
             processes=True,
             host="127.0.0.1",
             dashboard_address="127.0.0.1:0",
-            memory_limit=LOCAL_MEMORY_LIMIT,
+            memory_limit=local_memory_limit(workers),
             silence_logs=logging.ERROR,
         )
     return Client(cluster, set_as_default=False), cluster
+
+
+def local_memory_limit(workers: int) -> int:
+    """Memory limit of each of ``workers`` local worker processes: LOCAL_MEMORY_LIMIT, or an equal share of
+    this machine's memory when that is smaller, bytes."""
+    import psutil
+
+    return int(min(LOCAL_MEMORY_LIMIT, psutil.virtual_memory().total / max(1, workers)))
 
 
 @contextlib.contextmanager
