@@ -92,7 +92,15 @@ def signal_table(r: DynamicResult, with_rocker: bool) -> list[tuple[str, str, st
     for i in range(r.sheave_forces.shape[1]):
         rows.append((f"sheave {i + 1} force", "N", "force", r.sheave_forces[:, i]))
         rows.append((f"sheave {i + 1} force, filtered", "N", "filtered force", lowpass(r.t, r.sheave_forces[:, i])))
+    rows += [(name, unit, kind, np.asarray(r.extra[key])) for key, name, unit, kind in VEHICLE if key in r.extra]
     return rows
+
+
+#: The carriage's compared signals (ropeway_spec.results.CARRIAGE_SIGNALS): key, name, unit, tolerance kind.
+VEHICLE = (
+    ("cabin_swing_angle", "cabin swing angle", "rad", "angle"),
+    ("cabin_bearing_deflection", "bearing deflection", "m", "deflection"),
+)
 
 
 def common_dynamic(a: DynamicResult, b: DynamicResult, with_rocker: bool) -> DynamicPair:
@@ -102,8 +110,8 @@ def common_dynamic(a: DynamicResult, b: DynamicResult, with_rocker: bool) -> Dyn
     assert_same_grid("probe positions", a.probe_x, b.probe_x)
     if a.sheave_forces.shape[1] != b.sheave_forces.shape[1]:
         raise GridMismatch(f"sheave count: {a.sheave_forces.shape[1]} against {b.sheave_forces.shape[1]}")
-    signals = [
-        Signal(name, unit, kind, va, vb)
-        for (name, unit, kind, va), (_, _, _, vb) in zip(signal_table(a, with_rocker), signal_table(b, with_rocker))
-    ]
+    rows_a, rows_b = signal_table(a, with_rocker), signal_table(b, with_rocker)
+    if [r[0] for r in rows_a] != [r[0] for r in rows_b]:
+        raise GridMismatch(f"signals: {[r[0] for r in rows_a]} against {[r[0] for r in rows_b]}")
+    signals = [Signal(name, unit, kind, va, vb) for (name, unit, kind, va), (_, _, _, vb) in zip(rows_a, rows_b)]
     return DynamicPair(a.t, a.cabin_x, signals, a.map_x, a.map_w, b.map_w)

@@ -6,6 +6,7 @@ relative measure then has a closed form (e / (1 + e) of the larger peak, or
 rounding (tolerances of 1e-12 on the measure itself).
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -170,3 +171,19 @@ def test_the_convergence_tolerance_is_half_the_cross_model_budget_per_kind():
             assert c.difference == pytest.approx((scale - 1) / scale, abs=1e-9)
     assert tolerances.CONVERGED_TOLERANCE["deflection"] == tolerances.DYNAMIC_REL / 2
     assert tolerances.CONVERGED_TOLERANCE["filtered force"] == tolerances.FILTERED_FORCE_REL / 2
+
+
+def _with_vehicle(r, scale: float = 1.0, keys=("cabin_swing_angle", "cabin_bearing_deflection")):
+    """The run with the carriage's swing angle and bearing deflection (ropeway_spec.results.CARRIAGE_SIGNALS)."""
+    signals = {"cabin_swing_angle": 0.05 * np.sin(3.0 * r.t), "cabin_bearing_deflection": 0.04 + 0.01 * np.cos(r.t)}
+    return dataclasses.replace(r, extra={k: scale * signals[k] for k in keys})
+
+
+def test_the_carriage_swing_and_bearing_are_checked_and_both_runs_must_carry_them():
+    a = _with_vehicle(synthetic.dynamic(1.0, model="galerkin"))
+    b = _with_vehicle(synthetic.dynamic(1.0, model="mbs"), scale=1.04)
+    checks = {c.name: c for c in metrics.dynamic_checks("dynamic", common_dynamic(a, b, True), ("g", "m"), 100.0)}
+    assert checks["cabin swing angle"].difference == pytest.approx(0.04 / 1.04, rel=1e-6)
+    assert not checks["cabin swing angle"].passed and not checks["bearing deflection"].passed
+    with pytest.raises(GridMismatch, match="signals"):
+        common_dynamic(a, _with_vehicle(synthetic.dynamic(1.0), keys=("cabin_swing_angle",)), True)
