@@ -18,7 +18,7 @@ from typing import Any
 
 from ropeway_spec.results import _jsonable
 from validation.checks import Check
-from validation.sections import Section, Table
+from validation.sections import FigureRef, Section, Table
 
 
 @dataclass
@@ -100,22 +100,10 @@ def check_cells(c: Check) -> list[str]:
 
 
 CHECK_HEADER = ["section", "check", "value", "reference", "difference", "tolerance", "result"]
-SUMMARY_HEADER = ["section", "check", "difference", "tolerance", "result"]
 
 
 def _checks_table(checks: list[Check], caption: str) -> Table:
     return Table(caption, CHECK_HEADER, [check_cells(c) for c in checks])
-
-
-def _summary_table(checks: list[Check]) -> Table:
-    """Every check in short form (values are in the section tables and metrics.json)."""
-    rows = [[cells[0], cells[1], cells[4], cells[5], cells[6]] for cells in map(check_cells, checks)]
-    return Table(
-        "Every check with its tolerance and result (values and how each was computed: in its section "
-        "and in metrics.json).",
-        SUMMARY_HEADER,
-        rows,
-    )
 
 
 def _failed_table(checks: list[Check]) -> Table | None:
@@ -169,6 +157,8 @@ def markdown(sections: list[Section], meta: ReportMeta) -> str:
     out = [f"# {meta.title}", "", f"**{_verdict(sections)}**", ""]
     out += [f"> **VALIDITY WARNING** {w}" for w in meta.validity]
     out += [f"> **WARNING** {w}" for s in sections for w in s.warnings]
+    out += [""] + [line for s in sections for f in s.figures if f.key for line in _md_figure(f)]
+    out += [_md_table(t) for s in sections for t in s.tables if t.key]
     failed = _failed_table(all_checks(sections))
     out += ["", _md_table(failed)] if failed else []
     out += [
@@ -176,7 +166,8 @@ def markdown(sections: list[Section], meta: ReportMeta) -> str:
         "## Summary of checks",
         "",
         _md_table(_count_table(sections)),
-        _md_table(_summary_table(all_checks(sections))),
+        "Every check with its value, reference and tolerance: *All checks*, after the sections.",
+        "",
         "## How it was produced",
         "",
         _md_table(Table("Settings and provenance.", ["item", "value"], _produced_rows(meta))),
@@ -184,18 +175,12 @@ def markdown(sections: list[Section], meta: ReportMeta) -> str:
     for s in sections:
         out += [f"## {s.title}", "", s.intro, ""]
         out += [f"> **WARNING** {w}" for w in s.warnings] + [""]
-        for f in s.figures:
-            out += [
-                f"![{f.caption}]({f.png.as_posix()})",
-                "",
-                f"*{f.caption}*" + (f" Data: [{f.csv.name}]({f.csv.as_posix()})" if f.csv else ""),
-                "",
-            ]
+        out += [line for f in s.figures for line in _md_figure(f)]
         out += [_md_table(t) for t in s.tables]
-        if s.checks:
-            out.append(_md_table(_checks_table(s.checks, f"Checks of section {s.title}.")))
         if s.notes:
             out += [s.notes, ""]
+    out += ["## All checks", ""]
+    out += [_md_table(_checks_table(s.checks, f"Checks of section {s.title}.")) for s in sections if s.checks]
     out += [
         "## Runs",
         "",
@@ -208,6 +193,11 @@ def markdown(sections: list[Section], meta: ReportMeta) -> str:
         ),
     ]
     return "\n".join(out) + "\n"
+
+
+def _md_figure(f: FigureRef) -> list[str]:
+    data = f" Data: [{f.csv.name}]({f.csv.as_posix()})" if f.csv else ""
+    return [f"![{f.caption}]({f.png.as_posix()})", "", f"*{f.caption}*{data}", ""]
 
 
 def _produced_rows(meta: ReportMeta) -> list[list[str]]:
@@ -230,7 +220,7 @@ h1 { font-size: 17pt; margin: 0 0 4pt 0; } h2 { font-size: 13pt; margin-top: 16p
 table { border-collapse: collapse; width: 100%; margin: 4pt 0 10pt 0; font-size: 7.5pt; }
 th, td { border: 1px solid #bbb; padding: 1.5pt 3pt; text-align: left; vertical-align: top; }
 th { background: #eee; } tr { break-inside: avoid; }
-table.summary { font-size: 6.8pt; } table.summary td { padding: 0.5pt 3pt; }
+details { margin: 3pt 0; } summary { cursor: pointer; font-weight: bold; padding: 2pt 0; }
 caption { caption-side: top; text-align: left; font-style: italic; font-size: 8.5pt; padding-bottom: 2pt; }
 td.pass { color: #185c18; font-weight: bold; } td.fail { color: #fff; background: #b00020; font-weight: bold; }
 .verdict { font-size: 13pt; font-weight: bold; padding: 6pt 8pt; margin: 6pt 0; border-radius: 3pt; }
@@ -295,6 +285,11 @@ def md_to_html(text: str, image: Callable[[str, str], str] | None = None) -> str
     return "\n".join(out)
 
 
+def _html_figure(out_dir: Path, f: FigureRef) -> str:
+    data = f" Data: <code>{html.escape(f.csv.as_posix())}</code>" if f.csv else ""
+    return f"<figure>{_img(out_dir, f.png)}<figcaption>{_inline(f.caption)}{data}</figcaption></figure>"
+
+
 def _img(out_dir: Path, png: Path) -> str:
     path = png if png.is_absolute() else out_dir / png
     data = base64.b64encode(path.read_bytes()).decode()
@@ -325,26 +320,32 @@ def html_report(out_dir: Path, sections: list[Section], meta: ReportMeta) -> str
     ]
     parts += [f"<div class='warning'>VALIDITY WARNING: {html.escape(w)}</div>" for w in meta.validity]
     parts += [f"<div class='warning'>WARNING: {_inline(w)}</div>" for s in sections for w in s.warnings]
+    parts += [_html_figure(out_dir, f) for s in sections for f in s.figures if f.key]
+    parts += [_html_table(t) for s in sections for t in s.tables if t.key]
     failed = _failed_table(all_checks(sections))
     parts += [_html_table(failed, True)] if failed else []
     parts += [
         "<h2 class='first'>Summary of checks</h2>",
         _html_table(_count_table(sections)),
-        _html_table(_summary_table(all_checks(sections)), True, "summary"),
+        "<p>Every check with its value, reference, tolerance and how it was computed: "
+        "<a href='#all-checks'>All checks</a>, after the sections, folded per section.</p>",
         "<h2 class='first'>How it was produced</h2>",
         _html_table(Table("Settings and provenance.", ["item", "value"], _produced_rows(meta))),
     ]
     for s in sections:
         parts += [f"<h2>{html.escape(s.title)}</h2>", md_to_html(s.intro, _embedder(out_dir))]
         parts += [f"<div class='warning'>WARNING: {_inline(w)}</div>" for w in s.warnings]
-        for f in s.figures:
-            data = f" Data: <code>{html.escape(f.csv.as_posix())}</code>" if f.csv else ""
-            parts.append(f"<figure>{_img(out_dir, f.png)}<figcaption>{_inline(f.caption)}{data}</figcaption></figure>")
+        parts += [_html_figure(out_dir, f) for f in s.figures]
         parts += [_html_table(t) for t in s.tables]
-        if s.checks:
-            parts.append(_html_table(_checks_table(s.checks, f"Checks of section {s.title}."), True))
         if s.notes:
             parts.append(md_to_html(s.notes, _embedder(out_dir)))
+    parts.append("<h2 id='all-checks'>All checks</h2>")
+    for s in sections:
+        if s.checks:
+            bad = sum(not c.passed for c in s.checks)
+            head = f"{html.escape(s.title)}: {len(s.checks)} checks, {bad} failed"
+            table = _html_table(_checks_table(s.checks, f"Checks of section {s.title}."), True)
+            parts.append(f"<details{' open' if bad else ''}><summary>{head}</summary>{table}</details>")
     parts += [
         "<h2>Runs</h2>",
         _html_table(

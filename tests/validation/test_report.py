@@ -81,7 +81,10 @@ def test_the_baseline_passes_every_check_and_renders_every_section(baseline):
     for title in TITLES + ["Summary of checks", "How it was produced"]:
         assert title in html and title in md
     assert "http" not in html.replace("http-equiv", "")  # self-contained: no external resources
-    assert html.count("data:image/png;base64,") == sum(len(s.figures) for s in report.sections)
+    figures = [f for s in report.sections for f in s.figures]
+    assert html.count("data:image/png;base64,") == len(figures) + sum(f.key for f in figures)  # key ones twice
+    assert [f.png.name for f in figures if f.key][:2] == ["scenario.png", "dyn_w_under_cabin.png"]
+    assert "All checks" in html and html.count("<details") == sum(bool(s.checks) for s in report.sections)
     for s in report.sections:
         for f in s.figures:
             assert (out / f.png).exists() and (out / f.csv).exists()

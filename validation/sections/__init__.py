@@ -22,6 +22,8 @@ class FigureRef:
     """Path relative to the output folder."""
     csv: Path | None
     caption: str
+    key: bool = False
+    """Shown on the report's first page too (the drawing, the two or three figures read first)."""
 
 
 @dataclass(frozen=True)
@@ -31,6 +33,8 @@ class Table:
     caption: str
     header: list[str]
     rows: list[list[str]]
+    key: bool = False
+    """Shown on the report's first page too (the peak table)."""
 
 
 @dataclass

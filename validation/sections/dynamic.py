@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from validation import filters, metrics, tolerances
@@ -55,9 +57,20 @@ def build(ctx: Context) -> Section:
         ]
         return sec
     sec.checks += metrics.dynamic_checks(KEY, p, MODELS, ctx.scenario.rope.span)
-    sec.figures += figures(ctx, p, "dyn")
-    sec.tables.append(peak_table(p, force_convergence, s.rope.span))
+    key = {f"dyn_{_slug(name)}.png" for name in key_signals(p)}
+    sec.figures += [dataclasses.replace(f, key=f.png.name in key) for f in figures(ctx, p, "dyn")]
+    sec.tables.append(dataclasses.replace(peak_table(p, force_convergence, s.rope.span), key=True))
     return sec
+
+
+def key_signals(p: DynamicPair) -> list[str]:
+    """The signals an engineer reads first: the deflection under the cabin, the rocker angle, and the
+    filtered force of the sheave with the largest filtered peak."""
+    names = [s.name for s in p.signals if s.name in ("w under cabin", "rocker angle")]
+    forces = [s for s in p.signals if s.kind == "filtered force"]
+    if forces:
+        names.append(max(forces, key=lambda s: float(np.max(np.abs(s.a)))).name)
+    return names
 
 
 def figures(ctx: Context, p: DynamicPair, prefix: str) -> list:

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from matplotlib.figure import Figure
 
 from ropeway_spec.results import StaticResult
-from validation import metrics
+from validation import drawing, metrics
 from validation.cache import RunSpec
 from validation.compare import common_static
 from validation.sections import FigureRef, Section, Table
@@ -70,6 +72,7 @@ def build(ctx: Context) -> Section:
                 for r in (a, b)
             ]
     first = next(iter(pairs))
+    sec.figures.append(_drawing(ctx, pairs[first][0]))
     pair = common_static(*pairs[first])
     fig = overlay(
         pair.x,
@@ -92,6 +95,20 @@ def build(ctx: Context) -> Section:
         sec.figures.append(_sweep_scalars(ctx, pairs, rocker))
     sec.tables.append(_table(ctx, pairs, rocker))
     return sec
+
+
+def _drawing(ctx: Context, rest: StaticResult) -> FigureRef:
+    """The scenario drawn from the first formulation's equilibrium (a key figure of the first page)."""
+    columns = {"x": rest.x, f"w_{rest.model}": rest.w}
+    ref = save(ctx.fig_dir, "scenario", drawing.draw(ctx.scenario, rest), columns, _DRAWING)
+    return dataclasses.replace(ref, key=True)
+
+
+_DRAWING = (
+    "The scenario: the rope at rest with the cabin at its start (vertical scale exaggerated), and the tower to "
+    "true scale with its beams at their static angles and the rollers numbered as in every table "
+    "(from the first formulation's static equilibrium)."
+)
 
 
 def _label(ctx: Context, p: float) -> str:

@@ -1,0 +1,130 @@
+"""A drawing of the scenario: the rope at rest, the tower with its beams and rollers, the cabin at its start.
+
+The whole span is drawn with the vertical scale exaggerated (the sag of a taut
+rope is a fraction of a percent of the span); below it the tower to true scale.
+The geometry is drawn from the scenario and one formulation's static result
+(beam angles, deflection line), with the kinematics of the roller tree written
+here: each beam's ends lie at its pivot plus the beam's rotation of
+(+-half_spacing, axle_height), children pivot at their parent's ends, and the
+last level's ends are the roller axles (ropeway_spec.battery).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle
+
+from ropeway_spec.results import StaticResult
+from ropeway_spec.scenario import Scenario
+
+#: Metres drawn beside the outer rollers in the true-scale view of the tower.
+TOWER_MARGIN_M = 2.5
+
+
+@dataclass
+class TowerShape:
+    """What is drawn of a tower, m: beams as (left end, right end, pivot), roller centres."""
+
+    beams: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = field(default_factory=list)
+    rollers: list[np.ndarray] = field(default_factory=list)
+
+
+def tower_shape(scenario: Scenario, static: StaticResult) -> TowerShape:
+    """The beams and rollers of the support at the static beam angles."""
+    sup, shape = scenario.support, TowerShape()
+    if sup.type in ("fixed", "sprung"):
+        tops = np.asarray(static.sheave_points, dtype=float).reshape(-1, 2)
+        shape.rollers = [np.array([x, y - sup.sheave_radius]) for x, y in tops]
+    elif sup.type in ("rocker", "battery"):
+        assert sup.pivot is not None, "a rocker or battery has a pivot"
+        given = (
+            [(sup.half_spacing, sup.axle_height)]
+            if sup.type == "rocker"
+            else [(lv.half_spacing, lv.axle_height) for lv in sup.level]
+        )
+        levels = [(float(a or 0.0), float(d or 0.0)) for a, d in given]  # checked present at load
+        angles = np.atleast_1d(static.beam_angles if np.size(static.beam_angles) else static.rocker_angle)
+        pivots = [np.asarray(sup.pivot, dtype=float)]
+        beam = 0
+        for a, d in levels:
+            ends = []
+            for pivot in pivots:
+                left, right = (pivot + _turned(angles[beam], side * a, d) for side in (-1.0, 1.0))
+                shape.beams.append((left, right, pivot))
+                ends += [left, right]
+                beam += 1
+            pivots = ends
+        shape.rollers = pivots
+    return shape
+
+
+def _turned(angle: float, x: float, y: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([c * x - s * y, s * x + c * y])
+
+
+def draw(scenario: Scenario, static: StaticResult) -> Figure:
+    """The drawing: the whole span (vertical scale exaggerated) and the tower to scale below it."""
+    shape = tower_shape(scenario, static)
+    fig = Figure(figsize=(8.0, 4.4 if shape.rollers else 2.8), layout="constrained")
+    ratios = [2.0, 1.0] if shape.rollers else [1.0]
+    axes = fig.subplots(len(ratios), 1, squeeze=False, height_ratios=ratios)[:, 0]
+    _draw_span(axes[0], scenario, static, shape)
+    if shape.rollers:
+        _draw_tower(axes[1], scenario, static, shape)
+    return fig
+
+
+def _draw_span(ax, scenario: Scenario, static: StaticResult, shape: TowerShape) -> None:
+    x, w = np.asarray(static.x), np.asarray(static.w)
+    ax.plot(x, w, color="0.15", lw=1.2, label="rope at rest")
+    ax.plot([x[0], x[-1]], [w[0], w[-1]], "^", color="0.3", ms=9)
+    for left, right, pivot in shape.beams:
+        ax.plot([left[0], pivot[0], right[0]], [left[1], pivot[1], right[1]], color="tab:green", lw=1.5)
+    radius = scenario.support.sheave_radius
+    for centre in shape.rollers:  # the axle and the roller's top, where the rope rests
+        ax.plot([centre[0]] * 2, [centre[1], centre[1] + radius], color="tab:green", lw=1.5)
+        ax.plot(centre[0], centre[1] + radius, "o", color="tab:green", ms=4)
+    _draw_cabin(ax, scenario, static)
+    ax.set_title(f"{scenario.name}: the rope at rest (vertical scale exaggerated)", fontsize=9)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower right")
+
+
+def _draw_cabin(ax, scenario: Scenario, static: StaticResult) -> None:
+    cabin = scenario.cabin
+    if cabin.load == "none" or not np.isfinite(static.cabin_x):
+        return
+    y = float(np.interp(static.cabin_x, static.x, static.w))
+    ax.plot(static.cabin_x, y, "v", color="tab:red", ms=9, label=f"cabin ({cabin.load}, {cabin.mass:g} kg) at start")
+    if cabin.speed > 0:
+        start, end = (static.cabin_x + f * scenario.rope.span for f in (0.01, 0.08))
+        ax.annotate("", xy=(end, y), xytext=(start, y), arrowprops={"arrowstyle": "->", "color": "tab:red"})
+        ax.text(start, y, f" {cabin.speed:g} m/s", fontsize=7, color="tab:red", va="bottom")
+
+
+def _draw_tower(ax, scenario: Scenario, static: StaticResult, shape: TowerShape) -> None:
+    radius = scenario.support.sheave_radius
+    xs = [c[0] for c in shape.rollers]
+    left, right = min(xs) - TOWER_MARGIN_M, max(xs) + TOWER_MARGIN_M
+    keep = (static.x >= left) & (static.x <= right)
+    ax.plot(static.x[keep], static.w[keep], color="0.15", lw=1.2)
+    for end_a, end_b, pivot in shape.beams:
+        ax.plot([end_a[0], end_b[0]], [end_a[1], end_b[1]], color="tab:green", lw=3, solid_capstyle="round")
+        ax.plot([pivot[0], pivot[0]], [pivot[1], (end_a[1] + end_b[1]) / 2], color="tab:green", lw=1.5)
+        ax.plot(*pivot, "^", color="tab:green", ms=8)
+    for i, centre in enumerate(shape.rollers):
+        ax.add_patch(Circle(tuple(centre), radius, fill=False, color="tab:green", lw=1.2))
+        ax.annotate(str(i + 1), tuple(centre), ha="center", va="center", fontsize=7)
+    ax.set_xlim(left, right)
+    ax.set_aspect("equal", adjustable="box")
+    what = "beams at their static angles, rollers" if shape.beams else "sheaves"
+    ax.set_title(f"the tower to scale: {what} numbered left to right", fontsize=9)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(alpha=0.3)
