@@ -14,20 +14,23 @@ import time
 import exudyn as exu
 import numpy as np
 
-from mbs_ropeway import integrators, signals
+from mbs_ropeway import carriage, integrators, signals
 from mbs_ropeway.static import equilibrate, restart_from_current, static_result
 from mbs_ropeway.system import System, build
 from ropeway_spec.results import DynamicResult, output_times
 from ropeway_spec.scenario import Scenario
 
 
-def simulate(scenario: Scenario, progress=None) -> DynamicResult:
-    """Static equilibrium, then the dynamic run (contract of ropeway_spec.results)."""
+def simulate(scenario: Scenario, progress=None, disturbance: carriage.Disturbance | None = None) -> DynamicResult:
+    """Static equilibrium, then the dynamic run (contract of ropeway_spec.results);
+    ``disturbance`` moves a carriage's bearing and cabin from it at the start (tests)."""
     start = time.perf_counter()
     system = build(scenario)
     info = equilibrate(system)
     static = static_result(system, time.perf_counter() - start, info)
     _start_motion(system)
+    if system.carriage is not None:
+        carriage.start_motion(system.mbs, scenario, system.carriage, disturbance)
     # a counterweight end sits millimetres short of L: the carriage leaves there
     leave = math.inf
     if system.cabin is not None:

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ropeway_spec.limits import COPIES, FLOAT, Estimate, samples
-from ropeway_spec.tomlio import one_of, positive
+from ropeway_spec.tomlio import non_negative, one_of, positive
 
 #: Values of mbs.distributed_forces.
 DISTRIBUTED_FORCES = ("generic", "per_element")
@@ -62,6 +62,13 @@ class MbsSettings:
     ObjectGenericODE2 over all rope nodes (default), "per_element" a gravity
     load per element and a damper per node (the same equations; the earlier
     formulation, 1.45x the cost of a residual evaluation)."""
+    trolley_wheelbase: float = 0.5
+    """Carriage load: distance between the trolley's two wheels on the rope, m.
+    The bearing's guide turns with the chord between them, so it follows the
+    rope's slope smoothly over a kink (a sheave hinge, the load's own kink).
+    0: one joint at the trolley whose rotation is tied to the cable's slope
+    there; that slope jumps at a sheave hinge and the trolley's force on the
+    rope then spikes (to -17 kN in one 2 ms sample on the carriage scenario)."""
     store_every_step: bool = False
     """Sensors store every time step instead of every simulation.output_step
     (the earlier behaviour; the outputs are the same)."""
@@ -84,17 +91,39 @@ def check(m: MbsSettings, scenario: Any) -> list[str]:
     problems += positive("mbs.carriage_mass", m.carriage_mass)
     problems += positive("mbs.pretension_rtol", m.pretension_rtol)
     problems += one_of("mbs.distributed_forces", m.distributed_forces, DISTRIBUTED_FORCES)
+    problems += non_negative("mbs.trolley_wheelbase", m.trolley_wheelbase)
     return problems
 
 
 def run_check(m: MbsSettings, scenario: Any) -> list[str]:
     """Rules that matter only when this formulation runs (it samples on its own steps)."""
-    if scenario.cabin.load == "carriage":
-        return ["cabin.load: the carriage is not built in the multibody formulation yet"]
     sim = scenario.simulation
+    if scenario.cabin.load == "carriage":
+        problems = _carriage_run_check(scenario)
+        if problems:
+            return problems
     ratio = sim.output_step / m.step
     if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
         return [f"mbs.step: {m.step} s must divide simulation.output_step = {sim.output_step} s"]
+    return []
+
+
+#: Nearest the carriage's drive point may come to the right anchor, m: the
+#: vehicle stays on the rope (no leaving the rope is modelled for it) and its
+#: trolley trails or leads the drive point by up to about speed / sqrt(cs / mass).
+CARRIAGE_END_MARGIN = 2.0
+
+
+def _carriage_run_check(scenario: Any) -> list[str]:
+    """The carriage must stay on the rope for the whole run."""
+    cabin, sim = scenario.cabin, scenario.simulation
+    lag = 0.5 * cabin.ramp_time if cabin.drive == "ramp" else 0.0
+    end = cabin.position + cabin.speed * max(0.0, sim.duration - lag)
+    if end > scenario.rope.span - CARRIAGE_END_MARGIN:
+        return [
+            f"simulation.duration: the carriage's drive point would reach x = {end:.2f} m, past "
+            f"{CARRIAGE_END_MARGIN} m before the right anchor; the multibody carriage does not leave the rope"
+        ]
     return []
 
 

@@ -9,7 +9,7 @@ from typing import Any
 import exudyn as exu
 import numpy as np
 
-from mbs_ropeway import battery, geometry, shape
+from mbs_ropeway import battery, carriage, geometry, shape
 from mbs_ropeway import rope as rope_module
 from mbs_ropeway.system import System
 from ropeway_spec.errors import SolverError
@@ -185,12 +185,18 @@ def dynamic_signals(system: System, records: list[dict], times: np.ndarray, leav
         if turning
         else np.zeros((len(times), 0)),
     }
-    signals.update(_cabin_signals(system, data, gone))
+    vehicle: dict = {}
+    if system.carriage is not None:
+        cabin, vehicle = carriage.signals(scenario, system.carriage, data["vehicle"])
+        signals.update(cabin)
+    else:
+        signals.update(_cabin_signals(system, data, gone))
     anchors = anchor_summary(data["anchors"] | {}, scenario.rope.tension)
     signals["extra"] = {
         k: np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), times.shape).copy() for k, v in anchors.items()
     }
     signals["extra"]["cabin_rope_force_N"] = signals["cabin_force"]
+    signals["extra"].update(vehicle)
     return signals
 
 

@@ -9,7 +9,7 @@ import time
 import exudyn as exu
 import numpy as np
 
-from mbs_ropeway import integrators, shape, signals
+from mbs_ropeway import carriage, integrators, shape, signals
 from mbs_ropeway.rope import set_prestrain
 from mbs_ropeway.system import System, build
 from ropeway_spec.errors import ScenarioError, SolverError
@@ -191,6 +191,10 @@ def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
             system.mbs.GetObjectOutput(system.cabin.joint, exu.OutputVariableType.Force)
         )
         cabin_force = float(signals.cabin_force(joint))
+        extra_x.append(cabin_x)
+    if system.carriage is not None:  # the trolley's x: the drive point rests at cabin.position
+        cabin_x, force = carriage.static_state(system.mbs, system.carriage)
+        cabin_force = signals.STATIC_SIGN * force
         extra_x.append(cabin_x)
     x = static_grid(scenario, extra_x)
     w = shape.deflection(ends, system.rope.lengths, system.rope.x_ref, x)

@@ -9,8 +9,10 @@ import exudyn as exu
 import numpy as np
 from exudyn import itemInterface as ei
 
+from mbs_ropeway import carriage as carriage_module
 from mbs_ropeway import geometry, shape
 from mbs_ropeway.cabin import CabinItems, add_cabin, on_rope
+from mbs_ropeway.carriage import CarriageItems
 from mbs_ropeway.rope import RopeItems, add_rope
 from mbs_ropeway.supports import SupportItems, add_supports
 from ropeway_spec.scenario import Scenario
@@ -32,6 +34,8 @@ class System:
     cabin: CabinItems | None
     sensors: dict = field(default_factory=dict)
     """Sensor indices by name (lists for per-node and per-contact sensors)."""
+    carriage: CarriageItems | None = None
+    """The vehicle of the "carriage" load (``cabin`` is None then)."""
 
 
 def build(scenario: Scenario) -> System:
@@ -49,11 +53,16 @@ def build(scenario: Scenario) -> System:
     start = np.column_stack([x_ref, w0, np.ones_like(x_ref), slope0])  # both copies of a hinge alike
     ends = (start[:-1], start[1:])
     supports = add_supports(mbs, scenario, ground, ground_coordinate, rope, ends)
-    cabin = None
+    cabin, vehicle = None, None
     if on_rope(scenario):
-        y0 = float(shape.deflection(ends, rope.lengths, x_ref, np.array([scenario.cabin.position]))[0])
-        cabin = add_cabin(mbs, scenario, ground_coordinate, rope, y0)
-    system = System(sc, mbs, scenario, rope, supports, cabin)
+        x0 = scenario.cabin.position
+        y0, y1 = shape.deflection(ends, rope.lengths, x_ref, np.array([x0, x0 + 1.0e-3]))
+        if scenario.cabin.load == "carriage":
+            slope = float((y1 - y0) / 1.0e-3)
+            vehicle = carriage_module.add_carriage(mbs, scenario, ground_coordinate, rope, float(y0), slope)
+        else:
+            cabin = add_cabin(mbs, scenario, ground_coordinate, rope, float(y0))
+    system = System(sc, mbs, scenario, rope, supports, cabin, carriage=vehicle)
     system.sensors = _add_sensors(mbs, system)
     mbs.Assemble()
     return system
@@ -79,4 +88,6 @@ def _add_sensors(mbs, system: System) -> dict:
         sensors["joint"] = obj(system.cabin.joint, OVT.Force)
         if system.cabin.cabin is not None:
             sensors["cabin"] = node(system.cabin.cabin)
+    if system.carriage is not None:
+        sensors["vehicle"] = carriage_module.add_sensors(mbs, system.carriage)
     return sensors
