@@ -244,13 +244,19 @@ def _add_towing(mbs, cabin: Cabin, nodes: dict, refs: dict, trolley) -> None:
     trolley_node, drive_node = nodes["trolley"], nodes["drive"]
     x_gap, theta_ref = float(refs["drive"][0] - refs["trolley"][0]), float(refs["trolley"][2])
 
-    def tilt_share(mbs, t, load):
+    def load(mbs, t, vector):
         q = mbs.GetNodeOutput(trolley_node, OVT.Coordinates)
-        force = cs * (x_gap + mbs.GetNodeOutput(drive_node, OVT.Coordinates)[0] - q[0])
-        theta = theta_ref + q[2]
-        return [force * (math.cos(theta) - 1.0), force * math.sin(theta), 0.0]
+        return tilt_share(cs * (x_gap + mbs.GetNodeOutput(drive_node, OVT.Coordinates)[0] - q[0]), theta_ref + q[2])
 
-    mbs.AddLoad(ei.LoadForceVector(markerNumber=trolley, loadVector=[0.0, 0.0, 0.0], loadVectorUserFunction=tilt_share))
+    mbs.AddLoad(ei.LoadForceVector(markerNumber=trolley, loadVector=[0.0, 0.0, 0.0], loadVectorUserFunction=load))
+
+
+def tilt_share(force: float, theta: float) -> list[float]:
+    """The towing force ``force`` (N) along a tangent at ``theta`` (rad) less its
+    horizontal coordinate spring's part: [x, y, z] of the rest, N. It makes the
+    towing spring non-conservative at second order in theta (the pull keeps
+    the tangent's direction, its magnitude measures x)."""
+    return [force * (math.cos(theta) - 1.0), force * math.sin(theta), 0.0]
 
 
 def add_sensors(mbs, items: CarriageItems) -> dict:

@@ -28,9 +28,7 @@ def simulate(scenario: Scenario, progress=None, disturbance: carriage.Disturbanc
     system = build(scenario)
     info = equilibrate(system)
     static = static_result(system, time.perf_counter() - start, info)
-    _start_motion(system)
-    if system.carriage is not None:
-        carriage.start_motion(system.mbs, scenario, system.carriage, disturbance)
+    start_motion(system, disturbance)
     # a counterweight end sits millimetres short of L: the carriage leaves there
     leave = math.inf
     if system.cabin is not None:
@@ -66,6 +64,14 @@ def _leave_step_time(scenario: Scenario, rope_end: float) -> float:
         return math.inf
     h = scenario.mbs.step
     return math.floor((rope_end - cabin.position) / cabin.speed / h + 1e-9) * h
+
+
+def start_motion(system: System, disturbance: carriage.Disturbance | None = None) -> None:
+    """The equilibrium now in ``system`` as the start of the run, the drive
+    switched on (a carriage: optionally disturbed, see simulate)."""
+    _start_motion(system)
+    if system.carriage is not None:
+        carriage.start_motion(system.mbs, system.scenario, system.carriage, disturbance)
 
 
 def _start_motion(system: System) -> None:
