@@ -68,7 +68,10 @@ class MbsSettings:
     rope's slope smoothly over a kink (a sheave hinge, the load's own kink).
     0: one joint at the trolley whose rotation is tied to the cable's slope
     there; that slope jumps at a sheave hinge and the trolley's force on the
-    rope then spikes (to -17 kN in one 2 ms sample on the carriage scenario)."""
+    rope then spikes (to -17 kN in one 2 ms sample on the carriage scenario).
+    The wheelbase also sets how far the guide tilts under the cabin's inertial
+    moment (a string has no rotational stiffness at a point): 0.25 m and 1 m
+    move the carriage scenario's signals by up to 13 % of their peaks (README)."""
     store_every_step: bool = False
     """Sensors store every time step instead of every simulation.output_step
     (the earlier behaviour; the outputs are the same)."""

@@ -90,13 +90,24 @@ def _cableway(s, duration: float) -> Cableway:
     )
 
 
-def test_rigid_level_rope_is_the_cable_way_at_alpha_zero():
+@pytest.mark.parametrize("wheelbase", [0.5, 0.0])
+def test_rigid_level_rope_is_the_cable_way_at_alpha_zero(wheelbase):
     # The carriage's masses, springs and dampers, drive at 3 m/s from t = 0
     # (w0 R = speed), 4 s: the trolley's travel, the bearing deflection, the
     # swing angle and the excursion agree with the cable-way equations of motion
     # (RK45, rtol 1e-10) within 0.5 % of each peak (measured: 0.04 % at most,
-    # the bearing deflection; the rest is the 1 ms generalized-alpha step).
-    s = load_scenario("carriage", [*RIGID, "cabin.speed=3", "simulation.duration=4", "simulation.output_step=0.01"])
+    # the bearing deflection; the rest is the 1 ms generalized-alpha step), for
+    # the two-wheel trolley and the point trolley alike (a straight rope: no kink).
+    s = load_scenario(
+        "carriage",
+        [
+            *RIGID,
+            "cabin.speed=3",
+            "simulation.duration=4",
+            "simulation.output_step=0.01",
+            f"mbs.trolley_wheelbase={wheelbase}",
+        ],
+    )
     run = simulate(s)
     ref = ode.simulate(_cableway(s, 4.0))
     assert np.allclose(run.t, ref.t)
@@ -258,6 +269,28 @@ def test_a_drive_past_the_right_anchor_is_refused(tmp_path, capsys):
     code = main(["mbs", "carriage", "--set", "simulation.duration=11", "--out", str(tmp_path / "out")])
     assert code == 2
     assert "simulation.duration" in capsys.readouterr().err
+
+
+def test_the_drive_point_follows_the_ramp():
+    # drive = "ramp": the drive point (trolley x less the excursion) is at
+    # position + x_d(t) at every output time; the towing force, which must
+    # accelerate the vehicle (M = 360 kg) at v / T = 3 m/s^2, stays below twice
+    # M v / T (a suddenly applied acceleration overshoots at most 2x) over the
+    # first 0.2 s, where the step drive's is above 3x that (measured 757 N, 7442 N).
+    ramp = load_scenario(
+        "carriage", [*RIGID, "cabin.drive=ramp", "cabin.ramp_time=1", "cabin.speed=3", "simulation.duration=1.5"]
+    )
+    run = simulate(ramp)
+    drive = run.cabin_x - run.extra["cabin_excursion"]
+    expected = ramp.cabin.position + np.array([carriage.drive_offset(ramp.cabin, t) for t in run.t])
+    assert np.max(np.abs(drive - expected)) < 1e-9
+    c = ramp.cabin
+    pull = (c.trolley_mass + c.bearing_mass + c.mass) * c.speed / c.ramp_time
+    step = simulate(load_scenario("carriage", [*RIGID, "cabin.speed=3", "simulation.duration=0.2"]))
+    early = np.max(np.abs(run.extra["towing_force"][run.t <= 0.2]))
+    print(f"largest towing force in 0.2 s: ramp {early:.0f} N, step {np.max(step.extra['towing_force']):.0f} N")
+    assert early < 2 * pull
+    assert np.max(np.abs(step.extra["towing_force"])) > 3 * 2 * pull
 
 
 def test_ramp_drive_reaches_speed_over_ramp_time():
