@@ -327,7 +327,7 @@ def signals(scenario: Scenario, items: CarriageItems, data: dict) -> tuple[dict,
         "cabin_force": force,
     }
     extra = {
-        "cabin_swing_angle": -cabin_q[:, 2],
+        "cabin_swing_angle": 0.0 - cabin_q[:, 2],  # 0.0 -: no "-0" in the files
         "cabin_bearing_deflection": deflection,
         "cabin_excursion": trolley[:, 0] - drive_x,
         "cabin_acceleration_x": data["cabin_tt"][:, 0],
