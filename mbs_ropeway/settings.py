@@ -120,6 +120,8 @@ CARRIAGE_END_MARGIN = 2.0
 def _carriage_run_check(scenario: Any) -> list[str]:
     """The carriage must stay on the rope for the whole run."""
     cabin, sim = scenario.cabin, scenario.simulation
+    if cabin.position - 0.5 * scenario.mbs.trolley_wheelbase <= 0.0:
+        return [f"cabin.position: the trolley's rear wheel would start off the rope at {cabin.position} m"]
     lag = 0.5 * cabin.ramp_time if cabin.drive == "ramp" else 0.0
     end = cabin.position + cabin.speed * max(0.0, sim.duration - lag)
     if end > scenario.rope.span - CARRIAGE_END_MARGIN:

@@ -271,6 +271,12 @@ def test_a_drive_past_the_right_anchor_is_refused(tmp_path, capsys):
     assert "simulation.duration" in capsys.readouterr().err
 
 
+def test_a_rear_wheel_off_the_rope_is_refused(tmp_path, capsys):
+    code = main(["mbs", "carriage", "--set", "cabin.position=0.2", "--out", str(tmp_path / "out")])
+    assert code == 2
+    assert "cabin.position" in capsys.readouterr().err
+
+
 def test_the_drive_point_follows_the_ramp():
     # drive = "ramp": the drive point (trolley x less the excursion) is at
     # position + x_d(t) at every output time; the towing force, which must
