@@ -31,7 +31,8 @@ class MbsSettings:
     spectral_radius: float = 0.5
     """Spectral radius at infinity of generalized-alpha (numerical damping, 1 = none)."""
     newton_rtol: float = 1.0e-4
-    """Relative Newton tolerance of the dynamic steps (against the start residual)."""
+    """Relative Newton tolerance of the dynamic steps (against the start residual).
+    The carriage load needs 1e-6 (its built-in scenario sets it; README)."""
     static_rtol: float = 1.0e-8
     """Relative Newton tolerance of the static solve."""
     static_load_steps: int = 1

@@ -90,7 +90,7 @@ def _cableway(s, duration: float) -> Cableway:
     )
 
 
-@pytest.mark.parametrize("wheelbase", [0.5, 0.0])
+@pytest.mark.parametrize("wheelbase", [0.5, pytest.param(0.0, marks=pytest.mark.slow)])
 def test_rigid_level_rope_is_the_cable_way_at_alpha_zero(wheelbase):
     # The carriage's masses, springs and dampers, drive at 3 m/s from t = 0
     # (w0 R = speed), 4 s: the trolley's travel, the bearing deflection, the
@@ -183,7 +183,11 @@ def _tilt_power(system) -> float:
 
 def _energy_drift(step: float) -> tuple[float, float, float]:
     """Energy in motion (J) and the largest drift of the total energy without
-    and with the tilt share's work, as fractions of it, over 2 s at ``step``."""
+    and with the tilt share's work, as fractions of it, over 2 s at ``step``:
+    the reference rope without tower (50 elements) carrying the vehicle at
+    35 m, drive at rest, every damper off, no numerical damping (spectral
+    radius 1), the cabin swung by 0.2 rad and the bearing out by 2 cm (133 J
+    in motion, up to 120 J of it passing into the rope and back)."""
     overrides = [
         "support.type=none",
         "mbs.elements=50",
@@ -215,20 +219,23 @@ def _energy_drift(step: float) -> tuple[float, float, float]:
 
 
 def test_energy_of_rope_and_vehicle_is_held_without_dampers():
-    # The reference rope without tower (50 elements) carrying the vehicle at
-    # 35 m, drive at rest, every damper off and no numerical damping (spectral
-    # radius 1), the cabin swung by 0.2 rad and the bearing pushed out by 2 cm:
-    # 133 J in motion, up to 120 J of it passing into the rope and back. The
-    # total less the work of the towing force's tilt share (which keeps the
-    # tangent's direction and so is no potential force) stays within 1e-4 of
-    # the energy in motion and halves with the step (measured: 9.2e-5, 4.4e-5;
-    # first order). The tilt share's own work is 1.5e-3 of it.
-    drifts = {step: _energy_drift(step) for step in (2e-3, 1e-3)}
-    for step, (moving, raw, held) in drifts.items():
-        print(f"h = {step} s: {moving:.2f} J in motion, drift {raw:.2e} of it, {held:.2e} with the tilt share's work")
-    assert drifts[1e-3][2] < 1e-4
-    assert drifts[1e-3][2] < 0.6 * drifts[2e-3][2]
-    assert drifts[1e-3][1] < 5e-3
+    # The case of _energy_drift. The total less the work of the towing force's tilt share
+    # (which keeps the tangent's direction and so is no potential force)
+    # stays within 1e-4 of the energy in motion (measured 4.4e-5 at 1 ms); the
+    # tilt share's own work is 1.5e-3 of it.
+    moving, raw, held = _energy_drift(1e-3)
+    print(f"h = 1 ms: {moving:.2f} J in motion, drift {raw:.2e} of it, {held:.2e} with the tilt share's work")
+    assert held < 1e-4
+    assert raw < 5e-3
+
+
+@pytest.mark.slow
+def test_energy_drift_shrinks_with_the_step():
+    # The case of _energy_drift at 2 ms and 1 ms: the drift (with the tilt share's work)
+    # halves with the step (measured 9.1e-5, 4.4e-5: first order).
+    coarse, fine = _energy_drift(2e-3)[2], _energy_drift(1e-3)[2]
+    print(f"drift {coarse:.2e} at 2 ms, {fine:.2e} at 1 ms")
+    assert fine < 0.6 * coarse
 
 
 @pytest.fixture(scope="module")
