@@ -1,17 +1,21 @@
 """The carriage load: the cable-way vehicle (trolley, sprung bearing, swinging
 cabin, towing spring) as bodies and joints on the ANCF rope.
 
-x horizontal, y up; theta is the trolley's rotation, which the joint ties to the
+x horizontal, y up; theta is the trolley's rotation, which the joints tie to the
 rope's slope angle at the trolley; n = (sin theta, -cos theta) is the rope's
 normal below it (the cable-way's e_n at alpha = theta).
 
-- trolley m1: ``ObjectRigidBody2D`` held on the cable's centre line by
-  ``ObjectJointSliding2D`` (two-sided: it hangs on the rope) with
-  ``constrainRotation=True``: Exudyn's fourth joint equation r'^T R e_y = 0
-  keeps the trolley's body x axis along the cable's slope vector r' at the
-  sliding point, so the trolley turns with the rope's tangent and its body -y
-  axis is the rope's normal there, the bearing's guide. The slope comes from
-  the element the trolley is on; at a sheave hinge (a kink node) it jumps.
+- trolley m1: ``ObjectRigidBody2D`` held on the cable's centre line by two
+  ``ObjectJointSliding2D`` (two-sided: it hangs on the rope), one per wheel,
+  ``mbs.trolley_wheelbase`` apart on its x axis: the axis is the wheels'
+  chord, so the trolley turns with the rope's tangent and its body -y axis,
+  the bearing's guide, is the rope's normal there, turning smoothly over a
+  kink (a sheave hinge, the vehicle's own kink). The trolley passes the
+  moment of the forces on the guide to the rope as a couple over the wheels.
+  Wheelbase 0: one joint at the trolley with ``constrainRotation=True`` (the
+  joint's fourth equation r'^T R e_y = 0 keeps the body x axis along the
+  cable's slope vector r' at the sliding point); that slope jumps at a sheave
+  hinge, and so does the trolley's rotation.
 - bearing m2: rigid body in an ``ObjectJointPrismatic2D`` on the trolley (axis
   the trolley's -y, rotation locked to it), sprung by an
   ``ObjectConnectorSpringDamper`` (cf, d) from a point GUIDE_LEVER above the
@@ -30,7 +34,9 @@ normal below it (the cable-way's e_n at alpha = theta).
   ``CoordinateSpringDamper`` on the x of drive and trolley (so cs is in the
   Jacobian and the static problem is regular); the rest, cs (x_d - x_t)
   (cos theta - 1, sin theta), is a ``LoadForceVector`` user function of the
-  current state (second order in theta, left out of the Jacobian).
+  current state (second order in theta, left out of the Jacobian). The pull
+  keeps the tangent's direction, so it is no potential force (its work is
+  1.5e-3 of the energy in motion in the energy test).
 
 Trolley and bearing turn only with the rope's slope; their rotary inertia
 LOCKED_INERTIA stands for the point masses of the cable-way model.
