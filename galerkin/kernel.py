@@ -22,6 +22,7 @@ import numpy as np
 from numba import njit
 
 from galerkin.marcher import Operators
+from galerkin.supports import above_chord
 
 #: Modes between exact sin/cos evaluations in the shape recurrence.
 ANCHOR = 32
@@ -63,6 +64,9 @@ class Constants(NamedTuple):
     pivot_x: float
     pivot_y: float
     sheave_top: np.ndarray
+    """Contact heights above the chord (fixed, sprung at rest), m."""
+    chord: float
+    """h / L of the chord, 1."""
     weight_moment: float
     rest_angle: float
     cab_start: float
@@ -122,7 +126,10 @@ def constants(ops: Operators) -> Constants:
         frame=f64(np.asarray(ops.frame, float).reshape(-1, 2)),
         pivot_x=float(tw.pivot[0]),
         pivot_y=float(tw.pivot[1]),
-        sheave_top=f64(tw.sheave_top if not lay.rocker else np.zeros(lay.contacts), dtype=float),
+        sheave_top=f64(
+            above_chord(tw, tw.sheave_x, tw.sheave_top) if not lay.rocker else np.zeros(lay.contacts), dtype=float
+        ),
+        chord=float(tw.chord_slope),
         weight_moment=float(ops.weight_moment),
         rest_angle=float(ops.rest_angle),
         cab_start=float(cab.start),
@@ -218,7 +225,7 @@ def _geometry(c, t, pred):
             xd[1, j] = -eta[j] * ph[2] - xi[j] * ph[1] * ph[1]
             xd[2, j] = -eta[j] * ph[3] - 3 * xi[j] * ph[1] * ph[2] + eta[j] * ph[1] ** 3
             x[j] = c.pivot_x + xi[j]
-            contact_y[j] = c.pivot_y + eta[j]
+            contact_y[j] = c.pivot_y + eta[j] - c.chord * x[j]
     if c.present:
         x[npts] = min(c.cab_start + c.cab_speed * t, c.cab_span)
     S = _shape_rows(c, x)
@@ -308,6 +315,7 @@ def _rocker_alpha(c, O, S, contact_y, xi, eta, xd, ph, pred, alpha):
     W = np.dot(rows, T).reshape(4, nc, 4)  # [a, j, b]
     p0, p1, p2, p3 = ph[0], ph[1], ph[2], ph[3]
     for j in range(nc):
+        W[1, j, 0] += c.chord  # the rope's slope at rest includes the chord's
         x1, x2, x3 = xd[0, j], xd[1, j], xd[2, j]
         b = xi[j] + eta[j] * W[1, j, 0]
         O[j, c.body[j]] = b

@@ -47,6 +47,7 @@ from scipy.linalg.lapack import dgesv
 from galerkin.contact import law_coefficients
 from galerkin.holds import propagators
 from galerkin.residual import compliance_levels, leibniz, string_stiffness
+from galerkin.supports import above_chord
 from galerkin.system import RopeSystem
 from ropeway_spec.errors import SolverError
 
@@ -522,7 +523,7 @@ def geometry(ops: Operators, t: float, pred: Any, on: bool) -> Geometry:
         return Geometry(
             t=t,
             on=on,
-            contact_y=tw.sheave_top,
+            contact_y=above_chord(tw, tw.sheave_x, tw.sheave_top),
             observation=O,
             cabin_rows=O[nc : nc + lay.levels, :n],
             contact_shapes=ops.fixed_contact_shapes if nc else None,
@@ -543,7 +544,7 @@ def geometry(ops: Operators, t: float, pred: Any, on: bool) -> Geometry:
     return Geometry(
         t=t,
         on=on,
-        contact_y=[tw.pivot[1] + e for e in eta],
+        contact_y=[tw.pivot[1] + e - tw.chord_slope * (tw.pivot[0] + x) for x, e in zip(xi, eta)],
         observation=O,
         cabin_rows=O[nc : nc + lay.levels, :n],
         contact_shapes=S[:, :nc],
@@ -615,8 +616,10 @@ def _rocker_penetration(ops: Operators, geo: Geometry, pred: Any) -> tuple[np.nd
     Wall = (S[:4].reshape(4 * nc, n) @ T).reshape(4, nc, 4).tolist()  # [a][j][b]
     p0, p1, p2, p3 = ph
     beta, rest = [], []
+    chord = ops.system.tower.chord_slope
     for j in range(nc):  # plain floats; the terms of w^(l) beyond W[0][l] = R . T^(l)
         W0, W1, W2, W3 = (Wall[a][j] for a in range(4))  # W_a[b] = d^a/dx^a d^b/dt^b w
+        W1 = [W1[0] + chord, *W1[1:]]  # the rope's slope at rest includes the chord's (galerkin.supports)
         xi, eta, y = geo.frame_x[j], geo.frame_y[j], geo.contact_y[j]
         x1, x2, x3 = (geo.frame_rates[a][j] for a in range(3))
         b = xi + eta * W1[0]

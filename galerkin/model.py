@@ -71,20 +71,23 @@ def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, w
     if system.tower.kind == "sprung":
         extra = {f"sheave{i + 1}_displacement_m": float(v) for i, v in enumerate(state.z[: system.tower.dofs])}
     if cab.load == "oscillator":
-        extra["cabin_y_m"] = float(state.z[-1]) if cab.on_rope(0.0) else -cab.rest_offset
+        rest = float(state.z[-1]) if cab.on_rope(0.0) else -cab.rest_offset
+        extra["cabin_y_m"] = rest + float(system.chord(cab.position(0.0)))
+    # outputs are absolute heights: the chord added to the series about it
     return StaticResult(
         model=MODEL,
         x=x,
-        w=system.deflection(state.T, x, *point_load(system, state.contact_x, state.forces)),
+        w=system.deflection(state.T, x, *point_load(system, state.contact_x, state.forces)) + system.chord(x),
         rocker_angle=float(state.z[0]) if system.tower.moving else 0.0,
         sheave_forces=state.forces.copy(),
-        sheave_points=np.column_stack([state.contact_x, state.contact_y]),
+        sheave_points=np.column_stack([state.contact_x, state.contact_y + system.chord(state.contact_x)]),
         cabin_x=cabin_x,
         cabin_force=state.cabin_force,
         wall_time_s=wall,
         solver=_solver_info(scenario, state),
         extra=extra,
         beam_angles=state.z[: system.tower.dofs].copy() if system.tower.moving else np.zeros(0),
+        right_height=scenario.rope.right_height,
     )
 
 
@@ -107,7 +110,7 @@ def _dynamic_result(
     extra = {}
     if system.tower.kind == "sprung":
         extra = {f"sheave{i + 1}_displacement_m": states[:, system.n + i] for i in range(system.tower.dofs)}
-    probe_w, map_w = (system.deflection(T, x, pf.x, pf.forces, pf.phi) for x in (probes, map_x))
+    probe_w, map_w = (system.deflection(T, x, pf.x, pf.forces, pf.phi) + system.chord(x) for x in (probes, map_x))
     return DynamicResult(
         model=MODEL,
         static=static,

@@ -11,6 +11,12 @@ and a point force F (up) at x enters as F sin(k_n x). The tension S is the
 same constant for both right anchors ("fixed" and "counterweight"): this
 formulation does not model the rope's axial elasticity (the multibody one
 does), so the anchor type does not change it.
+
+On an inclined chord (rope.right_height h) the modes are about the chord:
+w_abs = h x / L + w, the chord a static shift of w (galerkin.supports measures
+the sheave heights above it, galerkin.model adds it back to every output).
+mu and c are per metre of rope, so per horizontal metre mu sqrt(1 + (h/L)^2)
+and c sqrt(1 + (h/L)^2) (rope.chord_factor) take their place in M, C and E_g.
 """
 
 from __future__ import annotations
@@ -75,14 +81,15 @@ def basis(scenario: Scenario) -> ModalBasis:
     k = n * np.pi / rope.span
     half = rope.span / 2.0
     g = scenario.simulation.gravity
+    mu = rope.mass_per_length * rope.chord_factor  # per horizontal metre (exactly mu when level)
     # integral_0^L sin(k x) dx = (1 - cos(n pi)) / k: 2 / k for odd n, 0 for even n
-    gravity_load = -rope.mass_per_length * g * (1.0 - np.cos(n * np.pi)) / k
+    gravity_load = -mu * g * (1.0 - np.cos(n * np.pi)) / k
     return ModalBasis(
         span=rope.span,
         tension=rope.tension,
         k=k,
-        mass=np.full_like(k, rope.mass_per_length * half),
+        mass=np.full_like(k, mu * half),
         stiffness=(rope.tension * k**2 + rope.bending_stiffness * k**4) * half,
-        damping=np.full_like(k, rope.damping * half),
+        damping=np.full_like(k, rope.damping * rope.chord_factor * half),
         gravity_load=gravity_load,
     )

@@ -15,7 +15,7 @@ def point_signals(system: RopeSystem, t: np.ndarray, states: np.ndarray) -> Poin
 
 
 def cabin_signals(system: RopeSystem, t: np.ndarray, states: np.ndarray, pf: PointForces) -> dict[str, np.ndarray]:
-    """cabin_x, cabin_y, rope_w_at_cabin and cabin_force (down +) on the output times."""
+    """cabin_x, cabin_y, rope_w_at_cabin (absolute heights, m) and cabin_force (down +, N) on the output times."""
     cab = system.cabin
     zero = np.zeros_like(t)
     if not cab.present:
@@ -34,7 +34,8 @@ def cabin_signals(system: RopeSystem, t: np.ndarray, states: np.ndarray, pf: Poi
         force, y = -pf.forces[:, system.tower.sheaves], np.where(on, yc, -cab.rest_offset)
     else:
         force, y = _inertial_force(system, xp, shapes, T, V, pf), wp
-    return {"cabin_x": xp, "cabin_y": y, "rope_w_at_cabin": wp, "cabin_force": np.where(on, force, 0.0)}
+    chord = system.chord(xp)  # absolute heights (the right anchor's once the cabin has left)
+    return {"cabin_x": xp, "cabin_y": y + chord, "rope_w_at_cabin": wp + chord, "cabin_force": np.where(on, force, 0.0)}
 
 
 def _inertial_force(system, xp, shapes, T, V, pf: PointForces) -> np.ndarray:

@@ -28,7 +28,7 @@ from scipy.optimize import brentq
 
 from galerkin import battery
 from galerkin.contact import contact_force, presses
-from galerkin.supports import contact_points, rocker_moment, rocker_points
+from galerkin.supports import above_chord, contact_points, rocker_moment, rocker_points
 from galerkin.system import RopeSystem
 from ropeway_spec.errors import ScenarioError, SolverError
 
@@ -53,7 +53,7 @@ class StaticState:
     contact_x: np.ndarray
     """Contact point x, m."""
     contact_y: np.ndarray
-    """Contact point heights, m."""
+    """Contact point heights above the chord, m (absolute on a level span; galerkin.supports)."""
     forces: np.ndarray
     """Sheave forces on the rope, N."""
     cabin_force: float
@@ -124,14 +124,18 @@ def _rocker(system: RopeSystem) -> StaticState:
     tw, g = system.tower, system.gravity
     calls = count(1)
 
+    def points(phi: float) -> tuple[np.ndarray, np.ndarray]:
+        x, y = rocker_points(tw, phi)
+        return x, above_chord(tw, x, y)
+
     def moment(phi: float) -> float:
         next(calls)
-        x, y = rocker_points(tw, phi)
+        x, y = points(phi)
         _, forces = contact_equilibrium(system, x, y, tw.contact_stiffness)
         return rocker_moment(tw, phi, x, forces, g)
 
     phi = _moment_root(moment)
-    x, y = rocker_points(tw, phi)
+    x, y = points(phi)
     T, forces = contact_equilibrium(system, x, y, tw.contact_stiffness)
     if not (forces > 0).any():
         raise ScenarioError(
@@ -157,6 +161,7 @@ def _battery(system: RopeSystem) -> StaticState:
     def solved(theta: np.ndarray) -> tuple[np.ndarray, ...]:
         next(calls)
         x, y, _, _ = battery.contact_points(tree, theta, rest)
+        y = above_chord(tw, x, y)
         T, forces = contact_equilibrium(system, x, y, tw.contact_stiffness)
         return x, y, T, forces
 

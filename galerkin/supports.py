@@ -16,6 +16,12 @@ residual compliance of the truncated modes in galerkin.points.
   J phi'' = -sum_i (x_i - x_pivot) F_i + m_tot g d sin(phi), J = pivot_inertia.
 - battery: one angle per beam (galerkin.battery); a one-level battery is the
   rocker (the same Tower, the same numbers).
+
+Heights: support heights are absolute (y = 0 at the left anchor); the modes
+are about the chord y = (h/L) x (galerkin.modes), so :func:`contact_points`
+gives every contact point's height above the chord, and its rate (the
+point's rate minus h/L times its horizontal rate): the contact laws compare
+that with the series w.
 """
 
 from __future__ import annotations
@@ -63,6 +69,8 @@ class Tower:
     """rocker: rotational damper at the pivot, N m s/rad."""
     tree: battery.Tree | None = None
     """battery: the beams."""
+    chord_slope: float = 0.0
+    """h / L of the rope's chord (rope.right_height / rope.span), 1."""
 
     @property
     def sheaves(self) -> int:
@@ -87,7 +95,12 @@ class Tower:
 def tower(scenario: Scenario) -> Tower:
     """The tower of a scenario."""
     s = scenario.support
-    common: dict[str, Any] = dict(kind=s.type, contact_stiffness=s.contact_stiffness, contact_damping=s.contact_damping)
+    common: dict[str, Any] = dict(
+        kind=s.type,
+        contact_stiffness=s.contact_stiffness,
+        contact_damping=s.contact_damping,
+        chord_slope=scenario.rope.chord_slope,
+    )
     if s.type in ("fixed", "sprung"):
         sprung = s.type == "sprung"
         stiffness = 0.0
@@ -149,6 +162,7 @@ def battery_tower(scenario: Scenario) -> Tower:
         sheave_x=np.zeros(0),
         sheave_top=np.zeros(0),
         tree=battery.tree(s),
+        chord_slope=scenario.rope.chord_slope,
     )
 
 
@@ -159,11 +173,22 @@ def rocker_points(tw: Tower, phi: float | np.ndarray) -> tuple[np.ndarray, np.nd
     return tw.pivot[0] + c * fx - s * fy, tw.pivot[1] + s * fx + c * fy
 
 
+def above_chord(tw: Tower, x, y):
+    """Height above the chord y - (h/L) x of points (x, y), m (y itself on a level span)."""
+    return y - tw.chord_slope * x
+
+
 def contact_points(tw: Tower, z: np.ndarray, zd: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Contact points and their velocities (x, y, dx/dt, dy/dt), m and m/s.
+    """Contact points and their velocities (x, height above the chord, dx/dt, its rate), m and m/s.
 
     ``z``, ``zd``: the support coordinates and their rates (none for fixed).
     """
+    x, y, xdot, ydot = _world_points(tw, z, zd)
+    return x, above_chord(tw, x, y), xdot, above_chord(tw, xdot, ydot)
+
+
+def _world_points(tw: Tower, z: np.ndarray, zd: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Contact points and their velocities in absolute heights (x, y, dx/dt, dy/dt), m and m/s."""
     if tw.tree is not None:
         return battery.contact_points(tw.tree, z, zd)
     if tw.kind == "rocker":

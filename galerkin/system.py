@@ -95,6 +95,10 @@ class RopeSystem:
             return compliance_rows(xa, xb, rows_a, rows_b, self.modes)
         return np.zeros((*rows_a.shape[:-1], rows_b.shape[-2]))
 
+    def chord(self, x):
+        """Height of the chord (h/L) x at x, m: added to w (about the chord) for every output."""
+        return self.tower.chord_slope * np.asarray(x, dtype=float)
+
     def deflection(
         self, T: np.ndarray, x: np.ndarray, points: np.ndarray, forces: np.ndarray, point_rows: np.ndarray | None = None
     ) -> np.ndarray:

@@ -11,6 +11,7 @@ the carriage and whose y hangs on a zero-length spring k_R below it.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -77,7 +78,9 @@ def _add_sliding_joint(mbs, marker, rope: RopeItems, x0: float):
     markers = [mbs.AddMarker(ei.MarkerBodyCable2DCoordinates(bodyNumber=e)) for e in rope.elements]
     offsets = np.concatenate([[0.0], np.cumsum(rope.lengths)[:-1]])
     start = int(np.clip(np.searchsorted(rope.x_ref, x0, side="right") - 1, 0, len(rope.elements) - 1))
-    data = mbs.AddNode(ei.NodeGenericData(initialCoordinates=[float(start), x0], numberOfDataCoordinates=2))
+    # the sliding coordinate is the reference arc length along the chord
+    along = x0 * math.hypot(1.0, rope.chord_slope)
+    data = mbs.AddNode(ei.NodeGenericData(initialCoordinates=[float(start), along], numberOfDataCoordinates=2))
     return mbs.AddObject(
         ei.ObjectJointSliding2D(
             markerNumbers=[marker, markers[start]],

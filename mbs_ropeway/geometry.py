@@ -74,12 +74,12 @@ def _string_shape(x: np.ndarray, scenario: Scenario, supports: list[tuple[float,
     """Constant-tension string through rigid points, under self-weight and the
     static cabin load in its sub-span (an estimate to start Newton from)."""
     rope, g = scenario.rope, scenario.simulation.gravity
-    pts = sorted([(0.0, 0.0), *supports, (rope.span, 0.0)])
+    pts = sorted([(0.0, 0.0), *supports, (rope.span, rope.right_height)])
     px, py = np.array([p[0] for p in pts]), np.array([p[1] for p in pts])
     w = np.interp(x, px, py)
     k = np.clip(np.searchsorted(px, x, side="right") - 1, 0, len(px) - 2)
     a, b = px[k], px[k + 1]
-    w += rope.mass_per_length * g * (x - a) * (x - b) / (2 * rope.tension)
+    w += rope.mass_per_length * rope.chord_factor * g * (x - a) * (x - b) / (2 * rope.tension)
     cabin = scenario.cabin
     if cabin.load != "none" and cabin.position < rope.span:
         j = min(int(np.searchsorted(px, cabin.position, side="right")) - 1, len(px) - 2)

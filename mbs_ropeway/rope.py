@@ -1,7 +1,16 @@
-"""The rope: ANCF cable elements between the anchors, gravity, damping."""
+"""The rope: ANCF cable elements between the anchors, gravity, damping.
+
+The reference line is the chord from (0, 0) to (L, h) (rope.right_height h):
+node reference coordinates [x, (h/L) x, cos a, sin a] with a the chord's
+angle, element lengths the chord's, node displacements measured from it.
+Mass, weight and damping per metre of rope act on the chord's length, so per
+horizontal metre they are sqrt(1 + (h/L)^2) times the level values, as in
+the Galerkin model.
+"""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import exudyn as exu
@@ -18,7 +27,7 @@ class RopeItems:
     x_ref: np.ndarray
     """Reference x of the mesh points, m."""
     lengths: np.ndarray
-    """Reference element lengths, m."""
+    """Reference element lengths (along the chord), m."""
     nodes: list
     """NodePoint2DSlope1 indices (a hinged mesh point has two)."""
     element_nodes: np.ndarray
@@ -30,6 +39,8 @@ class RopeItems:
     and "right_x" (fixed anchor only)."""
     prestrain: float
     """Reference axial strain now set on every element."""
+    chord_slope: float = 0.0
+    """h / L of the reference line, 1."""
 
 
 def add_rope(
@@ -48,13 +59,17 @@ def add_rope(
     the rope's kink over a sheave (bending length sqrt(EI/S), about 2 cm)
     would otherwise be smeared over the neighbouring elements.
 
-    The reference strain -S/EA makes the straight rope carry S at its reference
-    length, so the counterweight end stays near x = L; with a fixed anchor the
-    static solve corrects it (see mbs_ropeway.static).
+    The reference strain -S sqrt(1 + (h/L)^2)/EA makes the straight rope carry
+    the horizontal tension S at its reference length, so the counterweight end
+    stays near x = L; with a fixed anchor the static solve corrects it (see
+    mbs_ropeway.static). ``w0`` and ``slope0`` are the start heights (m, absolute)
+    and slopes dw/dx.
     """
     rope, settings = scenario.rope, scenario.mbs
-    lengths = np.diff(x_ref)
-    prestrain = -rope.tension / rope.axial_stiffness
+    chord, factor = rope.chord_slope, rope.chord_factor
+    cos_a = 1.0 / factor
+    lengths = np.diff(x_ref) * factor
+    prestrain = -rope.tension * factor / rope.axial_stiffness
     nodes, element_nodes = [], np.zeros((len(lengths), 2), dtype=int)
     for i, (x, w, s) in enumerate(zip(x_ref, w0, slope0)):
         copies = 2 if i in hinges else 1
@@ -62,8 +77,9 @@ def add_rope(
             nodes.append(
                 mbs.AddNode(
                     ei.NodePoint2DSlope1(
-                        referenceCoordinates=[float(x), 0.0, 1.0, 0.0],
-                        initialCoordinates=[0.0, float(w), 0.0, float(s)],
+                        # the slope is d/ds along the chord: cos a (1, dw/dx); its reference cos a (1, h/L)
+                        referenceCoordinates=[float(x), chord * float(x), cos_a, chord * cos_a],
+                        initialCoordinates=[0.0, float(w - chord * x), 0.0, float(cos_a * (s - chord))],
                     )
                 )
             )
@@ -104,7 +120,7 @@ def add_rope(
     else:
         add_distributed_forces(mbs, nodes, element_nodes, lengths, weight, rope.damping)
     anchors = _add_anchors(mbs, scenario, ground_coordinate, nodes)
-    return RopeItems(x_ref, lengths, nodes, element_nodes, elements, anchors, prestrain)
+    return RopeItems(x_ref, lengths, nodes, element_nodes, elements, anchors, prestrain, chord)
 
 
 def coordinate_marker(mbs, node, coordinate: int):
@@ -191,8 +207,9 @@ def _add_per_element_forces(
 
 
 def _add_anchors(mbs, scenario: Scenario, ground_coordinate, nodes: list) -> dict:
-    """Pinned anchors (positions held, slopes free); a counterweight end slides
-    in x under the constant horizontal force S."""
+    """Pinned anchors (positions held at the chord's ends, slopes free); a
+    counterweight end slides horizontally (at the height h) under the constant
+    horizontal force S."""
 
     def hold(node, coordinate):
         return mbs.AddObject(
@@ -217,10 +234,13 @@ def set_prestrain(mbs, items: RopeItems, prestrain: float) -> None:
 def element_ends(q: np.ndarray, items: RopeItems) -> tuple[np.ndarray, np.ndarray]:
     """Absolute [x, y, x', y'] of each element's first and second node from
     the nodes' displacement coordinates q (shape (..., nodes, 4))."""
-    first = q[..., items.element_nodes[:, 0], :] + _reference(items.x_ref[:-1])
-    second = q[..., items.element_nodes[:, 1], :] + _reference(items.x_ref[1:])
+    first = q[..., items.element_nodes[:, 0], :] + _reference(items.x_ref[:-1], items.chord_slope)
+    second = q[..., items.element_nodes[:, 1], :] + _reference(items.x_ref[1:], items.chord_slope)
     return first, second
 
 
-def _reference(x: np.ndarray) -> np.ndarray:
-    return np.column_stack([x, np.zeros_like(x), np.ones_like(x), np.zeros_like(x)])
+def _reference(x: np.ndarray, chord: float) -> np.ndarray:
+    """Reference [x, y, x', y'] on the chord of slope ``chord`` (the slope per reference arc length)."""
+    cos_a = 1.0 / math.hypot(1.0, chord)
+    one = np.ones_like(x)
+    return np.column_stack([x, chord * x, cos_a * one, chord * cos_a * one])

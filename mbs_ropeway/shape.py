@@ -39,14 +39,14 @@ def positions(
 
 
 def deflection(
-    ends: tuple[np.ndarray, np.ndarray], lengths: np.ndarray, x_ref: np.ndarray, x: np.ndarray
+    ends: tuple[np.ndarray, np.ndarray], lengths: np.ndarray, x_ref: np.ndarray, x: np.ndarray, chord: float = 0.0
 ) -> np.ndarray:
-    """Deflection w at span points ``x``, m, shape (..., len(x)).
+    """Rope height w (absolute, y = 0 at the left anchor) at span points ``x``, m, shape (..., len(x)).
 
     ``ends`` as for :func:`positions`; ``x_ref`` are the reference mesh
     positions (for finding the element);
     points outside the rope's current extent (a counterweight end moves by
-    millimetres) get w = 0, the anchor height.
+    millimetres) get the chord's height ``chord`` x (h/L x; 0 on a level span).
     """
     x = np.asarray(x, dtype=float)
     element = np.clip(np.searchsorted(x_ref, x, side="right") - 1, 0, len(lengths) - 1)
@@ -61,4 +61,4 @@ def deflection(
     (h00, h10, h01, h11), _ = _basis(lam)
     w = h00 * a[..., 1] + h10 * ell * a[..., 3] + h01 * b[..., 1] + h11 * ell * b[..., 3]
     inside = (x >= ends[0][..., :1, 0]) & (x <= ends[1][..., -1:, 0])
-    return np.where(inside, w, 0.0)
+    return np.where(inside, w, chord * x)

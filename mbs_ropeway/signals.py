@@ -100,7 +100,8 @@ def cabin_force(joint_force: np.ndarray) -> np.ndarray:
 def rope_slope_at(system: System, x: float) -> float:
     """Slope dw/dx of the rope now at ``x`` (numerical, over 1 mm)."""
     ends = element_ends(system)
-    w = shape.deflection(ends, system.rope.lengths, system.rope.x_ref, np.array([x, x + 1e-3]))
+    rope = system.rope
+    w = shape.deflection(ends, rope.lengths, rope.x_ref, np.array([x, x + 1e-3]), rope.chord_slope)
     return float((w[1] - w[0]) / 1e-3)
 
 
@@ -174,11 +175,11 @@ def dynamic_signals(system: System, records: list[dict], times: np.ndarray, leav
     signals: dict[str, Any] = {
         "t": times,
         "probe_x": probes,
-        "probe_w": shape.deflection(ends, rope.lengths, rope.x_ref, probes)
+        "probe_w": shape.deflection(ends, rope.lengths, rope.x_ref, probes, rope.chord_slope)
         if len(probes)
         else np.zeros((len(times), 0)),
         "map_x": x_map,
-        "map_w": shape.deflection(ends, rope.lengths, rope.x_ref, x_map),
+        "map_w": shape.deflection(ends, rope.lengths, rope.x_ref, x_map, rope.chord_slope),
         "sheave_forces": _sheave_forces(data["contacts"], len(times)),
         "rocker_angle": data["support_nodes"][0][:, 2] if turning else np.zeros(len(times)),
         "beam_angles": np.column_stack([n[:, 2] for n in data["support_nodes"]])
@@ -202,28 +203,28 @@ def _sheave_forces(contacts: list, count: int) -> np.ndarray:
 
 def _cabin_signals(system: System, data: dict, gone: np.ndarray) -> dict:
     """cabin_x, cabin_y, rope_w_at_cabin and cabin_force with the after-leave
-    values of the contract (x = L, rope point 0, no force)."""
+    values of the contract (x = L, the rope point the right anchor's height h, no force)."""
     scenario, n = system.scenario, len(gone)
     cabin = scenario.cabin
-    span = scenario.rope.span
+    span, anchor = scenario.rope.span, scenario.rope.right_height
     if system.cabin is None:
         hanging = -cabin.mass * scenario.simulation.gravity / cabin.suspension_stiffness
         rest = hanging if cabin.load == "oscillator" else 0.0
         x = span if cabin.load != "none" else math.nan
         return {
             "cabin_x": np.full(n, x),
-            "cabin_y": np.full(n, rest if cabin.load != "none" else 0.0),
-            "rope_w_at_cabin": np.zeros(n),
+            "cabin_y": np.full(n, anchor + rest if cabin.load != "none" else 0.0),
+            "rope_w_at_cabin": np.full(n, anchor if cabin.load != "none" else 0.0),
             "cabin_force": np.zeros(n),
         }
     x0, y0 = system.cabin.x0, _reference_y(system)
     carriage = data["carriage"]
     cabin_x = np.where(gone, span, x0 + carriage[:, 0])
-    rope_w = np.where(gone, 0.0, y0 + carriage[:, 1])
+    rope_w = np.where(gone, anchor, y0 + carriage[:, 1])
     force = np.where(gone, 0.0, cabin_force(data["joint"]))
     if "cabin" in data:
         hanging = -cabin.mass * scenario.simulation.gravity / cabin.suspension_stiffness
-        cabin_y = np.where(gone, hanging, y0 + data["cabin"][:, 1])
+        cabin_y = np.where(gone, anchor + hanging, y0 + data["cabin"][:, 1])
     else:
         cabin_y = rope_w
     return {"cabin_x": cabin_x, "cabin_y": cabin_y, "rope_w_at_cabin": rope_w, "cabin_force": force}

@@ -107,7 +107,8 @@ def _check_above_sheaves(system: System) -> None:
     ends = signals.element_ends(system)
     radius = system.scenario.support.sheave_radius
     for i, centre in enumerate(centres):
-        w = float(shape.deflection(ends, system.rope.lengths, system.rope.x_ref, centre[:1])[0])
+        rope = system.rope
+        w = float(shape.deflection(ends, rope.lengths, rope.x_ref, centre[:1], rope.chord_slope)[0])
         if w < centre[1] + 0.5 * radius:
             raise SolverError(
                 f"static equilibrium is wrong: the rope at x = {centre[0]:.3f} m (y = {w:.4f} m) "
@@ -193,7 +194,7 @@ def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
         cabin_force = float(signals.cabin_force(joint))
         extra_x.append(cabin_x)
     x = static_grid(scenario, extra_x)
-    w = shape.deflection(ends, system.rope.lengths, system.rope.x_ref, x)
+    w = shape.deflection(ends, system.rope.lengths, system.rope.x_ref, x, system.rope.chord_slope)
     forces = signals.sheave_forces(system)
     extra = {k: float(v) for k, v in signals.anchor_forces(system).items()}
     if system.supports.joint is not None:
@@ -229,4 +230,5 @@ def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
         solver=solver,
         extra=extra,
         beam_angles=signals.beam_angles(system),
+        right_height=scenario.rope.right_height,
     )

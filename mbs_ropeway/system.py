@@ -46,12 +46,15 @@ def build(scenario: Scenario) -> System:
     w0, slope0 = geometry.start_shape(scenario, x_ref)
     hinges = moved if scenario.mbs.sheave_hinges else set()
     rope = add_rope(mbs, scenario, ground_coordinate, x_ref, w0, slope0, hinges)
-    start = np.column_stack([x_ref, w0, np.ones_like(x_ref), slope0])  # both copies of a hinge alike
+    # [x, y, x', y'] per reference arc length along the chord: cos a (1, dw/dx); both copies of a hinge alike
+    cos_a = 1.0 / scenario.rope.chord_factor
+    start = np.column_stack([x_ref, w0, cos_a * np.ones_like(x_ref), cos_a * slope0])
     ends = (start[:-1], start[1:])
     supports = add_supports(mbs, scenario, ground, ground_coordinate, rope, ends)
     cabin = None
     if on_rope(scenario):
-        y0 = float(shape.deflection(ends, rope.lengths, x_ref, np.array([scenario.cabin.position]))[0])
+        at = np.array([scenario.cabin.position])
+        y0 = float(shape.deflection(ends, rope.lengths, x_ref, at, rope.chord_slope)[0])
         cabin = add_cabin(mbs, scenario, ground_coordinate, rope, y0)
     system = System(sc, mbs, scenario, rope, supports, cabin)
     system.sensors = _add_sensors(mbs, system)

@@ -18,6 +18,9 @@ Every model family exposes the same two entry points::
    :class:`ropeway_spec.errors.ScenarioError` (the input cannot be held); a
    model never returns partial data.
 
+Heights: w, cabin_y, rope_w_at_cabin and the sheave points are absolute heights
+(y = 0 at the left anchor; on an inclined span they include the chord h x / L).
+
 Signs: w and cabin_y up positive; sheave forces are the sheave's force on the
 rope (up, >= 0); ``cabin_force`` is the cabin's force on the rope, positive
 down; the rocker angle is counter-clockwise positive. Units SI.
@@ -78,7 +81,7 @@ class StaticResult:
     x: np.ndarray
     """Grid along the span, m."""
     w: np.ndarray
-    """Rope deflection on ``x``, m, up positive."""
+    """Rope height on ``x`` (absolute, the left anchor at 0; the deflection from y = 0), m, up positive."""
     rocker_angle: float
     """Rocker angle phi, rad (0 without a rocker)."""
     sheave_forces: np.ndarray
@@ -97,11 +100,14 @@ class StaticResult:
     """Model-specific scalars with units in the key, e.g. ``anchor_tension_left_N``."""
     beam_angles: np.ndarray = field(default_factory=lambda: np.zeros(0))
     """Angle of every beam, rad, level by level, left to right, shape (beams,) (a rocker: one)."""
+    right_height: float = 0.0
+    """Height h of the right anchor (rope.right_height), m: the chord runs from (0, 0) to (L, h)."""
 
     @property
     def max_sag(self) -> float:
-        """Largest downward deflection -min(w), m, >= 0."""
-        return max(0.0, -float(np.min(self.w)))
+        """Largest sag below the chord, max(h x / L - w), m, >= 0 (-min(w) on a level span)."""
+        chord = self.right_height * self.x / self.x[-1]
+        return max(0.0, -float(np.min(self.w - chord)))
 
     def to_dict(self) -> dict[str, Any]:
         """The static.json content: every field as plain JSON, ``max_sag`` after ``w``."""

@@ -63,6 +63,23 @@ class Rope:
     """Bending stiffness EI, N m^2."""
     right_anchor: str = "fixed"
     """"fixed" (pinned) or "counterweight" (slides horizontally under S)."""
+    right_height: float = 0.0
+    """Height h of the right anchor above the left one, m (an inclined chord from (0, 0) to (L, h)).
+
+    The rope is a string about its chord with the horizontal tension S constant;
+    ``mass_per_length`` and ``damping`` are per metre of rope, so per horizontal
+    metre they are sqrt(1 + (h/L)^2) times larger (:attr:`chord_factor`);
+    ``cabin.speed`` is the horizontal speed dx/dt; heights (support, w) stay absolute."""
+
+    @property
+    def chord_slope(self) -> float:
+        """Slope h / L of the chord, 1."""
+        return self.right_height / self.span
+
+    @property
+    def chord_factor(self) -> float:
+        """Rope length per horizontal metre along the chord, sqrt(1 + (h/L)^2), 1 (exactly 1 when level)."""
+        return math.hypot(1.0, self.chord_slope)  # hypot: no overflow for absurd heights
 
 
 @dataclass(frozen=True)
@@ -220,8 +237,8 @@ class Scenario:
 
     @property
     def wave_speed(self) -> float:
-        """Transverse wave speed c = sqrt(S / mu), m/s."""
-        return math.sqrt(self.rope.tension / self.rope.mass_per_length)
+        """Horizontal speed of transverse waves c = sqrt(S / (mu sqrt(1 + (h/L)^2))), m/s (sqrt(S/mu) when level)."""
+        return math.sqrt(self.rope.tension / (self.rope.mass_per_length * self.rope.chord_factor))
 
     def to_dict(self, with_name: bool = True) -> dict[str, Any]:
         """The resolved scenario as plain data (tuples as lists), one key per table (and ``name``)."""
@@ -352,8 +369,8 @@ def _check_name(name: str) -> list[str]:
 
 
 def _safe_wave_speed(r: Rope) -> float:
-    ok = r.tension > 0 and r.mass_per_length > 0
-    return math.sqrt(r.tension / r.mass_per_length) if ok else math.inf
+    ok = r.tension > 0 and r.mass_per_length > 0 and r.span > 0
+    return math.sqrt(r.tension / (r.mass_per_length * r.chord_factor)) if ok else math.inf
 
 
 def _check_rope(r: Rope) -> list[str]:

@@ -75,6 +75,46 @@ def string_static(
     return w, forces
 
 
+def inclined_self_weight(
+    x: np.ndarray, span: float, height: float, tension: float, mass_per_length: float, gravity: float
+) -> np.ndarray:
+    """Absolute height of a string on an inclined chord from (0, 0) to (L, h) under its own weight, m.
+
+    With the horizontal tension S constant and the weight mu g per metre of rope,
+    i.e. q = mu g sqrt(1 + (h/L)^2) per horizontal metre (taut string, rope length
+    per horizontal metre taken as the chord's), S y'' = q gives the parabola about
+    the chord: y = h x / L + q x (x - L) / (2 S). Its sag below the chord is
+    q L^2 / (8 S) at mid-span.
+    """
+    x = np.asarray(x, dtype=float)
+    q = mass_per_length * gravity * math.hypot(1.0, height / span)
+    return height * x / span + q * x * (x - span) / (2.0 * tension)
+
+
+def inclined_string_static(
+    x: np.ndarray,
+    span: float,
+    height: float,
+    tension: float,
+    mass_per_length: float,
+    gravity: float,
+    springs: Sequence[tuple[float, float, float]] = (),
+    loads: Sequence[tuple[float, float]] = (),
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`string_static` on an inclined chord from (0, 0) to (L, h): absolute heights, m, and support forces, N.
+
+    The string polygon about the chord: S y'' = q + sum P delta - sum F delta with
+    y(0) = 0, y(L) = h, q = mu g sqrt(1 + (h/L)^2) the weight per horizontal metre;
+    y - h x / L is the level string's deflection with every support height
+    (``springs``: (x_i, y_i, k_i), y_i absolute) measured from the chord.
+    """
+    chord = height / span
+    level = [(xs, ys - chord * xs, k) for xs, ys, k in springs]
+    weight = mass_per_length * math.hypot(1.0, chord)
+    w, forces = string_static(x, span, tension, weight, gravity, level, loads)
+    return w + chord * np.asarray(x, dtype=float), forces
+
+
 def string_frequencies(
     n: np.ndarray | int, span: float, tension: float, mass_per_length: float, bending_stiffness: float = 0.0
 ) -> np.ndarray:

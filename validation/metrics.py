@@ -139,10 +139,11 @@ def sheave_scale(fa: float, fb: float, total: float) -> float:
 
 
 def exact_static_solution(scenario: Scenario, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Exact constant-tension deflection on ``x`` and sheave forces, for support "none" or "fixed".
+    """Exact constant-tension rope heights on ``x`` (absolute, m) and sheave forces (N), for support "none" or "fixed".
 
     Sheaves are springs of the contact stiffness at their tops (point
-    contact), the cabin a point load m g at its position.
+    contact), the cabin a point load m g at its position; on an inclined span
+    the string polygon about the chord (exact.inclined_string_static).
     """
     rope, sup, cab, g = scenario.rope, scenario.support, scenario.cabin, scenario.simulation.gravity
     if sup.type not in ("none", "fixed"):
@@ -153,18 +154,22 @@ def exact_static_solution(scenario: Scenario, x: np.ndarray) -> tuple[np.ndarray
         else [(xs, top, sup.contact_stiffness) for xs, top in zip(sup.sheave_x, sup.sheave_top)]
     )
     loads = [] if cab.load == "none" else [(cab.position, cab.mass * g)]
-    return exact.string_static(x, rope.span, rope.tension, rope.mass_per_length, g, springs, loads)
+    return exact.inclined_string_static(
+        x, rope.span, rope.right_height, rope.tension, rope.mass_per_length, g, springs, loads
+    )
 
 
 def exact_static_checks(section: str, label: str, scenario: Scenario, r: StaticResult) -> list[Check]:
-    """A static result against the exact constant-tension string with point supports."""
+    """A static result against the exact constant-tension string with point supports (deflections about the chord)."""
     w_exact, f_exact = exact_static_solution(scenario, r.x)
+    chord = scenario.rope.chord_slope * r.x
+    w_model, w_exact = r.w - chord, w_exact - chord
     how = (
         f"{r.model} against the exact string (Green's functions, supports as springs of the contact "
         "stiffness at the sheave tops), on the model's own x grid"
     )
     checks = [
-        curve_check(section, f"deflection line, {label}", "m", r.w, w_exact, tolerances.STATIC_REL, how),
+        curve_check(section, f"deflection line, {label}", "m", w_model, w_exact, tolerances.STATIC_REL, how),
         relative(
             section, f"max sag, {label}", "m", r.max_sag, max(0.0, -float(np.min(w_exact))), tolerances.STATIC_REL, how
         ),
@@ -176,7 +181,7 @@ def exact_static_checks(section: str, label: str, scenario: Scenario, r: StaticR
                 section,
                 f"w under cabin, {label}",
                 "m",
-                float(np.interp(xc, r.x, r.w)),
+                float(np.interp(xc, r.x, w_model)),
                 float(np.interp(xc, r.x, w_exact)),
                 tolerances.STATIC_REL,
                 how,

@@ -125,8 +125,10 @@ def measures(scenario: Scenario, result: StaticResult | DynamicResult) -> dict[s
     x, w = (result.map_x, result.map_w) if isinstance(result, DynamicResult) else (result.x, result.w)
     angle, sheave, cabin = result.rocker_angle, result.sheave_forces, result.cabin_force
     rope, support = scenario.rope, scenario.support
+    x = np.asarray(x, float)
+    w = np.asarray(w, float) - rope.chord_slope * x  # about the chord (w is absolute)
     values = {
-        "slope": _largest_slope(np.asarray(x, float), np.asarray(w, float)),
+        "slope": _largest_slope(x, w),
         "sag": max(0.0, -_nanmin(w)) / rope.span,
     }
     if support.beam_count >= 1:  # a battery: its largest beam angle

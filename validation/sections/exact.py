@@ -17,6 +17,8 @@ KEY = "exact"
 LEVEL1_CASES = ((400.0, 25.0, 0.35), (800.0, 25.0, 0.6), (400.0, 75.0, None))
 #: Free vibration for the frequencies: a weight leaves the bare string at the
 #: right anchor; the probe sits where the first modes all move (not a node).
+#: Right anchor height of the inclined self-weight case, m (chord slope 0.1 on the 100 m bare string).
+INCLINE_HEIGHT = 10.0
 RELEASE = {"cabin.position": 96.0, "cabin.speed": 20.0, "output.probes": [37.0], "simulation.duration": 6.0}
 FIT_MODES, SHOWN_MODES = 12, 5
 #: The inertial mass entering the bare string: (mass kg, speed m/s). The multibody
@@ -28,6 +30,12 @@ MOVING_MASS_CASES = ((400.0, 20.0), (200.0, 20.0), (400.0, 40.0))
 def self_weight(ctx: Context) -> Scenario:
     """The bare string without a cabin."""
     return ctx.settle(load_scenario("bare-string").with_values(**{"cabin.load": "none"}))
+
+
+def inclined(ctx: Context) -> Scenario:
+    """The bare string without a cabin on an inclined chord (right anchor INCLINE_HEIGHT up, fixed)."""
+    overrides = {"cabin.load": "none", "rope.right_height": INCLINE_HEIGHT, "rope.right_anchor": "fixed"}
+    return ctx.settle(load_scenario("bare-string").with_values(**overrides))
 
 
 def level1(ctx: Context, mass: float, position: float) -> Scenario:
@@ -65,7 +73,7 @@ def moving_mass(ctx: Context, mass: float, speed: float) -> Scenario:
 
 
 def plan(ctx: Context) -> list[RunSpec]:
-    specs = [RunSpec(m, "static", self_weight(ctx)) for m in MODELS]
+    specs = [RunSpec(m, "static", s) for s in (self_weight(ctx), inclined(ctx)) for m in MODELS]
     specs += [RunSpec(m, "static", level1(ctx, mass, x)) for mass, x, _ in LEVEL1_CASES for m in MODELS]
     specs += [RunSpec(m, "dynamic", s) for s in (moving(ctx), release(ctx)) for m in MODELS]
     specs += [RunSpec(m, "dynamic", moving_mass(ctx, *case)) for case in MOVING_MASS_CASES for m in MODELS]
@@ -78,7 +86,8 @@ def build(ctx: Context) -> Section:
         "4 Exact solutions",
         intro=(
             "Both formulations against closed-form solutions of the constant-tension string (validation.exact): "
-            "self-weight sag, the seed's level-1 static cases (two fixed sheaves at 50 m and 60 m, supports as "
+            "self-weight sag (also on a chord rising 10 m over the 100 m span, fixed anchors: the parabola about "
+            "the chord under the weight per horizontal metre mu g sqrt(1 + (h/L)^2)), the seed's level-1 static cases (two fixed sheaves at 50 m and 60 m, supports as "
             "springs of the contact stiffness at the sheave tops), the string frequencies, and a constant force "
             "crossing a bare string with a counterweight anchor (modal series; and the exact deflection under the "
             "load w = -P v t / (S (1 + v/c)) until the wave reflected at the far anchor returns, t = 2 L / (c + v)); "
@@ -157,6 +166,7 @@ def _mass_figure(ctx, shown):
 def _statics(ctx: Context, sec: Section) -> None:
     rows = []
     cases: list[tuple[str, Scenario, float | None]] = [("self-weight, bare string", self_weight(ctx), None)]
+    cases.append((f"self-weight, chord rising {INCLINE_HEIGHT:g} m", inclined(ctx), None))
     cases += [(f"level 1, {mass:g} kg at {x:g} m", level1(ctx, mass, x), seed) for mass, x, seed in LEVEL1_CASES]
     for label, scenario, seed in cases:
         for m in MODELS:
@@ -167,6 +177,7 @@ def _statics(ctx: Context, sec: Section) -> None:
                 continue
             sec.checks += metrics.exact_static_checks(KEY, f"{label} ({m})", scenario, r)
             w_exact, _ = metrics.exact_static_solution(scenario, r.x)
+            w_exact = w_exact - scenario.rope.chord_slope * r.x  # the sag below the chord
             rows.append(
                 [
                     label,

@@ -83,8 +83,9 @@ def _string(s, x, tops, cabin_x, load):
     loads = [(cabin_x, load)] if load > 0 and cabin_x < rope.span else []
     active = list(range(len(tops)))
     while True:
-        w, f = exact.string_static(
-            x, rope.span, rope.tension, rope.mass_per_length, g, [(tops[i, 0], tops[i, 1], k) for i in active], loads
+        springs = [(tops[i, 0], tops[i, 1], k) for i in active]
+        w, f = exact.inclined_string_static(
+            x, rope.span, rope.right_height, rope.tension, rope.mass_per_length, g, springs, loads
         )
         if np.all(f >= 0):
             break
@@ -127,7 +128,18 @@ def solve_static(s, family: str, inject=NO_INJECTION) -> StaticResult:
     x = static_grid(s, pts)
     w, f, angle, tops = equilibrium(s, x, s.cabin.position, _cabin_weight(s), inject)
     cabin = math.nan if s.cabin.load == "none" else s.cabin.position
-    return StaticResult(family, x, scale * w, scale * angle, scale * f, tops, cabin, _cabin_weight(s), 0.001)
+    return StaticResult(
+        family,
+        x,
+        scale * w,
+        scale * angle,
+        scale * f,
+        tops,
+        cabin,
+        _cabin_weight(s),
+        0.001,
+        right_height=s.rope.right_height,
+    )
 
 
 # --- dynamics ------------------------------------------------------------------------------------------
