@@ -1,8 +1,10 @@
 """The ropeway scenario: a frozen dataclass tree loaded from TOML.
 
 Conventions shared by every formulation: x runs along the span from the left
-anchor (x = 0) to the right anchor (x = L), both at y = 0; y is up; the rope
-deflection w(x, t) is positive up; SI units throughout. A sheave contact force
+anchor (x = 0, y = 0) to the right anchor (x = L, y = rope.right_height); y is
+up; the rope height w(x, t) is absolute (y = 0 at the left anchor, so it
+includes the chord h x / L on an inclined span) and positive up; SI units
+throughout. A sheave contact force
 is the force of the sheave on the rope, positive up, never negative. The
 rocker angle phi is counter-clockwise positive (a heavier left side gives
 phi > 0).

@@ -127,11 +127,13 @@ def solve_static(s, family: str, inject=NO_INJECTION) -> StaticResult:
     pts = list(tops[:, 0]) + ([s.cabin.position] if s.cabin.load != "none" else [])
     x = static_grid(s, pts)
     w, f, angle, tops = equilibrium(s, x, s.cabin.position, _cabin_weight(s), inject)
+    chord = s.rope.chord_slope * x  # the discretisation scales the deflection about the chord
+    w = chord + scale * (w - chord)
     cabin = math.nan if s.cabin.load == "none" else s.cabin.position
     return StaticResult(
         family,
         x,
-        scale * w,
+        w,
         scale * angle,
         scale * f,
         tops,
