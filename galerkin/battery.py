@@ -75,7 +75,8 @@ def tree(support: Support) -> Tree:
     tops, axles = [], []
     for k in range(2 ** len(levels)):
         leaf, side = first_leaf + k // 2, -1.0 if k % 2 == 0 else 1.0
-        tops.append(_path(leaf, nb, a, d, (side * a[leaf], d[leaf] + r)))
+        # the contact point: the roller's top, its bottom for a hold-down roller (support.side)
+        tops.append(_path(leaf, nb, a, d, (side * a[leaf], d[leaf] + support.side_sign * r)))
         axles.append(_path(leaf, nb, a, d, (side * a[leaf], d[leaf])))
     centres = [_path(b, nb, a, d, (0.0, d[b])) for b in range(nb)]
     masses = [v.mass for v in lv] + [support.sheave_mass] * len(axles)

@@ -33,6 +33,11 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
     start = time.perf_counter()
     settings = scenario.galerkin
     system = build(scenario)
+    if system.tower.side < 0 and settings.solver == "modal":
+        raise ScenarioError(
+            'galerkin.solver: the modal integrator carries sheaves under the rope; support.side = "below" '
+            "needs a solve_ivp method (e.g. LSODA, Radau)"
+        )
     if system.tower.tree is not None and settings.solver == "modal":
         raise ScenarioError(
             "galerkin.solver: the modal integrator carries one turning beam (a rocker or a one-level battery); "
@@ -79,7 +84,7 @@ def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, w
         x=x,
         w=system.deflection(state.T, x, *point_load(system, state.contact_x, state.forces)) + system.chord(x),
         rocker_angle=float(state.z[0]) if system.tower.moving else 0.0,
-        sheave_forces=state.forces.copy(),
+        sheave_forces=system.tower.side * state.forces,  # magnitudes (hold-down rollers push down)
         sheave_points=np.column_stack([state.contact_x, state.contact_y + system.chord(state.contact_x)]),
         cabin_x=cabin_x,
         cabin_force=state.cabin_force,
@@ -102,7 +107,7 @@ def _dynamic_result(
 ) -> DynamicResult:
     T = states[:, : system.n]
     pf = point_signals(system, t, states)
-    forces = pf.forces[:, : system.tower.sheaves]
+    forces = system.tower.side * pf.forces[:, : system.tower.sheaves]  # magnitudes
     cabin = cabin_signals(system, t, states, pf)
     probes = np.array(scenario.output.probes, dtype=float)
     map_x = map_grid(scenario)

@@ -73,6 +73,28 @@ def solve_forces(R, gap, k, d, unilateral, given, force, own=1.0):
     return _enumerate(R, gap, k, d, unilateral, given, force, own)
 
 
+def mirror(side: float, contacts: int, width: int) -> np.ndarray:
+    """Signs (width,) that turn hold-down contacts (side -1, the first ``contacts`` rows) into contacts from above.
+
+    A roller over the rope presses while its penetration w - y > 0 and pushes the
+    rope down: the law of a contact from above in the mirrored quantities s gap,
+    s R s and s d, its force s F. The other rows (the cabin) keep sign 1.
+    """
+    sign = np.ones(width)
+    sign[:contacts] = side
+    return sign
+
+
+def solve_sided(sign, R, gap, k, d, unilateral, given, force, own=1.0):
+    """:func:`solve_forces` with rows mirrored by ``sign`` (:func:`mirror`): upward forces F, active set, law matrix.
+
+    The law matrix is the mirrored problem's: dF = sign * A^-1 (sign * d(rhs)).
+    """
+    mirrored = R * sign[:, None] * sign[None, :]
+    F, active, A = solve_forces(mirrored, sign * gap, k, sign * d, unilateral, given, force, own)
+    return sign * F, active, A
+
+
 def _solve_one(R, gap, k, d, unilateral, given, force, own=1.0):
     """solve_forces at one state: the same iteration without the batch machinery."""
     bilateral = ~(unilateral | given)

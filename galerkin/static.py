@@ -73,7 +73,7 @@ def cabin_load(system: RopeSystem) -> tuple[float, float]:
 
 
 def contact_equilibrium(system: RopeSystem, x: np.ndarray, y: np.ndarray, k: float) -> tuple[np.ndarray, np.ndarray]:
-    """Modal amplitudes and contact forces for given contact points, (T, F)."""
+    """Modal amplitudes and contact forces (up on the rope) for given contact points, (T, F)."""
     modes = system.modes
     xp, load = cabin_load(system)
     free = (modes.gravity_load - load * modes.shapes(xp)) / modes.stiffness
@@ -81,6 +81,9 @@ def contact_equilibrium(system: RopeSystem, x: np.ndarray, y: np.ndarray, k: flo
     # the residual compliance R joins the modal one; the cabin weight (-P up) adds its R part to the gap
     flex = (phi / modes.stiffness) @ phi.T + system.compliance(x, x, phi, phi)
     gap = y - phi @ free + load * system.compliance(x, np.array([xp]), phi, phip)[:, 0]
+    # hold-down rollers (side -1): the mirrored law, penetration w - y (all contacts share the side: flex stays)
+    side = system.tower.side
+    gap = side * gap
     active = gap > 0
     forces = np.zeros(len(x))
     for _ in range(2 ** len(x) + 2):
@@ -92,7 +95,7 @@ def contact_equilibrium(system: RopeSystem, x: np.ndarray, y: np.ndarray, k: flo
         # an active contact stays while it pushes; a free one closes where its law would press
         new = np.where(active, forces > 0, presses(penetration, contact_force(k, penetration)))
         if np.array_equal(new, active):
-            return free + (phi.T @ forces) / modes.stiffness, forces
+            return free + (phi.T @ (side * forces)) / modes.stiffness, side * forces
         active = new
     raise SolverError("static contact: the active set of the sheaves did not settle")
 
@@ -137,7 +140,7 @@ def _rocker(system: RopeSystem) -> StaticState:
     phi = _moment_root(moment)
     x, y = points(phi)
     T, forces = contact_equilibrium(system, x, y, tw.contact_stiffness)
-    if not (forces > 0).any():
+    if not (tw.side * forces > 0).any():
         raise ScenarioError(
             "support: the rope is off both rocker sheaves, so the rocker has no stable "
             "equilibrium (check support.pivot, support.axle_height, support.sheave_radius)"
@@ -175,7 +178,7 @@ def _battery(system: RopeSystem) -> StaticState:
             "of level (check support.pivot and support.level)"
         )
     x, y, T, forces = solved(theta)
-    if not (forces > 0).any():
+    if not (tw.side * forces > 0).any():
         raise ScenarioError("support: the rope is off every roller of the battery (check support.pivot, support.level)")
     _battery_stability(-_derivative(moments, theta))
     return _finish(system, T, theta, x, y, forces, next(calls) - 1)
@@ -235,12 +238,27 @@ def _finish(system, T, z, x, y, forces, evaluations) -> StaticState:
     residual = _residual(system, T, z, xp, load, forces)
     if not residual <= RESIDUAL_TOL:
         raise SolverError(f"static equilibrium: relative residual {residual:.3g} above {RESIDUAL_TOL:g}")
+    if system.tower.side < 0:
+        _check_under_rollers(system, T, x, y, forces)
     if cab.dofs:
         w_p = system.deflection(T, np.array([xp]), *point_load(system, x, forces))[0]
         z = np.append(z, w_p - cab.rest_offset)
     return StaticState(
         T=T, z=z, contact_x=x, contact_y=y, forces=forces, cabin_force=load, residual=residual, evaluations=evaluations
     )
+
+
+def _check_under_rollers(system: RopeSystem, T: np.ndarray, x: np.ndarray, y: np.ndarray, forces: np.ndarray) -> None:
+    """Refuse a rope resting above a hold-down roller: pressed into it from below by more than half its radius
+    (the penalty law cannot tell the rope on top of the roller from the rope far into it)."""
+    depth = system.deflection(T, x, *point_load(system, x, forces)) - y
+    radius = system.tower.sheave_radius
+    for i in np.flatnonzero(depth > 0.5 * radius):
+        raise ScenarioError(
+            f"support.side: the rope rests above hold-down roller {i + 1} (at x = {x[i]:.4g} m it is "
+            f"{depth[i]:.3g} m into it from below, more than half the radius {radius:g} m; lower the roller "
+            'or use support.side = "above")'
+        )
 
 
 def _residual(system, T, z, xp, load, solved) -> float:
@@ -254,11 +272,11 @@ def _residual(system, T, z, xp, load, solved) -> float:
     x_now, y_now, _, _ = contact_points(tw, z[: tw.dofs], zeros)
     phi = modes.shapes(x_now)
     w = system.deflection(T, x_now, *point_load(system, x_now, solved))
-    penetration = y_now - w
+    penetration = tw.side * (y_now - w)  # mirrored for hold-down rollers
     law = contact_force(system.tower.contact_stiffness, penetration)
-    forces = np.where(presses(penetration, law), law, 0.0)
+    forces = tw.side * np.where(presses(penetration, law), law, 0.0)
     balance = modes.gravity_load - load * modes.shapes(xp) + forces @ phi - modes.stiffness * T
-    scale = np.abs(modes.gravity_load).sum() + load + forces.sum()
+    scale = np.abs(modes.gravity_load).sum() + load + np.abs(forces).sum()
     residual = float(np.abs(balance).max() / scale)
     if tw.kind == "sprung":
         residual = max(residual, float(np.abs(tw.spring_stiffness * z + forces).max() / scale))

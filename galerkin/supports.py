@@ -10,12 +10,18 @@ residual compliance of the truncated modes in galerkin.points.
   sheave_top (the unloaded height: the spring preload carries the sheave's own
   weight), m_s y'' = -k_s y - F.
 - rocker: one coordinate, the angle phi (CCW +). In the rocker frame the
-  contact points are (-a, d + R) and (+a, d + R), rotated by phi about the
+  contact points are (-a, d + R) and (+a, d + R) (hold-down rollers,
+  support.side = "below": (-a, d - R), (a, d - R)), rotated by phi about the
   pivot; the contact forces act vertically there (seed 2.4.3.1); the whole
   rocker mass m_tot = body + 2 sheaves sits at (0, d) rotated, so
   J phi'' = -sum_i (x_i - x_pivot) F_i + m_tot g d sin(phi), J = pivot_inertia.
 - battery: one angle per beam (galerkin.battery); a one-level battery is the
   rocker (the same Tower, the same numbers).
+
+Hold-down rollers (side -1): the rope runs under the contact point, the
+penetration is w - y and the force on the rope is down; every law is the
+same law mirrored (galerkin.points.mirrored), the forces F up on the rope
+stay signed inside the model and are reported as magnitudes side * F.
 
 Heights: support heights are absolute (y = 0 at the left anchor); the modes
 are about the chord y = (h/L) x (galerkin.modes), so :func:`contact_points`
@@ -71,6 +77,10 @@ class Tower:
     """battery: the beams."""
     chord_slope: float = 0.0
     """h / L of the rope's chord (rope.right_height / rope.span), 1."""
+    side: float = 1.0
+    """+1: the rope rests on the sheaves (pushed up); -1: hold-down rollers push it down (support.side)."""
+    sheave_radius: float = 0.0
+    """R, m (the static solve's check that the rope lies under a hold-down roller)."""
 
     @property
     def sheaves(self) -> int:
@@ -100,6 +110,8 @@ def tower(scenario: Scenario) -> Tower:
         contact_stiffness=s.contact_stiffness,
         contact_damping=s.contact_damping,
         chord_slope=scenario.rope.chord_slope,
+        side=s.side_sign,
+        sheave_radius=s.sheave_radius,
     )
     if s.type in ("fixed", "sprung"):
         sprung = s.type == "sprung"
@@ -127,7 +139,7 @@ def tower(scenario: Scenario) -> Tower:
             sheave_x=np.zeros(0),
             sheave_top=np.zeros(0),
             pivot=(s.pivot[0], s.pivot[1]),
-            frame_points=np.array([[-a, d + r], [a, d + r]]),
+            frame_points=np.array([[-a, d + s.side_sign * r], [a, d + s.side_sign * r]]),
             axle_height=d,
             total_mass=s.body_mass + 2 * s.sheave_mass,
             inertia=s.pivot_inertia,
@@ -163,6 +175,8 @@ def battery_tower(scenario: Scenario) -> Tower:
         sheave_top=np.zeros(0),
         tree=battery.tree(s),
         chord_slope=scenario.rope.chord_slope,
+        side=s.side_sign,
+        sheave_radius=s.sheave_radius,
     )
 
 

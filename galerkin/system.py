@@ -26,7 +26,7 @@ import numpy as np
 from galerkin.battery import force_gain as battery_force_gain
 from galerkin.cabin import Cabin, cabin
 from galerkin.modes import ModalBasis, basis
-from galerkin.points import solve_forces
+from galerkin.points import mirror, solve_forces, solve_sided
 from galerkin.residual import compliance_rows
 from galerkin.residual import deflection as residual_deflection
 from galerkin.residual import slope as residual_slope
@@ -60,6 +60,8 @@ class PointForces:
     """Contact damping of each law, N s/m (0 for the cabin), (..., r)."""
     slide: np.ndarray
     """dx/dt of each point (rocker contacts), m/s, (..., r)."""
+    sign: np.ndarray | None = None
+    """Hold-down rollers (support.side below): the law rows' signs of galerkin.points.mirror, (r,); None: all +1."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -174,6 +176,12 @@ class RopeSystem:
                 rate = rate + (modes.slopes(x) @ T) * xdot
             damping = c * (ydot - rate)
         R = self.compliance(x, x, phi, phi)
+        if tw.side < 0:  # hold-down rollers: the mirrored laws
+            sign = mirror(tw.side, tw.sheaves, len(x))
+            F, active, A = solve_sided(sign, R, y - phi @ T, k, damping, unilateral, given, force, own)
+            return PointForces(
+                x=x, phi=phi, forces=F, active=active, matrix=A, stiffness=k, damping=c, slide=xdot, sign=sign
+            )
         F, active, A = solve_forces(R, y - phi @ T, k, damping, unilateral, given, force, own)
         return PointForces(x=x, phi=phi, forces=F, active=active, matrix=A, stiffness=k, damping=c, slide=xdot)
 
@@ -209,7 +217,11 @@ class RopeSystem:
                 rate = rate + np.einsum("...jn,...n->...j", modes.slopes(x), T) * xdot
         gap = y - np.einsum("...jn,...n->...j", phi, T)
         R = self.compliance(x, x, phi, phi)
-        F, active, A = solve_forces(R, gap, k, c * (ydot - rate), unilateral, given, force, own)
+        if tw.side < 0:  # hold-down rollers: the mirrored laws
+            sign = mirror(tw.side, tw.sheaves, x.shape[-1])
+            F, active, A = solve_sided(sign, R, gap, k, c * (ydot - rate), unilateral, given, force, own)
+        else:
+            F, active, A = solve_forces(R, gap, k, c * (ydot - rate), unilateral, given, force, own)
         return PointForces(x=x, phi=phi, forces=F, active=active, matrix=A, stiffness=k, damping=c, slide=xdot)
 
     def rhs(self, on_rope: bool):
@@ -286,7 +298,11 @@ class RopeSystem:
         d_rhs_V = -on * pf.damping[:, None] * pf.phi
         if self.tower.moving:
             d_rhs_T = d_rhs_T - on * (pf.damping * pf.slide)[:, None] * modes.slopes(pf.x)
+        if pf.sign is not None:  # the mirrored laws of hold-down rollers (galerkin.points.solve_sided)
+            d_rhs_T, d_rhs_V = pf.sign[:, None] * d_rhs_T, pf.sign[:, None] * d_rhs_V
         dF_dT, dF_dV = np.linalg.solve(pf.matrix, d_rhs_T), np.linalg.solve(pf.matrix, d_rhs_V)
+        if pf.sign is not None:
+            dF_dT, dF_dV = pf.sign[:, None] * dF_dT, pf.sign[:, None] * dF_dV
         dQ_dT = np.diag(-modes.stiffness) + pf.phi.T @ dF_dT
         dQ_dV = np.diag(-modes.damping) + pf.phi.T @ dF_dV
         rows = slice(n + nz, 2 * n + nz)  # rope acceleration rows

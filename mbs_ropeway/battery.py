@@ -62,5 +62,5 @@ def centres(support: Support, angles: np.ndarray) -> np.ndarray:
 
 
 def tops(support: Support, angles: np.ndarray) -> np.ndarray:
-    """Roller contact points (their tops in the leaf beam's frame) [x, y], m."""
-    return roller_points(support, angles, support.sheave_radius)
+    """Roller contact points (their tops in the leaf beam's frame; hold-down rollers' bottoms) [x, y], m."""
+    return roller_points(support, angles, support.side_sign * support.sheave_radius)

@@ -68,8 +68,8 @@ def _leave_step_time(scenario: Scenario, rope_end: float) -> float:
 def _start_motion(system: System) -> None:
     """Static state as the initial state; the carriage moving at cabin.speed
     along the static rope (dy/dt = v w'), a sprung cabin at v in x and at
-    rest in y (as the Galerkin model starts it); the drive switched to
-    dx/dt = v."""
+    rest in y relative to the chord (dy/dt = v h / L, 0 on a level span; as the
+    Galerkin model starts it); the drive switched to dx/dt = v."""
     mbs, cabin = system.mbs, system.cabin
     restart_from_current(mbs)
     if cabin is None:
@@ -81,7 +81,7 @@ def _start_motion(system: System) -> None:
     velocities[first : first + 2] = [speed, speed * slope]
     if cabin.cabin is not None:
         first = mbs.GetNodeODE2Index(cabin.cabin)
-        velocities[first] = speed
+        velocities[first : first + 2] = [speed, speed * system.scenario.rope.chord_slope]
     mbs.systemData.SetODE2Coordinates_t(velocities, exu.ConfigurationType.Initial)
     mbs.SetObjectParameter(cabin.drive, "velocityLevel", True)
     mbs.SetObjectParameter(cabin.drive, "offset", float(speed))

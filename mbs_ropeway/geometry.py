@@ -37,8 +37,8 @@ def sheave_centres(support: Support, angle: float = 0.0, lift: np.ndarray | None
         c, s = math.cos(angle), math.sin(angle)
         rotated = local @ np.array([[c, s], [-s, c]])
         return np.asarray(support.pivot, dtype=float) + rotated
-    if support.type in ("fixed", "sprung"):
-        centres = np.column_stack([support.sheave_x, np.asarray(support.sheave_top) - r])
+    if support.type in ("fixed", "sprung"):  # sheave_top is the contact: a hold-down roller's bottom
+        centres = np.column_stack([support.sheave_x, np.asarray(support.sheave_top) - support.side_sign * r])
         if lift is not None:
             centres[:, 1] += lift
         return centres
@@ -46,10 +46,11 @@ def sheave_centres(support: Support, angle: float = 0.0, lift: np.ndarray | None
 
 
 def contact_points(support: Support, centres: np.ndarray, angle: float = 0.0) -> np.ndarray:
-    """Nominal contact points [x, y] (the sheave tops, rotated with a rocker or every beam of a battery), m."""
+    """Nominal contact points [x, y] (the sheave tops, hold-down rollers' bottoms, rotated with a rocker or
+    every beam of a battery), m."""
     turning = support.type in ("rocker", "battery")
     up = np.array([-math.sin(angle), math.cos(angle)]) if turning else np.array([0.0, 1.0])
-    return centres + support.sheave_radius * up
+    return centres + support.side_sign * support.sheave_radius * up
 
 
 def mesh(scenario: Scenario) -> tuple[np.ndarray, set[int]]:
@@ -93,10 +94,12 @@ def _string_shape(x: np.ndarray, scenario: Scenario, supports: list[tuple[float,
 
 def start_shape(scenario: Scenario, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Start deflection and slope at ``x``: the string pressed START_PENETRATION
-    into every unloaded sheave from above (never through a sheave)."""
+    into every unloaded sheave from above (into every hold-down roller from below;
+    never through one)."""
     support = scenario.support
     tops = contact_points(support, sheave_centres(support))
-    supports = [(float(px), float(py) - START_PENETRATION) for px, py in tops]
+    press = support.side_sign * START_PENETRATION
+    supports = [(float(px), float(py) - press) for px, py in tops]
     delta = 1.0e-6 * scenario.rope.span
     w = _string_shape(x, scenario, supports)
     slope = (_string_shape(x + delta, scenario, supports) - _string_shape(x - delta, scenario, supports)) / (2 * delta)

@@ -102,14 +102,22 @@ def _mean_horizontal_tension(system: System) -> float:
 
 def _check_above_sheaves(system: System) -> None:
     """Refuse an equilibrium with the rope below a sheave's centre (the
-    wrong solution a rope started inside a sheave converges to)."""
+    wrong solution a rope started inside a sheave converges to), or above a
+    hold-down roller's (support.side = "below": a rope resting on top of it)."""
     _, centres = signals.support_state(system)
     ends = signals.element_ends(system)
-    radius = system.scenario.support.sheave_radius
+    support = system.scenario.support
+    radius = support.sheave_radius
     for i, centre in enumerate(centres):
         rope = system.rope
         w = float(shape.deflection(ends, rope.lengths, rope.x_ref, centre[:1], rope.chord_slope)[0])
-        if w < centre[1] + 0.5 * radius:
+        if support.side == "below" and w > centre[1] - 0.5 * radius:
+            raise ScenarioError(
+                f"support.side: the rope rests above hold-down roller {i + 1} (at x = {centre[0]:.4g} m it is at "
+                f"y = {w:.4g} m, the roller's centre at {centre[1]:.4g} m); lower the roller or use "
+                'support.side = "above"'
+            )
+        if support.side == "above" and w < centre[1] + 0.5 * radius:
             raise SolverError(
                 f"static equilibrium is wrong: the rope at x = {centre[0]:.3f} m (y = {w:.4f} m) "
                 f"lies inside or below sheave {i + 1} (centre y = {centre[1]:.4f} m)"

@@ -43,6 +43,7 @@ SUPPORT_TYPES = ("none", "fixed", "sprung", "rocker", "battery")
 LOAD_MODELS = ("none", "force", "mass", "oscillator", "carriage")
 DRIVES = ("step", "ramp")
 ANCHORS = ("fixed", "counterweight")
+SIDES = ("above", "below")
 #: The built-in scenarios (package data; a plain path: importlib.resources costs 0.2 s of start-up).
 BUILTIN_FOLDER = Path(__file__).resolve().parent / "scenarios"
 
@@ -99,7 +100,8 @@ class Support:
     sheave_x: tuple[float, ...] = ()
     """fixed/sprung: x of each sheave centre, m."""
     sheave_top: tuple[float, ...] = ()
-    """fixed/sprung: height of each sheave top, m (sprung: with no rope load)."""
+    """fixed/sprung: height of each sheave's contact point, m: its top (side "below": its bottom;
+    sprung: with no rope load)."""
     spring_stiffness: float | None = None
     """sprung: vertical spring stiffness of each sheave, N/m."""
     sheave_mass: float = 40.0
@@ -118,6 +120,10 @@ class Support:
     """rocker: rotational viscous damper at the pivot, N m s/rad (moment -c phi')."""
     level: tuple[Level, ...] = ()
     """battery: the levels of beams, top beam first ([[support.level]], ropeway_spec.battery)."""
+    side: str = "above"
+    """"above" (the rope rests on the sheaves, which push it up) or "below" (hold-down rollers of a
+    compression tower: the rope runs under them, the contact is each roller's bottom, and the roller
+    pushes the rope down; the rope may drop away from it). Sheave forces are reported as magnitudes."""
 
     @property
     def sheave_count(self) -> int:
@@ -139,6 +145,11 @@ class Support:
     def has_rocker_angle(self) -> bool:
         """Whether the support is one turning beam (a rocker or a one-level battery): ``rocker_angle``."""
         return self.beam_count == 1
+
+    @property
+    def side_sign(self) -> float:
+        """+1 for sheaves under the rope (side "above"), -1 for hold-down rollers over it (side "below")."""
+        return -1.0 if self.side == "below" else 1.0
 
     @property
     def pivot_inertia(self) -> float:
@@ -402,6 +413,7 @@ def _check_support(p: Support, span: float) -> list[str]:
     problems += positive("support.contact_stiffness", p.contact_stiffness)
     problems += non_negative("support.contact_damping", p.contact_damping)
     problems += positive("support.sheave_radius", p.sheave_radius)
+    problems += one_of("support.side", p.side, SIDES)
     problems += _foreign_keys(p)
     if p.type in ("fixed", "sprung"):
         problems += _check_sheave_list(p, span)

@@ -48,7 +48,9 @@ def string_static(
         x: points where w is wanted, m.
         springs: (x_i, y_i, k_i) point supports pushing up with
             F_i = k_i (y_i - w(x_i)); k_i = math.inf makes w(x_i) = y_i. All are
-            taken to be in contact: the caller checks F_i >= 0.
+            taken to be in contact: the caller checks F_i >= 0. A hold-down
+            roller (over the rope, pushing it down) is the same spring at its
+            bottom y_i, in contact while F_i <= 0.
         loads: (x_p, P) downward point forces, N.
 
     Returns:

@@ -142,7 +142,8 @@ def exact_static_solution(scenario: Scenario, x: np.ndarray) -> tuple[np.ndarray
     """Exact constant-tension rope heights on ``x`` (absolute, m) and sheave forces (N), for support "none" or "fixed".
 
     Sheaves are springs of the contact stiffness at their tops (point
-    contact), the cabin a point load m g at its position; on an inclined span
+    contact; hold-down rollers at their bottoms, the spring pushing down), the
+    cabin a point load m g at its position; on an inclined span
     the string polygon about the chord (exact.inclined_string_static).
     """
     rope, sup, cab, g = scenario.rope, scenario.support, scenario.cabin, scenario.simulation.gravity
@@ -154,9 +155,10 @@ def exact_static_solution(scenario: Scenario, x: np.ndarray) -> tuple[np.ndarray
         else [(xs, top, sup.contact_stiffness) for xs, top in zip(sup.sheave_x, sup.sheave_top)]
     )
     loads = [] if cab.load == "none" else [(cab.position, cab.mass * g)]
-    return exact.inclined_string_static(
+    w, forces = exact.inclined_string_static(
         x, rope.span, rope.right_height, rope.tension, rope.mass_per_length, g, springs, loads
     )
+    return w, sup.side_sign * forces  # magnitudes, as the models report them (hold-down rollers push down)
 
 
 def exact_static_checks(section: str, label: str, scenario: Scenario, r: StaticResult) -> list[Check]:
@@ -210,7 +212,7 @@ def rocker_moment_check(section: str, label: str, scenario: Scenario, r: StaticR
     sup = scenario.support
     assert sup.pivot is not None and sup.axle_height is not None and sup.half_spacing is not None, "not a rocker"
     moment = exact.rocker_moment(
-        r.sheave_forces,
+        sup.side_sign * np.asarray(r.sheave_forces),  # up on the rope (hold-down rollers push down)
         r.sheave_points,
         sup.pivot,
         r.rocker_angle,

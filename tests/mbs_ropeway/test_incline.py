@@ -130,6 +130,19 @@ def test_a_standing_cabin_stays_at_the_inclined_static_equilibrium():
     assert 1.0 < run.rope_w_at_cabin[0] < 1.5
 
 
+def test_a_moving_cabin_starts_at_rest_relative_to_the_chord():
+    # The oscillator cabin starts travelling up the chord with the rope under it (dy/dt = v h/L,
+    # as the Galerkin model's cabin at rest about the chord): its spring force stays near m g
+    # (measured 3.0 % off in the first 0.1 s, level span 3.1 %; a cabin started at rest in y
+    # would hit the spring at v h/L = 1 m/s, about five times m g).
+    overrides = ["rope.right_height=5.0", "support.pivot=[55.0, 2.75]", "cabin.position=10"]
+    run = simulate(load_scenario("reference", [*overrides, "simulation.duration=0.1"]))
+    weight = 400 * G
+    assert np.max(np.abs(run.cabin_force - weight)) < 0.1 * weight
+    hanging = run.cabin_y - run.rope_w_at_cabin  # -m g / k at rest on the spring
+    assert np.max(np.abs(hanging + weight / 1e6)) < 1e-3
+
+
 @pytest.mark.parametrize(
     "args, words",
     [
