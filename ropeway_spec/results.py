@@ -21,9 +21,9 @@ Every model family exposes the same two entry points::
 Heights: w, cabin_y, rope_w_at_cabin and the sheave points are absolute heights
 (y = 0 at the left anchor; on an inclined span they include the chord h x / L).
 
-Signs: w and cabin_y up positive; sheave forces are the sheave's force on the
-rope (up, >= 0); ``cabin_force`` is the cabin's force on the rope, positive
-down; the rocker angle is counter-clockwise positive. Units SI.
+Signs: w and cabin_y up positive; sheave forces are the magnitude of the
+sheave's force on the rope (up; down for hold-down rollers, support.side;
+>= 0); ``cabin_force`` is the cabin's force on the rope, positive down; the rocker angle is counter-clockwise positive. Units SI.
 
 Beams (ropeway_spec.battery): ``beam_angles`` holds every turning beam's
 absolute angle, level by level, left to right (the rocker: its one angle);
