@@ -388,7 +388,7 @@ def _safe_wave_speed(r: Rope) -> float:
 
 
 def _check_rope(r: Rope) -> list[str]:
-    return [
+    problems = [
         *positive("rope.span", r.span),
         *positive("rope.tension", r.tension),
         *positive("rope.mass_per_length", r.mass_per_length),
@@ -397,6 +397,11 @@ def _check_rope(r: Rope) -> list[str]:
         *non_negative("rope.bending_stiffness", r.bending_stiffness),
         *one_of("rope.right_anchor", r.right_anchor, ANCHORS),
     ]
+    if r.span > 0 and abs(r.right_height) > r.span:  # (a non-finite height is refused on reading)
+        problems.append(
+            f"rope.right_height: |{r.right_height}| m is more than the span {r.span} m (a chord slope above 1)"
+        )
+    return problems
 
 
 _TYPE_KEYS = {

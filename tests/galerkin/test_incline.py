@@ -154,6 +154,7 @@ def test_modal_and_radau_agree_on_an_inclined_passage():
     [
         (["bare-string", "--set", "rope.right_height=nan"], "rope.right_height: must be finite"),
         (["bare-string", "--set", "rope.right_height='high'"], "rope.right_height: expected a number"),
+        (["bare-string", "--set", "rope.right_height=-150"], "rope.right_height: |-150.0| m is more than the span"),
         (["reference", "--set", f"rope.right_height={H}"], "support: the rope is off both rocker sheaves"),
     ],
 )
