@@ -256,7 +256,7 @@ def _check_under_rollers(system: RopeSystem, T: np.ndarray, x: np.ndarray, y: np
     for i in np.flatnonzero(depth > 0.5 * radius):
         raise ScenarioError(
             f"support.side: the rope rests above hold-down roller {i + 1} (at x = {x[i]:.4g} m it is "
-            f"{depth[i]:.3g} m into it from below, more than half the radius {radius:g} m; lower the roller "
+            f"{depth[i]:.3g} m into it from below, more than half the radius {radius:g} m; raise the roller "
             'or use support.side = "above")'
         )
 

@@ -114,7 +114,7 @@ def _check_above_sheaves(system: System) -> None:
         if support.side == "below" and w > centre[1] - 0.5 * radius:
             raise ScenarioError(
                 f"support.side: the rope rests above hold-down roller {i + 1} (at x = {centre[0]:.4g} m it is at "
-                f"y = {w:.4g} m, the roller's centre at {centre[1]:.4g} m); lower the roller or use "
+                f"y = {w:.4g} m, the roller's centre at {centre[1]:.4g} m); raise the roller or use "
                 'support.side = "above"'
             )
         if support.side == "above" and w < centre[1] + 0.5 * radius:

@@ -23,7 +23,8 @@ Heights: w, cabin_y, rope_w_at_cabin and the sheave points are absolute heights
 
 Signs: w and cabin_y up positive; sheave forces are the magnitude of the
 sheave's force on the rope (up; down for hold-down rollers, support.side;
->= 0); ``cabin_force`` is the cabin's force on the rope, positive down; the rocker angle is counter-clockwise positive. Units SI.
+>= 0); ``cabin_force`` is the cabin's force on the rope, positive down; the
+rocker angle is counter-clockwise positive. Units SI.
 
 Beams (ropeway_spec.battery): ``beam_angles`` holds every turning beam's
 absolute angle, level by level, left to right (the rocker: its one angle);

@@ -4,11 +4,10 @@ Conventions shared by every formulation: x runs along the span from the left
 anchor (x = 0, y = 0) to the right anchor (x = L, y = rope.right_height); y is
 up; the rope height w(x, t) is absolute (y = 0 at the left anchor, so it
 includes the chord h x / L on an inclined span) and positive up; SI units
-throughout. A sheave contact force
-is the magnitude of the sheave's force on the rope (up; down for hold-down
-rollers, support.side = "below"), never negative. The
-rocker angle phi is counter-clockwise positive (a heavier left side gives
-phi > 0).
+throughout. A sheave contact force is the magnitude of the sheave's force on
+the rope (up; down for hold-down rollers, support.side = "below"), never
+negative. The rocker angle phi is counter-clockwise positive (a heavier left
+side gives phi > 0).
 
 A scenario is validated once, in :func:`load_scenario` / :func:`from_dict`;
 models receive a valid :class:`Scenario` and never re-check it. What only a
