@@ -50,13 +50,16 @@ def build(scenario: Scenario) -> System:
     w0, slope0 = geometry.start_shape(scenario, x_ref)
     hinges = moved if scenario.mbs.sheave_hinges else set()
     rope = add_rope(mbs, scenario, ground_coordinate, x_ref, w0, slope0, hinges)
-    start = np.column_stack([x_ref, w0, np.ones_like(x_ref), slope0])  # both copies of a hinge alike
+    # [x, y, x', y'] per reference arc length along the chord: cos a (1, dw/dx); both copies of a hinge alike
+    cos_a = 1.0 / scenario.rope.chord_factor
+    start = np.column_stack([x_ref, w0, cos_a * np.ones_like(x_ref), cos_a * slope0])
     ends = (start[:-1], start[1:])
     supports = add_supports(mbs, scenario, ground, ground_coordinate, rope, ends)
     cabin, vehicle = None, None
     if on_rope(scenario):
         x0 = scenario.cabin.position
-        y0, y1 = shape.deflection(ends, rope.lengths, x_ref, np.array([x0, x0 + 1.0e-3]))
+        at = np.array([x0, x0 + 1.0e-3])
+        y0, y1 = shape.deflection(ends, rope.lengths, x_ref, at, rope.chord_slope)
         if scenario.cabin.load == "carriage":
             slope = float((y1 - y0) / 1.0e-3)
             vehicle = carriage_module.add_carriage(mbs, scenario, ground_coordinate, rope, float(y0), slope)

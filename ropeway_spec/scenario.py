@@ -1,11 +1,13 @@
 """The ropeway scenario: a frozen dataclass tree loaded from TOML.
 
 Conventions shared by every formulation: x runs along the span from the left
-anchor (x = 0) to the right anchor (x = L), both at y = 0; y is up; the rope
-deflection w(x, t) is positive up; SI units throughout. A sheave contact force
-is the force of the sheave on the rope, positive up, never negative. The
-rocker angle phi is counter-clockwise positive (a heavier left side gives
-phi > 0).
+anchor (x = 0, y = 0) to the right anchor (x = L, y = rope.right_height); y is
+up; the rope height w(x, t) is absolute (y = 0 at the left anchor, so it
+includes the chord h x / L on an inclined span) and positive up; SI units
+throughout. A sheave contact force is the magnitude of the sheave's force on
+the rope (up; down for hold-down rollers, support.side = "below"), never
+negative. The rocker angle phi is counter-clockwise positive (a heavier left
+side gives phi > 0).
 
 A scenario is validated once, in :func:`load_scenario` / :func:`from_dict`;
 models receive a valid :class:`Scenario` and never re-check it. What only a
@@ -41,6 +43,7 @@ SUPPORT_TYPES = ("none", "fixed", "sprung", "rocker", "battery")
 LOAD_MODELS = ("none", "force", "mass", "oscillator", "carriage")
 DRIVES = ("step", "ramp")
 ANCHORS = ("fixed", "counterweight")
+SIDES = ("above", "below")
 #: The built-in scenarios (package data; a plain path: importlib.resources costs 0.2 s of start-up).
 BUILTIN_FOLDER = Path(__file__).resolve().parent / "scenarios"
 
@@ -63,6 +66,23 @@ class Rope:
     """Bending stiffness EI, N m^2."""
     right_anchor: str = "fixed"
     """"fixed" (pinned) or "counterweight" (slides horizontally under S)."""
+    right_height: float = 0.0
+    """Height h of the right anchor above the left one, m (an inclined chord from (0, 0) to (L, h)).
+
+    The rope is a string about its chord with the horizontal tension S constant;
+    ``mass_per_length`` and ``damping`` are per metre of rope, so per horizontal
+    metre they are sqrt(1 + (h/L)^2) times larger (:attr:`chord_factor`);
+    ``cabin.speed`` is the horizontal speed dx/dt; heights (support, w) stay absolute."""
+
+    @property
+    def chord_slope(self) -> float:
+        """Slope h / L of the chord, 1."""
+        return self.right_height / self.span
+
+    @property
+    def chord_factor(self) -> float:
+        """Rope length per horizontal metre along the chord, sqrt(1 + (h/L)^2), 1 (exactly 1 when level)."""
+        return math.hypot(1.0, self.chord_slope)  # hypot: no overflow for absurd heights
 
 
 @dataclass(frozen=True)
@@ -80,7 +100,8 @@ class Support:
     sheave_x: tuple[float, ...] = ()
     """fixed/sprung: x of each sheave centre, m."""
     sheave_top: tuple[float, ...] = ()
-    """fixed/sprung: height of each sheave top, m (sprung: with no rope load)."""
+    """fixed/sprung: height of each sheave's contact point, m: its top (side "below": its bottom;
+    sprung: with no rope load)."""
     spring_stiffness: float | None = None
     """sprung: vertical spring stiffness of each sheave, N/m."""
     sheave_mass: float = 40.0
@@ -99,6 +120,10 @@ class Support:
     """rocker: rotational viscous damper at the pivot, N m s/rad (moment -c phi')."""
     level: tuple[Level, ...] = ()
     """battery: the levels of beams, top beam first ([[support.level]], ropeway_spec.battery)."""
+    side: str = "above"
+    """"above" (the rope rests on the sheaves, which push it up) or "below" (hold-down rollers of a
+    compression tower: the rope runs under them, the contact is each roller's bottom, and the roller
+    pushes the rope down; the rope may drop away from it). Sheave forces are reported as magnitudes."""
 
     @property
     def sheave_count(self) -> int:
@@ -120,6 +145,11 @@ class Support:
     def has_rocker_angle(self) -> bool:
         """Whether the support is one turning beam (a rocker or a one-level battery): ``rocker_angle``."""
         return self.beam_count == 1
+
+    @property
+    def side_sign(self) -> float:
+        """+1 for sheaves under the rope (side "above"), -1 for hold-down rollers over it (side "below")."""
+        return -1.0 if self.side == "below" else 1.0
 
     @property
     def pivot_inertia(self) -> float:
@@ -220,8 +250,8 @@ class Scenario:
 
     @property
     def wave_speed(self) -> float:
-        """Transverse wave speed c = sqrt(S / mu), m/s."""
-        return math.sqrt(self.rope.tension / self.rope.mass_per_length)
+        """Horizontal speed of transverse waves c = sqrt(S / (mu sqrt(1 + (h/L)^2))), m/s (sqrt(S/mu) when level)."""
+        return math.sqrt(self.rope.tension / (self.rope.mass_per_length * self.rope.chord_factor))
 
     def to_dict(self, with_name: bool = True) -> dict[str, Any]:
         """The resolved scenario as plain data (tuples as lists), one key per table (and ``name``)."""
@@ -352,12 +382,12 @@ def _check_name(name: str) -> list[str]:
 
 
 def _safe_wave_speed(r: Rope) -> float:
-    ok = r.tension > 0 and r.mass_per_length > 0
-    return math.sqrt(r.tension / r.mass_per_length) if ok else math.inf
+    ok = r.tension > 0 and r.mass_per_length > 0 and r.span > 0
+    return math.sqrt(r.tension / (r.mass_per_length * r.chord_factor)) if ok else math.inf
 
 
 def _check_rope(r: Rope) -> list[str]:
-    return [
+    problems = [
         *positive("rope.span", r.span),
         *positive("rope.tension", r.tension),
         *positive("rope.mass_per_length", r.mass_per_length),
@@ -366,6 +396,11 @@ def _check_rope(r: Rope) -> list[str]:
         *non_negative("rope.bending_stiffness", r.bending_stiffness),
         *one_of("rope.right_anchor", r.right_anchor, ANCHORS),
     ]
+    if r.span > 0 and abs(r.right_height) > r.span:  # (a non-finite height is refused on reading)
+        problems.append(
+            f"rope.right_height: |{r.right_height}| m is more than the span {r.span} m (a chord slope above 1)"
+        )
+    return problems
 
 
 _TYPE_KEYS = {
@@ -383,6 +418,7 @@ def _check_support(p: Support, span: float) -> list[str]:
     problems += positive("support.contact_stiffness", p.contact_stiffness)
     problems += non_negative("support.contact_damping", p.contact_damping)
     problems += positive("support.sheave_radius", p.sheave_radius)
+    problems += one_of("support.side", p.side, SIDES)
     problems += _foreign_keys(p)
     if p.type in ("fixed", "sprung"):
         problems += _check_sheave_list(p, span)
