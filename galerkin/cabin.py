@@ -17,6 +17,9 @@ w_p = w(x_p, t) the rope point under it, its force on the rope (down +) is
   the mass, which gets its own coordinate y_c: m y_c'' = -m g + F with F =
   (phi^T T + sum_j R_pj F_j - y_c) / R_pp down on the rope, i.e. the
   "oscillator" law with the spring replaced by the tail alone;
+- "carriage": the cable-way vehicle (galerkin.carriage), its trolley held to
+  the rope by the same tail law; its x, y, bearing deflection and swing
+  angle are its own coordinates, towed from a drive point (it never leaves);
 - "oscillator": a mass on a zero-rest-length spring k (seed F_f = -K_R (y_f -
   w)), m y_c'' = -m g + k (w_p - y_c), force on the rope k (w_p - y_c); at
   rest y_c = w_p - m g / k.
@@ -27,6 +30,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from galerkin.carriage import Carriage, carriage
 from ropeway_spec.scenario import Scenario
 
 
@@ -50,6 +54,8 @@ class Cabin:
     """L, m (where the cabin leaves)."""
     tail: bool = False
     """"mass": the truncated modes as a spring to the mass's own coordinate (see the module)."""
+    vehicle: Carriage | None = None
+    """"carriage": the vehicle (start: the trolley's static x)."""
 
     @property
     def present(self) -> bool:
@@ -64,21 +70,27 @@ class Cabin:
     @property
     def point(self) -> bool:
         """True when the cabin is a point force of galerkin.points (all but the plain-series mass)."""
-        return self.load == "force" or self.sprung
+        return self.load in ("force", "carriage") or self.sprung
 
     @property
     def dofs(self) -> int:
-        """Own coordinates: y_c when sprung, none otherwise."""
+        """Own coordinates: y_c when sprung, the carriage's (x, y, u, beta), none otherwise."""
+        if self.vehicle is not None:
+            return 4
         return 1 if self.sprung else 0
 
     @property
     def weight(self) -> float:
-        """m g, N."""
+        """m g, N (the carriage: all three bodies)."""
+        if self.vehicle is not None:
+            return self.vehicle.total_mass * self.gravity
         return self.mass * self.gravity
 
     @property
     def exit_time(self) -> float:
-        """Time the cabin reaches x = L, s (inf if it never does, 0 if it starts there)."""
+        """Time the cabin reaches x = L, s (inf if it never does, 0 if it starts there; the carriage: inf)."""
+        if self.vehicle is not None:
+            return math.inf
         if not self.present or self.start >= self.span:
             return 0.0
         return (self.span - self.start) / self.speed if self.speed > 0 else math.inf
@@ -109,4 +121,5 @@ def cabin(scenario: Scenario) -> Cabin:
         gravity=scenario.simulation.gravity,
         span=scenario.rope.span,
         tail=c.load == "mass" and scenario.galerkin.residual_flexibility,
+        vehicle=carriage(scenario) if c.load == "carriage" else None,
     )

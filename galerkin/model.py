@@ -10,7 +10,7 @@ import numpy as np
 
 from galerkin import static as static_solver
 from galerkin.integrators import INTEGRATORS
-from galerkin.signals import cabin_signals, point_signals
+from galerkin.signals import cabin_signals, carriage_signals, point_signals
 from galerkin.static import StaticState, point_load
 from galerkin.system import RopeSystem, build
 from ropeway_spec.errors import ScenarioError, SolverError
@@ -23,13 +23,21 @@ MODEL = "galerkin"
 def solve_static(scenario: Scenario) -> StaticResult:
     """Static equilibrium with the cabin at cabin.position (see galerkin.static)."""
     start = time.perf_counter()
-    system = build(scenario)
-    state = static_solver.solve(system)
+    system, state = static_solver.equilibrium(build(scenario))
     return _static_result(scenario, system, state, time.perf_counter() - start)
 
 
-def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None) -> DynamicResult:
-    """Dynamic run from the static equilibrium on the output grid of ropeway_spec.results."""
+def simulate(
+    scenario: Scenario,
+    progress: Callable[[float], None] | None = None,
+    *,
+    vehicle_offset: tuple[float, float] = (0.0, 0.0),
+) -> DynamicResult:
+    """Dynamic run from the static equilibrium on the output grid of ropeway_spec.results.
+
+    ``vehicle_offset``: the carriage's (u, beta) start displaced from the
+    equilibrium by this much (m, rad), at rest; tests only.
+    """
     start = time.perf_counter()
     settings = scenario.galerkin
     system = build(scenario)
@@ -38,10 +46,16 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
             "galerkin.solver: the modal integrator carries one turning beam (a rocker or a one-level battery); "
             f"a battery of {len(scenario.support.level)} levels needs a solve_ivp method (e.g. LSODA, Radau)"
         )
-    state = static_solver.solve(system)
+    if system.cabin.vehicle is not None and settings.solver == "modal":
+        raise ScenarioError(
+            "galerkin.solver: the modal integrator does not carry the carriage; use a solve_ivp method (e.g. DOP853)"
+        )
+    system, state = static_solver.equilibrium(system)
     static = _static_result(scenario, system, state, time.perf_counter() - start)
     t = output_times(scenario)
     y0 = np.concatenate([state.T, state.z, np.zeros(system.n + system.nz)])
+    if system.cabin.vehicle is not None:
+        y0[system.n + system.nz - 2 : system.n + system.nz] += vehicle_offset
     if system.cabin.sprung and system.cabin.load == "mass" and system.cabin.on_rope(0.0):
         y0[-1] = system.cabin.speed * system.slope(
             state.T, system.cabin.start, *point_load(system, state.contact_x, state.forces)
@@ -107,6 +121,8 @@ def _dynamic_result(
     extra = {}
     if system.tower.kind == "sprung":
         extra = {f"sheave{i + 1}_displacement_m": states[:, system.n + i] for i in range(system.tower.dofs)}
+    if system.cabin.vehicle is not None:
+        extra.update(carriage_signals(system, t, states))
     probe_w, map_w = (system.deflection(T, x, pf.x, pf.forces, pf.phi) for x in (probes, map_x))
     return DynamicResult(
         model=MODEL,

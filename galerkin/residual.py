@@ -78,10 +78,21 @@ def deflection(
     return w
 
 
-def slope(modes: ModalBasis, T: np.ndarray, x: float, points: np.ndarray, forces: np.ndarray) -> float:
-    """dw/dx at x of phi^T T + sum_j R(x, p_j) F_j, the mean of both sides at a kink (x = p_j), 1."""
+def slope(
+    modes: ModalBasis,
+    T: np.ndarray,
+    x: float,
+    points: np.ndarray,
+    forces: np.ndarray,
+    point_rows: np.ndarray | None = None,
+) -> float:
+    """dw/dx at x of phi^T T + sum_j R(x, p_j) F_j, the mean of both sides at a kink (x = p_j), 1.
+
+    ``point_rows``: modes.shapes(points) if the caller has them.
+    """
     points, forces = np.asarray(points, float), np.asarray(forces, float)
-    folded = T - (forces @ modes.shapes(points)) * modes.inverse_string_stiffness
+    rows = modes.shapes(points) if point_rows is None else point_rows
+    folded = T - (forces @ rows) * modes.inverse_string_stiffness
     span = modes.span
     kink = np.where(x < points, span - points, np.where(x > points, -points, span / 2 - points))
     kink = np.where((points > 0) & (points < span), kink, 0.0)  # G(x, p) = 0 for a point on an anchor

@@ -58,8 +58,8 @@ def check(g: GalerkinSettings, scenario: Any) -> list[str]:
 
 def run_check(g: GalerkinSettings, scenario: Any) -> list[str]:
     """Rules that matter only when this formulation runs."""
-    if scenario.cabin.load == "carriage":
-        return ["cabin.load: the carriage is not built in the Galerkin formulation yet"]
+    if scenario.cabin.load == "carriage" and not g.residual_flexibility:
+        return ["galerkin.residual_flexibility: the carriage's trolley rides on the tail of the modes; set it true"]
     return []
 
 
@@ -76,7 +76,7 @@ def estimate(g: GalerkinSettings, scenario: Any, kind: str) -> list[Estimate]:
     output sample); "modal" steps at most galerkin.step and at most the output step.
     """
     out, sim = scenario.output, scenario.simulation
-    n = g.modes + 3  # modes and at most three body coordinates
+    n = g.modes + 5  # modes and at most five body coordinates (the rocker and the carriage)
     memory = FLOAT * COPIES * n * (out.static_points + out.map_points + len(out.probes) + 16)
     memory += MARCHER_BYTES * n + (FLOAT * 5 * n * n if g.solver in IMPLICIT else 0.0)
     if kind == "static":

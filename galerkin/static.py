@@ -19,6 +19,7 @@ positive definite.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from itertools import count
@@ -40,6 +41,8 @@ MAX_BATTERY_STEP = 0.01
 MAX_BATTERY_ITERATIONS = 60
 #: Relative residual the static solution must reach.
 RESIDUAL_TOL = 1e-9
+#: Static solves allowed for the carriage's trolley position, and the change that ends them, m.
+SETTLE_SOLVES, SETTLE_TOL = 8, 1e-11
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,6 +121,29 @@ def solve(system: RopeSystem) -> StaticState:
     z = -forces / tw.spring_stiffness if tw.kind == "sprung" else np.zeros(0)
     y = y + z if tw.kind == "sprung" else y
     return _finish(system, T, z, x, y, forces, 1)
+
+
+def equilibrium(system: RopeSystem) -> tuple[RopeSystem, StaticState]:
+    """:func:`solve`, with the carriage's trolley moved to its static x (galerkin.carriage).
+
+    The towing spring holds the weight's share along the rope's mean slope
+    sigma at the trolley: x0 = x_d0 - sigma m g / cs. sigma barely changes
+    over that shift (3e-4 m on the carriage scenario), so the fixed point
+    settles in two or three solves.
+    """
+    state = solve(system)
+    vehicle = system.cabin.vehicle
+    if vehicle is None:
+        return system, state
+    for _ in range(SETTLE_SOLVES):
+        cab = system.cabin
+        sigma = system.slope(state.T, cab.start, *point_load(system, state.contact_x, state.forces))
+        x0 = vehicle.rest - sigma * cab.weight / vehicle.cs
+        if abs(x0 - cab.start) <= SETTLE_TOL:
+            return system, state
+        system = dataclasses.replace(system, cabin=dataclasses.replace(cab, start=x0))
+        state = solve(system)
+    raise SolverError(f"static equilibrium: the carriage's trolley did not settle in {SETTLE_SOLVES} solves")
 
 
 def _rocker(system: RopeSystem) -> StaticState:
@@ -232,7 +258,8 @@ def _finish(system, T, z, x, y, forces, evaluations) -> StaticState:
         raise SolverError(f"static equilibrium: relative residual {residual:.3g} above {RESIDUAL_TOL:g}")
     if cab.dofs:
         w_p = system.deflection(T, np.array([xp]), *point_load(system, x, forces))[0]
-        z = np.append(z, w_p - cab.rest_offset)
+        vehicle = cab.vehicle  # the carriage: trolley at x_p on the rope, bearing spring loaded, cabin hanging
+        z = np.append(z, [xp, w_p, vehicle.rest_deflection(), 0.0] if vehicle else [w_p - cab.rest_offset])
     return StaticState(
         T=T, z=z, contact_x=x, contact_y=y, forces=forces, cabin_force=load, residual=residual, evaluations=evaluations
     )

@@ -2,7 +2,8 @@
 
 State layout (first order): y = [T (N), z (nz), T' (N), z' (nz)] with the
 modal amplitudes T (m) and the coordinates z = [sprung sheave heights (m),
-the rocker angle or the battery's beam angles (rad)], followed by the oscillator cabin's y_c (m).
+the rocker angle or the battery's beam angles (rad)], followed by the oscillator cabin's y_c (m)
+or the carriage's (x, y, u, beta) (m, m, m, rad; galerkin.carriage).
 
 Rope:     M T'' + C T' + K T = E_g + sum_j phi(p_j) F_j   (F_j up on the rope)
 Sheaves:  see galerkin.supports;  cabin: see galerkin.cabin.
@@ -31,6 +32,7 @@ from galerkin.residual import compliance_rows
 from galerkin.residual import deflection as residual_deflection
 from galerkin.residual import slope as residual_slope
 from galerkin.supports import Tower, contact_points, support_accelerations, tower
+from ropeway_spec.errors import SolverError
 from ropeway_spec.scenario import Scenario
 
 
@@ -123,7 +125,7 @@ class RopeSystem:
         cab = self.cabin
         if cab.load == "oscillator":
             return cab.stiffness, False, 0.0, 1.0
-        if cab.sprung:  # the mass on the tail: rigid law R F = y_c - w_N
+        if cab.sprung or cab.vehicle is not None:  # a mass on the tail: rigid law R F = y_c - w_N
             return 1.0, False, 0.0, 0.0
         return 0.0, True, -cab.weight, 1.0
 
@@ -149,15 +151,24 @@ class RopeSystem:
         xp, rigid = np.asarray(xp, float), self.cabin.sprung and self.cabin.load == "mass"
         return rigid & ((xp <= 0.0) | (xp >= self.cabin.span))
 
+    def cabin_point(self, t, z) -> tuple:
+        """(x, y) of the cabin's point at time(s) t and coordinates z (..., nz): the carriage's
+        trolley coordinates, else x_p(t) with y_c (sprung) or 0, m."""
+        cab, nt = self.cabin, self.tower.dofs
+        if cab.vehicle is not None:
+            return z[..., nt], z[..., nt + 1]
+        xp = np.minimum(cab.start + cab.speed * np.asarray(t, float), cab.span)
+        return xp, z[..., nt] if cab.sprung else 0.0 * xp
+
     def point_one(self, t: float, T, z, V, zd, laws, cabin_point: bool) -> PointForces:
         """:meth:`points` at one state with the cabin on the rope or not (the right-hand side's lean path)."""
-        tw, modes, cab = self.tower, self.modes, self.cabin
+        tw, modes = self.tower, self.modes
         nt = tw.dofs
         x, y, xdot, ydot = contact_points(tw, z[:nt], zd[:nt])
         if cabin_point:
-            xp = min(cab.start + cab.speed * t, cab.span)
+            xp, yp = self.cabin_point(t, z)
             x = np.concatenate((x, [xp]))
-            y = np.concatenate((y, [z[nt] if cab.sprung else 0.0]))
+            y = np.concatenate((y, [yp]))
             xdot, ydot = np.concatenate((xdot, [0.0])), np.concatenate((ydot, [0.0]))
             if self.on_anchor(xp):
                 laws = self._laws(cabin_point, held=False)
@@ -185,11 +196,11 @@ class RopeSystem:
         given, force, own = ~unilateral, 0.0 * ones, ones
         cabin_point = cab.point and np.any(on)
         if cabin_point:
-            xp = np.broadcast_to(np.minimum(cab.start + cab.speed * np.asarray(t, float), cab.span), lead)
+            xp, yp = (np.broadcast_to(a, lead) for a in self.cabin_point(t, z))
             kc, given_c, force_c, own_c = self._cabin_law()
             law = (np.broadcast_to(on, lead) & ~self.on_anchor(xp))[..., None]  # the cabin row in force
             x = np.concatenate([x, xp[..., None]], axis=-1)
-            y = np.concatenate([y, z[..., nt : nt + 1] if cab.sprung else 0.0 * law], axis=-1)
+            y = np.concatenate([y, np.where(law, yp[..., None], 0.0)], axis=-1)
             xdot, ydot = (np.concatenate([a, 0.0 * law], axis=-1) for a in (xdot, ydot))
             k = np.concatenate([k, np.where(law, kc, 0.0)], axis=-1)
             c = np.concatenate([c, 0.0 * law], axis=-1)
@@ -224,6 +235,8 @@ class RopeSystem:
             z_acc[:nt] = support_accelerations(self.tower, z[:nt], pf.x[:nc], pf.forces[:nc], g, zd[:nt])
             if cabin_point and cab.sprung:
                 z_acc[nt] = -pf.forces[nc] / cab.mass - g
+            if cab.vehicle is not None:
+                z_acc[nt:] = self._vehicle_acceleration(t, T, z[nt:], zd[nt:], pf)
             if load == "mass" and not cab.sprung:
                 xp = cab.position(t)
                 return np.concatenate([V, zd, self._mass_acceleration(q, xp, modes.shapes(xp), T, V), z_acc])
@@ -236,6 +249,16 @@ class RopeSystem:
             return out
 
         return frozen if (cab.sprung and not on_rope) else f
+
+    def _vehicle_acceleration(self, t: float, T, q, qd, pf: PointForces) -> np.ndarray:
+        """The carriage's q'' with the trolley row's force and the rope's mean slope there (galerkin.carriage)."""
+        vehicle = self.cabin.vehicle
+        assert vehicle is not None, "only the carriage has a vehicle"
+        if not 0.0 < q[0] < self.cabin.span:  # no rope (no tail) between the trolley and an anchor
+            raise SolverError(f"carriage: the trolley reached an anchor at t = {t:.6g} s (x = {q[0]:.6g} m)")
+        nc = self.tower.sheaves
+        slope = residual_slope(self.modes, T, q[0], pf.x, pf.forces, pf.phi) if self.residual else 0.0
+        return vehicle.accelerations(t, q, qd, float(pf.forces[nc]), slope)
 
     def _mass_acceleration(self, q, xp, phip, T, V) -> np.ndarray:
         """T'' of the moving-mass model by Sherman-Morrison on M + m phi phi^T."""
