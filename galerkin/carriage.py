@@ -55,7 +55,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg.lapack import dgesv
 
+from ropeway_spec.errors import SolverError
 from ropeway_spec.scenario import Scenario
 
 
@@ -105,6 +107,13 @@ class Carriage:
             return self.rest + np.where(time < ramp, self.speed * time**2 / (2 * ramp), self.speed * (time - ramp / 2))
         return self.rest + self.speed * time
 
+    def _moved(self, t: float) -> float:
+        """x_d(t) - x_d0 for t > 0, m (the right-hand side's scalar path of :meth:`drive`)."""
+        ramp = self.ramp_time
+        if t < ramp:
+            return self.speed * t * t / (2 * ramp)
+        return self.speed * (t - ramp / 2)
+
     def rest_deflection(self) -> float:
         """u0 = (m2 + m3) g / cf, m."""
         return (self.m2 + self.m3) * self.g / self.cf
@@ -126,12 +135,13 @@ class Carriage:
         """Q - k at one state: ``force`` F up on the rope at the trolley, N; ``slope`` sigma there, 1."""
         x, _, u, beta = q
         ud, bd = qd[2], qd[3]
+        drive = self.rest + self._moved(t) if t > 0 else self.rest
         c, s = math.cos(beta), math.sin(beta)
         centrifugal = self.m3 * self.l * bd**2
         mb = self.m2 + self.m3
         return np.array(
             [
-                self.cs * (float(self.drive(t)) - x) + slope * force - centrifugal * s,
+                self.cs * (drive - x) + slope * force - centrifugal * s,
                 -self.total_mass * self.g - force - centrifugal * c,
                 mb * self.g - self.cf * u - self.d * ud + centrifugal * c,
                 -self.m3 * self.g * self.l * s - self.Dbeta * bd,
@@ -140,7 +150,10 @@ class Carriage:
 
     def accelerations(self, t: float, q: np.ndarray, qd: np.ndarray, force: float, slope: float) -> np.ndarray:
         """q'' = M^-1 (Q - k), SI."""
-        return np.linalg.solve(self.mass_matrix(q[3]), self.forces(t, q, qd, force, slope))
+        *_, qdd, info = dgesv(self.mass_matrix(q[3]), self.forces(t, q, qd, force, slope))  # LAPACK: a 4 x 4 system
+        if info:
+            raise SolverError("carriage: singular mass matrix")
+        return qdd
 
     def energy(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Kinetic + gravity + spring energy with the drive at rest, J; q, qd of shape (..., 4)."""

@@ -52,9 +52,7 @@ def run_scipy(
     for t0, t1, on_rope in segments(system, float(t_out[-1])):
         mask = (t_out >= t0) & ((t_out < t1) | (t1 == t_out[-1]))
         t_eval = np.unique(np.concatenate([t_out[mask], [t1]]))
-        # the carriage's rows have no analytic Jacobian: solve_ivp differences it
-        analytic = method in IMPLICIT and system.cabin.vehicle is None
-        options = {"jac": system.jacobian(on_rope)} if analytic else {}
+        options = {"jac": system.jacobian(on_rope)} if method in IMPLICIT else {}
         sol = solve_ivp(
             _reporting(system.rhs(on_rope), progress),
             (t0, t1),

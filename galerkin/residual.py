@@ -93,10 +93,15 @@ def slope(
     points, forces = np.asarray(points, float), np.asarray(forces, float)
     rows = modes.shapes(points) if point_rows is None else point_rows
     folded = T - (forces @ rows) * modes.inverse_string_stiffness
+    return float(modes.slopes(np.array([x]))[0] @ folded + np.sum(forces * green_slopes(modes, x, points)))
+
+
+def green_slopes(modes: ModalBasis, x: float, points: np.ndarray) -> np.ndarray:
+    """d/dx G(x, p_j) at x for each point, the mean of both sides at x = p_j, 1/N."""
     span = modes.span
     kink = np.where(x < points, span - points, np.where(x > points, -points, span / 2 - points))
     kink = np.where((points > 0) & (points < span), kink, 0.0)  # G(x, p) = 0 for a point on an anchor
-    return float(modes.slopes(np.array([x]))[0] @ folded + np.sum(forces * kink) / (modes.tension * span))
+    return kink / (modes.tension * span)
 
 
 def leibniz(levels: int) -> np.ndarray:

@@ -28,7 +28,7 @@ from galerkin.battery import force_gain as battery_force_gain
 from galerkin.cabin import Cabin, cabin
 from galerkin.modes import ModalBasis, basis
 from galerkin.points import solve_forces
-from galerkin.residual import compliance_rows
+from galerkin.residual import compliance_rows, green_slopes
 from galerkin.residual import deflection as residual_deflection
 from galerkin.residual import slope as residual_slope
 from galerkin.supports import Tower, contact_points, support_accelerations, tower
@@ -256,9 +256,11 @@ class RopeSystem:
         assert vehicle is not None, "only the carriage has a vehicle"
         if not 0.0 < q[0] < self.cabin.span:  # no rope (no tail) between the trolley and an anchor
             raise SolverError(f"carriage: the trolley reached an anchor at t = {t:.6g} s (x = {q[0]:.6g} m)")
-        nc = self.tower.sheaves
-        slope = residual_slope(self.modes, T, q[0], pf.x, pf.forces, pf.phi) if self.residual else 0.0
-        return vehicle.accelerations(t, q, qd, float(pf.forces[nc]), slope)
+        modes, x = self.modes, q[0]
+        # the mean slope at the trolley, galerkin.residual.slope written out for the hot loop
+        folded = T - (pf.forces @ pf.phi) * modes.inverse_string_stiffness
+        slope = (modes.k * np.cos(modes.k * x)) @ folded + pf.forces @ green_slopes(modes, x, pf.x)
+        return vehicle.accelerations(t, q, qd, float(pf.forces[self.tower.sheaves]), float(slope))
 
     def _mass_acceleration(self, q, xp, phip, T, V) -> np.ndarray:
         """T'' of the moving-mass model by Sherman-Morrison on M + m phi phi^T."""
@@ -324,6 +326,9 @@ class RopeSystem:
         if cabin_point and self.cabin.sprung:
             J[zrows + nt, :n] = -dF_dT[nc] / self.cabin.mass
             J[zrows + nt, n + nz : 2 * n + nz] = -dF_dV[nc] / self.cabin.mass
+        if self.cabin.vehicle is not None:
+            vehicle_rows = slice(zrows + nt, zrows + nt + 4)
+            J[vehicle_rows, :n], J[vehicle_rows, n + nz : 2 * n + nz] = self._vehicle_columns(T, z, pf, dF_dT, dF_dV)
         if load == "mass" and not self.cabin.sprung:
             v, m = self.cabin.speed, self.cabin.mass
             xp = self.cabin.position(t)
@@ -335,6 +340,29 @@ class RopeSystem:
             return
         J[rows, :n] = dQ_dT / modes.mass[:, None]
         J[rows, n + nz : 2 * n + nz] = dQ_dV / modes.mass[:, None]
+
+    def _vehicle_columns(self, T, z, pf: PointForces, dF_dT, dF_dV) -> tuple[np.ndarray, np.ndarray]:
+        """d(carriage q'')/d(T, T'): through the trolley's force F and the mean slope sigma there.
+
+        sigma = phi'(x)^T (T - sum_j F_j phi_j / K_j) + sum_j F_j dG(x, p_j)/dx
+        (galerkin.residual.slope), so dsigma = phi'(x) dT + (dG/dx - phi'(x)^T
+        diag(1/K) phi_j) dF_j; Q_x gains sigma dF + F dsigma, Q_y loses dF.
+        """
+        modes, vehicle, nt, nc = self.modes, self.cabin.vehicle, self.tower.dofs, self.tower.sheaves
+        assert vehicle is not None, "only the carriage has a vehicle"
+        x = z[nt]
+        slope_row = modes.slopes(x)
+        per_force = green_slopes(modes, x, pf.x) - (pf.phi * modes.inverse_string_stiffness) @ slope_row
+        force = pf.forces[nc]
+        sigma = residual_slope(modes, T, x, pf.x, pf.forces, pf.phi)
+        inverse = np.linalg.inv(vehicle.mass_matrix(z[nt + 3]))
+        columns = []
+        for dF, d_sigma in ((dF_dT, slope_row + per_force @ dF_dT), (dF_dV, per_force @ dF_dV)):
+            dQ = np.zeros((4, self.n))
+            dQ[0] = sigma * dF[nc] + force * d_sigma
+            dQ[1] = -dF[nc]
+            columns.append(inverse @ dQ)
+        return columns[0], columns[1]
 
     def _inverse_mass(self, phip: np.ndarray) -> np.ndarray:
         """(M + m phi phi^T)^-1, dense N x N."""
