@@ -27,16 +27,22 @@ def solve_static(scenario: Scenario) -> StaticResult:
     return _static_result(scenario, system, state, time.perf_counter() - start)
 
 
-def simulate(
+def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None) -> DynamicResult:
+    """Dynamic run from the static equilibrium on the output grid of ropeway_spec.results."""
+    start = time.perf_counter()
+    system, static, t, states, stats = integrate(scenario, progress)
+    return _dynamic_result(scenario, system, static, t, states, stats, start)
+
+
+def integrate(
     scenario: Scenario,
     progress: Callable[[float], None] | None = None,
-    *,
     vehicle_offset: tuple[float, float] = (0.0, 0.0),
-) -> DynamicResult:
-    """Dynamic run from the static equilibrium on the output grid of ropeway_spec.results.
+) -> tuple[RopeSystem, StaticResult, np.ndarray, np.ndarray, dict[str, Any]]:
+    """The run's system, equilibrium, output times and states (see galerkin.system) and statistics.
 
     ``vehicle_offset``: the carriage's (u, beta) start displaced from the
-    equilibrium by this much (m, rad), at rest; tests only.
+    equilibrium by this much (m, rad), at rest (tests: free swing, energy).
     """
     start = time.perf_counter()
     settings = scenario.galerkin
@@ -63,6 +69,13 @@ def simulate(
     states, stats = INTEGRATORS[settings.solver](system, y0, t, settings, progress)
     if not np.all(np.isfinite(states)):
         raise SolverError(f"galerkin.solver {settings.solver}: the solution is not finite")
+    return system, static, t, states, stats
+
+
+def offset_run(scenario: Scenario, vehicle_offset: tuple[float, float]) -> DynamicResult:
+    """:func:`simulate` from the carriage's equilibrium displaced by (u, beta) (m, rad), at rest; tests only."""
+    start = time.perf_counter()
+    system, static, t, states, stats = integrate(scenario, vehicle_offset=vehicle_offset)
     return _dynamic_result(scenario, system, static, t, states, stats, start)
 
 

@@ -1,0 +1,174 @@
+"""The carriage load (trolley, sprung bearing, swinging cabin) in the Galerkin formulation.
+
+Held against the small-angle pendulum, against cableway.ode on a level rigid
+rope, against energy conservation, and in modes (128 against 512, slow).
+"""
+
+import csv
+import math
+
+import numpy as np
+import pytest
+
+from cableway import ode
+from cableway.params import Cableway
+from galerkin.model import integrate, offset_run, simulate, solve_static
+from galerkin.signals import point_signals
+from galerkin.static import equilibrium
+from galerkin.system import build
+from ropeway_spec.errors import ScenarioError
+from ropeway_spec.results import CARRIAGE_SIGNALS
+from ropeway_spec.scenario import check_run, load_scenario
+from ropeway_xcheck.cli import main
+from validation.filters import lowpass
+
+M1, M2, M3, I3, HANGER = 50.0, 10.0, 300.0, 300.0, 2.0
+
+
+def carriage_on_bare_string(*changes: str, solver: str = "DOP853"):
+    """The carriage at rest on the bare string (no tower), drive at rest: overridden by ``changes``."""
+    return load_scenario(
+        "bare-string",
+        [
+            "cabin.load=carriage",
+            "cabin.position=40",
+            "cabin.speed=0",
+            f"cabin.trolley_mass={M1}",
+            f"cabin.bearing_mass={M2}",
+            f"cabin.mass={M3}",
+            f"cabin.cabin_inertia={I3}",
+            f"cabin.hanger_length={HANGER}",
+            "output.probes=[30.0]",
+            f"galerkin.solver={solver}",
+            *changes,
+        ],
+    )
+
+
+def test_static_trolley_hangs_with_its_weight_and_the_spring_loaded_bearing():
+    sc = load_scenario("carriage")
+    static = solve_static(sc)
+    system, state = equilibrium(build(sc))
+    q = state.z[system.tower.dofs :]
+    weight = (M1 + M2 + M3) * sc.simulation.gravity
+    assert static.cabin_force == pytest.approx(weight)
+    assert q[2] == pytest.approx((M2 + M3) * sc.simulation.gravity / sc.cabin.bearing_stiffness) and q[3] == 0.0
+    # the towing spring holds the weight's share along the mean slope: cs (x_d0 - x0) = sigma m g
+    points = np.append(state.contact_x, q[0]), np.append(state.forces, -weight)
+    sigma = system.slope(state.T, q[0], *points)
+    assert sc.cabin.towing_stiffness * (sc.cabin.position - q[0]) == pytest.approx(sigma * weight, rel=1e-7)
+    assert static.cabin_x == q[0] and abs(q[0] - 35.0) < 2e-3
+
+
+def test_modal_integrator_and_plain_series_are_refused():
+    with pytest.raises(ScenarioError, match=r"^galerkin\.solver: .*carriage"):
+        simulate(load_scenario("carriage", ["galerkin.solver=modal", "simulation.duration=0.01"]))
+    with pytest.raises(ScenarioError, match=r"galerkin\.residual_flexibility"):
+        check_run(load_scenario("carriage", ["galerkin.residual_flexibility=false"]), "galerkin")
+
+
+def test_small_swing_has_the_compound_pendulum_period():
+    """Level stiff rope, trolley held by a stiff towing spring, dampers off, 0.02 rad start."""
+    sc = carriage_on_bare_string(
+        "rope.tension=1e7",
+        "cabin.towing_stiffness=1e7",
+        "cabin.bearing_damping=0",
+        "cabin.swing_damping=0",
+        "galerkin.modes=4",
+        "simulation.duration=9.2",
+        "simulation.output_step=0.005",
+        "galerkin.rtol=1e-8",
+    )
+    r = offset_run(sc, (0.0, 0.02))
+    beta = r.extra["cabin_swing_angle"]
+    down = np.flatnonzero((beta[:-1] > 0) & (beta[1:] <= 0))  # downward zero crossings, interpolated
+    times = r.t[down] + beta[down] / (beta[down] - beta[down + 1]) * (r.t[1] - r.t[0])
+    period = 2 * math.pi * math.sqrt((I3 + M3 * HANGER**2) / (M3 * sc.simulation.gravity * HANGER))
+    assert len(times) == 2 and np.diff(times)[0] == pytest.approx(period, rel=2e-4)
+    assert np.abs(beta).max() == pytest.approx(0.02, rel=1e-3)
+
+
+def test_level_rigid_rope_gives_the_cable_way_equations():
+    """cableway.ode at alpha = 0 (w0 R = speed): every common signal within 0.5 % of its peak."""
+    speed, start, duration = 6.0, 36.0, 4.0
+    sc = carriage_on_bare_string(
+        "rope.span=120",
+        "rope.tension=4e9",
+        "rope.mass_per_length=10",
+        f"cabin.position={start}",
+        f"cabin.speed={speed}",
+        "galerkin.modes=4",
+        f"simulation.duration={duration}",
+        "simulation.output_step=0.01",
+        "galerkin.rtol=1e-8",
+        solver="LSODA",
+    )
+    r = simulate(sc)
+    cw = Cableway(alpha=0.0, w0=math.degrees(speed), R=1.0, duration=duration, output_step=0.01, rtol=1e-9, atol=1e-11)
+    c = ode.simulate(cw)
+    pairs = {
+        "trolley travel": (r.cabin_x - start, c.s),
+        "bearing deflection": (r.extra["cabin_bearing_deflection"], c.u),
+        "swing angle": (r.extra["cabin_swing_angle"], np.radians(c.beta_deg)),
+        "excursion": (r.extra["cabin_excursion"], c.excursion),
+        "towing force": (r.extra["towing_force"], -cw.cs * c.excursion),
+    }
+    for name, (ours, theirs) in pairs.items():
+        assert np.abs(ours - theirs).max() <= 5e-3 * np.abs(theirs).max(), name
+
+
+def _rope_and_tail_energy(system, t, states) -> np.ndarray:
+    """Modal kinetic + strain + gravity energy and the tail's 1/2 F R F, J (no tower)."""
+    modes = system.modes
+    T, _, V, _ = system.split(states)
+    pf = point_signals(system, t, states)
+    R = system.compliance(pf.x, pf.x, pf.phi, pf.phi)
+    tail = 0.5 * np.einsum("ti,tij,tj->t", pf.forces, R, pf.forces)
+    return 0.5 * (V**2 @ modes.mass) + 0.5 * (T**2 @ modes.stiffness) - T @ modes.gravity_load + tail
+
+
+@pytest.mark.parametrize("rtol", [1e-7, 1e-10])
+def test_energy_is_conserved_with_dampers_off_and_the_drive_at_rest(rtol):
+    sc = carriage_on_bare_string(
+        "rope.damping=0",
+        "cabin.bearing_damping=0",
+        "cabin.swing_damping=0",
+        "galerkin.modes=16",
+        "simulation.duration=1.5",
+        "simulation.output_step=0.005",
+        f"galerkin.rtol={rtol}",
+        "galerkin.atol=1e-13",
+    )
+    system, _, t, states, _ = integrate(sc, vehicle_offset=(0.05, 0.3))
+    nt = system.tower.dofs
+    _, z, _, zd = system.split(states)
+    vehicle = system.cabin.vehicle
+    energy = _rope_and_tail_energy(system, t, states) + vehicle.energy(z[:, nt:], zd[:, nt:])
+    swing = M3 * sc.simulation.gravity * HANGER * (1 - math.cos(0.3))  # the energy that moves
+    drift = np.abs(energy - energy[0]).max() / swing
+    assert drift < (3e-5 if rtol > 1e-8 else 1e-7)
+    assert np.ptp(z[:, nt + 3]) > 0.5 and np.ptp(z[:, nt + 1]) > 1e-3  # the cabin swung, the trolley bounced
+
+
+@pytest.mark.slow
+def test_128_modes_agree_with_512_within_one_percent():
+    """The deflection under the trolley and the 20 Hz filtered sheave forces on the carriage scenario."""
+    runs = {n: simulate(load_scenario("carriage", [f"galerkin.modes={n}"])) for n in (128, 512)}
+    coarse, fine = runs[128], runs[512]
+    w_err = np.abs(coarse.rope_w_at_cabin - fine.rope_w_at_cabin).max() / np.abs(fine.rope_w_at_cabin).max()
+    f_fine = lowpass(fine.t, fine.sheave_forces)
+    f_err = np.abs(lowpass(coarse.t, coarse.sheave_forces) - f_fine).max(axis=0) / np.abs(f_fine).max(axis=0)
+    assert w_err < 0.01 and np.all(f_err < 0.01), (w_err, f_err)
+
+
+def test_cli_writes_the_carriage_signals(tmp_path):
+    out = tmp_path / "run"
+    sets = ["--set", "simulation.duration=0.1", "--set", "galerkin.modes=16", "--no-figures"]
+    assert main(["galerkin", "carriage", *sets, "--out", str(out)]) == 0
+    with open(out / "timeseries.csv") as handle:
+        rows = list(csv.reader(handle))
+    header = rows[0]
+    assert header[:5] == ["t", "cabin_x", "cabin_y", "rope_w_at_cabin", "cabin_force"]
+    assert header[-len(CARRIAGE_SIGNALS) :] == list(CARRIAGE_SIGNALS)
+    table = np.array(rows[1:], dtype=float)
+    assert np.all(np.isfinite(table)) and table[0, header.index("cabin_force")] == pytest.approx(3531.6)
