@@ -202,7 +202,23 @@ def summary(
             for i in range(dynamic.sheave_forces.shape[1])
         }
         data["rollers"] = rollers(dynamic)
+        if "cabin_swing_angle" in dynamic.extra:
+            data["carriage"] = carriage_peaks(dynamic, scenario.cabin.hanger_length)
     return data
+
+
+def carriage_peaks(dynamic: DynamicResult, hanger: float) -> dict[str, Any]:
+    """The carriage's swing: peak |beta| (rad) and its time (s), peak |acceleration| of the
+    cabin's centre of mass per direction (m/s^2) and the swing clearance max l |sin beta| (m)."""
+    t, beta = dynamic.t, np.asarray(dynamic.extra["cabin_swing_angle"])
+    top = int(np.argmax(np.abs(beta)))
+    out: dict[str, Any] = {"peak_abs_swing_angle_rad": float(abs(beta[top])), "t_peak_swing_s": float(t[top])}
+    for axis in ("x", "y"):
+        acc = np.abs(np.asarray(dynamic.extra[f"cabin_acceleration_{axis}"]))
+        out[f"peak_abs_acceleration_{axis}_m_s2"] = float(acc.max())
+        out[f"t_peak_acceleration_{axis}_s"] = float(t[int(np.argmax(acc))])
+    out["swing_clearance_m"] = float(hanger * np.abs(np.sin(beta)).max())
+    return out
 
 
 def rollers(dynamic: DynamicResult) -> list[dict[str, Any]]:

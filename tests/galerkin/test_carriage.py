@@ -5,6 +5,7 @@ rope, against energy conservation, and in modes (128 against 512, slow).
 """
 
 import csv
+import json
 import math
 
 import numpy as np
@@ -75,22 +76,24 @@ def test_small_swing_has_the_compound_pendulum_period():
         "cabin.bearing_damping=0",
         "cabin.swing_damping=0",
         "galerkin.modes=4",
-        "simulation.duration=9.2",
+        "simulation.duration=4.2",
         "simulation.output_step=0.005",
-        "galerkin.rtol=1e-8",
+        "galerkin.atol=1e-7",
+        solver="RK45",
     )
     r = offset_run(sc, (0.0, 0.02))
     beta = r.extra["cabin_swing_angle"]
     down = np.flatnonzero((beta[:-1] > 0) & (beta[1:] <= 0))  # downward zero crossings, interpolated
     times = r.t[down] + beta[down] / (beta[down] - beta[down + 1]) * (r.t[1] - r.t[0])
     period = 2 * math.pi * math.sqrt((I3 + M3 * HANGER**2) / (M3 * sc.simulation.gravity * HANGER))
+    # measured 9.4e-5 off: the towing spring lets the hinge move by m3 g beta / cs
     assert len(times) == 2 and np.diff(times)[0] == pytest.approx(period, rel=2e-4)
     assert np.abs(beta).max() == pytest.approx(0.02, rel=1e-3)
 
 
 def test_level_rigid_rope_gives_the_cable_way_equations():
     """cableway.ode at alpha = 0 (w0 R = speed): every common signal within 0.5 % of its peak."""
-    speed, start, duration = 6.0, 36.0, 4.0
+    speed, start, duration = 6.0, 36.0, 2.5  # past the first swing peak and the excursion's first cycles
     sc = carriage_on_bare_string(
         "rope.span=120",
         "rope.tension=4e9",
@@ -100,8 +103,9 @@ def test_level_rigid_rope_gives_the_cable_way_equations():
         "galerkin.modes=4",
         f"simulation.duration={duration}",
         "simulation.output_step=0.01",
-        "galerkin.rtol=1e-8",
-        solver="LSODA",
+        "galerkin.rtol=1e-7",
+        "galerkin.atol=1e-7",
+        solver="LSODA",  # the trolley on the stiff rope's tail rings at ~4000 rad/s
     )
     r = simulate(sc)
     cw = Cableway(alpha=0.0, w0=math.degrees(speed), R=1.0, duration=duration, output_step=0.01, rtol=1e-9, atol=1e-11)
@@ -146,7 +150,8 @@ def test_energy_is_conserved_with_dampers_off_and_the_drive_at_rest(rtol):
     energy = _rope_and_tail_energy(system, t, states) + vehicle.energy(z[:, nt:], zd[:, nt:])
     swing = M3 * sc.simulation.gravity * HANGER * (1 - math.cos(0.3))  # the energy that moves
     drift = np.abs(energy - energy[0]).max() / swing
-    assert drift < (3e-5 if rtol > 1e-8 else 1e-7)
+    # measured 4e-7, 3.4e-8, 3.7e-9, 6e-11 at rtol 1e-6, 1e-7, 1e-8, 1e-10 (DOP853): the integrator's error
+    assert drift < (3e-7 if rtol > 1e-8 else 1e-9)
     assert np.ptp(z[:, nt + 3]) > 0.5 and np.ptp(z[:, nt + 1]) > 1e-3  # the cabin swung, the trolley bounced
 
 
@@ -172,3 +177,9 @@ def test_cli_writes_the_carriage_signals(tmp_path):
     assert header[-len(CARRIAGE_SIGNALS) :] == list(CARRIAGE_SIGNALS)
     table = np.array(rows[1:], dtype=float)
     assert np.all(np.isfinite(table)) and table[0, header.index("cabin_force")] == pytest.approx(3531.6)
+    swing = json.loads((out / "summary.json").read_text())["carriage"]
+    beta = table[:, header.index("cabin_swing_angle")]
+    assert swing["peak_abs_swing_angle_rad"] == pytest.approx(np.abs(beta).max(), rel=1e-8)
+    assert swing["swing_clearance_m"] == pytest.approx(HANGER * np.abs(np.sin(beta)).max(), rel=1e-8)
+    ax = np.abs(table[:, header.index("cabin_acceleration_x")])
+    assert swing["peak_abs_acceleration_x_m_s2"] == pytest.approx(ax.max(), rel=1e-8)
