@@ -183,3 +183,15 @@ def test_cli_writes_the_carriage_signals(tmp_path):
     assert swing["swing_clearance_m"] == pytest.approx(HANGER * np.abs(np.sin(beta)).max(), rel=1e-8)
     ax = np.abs(table[:, header.index("cabin_acceleration_x")])
     assert swing["peak_abs_acceleration_x_m_s2"] == pytest.approx(ax.max(), rel=1e-8)
+
+
+@pytest.mark.parametrize("drive, ramp", [("step", 0.0), ("ramp", 2.0)])
+def test_drive_point_rests_then_moves_at_the_speed(drive, ramp):
+    vehicle = build(load_scenario("carriage", [f"cabin.drive={drive}", "cabin.ramp_time=2"])).cabin.vehicle
+    t = np.array([-1.0, 0.0, 1.0, 2.0, 3.0])
+    moved = vehicle.drive(t) - 35.0
+    if ramp:  # speed rising linearly over the ramp: 6 t^2 / (2 ramp), then 6 (t - ramp / 2)
+        assert moved == pytest.approx([0.0, 0.0, 1.5, 6.0, 12.0])
+    else:
+        assert moved == pytest.approx([0.0, 0.0, 6.0, 12.0, 18.0])
+    assert [vehicle._moved(float(s)) for s in t[2:]] == pytest.approx(moved[2:])  # the right-hand side's path
