@@ -93,7 +93,7 @@ def test_small_swing_has_the_compound_pendulum_period():
 
 def test_level_rigid_rope_gives_the_cable_way_equations():
     """cableway.ode at alpha = 0 (w0 R = speed): every common signal within 0.5 % of its peak."""
-    speed, start, duration = 6.0, 36.0, 2.5  # past the first swing peak and the excursion's first cycles
+    speed, start, duration = 6.0, 36.0, 4.0
     sc = carriage_on_bare_string(
         "rope.span=120",
         "rope.tension=4e9",
@@ -105,7 +105,7 @@ def test_level_rigid_rope_gives_the_cable_way_equations():
         "simulation.output_step=0.01",
         "galerkin.rtol=1e-7",
         "galerkin.atol=1e-7",
-        solver="LSODA",  # the trolley on the stiff rope's tail rings at ~4000 rad/s
+        solver="Radau",  # the trolley on the stiff rope's tail rings at ~4000 rad/s: 1 s here, 70 s with LSODA
     )
     r = simulate(sc)
     cw = Cableway(alpha=0.0, w0=math.degrees(speed), R=1.0, duration=duration, output_step=0.01, rtol=1e-9, atol=1e-11)
@@ -117,7 +117,7 @@ def test_level_rigid_rope_gives_the_cable_way_equations():
         "excursion": (r.extra["cabin_excursion"], c.excursion),
         "towing force": (r.extra["towing_force"], -cw.cs * c.excursion),
     }
-    for name, (ours, theirs) in pairs.items():
+    for name, (ours, theirs) in pairs.items():  # measured <= 6.3e-4 (the bearing: the rope's compliance in series)
         assert np.abs(ours - theirs).max() <= 5e-3 * np.abs(theirs).max(), name
 
 
