@@ -2,7 +2,8 @@
 
 Modules: settings (the [galerkin] table), modes (basis and diagonal modal
 matrices), contact (the penalty contact law), supports (sprung sheaves,
-rocker kinematics), cabin (the three load models), system (equations of
+rocker kinematics), cabin (the load models), carriage (the cable-way
+vehicle's equations), system (equations of
 motion), points (the point-force laws), static (nonlinear static
 equilibrium), integrators (the solver table), holds, marcher and modal (the
 fast exponential integrator: propagators, the step's data and algebra, the

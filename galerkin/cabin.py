@@ -1,4 +1,4 @@
-"""The cabin: kinematics and its three load models.
+"""The cabin: kinematics and its load models.
 
 The cabin enters at ``position`` at t = 0, moves at ``speed`` and leaves the
 rope at x = L (no force afterwards). With x_p(t) the cabin position and
@@ -39,7 +39,7 @@ class Cabin:
     """Cabin data as the model uses it."""
 
     load: str
-    """"none", "force", "mass" or "oscillator"."""
+    """"none", "force", "mass", "oscillator" or "carriage"."""
     mass: float
     """m, kg."""
     start: float
