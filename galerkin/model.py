@@ -10,7 +10,7 @@ import numpy as np
 
 from galerkin import static as static_solver
 from galerkin.integrators import INTEGRATORS
-from galerkin.signals import cabin_signals, point_signals
+from galerkin.signals import cabin_signals, carriage_signals, point_signals
 from galerkin.static import StaticState, point_load
 from galerkin.system import RopeSystem, build
 from ropeway_spec.errors import ScenarioError, SolverError
@@ -23,13 +23,27 @@ MODEL = "galerkin"
 def solve_static(scenario: Scenario) -> StaticResult:
     """Static equilibrium with the cabin at cabin.position (see galerkin.static)."""
     start = time.perf_counter()
-    system = build(scenario)
-    state = static_solver.solve(system)
+    system, state = static_solver.equilibrium(build(scenario))
     return _static_result(scenario, system, state, time.perf_counter() - start)
 
 
 def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None) -> DynamicResult:
     """Dynamic run from the static equilibrium on the output grid of ropeway_spec.results."""
+    start = time.perf_counter()
+    system, static, t, states, stats = integrate(scenario, progress)
+    return _dynamic_result(scenario, system, static, t, states, stats, start)
+
+
+def integrate(
+    scenario: Scenario,
+    progress: Callable[[float], None] | None = None,
+    vehicle_offset: tuple[float, float] = (0.0, 0.0),
+) -> tuple[RopeSystem, StaticResult, np.ndarray, np.ndarray, dict[str, Any]]:
+    """The run's system, equilibrium, output times and states (see galerkin.system) and statistics.
+
+    ``vehicle_offset``: the carriage's (u, beta) start displaced from the
+    equilibrium by this much (m, rad), at rest (tests: free swing, energy).
+    """
     start = time.perf_counter()
     settings = scenario.galerkin
     system = build(scenario)
@@ -43,10 +57,16 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
             "galerkin.solver: the modal integrator carries one turning beam (a rocker or a one-level battery); "
             f"a battery of {len(scenario.support.level)} levels needs a solve_ivp method (e.g. LSODA, Radau)"
         )
-    state = static_solver.solve(system)
+    if system.cabin.vehicle is not None and settings.solver == "modal":
+        raise ScenarioError(
+            "galerkin.solver: the modal integrator does not carry the carriage; use a solve_ivp method (e.g. DOP853)"
+        )
+    system, state = static_solver.equilibrium(system)
     static = _static_result(scenario, system, state, time.perf_counter() - start)
     t = output_times(scenario)
     y0 = np.concatenate([state.T, state.z, np.zeros(system.n + system.nz)])
+    if system.cabin.vehicle is not None:
+        y0[system.n + system.nz - 2 : system.n + system.nz] += vehicle_offset
     if system.cabin.sprung and system.cabin.load == "mass" and system.cabin.on_rope(0.0):
         y0[-1] = system.cabin.speed * system.slope(
             state.T, system.cabin.start, *point_load(system, state.contact_x, state.forces)
@@ -54,6 +74,13 @@ def simulate(scenario: Scenario, progress: Callable[[float], None] | None = None
     states, stats = INTEGRATORS[settings.solver](system, y0, t, settings, progress)
     if not np.all(np.isfinite(states)):
         raise SolverError(f"galerkin.solver {settings.solver}: the solution is not finite")
+    return system, static, t, states, stats
+
+
+def offset_run(scenario: Scenario, vehicle_offset: tuple[float, float]) -> DynamicResult:
+    """:func:`simulate` from the carriage's equilibrium displaced by (u, beta) (m, rad), at rest; tests only."""
+    start = time.perf_counter()
+    system, static, t, states, stats = integrate(scenario, vehicle_offset=vehicle_offset)
     return _dynamic_result(scenario, system, static, t, states, stats, start)
 
 
@@ -115,6 +142,8 @@ def _dynamic_result(
     extra = {}
     if system.tower.kind == "sprung":
         extra = {f"sheave{i + 1}_displacement_m": states[:, system.n + i] for i in range(system.tower.dofs)}
+    if system.cabin.vehicle is not None:
+        extra.update(carriage_signals(system, t, states))
     probe_w, map_w = (system.deflection(T, x, pf.x, pf.forces, pf.phi) + system.chord(x) for x in (probes, map_x))
     return DynamicResult(
         model=MODEL,
