@@ -60,6 +60,9 @@ def run_check(g: GalerkinSettings, scenario: Any) -> list[str]:
     """Rules that matter only when this formulation runs."""
     if scenario.cabin.load == "carriage" and not g.residual_flexibility:
         return ["galerkin.residual_flexibility: the carriage's trolley rides on the tail of the modes; set it true"]
+    if scenario.cabin.load == "carriage" and scenario.rope.right_height != 0.0:
+        # its guide and towing spring are vertical and horizontal: the frame of a level chord only
+        return ["rope.right_height: the Galerkin carriage is built on a level chord only (right_height = 0)"]
     return []
 
 

@@ -195,3 +195,11 @@ def test_drive_point_rests_then_moves_at_the_speed(drive, ramp):
     else:
         assert moved == pytest.approx([0.0, 0.0, 6.0, 12.0, 18.0])
     assert [vehicle._moved(float(s)) for s in t[2:]] == pytest.approx(moved[2:])  # the right-hand side's path
+
+
+def test_an_inclined_chord_is_refused_for_the_carriage(tmp_path, capsys):
+    from ropeway_xcheck.cli import main
+
+    code = main(["galerkin", "carriage", "--set", "rope.right_height=5", "--out", str(tmp_path / "out")])
+    assert code == 2 and not (tmp_path / "out").exists()
+    assert "rope.right_height: the Galerkin carriage is built on a level chord only" in capsys.readouterr().err
