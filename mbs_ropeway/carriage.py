@@ -7,7 +7,7 @@ normal below it (the cable-way's e_n at alpha = theta).
 
 - trolley m1: ``ObjectRigidBody2D`` held on the cable's centre line by two
   ``ObjectJointSliding2D`` (two-sided: it hangs on the rope), one per wheel,
-  ``mbs.trolley_wheelbase`` apart on its x axis: the axis is the wheels'
+  ``cabin.trolley_wheelbase`` apart on its x axis: the axis is the wheels'
   chord, so the trolley turns with the rope's tangent and its body -y axis,
   the bearing's guide, is the rope's normal there, turning smoothly over a
   kink (a sheave hinge, the vehicle's own kink). The trolley passes the
@@ -143,7 +143,7 @@ def add_carriage(
         bodies[name] = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=nodes[name], mass=mass, inertia=inertia))
         mbs.AddLoad(ei.LoadForceVector(markerNumber=_marker(mbs, bodies[name]), loadVector=[0.0, -mass * g, 0.0]))
     trolley, bearing = _marker(mbs, bodies["trolley"]), _marker(mbs, bodies["bearing"])
-    joints = _add_wheels(mbs, bodies["trolley"], trolley, rope, refs["trolley"], scenario.mbs.trolley_wheelbase)
+    joints = _add_wheels(mbs, bodies["trolley"], trolley, rope, refs["trolley"], scenario.cabin.trolley_wheelbase)
     _add_bearing(mbs, cabin, bodies, trolley, bearing)
     static_swing = _add_swing(mbs, scenario, ground_coordinate, nodes, bodies, bearing)
     nodes["drive"], drive = _add_drive(mbs, ground_coordinate, refs["drive"])

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ropeway_spec.limits import COPIES, FLOAT, Estimate, samples
-from ropeway_spec.tomlio import non_negative, one_of, positive
+from ropeway_spec.tomlio import one_of, positive
 
 #: Values of mbs.distributed_forces.
 DISTRIBUTED_FORCES = ("generic", "per_element")
@@ -63,16 +63,6 @@ class MbsSettings:
     ObjectGenericODE2 over all rope nodes (default), "per_element" a gravity
     load per element and a damper per node (the same equations; the earlier
     formulation, 1.45x the cost of a residual evaluation)."""
-    trolley_wheelbase: float = 0.5
-    """Carriage load: distance between the trolley's two wheels on the rope, m.
-    The bearing's guide turns with the chord between them, so it follows the
-    rope's slope smoothly over a kink (a sheave hinge, the load's own kink).
-    0: one joint at the trolley whose rotation is tied to the cable's slope
-    there; that slope jumps at a sheave hinge and the trolley's force on the
-    rope then spikes (to -17 kN in one 2 ms sample on the carriage scenario).
-    The wheelbase also sets how far the guide tilts under the cabin's inertial
-    moment (a string has no rotational stiffness at a point): 0.25 m and 1 m
-    move the carriage scenario's signals by up to 13 % of their peaks (README)."""
     store_every_step: bool = False
     """Sensors store every time step instead of every simulation.output_step
     (the earlier behaviour; the outputs are the same)."""
@@ -95,7 +85,6 @@ def check(m: MbsSettings, scenario: Any) -> list[str]:
     problems += positive("mbs.carriage_mass", m.carriage_mass)
     problems += positive("mbs.pretension_rtol", m.pretension_rtol)
     problems += one_of("mbs.distributed_forces", m.distributed_forces, DISTRIBUTED_FORCES)
-    problems += non_negative("mbs.trolley_wheelbase", m.trolley_wheelbase)
     return problems
 
 
@@ -121,7 +110,7 @@ CARRIAGE_END_MARGIN = 2.0
 def _carriage_run_check(scenario: Any) -> list[str]:
     """The carriage must stay on the rope for the whole run."""
     cabin, sim = scenario.cabin, scenario.simulation
-    if cabin.position - 0.5 * scenario.mbs.trolley_wheelbase <= 0.0:
+    if cabin.position - 0.5 * scenario.cabin.trolley_wheelbase <= 0.0:
         return [f"cabin.position: the trolley's rear wheel would start off the rope at {cabin.position} m"]
     lag = 0.5 * cabin.ramp_time if cabin.drive == "ramp" else 0.0
     end = cabin.position + cabin.speed * max(0.0, sim.duration - lag)

@@ -196,6 +196,16 @@ class Cabin:
     linearly to ``speed`` over ``ramp_time``)."""
     ramp_time: float = 1.0
     """carriage, drive = "ramp": time to reach ``speed``, s."""
+    trolley_wheelbase: float = 0.5
+    """carriage: distance b between the trolley's two wheels on the rope, m (>= 0).
+    The trolley's axis is the chord between its wheels, the bearing's guide its
+    normal and the towing force acts along it. A guide turned with the rope's
+    slope at a single point makes the rope carry the couple of the guide's
+    lateral force, and a string has no rotational stiffness at a point; two
+    wheels b apart turn that couple into two vertical forces, which it carries.
+    b sets how far the guide tilts under the cabin's inertial moment: 0.25 m and
+    1 m move the carriage scenario's signals by up to 13 % of their peaks
+    (README). 0: a point trolley (each formulation says how it treats it)."""
 
 
 @dataclass(frozen=True)
@@ -538,6 +548,7 @@ def _check_carriage(c: Cabin, span: float) -> list[str]:
         *non_negative("cabin.swing_damping", c.swing_damping),
         *positive("cabin.towing_stiffness", c.towing_stiffness),
         *one_of("cabin.drive", c.drive, DRIVES),
+        *non_negative("cabin.trolley_wheelbase", c.trolley_wheelbase),
     ]
     if c.drive == "ramp":
         problems += positive("cabin.ramp_time", c.ramp_time)

@@ -105,7 +105,7 @@ def test_rigid_level_rope_is_the_cable_way_at_alpha_zero(wheelbase):
             "cabin.speed=3",
             "simulation.duration=4",
             "simulation.output_step=0.01",
-            f"mbs.trolley_wheelbase={wheelbase}",
+            f"cabin.trolley_wheelbase={wheelbase}",
         ],
     )
     run = simulate(s)
@@ -138,7 +138,7 @@ def test_at_rest_the_trolley_lies_along_its_wheels_chord_and_the_forces_balance(
     equilibrate(system)
     items, mbs, c, g = system.carriage, system.mbs, s.cabin, s.simulation.gravity
     x, y, theta = items.references["trolley"] + mbs.GetNodeOutput(items.nodes["trolley"], OVT.Coordinates)
-    half = 0.5 * s.mbs.trolley_wheelbase
+    half = 0.5 * s.cabin.trolley_wheelbase
     wheels = x + half * math.cos(theta) * np.array([-1.0, 1.0])
     w = shape.deflection(signals.element_ends(system), system.rope.lengths, system.rope.x_ref, wheels)
     assert w[1] - w[0] == pytest.approx(2 * half * math.sin(theta), rel=1e-6)
