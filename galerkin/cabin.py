@@ -17,9 +17,10 @@ w_p = w(x_p, t) the rope point under it, its force on the rope (down +) is
   the mass, which gets its own coordinate y_c: m y_c'' = -m g + F with F =
   (phi^T T + sum_j R_pj F_j - y_c) / R_pp down on the rope, i.e. the
   "oscillator" law with the spring replaced by the tail alone;
-- "carriage": the cable-way vehicle (galerkin.carriage), its trolley held to
-  the rope by the same tail law; its x, y, bearing deflection and swing
-  angle are its own coordinates, towed from a drive point (it never leaves);
+- "carriage": the cable-way vehicle (galerkin.carriage), its trolley's two
+  wheels each held to the rope by the same tail law; its x, wheel heights,
+  bearing deflection and swing angle are its own coordinates, towed from a
+  drive point (it never leaves);
 - "oscillator": a mass on a zero-rest-length spring k (seed F_f = -K_R (y_f -
   w)), m y_c'' = -m g + k (w_p - y_c), force on the rope k (w_p - y_c); at
   rest y_c = w_p - m g / k.
@@ -56,6 +57,8 @@ class Cabin:
     """"mass": the truncated modes as a spring to the mass's own coordinate (see the module)."""
     vehicle: Carriage | None = None
     """"carriage": the vehicle (start: the trolley's static x)."""
+    shares: tuple[float, float] = (0.5, 0.5)
+    """"carriage": the rear and front wheels' static shares of the weight (galerkin.static.equilibrium)."""
 
     @property
     def present(self) -> bool:
@@ -74,10 +77,15 @@ class Cabin:
 
     @property
     def dofs(self) -> int:
-        """Own coordinates: y_c when sprung, the carriage's (x, y, u, beta), none otherwise."""
+        """Own coordinates: y_c when sprung, the carriage's (x, y1, y2, u, beta), none otherwise."""
         if self.vehicle is not None:
-            return 4
+            return 5
         return 1 if self.sprung else 0
+
+    @property
+    def rows(self) -> int:
+        """Point forces of the cabin on the rope while on it: the carriage's two wheels, else one."""
+        return 2 if self.vehicle is not None else 1
 
     @property
     def weight(self) -> float:

@@ -1,52 +1,53 @@
-r"""The carriage: trolley on the rope, sprung bearing, swinging cabin, towed from a drive point.
+r"""The carriage: a two-wheel trolley on the rope, sprung bearing, swinging cabin, towed from a drive point.
 
-Coordinates q = (x, y, u, beta): the trolley at (x, y), y held to the rope
-point under it by the residual-flexibility tail (the rigid law of the "mass"
-load, galerkin.cabin: R F = y - w_N), the bearing deflection u and the swing
-angle beta. The derivation projects Newton-Euler with the Jacobian, as
-cableway.ode does, on the level chord (x horizontal, y up)::
+Coordinates q = (x, y1, y2, u, beta): the trolley's centre x, the heights y1,
+y2 of its wheels at x -+ b/2 (wheelbase b), each held to the rope point under
+it by the residual-flexibility tail (the rigid law of the "mass" load,
+galerkin.cabin: R F_k = y_k - w_N(x_k)), the bearing deflection u and the
+cabin's swing angle beta (absolute, > 0 behind the hinge, toward -x). The
+trolley's axis is the chord between the wheel points, at theta = atan((y2 -
+y1) / b), with the tangent t = (cos theta, sin theta) and the normal below it
+n = (sin theta, -cos theta)::
 
-    r1 = (x, y)                                trolley m1
-    r2 = (x, y - (r + u))                      bearing m2 (guide along the chord's normal)
+    r1 = (x, (y1 + y2) / 2)                    trolley m1 (turns with theta)
+    r2 = r1 + (r + u) n                        bearing m2 (guide along the axis's normal, turns with theta)
     r3 = r2 + l (-sin beta, -cos beta)         cabin m3, inertia I3, turned by -beta
 
-so beta > 0 puts the cabin behind the hinge (toward -x). With m = m1 + m2 +
-m3, mb = m2 + m3, c = cos beta, s = sin beta::
+The equations come by projection (TMT): with the Jacobians J_i = dr_i/dq and
+the convective accelerations gamma_i (r_i'' = J_i q'' + gamma_i),
 
-    M = [[m,          0,       0,        -m3 l c    ],
-         [0,          m,       -mb,       m3 l s    ],
-         [0,          -mb,     mb,       -m3 l s    ],
-         [-m3 l c,    m3 l s,  -m3 l s,   I3 + m3 l^2]]
+    M = sum m_i J_i^T J_i + I_lock J_th^T J_th + I3 e_beta e_beta^T,
+    Q = sum J_i^T (f_i - m_i gamma_i) - I_lock J_th^T gamma_th + (springs, dampers, rope),
 
-convective terms k = m3 l beta'^2 (s, c, -c, 0), and the applied forces::
+J_th = dtheta/dq. The applied forces: gravity on each body; the bearing
+spring-damper along the guide (-cf u - d u' on u); the swing damper Dbeta in
+the hinge on the rotation relative to the bearing (beta' + theta'); the
+towing force cs (x_d(t) - x) along t at r1; each wheel's rope force -F_k
+(-sigma_k, 1), F_k up on the rope, sigma_k the mean of the rope's slopes at
+x_k (with the tail's part, galerkin.residual.slope): Lagrange's equations of
+y_k = w(x_k) give that horizontal part, and it is d/dx of the tail's energy.
+These are the multibody model's bodies and joints (mbs_ropeway.carriage):
+the same axis, guide, hinge damper and pull along the tangent, and I_lock its
+rotary inertia of trolley and bearing. The wheels sit at x -+ b/2 along x
+(the rigid trolley's b cos theta differs by b theta^2 / 2, 5e-5 m at the
+built-in slopes); positions along the rope are measured in x.
 
-    Q_x    = cs (x_d(t) - x) + sigma F       towing spring, rope normal force
-    Q_y    = -m g - F                        rope (F: the trolley row's force, up on the rope)
-    Q_u    = mb g - cf u - d u'
-    Q_beta = -m3 g l s - Dbeta beta'
+Why two wheels: a guide that turns with the slope at a single point makes
+the rope carry the couple of the guide's lateral force, and a string has no
+rotational stiffness at a point (its modal compliance for a couple grows
+like N / (S L)): the series would not converge. Over a wheelbase the couple
+is two vertical forces, which the string carries. Wheelbase 0 is refused
+(cabin.trolley_wheelbase, galerkin.settings).
 
-M q'' + k = Q. The rope's normal force on the trolley is -F (-sigma, 1):
-with the constraint y = w(x) its horizontal part is what Lagrange's equations
-give, sigma being the mean of the rope's slopes on both sides of the trolley
-(with the tail's part, galerkin.residual.slope). That sigma is d/dx of the
-tail's energy, so rope + vehicle conserve energy exactly (tests).
+The pull keeps the tangent's direction while its magnitude measures x, so it
+is no potential force: its power beyond the spring's potential is
+:meth:`Carriage.tow_excess_power` (the energy tests add its work).
 
-Why the guide and the towing spring follow the chord, not the local slope:
-a guide turned with w'(x) on a point trolley makes the rope carry the couple
-of the guide's lateral force, and a string has no rotational stiffness at a
-point (its modal compliance for a couple grows like N / (S L)): the series
-would not converge. In this small-slope string model the local slope couples
-through the normal force above; turning the guide by the slope (|w'| ~ 0.02
-on the built-in scenarios) moves the hinge by (r + u) w' and shifts a share
-|w'| of the internal forces between the bodies. The drive point x_d moves
-along x; positions along the rope are measured in x (the arc length differs
-by sqrt(1 + w'^2), 2e-4 at that slope).
-
-Static equilibrium (drive at rest at x_d0 = cabin.position): F = -m g, u0 =
-mb g / cf, beta0 = 0 and cs (x_d0 - x0) = sigma m g: the towing spring holds
-the share of the weight along the slope, so the trolley sits at x0 = x_d0 -
-sigma m g / cs (0.3 mm from x_d0 on the carriage scenario), found by a few
-static solves (galerkin.model).
+Static equilibrium (drive at rest at x_d0 = cabin.position, q' = 0): beta0 =
+0 (only gravity and the hinge act on the cabin), u0 = (m2 + m3) g cos theta
+/ cf, and the x, y1, y2 rows are linear in the towing force and the wheel
+forces F_1, F_2 (:meth:`Carriage.static_loads`), found with the rope's
+shape by a few static solves (galerkin.static.equilibrium).
 """
 
 from __future__ import annotations
@@ -59,6 +60,11 @@ from scipy.linalg.lapack import dgesv
 
 from ropeway_spec.errors import SolverError
 from ropeway_spec.scenario import Scenario
+
+#: Rotary inertia of trolley and bearing together, kg m^2: they turn with the
+#: axis only (a few hundredths of a radian); the multibody model's stand-in for
+#: point masses (0.01 each), small against the cabin's I3, and it keeps M regular at r + u = 0.
+LOCKED_INERTIA = 2.0e-2
 
 
 @dataclass(frozen=True)
@@ -93,6 +99,8 @@ class Carriage:
     """Time to reach the speed, s (0: a step)."""
     g: float
     """Gravity, m/s^2."""
+    wheelbase: float = 0.5
+    """b, m: the wheels at x -+ b/2."""
 
     @property
     def total_mass(self) -> float:
@@ -114,64 +122,124 @@ class Carriage:
             return self.speed * t * t / (2 * ramp)
         return self.speed * (t - ramp / 2)
 
-    def rest_deflection(self) -> float:
-        """u0 = (m2 + m3) g / cf, m."""
-        return (self.m2 + self.m3) * self.g / self.cf
+    def rest_deflection(self, theta: float = 0.0) -> float:
+        """u0 = (m2 + m3) g cos theta / cf at the axis angle theta (rad), m."""
+        return (self.m2 + self.m3) * self.g * math.cos(theta) / self.cf
 
-    def mass_matrix(self, beta: float) -> np.ndarray:
-        """M(beta) of q = (x, y, u, beta), SI."""
-        m, mb, ml = self.total_mass, self.m2 + self.m3, self.m3 * self.l
-        c, s = math.cos(beta), math.sin(beta)
-        return np.array(
-            [
-                [m, 0.0, 0.0, -ml * c],
-                [0.0, m, -mb, ml * s],
-                [0.0, -mb, mb, -ml * s],
-                [-ml * c, ml * s, -ml * s, self.I3 + ml * self.l],
-            ]
-        )
+    def _axis(self, q: np.ndarray, qd: np.ndarray) -> tuple[float, np.ndarray, float, float]:
+        """theta (rad), J_th (1/m), theta' (rad/s) and the convective gamma_th (rad/s^2) of the wheels' chord."""
+        b, d, dd = self.wheelbase, q[2] - q[1], qd[2] - qd[1]
+        h = b * b + d * d
+        slope = b / h  # dtheta/dd
+        jac = np.array([0.0, -slope, slope, 0.0, 0.0])
+        return math.atan2(d, b), jac, slope * dd, -2.0 * b * d / h**2 * dd * dd
 
-    def forces(self, t: float, q: np.ndarray, qd: np.ndarray, force: float, slope: float) -> np.ndarray:
-        """Q - k at one state: ``force`` F up on the rope at the trolley, N; ``slope`` sigma there, 1."""
-        x, _, u, beta = q
-        ud, bd = qd[2], qd[3]
-        drive = self.rest + self._moved(t) if t > 0 else self.rest
-        c, s = math.cos(beta), math.sin(beta)
-        centrifugal = self.m3 * self.l * bd**2
-        mb = self.m2 + self.m3
-        return np.array(
-            [
-                self.cs * (drive - x) + slope * force - centrifugal * s,
-                -self.total_mass * self.g - force - centrifugal * c,
-                mb * self.g - self.cf * u - self.d * ud + centrifugal * c,
-                -self.m3 * self.g * self.l * s - self.Dbeta * bd,
-            ]
-        )
+    def _bodies(self, q: np.ndarray, qd: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray], tuple]:
+        """Jacobians J_1..3 (2 x 5) and convective accelerations gamma_1..3 (m/s^2), the axis data."""
+        theta, jth, thd, gth = axis = self._axis(q, qd)
+        t = np.array([math.cos(theta), math.sin(theta)])
+        n = np.array([t[1], -t[0]])
+        rho, ud, bd = self.r + q[3], qd[3], qd[4]
+        cb, sb = math.cos(q[4]), math.sin(q[4])
+        j1 = np.array([[1.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.5, 0.5, 0.0, 0.0]])
+        j2 = j1 + np.outer(t, rho * jth)
+        j2[:, 3] += n
+        j3 = j2.copy()
+        j3[:, 4] += self.l * np.array([-cb, sb])
+        # r2'' = r1'' + u'' n + rho theta'' t + 2 u' theta' t - rho theta'^2 n
+        g2 = (rho * gth + 2.0 * ud * thd) * t - rho * thd * thd * n
+        g3 = g2 + self.l * bd * bd * np.array([sb, cb])
+        return [j1, j2, j3], [np.zeros(2), g2, g3], axis
 
-    def accelerations(self, t: float, q: np.ndarray, qd: np.ndarray, force: float, slope: float) -> np.ndarray:
-        """q'' = M^-1 (Q - k), SI."""
-        *_, qdd, info = dgesv(self.mass_matrix(q[3]), self.forces(t, q, qd, force, slope))  # LAPACK: a 4 x 4 system
+    def _masses(self) -> tuple[float, float, float]:
+        return self.m1, self.m2, self.m3
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """M(q) of q = (x, y1, y2, u, beta), SI."""
+        jacs, _, (_, jth, _, _) = self._bodies(q, np.zeros(5))
+        M = sum(m * j.T @ j for m, j in zip(self._masses(), jacs)) + LOCKED_INERTIA * np.outer(jth, jth)
+        M[4, 4] += self.I3
+        return M
+
+    def towing_force(self, t: float, x: float) -> float:
+        """cs (x_d(t) - x), N (along the trolley's axis)."""
+        return self.cs * ((self.rest + self._moved(t) if t > 0 else self.rest) - x)
+
+    def forces(self, t: float, q: np.ndarray, qd: np.ndarray, force: np.ndarray, slope: np.ndarray) -> np.ndarray:
+        """Q - convective terms at one state: ``force`` F_k up on the rope at the wheels, N; ``slope`` sigma_k, 1."""
+        return self._applied(q, qd, self.towing_force(t, q[0]), force, slope)
+
+    def _applied(self, q, qd, tow: float, force, slope) -> np.ndarray:
+        """The generalized forces with the towing force ``tow`` (N) along the axis."""
+        jacs, gammas, (theta, jth, thd, gth) = self._bodies(q, qd)
+        Q = np.zeros(5)
+        for m, j, gamma in zip(self._masses(), jacs, gammas):
+            Q += j.T @ (np.array([0.0, -m * self.g]) - m * gamma)
+        Q -= LOCKED_INERTIA * gth * jth
+        Q[3] -= self.cf * q[3] + self.d * qd[3]
+        Q -= self.Dbeta * (qd[4] + thd) * (np.eye(5)[4] + jth)  # the hinge damper: rate relative to the bearing
+        Q += tow * (jacs[0].T @ np.array([math.cos(theta), math.sin(theta)]))
+        Q[0] += float(np.dot(slope, force))
+        Q[1:3] -= force
+        return Q
+
+    def accelerations(self, t: float, q: np.ndarray, qd: np.ndarray, force, slope) -> np.ndarray:
+        """q'' = M^-1 (Q - convective terms), SI."""
+        *_, qdd, info = dgesv(self.mass_matrix(q), self.forces(t, q, qd, force, slope))  # LAPACK: a 5 x 5 system
         if info:
             raise SolverError("carriage: singular mass matrix")
         return qdd
 
+    def static_loads(self, y1: float, y2: float, slope: np.ndarray) -> tuple[float, np.ndarray, float]:
+        """At rest with the wheels at heights y1, y2 on rope slopes sigma_k: (x_d0 - x0 (m), F_k up on the rope (N), u0 (m)).
+
+        beta0 = 0, u0 from the guide's row; the x, y1, y2 rows are linear in
+        the towing force s and F_1, F_2: three evaluations of Q give them.
+        """
+        theta = math.atan2(y2 - y1, self.wheelbase)
+        q = np.array([0.0, y1, y2, self.rest_deflection(theta), 0.0])
+        rest = np.zeros(5)
+
+        def rows(tow: float, force: np.ndarray) -> np.ndarray:
+            return self._applied(q, rest, tow, force, slope)[:3]
+
+        base = rows(0.0, np.zeros(2))
+        A = np.column_stack([rows(1.0, np.zeros(2)) - base, *(rows(0.0, e) - base for e in np.eye(2))])
+        tow, f1, f2 = np.linalg.solve(A, -base)
+        return tow / self.cs, np.array([f1, f2]), float(q[3])
+
+    def tow_excess_power(self, t: float, q: np.ndarray, qd: np.ndarray) -> float:
+        """Power of the pull along the axis beyond the towing spring's potential, W (the spring's own is -cs (x_d - x) x')."""
+        theta = math.atan2(q[2] - q[1], self.wheelbase)
+        tow = self.towing_force(t, q[0])
+        return tow * ((math.cos(theta) - 1.0) * qd[0] + math.sin(theta) * 0.5 * (qd[1] + qd[2]))
+
     def energy(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-        """Kinetic + gravity + spring energy with the drive at rest, J; q, qd of shape (..., 4)."""
-        x, y, u, beta = np.moveaxis(np.asarray(q, float), -1, 0)
-        qd = np.asarray(qd, float)
-        kinetic = np.array([0.5 * v @ self.mass_matrix(b) @ v for b, v in zip(np.ravel(beta), qd.reshape(-1, 4))])
-        bearing = y - self.r - u
-        gravity = self.g * (self.m1 * y + self.m2 * bearing + self.m3 * (bearing - self.l * np.cos(beta)))
+        """Kinetic + gravity + spring energy with the drive at rest, J; q, qd of shape (..., 5)."""
+        q, qd = np.asarray(q, float), np.asarray(qd, float)
+        flat_q, flat_v = q.reshape(-1, 5), qd.reshape(-1, 5)
+        kinetic = np.array([0.5 * v @ self.mass_matrix(c) @ v for c, v in zip(flat_q, flat_v)])
+        x, y1, y2, u, beta = flat_q.T
+        theta = np.arctan2(y2 - y1, self.wheelbase)
+        trolley = 0.5 * (y1 + y2)
+        bearing = trolley - (self.r + u) * np.cos(theta)
+        gravity = self.g * (self.m1 * trolley + self.m2 * bearing + self.m3 * (bearing - self.l * np.cos(beta)))
         springs = 0.5 * self.cf * u**2 + 0.5 * self.cs * (self.rest - x) ** 2
-        return kinetic.reshape(np.shape(x)) + gravity + springs
+        return (kinetic + gravity + springs).reshape(q.shape[:-1])
 
     def cabin_acceleration(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
-        """(x, y) acceleration of the cabin's centre of mass, m/s^2, shapes (..., 4) -> (..., 2)."""
-        beta, bd = q[..., 3], qd[..., 3]
-        c, s = np.cos(beta), np.sin(beta)
-        ax = qdd[..., 0] - self.l * (c * qdd[..., 3] - s * bd**2)
-        ay = qdd[..., 1] - qdd[..., 2] + self.l * (s * qdd[..., 3] + c * bd**2)
-        return np.stack([ax, ay], axis=-1)
+        """(x, y) acceleration of the cabin's centre of mass, m/s^2, shapes (..., 5) -> (..., 2)."""
+        flat = [np.asarray(a, float).reshape(-1, 5) for a in (q, qd, qdd)]
+        out = []
+        for qi, vi, ai in zip(*flat):
+            jacs, gammas, _ = self._bodies(qi, vi)
+            out.append(jacs[2] @ ai + gammas[2])
+        return np.array(out).reshape(*np.shape(q)[:-1], 2)
+
+    def wheels(self, x):
+        """x of the rear and front wheel, m, shape (..., 2)."""
+        half = 0.5 * self.wheelbase
+        return np.stack([np.asarray(x, float) - half, np.asarray(x, float) + half], axis=-1)
 
 
 def carriage(scenario: Scenario) -> Carriage:
@@ -192,4 +260,5 @@ def carriage(scenario: Scenario) -> Carriage:
         speed=c.speed,
         ramp_time=c.ramp_time if c.drive == "ramp" else 0.0,
         g=scenario.simulation.gravity,
+        wheelbase=c.trolley_wheelbase,
     )

@@ -60,8 +60,11 @@ def run_check(g: GalerkinSettings, scenario: Any) -> list[str]:
     """Rules that matter only when this formulation runs."""
     if scenario.cabin.load == "carriage" and not g.residual_flexibility:
         return ["galerkin.residual_flexibility: the carriage's trolley rides on the tail of the modes; set it true"]
+    if scenario.cabin.load == "carriage" and scenario.cabin.trolley_wheelbase <= 0.0:
+        # a guide turned with the slope at one point puts a couple on the string: no convergence
+        return ["cabin.trolley_wheelbase: the Galerkin carriage needs two wheels (a wheelbase > 0)"]
     if scenario.cabin.load == "carriage" and scenario.rope.right_height != 0.0:
-        # its guide and towing spring are vertical and horizontal: the frame of a level chord only
+        # its wheel heights and the axis angle are taken about a level chord
         return ["rope.right_height: the Galerkin carriage is built on a level chord only (right_height = 0)"]
     return []
 
@@ -79,7 +82,7 @@ def estimate(g: GalerkinSettings, scenario: Any, kind: str) -> list[Estimate]:
     output sample); "modal" steps at most galerkin.step and at most the output step.
     """
     out, sim = scenario.output, scenario.simulation
-    n = g.modes + 5  # modes and at most five body coordinates (the rocker and the carriage)
+    n = g.modes + 5  # modes and at most five body coordinates (the rocker and the carriage's five)
     memory = FLOAT * COPIES * n * (out.static_points + out.map_points + len(out.probes) + 16)
     memory += MARCHER_BYTES * n + (FLOAT * 5 * n * n if g.solver in IMPLICIT else 0.0)
     if kind == "static":

@@ -21,16 +21,20 @@ def cabin_signals(system: RopeSystem, t: np.ndarray, states: np.ndarray, pf: Poi
     if not cab.present:
         return {"cabin_x": np.full_like(t, np.nan), "cabin_y": zero, "rope_w_at_cabin": zero, "cabin_force": zero}
     T, z, V, _ = system.split(states)
-    xp = system.cabin_point(t, z)[0]
+    if cab.vehicle is not None:  # the trolley's centre, on the chord of its wheels (each held to its rope point)
+        wheels = z[:, system.tower.dofs + 1 : system.tower.dofs + 3].mean(axis=1) + system.chord(
+            z[:, system.tower.dofs]
+        )
+        force = -pf.forces[:, system.tower.sheaves : system.tower.sheaves + 2].sum(axis=1)
+        return {"cabin_x": z[:, system.tower.dofs], "cabin_y": wheels, "rope_w_at_cabin": wheels, "cabin_force": force}
+    xp = system.cabin_point(t, z)[0][..., 0]
     on = t < cab.exit_time
-    point = cab.load in ("force", "oscillator", "carriage") and pf.x.shape[-1] > system.tower.sheaves
+    point = cab.load in ("force", "oscillator") and pf.x.shape[-1] > system.tower.sheaves
     # the cabin's row of the point forces is sin(k x_p) already (a contiguous copy, as modes.shapes gives)
     shapes = np.ascontiguousarray(pf.phi[:, system.tower.sheaves]) if point else system.modes.shapes(xp)
     wp = np.where(on, system.point_deflection(T, xp, shapes, pf), 0.0)
     if cab.load == "force":
         force, y = cab.weight + zero, wp
-    elif cab.vehicle is not None:  # the carriage's trolley, held to the rope point
-        force, y = -pf.forces[:, system.tower.sheaves], z[:, system.tower.dofs + 1]
     elif cab.sprung:  # the oscillator, or the mass on the tail (at y_c = w_p)
         yc = z[:, system.tower.dofs]
         force, y = -pf.forces[:, system.tower.sheaves], np.where(on, yc, -cab.rest_offset)
@@ -61,14 +65,14 @@ def carriage_signals(system: RopeSystem, t: np.ndarray, states: np.ndarray) -> d
     vehicle, nt = system.cabin.vehicle, system.tower.dofs
     assert vehicle is not None, "only the carriage has these signals"
     _, z, _, zd = system.split(states)
-    q, qd = z[:, nt : nt + 4], zd[:, nt : nt + 4]
+    q, qd = z[:, nt : nt + 5], zd[:, nt : nt + 5]
     f = system.rhs(True)
-    qdd = np.array([f(float(ti), yi)[-4:] for ti, yi in zip(t, states)]).reshape(-1, 4)
+    qdd = np.array([f(float(ti), yi)[-5:] for ti, yi in zip(t, states)]).reshape(-1, 5)
     acc = vehicle.cabin_acceleration(q, qd, qdd)
     drive = vehicle.drive(t)
     return {
-        "cabin_swing_angle": q[:, 3],
-        "cabin_bearing_deflection": q[:, 2],
+        "cabin_swing_angle": q[:, 4],
+        "cabin_bearing_deflection": q[:, 3],
         "cabin_excursion": q[:, 0] - drive,
         "cabin_acceleration_x": acc[:, 0],
         "cabin_acceleration_y": acc[:, 1],

@@ -67,23 +67,28 @@ class StaticState:
     """Number of condensed contact solves."""
 
 
-def cabin_load(system: RopeSystem) -> tuple[float, float]:
-    """(x_p, P) of the cabin at rest on the rope; P = 0 without one."""
+def cabin_load(system: RopeSystem) -> tuple[np.ndarray, np.ndarray]:
+    """(x_p, P) of the cabin's points at rest on the rope, m and N down, shape (rows,); P = 0 without one.
+
+    The carriage: its wheels at x -+ b/2 with their shares of the weight (``Cabin.shares``).
+    """
     cab = system.cabin
     if not cab.on_rope(0.0):
-        return cab.span, 0.0
-    return cab.start, cab.weight
+        return np.array([cab.span]), np.zeros(1)
+    if cab.vehicle is not None:
+        return cab.vehicle.wheels(cab.start), cab.weight * np.asarray(cab.shares, float)
+    return np.array([cab.start]), np.array([cab.weight])
 
 
 def contact_equilibrium(system: RopeSystem, x: np.ndarray, y: np.ndarray, k: float) -> tuple[np.ndarray, np.ndarray]:
     """Modal amplitudes and contact forces (up on the rope) for given contact points, (T, F)."""
     modes = system.modes
     xp, load = cabin_load(system)
-    free = (modes.gravity_load - load * modes.shapes(xp)) / modes.stiffness
-    phi, phip = modes.shapes(x), modes.shapes(np.array([xp]))
+    phi, phip = modes.shapes(x), modes.shapes(xp)
+    free = (modes.gravity_load - load @ phip) / modes.stiffness
     # the residual compliance R joins the modal one; the cabin weight (-P up) adds its R part to the gap
     flex = (phi / modes.stiffness) @ phi.T + system.compliance(x, x, phi, phi)
-    gap = y - phi @ free + load * system.compliance(x, np.array([xp]), phi, phip)[:, 0]
+    gap = y - phi @ free + system.compliance(x, xp, phi, phip) @ load
     # hold-down rollers (side -1): the mirrored law, penetration w - y (all contacts share the side: flex stays)
     side = system.tower.side
     gap = side * gap
@@ -127,24 +132,28 @@ def solve(system: RopeSystem) -> StaticState:
 
 
 def equilibrium(system: RopeSystem) -> tuple[RopeSystem, StaticState]:
-    """:func:`solve`, with the carriage's trolley moved to its static x (galerkin.carriage).
+    """:func:`solve`, with the carriage's trolley at its static x and its wheels' shares of the weight.
 
-    The towing spring holds the weight's share along the rope's mean slope
-    sigma at the trolley: x0 = x_d0 - sigma m g / cs. sigma barely changes
-    over that shift (3e-4 m on the carriage scenario), so the fixed point
-    settles in two or three solves.
+    The vehicle's static rows (galerkin.carriage.Carriage.static_loads) give the
+    towing force, hence x0 = x_d0 - s / cs, and the wheel forces from the
+    wheels' heights and the rope's mean slopes there; those barely change with
+    x0 and the shares (3e-4 m on the carriage scenario), so the fixed point
+    settles in a few solves.
     """
     state = solve(system)
     vehicle = system.cabin.vehicle
     if vehicle is None:
         return system, state
     for _ in range(SETTLE_SOLVES):
-        cab = system.cabin
-        sigma = system.slope(state.T, cab.start, *point_load(system, state.contact_x, state.forces))
-        x0 = vehicle.rest - sigma * cab.weight / vehicle.cs
-        if abs(x0 - cab.start) <= SETTLE_TOL:
+        cab, nt = system.cabin, system.tower.dofs
+        points = point_load(system, state.contact_x, state.forces)
+        wheels = vehicle.wheels(cab.start)
+        slopes = np.array([system.slope(state.T, float(xw), *points) for xw in wheels])
+        gap, forces, _ = vehicle.static_loads(float(state.z[nt + 1]), float(state.z[nt + 2]), slopes)
+        x0, shares = vehicle.rest - gap, (float(-forces[0] / cab.weight), float(-forces[1] / cab.weight))
+        if abs(x0 - cab.start) <= SETTLE_TOL and np.allclose(shares, cab.shares, rtol=0.0, atol=SETTLE_TOL):
             return system, state
-        system = dataclasses.replace(system, cabin=dataclasses.replace(cab, start=x0))
+        system = dataclasses.replace(system, cabin=dataclasses.replace(cab, start=x0, shares=shares))
         state = solve(system)
     raise SolverError(f"static equilibrium: the carriage's trolley did not settle in {SETTLE_SOLVES} solves")
 
@@ -267,11 +276,22 @@ def _finish(system, T, z, x, y, forces, evaluations) -> StaticState:
     if system.tower.side < 0:
         _check_under_rollers(system, T, x, y, forces)
     if cab.dofs:
-        w_p = system.deflection(T, np.array([xp]), *point_load(system, x, forces))[0]
-        vehicle = cab.vehicle  # the carriage: trolley at x_p on the rope, bearing spring loaded, cabin hanging
-        z = np.append(z, [xp, w_p, vehicle.rest_deflection(), 0.0] if vehicle else [w_p - cab.rest_offset])
+        w_p = system.deflection(T, xp, *point_load(system, x, forces))
+        vehicle = cab.vehicle  # the carriage: wheels on the rope, bearing spring loaded, cabin hanging
+        if vehicle is not None:
+            theta = math.atan2(w_p[1] - w_p[0], vehicle.wheelbase)
+            z = np.append(z, [cab.start, *w_p, vehicle.rest_deflection(theta), 0.0])
+        else:
+            z = np.append(z, [w_p[0] - cab.rest_offset])
     return StaticState(
-        T=T, z=z, contact_x=x, contact_y=y, forces=forces, cabin_force=load, residual=residual, evaluations=evaluations
+        T=T,
+        z=z,
+        contact_x=x,
+        contact_y=y,
+        forces=forces,
+        cabin_force=float(load.sum()),
+        residual=residual,
+        evaluations=evaluations,
     )
 
 
@@ -302,8 +322,8 @@ def _residual(system, T, z, xp, load, solved) -> float:
     penetration = tw.side * (y_now - w)  # mirrored for hold-down rollers
     law = contact_force(system.tower.contact_stiffness, penetration)
     forces = tw.side * np.where(presses(penetration, law), law, 0.0)
-    balance = modes.gravity_load - load * modes.shapes(xp) + forces @ phi - modes.stiffness * T
-    scale = np.abs(modes.gravity_load).sum() + load + np.abs(forces).sum()
+    balance = modes.gravity_load - load @ modes.shapes(xp) + forces @ phi - modes.stiffness * T
+    scale = np.abs(modes.gravity_load).sum() + np.abs(load).sum() + np.abs(forces).sum()
     residual = float(np.abs(balance).max() / scale)
     if tw.kind == "sprung":
         residual = max(residual, float(np.abs(tw.spring_stiffness * z + forces).max() / scale))

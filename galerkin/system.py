@@ -3,7 +3,7 @@
 State layout (first order): y = [T (N), z (nz), T' (N), z' (nz)] with the
 modal amplitudes T (m) and the coordinates z = [sprung sheave heights (m),
 the rocker angle or the battery's beam angles (rad)], followed by the oscillator cabin's y_c (m)
-or the carriage's (x, y, u, beta) (m, m, m, rad; galerkin.carriage).
+or the carriage's (x, y1, y2, u, beta) (m, m, m, m, rad; galerkin.carriage).
 
 Rope:     M T'' + C T' + K T = E_g + sum_j phi(p_j) F_j   (F_j up on the rope)
 Sheaves:  see galerkin.supports;  cabin: see galerkin.cabin.
@@ -143,7 +143,7 @@ class RopeSystem:
         """
         tw, nc = self.tower, self.tower.sheaves
         kc, given_c, force_c, own_c = self._cabin_law() if held else (0.0, True, 0.0, 1.0)
-        extra = int(cabin_point)
+        extra = self.cabin.rows if cabin_point else 0
         k = np.array([tw.contact_stiffness] * nc + [kc] * extra, dtype=float)
         c = np.array([tw.contact_damping] * nc + [0.0] * extra, dtype=float)
         unilateral = np.array([True] * nc + [False] * extra, dtype=bool)
@@ -158,13 +158,13 @@ class RopeSystem:
         return rigid & ((xp <= 0.0) | (xp >= self.cabin.span))
 
     def cabin_point(self, t, z) -> tuple:
-        """(x, y) of the cabin's point at time(s) t and coordinates z (..., nz): the carriage's
-        trolley coordinates, else x_p(t) with y_c (sprung) or 0, m."""
+        """(x, y) of the cabin's points at time(s) t and coordinates z (..., nz), shapes (..., rows):
+        the carriage's wheels, else x_p(t) with y_c (sprung) or 0, m."""
         cab, nt = self.cabin, self.tower.dofs
         if cab.vehicle is not None:
-            return z[..., nt], z[..., nt + 1]
+            return cab.vehicle.wheels(z[..., nt]), z[..., nt + 1 : nt + 3]
         xp = np.minimum(cab.start + cab.speed * np.asarray(t, float), cab.span)
-        return xp, z[..., nt] if cab.sprung else 0.0 * xp
+        return xp[..., None], (z[..., nt] if cab.sprung else 0.0 * xp)[..., None]
 
     def point_one(self, t: float, T, z, V, zd, laws, cabin_point: bool) -> PointForces:
         """:meth:`points` at one state with the cabin on the rope or not (the right-hand side's lean path)."""
@@ -173,10 +173,11 @@ class RopeSystem:
         x, y, xdot, ydot = contact_points(tw, z[:nt], zd[:nt])
         if cabin_point:
             xp, yp = self.cabin_point(t, z)
-            x = np.concatenate((x, [xp]))
-            y = np.concatenate((y, [yp]))
-            xdot, ydot = np.concatenate((xdot, [0.0])), np.concatenate((ydot, [0.0]))
-            if self.on_anchor(xp):
+            x = np.concatenate((x, xp))
+            y = np.concatenate((y, yp))
+            still = np.zeros(len(xp))
+            xdot, ydot = np.concatenate((xdot, still)), np.concatenate((ydot, still))
+            if np.any(self.on_anchor(xp)):
                 laws = self._laws(cabin_point, held=False)
         phi = modes.shapes(x)
         k, c, unilateral, given, force, own = laws
@@ -208,11 +209,11 @@ class RopeSystem:
         given, force, own = ~unilateral, 0.0 * ones, ones
         cabin_point = cab.point and np.any(on)
         if cabin_point:
-            xp, yp = (np.broadcast_to(a, lead) for a in self.cabin_point(t, z))
+            xp, yp = (np.broadcast_to(a, (*lead, cab.rows)) for a in self.cabin_point(t, z))
             kc, given_c, force_c, own_c = self._cabin_law()
-            law = (np.broadcast_to(on, lead) & ~self.on_anchor(xp))[..., None]  # the cabin row in force
-            x = np.concatenate([x, xp[..., None]], axis=-1)
-            y = np.concatenate([y, np.where(law, yp[..., None], 0.0)], axis=-1)
+            law = np.broadcast_to(on, lead)[..., None] & ~self.on_anchor(xp)  # the cabin rows in force
+            x = np.concatenate([x, xp], axis=-1)
+            y = np.concatenate([y, np.where(law, yp, 0.0)], axis=-1)
             xdot, ydot = (np.concatenate([a, 0.0 * law], axis=-1) for a in (xdot, ydot))
             k = np.concatenate([k, np.where(law, kc, 0.0)], axis=-1)
             c = np.concatenate([c, 0.0 * law], axis=-1)
@@ -267,16 +268,19 @@ class RopeSystem:
         return frozen if (cab.sprung and not on_rope) else f
 
     def _vehicle_acceleration(self, t: float, T, q, qd, pf: PointForces) -> np.ndarray:
-        """The carriage's q'' with the trolley row's force and the rope's mean slope there (galerkin.carriage)."""
-        vehicle = self.cabin.vehicle
+        """The carriage's q'' with the wheels' forces and the rope's mean slopes there (galerkin.carriage)."""
+        vehicle, nc = self.cabin.vehicle, self.tower.sheaves
         assert vehicle is not None, "only the carriage has a vehicle"
-        if not 0.0 < q[0] < self.cabin.span:  # no rope (no tail) between the trolley and an anchor
-            raise SolverError(f"carriage: the trolley reached an anchor at t = {t:.6g} s (x = {q[0]:.6g} m)")
-        modes, x = self.modes, q[0]
-        # the mean slope at the trolley, galerkin.residual.slope written out for the hot loop
+        wheels = pf.x[nc : nc + 2]
+        if not (0.0 < wheels[0] and wheels[1] < self.cabin.span):  # no rope (no tail) between a wheel and an anchor
+            raise SolverError(f"carriage: a wheel reached an anchor at t = {t:.6g} s (trolley x = {q[0]:.6g} m)")
+        modes = self.modes
+        # the mean slopes at the wheels, galerkin.residual.slope written out for the hot loop
         folded = T - (pf.forces @ pf.phi) * modes.inverse_string_stiffness
-        slope = (modes.k * np.cos(modes.k * x)) @ folded + pf.forces @ green_slopes(modes, x, pf.x)
-        return vehicle.accelerations(t, q, qd, float(pf.forces[self.tower.sheaves]), float(slope))
+        slopes = np.array(
+            [(modes.k * np.cos(modes.k * xw)) @ folded + pf.forces @ green_slopes(modes, xw, pf.x) for xw in wheels]
+        )
+        return vehicle.accelerations(t, q, qd, pf.forces[nc : nc + 2], slopes)
 
     def _mass_acceleration(self, q, xp, phip, T, V) -> np.ndarray:
         """T'' of the moving-mass model by Sherman-Morrison on M + m phi phi^T."""
@@ -347,7 +351,7 @@ class RopeSystem:
             J[zrows + nt, :n] = -dF_dT[nc] / self.cabin.mass
             J[zrows + nt, n + nz : 2 * n + nz] = -dF_dV[nc] / self.cabin.mass
         if self.cabin.vehicle is not None:
-            vehicle_rows = slice(zrows + nt, zrows + nt + 4)
+            vehicle_rows = slice(zrows + nt, zrows + nt + 5)
             J[vehicle_rows, :n], J[vehicle_rows, n + nz : 2 * n + nz] = self._vehicle_columns(T, z, pf, dF_dT, dF_dV)
         if load == "mass" and not self.cabin.sprung:
             v, m = self.cabin.speed, self.cabin.mass
@@ -362,27 +366,26 @@ class RopeSystem:
         J[rows, n + nz : 2 * n + nz] = dQ_dV / modes.mass[:, None]
 
     def _vehicle_columns(self, T, z, pf: PointForces, dF_dT, dF_dV) -> tuple[np.ndarray, np.ndarray]:
-        """d(carriage q'')/d(T, T'): through the trolley's force F and the mean slope sigma there.
+        """d(carriage q'')/d(T, T'): through the wheels' forces F_k and the mean slopes sigma_k there.
 
-        sigma = phi'(x)^T (T - sum_j F_j phi_j / K_j) + sum_j F_j dG(x, p_j)/dx
-        (galerkin.residual.slope), so dsigma = phi'(x) dT + (dG/dx - phi'(x)^T
-        diag(1/K) phi_j) dF_j; Q_x gains sigma dF + F dsigma, Q_y loses dF.
+        sigma_k = phi'(x_k)^T (T - sum_j F_j phi_j / K_j) + sum_j F_j dG(x_k, p_j)/dx
+        (galerkin.residual.slope), so dsigma_k = phi'(x_k) dT + (dG/dx - phi'(x_k)^T
+        diag(1/K) phi_j) dF_j; Q_x gains sum_k (sigma_k dF_k + F_k dsigma_k), Q_yk loses dF_k.
+        The wheels' positions and the axis are z's (their columns go by differences).
         """
         modes, vehicle, nt, nc = self.modes, self.cabin.vehicle, self.tower.dofs, self.tower.sheaves
         assert vehicle is not None, "only the carriage has a vehicle"
-        x = z[nt]
-        slope_row = modes.slopes(x)
-        per_force = green_slopes(modes, x, pf.x) - (pf.phi * modes.inverse_string_stiffness) @ slope_row
-        force = pf.forces[nc]
-        sigma = residual_slope(modes, T, x, pf.x, pf.forces, pf.phi)
-        inverse = np.linalg.inv(vehicle.mass_matrix(z[nt + 3]))
-        columns = []
-        for dF, d_sigma in ((dF_dT, slope_row + per_force @ dF_dT), (dF_dV, per_force @ dF_dV)):
-            dQ = np.zeros((4, self.n))
-            dQ[0] = sigma * dF[nc] + force * d_sigma
-            dQ[1] = -dF[nc]
-            columns.append(inverse @ dQ)
-        return columns[0], columns[1]
+        inverse = np.linalg.inv(vehicle.mass_matrix(z[nt : nt + 5]))
+        dQ_dT, dQ_dV = np.zeros((5, self.n)), np.zeros((5, self.n))
+        for k, xw in enumerate(pf.x[nc : nc + 2]):
+            row = nc + k
+            slope_row = modes.slopes(xw)
+            per_force = green_slopes(modes, xw, pf.x) - (pf.phi * modes.inverse_string_stiffness) @ slope_row
+            sigma = residual_slope(modes, T, xw, pf.x, pf.forces, pf.phi)
+            for dQ, dF, d_sigma in ((dQ_dT, dF_dT, slope_row + per_force @ dF_dT), (dQ_dV, dF_dV, per_force @ dF_dV)):
+                dQ[0] += sigma * dF[row] + pf.forces[row] * d_sigma
+                dQ[1 + k] -= dF[row]
+        return inverse @ dQ_dT, inverse @ dQ_dV
 
     def _inverse_mass(self, phip: np.ndarray) -> np.ndarray:
         """(M + m phi phi^T)^-1, dense N x N."""

@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.integrate import cumulative_simpson
 
 from cableway import ode
 from cableway.params import Cableway
@@ -52,13 +53,39 @@ def test_static_trolley_hangs_with_its_weight_and_the_spring_loaded_bearing():
     system, state = equilibrium(build(sc))
     q = state.z[system.tower.dofs :]
     weight = (M1 + M2 + M3) * sc.simulation.gravity
-    assert static.cabin_force == pytest.approx(weight)
-    assert q[2] == pytest.approx((M2 + M3) * sc.simulation.gravity / sc.cabin.bearing_stiffness) and q[3] == 0.0
-    # the towing spring holds the weight's share along the mean slope: cs (x_d0 - x0) = sigma m g
-    points = np.append(state.contact_x, q[0]), np.append(state.forces, -weight)
-    sigma = system.slope(state.T, q[0], *points)
-    assert sc.cabin.towing_stiffness * (sc.cabin.position - q[0]) == pytest.approx(sigma * weight, rel=1e-7)
+    theta = math.atan2(q[2] - q[1], sc.cabin.trolley_wheelbase)
+    tow = sc.cabin.towing_stiffness * (sc.cabin.position - q[0])
+    # the wheels carry the weight less the pull's vertical part (the pull along the axis)
+    assert static.cabin_force == pytest.approx(weight - tow * math.sin(theta), rel=1e-9)
+    assert q[3] == pytest.approx((M2 + M3) * sc.simulation.gravity * math.cos(theta) / sc.cabin.bearing_stiffness)
+    assert q[4] == 0.0
+    # along the axis the pull holds the weight's share: tow = W sin(theta) less the wheels' rope forces' part
+    assert tow == pytest.approx(weight * math.sin(theta), rel=3e-2)
+    wheels = system.cabin.vehicle.wheels(q[0])
+    points = np.append(state.contact_x, wheels), np.append(state.forces, -weight * np.array(system.cabin.shares))
+    assert system.deflection(state.T, wheels, *points) == pytest.approx(q[1:3], abs=1e-12)  # each wheel on the rope
     assert static.cabin_x == q[0] and abs(q[0] - 35.0) < 2e-3
+
+
+def test_wheels_share_the_weight_by_the_lever_rule_on_a_level_rope():
+    """Off mid-span the level rope slopes under the trolley: the hinge, (r + u0) below the axis along its
+    normal, sits (r + u0) sin(theta) along x from the trolley's centre (uphill: the normal below a sloping
+    axis leans that way), so the uphill wheel carries more; the wheels b apart share the weight as levers
+    about the hinge and the centre (the pull acts along the axis at the centre; cos(theta): the wheels
+    carry the weight's part normal to the axis)."""
+    sc = carriage_on_bare_string("cabin.position=25", "galerkin.modes=64")
+    system, state = equilibrium(build(sc))
+    q = state.z[system.tower.dofs :]
+    b = sc.cabin.trolley_wheelbase
+    theta = math.atan2(q[2] - q[1], b)
+    shares = np.array(system.cabin.shares)
+    arm = (sc.cabin.bearing_offset + q[3]) * math.sin(theta)  # the hinge's x from the centre (theta < 0 here)
+    hung = (M2 + M3) / (M1 + M2 + M3)  # bearing and cabin hang at the hinge, the trolley at the centre
+    lever = np.array([0.5 - hung * arm / b, 0.5 + hung * arm / b])  # rear, front
+    print(f"theta {theta:.5f} rad, shares {shares}, lever rule {lever}")
+    assert theta < -0.005 and shares[0] - shares[1] > 0.02  # the rear wheel uphill, the heavier
+    # measured 4e-5 off: the wheels' rope forces lean by the rope's slope (sigma_k F_k along x)
+    assert shares == pytest.approx(lever * math.cos(theta), abs=2e-4)
 
 
 def test_modal_integrator_and_plain_series_are_refused():
@@ -66,6 +93,8 @@ def test_modal_integrator_and_plain_series_are_refused():
         simulate(load_scenario("carriage", ["galerkin.solver=modal", "simulation.duration=0.01"]))
     with pytest.raises(ScenarioError, match=r"galerkin\.residual_flexibility"):
         check_run(load_scenario("carriage", ["galerkin.residual_flexibility=false"]), "galerkin")
+    with pytest.raises(ScenarioError, match=r"cabin\.trolley_wheelbase: the Galerkin carriage needs two wheels"):
+        check_run(load_scenario("carriage", ["cabin.trolley_wheelbase=0"]), "galerkin")
 
 
 def test_small_swing_has_the_compound_pendulum_period():
@@ -139,7 +168,7 @@ def test_energy_is_conserved_with_dampers_off_and_the_drive_at_rest(rtol):
         "cabin.swing_damping=0",
         "galerkin.modes=16",
         "simulation.duration=1.5",
-        "simulation.output_step=0.005",
+        "simulation.output_step=0.00125",  # fine enough for the pull's work (below)
         f"galerkin.rtol={rtol}",
         "galerkin.atol=1e-13",
     )
@@ -147,12 +176,17 @@ def test_energy_is_conserved_with_dampers_off_and_the_drive_at_rest(rtol):
     nt = system.tower.dofs
     _, z, _, zd = system.split(states)
     vehicle = system.cabin.vehicle
-    energy = _rope_and_tail_energy(system, t, states) + vehicle.energy(z[:, nt:], zd[:, nt:])
+    # the pull along the axis is no potential force: the work of its excess power (2.7e-3 of the swing's
+    # energy here) joins the balance, by Simpson's rule on the samples (it carries the trolley's bounce)
+    excess = np.array([vehicle.tow_excess_power(ti, zi[nt:], vi[nt:]) for ti, zi, vi in zip(t, z, zd)])
+    work = cumulative_simpson(excess, x=t, initial=0.0)
+    energy = _rope_and_tail_energy(system, t, states) + vehicle.energy(z[:, nt:], zd[:, nt:]) - work
     swing = M3 * sc.simulation.gravity * HANGER * (1 - math.cos(0.3))  # the energy that moves
     drift = np.abs(energy - energy[0]).max() / swing
-    # measured 4e-7, 3.4e-8, 3.7e-9, 6e-11 at rtol 1e-6, 1e-7, 1e-8, 1e-10 (DOP853): the integrator's error
-    assert drift < (3e-7 if rtol > 1e-8 else 1e-9)
-    assert np.ptp(z[:, nt + 3]) > 0.5 and np.ptp(z[:, nt + 1]) > 1e-3  # the cabin swung, the trolley bounced
+    # measured 6.3e-8 and 4.4e-9 at rtol 1e-7 and 1e-10 (DOP853): the integrator's error, then the quadrature's
+    # of the pull's work (4e-6 with trapezoids on a 0.005 s grid, 2.6e-7 on 0.00125 s: it converges)
+    assert drift < (3e-7 if rtol > 1e-8 else 2e-8)
+    assert np.ptp(z[:, nt + 4]) > 0.5 and np.ptp(z[:, nt + 1]) > 1e-3  # the cabin swung, the trolley bounced
 
 
 @pytest.mark.slow
@@ -176,7 +210,8 @@ def test_cli_writes_the_carriage_signals(tmp_path):
     assert header[:5] == ["t", "cabin_x", "cabin_y", "rope_w_at_cabin", "cabin_force"]
     assert header[-len(CARRIAGE_SIGNALS) :] == list(CARRIAGE_SIGNALS)
     table = np.array(rows[1:], dtype=float)
-    assert np.all(np.isfinite(table)) and table[0, header.index("cabin_force")] == pytest.approx(3531.6)
+    # the weight 3531.6 N less the pull's vertical part (along the axis, 1.02 N at rest)
+    assert np.all(np.isfinite(table)) and table[0, header.index("cabin_force")] == pytest.approx(3530.575, abs=1e-3)
     swing = json.loads((out / "summary.json").read_text())["carriage"]
     beta = table[:, header.index("cabin_swing_angle")]
     assert swing["peak_abs_swing_angle_rad"] == pytest.approx(np.abs(beta).max(), rel=1e-8)
