@@ -156,7 +156,10 @@ class Carriage:
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """M(q) of q = (x, y1, y2, u, beta), SI."""
-        jacs, _, (_, jth, _, _) = self._bodies(q, np.zeros(5))
+        return self._mass(self._bodies(q, np.zeros(5)))
+
+    def _mass(self, bodies) -> np.ndarray:
+        jacs, _, (_, jth, _, _) = bodies
         M = sum(m * j.T @ j for m, j in zip(self._masses(), jacs)) + LOCKED_INERTIA * np.outer(jth, jth)
         M[4, 4] += self.I3
         return M
@@ -169,9 +172,9 @@ class Carriage:
         """Q - convective terms at one state: ``force`` F_k up on the rope at the wheels, N; ``slope`` sigma_k, 1."""
         return self._applied(q, qd, self.towing_force(t, q[0]), force, slope)
 
-    def _applied(self, q, qd, tow: float, force, slope) -> np.ndarray:
-        """The generalized forces with the towing force ``tow`` (N) along the axis."""
-        jacs, gammas, (theta, jth, thd, gth) = self._bodies(q, qd)
+    def _applied(self, q, qd, tow: float, force, slope, bodies=None) -> np.ndarray:
+        """The generalized forces with the towing force ``tow`` (N) along the axis (``bodies``: :meth:`_bodies`)."""
+        jacs, gammas, (theta, jth, thd, gth) = self._bodies(q, qd) if bodies is None else bodies
         Q = np.zeros(5)
         for m, j, gamma in zip(self._masses(), jacs, gammas):
             Q += j.T @ (np.array([0.0, -m * self.g]) - m * gamma)
@@ -185,7 +188,9 @@ class Carriage:
 
     def accelerations(self, t: float, q: np.ndarray, qd: np.ndarray, force, slope) -> np.ndarray:
         """q'' = M^-1 (Q - convective terms), SI."""
-        *_, qdd, info = dgesv(self.mass_matrix(q), self.forces(t, q, qd, force, slope))  # LAPACK: a 5 x 5 system
+        bodies = self._bodies(q, qd)  # M depends on q only: the same Jacobians
+        rhs = self._applied(q, qd, self.towing_force(t, q[0]), force, slope, bodies)
+        *_, qdd, info = dgesv(self._mass(bodies), rhs)  # LAPACK: a 5 x 5 system
         if info:
             raise SolverError("carriage: singular mass matrix")
         return qdd
