@@ -96,8 +96,8 @@ def slope(
     return float(modes.slopes(np.array([x]))[0] @ folded + np.sum(forces * green_slopes(modes, x, points)))
 
 
-def green_slopes(modes: ModalBasis, x: float, points: np.ndarray) -> np.ndarray:
-    """d/dx G(x, p_j) at x for each point, the mean of both sides at x = p_j, 1/N."""
+def green_slopes(modes: ModalBasis, x: float | np.ndarray, points: np.ndarray) -> np.ndarray:
+    """d/dx G(x, p_j) at x for each point, the mean of both sides at x = p_j, 1/N (x and points broadcast)."""
     span = modes.span
     kink = np.where(x < points, span - points, np.where(x > points, -points, span / 2 - points))
     kink = np.where((points > 0) & (points < span), kink, 0.0)  # G(x, p) = 0 for a point on an anchor

@@ -277,9 +277,8 @@ class RopeSystem:
         modes = self.modes
         # the mean slopes at the wheels, galerkin.residual.slope written out for the hot loop
         folded = T - (pf.forces @ pf.phi) * modes.inverse_string_stiffness
-        slopes = np.array(
-            [(modes.k * np.cos(modes.k * xw)) @ folded + pf.forces @ green_slopes(modes, xw, pf.x) for xw in wheels]
-        )
+        slopes = (modes.k * np.cos(np.outer(wheels, modes.k))) @ folded
+        slopes += green_slopes(modes, wheels[:, None], pf.x) @ pf.forces  # (wheel, point) by broadcasting
         return vehicle.accelerations(t, q, qd, pf.forces[nc : nc + 2], slopes)
 
     def _mass_acceleration(self, q, xp, phip, T, V) -> np.ndarray:
