@@ -11,13 +11,11 @@ the carriage and whose y hangs on a zero-length spring k_R below it.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-import numpy as np
 from exudyn import itemInterface as ei
 
-from mbs_ropeway.rope import RopeItems, coordinate_marker
+from mbs_ropeway.rope import RopeItems, add_sliding_joint, coordinate_marker
 from ropeway_spec.scenario import Scenario
 
 
@@ -55,7 +53,7 @@ def add_cabin(mbs, scenario: Scenario, ground_coordinate, rope: RopeItems, y0: f
     carriage = mbs.AddNode(ei.NodePoint2D(referenceCoordinates=[x0, y0]))
     body = mbs.AddObject(ei.MassPoint2D(nodeNumber=carriage, mass=carriage_mass))
     marker = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
-    joint = _add_sliding_joint(mbs, marker, rope, x0)
+    joint = add_sliding_joint(mbs, marker, rope, x0)
     drive = mbs.AddObject(
         ei.CoordinateConstraint(markerNumbers=[ground_coordinate, coordinate_marker(mbs, carriage, 0)])
     )
@@ -70,26 +68,6 @@ def add_cabin(mbs, scenario: Scenario, ground_coordinate, rope: RopeItems, y0: f
     else:  # the carriage carries the weight (its own weight would be m g too for "mass")
         mbs.AddLoad(ei.LoadForceVector(markerNumber=marker, loadVector=[0.0, -weight, 0.0]))
     return CabinItems(carriage, sprung, joint, drive, park, x0)
-
-
-def _add_sliding_joint(mbs, marker, rope: RopeItems, x0: float):
-    """Sliding joint over all elements; the active marker and the data node
-    [element index, sliding coordinate] start at the element holding x0."""
-    markers = [mbs.AddMarker(ei.MarkerBodyCable2DCoordinates(bodyNumber=e)) for e in rope.elements]
-    offsets = np.concatenate([[0.0], np.cumsum(rope.lengths)[:-1]])
-    start = int(np.clip(np.searchsorted(rope.x_ref, x0, side="right") - 1, 0, len(rope.elements) - 1))
-    # the sliding coordinate is the reference arc length along the chord
-    along = x0 * math.hypot(1.0, rope.chord_slope)
-    data = mbs.AddNode(ei.NodeGenericData(initialCoordinates=[float(start), along], numberOfDataCoordinates=2))
-    return mbs.AddObject(
-        ei.ObjectJointSliding2D(
-            markerNumbers=[marker, markers[start]],
-            slidingMarkerNumbers=markers,
-            slidingMarkerOffsets=offsets.tolist(),
-            nodeNumber=data,
-            useClassicalFormulation=True,
-        )
-    )
 
 
 def _add_sprung_mass(mbs, scenario: Scenario, carriage, x0: float, y0: float):

@@ -51,7 +51,7 @@ import exudyn as exu
 import numpy as np
 from exudyn import itemInterface as ei
 
-from mbs_ropeway.rope import RopeItems, coordinate_marker
+from mbs_ropeway.rope import RopeItems, add_sliding_joint, coordinate_marker
 from ropeway_spec.scenario import Cabin, Scenario
 
 OVT = exu.OutputVariableType
@@ -161,34 +161,14 @@ def _add_wheels(mbs, body, centre, rope: RopeItems, start: np.ndarray, wheelbase
     or for wheelbase 0 one joint at ``centre`` that ties the trolley's
     rotation to the cable's slope there. ``start`` is [x, y, rotation]."""
     if wheelbase <= 0.0:
-        return [_add_sliding_joint(mbs, centre, rope, float(start[0]), rotate=True)]
+        return [add_sliding_joint(mbs, centre, rope, float(start[0]), rotate=True)]
     half = 0.5 * wheelbase
     return [
-        _add_sliding_joint(
+        add_sliding_joint(
             mbs, _marker(mbs, body, (side * half, 0.0)), rope, float(start[0] + side * half * math.cos(start[2]))
         )
         for side in (-1.0, 1.0)
     ]
-
-
-def _add_sliding_joint(mbs, marker, rope: RopeItems, x0: float, rotate: bool = False):
-    """Sliding joint over all elements (``rotate``: the marker's rotation tied
-    to the cable's slope); the active marker and the data node [element index,
-    sliding coordinate] start at the element holding x0."""
-    markers = [mbs.AddMarker(ei.MarkerBodyCable2DCoordinates(bodyNumber=e)) for e in rope.elements]
-    offsets = np.concatenate([[0.0], np.cumsum(rope.lengths)[:-1]])
-    start = int(np.clip(np.searchsorted(rope.x_ref, x0, side="right") - 1, 0, len(rope.elements) - 1))
-    data = mbs.AddNode(ei.NodeGenericData(initialCoordinates=[float(start), x0], numberOfDataCoordinates=2))
-    return mbs.AddObject(
-        ei.ObjectJointSliding2D(
-            markerNumbers=[marker, markers[start]],
-            slidingMarkerNumbers=markers,
-            slidingMarkerOffsets=offsets.tolist(),
-            nodeNumber=data,
-            useClassicalFormulation=True,
-            constrainRotation=rotate,
-        )
-    )
 
 
 def _add_bearing(mbs, cabin: Cabin, bodies: dict, trolley, bearing) -> None:

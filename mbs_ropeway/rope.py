@@ -5,7 +5,8 @@ node reference coordinates [x, (h/L) x, cos a, sin a] with a the chord's
 angle, element lengths the chord's, node displacements measured from it.
 Mass, weight and damping per metre of rope act on the chord's length, so per
 horizontal metre they are sqrt(1 + (h/L)^2) times the level values, as in
-the Galerkin model.
+the Galerkin model. ``add_sliding_joint`` puts a body on the rope (the
+cabin's carriage, the trolley's wheels).
 """
 
 from __future__ import annotations
@@ -244,3 +245,24 @@ def _reference(x: np.ndarray, chord: float) -> np.ndarray:
     cos_a = 1.0 / math.hypot(1.0, chord)
     one = np.ones_like(x)
     return np.column_stack([x, chord * x, cos_a * one, chord * cos_a * one])
+
+
+def add_sliding_joint(mbs, marker, rope: RopeItems, x0: float, rotate: bool = False):
+    """An ObjectJointSliding2D of ``marker`` on the rope over all elements (``rotate``: the marker's rotation
+    tied to the cable's slope); the active marker and the data node [element index, sliding coordinate] start
+    at the element holding x0, the sliding coordinate being the reference arc length along the chord."""
+    markers = [mbs.AddMarker(ei.MarkerBodyCable2DCoordinates(bodyNumber=e)) for e in rope.elements]
+    offsets = np.concatenate([[0.0], np.cumsum(rope.lengths)[:-1]])
+    start = int(np.clip(np.searchsorted(rope.x_ref, x0, side="right") - 1, 0, len(rope.elements) - 1))
+    along = x0 * math.hypot(1.0, rope.chord_slope)
+    data = mbs.AddNode(ei.NodeGenericData(initialCoordinates=[float(start), along], numberOfDataCoordinates=2))
+    return mbs.AddObject(
+        ei.ObjectJointSliding2D(
+            markerNumbers=[marker, markers[start]],
+            slidingMarkerNumbers=markers,
+            slidingMarkerOffsets=offsets.tolist(),
+            nodeNumber=data,
+            useClassicalFormulation=True,
+            constrainRotation=rotate,
+        )
+    )
