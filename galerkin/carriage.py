@@ -152,6 +152,7 @@ class Carriage:
         return [j1, j2, j3], [np.zeros(2), g2, g3], axis
 
     def _masses(self) -> tuple[float, float, float]:
+        """m1, m2, m3 in the order of :meth:`_bodies`, kg."""
         return self.m1, self.m2, self.m3
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
@@ -159,6 +160,7 @@ class Carriage:
         return self._mass(self._bodies(q, np.zeros(5)))
 
     def _mass(self, bodies) -> np.ndarray:
+        """M from the Jacobians of :meth:`_bodies`, SI."""
         jacs, _, (_, jth, _, _) = bodies
         M = sum(m * j.T @ j for m, j in zip(self._masses(), jacs)) + LOCKED_INERTIA * np.outer(jth, jth)
         M[4, 4] += self.I3
