@@ -190,7 +190,7 @@ def test_energy_is_conserved_with_dampers_off_and_the_drive_at_rest(rtol):
     assert np.ptp(z[:, nt + 4]) > 0.5 and np.ptp(z[:, nt + 1]) > 1e-3  # the cabin swung, the trolley bounced
 
 
-@pytest.mark.slow
+@pytest.mark.study  # the 512-mode run of the 8 s scenario takes 15-25 min of CPU: `pytest -m study`, not in CI
 def test_128_modes_agree_with_512_within_one_percent():
     """The deflection under the trolley and the 20 Hz filtered sheave forces on the carriage scenario."""
     runs = {n: simulate(load_scenario("carriage", [f"galerkin.modes={n}"])) for n in (128, 512)}
