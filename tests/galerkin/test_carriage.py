@@ -97,7 +97,7 @@ def test_modal_integrator_and_plain_series_are_refused():
         check_run(load_scenario("carriage", ["cabin.trolley_wheelbase=0"]), "galerkin")
 
 
-@pytest.mark.slow  # the stiff towing spring that holds the trolley makes DOP853 take 255 s on a loaded machine
+@pytest.mark.study  # the stiff towing spring that holds the trolley takes 255 s on a loaded machine: not in CI
 def test_small_swing_has_the_compound_pendulum_period():
     """Level stiff rope, trolley held by a stiff towing spring, dampers off, 0.02 rad start."""
     sc = carriage_on_bare_string(
