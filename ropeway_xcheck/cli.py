@@ -1,8 +1,9 @@
 """The ``ropeway`` command line: argument parsing and exit codes only.
 
-Exit codes: 0 success, 1 a solver failed, a validation check failed or a
-result left the models' validity, 2 bad input (the one-line message names
-the key or path and the problem), 128 + the signal number when interrupted:
+Exit codes: 0 success, 1 a solver failed, a validation check failed, a
+result left the models' validity or an output could not be written (the
+PDF), 2 bad input (the one-line message names the key or path and the
+problem), 128 + the signal number when interrupted:
 130 for SIGINT (Ctrl-C), 143 for SIGTERM, 129 for SIGHUP. SIGTERM and SIGHUP
 end a run the way Ctrl-C does, so staged output is cleaned up.
 """
@@ -19,7 +20,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from types import FrameType
 
-from ropeway_spec.errors import ScenarioError, SolverError
+from ropeway_spec.errors import OutputError, ScenarioError, SolverError
 from ropeway_spec.family import families
 
 #: The --model names of ``ropeway cableway``: the cable way's rows of the family table.
@@ -75,6 +76,7 @@ def parser() -> argparse.ArgumentParser:
     val = sub.add_parser("validate", help="run both models, compare, write the report")
     val.add_argument("scenario", nargs="?", default=None, help="scenario, 'cableway' or 'all' (default: reference)")
     val.add_argument("--quick", action="store_true", help="coarse settings for a fast smoke check")
+    val.add_argument("--pdf", action="store_true", help="also write report.pdf (A4), printed by headless Chromium")
     _common(val)
     cab = sub.add_parser("cableway", help="the cable-way cabin (trolley, bearing, swinging cabin)")
     cab.add_argument(
@@ -122,6 +124,9 @@ def main(argv: list[str] | None = None) -> int:
             if received:  # a solver that reports the interrupt as its own failure
                 return _interrupted(received)
             print(f"ropeway: solver failed: {exc}", file=sys.stderr)
+            return 1
+        except OutputError as exc:
+            print(f"ropeway: error: {_one_line(exc)}", file=sys.stderr)
             return 1
         except Exception as exc:
             from validation.validity import InvalidResult

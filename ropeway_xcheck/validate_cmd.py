@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 from ropeway_spec.errors import ScenarioError
 from ropeway_spec.family import families
 from ropeway_spec.scenario import Scenario, builtin_names, check_run, load_scenario
+from validation.browser import require_chromium
 
 if TYPE_CHECKING:
     from validation.api import Report
@@ -33,6 +34,8 @@ def run_validate(args: argparse.Namespace, command_line: str) -> int:
     """Validate a scenario, the cable way, or everything; returns the exit status."""
     target = args.scenario or "reference"
     out = Path(args.out) if args.out else default_out(Path(target).stem if target.endswith(".toml") else target)
+    if args.pdf:
+        require_chromium()  # before any run: the PDF is printed at the end
     if target in ("cableway", "all") and args.overrides:
         what = (
             "the cable-way validation takes no scenario overrides"
@@ -42,10 +45,10 @@ def run_validate(args: argparse.Namespace, command_line: str) -> int:
         raise ScenarioError(f"--set: {what}")
     if target == "cableway":
         _check_out(out)
-        return _finish(validate_cableway(out, args.quick, command_line))
+        return _finish(validate_cableway(out, args.quick, command_line, args.pdf))
     if target == "all":
         _check_out(out)
-        return _finish(validate_all(out, args.quick, command_line, args.allow_large))
+        return _finish(validate_all(out, args.quick, command_line, args.allow_large, args.pdf))
     scenario = load_scenario(target, args.overrides)  # bad input fails here, before any file exists
     _check_runs(scenario, args.quick, args.allow_large)
     _check_out(out)
@@ -54,7 +57,13 @@ def run_validate(args: argparse.Namespace, command_line: str) -> int:
 
     return _finish(
         validate(
-            scenario, out, args.quick, command_line, extra_sections=(cableway_section,), allow_large=args.allow_large
+            scenario,
+            out,
+            args.quick,
+            command_line,
+            extra_sections=(cableway_section,),
+            allow_large=args.allow_large,
+            pdf=args.pdf,
         )
     )
 
@@ -83,12 +92,13 @@ def _finish(result: Report) -> int:
         print(f"FAIL [{c.section}] {c.name}: difference {c.difference:.4g} > tolerance {c.tolerance:.4g}")
     for w in result.warnings:
         print(f"WARNING {w}")
-    print(f"validate: {len(checks) - len(failed)} of {len(checks)} checks passed -> {result.out / 'report.html'}")
+    pdf = " and report.pdf" if (result.out / "report.pdf").exists() else ""
+    print(f"validate: {len(checks) - len(failed)} of {len(checks)} checks passed -> {result.out / 'report.html'}{pdf}")
     return 0 if result.passed else 1
 
 
-def validate_cableway(out: Path, is_quick: bool, command_line: str) -> Report:
-    """Only section 8, the cable-way cabin."""
+def validate_cableway(out: Path, is_quick: bool, command_line: str, pdf: bool = False) -> Report:
+    """Only section 8, the cable-way cabin (``pdf``: also report.pdf)."""
     from cableway import section as cableway_section
     from validation.api import Report
     from validation.outputs import staged_output
@@ -98,12 +108,14 @@ def validate_cableway(out: Path, is_quick: bool, command_line: str) -> Report:
     with staged_output(out) as stage:
         ctx = Context(load_scenario("reference"), is_quick, stage)
         sections = [cableway_section.build(ctx)]
-        _write_report(stage, "Validation report: cable-way cabin", sections, ctx, command_line, start)
+        _write_report(stage, "Validation report: cable-way cabin", sections, ctx, command_line, start, pdf)
     return Report(sections, out)
 
 
-def validate_all(out: Path, is_quick: bool, command_line: str, allow_large: bool = False) -> Report:
+def validate_all(out: Path, is_quick: bool, command_line: str, allow_large: bool = False, pdf: bool = False) -> Report:
     """Every built-in scenario (each in its own folder) plus the cable way; an index report on top.
+
+    ``pdf``: every report.html gets its report.pdf.
 
     The whole folder is staged and replaces ``out`` at the end; the shared
     cache ``out/cache`` is carried over.
@@ -118,12 +130,19 @@ def validate_all(out: Path, is_quick: bool, command_line: str, allow_large: bool
     with staged_output(out, keep=("cache",)) as stage:
         for name in builtin_names():
             done = validate(
-                load_scenario(name), stage / name, is_quick, command_line, cache_dir=cache_dir, allow_large=allow_large
+                load_scenario(name),
+                stage / name,
+                is_quick,
+                command_line,
+                cache_dir=cache_dir,
+                allow_large=allow_large,
+                pdf=pdf,
             )
             index.append(_summary_section(name, done))
-        index.append(_summary_section("cableway", validate_cableway(stage / "cableway", is_quick, command_line)))
+        cableway = validate_cableway(stage / "cableway", is_quick, command_line, pdf)
+        index.append(_summary_section("cableway", cableway))
         ctx = Context(load_scenario("reference"), is_quick, stage)
-        _write_report(stage, "Validation report: all built-in scenarios", index, ctx, command_line, start)
+        _write_report(stage, "Validation report: all built-in scenarios", index, ctx, command_line, start, pdf)
     return Report(index, out)
 
 
@@ -141,11 +160,11 @@ def _summary_section(name: str, done: Report) -> Section:
 
 
 def _write_report(
-    stage: Path, title: str, sections: list[Section], ctx: Context, command_line: str, start: float
+    stage: Path, title: str, sections: list[Section], ctx: Context, command_line: str, start: float, pdf: bool
 ) -> None:
     """A report of ``sections`` without runs of its own (no scenario, no cache), timed from ``start``."""
     from validation import report
     from validation.api import report_meta
 
     meta = report_meta(title, command_line, None, ctx.quick, ctx, 0.0, time.perf_counter() - start, None)
-    report.write(stage, sections, meta)
+    report.write(stage, sections, meta, pdf)

@@ -27,8 +27,8 @@ from ropeway_spec.errors import ScenarioError
 from ropeway_spec.family import family
 from ropeway_spec.results import DynamicResult, StaticResult
 from ropeway_spec.scenario import Scenario, check_run
+from validation import browser, validity
 from validation import report as report_writer
-from validation import validity
 from validation.cache import RunCache, RunSpec
 from validation.checks import Check
 from validation.outputs import staged_output
@@ -105,10 +105,14 @@ def validate(
     extra_sections: Sequence[ModuleType] = (),
     n_workers: int | None = None,
     allow_large: bool = False,
+    pdf: bool = False,
 ) -> Report:
     """Run both models on ``scenario``, compare, write the report into ``out``.
 
     ``extra_sections`` are appended after the scenario's own (the cable way).
+    ``pdf``: also print report.pdf (A4) with headless Chromium; a missing
+    browser is a ScenarioError before any run, a failed print an OutputError
+    that leaves ``out`` as it was.
     A scenario the models refuse (run rules, size limits, or a model's own
     refusal) raises ScenarioError before anything is written; a result past a
     hard validity limit raises validity.InvalidResult, also writing nothing.
@@ -116,6 +120,8 @@ def validate(
     """
     start = time.perf_counter()
     out = Path(out)
+    if pdf:
+        browser.require_chromium()
     settled = quick(scenario) if is_quick else scenario
     for model in MODELS:
         check_run(settled, model, "dynamic", allow_large)
@@ -145,7 +151,7 @@ def validate(
             cache,
         )
         meta.validity = validity.warnings(findings)
-        report_writer.write(stage, sections, meta)
+        report_writer.write(stage, sections, meta, pdf)
     return Report(sections, out, meta.validity)
 
 

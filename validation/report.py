@@ -1,8 +1,11 @@
 """Rendering the validation: report.html (self-contained, A4), report.md, metrics.json.
 
 The HTML embeds every figure as a base64 PNG and needs no network; CSS
-``@page`` sets A4 with margins so a browser prints it as filed paper. The
-Markdown file carries the same text and tables and links the PNG files.
+``@page`` sets A4 with margins so a browser prints it as filed paper, and the
+print rules open the folded check tables and keep a figure within one page.
+report.pdf (``write(..., pdf=True)``) is that print, made by headless Chromium
+(validation.browser). The Markdown file carries the same text and tables and
+links the PNG files.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from ropeway_spec.results import _jsonable
+from validation import browser
 from validation.checks import Check
 from validation.sections import FigureRef, Section, Table
 
@@ -62,12 +66,14 @@ def metrics_json(sections: list[Section], meta: ReportMeta) -> dict[str, Any]:
     )
 
 
-def write(out_dir: Path, sections: list[Section], meta: ReportMeta) -> None:
-    """Write report.html, report.md and metrics.json into ``out_dir``."""
+def write(out_dir: Path, sections: list[Section], meta: ReportMeta, pdf: bool = False) -> None:
+    """Write report.html, report.md and metrics.json into ``out_dir``; with ``pdf`` also report.pdf (Chromium)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "metrics.json").write_text(json.dumps(metrics_json(sections, meta), indent=1, allow_nan=False) + "\n")
     (out_dir / "report.md").write_text(markdown(sections, meta))
     (out_dir / "report.html").write_text(html_report(out_dir, sections, meta))
+    if pdf:
+        browser.write_pdf(out_dir / "report.html", out_dir / "report.pdf")
 
 
 # --- formatting -----------------------------------------------------------------
@@ -229,6 +235,10 @@ td.pass { color: #185c18; font-weight: bold; } td.fail { color: #fff; background
 figure { margin: 6pt 0 10pt 0; break-inside: avoid; } figure img { width: 100%; }
 figcaption { font-size: 8.5pt; font-style: italic; } code { font-size: 9pt; background: #f3f3f3; }
 pre { font-size: 7.5pt; white-space: pre-wrap; background: #f7f7f7; padding: 4pt; }
+@media print {
+  details::details-content { content-visibility: visible; display: contents; }
+  figure img { max-height: 245mm; object-fit: contain; }
+}
 """
 
 

@@ -38,3 +38,19 @@ def reference_validation(validate_out, run_cache_dir):
         timeout=3000,
     )
     return proc, validate_out
+
+
+@pytest.fixture(scope="session")
+def fake_report(tmp_path_factory):
+    """The whole validation report (every section, figures drawn) of 0.4 s of the reference scenario by the
+    stand-in models, --quick, built once a session: the report tests and the browser tests read it."""
+    from fake_core import stand_in_families
+
+    from ropeway_spec.scenario import load_scenario
+    from validation.api import validate
+
+    scenario = load_scenario("reference").with_values(**{"simulation.duration": 0.4})
+    with stand_in_families():
+        return validate(
+            scenario, tmp_path_factory.mktemp("fake_report") / "out", True, "ropeway validate --quick", n_workers=1
+        )

@@ -54,9 +54,9 @@ def _cheap():
 
 
 @pytest.fixture(scope="module")
-def baseline(fakes, tmp_path_factory):
-    out = tmp_path_factory.mktemp("baseline") / "out"
-    return validate(_cheap(), out, True, "ropeway validate --quick", n_workers=1)
+def baseline(fake_report):
+    """The stand-ins' report of ``_cheap()`` (built once a session, shared with the browser tests)."""
+    return fake_report
 
 
 @pytest.fixture(scope="module")

@@ -18,7 +18,10 @@ validation machinery in seconds. They follow the result contract; they are not m
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import math
+from collections.abc import Iterator
 
 import numpy as np
 from scipy.optimize import brentq
@@ -40,6 +43,24 @@ DISCRETISATION = {
 DYNAMIC_MODES = 1000
 
 NO_INJECTION = {"scale": 1.0, "time_shift": 0.0, "bump": None, "sheave_drop": None}
+
+
+@contextlib.contextmanager
+def stand_in_families() -> Iterator[None]:
+    """Both ropeway families replaced by these stand-ins, without injected errors; restored on exit."""
+    import mbs_fake
+
+    from ropeway_spec.family import table
+
+    saved, injected = {name: table()[name] for name in ("galerkin", "mbs")}, dict(mbs_fake.INJECT)
+    mbs_fake.INJECT.update(NO_INJECTION)
+    for name, entry in saved.items():
+        table()[name] = dataclasses.replace(entry, module=f"{name}_fake")
+    try:
+        yield
+    finally:
+        table().update(saved)
+        mbs_fake.INJECT.update(injected)
 
 
 def discretisation_factor(s, family: str) -> float:
