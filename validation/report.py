@@ -237,6 +237,7 @@ figcaption { font-size: 8.5pt; font-style: italic; } code { font-size: 9pt; back
 pre { font-size: 7.5pt; white-space: pre-wrap; background: #f7f7f7; padding: 4pt; }
 @media print {
   details::details-content { content-visibility: visible; display: contents; }
+  summary { list-style: none; }
   figure img { max-height: 245mm; object-fit: contain; }
 }
 """

@@ -46,9 +46,10 @@ PRINT_JS = """JSON.stringify({
 })"""
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def chromium():
-    """The browser executable; a failure in CI (REQUIRE_ENV set), a skip elsewhere, when there is none."""
+    """The browser executable; a failure in CI (REQUIRE_ENV set), a skip elsewhere, when there is none.
+    Session-scoped, and named before ``fake_report``, so that a skip comes before the report is built."""
     try:
         return browser.require_chromium("the browser tests")
     except Exception as exc:
@@ -85,7 +86,7 @@ def _png_sizes(html_text):
     return sizes
 
 
-def test_every_figure_of_the_report_loads_in_chromium_at_its_size(fake_report, chrome):
+def test_every_figure_of_the_report_loads_in_chromium_at_its_size(chromium, chrome, fake_report):
     # Every <img> decoded to the pixel size its PNG declares (so none is broken or empty), every <figure>
     # holds an image, no Markdown figure was missing, and the report uses no other media elements.
     html = fake_report.out / "report.html"
@@ -101,13 +102,13 @@ def test_every_figure_of_the_report_loads_in_chromium_at_its_size(fake_report, c
     assert not found["missingFigureText"]
 
 
-def test_the_report_has_no_console_errors(fake_report, chrome):
+def test_the_report_has_no_console_errors(chromium, chrome, fake_report):
     session = _page(chrome, fake_report.out / "report.html")
     chrome.evaluate(session, "true")  # a round trip: the events sent before it have arrived
     assert chrome.errors(session) == []
 
 
-def test_on_paper_the_folded_tables_open_and_every_figure_fits_the_page(fake_report, chrome):
+def test_on_paper_the_folded_tables_open_and_every_figure_fits_the_page(chromium, chrome, fake_report):
     # In print every <details> (the per-section check tables, folded on screen when they pass) is open,
     # nothing is wider than the A4 text width, and no figure is taller than a page.
     html = fake_report.out / "report.html"
@@ -140,21 +141,28 @@ def test_the_page_checks_catch_a_broken_image_and_console_errors(tmp_path, chrom
 # --- report.pdf -----------------------------------------------------------------------------------------
 
 PAGE = re.compile(rb"/Type\s*/Page(?![A-Za-z])")
-PAGES = re.compile(rb"/Type\s*/Pages\b.*?/Count\s+(\d+)", re.S)
+PAGES = re.compile(rb"/Type\s*/Pages(?![A-Za-z])")
 BOX = re.compile(rb"/MediaBox\s*\[\s*([-\d.]+)\s+([-\d.]+)\s+([-\d.]+)\s+([-\d.]+)\s*\]")
+COUNT = re.compile(rb"/Count\s+(\d+)")
+
+
+def _in_object(pattern, data, at):
+    """``pattern`` searched in the PDF object around offset ``at`` (from its ``obj`` to its ``endobj``)."""
+    return pattern.search(data, data.rfind(b" obj", 0, at), data.find(b"endobj", at))
 
 
 def pdf_pages(data):
-    """(width, height) in pt of every page of a PDF whose page objects are plain text (as Chromium writes
-    them), each with its own /MediaBox; and the page count the page tree declares."""
+    """(width, height) in pt of every page of a PDF whose objects are plain text (as Chromium writes them),
+    each page with its own /MediaBox; and the page count its page tree declares (the root's, the largest
+    /Count of the /Pages nodes: Chromium builds a tree of them)."""
     sizes = []
     for page in PAGE.finditer(data):
-        box = BOX.search(data, page.end(), data.find(b"endobj", page.end()))
+        box = _in_object(BOX, data, page.start())
         assert box, "a page without its own MediaBox"
         x0, y0, x1, y1 = map(float, box.groups())
         sizes.append((x1 - x0, y1 - y0))
-    declared = PAGES.search(data)
-    return sizes, int(declared.group(1)) if declared else None
+    counts = [int(m.group(1)) for node in PAGES.finditer(data) if (m := _in_object(COUNT, data, node.start()))]
+    return sizes, max(counts, default=None)
 
 
 def _small(monkeypatch, tmp_path, **kwargs):
