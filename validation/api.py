@@ -112,7 +112,7 @@ def validate(
     ``extra_sections`` are appended after the scenario's own (the cable way).
     ``pdf``: also print report.pdf (A4) with headless Chromium; a missing
     browser is a ScenarioError before any run, a failed print an OutputError
-    that leaves ``out`` as it was.
+    that leaves ``out`` as it was (its cache keeps the finished runs).
     A scenario the models refuse (run rules, size limits, or a model's own
     refusal) raises ScenarioError before anything is written; a result past a
     hard validity limit raises validity.InvalidResult, also writing nothing.
