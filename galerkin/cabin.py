@@ -124,7 +124,7 @@ def cabin(scenario: Scenario) -> Cabin:
         load=c.load,
         mass=c.mass,
         start=c.position,
-        speed=c.speed,
+        speed=scenario.horizontal_speed,
         stiffness=c.suspension_stiffness,
         gravity=scenario.simulation.gravity,
         span=scenario.rope.span,

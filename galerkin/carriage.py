@@ -1,15 +1,16 @@
 r"""The carriage: a two-wheel trolley on the rope, sprung bearing, swinging cabin, towed from a drive point.
 
 Coordinates q = (x, y1, y2, u, beta): the trolley's centre x, the heights y1,
-y2 of its wheels at x -+ b/2 (wheelbase b), each held to the rope point under
+y2 of its wheels at x -+ b/2 (wheelbase b) above the rope's chord (slope s =
+h / L, as the modes; the trolley's height is (y1 + y2) / 2 + s x), each held to the rope point under
 it by the residual-flexibility tail (the rigid law of the "mass" load,
 galerkin.cabin: R F_k = y_k - w_N(x_k)), the bearing deflection u and the
 cabin's swing angle beta (absolute, > 0 behind the hinge, toward -x). The
 trolley's axis is the chord between the wheel points, at theta = atan((y2 -
-y1) / b), with the tangent t = (cos theta, sin theta) and the normal below it
+y1) / b + s), with the tangent t = (cos theta, sin theta) and the normal below it
 n = (sin theta, -cos theta)::
 
-    r1 = (x, (y1 + y2) / 2)                    trolley m1 (turns with theta)
+    r1 = (x, (y1 + y2) / 2 + s x)              trolley m1 (turns with theta)
     r2 = r1 + (r + u) n                        bearing m2 (guide along the axis's normal, turns with theta)
     r3 = r2 + l (-sin beta, -cos beta)         cabin m3, inertia I3, turned by -beta
 
@@ -30,7 +31,9 @@ These are the multibody model's bodies and joints (mbs_ropeway.carriage):
 the same axis, guide, hinge damper and pull along the tangent, and I_lock its
 rotary inertia of trolley and bearing. The wheels sit at x -+ b/2 along x
 (the rigid trolley's b cos theta differs by b theta^2 / 2, 5e-5 m at the
-built-in slopes); positions along the rope are measured in x.
+built-in slopes). Distances along the rope are taken along the chord: dx
+sqrt(1 + s^2) (the drive point moves at dx/dt = cabin.speed / sqrt(1 + s^2);
+the towing spring's stretch, the excursion).
 
 Why two wheels: a guide that turns with the slope at a single point makes
 the rope carry the couple of the guide's lateral force, and a string has no
@@ -101,6 +104,17 @@ class Carriage:
     """Gravity, m/s^2."""
     wheelbase: float = 0.5
     """b, m: the wheels at x -+ b/2."""
+    chord_slope: float = 0.0
+    """s = h / L of the rope's chord, 1: the wheel heights y1, y2 are above the chord (as the modes)."""
+
+    @property
+    def stretch(self) -> float:
+        """Rope length per horizontal metre along the chord, sqrt(1 + s^2), 1: distances along the rope are dx times it."""
+        return math.hypot(1.0, self.chord_slope)
+
+    def axis_angle(self, y1: float, y2: float) -> float:
+        """theta of the wheels' chord with the wheel heights y1, y2 above the rope's chord, rad."""
+        return math.atan2(y2 - y1 + self.chord_slope * self.wheelbase, self.wheelbase)
 
     @property
     def total_mass(self) -> float:
@@ -128,7 +142,8 @@ class Carriage:
 
     def _axis(self, q: np.ndarray, qd: np.ndarray) -> tuple[float, np.ndarray, float, float]:
         """theta (rad), J_th (1/m), theta' (rad/s) and the convective gamma_th (rad/s^2) of the wheels' chord."""
-        b, d, dd = self.wheelbase, q[2] - q[1], qd[2] - qd[1]
+        b, dd = self.wheelbase, qd[2] - qd[1]
+        d = q[2] - q[1] + self.chord_slope * b  # the absolute rise over the wheelbase
         h = b * b + d * d
         slope = b / h  # dtheta/dd
         jac = np.array([0.0, -slope, slope, 0.0, 0.0])
@@ -141,7 +156,7 @@ class Carriage:
         n = np.array([t[1], -t[0]])
         rho, ud, bd = self.r + q[3], qd[3], qd[4]
         cb, sb = math.cos(q[4]), math.sin(q[4])
-        j1 = np.array([[1.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.5, 0.5, 0.0, 0.0]])
+        j1 = np.array([[1.0, 0.0, 0.0, 0.0, 0.0], [self.chord_slope, 0.5, 0.5, 0.0, 0.0]])
         j2 = j1 + np.outer(t, rho * jth)
         j2[:, 3] += n
         j3 = j2.copy()
@@ -167,8 +182,8 @@ class Carriage:
         return M
 
     def towing_force(self, t: float, x: float) -> float:
-        """cs (x_d(t) - x), N (along the trolley's axis)."""
-        return self.cs * ((self.rest + self._moved(t) if t > 0 else self.rest) - x)
+        """cs (x_d(t) - x) sqrt(1 + s^2), N: the spring's stretch measured along the rope, the force along the trolley's axis."""
+        return self.cs * self.stretch * ((self.rest + self._moved(t) if t > 0 else self.rest) - x)
 
     def forces(self, t: float, q: np.ndarray, qd: np.ndarray, force: np.ndarray, slope: np.ndarray) -> np.ndarray:
         """Q - convective terms at one state: ``force`` F_k up on the rope at the wheels, N; ``slope`` sigma_k, 1."""
@@ -203,7 +218,7 @@ class Carriage:
         beta0 = 0, u0 from the guide's row; the x, y1, y2 rows are linear in
         the towing force s and F_1, F_2: three evaluations of Q give them.
         """
-        theta = math.atan2(y2 - y1, self.wheelbase)
+        theta = self.axis_angle(y1, y2)
         q = np.array([0.0, y1, y2, self.rest_deflection(theta), 0.0])
         rest = np.zeros(5)
 
@@ -213,13 +228,15 @@ class Carriage:
         base = rows(0.0, np.zeros(2))
         A = np.column_stack([rows(1.0, np.zeros(2)) - base, *(rows(0.0, e) - base for e in np.eye(2))])
         tow, f1, f2 = np.linalg.solve(A, -base)
-        return tow / self.cs, np.array([f1, f2]), float(q[3])
+        return tow / (self.cs * self.stretch), np.array([f1, f2]), float(q[3])
 
     def tow_excess_power(self, t: float, q: np.ndarray, qd: np.ndarray) -> float:
-        """Power of the pull along the axis beyond the towing spring's potential, W (the spring's own is -cs (x_d - x) x')."""
-        theta = math.atan2(q[2] - q[1], self.wheelbase)
+        """Power of the pull along the axis beyond the towing spring's potential, W (the spring's own is
+        -cs (1 + s^2) (x_d - x) x')."""
+        theta, s = self.axis_angle(q[1], q[2]), self.chord_slope
         tow = self.towing_force(t, q[0])
-        return tow * ((math.cos(theta) - 1.0) * qd[0] + math.sin(theta) * 0.5 * (qd[1] + qd[2]))
+        along_x = math.cos(theta) + s * math.sin(theta) - self.stretch  # the pull's x rate less the spring's
+        return tow * (along_x * qd[0] + math.sin(theta) * 0.5 * (qd[1] + qd[2]))
 
     def energy(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Kinetic + gravity + spring energy with the drive at rest, J; q, qd of shape (..., 5)."""
@@ -227,11 +244,11 @@ class Carriage:
         flat_q, flat_v = q.reshape(-1, 5), qd.reshape(-1, 5)
         kinetic = np.array([0.5 * v @ self.mass_matrix(c) @ v for c, v in zip(flat_q, flat_v)])
         x, y1, y2, u, beta = flat_q.T
-        theta = np.arctan2(y2 - y1, self.wheelbase)
-        trolley = 0.5 * (y1 + y2)
+        theta = np.arctan2(y2 - y1 + self.chord_slope * self.wheelbase, self.wheelbase)
+        trolley = 0.5 * (y1 + y2) + self.chord_slope * x
         bearing = trolley - (self.r + u) * np.cos(theta)
         gravity = self.g * (self.m1 * trolley + self.m2 * bearing + self.m3 * (bearing - self.l * np.cos(beta)))
-        springs = 0.5 * self.cf * u**2 + 0.5 * self.cs * (self.rest - x) ** 2
+        springs = 0.5 * self.cf * u**2 + 0.5 * self.cs * (self.stretch * (self.rest - x)) ** 2
         return (kinetic + gravity + springs).reshape(q.shape[:-1])
 
     def cabin_acceleration(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
@@ -264,8 +281,9 @@ def carriage(scenario: Scenario) -> Carriage:
         Dbeta=c.swing_damping,
         cs=c.towing_stiffness,
         rest=c.position,
-        speed=c.speed,
+        speed=scenario.horizontal_speed,
         ramp_time=c.ramp_time if c.drive == "ramp" else 0.0,
         g=scenario.simulation.gravity,
         wheelbase=c.trolley_wheelbase,
+        chord_slope=scenario.rope.chord_slope,
     )

@@ -63,9 +63,6 @@ def run_check(g: GalerkinSettings, scenario: Any) -> list[str]:
     if scenario.cabin.load == "carriage" and scenario.cabin.trolley_wheelbase <= 0.0:
         # a guide turned with the slope at one point puts a couple on the string: no convergence
         return ["cabin.trolley_wheelbase: the Galerkin carriage needs two wheels (a wheelbase > 0)"]
-    if scenario.cabin.load == "carriage" and scenario.rope.right_height != 0.0:
-        # its wheel heights and the axis angle are taken about a level chord
-        return ["rope.right_height: the Galerkin carriage is built on a level chord only (right_height = 0)"]
     return []
 
 

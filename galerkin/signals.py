@@ -73,8 +73,8 @@ def carriage_signals(system: RopeSystem, t: np.ndarray, states: np.ndarray) -> d
     return {
         "cabin_swing_angle": q[:, 4],
         "cabin_bearing_deflection": q[:, 3],
-        "cabin_excursion": q[:, 0] - drive,
+        "cabin_excursion": (q[:, 0] - drive) * vehicle.stretch,  # along the rope
         "cabin_acceleration_x": acc[:, 0],
         "cabin_acceleration_y": acc[:, 1],
-        "towing_force": vehicle.cs * (drive - q[:, 0]),
+        "towing_force": vehicle.cs * vehicle.stretch * (drive - q[:, 0]),
     }

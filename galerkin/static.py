@@ -279,7 +279,7 @@ def _finish(system, T, z, x, y, forces, evaluations) -> StaticState:
         w_p = system.deflection(T, xp, *point_load(system, x, forces))
         vehicle = cab.vehicle  # the carriage: wheels on the rope, bearing spring loaded, cabin hanging
         if vehicle is not None:
-            theta = math.atan2(w_p[1] - w_p[0], vehicle.wheelbase)
+            theta = vehicle.axis_angle(w_p[0], w_p[1])
             z = np.append(z, [cab.start, *w_p, vehicle.rest_deflection(theta), 0.0])
         else:
             z = np.append(z, [w_p[0] - cab.rest_offset])

@@ -29,8 +29,9 @@ normal below it (the cable-way's e_n at alpha = theta).
 - drive point: a mass point whose x is held by a ``CoordinateConstraint``, at
   rest at ``cabin.position`` in the static solve, moved by x_d(t) (step or
   ramp, a user function of t only) in the run; its y is held.
-- towing spring: force cs (x_d - x_t) on the trolley along its tangent (the
-  towing rope runs along the track rope). Its horizontal part is a
+- towing spring: force cs (x_d - x_t) sqrt(1 + (h/L)^2) on the trolley along its
+  tangent (the towing rope runs along the track rope; its stretch is measured
+  along the chord, as the drive point's travel: cabin.speed is along it). Its horizontal part is a
   ``CoordinateSpringDamper`` on the x of drive and trolley (so cs is in the
   Jacobian and the static problem is regular); the rest, cs (x_d - x_t)
   (cos theta - 1, sin theta), is a ``LoadForceVector`` user function of the
@@ -106,14 +107,15 @@ def normal(theta: np.ndarray | float) -> np.ndarray:
     return np.stack([np.sin(theta), -np.cos(theta)], axis=-1)
 
 
-def drive_offset(cabin: Cabin, t: float) -> float:
-    """Drive point's travel from its rest position at time t, m ("step": at
-    ``speed`` from t = 0; "ramp": speed rising linearly over ``ramp_time``)."""
+def drive_offset(cabin: Cabin, t: float, stretch: float = 1.0) -> float:
+    """Drive point's horizontal travel from its rest position at time t, m ("step": at
+    ``speed`` along the chord from t = 0; "ramp": speed rising linearly over ``ramp_time``;
+    ``stretch`` is the chord's length per horizontal metre)."""
     if t <= 0.0:
         return 0.0
     if cabin.drive == "ramp" and t < cabin.ramp_time:
-        return 0.5 * cabin.speed * t * t / cabin.ramp_time
-    return cabin.speed * (t - 0.5 * cabin.ramp_time if cabin.drive == "ramp" else t)
+        return 0.5 * cabin.speed * t * t / cabin.ramp_time / stretch
+    return cabin.speed * (t - 0.5 * cabin.ramp_time if cabin.drive == "ramp" else t) / stretch
 
 
 def add_carriage(
@@ -147,7 +149,7 @@ def add_carriage(
     _add_bearing(mbs, cabin, bodies, trolley, bearing)
     static_swing = _add_swing(mbs, scenario, ground_coordinate, nodes, bodies, bearing)
     nodes["drive"], drive = _add_drive(mbs, ground_coordinate, refs["drive"])
-    _add_towing(mbs, cabin, nodes, refs, trolley)
+    _add_towing(mbs, cabin.towing_stiffness * scenario.rope.chord_factor, nodes, refs, trolley)
     return CarriageItems(nodes, refs, joints, drive, static_swing)
 
 
@@ -217,10 +219,11 @@ def _add_drive(mbs, ground_coordinate, position: np.ndarray):
     return node, drive
 
 
-def _add_towing(mbs, cabin: Cabin, nodes: dict, refs: dict, trolley) -> None:
-    """Towing spring cs along the trolley's tangent: horizontal part as a
-    coordinate spring, the tilt's share as a state-dependent load."""
-    cs = cabin.towing_stiffness
+def _add_towing(mbs, cs: float, nodes: dict, refs: dict, trolley) -> None:
+    """Towing spring along the trolley's tangent, force ``cs`` (x_d - x_t) (N/m: the
+    cable way's cs times the chord's length per horizontal metre, so that its
+    stretch is measured along the rope): horizontal part as a coordinate
+    spring, the tilt's share as a state-dependent load."""
     mbs.AddObject(
         ei.CoordinateSpringDamper(
             markerNumbers=[coordinate_marker(mbs, nodes["trolley"], 0), coordinate_marker(mbs, nodes["drive"], 0)],
@@ -265,7 +268,10 @@ def start_motion(mbs, scenario: Scenario, items: CarriageItems, disturbance: Dis
     spring off, the drive switched to x_d(t), the optional disturbance applied."""
     cabin = scenario.cabin
     mbs.SetObjectParameter(items.static_swing, "stiffness", 0.0)
-    mbs.SetObjectParameter(items.drive, "offsetUserFunction", lambda mbs, t, item, offset: drive_offset(cabin, t))
+    stretch = scenario.rope.chord_factor
+    mbs.SetObjectParameter(
+        items.drive, "offsetUserFunction", lambda mbs, t, item, offset: drive_offset(cabin, t, stretch)
+    )
     if disturbance is not None:
         _disturb(mbs, scenario, items, disturbance)
 
@@ -299,7 +305,7 @@ def static_state(mbs, items: CarriageItems) -> tuple[float, float]:
 def signals(scenario: Scenario, items: CarriageItems, data: dict) -> tuple[dict, dict]:
     """The cabin signals of DynamicResult and the CARRIAGE_SIGNALS (extra) from
     the vehicle's sensor rows on the output grid."""
-    cabin, refs = scenario.cabin, items.references
+    cabin, refs, stretch = scenario.cabin, items.references, scenario.rope.chord_factor
     trolley = refs["trolley"] + data["trolley"]
     bearing = refs["bearing"] + data["bearing"]
     cabin_q = refs["cabin"] + data["cabin"]
@@ -315,10 +321,10 @@ def signals(scenario: Scenario, items: CarriageItems, data: dict) -> tuple[dict,
     extra = {
         "cabin_swing_angle": 0.0 - cabin_q[:, 2],  # 0.0 -: no "-0" in the files
         "cabin_bearing_deflection": deflection,
-        "cabin_excursion": trolley[:, 0] - drive_x,
+        "cabin_excursion": (trolley[:, 0] - drive_x) * stretch,  # along the rope
         "cabin_acceleration_x": data["cabin_tt"][:, 0],
         "cabin_acceleration_y": data["cabin_tt"][:, 1],
-        "towing_force": cabin.towing_stiffness * (drive_x - trolley[:, 0]),
+        "towing_force": cabin.towing_stiffness * stretch * (drive_x - trolley[:, 0]),
     }
     return standard, extra
 
@@ -339,4 +345,5 @@ def energy(scenario: Scenario, items: CarriageItems, mbs) -> float:
         total += mass * g * float(q[name][1])
     u = float((q["bearing"][:2] - q["trolley"][:2]) @ normal(q["trolley"][2])) - cabin.bearing_offset
     total += 0.5 * cabin.bearing_stiffness * u**2
-    return total + 0.5 * cabin.towing_stiffness * float(q["drive"][0] - q["trolley"][0]) ** 2
+    stretch = scenario.rope.chord_factor
+    return total + 0.5 * cabin.towing_stiffness * (stretch * float(q["drive"][0] - q["trolley"][0])) ** 2

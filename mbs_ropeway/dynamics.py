@@ -63,7 +63,7 @@ def _leave_step_time(scenario: Scenario, rope_end: float) -> float:
     if cabin.speed <= 0:
         return math.inf
     h = scenario.mbs.step
-    return math.floor((rope_end - cabin.position) / cabin.speed / h + 1e-9) * h
+    return math.floor((rope_end - cabin.position) / scenario.horizontal_speed / h + 1e-9) * h
 
 
 def start_motion(system: System, disturbance: carriage.Disturbance | None = None) -> None:
@@ -75,7 +75,7 @@ def start_motion(system: System, disturbance: carriage.Disturbance | None = None
 
 
 def _start_motion(system: System) -> None:
-    """Static state as the initial state; the carriage moving at cabin.speed
+    """Static state as the initial state; the carriage moving at dx/dt = v (cabin.speed along the chord)
     along the static rope (dy/dt = v w'), a sprung cabin at v in x and at
     rest in y relative to the chord (dy/dt = v h / L, 0 on a level span; as the
     Galerkin model starts it); the drive switched to dx/dt = v."""
@@ -83,7 +83,7 @@ def _start_motion(system: System) -> None:
     restart_from_current(mbs)
     if cabin is None:
         return
-    speed = system.scenario.cabin.speed
+    speed = system.scenario.horizontal_speed
     velocities = np.zeros(mbs.systemData.ODE2Size())
     slope = signals.rope_slope_at(system, cabin.x0)
     first = mbs.GetNodeODE2Index(cabin.carriage)

@@ -113,7 +113,7 @@ def _carriage_run_check(scenario: Any) -> list[str]:
     if cabin.position - 0.5 * scenario.cabin.trolley_wheelbase <= 0.0:
         return [f"cabin.position: the trolley's rear wheel would start off the rope at {cabin.position} m"]
     lag = 0.5 * cabin.ramp_time if cabin.drive == "ramp" else 0.0
-    end = cabin.position + cabin.speed * max(0.0, sim.duration - lag)
+    end = cabin.position + scenario.horizontal_speed * max(0.0, sim.duration - lag)
     if end > scenario.rope.span - CARRIAGE_END_MARGIN:
         return [
             f"simulation.duration: the carriage's drive point would reach x = {end:.2f} m, past "

@@ -72,7 +72,9 @@ class Rope:
     The rope is a string about its chord with the horizontal tension S constant;
     ``mass_per_length`` and ``damping`` are per metre of rope, so per horizontal
     metre they are sqrt(1 + (h/L)^2) times larger (:attr:`chord_factor`);
-    ``cabin.speed`` is the horizontal speed dx/dt; heights (support, w) stay absolute."""
+    ``cabin.speed`` is the speed along the chord (the rope's line speed), so the
+    cabin moves at dx/dt = speed / sqrt(1 + (h/L)^2) (:attr:`Scenario.horizontal_speed`)
+    and distances along the rope are dx sqrt(1 + (h/L)^2); heights (support, w) stay absolute."""
 
     @property
     def chord_slope(self) -> float:
@@ -259,6 +261,11 @@ class Scenario:
         raise AttributeError(f"scenario has no table {table!r}")
 
     @property
+    def horizontal_speed(self) -> float:
+        """dx/dt of the cabin (and of the carriage's drive point), m/s: ``cabin.speed`` is along the chord."""
+        return self.cabin.speed / self.rope.chord_factor
+
+    @property
     def wave_speed(self) -> float:
         """Horizontal speed of transverse waves c = sqrt(S / (mu sqrt(1 + (h/L)^2))), m/s (sqrt(S/mu) when level)."""
         return math.sqrt(self.rope.tension / (self.rope.mass_per_length * self.rope.chord_factor))
@@ -392,8 +399,9 @@ def _check_name(name: str) -> list[str]:
 
 
 def _safe_wave_speed(r: Rope) -> float:
+    """The wave speed along the rope (cabin.speed's direction), m/s: the horizontal one times the chord factor."""
     ok = r.tension > 0 and r.mass_per_length > 0 and r.span > 0
-    return math.sqrt(r.tension / (r.mass_per_length * r.chord_factor)) if ok else math.inf
+    return math.sqrt(r.tension * r.chord_factor / r.mass_per_length) if ok else math.inf
 
 
 def _check_rope(r: Rope) -> list[str]:
@@ -527,7 +535,8 @@ def _check_cabin(c: Cabin, span: float, wave_speed: float) -> list[str]:
     problems += non_negative("cabin.speed", c.speed)
     if c.speed >= wave_speed:
         problems.append(
-            f"cabin.speed: {c.speed} m/s is at or above the rope's wave speed sqrt(S/mu) = {wave_speed:.4g} m/s"
+            f"cabin.speed: {c.speed} m/s is at or above the rope's wave speed along it "
+            f"sqrt(S sqrt(1 + (h/L)^2) / mu) = {wave_speed:.4g} m/s"
         )
     if c.load == "oscillator":
         problems += positive("cabin.suspension_stiffness", c.suspension_stiffness)

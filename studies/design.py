@@ -180,7 +180,7 @@ def with_ringing(scenario: Scenario, ringing: float) -> Scenario:
     cab = scenario.cabin
     if cab.speed <= 0:
         raise ScenarioError("study.ringing: needs cabin.speed > 0")
-    duration = (scenario.rope.span - cab.position) / cab.speed + ringing
+    duration = (scenario.rope.span - cab.position) / scenario.horizontal_speed + ringing
     step = scenario.simulation.output_step
     return scenario.with_values(**{"simulation.duration": round(np.ceil(duration / step) * step, 9)})
 

@@ -138,7 +138,7 @@ def measures(scenario: Scenario, result: StaticResult | DynamicResult) -> dict[s
     if support.type != "none" and forces.size:
         values["penetration"] = _nanmax(forces) / support.contact_stiffness / support.sheave_radius
     if scenario.cabin.load != "none":
-        values["speed"] = scenario.cabin.speed / scenario.wave_speed
+        values["speed"] = scenario.horizontal_speed / scenario.wave_speed
     values["force"] = max(_nanmax(np.abs(forces)), _nanmax(np.abs(np.asarray(cabin, float)))) / rope.tension
     return values
 

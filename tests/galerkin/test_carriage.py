@@ -161,9 +161,11 @@ def _rope_and_tail_energy(system, t, states) -> np.ndarray:
     return 0.5 * (V**2 @ modes.mass) + 0.5 * (T**2 @ modes.stiffness) - T @ modes.gravity_load + tail
 
 
-@pytest.mark.parametrize("rtol", [1e-7, 1e-10])
-def test_energy_is_conserved_with_dampers_off_and_the_drive_at_rest(rtol):
+@pytest.mark.parametrize("rtol, height", [(1e-7, 0.0), (1e-10, 0.0), (1e-7, 10.0)])
+def test_energy_is_conserved_with_dampers_off_and_the_drive_at_rest(rtol, height):
+    # height: the right anchor's, m (an inclined chord: the trolley's gravity and the pull measured along it)
     sc = carriage_on_bare_string(
+        f"rope.right_height={height}",
         "rope.damping=0",
         "cabin.bearing_damping=0",
         "cabin.swing_damping=0",
@@ -231,11 +233,3 @@ def test_drive_point_rests_then_moves_at_the_speed(drive, ramp):
     else:
         assert moved == pytest.approx([0.0, 0.0, 6.0, 12.0, 18.0])
     assert [vehicle._moved(float(s)) for s in t[2:]] == pytest.approx(moved[2:])  # the right-hand side's path
-
-
-def test_an_inclined_chord_is_refused_for_the_carriage(tmp_path, capsys):
-    from ropeway_xcheck.cli import main
-
-    code = main(["galerkin", "carriage", "--set", "rope.right_height=5", "--out", str(tmp_path / "out")])
-    assert code == 2 and not (tmp_path / "out").exists()
-    assert "rope.right_height: the Galerkin carriage is built on a level chord only" in capsys.readouterr().err

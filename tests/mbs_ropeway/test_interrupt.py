@@ -29,11 +29,17 @@ def _signal_at(number: int, when: float):
 
 
 def test_sigint_in_the_time_loop_raises_keyboard_interrupt():
-    progress, sent = _signal_at(signal.SIGINT, 0.05)
-    with pytest.raises(KeyboardInterrupt):
-        simulate(load_scenario("reference", SHORT), progress=progress)
-    assert sent  # the signal came during the time loop
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handler restored
+    # Python's own handler, as in a terminal: pytest started in the background by a
+    # non-interactive shell inherits SIGINT ignored, and an ignored signal stays ignored
+    inherited = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        progress, sent = _signal_at(signal.SIGINT, 0.05)
+        with pytest.raises(KeyboardInterrupt):
+            simulate(load_scenario("reference", SHORT), progress=progress)
+        assert sent  # the signal came during the time loop
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handler restored
+    finally:
+        signal.signal(signal.SIGINT, inherited)
 
 
 def test_sigterm_in_the_time_loop_exits_with_143():

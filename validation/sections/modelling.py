@@ -82,7 +82,7 @@ def gate_overrides(ctx: Context, model: str, load: str) -> dict:
         return overrides
     s = ctx.scenario
     if s.cabin.speed > 0:
-        to_anchor = (s.rope.span - ANCHOR_MARGIN - s.cabin.position) / s.cabin.speed
+        to_anchor = (s.rope.span - ANCHOR_MARGIN - s.cabin.position) / s.horizontal_speed
         overrides["simulation.duration"] = min(s.simulation.duration, max(to_anchor, s.simulation.output_step))
     if model == "mbs":
         overrides["mbs.elements"] = MASS_ELEMENT_FACTOR * s.mbs.elements
