@@ -47,20 +47,8 @@ def integrate(
     start = time.perf_counter()
     settings = scenario.galerkin
     system = build(scenario)
-    if system.tower.side < 0 and settings.solver == "modal":
-        raise ScenarioError(
-            'galerkin.solver: the modal integrator carries sheaves under the rope; support.side = "below" '
-            "needs a solve_ivp method (e.g. LSODA, Radau)"
-        )
-    if system.tower.tree is not None and settings.solver == "modal":
-        raise ScenarioError(
-            "galerkin.solver: the modal integrator carries one turning beam (a rocker or a one-level battery); "
-            f"a battery of {len(scenario.support.level)} levels needs a solve_ivp method (e.g. LSODA, Radau)"
-        )
-    if system.cabin.vehicle is not None and settings.solver == "modal":
-        raise ScenarioError(
-            "galerkin.solver: the modal integrator does not carry the carriage; use a solve_ivp method (e.g. DOP853)"
-        )
+    if settings.solver == "modal":
+        _check_modal(system)
     system, state = static_solver.equilibrium(system)
     static = _static_result(scenario, system, state, time.perf_counter() - start)
     t = output_times(scenario)
@@ -75,6 +63,26 @@ def integrate(
     if not np.all(np.isfinite(states)):
         raise SolverError(f"galerkin.solver {settings.solver}: the solution is not finite")
     return system, static, t, states, stats
+
+
+def _check_modal(system: RopeSystem) -> None:
+    """The modal integrator's reach: one tower (ScenarioError naming galerkin.solver otherwise), its sheaves
+    under the rope, at most one turning beam, no carriage."""
+    tower = system.towers.only
+    if tower.side < 0:
+        raise ScenarioError(
+            'galerkin.solver: the modal integrator carries sheaves under the rope; support.side = "below" '
+            "needs a solve_ivp method (e.g. LSODA, Radau)"
+        )
+    if tower.tree is not None:
+        raise ScenarioError(
+            "galerkin.solver: the modal integrator carries one turning beam (a rocker or a one-level battery); "
+            f"a battery of {(tower.tree.beams + 1).bit_length() - 1} levels needs a solve_ivp method (e.g. LSODA, Radau)"
+        )
+    if system.cabin.vehicle is not None:
+        raise ScenarioError(
+            "galerkin.solver: the modal integrator does not carry the carriage; use a solve_ivp method (e.g. DOP853)"
+        )
 
 
 def offset_run(scenario: Scenario, vehicle_offset: tuple[float, float]) -> DynamicResult:
@@ -96,12 +104,10 @@ def _solver_info(scenario: Scenario, state: StaticState) -> dict:
 
 
 def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, wall: float) -> StaticResult:
-    cab = system.cabin
+    cab, beams = system.cabin, system.towers.beam_index()
     cabin_x = cab.start if cab.present else np.nan
     x = static_grid(scenario, [*state.contact_x, *([cabin_x] if cab.present else [])])
-    extra = {}
-    if system.tower.kind == "sprung":
-        extra = {f"sheave{i + 1}_displacement_m": float(v) for i, v in enumerate(state.z[: system.tower.dofs])}
+    extra = {f"sheave{i + 1}_displacement_m": float(state.z[dof]) for i, dof, _ in system.towers.sprung()}
     if cab.load == "oscillator":
         rest = float(state.z[-1]) if cab.on_rope(0.0) else -cab.rest_offset
         extra["cabin_y_m"] = rest + float(system.chord(cab.position(0.0)))
@@ -110,15 +116,15 @@ def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, w
         model=MODEL,
         x=x,
         w=system.deflection(state.T, x, *point_load(system, state.contact_x, state.forces)) + system.chord(x),
-        rocker_angle=float(state.z[0]) if system.tower.moving else 0.0,
-        sheave_forces=system.tower.side * state.forces,  # magnitudes (hold-down rollers push down)
+        rocker_angle=float(state.z[beams[0]]) if len(beams) else 0.0,
+        sheave_forces=system.towers.signs * state.forces,  # magnitudes (hold-down rollers push down)
         sheave_points=np.column_stack([state.contact_x, state.contact_y + system.chord(state.contact_x)]),
         cabin_x=cabin_x,
         cabin_force=state.cabin_force,
         wall_time_s=wall,
         solver=_solver_info(scenario, state),
         extra=extra,
-        beam_angles=state.z[: system.tower.dofs].copy() if system.tower.moving else np.zeros(0),
+        beam_angles=state.z[beams].copy(),
         right_height=scenario.rope.right_height,
     )
 
@@ -134,14 +140,13 @@ def _dynamic_result(
 ) -> DynamicResult:
     T = states[:, : system.n]
     pf = point_signals(system, t, states)
-    forces = system.tower.side * pf.forces[:, : system.tower.sheaves]  # magnitudes
+    forces = system.towers.signs * pf.forces[:, : system.towers.sheaves]  # magnitudes
     cabin = cabin_signals(system, t, states, pf)
     probes = np.array(scenario.output.probes, dtype=float)
     map_x = map_grid(scenario)
     g = scenario.galerkin
-    extra = {}
-    if system.tower.kind == "sprung":
-        extra = {f"sheave{i + 1}_displacement_m": states[:, system.n + i] for i in range(system.tower.dofs)}
+    extra = {f"sheave{i + 1}_displacement_m": states[:, system.n + dof] for i, dof, _ in system.towers.sprung()}
+    beams = system.n + system.towers.beam_index()
     if system.cabin.vehicle is not None:
         extra.update(carriage_signals(system, t, states))
     probe_w, map_w = (system.deflection(T, x, pf.x, pf.forces, pf.phi) + system.chord(x) for x in (probes, map_x))
@@ -152,7 +157,7 @@ def _dynamic_result(
         cabin_x=cabin["cabin_x"],
         cabin_y=cabin["cabin_y"],
         rope_w_at_cabin=cabin["rope_w_at_cabin"],
-        rocker_angle=states[:, system.n] if system.tower.moving else np.zeros_like(t),
+        rocker_angle=states[:, beams[0]] if len(beams) else np.zeros_like(t),
         sheave_forces=forces,
         cabin_force=cabin["cabin_force"],
         probe_x=probes,
@@ -162,7 +167,5 @@ def _dynamic_result(
         wall_time_s=time.perf_counter() - start,
         solver={"solver": g.solver, "rtol": g.rtol, "atol": g.atol, **static.solver, **stats},
         extra=extra,
-        beam_angles=states[:, system.n : system.n + system.tower.dofs]
-        if system.tower.moving
-        else np.zeros((len(t), 0)),
+        beam_angles=states[:, beams],
     )

@@ -73,8 +73,10 @@ def solve_forces(R, gap, k, d, unilateral, given, force, own=1.0):
     return _enumerate(R, gap, k, d, unilateral, given, force, own)
 
 
-def mirror(side: float, contacts: int, width: int) -> np.ndarray:
+def mirror(side: float | np.ndarray, contacts: int, width: int) -> np.ndarray:
     """Signs (width,) that turn hold-down contacts (side -1, the first ``contacts`` rows) into contacts from above.
+
+    ``side``: one side for every contact, or each contact's (several towers).
 
     A roller over the rope presses while its penetration w - y > 0 and pushes the
     rope down: the law of a contact from above in the mirrored quantities s gap,

@@ -22,22 +22,22 @@ def cabin_signals(system: RopeSystem, t: np.ndarray, states: np.ndarray, pf: Poi
         return {"cabin_x": np.full_like(t, np.nan), "cabin_y": zero, "rope_w_at_cabin": zero, "cabin_force": zero}
     T, z, V, _ = system.split(states)
     if cab.vehicle is not None:  # the trolley's centre, on the chord of its wheels (each held to its rope point)
-        wheels = z[:, system.tower.dofs + 1 : system.tower.dofs + 3].mean(axis=1) + system.chord(
-            z[:, system.tower.dofs]
+        wheels = z[:, system.towers.dofs + 1 : system.towers.dofs + 3].mean(axis=1) + system.chord(
+            z[:, system.towers.dofs]
         )
-        force = -pf.forces[:, system.tower.sheaves : system.tower.sheaves + 2].sum(axis=1)
-        return {"cabin_x": z[:, system.tower.dofs], "cabin_y": wheels, "rope_w_at_cabin": wheels, "cabin_force": force}
+        force = -pf.forces[:, system.towers.sheaves : system.towers.sheaves + 2].sum(axis=1)
+        return {"cabin_x": z[:, system.towers.dofs], "cabin_y": wheels, "rope_w_at_cabin": wheels, "cabin_force": force}
     xp = system.cabin_point(t, z)[0][..., 0]
     on = t < cab.exit_time
-    point = cab.load in ("force", "oscillator") and pf.x.shape[-1] > system.tower.sheaves
+    point = cab.load in ("force", "oscillator") and pf.x.shape[-1] > system.towers.sheaves
     # the cabin's row of the point forces is sin(k x_p) already (a contiguous copy, as modes.shapes gives)
-    shapes = np.ascontiguousarray(pf.phi[:, system.tower.sheaves]) if point else system.modes.shapes(xp)
+    shapes = np.ascontiguousarray(pf.phi[:, system.towers.sheaves]) if point else system.modes.shapes(xp)
     wp = np.where(on, system.point_deflection(T, xp, shapes, pf), 0.0)
     if cab.load == "force":
         force, y = cab.weight + zero, wp
     elif cab.sprung:  # the oscillator, or the mass on the tail (at y_c = w_p)
-        yc = z[:, system.tower.dofs]
-        force, y = -pf.forces[:, system.tower.sheaves], np.where(on, yc, -cab.rest_offset)
+        yc = z[:, system.towers.dofs]
+        force, y = -pf.forces[:, system.towers.sheaves], np.where(on, yc, -cab.rest_offset)
     else:
         force, y = _inertial_force(system, xp, shapes, T, V, pf), wp
     chord = system.chord(xp)  # absolute heights (the right anchor's once the cabin has left)
@@ -62,7 +62,7 @@ def carriage_signals(system: RopeSystem, t: np.ndarray, states: np.ndarray) -> d
     The accelerations come from the right-hand side at each output state, so
     they are the equations' own, not differences of samples.
     """
-    vehicle, nt = system.cabin.vehicle, system.tower.dofs
+    vehicle, nt = system.cabin.vehicle, system.towers.dofs
     assert vehicle is not None, "only the carriage has these signals"
     _, z, _, zd = system.split(states)
     q, qd = z[:, nt : nt + 5], zd[:, nt : nt + 5]

@@ -13,8 +13,11 @@ penetrates. The rocker angle is the root of the pivot moment M(phi), found by
 bracketing outward from phi = 0 and Brent's method; a stable equilibrium
 needs dM/dphi < 0 there and at least one sheave in contact. A battery's beam
 angles are the root of its generalized forces Q(theta) (galerkin.battery),
-found by Powell's hybrid method from level beams; stable where -dQ/dtheta is
-positive definite.
+found by Newton's method from level beams; stable where -dQ/dtheta is
+positive definite. Several towers (galerkin.supports.Towers): every contact
+of every tower in the one condensed solve, and every beam angle of every tower
+one unknown of the same root (one angle in all: the rocker's bracketing; more:
+Newton's method on all together), each tower's moments its own rows.
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ from scipy.optimize import brentq
 
 from galerkin import battery
 from galerkin.contact import contact_force, presses
-from galerkin.supports import above_chord, contact_points, rocker_moment, rocker_points
+from galerkin.supports import contact_points, rocker_moment
 from galerkin.system import RopeSystem
 from ropeway_spec.errors import ScenarioError, SolverError
 
@@ -80,8 +83,12 @@ def cabin_load(system: RopeSystem) -> tuple[np.ndarray, np.ndarray]:
     return np.array([cab.start]), np.array([cab.weight])
 
 
-def contact_equilibrium(system: RopeSystem, x: np.ndarray, y: np.ndarray, k: float) -> tuple[np.ndarray, np.ndarray]:
-    """Modal amplitudes and contact forces (up on the rope) for given contact points, (T, F)."""
+def contact_equilibrium(
+    system: RopeSystem, x: np.ndarray, y: np.ndarray, k: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Modal amplitudes and contact forces (up on the rope) for given contact points, (T, F).
+
+    ``k``: the law's stiffness of each contact, N/m (sprung: in series with its spring)."""
     modes = system.modes
     xp, load = cabin_load(system)
     phi, phip = modes.shapes(x), modes.shapes(xp)
@@ -89,15 +96,17 @@ def contact_equilibrium(system: RopeSystem, x: np.ndarray, y: np.ndarray, k: flo
     # the residual compliance R joins the modal one; the cabin weight (-P up) adds its R part to the gap
     flex = (phi / modes.stiffness) @ phi.T + system.compliance(x, x, phi, phi)
     gap = y - phi @ free + system.compliance(x, xp, phi, phip) @ load
-    # hold-down rollers (side -1): the mirrored law, penetration w - y (all contacts share the side: flex stays)
-    side = system.tower.side
+    # hold-down rollers (side -1): the mirrored law, penetration w - y, on the mirrored flexibility s G s
+    side = system.towers.signs
     gap = side * gap
+    if system.towers.hold_down:
+        flex = flex * side[:, None] * side[None, :]
     active = gap > 0
     forces = np.zeros(len(x))
     for _ in range(2 ** len(x) + 2):
         forces[:] = 0.0
         if active.any():
-            matrix = flex[np.ix_(active, active)] + np.eye(active.sum()) / k
+            matrix = flex[np.ix_(active, active)] + np.diag(1.0 / k[active])
             forces[active] = np.linalg.solve(matrix, gap[active])
         penetration = gap - flex @ forces
         # an active contact stays while it pushes; a free one closes where its law would press
@@ -116,19 +125,100 @@ def point_load(system: RopeSystem, x: np.ndarray, forces: np.ndarray) -> tuple[n
 
 def solve(system: RopeSystem) -> StaticState:
     """The static equilibrium of a system (raises ScenarioError for a rocker without one)."""
-    tw = system.tower
-    if tw.kind == "rocker":
-        return _rocker(system)
-    if tw.tree is not None:
-        return _battery(system)
-    x, y, _, _ = contact_points(tw, np.zeros(tw.dofs), np.zeros(tw.dofs))
-    k = tw.contact_stiffness
-    if tw.kind == "sprung":  # contact and sheave spring in series
-        k = k * tw.spring_stiffness / (k + tw.spring_stiffness)
-    T, forces = contact_equilibrium(system, x, y, k)
-    z = -forces / tw.spring_stiffness if tw.kind == "sprung" else np.zeros(0)
-    y = y + z if tw.kind == "sprung" else y
+    tw = system.towers
+    if tw.moving:
+        return _turning(system)
+    T, z, x, y, forces = _at_angles(system, np.zeros(0))
     return _finish(system, T, z, x, y, forces, 1)
+
+
+def _law_stiffness(system: RopeSystem) -> np.ndarray:
+    """The static law's stiffness of each contact, N/m: k_c, sprung sheaves k_c in series with their spring."""
+    k = system.towers.stiffness.copy()
+    for sheave, _, tw in system.towers.sprung():
+        k[sheave] = k[sheave] * tw.spring_stiffness / (k[sheave] + tw.spring_stiffness)
+    return k
+
+
+def _at_angles(system: RopeSystem, theta: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(T, z, x, y, F) with the beams at ``theta`` (rad, beam_angles order): contacts in equilibrium, sprung
+    sheaves at their deflected heights (z = -F / k_s, y their tops), every other coordinate the beams'."""
+    tw = system.towers
+    z = np.zeros(tw.dofs)
+    z[tw.beam_index()] = theta
+    x, y, _, _ = contact_points(tw, z, np.zeros(tw.dofs))
+    T, forces = contact_equilibrium(system, x, y, _law_stiffness(system))
+    for sheave, dof, part in tw.sprung():
+        z[dof] = -forces[sheave] / part.spring_stiffness
+        y[sheave] = y[sheave] + z[dof]
+    return T, z, x, y, forces
+
+
+def _moments(system: RopeSystem, z: np.ndarray, x: np.ndarray, forces: np.ndarray) -> np.ndarray:
+    """Every beam's generalized force at rest (N m, beam_angles order): zero at a static equilibrium."""
+    out, g = [], system.gravity
+    for part, c, dz in system.towers.slices():
+        if part.tree is not None:
+            out.append(battery.static_moments(part.tree, z[dz], forces[c], g))
+        elif part.kind == "rocker":
+            out.append(np.array([rocker_moment(part, z[dz][0], x[c], forces[c], g)]))
+    return np.concatenate(out)
+
+
+def _turning(system: RopeSystem) -> StaticState:
+    """The beams' angles as the root of their moments: one angle bracketed (the rocker), more by Newton."""
+    calls = count(1)
+
+    def moments(theta: np.ndarray) -> np.ndarray:
+        next(calls)
+        _, z, x, _, forces = _at_angles(system, theta)
+        return _moments(system, z, x, forces)
+
+    rockers = [p for p in system.towers.parts if p.moving]
+    if len(system.towers.beam_index()) == 1:
+        theta = np.array([_moment_root(lambda phi: float(moments(np.array([phi]))[0]), rockers[0].key)])
+    else:
+        theta = _newton(moments, np.zeros(len(system.towers.beam_index())))
+        next(calls)  # the final solve below (counted, as the battery always has)
+        if not np.all(np.isfinite(theta)) or np.max(np.abs(theta)) > MAX_ROCKER_ANGLE:
+            key = rockers[0].key if len(rockers) == 1 else _keys(rockers, "pivot")
+            raise ScenarioError(
+                f"{key}: the battery has no static equilibrium with every beam within {MAX_ROCKER_ANGLE} rad "
+                f"of level (check {_keys(rockers, 'pivot')} and {_keys(rockers, 'level')})"
+            )
+    T, z, x, y, forces = _at_angles(system, theta)
+    for part, c, _ in system.towers.slices():
+        if part.moving and not (part.side * forces[c] > 0).any():
+            raise ScenarioError(_off_message(part))
+    _turning_stability(rockers, theta, moments)
+    return _finish(system, T, z, x, y, forces, next(calls) - 1)
+
+
+def _keys(parts, name: str) -> str:
+    return ", ".join(f"{p.key}.{name}" for p in parts)
+
+
+def _off_message(part) -> str:
+    if part.tree is None:
+        return (
+            f"{part.key}: the rope is off both rocker sheaves, so the rocker has no stable "
+            f"equilibrium (check {part.key}.pivot, {part.key}.axle_height, {part.key}.sheave_radius)"
+        )
+    return f"{part.key}: the rope is off every roller of the battery (check {part.key}.pivot, {part.key}.level)"
+
+
+def _turning_stability(rockers, theta: np.ndarray, moments) -> None:
+    """Refuse an unstable equilibrium: the rocker's dM/dphi < 0; the beams' -dQ/dtheta positive definite."""
+    if len(theta) == 1 and rockers[0].tree is None:
+        key, step = rockers[0].key, 1e-7
+        slope = (moments(theta + step)[0] - moments(theta - step)[0]) / (2 * step)
+        if not slope < 0:
+            raise ScenarioError(
+                f"{key}: the rocker's equilibrium at {theta[0]:.4g} rad is unstable (dM/dphi = "
+                f"{slope:.3g} N m/rad >= 0; check {key}.axle_height, {key}.body_mass, {key}.pivot)"
+            )
+        return
+    _battery_stability(-_derivative(moments, theta), _keys(rockers, "level"))
 
 
 def equilibrium(system: RopeSystem) -> tuple[RopeSystem, StaticState]:
@@ -145,7 +235,7 @@ def equilibrium(system: RopeSystem) -> tuple[RopeSystem, StaticState]:
     if vehicle is None:
         return system, state
     for _ in range(SETTLE_SOLVES):
-        cab, nt = system.cabin, system.tower.dofs
+        cab, nt = system.cabin, system.towers.dofs
         points = point_load(system, state.contact_x, state.forces)
         wheels = vehicle.wheels(cab.start)
         slopes = np.array([system.slope(state.T, float(xw), *points) for xw in wheels])
@@ -156,67 +246,6 @@ def equilibrium(system: RopeSystem) -> tuple[RopeSystem, StaticState]:
         system = dataclasses.replace(system, cabin=dataclasses.replace(cab, start=x0, shares=shares))
         state = solve(system)
     raise SolverError(f"static equilibrium: the carriage's trolley did not settle in {SETTLE_SOLVES} solves")
-
-
-def _rocker(system: RopeSystem) -> StaticState:
-    tw, g = system.tower, system.gravity
-    calls = count(1)
-
-    def points(phi: float) -> tuple[np.ndarray, np.ndarray]:
-        x, y = rocker_points(tw, phi)
-        return x, above_chord(tw, x, y)
-
-    def moment(phi: float) -> float:
-        next(calls)
-        x, y = points(phi)
-        _, forces = contact_equilibrium(system, x, y, tw.contact_stiffness)
-        return rocker_moment(tw, phi, x, forces, g)
-
-    phi = _moment_root(moment)
-    x, y = points(phi)
-    T, forces = contact_equilibrium(system, x, y, tw.contact_stiffness)
-    if not (tw.side * forces > 0).any():
-        raise ScenarioError(
-            "support: the rope is off both rocker sheaves, so the rocker has no stable "
-            "equilibrium (check support.pivot, support.axle_height, support.sheave_radius)"
-        )
-    step = 1e-7
-    slope = (moment(phi + step) - moment(phi - step)) / (2 * step)
-    if not slope < 0:
-        raise ScenarioError(
-            f"support: the rocker's equilibrium at {phi:.4g} rad is unstable (dM/dphi = "
-            f"{slope:.3g} N m/rad >= 0; check support.axle_height, support.body_mass, support.pivot)"
-        )
-    return _finish(system, T, np.array([phi]), x, y, forces, next(calls) - 1)
-
-
-def _battery(system: RopeSystem) -> StaticState:
-    tw, g = system.tower, system.gravity
-    tree, calls = tw.tree, count(1)
-    assert tree is not None, "a battery has its tree"
-    rest = np.zeros(tree.beams)
-
-    def solved(theta: np.ndarray) -> tuple[np.ndarray, ...]:
-        next(calls)
-        x, y, _, _ = battery.contact_points(tree, theta, rest)
-        y = above_chord(tw, x, y)
-        T, forces = contact_equilibrium(system, x, y, tw.contact_stiffness)
-        return x, y, T, forces
-
-    def moments(theta: np.ndarray) -> np.ndarray:
-        return battery.static_moments(tree, theta, solved(theta)[3], g)
-
-    theta = _newton(moments, rest)
-    if not np.all(np.isfinite(theta)) or np.max(np.abs(theta)) > MAX_ROCKER_ANGLE:
-        raise ScenarioError(
-            f"support: the battery has no static equilibrium with every beam within {MAX_ROCKER_ANGLE} rad "
-            "of level (check support.pivot and support.level)"
-        )
-    x, y, T, forces = solved(theta)
-    if not (tw.side * forces > 0).any():
-        raise ScenarioError("support: the rope is off every roller of the battery (check support.pivot, support.level)")
-    _battery_stability(-_derivative(moments, theta))
-    return _finish(system, T, theta, x, y, forces, next(calls) - 1)
 
 
 def _derivative(moments, theta: np.ndarray, step: float = 1e-7) -> np.ndarray:
@@ -237,18 +266,19 @@ def _newton(moments, theta: np.ndarray) -> np.ndarray:
     return theta
 
 
-def _battery_stability(stiffness: np.ndarray) -> None:
+def _battery_stability(stiffness: np.ndarray, keys: str = "support.level") -> None:
     """Refuse an unstable battery equilibrium: the stiffness -dQ/dtheta must be positive definite."""
     lowest = float(np.linalg.eigvalsh(0.5 * (stiffness + stiffness.T)).min())
     if not lowest > 0:
+        where = keys.split(", ")[0].rsplit(".", 1)[0]
         raise ScenarioError(
-            f"support: the battery's equilibrium is unstable (lowest rotational stiffness {lowest:.3g} N m/rad; "
-            "check support.level axle_height and mass, support.pivot)"
+            f"{where}: the battery's equilibrium is unstable (lowest rotational stiffness {lowest:.3g} N m/rad; "
+            f"check {keys} axle_height and mass, the pivot)"
         )
 
 
-def _moment_root(moment) -> float:
-    """The first zero of the pivot moment, marching from phi = 0 in its direction."""
+def _moment_root(moment, key: str = "support") -> float:
+    """The first zero of the pivot moment, marching from phi = 0 in its direction (``key``: the tower's)."""
     m0 = moment(0.0)
     if m0 == 0.0:
         return 0.0
@@ -260,9 +290,9 @@ def _moment_root(moment) -> float:
             return brentq(moment, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
         previous, phi = phi, 2 * phi
     raise ScenarioError(
-        f"support: the rocker has no static equilibrium within |phi| <= {MAX_ROCKER_ANGLE} rad "
-        f"(the pivot moment keeps the sign of {m0:.4g} N m; check support.pivot, "
-        "support.axle_height, support.body_mass, support.sheave_mass)"
+        f"{key}: the rocker has no static equilibrium within |phi| <= {MAX_ROCKER_ANGLE} rad "
+        f"(the pivot moment keeps the sign of {m0:.4g} N m; check {key}.pivot, "
+        f"{key}.axle_height, {key}.body_mass, {key}.sheave_mass)"
     )
 
 
@@ -273,7 +303,7 @@ def _finish(system, T, z, x, y, forces, evaluations) -> StaticState:
     residual = _residual(system, T, z, xp, load, forces)
     if not residual <= RESIDUAL_TOL:
         raise SolverError(f"static equilibrium: relative residual {residual:.3g} above {RESIDUAL_TOL:g}")
-    if system.tower.side < 0:
+    if system.towers.hold_down:
         _check_under_rollers(system, T, x, y, forces)
     if cab.dofs:
         w_p = system.deflection(T, xp, *point_load(system, x, forces))
@@ -299,40 +329,53 @@ def _check_under_rollers(system: RopeSystem, T: np.ndarray, x: np.ndarray, y: np
     """Refuse a rope resting above a hold-down roller: pressed into it from below by more than half its radius
     (the penalty law cannot tell the rope on top of the roller from the rope far into it)."""
     depth = system.deflection(T, x, *point_load(system, x, forces)) - y
-    radius = system.tower.sheave_radius
-    for i in np.flatnonzero(depth > 0.5 * radius):
+    radius, below = system.towers.radius, system.towers.signs < 0
+    for i in np.flatnonzero(below & (depth > 0.5 * radius)):
+        key = _sheave_key(system, int(i))
         raise ScenarioError(
-            f"support.side: the rope rests above hold-down roller {i + 1} (at x = {x[i]:.4g} m it is "
-            f"{depth[i]:.3g} m into it from below, more than half the radius {radius:g} m; raise the roller "
-            'or use support.side = "above")'
+            f"{key}.side: the rope rests above hold-down roller {i + 1} (at x = {x[i]:.4g} m it is "
+            f"{depth[i]:.3g} m into it from below, more than half the radius {radius[i]:g} m; raise the roller "
+            f'or use {key}.side = "above")'
         )
 
 
+def _sheave_key(system: RopeSystem, sheave: int) -> str:
+    """The key of the tower that carries sheave ``sheave`` (0-based, over all towers)."""
+    return next(p.key for p, c, _ in system.towers.slices() if c.start <= sheave < c.stop)
+
+
 def _residual(system, T, z, xp, load, solved) -> float:
-    """Largest relative residual of the modal force balance and the rocker moment.
+    """Largest relative residual of the modal force balance and every tower's spring and moment balance.
 
     The contact laws are re-evaluated at the state (coordinates z, the
     corrected deflections with the solved forces' residual part).
     """
-    modes, tw = system.modes, system.tower
+    modes, tw = system.modes, system.towers
     zeros = np.zeros(tw.dofs)
     x_now, y_now, _, _ = contact_points(tw, z[: tw.dofs], zeros)
     phi = modes.shapes(x_now)
     w = system.deflection(T, x_now, *point_load(system, x_now, solved))
-    penetration = tw.side * (y_now - w)  # mirrored for hold-down rollers
-    law = contact_force(system.tower.contact_stiffness, penetration)
-    forces = tw.side * np.where(presses(penetration, law), law, 0.0)
+    penetration = tw.signs * (y_now - w)  # mirrored for hold-down rollers
+    law = contact_force(tw.stiffness, penetration)
+    forces = tw.signs * np.where(presses(penetration, law), law, 0.0)
     balance = modes.gravity_load - load @ modes.shapes(xp) + forces @ phi - modes.stiffness * T
     scale = np.abs(modes.gravity_load).sum() + np.abs(load).sum() + np.abs(forces).sum()
     residual = float(np.abs(balance).max() / scale)
+    for part, c, dz in tw.slices():
+        residual = max(residual, _tower_residual(system, part, z[dz], x_now[c], forces[c], scale))
+    return residual
+
+
+def _tower_residual(system, tw, z, x_now, forces, scale) -> float:
+    """One tower's relative residual: its sprung sheaves' spring balance, its beams' moments."""
     if tw.kind == "sprung":
-        residual = max(residual, float(np.abs(tw.spring_stiffness * z + forces).max() / scale))
+        return float(np.abs(tw.spring_stiffness * z + forces).max() / scale)
     if tw.tree is not None:
         reach = float(np.abs(x_now - tw.tree.pivot[0]).max())
-        moments = battery.static_moments(tw.tree, z[: tw.dofs], forces, system.gravity)
-        residual = max(residual, float(np.abs(moments).max()) / (reach * scale))
+        moments = battery.static_moments(tw.tree, z, forces, system.gravity)
+        return float(np.abs(moments).max()) / (reach * scale)
     if tw.kind == "rocker":
         lever = np.abs(x_now - tw.pivot[0]).max()
         moment = rocker_moment(tw, z[0], x_now, forces, system.gravity)
-        residual = max(residual, abs(moment) / (lever * scale))
-    return residual
+        return abs(moment) / (lever * scale)
+    return 0.0

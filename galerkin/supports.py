@@ -18,6 +18,12 @@ residual compliance of the truncated modes in galerkin.points.
 - battery: one angle per beam (galerkin.battery); a one-level battery is the
   rocker (the same Tower, the same numbers).
 
+Several towers (``[[support]]``): :class:`Towers` holds one Tower per tower,
+left to right; its contact points, laws and coordinates are the towers'
+concatenated in that order (sheaves left to right over all towers, the
+coordinates tower by tower), and every function here takes it as well as a
+single Tower. The model's system holds a Towers always (one part for one tower).
+
 Hold-down rollers (side -1): the rope runs under the contact point, the
 penetration is w - y and the force on the rope is down; every law is the
 same law mirrored (galerkin.points.mirrored), the forces F up on the rope
@@ -40,6 +46,7 @@ from typing import Any
 import numpy as np
 
 from galerkin import battery
+from ropeway_spec.errors import ScenarioError
 from ropeway_spec.scenario import Scenario, Support
 
 
@@ -81,6 +88,8 @@ class Tower:
     """+1: the rope rests on the sheaves (pushed up); -1: hold-down rollers push it down (support.side)."""
     sheave_radius: float = 0.0
     """R, m (the static solve's check that the rope lies under a hold-down roller)."""
+    key: str = "support"
+    """The tower's key in messages: ``support``, or ``support[i]`` among several towers."""
 
     @property
     def sheaves(self) -> int:
@@ -102,9 +111,106 @@ class Tower:
         return self.kind in ("rocker", "battery")
 
 
-def tower(scenario: Scenario) -> Tower:
-    """The tower of a scenario."""
-    s = scenario.support
+@dataclass(frozen=True, eq=False)
+class Towers:
+    """Every tower of a scenario, left to right: the parts' sheaves and coordinates concatenated in order.
+
+    The per-sheave arrays are the parts' values repeated over their sheaves (shape (sheaves,)).
+    """
+
+    parts: tuple[Tower, ...]
+    """One Tower per tower, left to right."""
+    signs: np.ndarray
+    """Side of each sheave: +1 under the rope, -1 a hold-down roller over it."""
+    stiffness: np.ndarray
+    """Contact stiffness k_c of each sheave, N/m."""
+    damping: np.ndarray
+    """Contact damping c_c of each sheave, N s/m."""
+    radius: np.ndarray
+    """Radius R of each sheave, m."""
+
+    @property
+    def sheaves(self) -> int:
+        """Number of contact points over all towers."""
+        return sum(p.sheaves for p in self.parts)
+
+    @property
+    def dofs(self) -> int:
+        """Number of support coordinates over all towers."""
+        return sum(p.dofs for p in self.parts)
+
+    @property
+    def moving(self) -> bool:
+        """Some contact points turn with the support coordinates (a rocker or a battery)."""
+        return any(p.moving for p in self.parts)
+
+    @property
+    def hold_down(self) -> bool:
+        """Some tower has hold-down rollers (support.side = "below")."""
+        return bool((self.signs < 0).any())
+
+    @property
+    def damped(self) -> bool:
+        """Some contact is damped."""
+        return bool(self.damping.any())
+
+    @property
+    def chord_slope(self) -> float:
+        """h / L of the rope's chord, 1."""
+        return self.parts[0].chord_slope
+
+    @property
+    def only(self) -> Tower:
+        """The one tower (the modal integrator carries one); ScenarioError naming galerkin.solver otherwise."""
+        if len(self.parts) != 1:
+            raise ScenarioError(
+                f"galerkin.solver: the modal integrator carries one tower, the scenario has {len(self.parts)}; "
+                "several towers need a solve_ivp method (e.g. LSODA, Radau)"
+            )
+        return self.parts[0]
+
+    def slices(self) -> list[tuple[Tower, slice, slice]]:
+        """(tower, its sheaves, its coordinates) of every part, left to right."""
+        out, c, z = [], 0, 0
+        for p in self.parts:
+            out.append((p, slice(c, c + p.sheaves), slice(z, z + p.dofs)))
+            c, z = c + p.sheaves, z + p.dofs
+        return out
+
+    def beam_index(self) -> np.ndarray:
+        """Indices into the support coordinates of every beam angle, in ``beam_angles`` order."""
+        return np.array([i for p, _, z in self.slices() if p.moving for i in range(z.start, z.stop)], dtype=int)
+
+    def sprung(self) -> list[tuple[int, int, Tower]]:
+        """(sheave index, coordinate index, tower) of every sprung sheave."""
+        return [
+            (c.start + i, z.start + i, p) for p, c, z in self.slices() if p.kind == "sprung" for i in range(p.sheaves)
+        ]
+
+
+def combine(parts: tuple[Tower, ...]) -> Towers:
+    """The Towers of these parts (left to right)."""
+
+    def each(value) -> np.ndarray:
+        return np.concatenate([np.full(p.sheaves, value(p), dtype=float) for p in parts])
+
+    return Towers(
+        parts=parts,
+        signs=each(lambda p: p.side),
+        stiffness=each(lambda p: p.contact_stiffness),
+        damping=each(lambda p: p.contact_damping),
+        radius=each(lambda p: p.sheave_radius),
+    )
+
+
+def towers(scenario: Scenario) -> Towers:
+    """Every tower of a scenario, left to right."""
+    return combine(tuple(tower(scenario, s, scenario.tower_key(i)) for i, s in enumerate(scenario.towers)))
+
+
+def tower(scenario: Scenario, s: Support | None = None, key: str = "support") -> Tower:
+    """The tower ``s`` of a scenario (default: its one tower), named ``key`` in messages."""
+    s = scenario.support if s is None else s
     common: dict[str, Any] = dict(
         kind=s.type,
         contact_stiffness=s.contact_stiffness,
@@ -112,6 +218,7 @@ def tower(scenario: Scenario) -> Tower:
         chord_slope=scenario.rope.chord_slope,
         side=s.side_sign,
         sheave_radius=s.sheave_radius,
+        key=key,
     )
     if s.type in ("fixed", "sprung"):
         sprung = s.type == "sprung"
@@ -127,7 +234,7 @@ def tower(scenario: Scenario) -> Tower:
             sheave_mass=s.sheave_mass if sprung else 0.0,
         )
     if s.type == "battery" and len(s.level) > 1:
-        return battery_tower(scenario)
+        return battery_tower(scenario, s, key)
     if s.type == "battery":
         s = one_level_rocker(s)
         common["kind"] = s.type
@@ -164,9 +271,9 @@ def one_level_rocker(s: Support) -> Support:
     )
 
 
-def battery_tower(scenario: Scenario) -> Tower:
-    """The tower of a battery support with its tree (any number of levels, also one)."""
-    s = scenario.support
+def battery_tower(scenario: Scenario, s: Support | None = None, key: str = "support") -> Tower:
+    """The tower of a battery support with its tree (any number of levels, also one); default: the one tower."""
+    s = scenario.support if s is None else s
     return Tower(
         kind="battery",
         contact_stiffness=s.contact_stiffness,
@@ -177,6 +284,7 @@ def battery_tower(scenario: Scenario) -> Tower:
         chord_slope=scenario.rope.chord_slope,
         side=s.side_sign,
         sheave_radius=s.sheave_radius,
+        key=key,
     )
 
 
@@ -187,16 +295,26 @@ def rocker_points(tw: Tower, phi: float | np.ndarray) -> tuple[np.ndarray, np.nd
     return tw.pivot[0] + c * fx - s * fy, tw.pivot[1] + s * fx + c * fy
 
 
-def above_chord(tw: Tower, x, y):
+def above_chord(tw: Tower | Towers, x, y):
     """Height above the chord y - (h/L) x of points (x, y), m (y itself on a level span)."""
     return y - tw.chord_slope * x
 
 
-def contact_points(tw: Tower, z: np.ndarray, zd: np.ndarray) -> tuple[np.ndarray, ...]:
+def contact_points(tw: Tower | Towers, z: np.ndarray, zd: np.ndarray) -> tuple[np.ndarray, ...]:
     """Contact points and their velocities (x, height above the chord, dx/dt, its rate), m and m/s.
 
-    ``z``, ``zd``: the support coordinates and their rates (none for fixed).
+    ``z``, ``zd``: the support coordinates and their rates (none for fixed), shape (..., dofs);
+    several towers: each tower's, concatenated left to right (shape (..., sheaves)).
     """
+    if isinstance(tw, Towers):
+        if len(tw.parts) == 1:
+            return contact_points(tw.parts[0], z, zd)
+        lead = z.shape[:-1]
+        each = [
+            [np.broadcast_to(a, (*lead, p.sheaves)) for a in contact_points(p, z[..., dz], zd[..., dz])]
+            for p, _, dz in tw.slices()
+        ]
+        return tuple(np.concatenate([part[k] for part in each], axis=-1) for k in range(4))
     x, y, xdot, ydot = _world_points(tw, z, zd)
     return x, above_chord(tw, x, y), xdot, above_chord(tw, xdot, ydot)
 
@@ -218,9 +336,25 @@ def _world_points(tw: Tower, z: np.ndarray, zd: np.ndarray) -> tuple[np.ndarray,
 
 
 def support_accelerations(
-    tw: Tower, z: np.ndarray, x: np.ndarray, forces: np.ndarray, gravity: float, zd: np.ndarray | None = None
+    tw: Tower | Towers,
+    z: np.ndarray,
+    x: np.ndarray,
+    forces: np.ndarray,
+    gravity: float,
+    zd: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Accelerations of the support coordinates (m/s^2 or rad/s^2); ``zd`` their rates (pivot damper)."""
+    """Accelerations of the support coordinates (m/s^2 or rad/s^2); ``zd`` their rates (pivot damper).
+
+    ``x``, ``forces``: the contact points (m) and forces up on the rope (N) of every sheave."""
+    if isinstance(tw, Towers):
+        if len(tw.parts) == 1:
+            return support_accelerations(tw.parts[0], z, x, forces, gravity, zd)
+        return np.concatenate(
+            [
+                support_accelerations(p, z[dz], x[c], forces[c], gravity, None if zd is None else zd[dz])
+                for p, c, dz in tw.slices()
+            ]
+        )
     if tw.kind == "sprung":
         return (-tw.spring_stiffness * z - forces) / tw.sheave_mass
     if tw.tree is not None:

@@ -31,7 +31,7 @@ from galerkin.points import mirror, solve_forces, solve_sided
 from galerkin.residual import compliance_rows, green_slopes
 from galerkin.residual import deflection as residual_deflection
 from galerkin.residual import slope as residual_slope
-from galerkin.supports import Tower, contact_points, support_accelerations, tower
+from galerkin.supports import Tower, Towers, contact_points, support_accelerations, towers
 from ropeway_spec.errors import SolverError
 from ropeway_spec.scenario import Scenario
 
@@ -71,12 +71,18 @@ class RopeSystem:
     """Everything the right-hand side needs, built once per scenario."""
 
     modes: ModalBasis
-    tower: Tower
+    towers: Towers
+    """Every tower, left to right (one part for one tower)."""
     cabin: Cabin
     gravity: float
     """g, m/s^2."""
     residual: bool = True
     """Residual flexibility of the truncated modes at the point forces (galerkin.residual)."""
+
+    @property
+    def tower(self) -> Tower:
+        """The one tower (the modal integrator's); ScenarioError naming galerkin.solver with several."""
+        return self.towers.only
 
     @property
     def n(self) -> int:
@@ -86,7 +92,7 @@ class RopeSystem:
     @property
     def nz(self) -> int:
         """Number of support and cabin coordinates."""
-        return self.tower.dofs + self.cabin.dofs
+        return self.towers.dofs + self.cabin.dofs
 
     def split(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(T, z, T', z') views of a state vector (or of the last axis of an array)."""
@@ -101,7 +107,7 @@ class RopeSystem:
 
     def chord(self, x):
         """Height of the chord (h/L) x at x, m: added to w (about the chord) for every output."""
-        return self.tower.chord_slope * np.asarray(x, dtype=float)
+        return self.towers.chord_slope * np.asarray(x, dtype=float)
 
     def deflection(
         self, T: np.ndarray, x: np.ndarray, points: np.ndarray, forces: np.ndarray, point_rows: np.ndarray | None = None
@@ -141,11 +147,11 @@ class RopeSystem:
         ``held``: False where a tail mass sits on an anchor (R = 0 there: no rope
         between it and the support, its force goes to the anchor).
         """
-        tw, nc = self.tower, self.tower.sheaves
+        tw, nc = self.towers, self.towers.sheaves
         kc, given_c, force_c, own_c = self._cabin_law() if held else (0.0, True, 0.0, 1.0)
         extra = self.cabin.rows if cabin_point else 0
-        k = np.array([tw.contact_stiffness] * nc + [kc] * extra, dtype=float)
-        c = np.array([tw.contact_damping] * nc + [0.0] * extra, dtype=float)
+        k = np.concatenate([tw.stiffness, np.full(extra, kc, dtype=float)])
+        c = np.concatenate([tw.damping, np.zeros(extra)])
         unilateral = np.array([True] * nc + [False] * extra, dtype=bool)
         given = np.array([False] * nc + [given_c] * extra, dtype=bool)
         force = np.array([0.0] * nc + [force_c] * extra, dtype=float)
@@ -160,7 +166,7 @@ class RopeSystem:
     def cabin_point(self, t, z) -> tuple:
         """(x, y) of the cabin's points at time(s) t and coordinates z (..., nz), shapes (..., rows):
         the carriage's wheels, else x_p(t) with y_c (sprung) or 0, m."""
-        cab, nt = self.cabin, self.tower.dofs
+        cab, nt = self.cabin, self.towers.dofs
         if cab.vehicle is not None:
             return cab.vehicle.wheels(z[..., nt]), z[..., nt + 1 : nt + 3]
         xp = np.minimum(cab.start + cab.speed * np.asarray(t, float), cab.span)
@@ -168,7 +174,7 @@ class RopeSystem:
 
     def point_one(self, t: float, T, z, V, zd, laws, cabin_point: bool) -> PointForces:
         """:meth:`points` at one state with the cabin on the rope or not (the right-hand side's lean path)."""
-        tw, modes = self.tower, self.modes
+        tw, modes = self.towers, self.modes
         nt = tw.dofs
         x, y, xdot, ydot = contact_points(tw, z[:nt], zd[:nt])
         if cabin_point:
@@ -182,14 +188,14 @@ class RopeSystem:
         phi = modes.shapes(x)
         k, c, unilateral, given, force, own = laws
         damping = 0.0 * k
-        if tw.contact_damping:
+        if tw.damped:
             rate = phi @ V
             if tw.moving:
                 rate = rate + (modes.slopes(x) @ T) * xdot
             damping = c * (ydot - rate)
         R = self.compliance(x, x, phi, phi)
-        if tw.side < 0:  # hold-down rollers: the mirrored laws
-            sign = mirror(tw.side, tw.sheaves, len(x))
+        if tw.hold_down:  # hold-down rollers: the mirrored laws
+            sign = mirror(tw.signs, tw.sheaves, len(x))
             F, active, A = solve_sided(sign, R, y - phi @ T, k, damping, unilateral, given, force, own)
             return PointForces(
                 x=x, phi=phi, forces=F, active=active, matrix=A, stiffness=k, damping=c, slide=xdot, sign=sign
@@ -199,13 +205,13 @@ class RopeSystem:
 
     def points(self, t, T, z, V, zd, on) -> PointForces:
         """Point forces at a state (or a batch of states, times t and cabin-on flags ``on``)."""
-        tw, modes, cab = self.tower, self.modes, self.cabin
+        tw, modes, cab = self.towers, self.modes, self.cabin
         nt, lead = tw.dofs, T.shape[:-1]
         x, y, xdot, ydot = (
             np.broadcast_to(a, (*lead, tw.sheaves)) for a in contact_points(tw, z[..., :nt], zd[..., :nt])
         )
         ones = np.ones((*lead, tw.sheaves))
-        k, c, unilateral = tw.contact_stiffness * ones, tw.contact_damping * ones, ones > 0
+        k, c, unilateral = tw.stiffness * ones, tw.damping * ones, ones > 0
         given, force, own = ~unilateral, 0.0 * ones, ones
         cabin_point = cab.point and np.any(on)
         if cabin_point:
@@ -223,14 +229,14 @@ class RopeSystem:
             own = np.concatenate([own, np.where(law, own_c, 1.0)], axis=-1)
         phi = modes.shapes(x)
         rate = 0.0 * xdot  # only contact damping needs the penetration rate
-        if tw.contact_damping:
+        if tw.damped:
             rate = np.einsum("...jn,...n->...j", phi, V)
             if tw.moving:  # the contact point slides along the rope
                 rate = rate + np.einsum("...jn,...n->...j", modes.slopes(x), T) * xdot
         gap = y - np.einsum("...jn,...n->...j", phi, T)
         R = self.compliance(x, x, phi, phi)
-        if tw.side < 0:  # hold-down rollers: the mirrored laws
-            sign = mirror(tw.side, tw.sheaves, x.shape[-1])
+        if tw.hold_down:  # hold-down rollers: the mirrored laws
+            sign = mirror(tw.signs, tw.sheaves, x.shape[-1])
             F, active, A = solve_sided(sign, R, gap, k, c * (ydot - rate), unilateral, given, force, own)
         else:
             F, active, A = solve_forces(R, gap, k, c * (ydot - rate), unilateral, given, force, own)
@@ -239,7 +245,7 @@ class RopeSystem:
     def rhs(self, on_rope: bool):
         """f(t, y) of one segment: with the cabin on the rope or after it left."""
         modes, cab, g = self.modes, self.cabin, self.gravity
-        nt, nc = self.tower.dofs, self.tower.sheaves
+        nt, nc = self.towers.dofs, self.towers.sheaves
         load = cab.load if on_rope else "none"
         cabin_point = on_rope and cab.point
         laws = self._laws(cabin_point)
@@ -249,7 +255,7 @@ class RopeSystem:
             pf = self.point_one(t, T, z, V, zd, laws, cabin_point)
             q = modes.gravity_load - modes.stiffness * T - modes.damping * V + pf.forces @ pf.phi
             z_acc = np.zeros(self.nz)
-            z_acc[:nt] = support_accelerations(self.tower, z[:nt], pf.x[:nc], pf.forces[:nc], g, zd[:nt])
+            z_acc[:nt] = support_accelerations(self.towers, z[:nt], pf.x[:nc], pf.forces[:nc], g, zd[:nt])
             if cabin_point and cab.sprung:
                 z_acc[nt] = -pf.forces[nc] / cab.mass - g
             if cab.vehicle is not None:
@@ -269,7 +275,7 @@ class RopeSystem:
 
     def _vehicle_acceleration(self, t: float, T, q, qd, pf: PointForces) -> np.ndarray:
         """The carriage's q'' with the wheels' forces and the rope's mean slopes there (galerkin.carriage)."""
-        vehicle, nc = self.cabin.vehicle, self.tower.sheaves
+        vehicle, nc = self.cabin.vehicle, self.towers.sheaves
         assert vehicle is not None, "only the carriage has a vehicle"
         wheels = pf.x[nc : nc + 2]
         if not (0.0 < wheels[0] and wheels[1] < self.cabin.span):  # no rope (no tail) between a wheel and an anchor
@@ -316,7 +322,7 @@ class RopeSystem:
         On the active laws dF = A^-1 d(rhs) with the law matrix A of
         galerkin.points; R depends on the point positions only (z columns).
         """
-        modes, n, nz, nt, nc = self.modes, self.n, self.nz, self.tower.dofs, self.tower.sheaves
+        modes, n, nz, nt, nc = self.modes, self.n, self.nz, self.towers.dofs, self.towers.sheaves
         T, z, V, zd = self.split(y)
         load = self.cabin.load if on_rope else "none"
         cabin_point = on_rope and self.cabin.point
@@ -324,7 +330,7 @@ class RopeSystem:
         on = pf.active[:, None].astype(float)
         d_rhs_T = -on * pf.stiffness[:, None] * pf.phi
         d_rhs_V = -on * pf.damping[:, None] * pf.phi
-        if self.tower.moving:
+        if self.towers.moving:
             d_rhs_T = d_rhs_T - on * (pf.damping * pf.slide)[:, None] * modes.slopes(pf.x)
         if pf.sign is not None:  # the mirrored laws of hold-down rollers (galerkin.points.solve_sided)
             d_rhs_T, d_rhs_V = pf.sign[:, None] * d_rhs_T, pf.sign[:, None] * d_rhs_V
@@ -335,17 +341,8 @@ class RopeSystem:
         dQ_dV = np.diag(-modes.damping) + pf.phi.T @ dF_dV
         rows = slice(n + nz, 2 * n + nz)  # rope acceleration rows
         zrows = 2 * n + nz
-        if self.tower.kind == "sprung":
-            J[zrows : zrows + nt, :n] = -dF_dT[:nc] / self.tower.sheave_mass
-            J[zrows : zrows + nt, n + nz : 2 * n + nz] = -dF_dV[:nc] / self.tower.sheave_mass
-        elif self.tower.tree is not None:
-            gain = battery_force_gain(self.tower.tree, z[:nt])
-            J[zrows : zrows + nt, :n] = gain @ dF_dT[:nc]
-            J[zrows : zrows + nt, n + nz : 2 * n + nz] = gain @ dF_dV[:nc]
-        elif self.tower.kind == "rocker":
-            lever = (pf.x[:nc] - self.tower.pivot[0]) / self.tower.inertia
-            J[zrows, :n] = -lever @ dF_dT[:nc]
-            J[zrows, n + nz : 2 * n + nz] = -lever @ dF_dV[:nc]
+        for tw, c, dz in self.towers.slices():  # each tower's coordinate rows through its contacts' forces
+            self._tower_columns(J, tw, c, slice(zrows + dz.start, zrows + dz.stop), z[dz], pf.x, dF_dT, dF_dV)
         if cabin_point and self.cabin.sprung:
             J[zrows + nt, :n] = -dF_dT[nc] / self.cabin.mass
             J[zrows + nt, n + nz : 2 * n + nz] = -dF_dV[nc] / self.cabin.mass
@@ -364,6 +361,21 @@ class RopeSystem:
         J[rows, :n] = dQ_dT / modes.mass[:, None]
         J[rows, n + nz : 2 * n + nz] = dQ_dV / modes.mass[:, None]
 
+    def _tower_columns(self, J, tw: Tower, c: slice, rows: slice, z, x, dF_dT, dF_dV) -> None:
+        """d(tower coordinate accelerations)/d(T, T') on the rows ``rows`` of one tower (sheaves ``c``)."""
+        n, nz = self.n, self.nz
+        if tw.kind == "sprung":
+            J[rows, :n] = -dF_dT[c] / tw.sheave_mass
+            J[rows, n + nz : 2 * n + nz] = -dF_dV[c] / tw.sheave_mass
+        elif tw.tree is not None:
+            gain = battery_force_gain(tw.tree, z)
+            J[rows, :n] = gain @ dF_dT[c]
+            J[rows, n + nz : 2 * n + nz] = gain @ dF_dV[c]
+        elif tw.kind == "rocker":
+            lever = (x[c] - tw.pivot[0]) / tw.inertia
+            J[rows.start, :n] = -lever @ dF_dT[c]
+            J[rows.start, n + nz : 2 * n + nz] = -lever @ dF_dV[c]
+
     def _vehicle_columns(self, T, z, pf: PointForces, dF_dT, dF_dV) -> tuple[np.ndarray, np.ndarray]:
         """d(carriage q'')/d(T, T'): through the wheels' forces F_k and the mean slopes sigma_k there.
 
@@ -372,7 +384,7 @@ class RopeSystem:
         diag(1/K) phi_j) dF_j; Q_x gains sum_k (sigma_k dF_k + F_k dsigma_k), Q_yk loses dF_k.
         The wheels' positions and the axis are z's (their columns go by differences).
         """
-        modes, vehicle, nt, nc = self.modes, self.cabin.vehicle, self.tower.dofs, self.tower.sheaves
+        modes, vehicle, nt, nc = self.modes, self.cabin.vehicle, self.towers.dofs, self.towers.sheaves
         assert vehicle is not None, "only the carriage has a vehicle"
         inverse = np.linalg.inv(vehicle.mass_matrix(z[nt : nt + 5]))
         dQ_dT, dQ_dV = np.zeros((5, self.n)), np.zeros((5, self.n))
@@ -397,7 +409,7 @@ def build(scenario: Scenario) -> RopeSystem:
     """The equations of motion of a scenario."""
     return RopeSystem(
         modes=basis(scenario),
-        tower=tower(scenario),
+        towers=towers(scenario),
         cabin=cabin(scenario),
         gravity=scenario.simulation.gravity,
         residual=scenario.galerkin.residual_flexibility,

@@ -53,13 +53,19 @@ def contact_points(support: Support, centres: np.ndarray, angle: float = 0.0) ->
     return centres + support.side_sign * support.sheave_radius * up
 
 
+def all_contact_points(scenario: Scenario) -> np.ndarray:
+    """Nominal contact points [x, y] of every tower's sheaves unloaded, left to right over all towers, m."""
+    points = [contact_points(s, sheave_centres(s)) for s in scenario.towers]
+    return np.concatenate(points) if points else np.zeros((0, 2))
+
+
 def mesh(scenario: Scenario) -> tuple[np.ndarray, set[int]]:
     """Reference x of the cable mesh points, m, and the indices of the points
     moved onto the sheave contact points (the rope kinks there)."""
     span, count = scenario.rope.span, scenario.mbs.elements
     x = np.linspace(0.0, span, count + 1)
     moved = set()
-    for xc in contact_points(scenario.support, sheave_centres(scenario.support))[:, 0]:
+    for xc in all_contact_points(scenario)[:, 0]:
         i = int(np.argmin(np.abs(x - xc)))
         if not 0 < i < count or i in moved:
             raise ScenarioError(
@@ -96,10 +102,11 @@ def start_shape(scenario: Scenario, x: np.ndarray) -> tuple[np.ndarray, np.ndarr
     """Start deflection and slope at ``x``: the string pressed START_PENETRATION
     into every unloaded sheave from above (into every hold-down roller from below;
     never through one)."""
-    support = scenario.support
-    tops = contact_points(support, sheave_centres(support))
-    press = support.side_sign * START_PENETRATION
-    supports = [(float(px), float(py) - press) for px, py in tops]
+    supports = [
+        (float(px), float(py) - support.side_sign * START_PENETRATION)
+        for support in scenario.towers
+        for px, py in contact_points(support, sheave_centres(support))
+    ]
     delta = 1.0e-6 * scenario.rope.span
     w = _string_shape(x, scenario, supports)
     slope = (_string_shape(x + delta, scenario, supports) - _string_shape(x - delta, scenario, supports)) / (2 * delta)

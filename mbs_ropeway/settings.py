@@ -132,7 +132,7 @@ NODE_VALUES = 16.0
 
 def estimate(m: MbsSettings, scenario: Any, kind: str) -> list[Estimate]:
     """Memory, time steps and output samples of a run (see ropeway_spec.limits)."""
-    nodes = m.elements + 1 + 2 * scenario.support.sheave_count  # a hinge splits the node at each sheave
+    nodes = m.elements + 1 + 2 * scenario.sheave_count  # a hinge splits the node at each sheave
     memory = ELEMENT_BYTES * nodes
     if kind == "static":
         return [Estimate("memory", memory, "mbs.elements")]

@@ -29,44 +29,68 @@ def element_ends(system: System) -> tuple[np.ndarray, np.ndarray]:
     return rope_module.element_ends(q, system.rope)
 
 
-def sheave_forces(system: System) -> np.ndarray:
+def sheave_forces(system: System, tower: int | None = None) -> np.ndarray:
     """Force of each sheave on the rope now, N (up, >= 0): the sum of -f_n
-    over every segment of every contact of that sheave."""
+    over every segment of every contact of that sheave; every tower's left to right, or tower ``tower``'s."""
+    towers = system.towers if tower is None else [system.towers[tower]]
     return np.array(
         [
             sum(-float(np.sum(np.asarray(system.mbs.GetObjectOutput(c, OVT.ForceLocal))[1::2])) for c, _, _ in contacts)
-            for contacts in system.supports.contacts
+            for items in towers
+            for contacts in items.contacts
         ]
     )
 
 
-def support_state(system: System) -> tuple[float, np.ndarray]:
-    """Rocker angle (rad, the top beam's in a battery, 0 without) and the sheave centres now, m."""
-    support, items = system.scenario.support, system.supports
+def tower_state(system: System, tower: int) -> tuple[np.ndarray, np.ndarray]:
+    """Beam angles (rad: the rocker's one, a battery's in beam order, none else) and sheave centres (m) of tower
+    ``tower`` now."""
+    support, items = system.scenario.towers[tower], system.towers[tower]
     q = [np.asarray(system.mbs.GetNodeOutput(n, OVT.Coordinates)) for n in items.body_nodes]
     if support.type == "battery":
-        return float(q[0][2]), battery.centres(support, np.array([c[2] for c in q]))
+        angles = np.array([c[2] for c in q])
+        return angles, battery.centres(support, angles)
     if support.type == "rocker":
-        return float(q[0][2]), geometry.sheave_centres(support, angle=float(q[0][2]))
+        return np.array([float(q[0][2])]), geometry.sheave_centres(support, angle=float(q[0][2]))
     if support.type == "sprung":
-        return 0.0, geometry.sheave_centres(support, lift=np.array([c[1] for c in q]))
-    return 0.0, geometry.sheave_centres(support)
+        return np.zeros(0), geometry.sheave_centres(support, lift=np.array([c[1] for c in q]))
+    return np.zeros(0), geometry.sheave_centres(support)
+
+
+def support_state(system: System) -> tuple[float, np.ndarray]:
+    """Rocker angle (rad: the first beam's over all towers, 0 without) and every sheave centre now, m."""
+    states = [tower_state(system, i) for i in range(len(system.towers))]
+    angles = [float(a[0]) for a, _ in states if len(a)]
+    centres = [c for _, c in states]
+    return (angles[0] if angles else 0.0), (np.concatenate(centres) if centres else np.zeros((0, 2)))
 
 
 def beam_angles(system: System) -> np.ndarray:
-    """Angle of every turning beam now (the rocker; a battery's in beam order), rad."""
-    if system.scenario.support.type not in ("rocker", "battery"):
-        return np.zeros(0)
-    return np.array([float(system.mbs.GetNodeOutput(n, OVT.Coordinates)[2]) for n in system.supports.body_nodes])
+    """Angle of every turning beam now (each rocker; a battery's in beam order; tower by tower), rad."""
+    angles = [tower_state(system, i)[0] for i in range(len(system.towers))]
+    return np.concatenate(angles) if angles else np.zeros(0)
 
 
 def contact_points(system: System) -> np.ndarray:
-    """The sheaves' nominal contact points now (their tops in the frame that carries them), m."""
-    support = system.scenario.support
-    if support.type == "battery":
-        return battery.tops(support, beam_angles(system))
-    angle, centres = support_state(system)
-    return geometry.contact_points(support, centres, angle)
+    """The sheaves' nominal contact points now (their tops in the frame that carries them), m, every tower's."""
+    points = []
+    for i, support in enumerate(system.scenario.towers):
+        angles, centres = tower_state(system, i)
+        if support.type == "battery":
+            points.append(battery.tops(support, angles))
+        else:
+            points.append(geometry.contact_points(support, centres, float(angles[0]) if len(angles) else 0.0))
+    return np.concatenate(points) if points else np.zeros((0, 2))
+
+
+def beam_sensors(system: System) -> list[int]:
+    """Indices into the ``support_nodes`` sensors of every turning beam's node, in beam_angles order."""
+    out, first = [], 0
+    for support, items in zip(system.scenario.towers, system.towers):
+        if support.type in ("rocker", "battery"):
+            out += list(range(first, first + len(items.body_nodes)))
+        first += len(items.body_nodes)
+    return out
 
 
 def anchor_forces(system: System) -> dict[str, float]:
@@ -169,7 +193,7 @@ def dynamic_signals(system: System, records: list[dict], times: np.ndarray, leav
     q = np.stack(data["rope_nodes"], axis=1)  # (time, nodes, 4)
     ends = rope_module.element_ends(q, system.rope)
     rope = system.rope
-    turning = scenario.support.type in ("rocker", "battery")
+    beams = beam_sensors(system)
     probes = np.asarray(scenario.output.probes, dtype=float)
     x_map = map_grid(scenario)
     signals: dict[str, Any] = {
@@ -181,9 +205,9 @@ def dynamic_signals(system: System, records: list[dict], times: np.ndarray, leav
         "map_x": x_map,
         "map_w": shape.deflection(ends, rope.lengths, rope.x_ref, x_map, rope.chord_slope),
         "sheave_forces": _sheave_forces(data["contacts"], len(times)),
-        "rocker_angle": data["support_nodes"][0][:, 2] if turning else np.zeros(len(times)),
-        "beam_angles": np.column_stack([n[:, 2] for n in data["support_nodes"]])
-        if turning
+        "rocker_angle": data["support_nodes"][beams[0]][:, 2] if beams else np.zeros(len(times)),
+        "beam_angles": np.column_stack([data["support_nodes"][j][:, 2] for j in beams])
+        if beams
         else np.zeros((len(times), 0)),
     }
     vehicle: dict = {}

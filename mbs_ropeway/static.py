@@ -40,10 +40,11 @@ def equilibrate(system: System) -> dict:
     if scenario.rope.right_anchor == "fixed":
         steps = _match_pretension(system, ss)
     _check_above_sheaves(system)
-    if scenario.support.type == "rocker":
-        _check_rocker(system, ss)
-    if scenario.support.type == "battery":
-        _check_battery(system, ss)
+    for tower, support in enumerate(scenario.towers):
+        if support.type == "rocker":
+            _check_rocker(system, ss, tower)
+        if support.type == "battery":
+            _check_battery(system, ss, tower)
     return {"pretension_corrections": steps, "prestrain": system.rope.prestrain}
 
 
@@ -51,8 +52,10 @@ def _solve(system: System, ss) -> None:
     try:
         integrators.solve_static(system.mbs, ss)
     except SolverError as exc:
-        if system.scenario.support.type in ("rocker", "battery"):
-            raise ScenarioError(_rocker_message(f"the static solve found no equilibrium ({exc})")) from None
+        turning = [i for i, t in enumerate(system.scenario.towers) if t.type in ("rocker", "battery")]
+        if turning:
+            key = system.scenario.tower_key(turning[0]) if len(turning) == 1 else "support"
+            raise ScenarioError(_rocker_message(f"the static solve found no equilibrium ({exc})", key)) from None
         raise
 
 
@@ -104,60 +107,64 @@ def _check_above_sheaves(system: System) -> None:
     """Refuse an equilibrium with the rope below a sheave's centre (the
     wrong solution a rope started inside a sheave converges to), or above a
     hold-down roller's (support.side = "below": a rope resting on top of it)."""
-    _, centres = signals.support_state(system)
     ends = signals.element_ends(system)
-    support = system.scenario.support
-    radius = support.sheave_radius
-    for i, centre in enumerate(centres):
-        rope = system.rope
-        w = float(shape.deflection(ends, rope.lengths, rope.x_ref, centre[:1], rope.chord_slope)[0])
-        if support.side == "below" and w > centre[1] - 0.5 * radius:
-            raise ScenarioError(
-                f"support.side: the rope rests above hold-down roller {i + 1} (at x = {centre[0]:.4g} m it is at "
-                f"y = {w:.4g} m, the roller's centre at {centre[1]:.4g} m); raise the roller or use "
-                'support.side = "above"'
-            )
-        if support.side == "above" and w < centre[1] + 0.5 * radius:
-            raise SolverError(
-                f"static equilibrium is wrong: the rope at x = {centre[0]:.3f} m (y = {w:.4f} m) "
-                f"lies inside or below sheave {i + 1} (centre y = {centre[1]:.4f} m)"
-            )
+    rope, first = system.rope, 0
+    for tower, support in enumerate(system.scenario.towers):
+        _, centres = signals.tower_state(system, tower)
+        key, radius = system.scenario.tower_key(tower), support.sheave_radius
+        for k, centre in enumerate(centres):
+            i = first + k
+            w = float(shape.deflection(ends, rope.lengths, rope.x_ref, centre[:1], rope.chord_slope)[0])
+            if support.side == "below" and w > centre[1] - 0.5 * radius:
+                raise ScenarioError(
+                    f"{key}.side: the rope rests above hold-down roller {i + 1} (at x = {centre[0]:.4g} m it is at "
+                    f"y = {w:.4g} m, the roller's centre at {centre[1]:.4g} m); raise the roller or use "
+                    f'{key}.side = "above"'
+                )
+            if support.side == "above" and w < centre[1] + 0.5 * radius:
+                raise SolverError(
+                    f"static equilibrium is wrong: the rope at x = {centre[0]:.3f} m (y = {w:.4f} m) "
+                    f"lies inside or below sheave {i + 1} (centre y = {centre[1]:.4f} m)"
+                )
+        first += len(centres)
 
 
-def _rocker_message(why: str) -> str:
+def _rocker_message(why: str, key: str = "support") -> str:
     return (
-        "support: the rocker has no stable equilibrium with support.axle_height, support.body_mass, "
-        f"support.sheave_mass, support.half_spacing and support.pivot as given: {why}"
+        f"{key}: the rocker has no stable equilibrium with {key}.axle_height, {key}.body_mass, "
+        f"{key}.sheave_mass, {key}.half_spacing and {key}.pivot as given: {why}"
     )
 
 
-def _check_rocker(system: System, ss) -> None:
+def _check_rocker(system: System, ss, tower: int = 0) -> None:
     """Refuse a rocker tipped over, off the rope, or balanced in an unstable
     equilibrium (Newton finds those too)."""
-    angle, _ = signals.support_state(system)
+    key = system.scenario.tower_key(tower)
+    angle = float(signals.tower_state(system, tower)[0][0])
     if abs(angle) > MAX_ROCKER_ANGLE:
-        raise ScenarioError(_rocker_message(f"it turns to {angle:.3f} rad"))
-    if max(signals.sheave_forces(system)) <= 0:
-        raise ScenarioError(_rocker_message("the rope is off both sheaves"))
-    stiffness = rocker_stiffness(system, ss, angle)
+        raise ScenarioError(_rocker_message(f"it turns to {angle:.3f} rad", key))
+    if max(signals.sheave_forces(system, tower)) <= 0:
+        raise ScenarioError(_rocker_message("the rope is off both sheaves", key))
+    stiffness = rocker_stiffness(system, ss, angle, lock=system.towers[tower].lock)
     if not stiffness > 0:
         raise ScenarioError(
             _rocker_message(
-                f"its equilibrium at {angle:.4g} rad is unstable (rotational stiffness {stiffness:.3g} N m/rad)"
+                f"its equilibrium at {angle:.4g} rad is unstable (rotational stiffness {stiffness:.3g} N m/rad)", key
             )
         )
 
 
-def _check_battery(system: System, ss) -> None:
+def _check_battery(system: System, ss, tower: int = 0) -> None:
     """Refuse a battery with a beam tipped over, off the rope, or a beam that does not
     return when turned alone (the others free; the diagonal of the stiffness)."""
-    angles = signals.beam_angles(system)
-    message = "support: the battery has no stable equilibrium with support.level and support.pivot as given: {}"
+    key = system.scenario.tower_key(tower)
+    angles = signals.tower_state(system, tower)[0]
+    message = f"{key}: the battery has no stable equilibrium with {key}.level and {key}.pivot as given: {{}}"
     if np.max(np.abs(angles)) > MAX_ROCKER_ANGLE:
         raise ScenarioError(message.format(f"a beam turns to {angles[np.argmax(np.abs(angles))]:.3f} rad"))
-    if max(signals.sheave_forces(system)) <= 0:
+    if max(signals.sheave_forces(system, tower)) <= 0:
         raise ScenarioError(message.format("the rope is off every roller"))
-    for j, (lock, angle) in enumerate(zip(system.supports.locks, angles)):
+    for j, (lock, angle) in enumerate(zip(system.towers[tower].locks, angles)):
         stiffness = rocker_stiffness(system, ss, float(angle), lock=lock)
         if not stiffness > 0:
             raise ScenarioError(
@@ -168,8 +175,9 @@ def _check_battery(system: System, ss) -> None:
 def rocker_stiffness(system: System, ss, angle: float, delta: float = 1.0e-4, lock: int | None = None) -> float:
     """Moment needed to hold the rocker (or the beam of ``lock``) turned by ``delta`` from its
     equilibrium, over delta, N m/rad (rope and cabin in equilibrium around
-    it); positive for a stable rocker. The state is restored afterwards."""
-    mbs, lock = system.mbs, system.supports.lock if lock is None else lock
+    it); positive for a stable rocker. The state is restored afterwards. Default: the first
+    tower's rocker lock."""
+    mbs, lock = system.mbs, system.towers[0].lock if lock is None else lock
     data = mbs.systemData
     saved = (data.GetODE2Coordinates(), data.GetDataCoordinates())
     mbs.SetObjectParameter(lock, "offset", float(angle + delta))
@@ -209,11 +217,13 @@ def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
     w = shape.deflection(ends, system.rope.lengths, system.rope.x_ref, x, system.rope.chord_slope)
     forces = signals.sheave_forces(system)
     extra = {k: float(v) for k, v in signals.anchor_forces(system).items()}
-    if system.supports.joint is not None:
-        joint = signals.STATIC_SIGN * np.asarray(
-            system.mbs.GetObjectOutput(system.supports.joint, exu.OutputVariableType.Force)
-        )
-        extra.update({"rocker_joint_force_x_N": float(joint[0]), "rocker_joint_force_y_N": float(joint[1])})
+    for i, items in enumerate(system.towers):
+        if items.joint is not None:  # one tower: rocker_joint_force_*; several: tower<i>_joint_force_* (1-based)
+            joint = signals.STATIC_SIGN * np.asarray(
+                system.mbs.GetObjectOutput(items.joint, exu.OutputVariableType.Force)
+            )
+            name = "rocker" if len(system.towers) == 1 else f"tower{i + 1}"
+            extra.update({f"{name}_joint_force_x_N": float(joint[0]), f"{name}_joint_force_y_N": float(joint[1])})
     extra.update(
         {
             "cabin_rope_force_N": cabin_force,

@@ -19,7 +19,7 @@ from exudyn import itemInterface as ei
 from mbs_ropeway import battery, geometry, shape
 from mbs_ropeway.rope import RopeItems, coordinate_marker
 from ropeway_spec.battery import beam_level
-from ropeway_spec.scenario import Scenario
+from ropeway_spec.scenario import Scenario, Support
 
 #: Segments of the cable that carry one point contact at a mesh node.
 CONTACT_SHARE = 2.0
@@ -49,10 +49,24 @@ class SupportItems:
 
 def add_supports(
     mbs, scenario: Scenario, ground, ground_coordinate, rope: RopeItems, start_nodes: tuple[np.ndarray, np.ndarray]
-) -> SupportItems:
-    """Add the sheaves (fixed, sprung or rocker) and their contacts;
+) -> list[SupportItems]:
+    """Add every tower (left to right) with its sheaves and their contacts;
     ``start_nodes`` is the rope's start state (rope.element_ends)."""
-    support = scenario.support
+    return [
+        add_support(mbs, scenario, support, ground, ground_coordinate, rope, start_nodes) for support in scenario.towers
+    ]
+
+
+def add_support(
+    mbs,
+    scenario: Scenario,
+    support: Support,
+    ground,
+    ground_coordinate,
+    rope: RopeItems,
+    start_nodes: tuple[np.ndarray, np.ndarray],
+) -> SupportItems:
+    """Add one tower's sheaves (fixed, sprung, rocker or battery) and their contacts."""
     items = SupportItems(support.type)
     if support.type == "none":
         return items
@@ -64,12 +78,12 @@ def add_supports(
     elif support.type == "sprung":
         _add_sprung(mbs, support, ground_coordinate, centres, items)
     elif support.type == "battery":
-        _add_battery(mbs, scenario, ground, ground_coordinate, items)
+        _add_battery(mbs, support, scenario.simulation.gravity, ground, ground_coordinate, items)
     else:
-        _add_rocker(mbs, scenario, ground, ground_coordinate, centres, items)
+        _add_rocker(mbs, support, scenario.simulation.gravity, ground, ground_coordinate, items)
     tops = geometry.contact_points(support, centres)
     for marker, centre, top in zip(items.centre_markers, centres, tops):
-        items.contacts.append(_add_contacts(mbs, scenario, marker, centre, rope, top[0], start_nodes))
+        items.contacts.append(_add_contacts(mbs, scenario, support, marker, centre, rope, top[0], start_nodes))
     return items
 
 
@@ -96,10 +110,9 @@ def _add_sprung(mbs, support, ground_coordinate, centres: np.ndarray, items: Sup
         items.centre_markers.append(mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0])))
 
 
-def _add_rocker(mbs, scenario: Scenario, ground, ground_coordinate, centres: np.ndarray, items: SupportItems) -> None:
+def _add_rocker(mbs, support: Support, g: float, ground, ground_coordinate, items: SupportItems) -> None:
     """One rigid body (body and both sheaves) with its node at the combined
-    centre of mass (0, d) of the rocker frame, pinned at the pivot."""
-    support, g = scenario.support, scenario.simulation.gravity
+    centre of mass (0, d) of the rocker frame, pinned at the pivot (g: gravity, m/s^2)."""
     pivot, d, a = np.asarray(support.pivot, dtype=float), support.axle_height, support.half_spacing
     assert d is not None and a is not None, "a rocker has an axle height and a half spacing"
     mass = support.body_mass + 2 * support.sheave_mass
@@ -130,11 +143,10 @@ def _add_rocker(mbs, scenario: Scenario, ground, ground_coordinate, centres: np.
     ]
 
 
-def _add_battery(mbs, scenario: Scenario, ground, ground_coordinate, items: SupportItems) -> None:
+def _add_battery(mbs, support: Support, g: float, ground, ground_coordinate, items: SupportItems) -> None:
     """One rigid body per beam (node at its centre of mass (0, d) of its frame), each on a
     revolute joint at its pivot: the top beam to ground, the others to their parent's end.
     The leaf beams carry their two rollers as point masses at their ends (as the rocker)."""
-    support, g = scenario.support, scenario.simulation.gravity
     a, d = battery.beam_geometry(support)
     at = battery.pivots(support, np.zeros(len(a)))
     leaves = set(battery.leaves(support))
@@ -177,6 +189,7 @@ def _add_battery(mbs, scenario: Scenario, ground, ground_coordinate, items: Supp
 def _add_contacts(
     mbs,
     scenario: Scenario,
+    support: Support,
     centre_marker,
     centre: np.ndarray,
     rope: RopeItems,
@@ -188,7 +201,7 @@ def _add_contacts(
     it (the hinge). Each data node starts with the
     real gaps of the start shape: a segment marked clear while it overlaps
     would let Newton pull the rope through the sheave."""
-    support, settings = scenario.support, scenario.mbs
+    settings = scenario.mbs
     n = settings.contact_segments
     midpoints = 0.5 * (rope.x_ref[:-1] + rope.x_ref[1:])
     contacts = []

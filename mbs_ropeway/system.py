@@ -30,7 +30,8 @@ class System:
     """exudyn.MainSystem."""
     scenario: Scenario
     rope: RopeItems
-    supports: SupportItems
+    towers: list[SupportItems]
+    """Every tower's items, left to right (scenario.towers)."""
     cabin: CabinItems | None
     sensors: dict = field(default_factory=dict)
     """Sensor indices by name (lists for per-node and per-contact sensors)."""
@@ -54,7 +55,7 @@ def build(scenario: Scenario) -> System:
     cos_a = 1.0 / scenario.rope.chord_factor
     start = np.column_stack([x_ref, w0, cos_a * np.ones_like(x_ref), cos_a * slope0])
     ends = (start[:-1], start[1:])
-    supports = add_supports(mbs, scenario, ground, ground_coordinate, rope, ends)
+    towers = add_supports(mbs, scenario, ground, ground_coordinate, rope, ends)
     cabin, vehicle = None, None
     if on_rope(scenario):
         x0 = scenario.cabin.position
@@ -65,7 +66,7 @@ def build(scenario: Scenario) -> System:
             vehicle = carriage_module.add_carriage(mbs, scenario, ground_coordinate, rope, float(y0), slope)
         else:
             cabin = add_cabin(mbs, scenario, ground_coordinate, rope, float(y0))
-    system = System(sc, mbs, scenario, rope, supports, cabin, carriage=vehicle)
+    system = System(sc, mbs, scenario, rope, towers, cabin, carriage=vehicle)
     system.sensors = _add_sensors(mbs, system)
     mbs.Assemble()
     return system
@@ -83,8 +84,10 @@ def _add_sensors(mbs, system: System) -> dict:
     sensors = {
         "rope_nodes": [node(n) for n in system.rope.nodes],
         "anchors": {k: obj(o, OVT.Force) for k, o in system.rope.anchor_constraints.items()},
-        "contacts": [[obj(c, OVT.ForceLocal) for c, _, _ in contacts] for contacts in system.supports.contacts],
-        "support_nodes": [node(n) for n in system.supports.body_nodes],
+        "contacts": [
+            [obj(c, OVT.ForceLocal) for c, _, _ in contacts] for items in system.towers for contacts in items.contacts
+        ],
+        "support_nodes": [node(n) for items in system.towers for n in items.body_nodes],
     }
     if system.cabin is not None:
         sensors["carriage"] = node(system.cabin.carriage)

@@ -63,18 +63,20 @@ def roller_offsets(levels: tuple[Level, ...]) -> list[float]:
     return offsets
 
 
-def check_levels(levels: tuple[Level, ...], pivot_x: float, radius: float, span: float) -> list[str]:
-    """Every problem of the levels of a battery, each naming its key."""
+def check_levels(
+    levels: tuple[Level, ...], pivot_x: float, radius: float, span: float, key: str = "support"
+) -> list[str]:
+    """Every problem of the levels of a battery, each naming its key (``key``: the tower's, e.g. ``support[1]``)."""
     if not levels:
-        return ["support.level: a battery needs at least one level ([[support.level]] with half_spacing, ...)"]
+        return [f"{key}.level: a battery needs at least one level ([[support.level]] with half_spacing, ...)"]
     if len(levels) > MAX_LEVELS:
-        return [f"support.level: at most {MAX_LEVELS} levels ({2**MAX_LEVELS} rollers), got {len(levels)}"]
+        return [f"{key}.level: at most {MAX_LEVELS} levels ({2**MAX_LEVELS} rollers), got {len(levels)}"]
     problems: list[str] = []
     for i, level in enumerate(levels):
-        problems += _check_level(f"support.level[{i}]", level)
+        problems += _check_level(f"{key}.level[{i}]", level)
     if problems:
         return problems
-    return _check_rollers(levels, pivot_x, radius, span)
+    return _check_rollers(levels, pivot_x, radius, span, key)
 
 
 def _check_level(key: str, level: Level) -> list[str]:
@@ -89,7 +91,7 @@ def _check_level(key: str, level: Level) -> list[str]:
     ]
 
 
-def _check_rollers(levels: tuple[Level, ...], pivot_x: float, radius: float, span: float) -> list[str]:
+def _check_rollers(levels: tuple[Level, ...], pivot_x: float, radius: float, span: float, key: str) -> list[str]:
     """Neighbouring rollers at least two radii apart (beams level), every roller inside the span."""
     problems = []
     xs = [pivot_x + x for x in roller_offsets(levels)]
@@ -98,12 +100,12 @@ def _check_rollers(levels: tuple[Level, ...], pivot_x: float, radius: float, spa
         if gap < 2 * radius:
             level = len(levels) - 1 - _trailing_ones(i)  # the level whose beam ends part rollers i and i + 1
             problems.append(
-                f"support.level[{level}].half_spacing: rollers {i + 1} and {i + 2} overlap or cross "
+                f"{key}.level[{level}].half_spacing: rollers {i + 1} and {i + 2} overlap or cross "
                 f"(centres {gap:.4g} m apart with the beams level, less than two sheave radii, {2 * radius:.4g} m)"
             )
     for i, x in enumerate(xs):
         if not 0 < x < span:
-            problems.append(f"support.pivot: roller {i + 1} at x = {x:.4g} m is outside the span (0, {span})")
+            problems.append(f"{key}.pivot: roller {i + 1} at x = {x:.4g} m is outside the span (0, {span})")
     return problems
 
 

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ropeway_spec.battery import Level, beam_count, check_levels
+from ropeway_spec.battery import Level, beam_count, check_levels, roller_offsets
 from ropeway_spec.errors import ScenarioError
 from ropeway_spec.family import FamilyEntry, families, family
 from ropeway_spec.tomlio import (
@@ -151,6 +151,15 @@ class Support:
         """+1 for sheaves under the rope (side "above"), -1 for hold-down rollers over it (side "below")."""
         return -1.0 if self.side == "below" else 1.0
 
+    def roller_x(self) -> list[float]:
+        """x of every sheave (roller) centre with the beams level, left to right, m (nothing for "none")."""
+        if self.type in ("rocker", "battery") and self.pivot is not None and len(self.pivot) == 2:
+            if self.type == "rocker":
+                a = self.half_spacing or 0.0
+                return [self.pivot[0] - a, self.pivot[0] + a]
+            return [self.pivot[0] + x for x in roller_offsets(self.level)]
+        return list(self.sheave_x) if self.type in ("fixed", "sprung") else []
+
     @property
     def pivot_inertia(self) -> float:
         """Rocker inertia about the pivot, kg m^2 (sheaves as point masses)."""
@@ -242,7 +251,10 @@ class Scenario:
     """
 
     rope: Rope = field(default_factory=Rope)
-    support: Support = field(default_factory=Support)
+    towers: tuple[Support, ...] = field(default_factory=lambda: (Support(),))
+    """The towers, left to right: one ``[support]`` table, or an array of tables ``[[support]]`` (one per
+    tower, each of any type; their sheaves numbered left to right over all towers, their beams tower by
+    tower, level by level, left to right)."""
     cabin: Cabin = field(default_factory=Cabin)
     simulation: Simulation = field(default_factory=Simulation)
     output: Output = field(default_factory=Output)
@@ -259,17 +271,63 @@ class Scenario:
         raise AttributeError(f"scenario has no table {table!r}")
 
     @property
+    def support(self) -> Support:
+        """The one tower of a single-tower scenario (code that handles one tower reads it here).
+
+        Raises ScenarioError (one line) for a scenario with several towers: such code must loop over
+        :attr:`towers`."""
+        if len(self.towers) != 1:
+            raise ScenarioError(
+                f"support: this part handles one tower, the scenario has {len(self.towers)} ([[support]])"
+            )
+        return self.towers[0]
+
+    @property
+    def sheave_count(self) -> int:
+        """Number of sheaves (rollers) over all towers."""
+        return sum(t.sheave_count for t in self.towers)
+
+    @property
+    def beam_count(self) -> int:
+        """Number of turning beams over all towers (rockers and battery beams)."""
+        return sum(t.beam_count for t in self.towers)
+
+    @property
+    def has_rocker_angle(self) -> bool:
+        """Exactly one turning beam in the whole scenario: its angle is ``rocker_angle`` (else ``beam<j>_angle``)."""
+        return self.beam_count == 1
+
+    @property
+    def has_support(self) -> bool:
+        """Whether any tower has sheaves (support type other than "none")."""
+        return any(t.type != "none" for t in self.towers)
+
+    def tower_key(self, index: int) -> str:
+        """The key prefix of tower ``index`` (0-based) in messages: ``support``, or ``support[i]`` among several."""
+        return "support" if len(self.towers) == 1 else f"support[{index}]"
+
+    def roller_towers(self) -> list[tuple[int, int]]:
+        """(tower, roller within the tower), both 1-based, of every sheave, left to right over all towers."""
+        return [(i + 1, k + 1) for i, t in enumerate(self.towers) for k in range(t.sheave_count)]
+
+    def beam_towers(self) -> list[tuple[int, int]]:
+        """(tower, beam within the tower), both 1-based, of every beam, in the order of ``beam_angles``."""
+        return [(i + 1, k + 1) for i, t in enumerate(self.towers) for k in range(t.beam_count)]
+
+    @property
     def wave_speed(self) -> float:
         """Horizontal speed of transverse waves c = sqrt(S / (mu sqrt(1 + (h/L)^2))), m/s (sqrt(S/mu) when level)."""
         return math.sqrt(self.rope.tension / (self.rope.mass_per_length * self.rope.chord_factor))
 
     def to_dict(self, with_name: bool = True) -> dict[str, Any]:
         """The resolved scenario as plain data (tuples as lists), one key per table (and ``name``)."""
-        data: dict[str, Any] = {
-            f.name: dataclasses.asdict(getattr(self, f.name))
-            for f in dataclasses.fields(self)
-            if f.name not in ("models", "name")
-        }
+        data: dict[str, Any] = {}
+        for f in dataclasses.fields(self):
+            if f.name == "towers":  # one tower: the [support] table as ever (the same hash); several: [[support]]
+                towers = [dataclasses.asdict(t) for t in self.towers]
+                data["support"] = towers[0] if len(towers) == 1 else towers
+            elif f.name not in ("models", "name"):
+                data[f.name] = dataclasses.asdict(getattr(self, f.name))
         data |= {key: dataclasses.asdict(settings) for key, settings in self.models}
         if with_name:
             data["name"] = self.name
@@ -286,6 +344,8 @@ class Scenario:
     def replace(self, **tables: Any) -> Scenario:
         """A copy with whole tables replaced (``scenario.replace(cabin=...)``, ``galerkin=...``)."""
         own = {k: v for k, v in tables.items() if k not in dict(self.models)}
+        if "support" in own:  # the one tower of a single-tower scenario
+            own["towers"] = (own.pop("support"),)
         models = tuple((key, tables.get(key, settings)) for key, settings in self.models)
         return dataclasses.replace(self, models=models, **own)
 
@@ -336,15 +396,30 @@ def from_dict(data: dict[str, Any], source: str = "scenario") -> Scenario:
     problems: list[str] = []
     tables = families()
     own = {entry.table_name: entry for entry in tables.values() if entry.settings is not None}
-    physics = {k: v for k, v in data.items() if k not in own and k != "models"}
-    if "models" in data:
-        problems.append("models: unknown key")
+    physics = {k: v for k, v in data.items() if k not in own and k not in ("models", "support", "towers")}
+    for key in ("models", "towers"):
+        if key in data:
+            problems.append(f"{key}: unknown key")
     scenario = build(Scenario, physics, "", problems)
+    if "support" in data:
+        scenario = dataclasses.replace(scenario, towers=_towers(data["support"], problems))
     models = tuple((key, _settings(entry, data.get(key, {}), problems)) for key, entry in own.items())
     scenario = dataclasses.replace(scenario, models=models)
     problems.extend(check(scenario, own))  # bad-typed values were left at defaults
     fail_if(problems, source)
     return scenario
+
+
+def _towers(table: Any, problems: list[str]) -> tuple[Support, ...]:
+    """The towers of the ``support`` key: one table, or an array of tables (one per tower)."""
+    if isinstance(table, list | tuple):
+        if not table:
+            problems.append("support: an array of towers needs at least one table ([[support]])")
+            return (Support(),)
+        if len(table) == 1:  # [[support]] with one table is the one tower
+            return (build(Support, table[0], "support", problems),)
+        return tuple(build(Support, item, f"support[{i}]", problems) for i, item in enumerate(table))
+    return (build(Support, table, "support", problems),)
 
 
 def _settings(entry: FamilyEntry, table: Any, problems: list[str]) -> Any:
@@ -357,7 +432,7 @@ def check(s: Scenario, own: dict[str, FamilyEntry] | None = None) -> list[str]:
     problems = [
         *_check_name(s.name),
         *_check_rope(s.rope),
-        *_check_support(s.support, s.rope.span),
+        *_check_towers(s),
         *_check_cabin(s.cabin, s.rope.span, _safe_wave_speed(s.rope)),
         *_check_simulation(s.simulation),
         *_check_output(s.output, s.rope.span),
@@ -421,99 +496,131 @@ _TYPE_KEYS = {
 }
 
 
-def _check_support(p: Support, span: float) -> list[str]:
-    problems = one_of("support.type", p.type, SUPPORT_TYPES)
-    if problems or p.type == "none":
+def _check_towers(s: Scenario) -> list[str]:
+    """Every tower on its own, then (several towers) their order and clearance along the span."""
+    problems = [p for i, t in enumerate(s.towers) for p in _check_support(t, s.rope.span, s.tower_key(i))]
+    if len(s.towers) == 1 or problems:
         return problems
-    problems += positive("support.contact_stiffness", p.contact_stiffness)
-    problems += non_negative("support.contact_damping", p.contact_damping)
-    problems += positive("support.sheave_radius", p.sheave_radius)
-    problems += one_of("support.side", p.side, SIDES)
-    problems += _foreign_keys(p)
-    if p.type in ("fixed", "sprung"):
-        problems += _check_sheave_list(p, span)
-    if p.type == "sprung":
-        problems += positive("support.spring_stiffness", p.spring_stiffness)
-        problems += positive("support.sheave_mass", p.sheave_mass)
-    if p.type == "rocker":
-        problems += _check_rocker(p, span)
-    if p.type == "battery":
-        problems += _check_battery(p, span)
+    for i, t in enumerate(s.towers):
+        if t.type == "none":
+            problems.append(f'support[{i}].type: "none" cannot be one of several towers (leave the table out)')
+    return problems or _check_tower_order(s.towers)
+
+
+def _placement_key(t: Support) -> str:
+    """The key that places a tower's rollers along the span."""
+    return "sheave_x" if t.type in ("fixed", "sprung") else "pivot"
+
+
+def _check_tower_order(towers: tuple[Support, ...]) -> list[str]:
+    """Towers left to right, the rollers of neighbouring towers at least two radii apart (beams level)."""
+    problems = []
+    for i in range(1, len(towers)):
+        left, right = towers[i - 1].roller_x(), towers[i].roller_x()
+        gap, clear = right[0] - left[-1], towers[i - 1].sheave_radius + towers[i].sheave_radius
+        if gap < clear:
+            problems.append(
+                f"support[{i}].{_placement_key(towers[i])}: its first roller at x = {right[0]:.4g} m "
+                + ("crosses" if gap < 0 else "overlaps")
+                + f" tower support[{i - 1}]'s last at {left[-1]:.4g} m (centres {gap:.4g} m apart with the beams "
+                f"level, need {clear:.4g} m, the two radii; towers go left to right)"
+            )
     return problems
 
 
-def _foreign_keys(p: Support) -> list[str]:
+def _check_support(p: Support, span: float, key: str = "support") -> list[str]:
+    problems = one_of(f"{key}.type", p.type, SUPPORT_TYPES)
+    if problems or p.type == "none":
+        return problems
+    problems += positive(f"{key}.contact_stiffness", p.contact_stiffness)
+    problems += non_negative(f"{key}.contact_damping", p.contact_damping)
+    problems += positive(f"{key}.sheave_radius", p.sheave_radius)
+    problems += one_of(f"{key}.side", p.side, SIDES)
+    problems += _foreign_keys(p, key)
+    if p.type in ("fixed", "sprung"):
+        problems += _check_sheave_list(p, span, key)
+    if p.type == "sprung":
+        problems += positive(f"{key}.spring_stiffness", p.spring_stiffness)
+        problems += positive(f"{key}.sheave_mass", p.sheave_mass)
+    if p.type == "rocker":
+        problems += _check_rocker(p, span, key)
+    if p.type == "battery":
+        problems += _check_battery(p, span, key)
+    return problems
+
+
+def _foreign_keys(p: Support, key: str = "support") -> list[str]:
     """Type-specific keys set for another support type are mistakes."""
     defaults = Support()
     used = _TYPE_KEYS[p.type]
     foreign = set().union(*_TYPE_KEYS.values()) - used
     return [
-        f"support.{key}: not used by support type {p.type!r}"
-        for key in sorted(foreign)
-        if getattr(p, key) != getattr(defaults, key)
+        f"{key}.{name}: not used by support type {p.type!r}"
+        for name in sorted(foreign)
+        if getattr(p, name) != getattr(defaults, name)
     ]
 
 
-def _check_sheave_list(p: Support, span: float) -> list[str]:
+def _check_sheave_list(p: Support, span: float, key: str = "support") -> list[str]:
     if not p.sheave_x:
-        return [f"support.sheave_x: required for support type {p.type!r}"]
+        return [f"{key}.sheave_x: required for support type {p.type!r}"]
     problems = []
     if len(p.sheave_top) != len(p.sheave_x):
-        problems.append(f"support.sheave_top: needs one height per sheave ({len(p.sheave_x)}), got {len(p.sheave_top)}")
+        problems.append(f"{key}.sheave_top: needs one height per sheave ({len(p.sheave_x)}), got {len(p.sheave_top)}")
     for i, x in enumerate(p.sheave_x):
         if not 0 < x < span:
-            problems.append(f"support.sheave_x[{i}]: {x} m is outside the span (0, {span})")
+            problems.append(f"{key}.sheave_x[{i}]: {x} m is outside the span (0, {span})")
     if any(b <= a for a, b in zip(p.sheave_x, p.sheave_x[1:])):
-        problems.append("support.sheave_x: sheave positions must increase")
+        problems.append(f"{key}.sheave_x: sheave positions must increase")
     elif len(p.sheave_top) == len(p.sheave_x):
-        problems += _overlaps(p)
+        problems += _overlaps(p, key)
     return problems
 
 
-def _overlaps(p: Support) -> list[str]:
+def _overlaps(p: Support, key: str = "support") -> list[str]:
     """Neighbouring sheaves (circles of radius R below their tops) must not overlap."""
     problems = []
     for i in range(len(p.sheave_x) - 1):
         gap = math.hypot(p.sheave_x[i + 1] - p.sheave_x[i], p.sheave_top[i + 1] - p.sheave_top[i])
         if gap < 2 * p.sheave_radius:
             problems.append(
-                f"support.sheave_x: sheaves {i} and {i + 1} overlap (centres {gap:.4g} m apart, "
+                f"{key}.sheave_x: sheaves {i} and {i + 1} overlap (centres {gap:.4g} m apart, "
                 f"less than two sheave radii, {2 * p.sheave_radius:.4g} m)"
             )
     return problems
 
 
-def _check_rocker(p: Support, span: float) -> list[str]:
+def _check_rocker(p: Support, span: float, key: str = "support") -> list[str]:
     problems = []
     if p.pivot is None or len(p.pivot) != 2:
-        return ["support.pivot: required for a rocker as [x, y]"]
+        return [f"{key}.pivot: required for a rocker as [x, y]"]
     if p.half_spacing is None or p.axle_height is None:
         missing = [k for k in ("half_spacing", "axle_height") if getattr(p, k) is None]
-        return [f"support.{k}: required for a rocker" for k in missing]
-    problems += positive("support.half_spacing", p.half_spacing)
+        return [f"{key}.{k}: required for a rocker" for k in missing]
+    problems += positive(f"{key}.half_spacing", p.half_spacing)
     if 0 < p.half_spacing < p.sheave_radius:
         problems.append(
-            f"support.half_spacing: {p.half_spacing} m is below the sheave radius {p.sheave_radius} m "
+            f"{key}.half_spacing: {p.half_spacing} m is below the sheave radius {p.sheave_radius} m "
             "(the two rocker sheaves overlap)"
         )
     for side, x in (("left", p.pivot[0] - p.half_spacing), ("right", p.pivot[0] + p.half_spacing)):
         if not 0 < x < span:
-            problems.append(f"support.pivot: the {side} sheave at x = {x} m is outside the span (0, {span})")
-    problems += non_negative("support.body_mass", p.body_mass)
-    problems += non_negative("support.body_inertia", p.body_inertia)
-    problems += non_negative("support.sheave_mass", p.sheave_mass)
-    problems += non_negative("support.pivot_damping", p.pivot_damping)
+            problems.append(f"{key}.pivot: the {side} sheave at x = {x} m is outside the span (0, {span})")
+    problems += non_negative(f"{key}.body_mass", p.body_mass)
+    problems += non_negative(f"{key}.body_inertia", p.body_inertia)
+    problems += non_negative(f"{key}.sheave_mass", p.sheave_mass)
+    problems += non_negative(f"{key}.pivot_damping", p.pivot_damping)
     if not problems and p.pivot_inertia <= 0:
-        problems.append("support.body_inertia: the rocker has no inertia about its pivot")
+        problems.append(f"{key}.body_inertia: the rocker has no inertia about its pivot")
     return problems
 
 
-def _check_battery(p: Support, span: float) -> list[str]:
+def _check_battery(p: Support, span: float, key: str = "support") -> list[str]:
     if p.pivot is None or len(p.pivot) != 2:
-        return ["support.pivot: required for a battery as [x, y]"]
-    problems = non_negative("support.sheave_mass", p.sheave_mass)
+        return [f"{key}.pivot: required for a battery as [x, y]"]
+    problems = non_negative(f"{key}.sheave_mass", p.sheave_mass)
     if p.sheave_radius > 0:
-        problems += check_levels(p.level, p.pivot[0], p.sheave_radius, span)
+        problems += check_levels(p.level, p.pivot[0], p.sheave_radius, span, key)
     return problems
 
 

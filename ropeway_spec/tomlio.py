@@ -12,6 +12,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import re
 import tomllib
 import types
 import typing
@@ -75,18 +76,54 @@ def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any
 
 
 def set_dotted(data: dict[str, Any], path: list[str], value: Any) -> None:
-    """Set ``data[path[0]][path[1]]... = value`` in place, making missing tables."""
+    """Set ``data[path[0]][path[1]]... = value`` in place, making missing tables.
+
+    A part ``name[i]`` addresses table i (0-based) of an array of tables (``support[1].pivot``,
+    ``support.level[0].mass``); a plain name that holds an array of tables is refused.
+    """
     node = data
     for part in path[:-1]:
-        child = node.setdefault(part, {})
+        name, index = _indexed(part)
+        child = node.setdefault(name, {}) if index is None else node.get(name)
+        if index is not None:
+            child = _item(name, child, index)
+        elif isinstance(child, list):
+            raise ValueError(f"{name} is an array of tables; address one as {name}[i] (0-based)")
         if not isinstance(child, dict):
             raise ValueError(f"{part} is not a table")
         node = child
-    node[path[-1]] = value
+    name, index = _indexed(path[-1])
+    if index is None:
+        node[name] = value
+        return
+    items = node.get(name)
+    _item(name, items, index)
+    assert isinstance(items, list), "checked by _item"
+    items[index] = value
 
 
-def _deep_copy(data: dict[str, Any]) -> dict[str, Any]:
-    return {k: _deep_copy(v) if isinstance(v, dict) else v for k, v in data.items()}
+def _indexed(part: str) -> tuple[str, int | None]:
+    """``name[i]`` -> (name, i); a plain name -> (name, None)."""
+    match = re.fullmatch(r"(.+)\[(\d+)\]", part)
+    return (match.group(1), int(match.group(2))) if match else (part, None)
+
+
+def _item(name: str, items: Any, index: int) -> Any:
+    """Element ``index`` of the array ``items`` under ``name``, or ValueError naming what is there."""
+    if not isinstance(items, list):
+        raise ValueError(f"{name}[{index}]: {name} is not an array")
+    if index >= len(items):
+        raise ValueError(f"{name}[{index}]: {name} has {len(items)} entries (0-based index)")
+    return items[index]
+
+
+def _deep_copy(data: Any) -> Any:
+    """A copy of nested tables and arrays (overrides must not reach the caller's data)."""
+    if isinstance(data, dict):
+        return {k: _deep_copy(v) for k, v in data.items()}
+    if isinstance(data, list):
+        return [_deep_copy(v) for v in data]
+    return data
 
 
 def build(cls: type, table: Any, prefix: str, problems: list[str]) -> Any:

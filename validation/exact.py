@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -297,23 +298,111 @@ def battery_statics(
     For trial angles the string (:func:`string_static`) rests on the roller tops
     as springs of the contact ``stiffness``; the angles are the root of every
     beam's moment (:func:`battery_moments`, Powell's hybrid method from level
-    beams). Every roller must press (F > 0), else ValueError.
+    beams). Every roller must press (F > 0), else ValueError. The one-tower case
+    of :func:`towers_statics`.
     """
+    tower = BatteryTower(tuple(pivot), tuple(levels), radius, roller_mass, stiffness)
+    return towers_statics(span, tension, mass_per_length, gravity, [tower], loads)
 
-    def solve(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        tops = battery_tops(pivot, levels, radius, angles)
-        springs = [(x, y, stiffness) for x, y in tops]
-        _, forces = string_static(tops[:, 0], span, tension, mass_per_length, gravity, springs, loads)
-        return tops, forces
+
+# -- several towers on one string --------------------------------------------------------
+#
+# Fixed sheaves are springs at their contact points; each battery (a rocker is a
+# one-level battery: its body the beam, its sheaves the rollers) has its beams in
+# moment balance about their own pivots. The string polygon couples them: one
+# Green's-function solve over every tower's contacts for trial angles, and the
+# angles of every battery together are the root of every beam's moment.
+
+
+@dataclass(frozen=True)
+class FixedTower:
+    """Sheaves held at their contact points: ``springs`` (x_i, y_i, k_i), m, m, N/m (as :func:`string_static`)."""
+
+    springs: tuple[tuple[float, float, float], ...]
+    side: float = 1.0
+    """+1: the rope rests on them (F > 0); -1: hold-down rollers (F < 0)."""
+
+
+@dataclass(frozen=True)
+class BatteryTower:
+    """A balanced battery (or a rocker: one level) as :func:`battery_moments` takes it."""
+
+    pivot: tuple[float, ...]
+    """Pivot of the top beam [x, y], m."""
+    levels: tuple[tuple[float, float, float], ...]
+    """(a, d, beam mass) per level, top first, m, m, kg."""
+    radius: float
+    """Roller radius R, m: the contact points (+-a, d + side R) of the leaf beams."""
+    roller_mass: float
+    """Mass of each roller, kg."""
+    stiffness: float
+    """Contact stiffness, N/m."""
+    side: float = 1.0
+    """+1: the rope rests on the rollers; -1: hold-down rollers (contact at their bottoms, F < 0)."""
+
+    @property
+    def beams(self) -> int:
+        """Number of beams, 2^levels - 1."""
+        return 2 ** len(self.levels) - 1
+
+
+def towers_statics(
+    span: float,
+    tension: float,
+    mass_per_length: float,
+    gravity: float,
+    towers: Sequence[FixedTower | BatteryTower],
+    loads: Sequence[tuple[float, float]] = (),
+    height: float = 0.0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Static beam angles (rad; tower by tower, heap order), sheave forces (N, up on the rope) and contact
+    points (m) of several towers on the exact string, in tower order.
+
+    The string polygon (:func:`inclined_string_static`, the chord from (0, 0) to
+    (L, ``height``)) rests on every tower's contact points as springs; every
+    battery's beams in moment balance (:func:`battery_moments`), all angles one
+    root (Powell's hybrid method from level beams). Every sheave must press on
+    its side, else ValueError.
+    """
+    beams = [t.beams if isinstance(t, BatteryTower) else 0 for t in towers]
+    ends = np.cumsum([0, *beams])
+
+    def solve(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[int]]:
+        tops, springs, counts = [], [], []
+        for t, a, b in zip(towers, ends[:-1], ends[1:]):
+            if isinstance(t, BatteryTower):
+                points = battery_tops(t.pivot, t.levels, t.side * t.radius, angles[a:b])
+                tops += list(points)
+                springs += [(x, y, t.stiffness) for x, y in points]
+                counts.append(len(points))
+            else:
+                tops += [(x, y) for x, y, _ in t.springs]
+                springs += list(t.springs)
+                counts.append(len(t.springs))
+        points = np.array(tops, dtype=float).reshape(-1, 2)
+        _, forces = inclined_string_static(
+            points[:, 0], span, height, tension, mass_per_length, gravity, springs, loads
+        )
+        return points, forces, counts
 
     def moments(angles: np.ndarray) -> np.ndarray:
-        return battery_moments(solve(angles)[1], pivot, levels, radius, roller_mass, angles, gravity)
+        _, forces, counts = solve(angles)
+        first = np.cumsum([0, *counts])
+        out = [
+            battery_moments(forces[c0:c1], t.pivot, t.levels, t.side * t.radius, t.roller_mass, angles[a:b], gravity)
+            for t, a, b, c0, c1 in zip(towers, ends[:-1], ends[1:], first[:-1], first[1:])
+            if isinstance(t, BatteryTower)
+        ]
+        return np.concatenate(out)
 
-    found = root(moments, np.zeros(2 ** len(levels) - 1), method="hybr", options={"xtol": 1e-14})
-    tops, forces = solve(found.x)
-    if not np.all(forces > 0):
+    angles = np.zeros(int(ends[-1]))
+    if len(angles):
+        angles = root(moments, angles, method="hybr", options={"xtol": 1e-14}).x
+    tops, forces, counts = solve(angles)
+    sides = np.concatenate([np.full(n, t.side) for t, n in zip(towers, counts)])
+    if not np.all(sides * forces > 0):
         raise ValueError(f"a roller is off the string (forces {forces}): the spring solution is not the contact one")
-    return found.x, forces, tops
+    return angles, forces, tops
 
 
 # -- a point mass crossing a taut string -------------------------------------------------

@@ -161,6 +161,39 @@ def exact_static_solution(scenario: Scenario, x: np.ndarray) -> tuple[np.ndarray
     return w, sup.side_sign * forces  # magnitudes, as the models report them (hold-down rollers push down)
 
 
+def exact_towers(scenario: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Exact statics of every tower on the string: beam angles (rad, beam_angles order), sheave forces
+    (magnitudes, N) and contact points (m), left to right (exact.towers_statics).
+
+    Fixed sheaves are springs of the contact stiffness at their contact points, sprung ones the contact
+    in series with their spring at the unloaded contact point (their static force; the point itself
+    moves by F / k_s), a rocker the one-level battery of its body and sheaves; the cabin a point load
+    m g at its position.
+    """
+    rope, cab, g = scenario.rope, scenario.cabin, scenario.simulation.gravity
+    towers = [_exact_tower(t) for t in scenario.towers if t.type != "none"]
+    loads = [] if cab.load == "none" or not 0 < cab.position < rope.span else [(cab.position, cab.mass * g)]
+    angles, forces, points = exact.towers_statics(
+        rope.span, rope.tension, rope.mass_per_length, g, towers, loads, rope.right_height
+    )
+    sides = np.concatenate([np.full(t.sheave_count, t.side_sign) for t in scenario.towers] or [np.zeros(0)])
+    return angles, sides * forces, points
+
+
+def _exact_tower(t) -> exact.FixedTower | exact.BatteryTower:
+    """One tower of the scenario as exact.towers_statics takes it."""
+    if t.type in ("fixed", "sprung"):
+        k = t.contact_stiffness
+        if t.type == "sprung":
+            k = k * t.spring_stiffness / (k + t.spring_stiffness)
+        return exact.FixedTower(tuple((x, y, k) for x, y in zip(t.sheave_x, t.sheave_top)), t.side_sign)
+    if t.type == "rocker":
+        levels: tuple = ((t.half_spacing, t.axle_height, t.body_mass),)
+    else:
+        levels = tuple((lv.half_spacing, lv.axle_height, lv.mass) for lv in t.level)
+    return exact.BatteryTower(tuple(t.pivot), levels, t.sheave_radius, t.sheave_mass, t.contact_stiffness, t.side_sign)
+
+
 def exact_static_checks(section: str, label: str, scenario: Scenario, r: StaticResult) -> list[Check]:
     """A static result against the exact constant-tension string with point supports (deflections about the chord)."""
     w_exact, f_exact = exact_static_solution(scenario, r.x)

@@ -59,7 +59,7 @@ def test_the_general_battery_equations_at_one_level_are_the_rocker_s():
     # angle (measured 2e-7: the two right-hand sides differ by rounding, LSODA's error control does the rest).
     rocker = load_scenario("reference", REFERENCE + ["galerkin.solver=LSODA"])
     plain = build(rocker)
-    tree = dataclasses.replace(plain, tower=supports.battery_tower(one_level(rocker)))
+    tree = dataclasses.replace(plain, towers=supports.combine((supports.battery_tower(one_level(rocker)),)))
     t = output_times(rocker)
     runs = []
     for system in (plain, tree):
