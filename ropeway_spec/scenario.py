@@ -298,6 +298,12 @@ class Scenario:
         return self.beam_count == 1
 
     @property
+    def one_rocker(self) -> bool:
+        """The scenario's one turning beam is a rocker (``support.type = "rocker"``): its rocker angle is
+        compared and checked as the rocker's (a one-level battery is not, as ever)."""
+        return self.beam_count == 1 and any(t.type == "rocker" for t in self.towers)
+
+    @property
     def has_support(self) -> bool:
         """Whether any tower has sheaves (support type other than "none")."""
         return any(t.type != "none" for t in self.towers)

@@ -85,7 +85,7 @@ def prepare(study: Study) -> dict[str, Any]:
         "cabin_y",
         "rope_w_at_cabin",
         "rocker_angle",
-        *(f"sheave{i + 1}_force" for i in range(base.support.sheave_count)),
+        *(f"sheave{i + 1}_force" for i in range(base.sheave_count)),
         *(f"w_at_{x:g}" for x in base.output.probes),
     ]
     unknown = [n for n in measured["signals"] if n not in probe]

@@ -38,7 +38,7 @@ def section(stage: Path, study: Study, outcome: Any) -> Section:
 def _overlay(stage: Path, study: Study, outcome: Any):
     scenario = design.resolve(study, dict(zip(outcome.keys, map(float, outcome.fitted))))
     result = simulate(study.models[0], scenario)
-    columns = result.columns(with_rocker=scenario.support.type == "rocker")
+    columns = result.columns(with_rocker=scenario.one_rocker)
     names = list(outcome.measured["signals"])
     t = np.asarray(outcome.measured["t"])
     fig = Figure(figsize=(8, 2.4 * len(names)), layout="constrained")

@@ -93,7 +93,7 @@ def simulate(model: str, scenario: Any) -> Any:
 
 def residuals(result: DynamicResult, scenario: Scenario, measured: dict[str, Any]) -> np.ndarray:
     """(model - measured) / scale for each measured signal on its own time grid, concatenated."""
-    columns = result.columns(with_rocker=scenario.support.type == "rocker")
+    columns = result.columns(with_rocker=scenario.one_rocker)
     t = np.asarray(measured["t"], dtype=float)
     parts = []
     for name, values in measured["signals"].items():

@@ -30,13 +30,35 @@ class TowerShape:
 
     beams: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = field(default_factory=list)
     rollers: list[np.ndarray] = field(default_factory=list)
+    radius: float = 0.0
+    """The rollers' radius, m (one tower's)."""
 
 
 def tower_shape(scenario: Scenario, static: StaticResult) -> TowerShape:
-    """The beams and rollers of the support at the static beam angles."""
-    sup, shape = scenario.support, TowerShape()
+    """The beams and rollers of every tower at the static beam angles (rollers left to right over all towers)."""
+    shape = TowerShape()
+    for part in tower_shapes(scenario, static):
+        shape.beams += part.beams
+        shape.rollers += part.rollers
+    return shape
+
+
+def tower_shapes(scenario: Scenario, static: StaticResult) -> list[TowerShape]:
+    """The shape of each tower with sheaves, left to right."""
+    tops = np.asarray(static.sheave_points, dtype=float).reshape(-1, 2)
+    angles = np.atleast_1d(static.beam_angles if np.size(static.beam_angles) else static.rocker_angle)
+    shapes, sheave, beam = [], 0, 0
+    for sup in scenario.towers:
+        if sup.type != "none":
+            shapes.append(_one_tower(sup, tops[sheave : sheave + sup.sheave_count], angles[beam:]))
+        sheave, beam = sheave + sup.sheave_count, beam + sup.beam_count
+    return shapes
+
+
+def _one_tower(sup, tops: np.ndarray, angles: np.ndarray) -> TowerShape:
+    """One tower's beams and rollers: ``tops`` its contact points, ``angles`` its beam angles first."""
+    shape = TowerShape(radius=sup.sheave_radius)
     if sup.type in ("fixed", "sprung"):
-        tops = np.asarray(static.sheave_points, dtype=float).reshape(-1, 2)
         shape.rollers = [np.array([x, y - sup.sheave_radius]) for x, y in tops]
     elif sup.type in ("rocker", "battery"):
         assert sup.pivot is not None, "a rocker or battery has a pivot"
@@ -46,7 +68,6 @@ def tower_shape(scenario: Scenario, static: StaticResult) -> TowerShape:
             else [(lv.half_spacing, lv.axle_height) for lv in sup.level]
         )
         levels = [(float(a or 0.0), float(d or 0.0)) for a, d in given]  # checked present at load
-        angles = np.atleast_1d(static.beam_angles if np.size(static.beam_angles) else static.rocker_angle)
         pivots = [np.asarray(sup.pivot, dtype=float)]
         beam = 0
         for a, d in levels:
@@ -67,14 +88,19 @@ def _turned(angle: float, x: float, y: float) -> np.ndarray:
 
 
 def draw(scenario: Scenario, static: StaticResult) -> Figure:
-    """The drawing: the whole span (vertical scale exaggerated) and the tower to scale below it."""
-    shape = tower_shape(scenario, static)
+    """The drawing: the whole span (vertical scale exaggerated) and each tower to scale below it."""
+    shape, towers = tower_shape(scenario, static), tower_shapes(scenario, static)
     fig = Figure(figsize=(8.0, 4.4 if shape.rollers else 2.8), layout="constrained")
-    ratios = [2.0, 1.0] if shape.rollers else [1.0]
-    axes = fig.subplots(len(ratios), 1, squeeze=False, height_ratios=ratios)[:, 0]
-    _draw_span(axes[0], scenario, static, shape)
-    if shape.rollers:
-        _draw_tower(axes[1], scenario, static, shape)
+    if not shape.rollers:
+        _draw_span(fig.subplots(1, 1), scenario, static, shape)
+        return fig
+    grid = fig.add_gridspec(2, len(towers), height_ratios=[2.0, 1.0])
+    _draw_span(fig.add_subplot(grid[0, :]), scenario, static, shape)
+    first = 0
+    for i, part in enumerate(towers):
+        label = "the tower" if len(towers) == 1 else f"tower {i + 1}"
+        _draw_tower(fig.add_subplot(grid[1, i]), static, part, first, label)
+        first += len(part.rollers)
     return fig
 
 
@@ -84,8 +110,8 @@ def _draw_span(ax, scenario: Scenario, static: StaticResult, shape: TowerShape) 
     ax.plot([x[0], x[-1]], [w[0], w[-1]], "^", color="0.3", ms=9)
     for left, right, pivot in shape.beams:
         ax.plot([left[0], pivot[0], right[0]], [left[1], pivot[1], right[1]], color="tab:green", lw=1.5)
-    radius = scenario.support.sheave_radius
-    for centre in shape.rollers:  # the axle and the roller's top, where the rope rests
+    radii = [t.sheave_radius for t in scenario.towers for _ in range(t.sheave_count)]
+    for centre, radius in zip(shape.rollers, radii):  # the axle and the roller's top, where the rope rests
         ax.plot([centre[0]] * 2, [centre[1], centre[1] + radius], color="tab:green", lw=1.5)
         ax.plot(centre[0], centre[1] + radius, "o", color="tab:green", ms=4)
     _draw_cabin(ax, scenario, static)
@@ -108,8 +134,9 @@ def _draw_cabin(ax, scenario: Scenario, static: StaticResult) -> None:
         ax.text(start, y, f" {cabin.speed:g} m/s", fontsize=7, color="tab:red", va="bottom")
 
 
-def _draw_tower(ax, scenario: Scenario, static: StaticResult, shape: TowerShape) -> None:
-    radius = scenario.support.sheave_radius
+def _draw_tower(ax, static: StaticResult, shape: TowerShape, first: int = 0, label: str = "the tower") -> None:
+    """One tower to scale, its rollers numbered from ``first`` + 1 (left to right over all towers)."""
+    radius = shape.radius
     xs = [c[0] for c in shape.rollers]
     left, right = min(xs) - TOWER_MARGIN_M, max(xs) + TOWER_MARGIN_M
     keep = (static.x >= left) & (static.x <= right)
@@ -120,11 +147,11 @@ def _draw_tower(ax, scenario: Scenario, static: StaticResult, shape: TowerShape)
         ax.plot(*pivot, "^", color="tab:green", ms=8)
     for i, centre in enumerate(shape.rollers):
         ax.add_patch(Circle(tuple(centre), radius, fill=False, color="tab:green", lw=1.2))
-        ax.annotate(str(i + 1), tuple(centre), ha="center", va="center", fontsize=7)
+        ax.annotate(str(first + i + 1), tuple(centre), ha="center", va="center", fontsize=7)
     ax.set_xlim(left, right)
     ax.set_aspect("equal", adjustable="box")
     what = "beams at their static angles, rollers" if shape.beams else "sheaves"
-    ax.set_title(f"the tower to scale: {what} numbered left to right", fontsize=9)
+    ax.set_title(f"{label} to scale: {what} numbered left to right", fontsize=9)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.grid(alpha=0.3)

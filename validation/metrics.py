@@ -241,19 +241,22 @@ def exact_static_checks(section: str, label: str, scenario: Scenario, r: StaticR
 
 
 def rocker_moment_check(section: str, label: str, scenario: Scenario, r: StaticResult) -> Check:
-    """Moment balance of the rocker about its pivot at a static solution."""
-    sup = scenario.support
+    """Moment balance of the rocker about its pivot at a static solution (the rocker tower's sheaves among
+    several towers)."""
+    tower = next(i for i, t in enumerate(scenario.towers) if t.type == "rocker")
+    sup, first = scenario.towers[tower], sum(t.sheave_count for t in scenario.towers[:tower])
+    mine = slice(first, first + sup.sheave_count)
     assert sup.pivot is not None and sup.axle_height is not None and sup.half_spacing is not None, "not a rocker"
     moment = exact.rocker_moment(
-        sup.side_sign * np.asarray(r.sheave_forces),  # up on the rope (hold-down rollers push down)
-        r.sheave_points,
+        sup.side_sign * np.asarray(r.sheave_forces)[mine],  # up on the rope (hold-down rollers push down)
+        np.asarray(r.sheave_points).reshape(-1, 2)[mine],
         sup.pivot,
         r.rocker_angle,
         sup.axle_height,
         sup.body_mass + 2 * sup.sheave_mass,
         scenario.simulation.gravity,
     )
-    scale = max(float(np.max(r.sheave_forces)), 1.0) * sup.half_spacing
+    scale = max(float(np.max(np.asarray(r.sheave_forces)[mine])), 1.0) * sup.half_spacing
     return Check(
         section,
         f"rocker moment balance, {label} ({r.model})",
@@ -378,6 +381,15 @@ class LiftoffRow(TypedDict):
 # --- lift-off -----------------------------------------------------------------
 
 
+def sheave_label(scenario: Scenario, sheave: int) -> str:
+    """How the report names sheave ``sheave`` (1-based over all towers): ``sheave 3``, and with several
+    towers ``tower 2 roller 1 (sheave 3)``."""
+    if len(scenario.towers) == 1:
+        return f"sheave {sheave}"
+    tower, roller = scenario.roller_towers()[sheave - 1]
+    return f"tower {tower} roller {roller} (sheave {sheave})"
+
+
 def liftoff_summary(r: DynamicResult) -> list[LiftoffRow]:
     """Per sheave: lift-off intervals (s), smallest load (N) with its time and cabin position."""
     rows: list[LiftoffRow] = []
@@ -447,7 +459,7 @@ def liftoff_agreement(section: str, a: DynamicResult, b: DynamicResult) -> list[
 
 def _moving_force_args(scenario: Scenario) -> tuple[float, float, float, float, float]:
     rope, cab = scenario.rope, scenario.cabin
-    if scenario.support.type != "none" or cab.load != "force" or cab.position != 0.0:
+    if scenario.has_support or cab.load != "force" or cab.position != 0.0:
         raise ValueError("the moving-force solution needs a bare string and a force entering at x = 0")
     return rope.span, rope.tension, rope.mass_per_length, cab.mass * scenario.simulation.gravity, cab.speed
 
@@ -539,7 +551,7 @@ def fit_frequencies(t: np.ndarray, y: np.ndarray, guesses: np.ndarray) -> np.nda
 def moving_mass_args(scenario: Scenario) -> tuple[float, float, float, float, float, float]:
     """(L, S, mu, m, v, g) of a mass entering a bare string at x = 0 (ValueError otherwise)."""
     rope, cab = scenario.rope, scenario.cabin
-    if scenario.support.type != "none" or cab.load != "mass" or cab.position != 0.0:
+    if scenario.has_support or cab.load != "mass" or cab.position != 0.0:
         raise ValueError("the moving-mass solution needs a bare string and a mass entering at x = 0")
     return rope.span, rope.tension, rope.mass_per_length, cab.mass, cab.speed, scenario.simulation.gravity
 
@@ -641,7 +653,7 @@ def ringing_maxima(r: DynamicResult, scenario: Scenario) -> np.ndarray:
     At most RINGING_MAXIMA values, the last ones; empty without a rocker or
     when the cabin never leaves within the run.
     """
-    if scenario.support.type != "rocker":
+    if not scenario.one_rocker:
         return np.zeros(0)
     free = np.asarray(r.cabin_x) >= scenario.rope.span
     return local_maxima(np.asarray(r.rocker_angle)[free])[-RINGING_MAXIMA:]

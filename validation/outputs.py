@@ -194,14 +194,14 @@ def summary(
         **provenance(),
     }
     if dynamic is not None:
-        columns = dynamic.columns(with_rocker=scenario.support.beam_count >= 1)
+        columns = dynamic.columns(with_rocker=scenario.beam_count >= 1)
         columns["cabin_force"] = dynamic.cabin_force
         data["peaks"] = {name: peak(dynamic.t, values) for name, values in columns.items() if name != "t"}
         data["liftoff"] = {
             f"sheave{i + 1}": liftoff_intervals(dynamic.t, dynamic.sheave_forces[:, i])
             for i in range(dynamic.sheave_forces.shape[1])
         }
-        data["rollers"] = rollers(dynamic)
+        data["rollers"] = rollers(dynamic, scenario)
         if "cabin_swing_angle" in dynamic.extra:
             data["carriage"] = carriage_peaks(dynamic, scenario.cabin.hanger_length)
     return data
@@ -221,20 +221,24 @@ def carriage_peaks(dynamic: DynamicResult, hanger: float) -> dict[str, Any]:
     return out
 
 
-def rollers(dynamic: DynamicResult) -> list[dict[str, Any]]:
-    """Per sheave (roller), left to right: its static force, raw peak and minimum, 20 Hz
+def rollers(dynamic: DynamicResult, scenario: Scenario | None = None) -> list[dict[str, Any]]:
+    """Per sheave (roller), left to right over all towers: its static force, raw peak and minimum, 20 Hz
     filtered peak (validation.filters), dynamic factor (filtered peak over the static
-    force; None when that is zero), lift-off intervals and their total time; N, s."""
+    force; None when that is zero), lift-off intervals and their total time; N, s.
+    With several towers each also names its ``tower`` and its ``tower_roller`` (1-based, left to right)."""
     from validation.filters import lowpass  # scipy.signal: imported when a run is written, not by a refusal
 
     t, forces = dynamic.t, dynamic.sheave_forces
     filtered = lowpass(t, forces) if forces.shape[1] and len(t) > 1 else forces
     out = []
+    towers = scenario.roller_towers() if scenario is not None and len(scenario.towers) > 1 else None
     for i in range(forces.shape[1]):
         static_force, top = float(dynamic.static.sheave_forces[i]), float(np.max(filtered[:, i]))
+        where = {"tower": towers[i][0], "tower_roller": towers[i][1]} if towers else {}
         out.append(
             {
                 "roller": i + 1,
+                **where,
                 "static_force_N": static_force,
                 "peak_force_N": float(np.max(forces[:, i])),
                 "min_force_N": float(np.min(forces[:, i])),
@@ -266,7 +270,7 @@ def write_run(
             write_csv(
                 stage / "timeseries.csv",
                 dynamic.columns(
-                    with_rocker=scenario.support.beam_count >= 1,
+                    with_rocker=scenario.beam_count >= 1,
                     with_cabin_force=scenario.cabin.load in ("mass", "oscillator", "carriage"),
                 ),
             )

@@ -82,5 +82,5 @@ def save_run_figures(folder: Path, scenario: Scenario, static: StaticResult, dyn
     plot_static(static).savefig(folder / "static.png", dpi=110)
     if dynamic is None:
         return
-    plot_timeseries(dynamic, with_rocker=scenario.support.beam_count >= 1).savefig(folder / "timeseries.png", dpi=110)
+    plot_timeseries(dynamic, with_rocker=scenario.beam_count >= 1).savefig(folder / "timeseries.png", dpi=110)
     plot_map(dynamic).savefig(folder / "deflection_map.png", dpi=110)

@@ -124,23 +124,34 @@ def measures(scenario: Scenario, result: StaticResult | DynamicResult) -> dict[s
     # the dynamic deflection is read on the map grid over all times, the static one on its own grid
     x, w = (result.map_x, result.map_w) if isinstance(result, DynamicResult) else (result.x, result.w)
     angle, sheave, cabin = result.rocker_angle, result.sheave_forces, result.cabin_force
-    rope, support = scenario.rope, scenario.support
+    rope = scenario.rope
     x = np.asarray(x, float)
     w = np.asarray(w, float) - rope.chord_slope * x  # about the chord (w is absolute)
     values = {
         "slope": _largest_slope(x, w),
         "sag": max(0.0, -_nanmin(w)) / rope.span,
     }
-    if support.beam_count >= 1:  # a battery: its largest beam angle
+    if scenario.beam_count >= 1:  # a battery, several towers: the largest beam angle
         beams = np.asarray(result.beam_angles, float)
         values["rocker"] = _nanmax(np.abs(beams if beams.size else np.asarray(angle, float)))
     forces = np.asarray(sheave, float)
-    if support.type != "none" and forces.size:
-        values["penetration"] = _nanmax(forces) / support.contact_stiffness / support.sheave_radius
+    if scenario.has_support and forces.size:
+        values["penetration"] = _penetration(scenario, forces)
     if scenario.cabin.load != "none":
         values["speed"] = scenario.cabin.speed / scenario.wave_speed
     values["force"] = max(_nanmax(np.abs(forces)), _nanmax(np.abs(np.asarray(cabin, float)))) / rope.tension
     return values
+
+
+def _penetration(scenario: Scenario, forces: np.ndarray) -> float:
+    """Largest sheave penetration F / k over the sheave radius, over every tower (forces (..., sheaves))."""
+    out, first = 0.0, 0
+    for tower in scenario.towers:
+        mine = forces[..., first : first + tower.sheave_count]
+        first += tower.sheave_count
+        if tower.type != "none" and mine.size:
+            out = max(out, _nanmax(mine) / tower.contact_stiffness / tower.sheave_radius)
+    return out
 
 
 def _largest_slope(x: np.ndarray, w: np.ndarray) -> float:

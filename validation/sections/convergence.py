@@ -35,7 +35,7 @@ def trends(ctx: Context, model: str, parameter: str) -> list[convergence.Trend] 
     if len(runs) < len(found):
         return None
     h = [convergence.resolution(parameter, v, ctx.scenario.rope.span) for v in convergence.levels(parameter, ctx.quick)]
-    return convergence.analyse(h, runs, ctx.scenario.support.type == "rocker")
+    return convergence.analyse(h, runs, ctx.scenario.one_rocker)
 
 
 def build(ctx: Context) -> Section:
@@ -61,7 +61,7 @@ def build(ctx: Context) -> Section:
         ),
     )
     defaults = {m: ctx.dynamic(ctx.dynamic_spec(m)) for m in MODELS}
-    rocker = ctx.scenario.support.type == "rocker"
+    rocker = ctx.scenario.one_rocker
     default_q = {m: (convergence.quantities(r, rocker) if r is not None else {}) for m, r in defaults.items()}
     for model, parameter in convergence.STUDIES:
         tr = trends(ctx, model, parameter)
@@ -115,7 +115,7 @@ def _history_checks(ctx: Context, model: str, parameter: str, default: float, fi
         or convergence.resolution(parameter, default, span) <= convergence.resolution(parameter, finest, span)
     ):
         return []  # a default at or beyond the finest level has nothing finer to be held against
-    pair = common_dynamic(base, fine, ctx.scenario.support.type == "rocker")
+    pair = common_dynamic(base, fine, ctx.scenario.one_rocker)
     return metrics.dynamic_checks(
         KEY,
         pair,
@@ -132,7 +132,7 @@ def _finest_table(ctx: Context) -> Table | None:
     a, b = ctx.dynamic(specs(ctx, gm, gp)[-1]), ctx.dynamic(specs(ctx, mm, mp)[-1])
     if a is None or b is None:
         return None
-    pair = common_dynamic(a, b, ctx.scenario.support.type == "rocker")
+    pair = common_dynamic(a, b, ctx.scenario.one_rocker)
     rows = [
         [r["signal"], f"{100 * r['max_diff_rel']:.2f} %"]
         for r in metrics.peak_rows(pair, metrics.checked_window(pair, ctx.scenario.rope.span))
@@ -213,7 +213,7 @@ def _history_figure(ctx: Context, model: str, parameter: str, default: float) ->
     found = [ctx.dynamic(s) for s in specs(ctx, model, parameter)]
     runs = [r for r in found if r is not None]
     assert len(runs) == len(found), "drawn only after trends() found every run"
-    rocker = ctx.scenario.support.type == "rocker"
+    rocker = ctx.scenario.one_rocker
     rows: dict[tuple[str, str], list[float]] = {}
     for run in runs[:-1]:
         pair = common_dynamic(run, runs[-1], rocker)

@@ -6,9 +6,12 @@ import dataclasses
 
 import numpy as np
 
+from ropeway_spec.results import DynamicResult
+from ropeway_spec.scenario import Scenario
 from validation import filters, metrics, tolerances
 from validation.cache import RunSpec
 from validation.compare import DynamicPair, common_dynamic
+from validation.outputs import rollers
 from validation.sections import Section, Table, convergence
 from validation.sections.context import MODELS, Context
 from validation.sections.figures import maps, overlay, save
@@ -27,7 +30,7 @@ def pair(ctx: Context) -> DynamicPair | None:
     a, b = (ctx.dynamic(ctx.dynamic_spec(m)) for m in MODELS)
     if a is None or b is None:
         return None
-    return common_dynamic(a, b, with_rocker=ctx.scenario.support.type == "rocker")
+    return common_dynamic(a, b, with_rocker=ctx.scenario.one_rocker)
 
 
 def build(ctx: Context) -> Section:
@@ -60,7 +63,37 @@ def build(ctx: Context) -> Section:
     key = {f"dyn_{_slug(name)}.png" for name in key_signals(p)}
     sec.figures += [dataclasses.replace(f, key=f.png.name in key) for f in figures(ctx, p, "dyn")]
     sec.tables.append(dataclasses.replace(peak_table(p, force_convergence, s.rope.span), key=True))
+    if s.sheave_count:
+        runs = [ctx.dynamic(ctx.dynamic_spec(m)) for m in MODELS]
+        sec.tables.append(roller_table(s, [r for r in runs if r is not None]))
     return sec
+
+
+def roller_table(s: Scenario, runs: list[DynamicResult]) -> Table:
+    """Per roller (left to right over all towers) and formulation: static force, raw peak and minimum,
+    20 Hz filtered peak, dynamic factor and lift-off time over the whole run (outputs.rollers)."""
+    several = len(s.towers) > 1
+    head = ["roller", *(["tower", "roller of tower"] if several else []), "model"]
+    head += ["static [N]", "peak [N]", "min [N]", "peak filtered [N]", "dynamic factor", "lift-off [s]"]
+    rows, tables = [], [(r, rollers(r, s)) for r in runs]
+    for i in range(s.sheave_count):
+        for r, table in tables:
+            row = table[i]
+            where = [str(row["tower"]), str(row["tower_roller"])] if several else []
+            factor = row["dynamic_factor"]
+            rows.append(
+                [str(i + 1), *where, r.model]
+                + [f"{row[k]:.1f}" for k in ("static_force_N", "peak_force_N", "min_force_N", "peak_filtered_force_N")]
+                + ["-" if factor is None else f"{factor:.3f}", f"{row['liftoff_time_s']:.3f}"]
+            )
+    return Table(
+        "Per roller over the whole run (rollers numbered left to right"
+        + (" over all towers" if several else "")
+        + "): the static force with the cabin at its start, raw peak and minimum, 20 Hz filtered peak, "
+        "dynamic factor (filtered peak over static) and the time without load.",
+        head,
+        rows,
+    )
 
 
 def key_signals(p: DynamicPair) -> list[str]:

@@ -8,7 +8,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ropeway_spec.results import LIFTOFF_FORCE, DynamicResult
-from ropeway_spec.scenario import load_scenario
+from ropeway_spec.scenario import Scenario, load_scenario
 from validation import metrics, tolerances
 from validation.cache import RunSpec
 from validation.sections import FigureRef, Section, Table
@@ -26,7 +26,7 @@ def demo_spec(ctx: Context, model: str) -> RunSpec:
 
 
 def plan(ctx: Context) -> list[RunSpec]:
-    if ctx.scenario.support.type == "none":
+    if not ctx.scenario.has_support:
         return []
     return [demo_spec(ctx, m) for m in MODELS]
 
@@ -41,13 +41,13 @@ def build(ctx: Context) -> Section:
             "stretch."
         ),
     )
-    if ctx.scenario.support.type == "none":
+    if not ctx.scenario.has_support:
         sec.intro += " The scenario has no support, so there is nothing to lift off."
         return sec
     runs = {m: ctx.dynamic(ctx.dynamic_spec(m)) for m in MODELS}
     finished = {m: r for m, r in runs.items() if r is not None}
     if len(finished) == len(runs):
-        _report_runs(ctx, sec, finished, "scenario", ctx.scenario.name)
+        _report_runs(ctx, sec, finished, "scenario", ctx.scenario)
     found = {m: ctx.dynamic(demo_spec(ctx, m)) for m in MODELS}
     demo = {m: r for m, r in found.items() if r is not None}
     if len(demo) < len(found):
@@ -61,14 +61,17 @@ def build(ctx: Context) -> Section:
         "scenario."
     )
     sec.checks += metrics.liftoff_agreement(KEY, demo["galerkin"], demo["mbs"])
-    _report_runs(ctx, sec, demo, "demo", DEMO, warn=False)
+    _report_runs(ctx, sec, demo, "demo", load_scenario(DEMO), warn=False)
     return sec
 
 
 def _report_runs(
-    ctx: Context, sec: Section, runs: dict[str, DynamicResult], slug: str, name: str, warn: bool = True
+    ctx: Context, sec: Section, runs: dict[str, DynamicResult], slug: str, scenario: Scenario, warn: bool = True
 ) -> None:
+    """The lift-off table, warnings naming each lifted sheave (its tower and roller among several towers) and the
+    times, and the figure of ``runs`` of ``scenario``."""
     rows: list[list[str]] = []
+    name = scenario.name
     for m, r in runs.items():
         lifted = metrics.static_liftoff(r.static)
         for row in metrics.liftoff_summary(r):
@@ -96,7 +99,8 @@ def _report_runs(
                     else ""
                 )
                 sec.warnings.append(
-                    f"LIFT-OFF ({name}, {m}): sheave {row['sheave']} carries no load during {spans}"
+                    f"LIFT-OFF ({name}, {m}): {metrics.sheave_label(scenario, row['sheave'])} carries no load "
+                    f"during {spans}"
                     + (" and in the static equilibrium" if row["sheave"] in lifted else "")
                     + f"{where}; smallest load {row['min_force']:.1f} N at t = {row['t_min']:.3f} s, cabin at "
                     f"{row['cabin_x_min']:.2f} m."

@@ -56,14 +56,15 @@ def anchor_variant(ctx: Context) -> dict:
 
 
 def contact_variant(ctx: Context) -> dict:
-    sup = ctx.scenario.support
-    if sup.type == "rocker":
-        assert sup.axle_height is not None, "a rocker has an axle height"
-        return {
-            "support.sheave_radius": SMALL_RADIUS,
-            "support.axle_height": sup.axle_height + sup.sheave_radius - SMALL_RADIUS,
-        }
-    return {"support.sheave_radius": SMALL_RADIUS}
+    """Every tower's sheaves at SMALL_RADIUS, a rocker's axles raised to keep its contact points."""
+    out: dict = {}
+    for i, sup in enumerate(ctx.scenario.towers):
+        key = ctx.scenario.tower_key(i)
+        out[f"{key}.sheave_radius"] = SMALL_RADIUS
+        if sup.type == "rocker":
+            assert sup.axle_height is not None, "a rocker has an axle height"
+            out[f"{key}.axle_height"] = sup.axle_height + sup.sheave_radius - SMALL_RADIUS
+    return out
 
 
 def load_variants(ctx: Context) -> list[str]:
@@ -91,7 +92,7 @@ def gate_overrides(ctx: Context, model: str, load: str) -> dict:
 
 def plan(ctx: Context) -> list[RunSpec]:
     specs = [_spec(ctx, "mbs", anchor_variant(ctx))]
-    if ctx.scenario.support.type != "none":
+    if ctx.scenario.has_support:
         specs += [_spec(ctx, m, contact_variant(ctx)) for m in MODELS]
     if ctx.scenario.cabin.load != "none":
         for load in load_variants(ctx):
@@ -118,10 +119,10 @@ def build(ctx: Context) -> Section:
     base = {m: ctx.dynamic(ctx.dynamic_spec(m)) for m in MODELS}
     if any(r is None for r in base.values()):
         return sec
-    rocker = ctx.scenario.support.type == "rocker"
+    rocker = ctx.scenario.one_rocker
     effects: dict[str, dict[str, float]] = {}
     _anchor(ctx, sec, base, rocker, effects)
-    if ctx.scenario.support.type != "none":
+    if ctx.scenario.has_support:
         _contact(ctx, sec, base, rocker, effects)
     if ctx.scenario.cabin.load != "none":
         _loads(ctx, sec, base, rocker, effects)
@@ -213,7 +214,7 @@ def _anchor(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict)
 
 def _contact(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) -> None:
     small = {m: ctx.dynamic(_spec(ctx, m, contact_variant(ctx))) for m in MODELS}
-    radius = ctx.scenario.support.sheave_radius
+    radius = max(t.sheave_radius for t in ctx.scenario.towers)  # (one radius but in a scenario of several towers)
     rows = [_row(f"{m}, R = {radius:g} m (scenario)", base[m], rocker) for m in MODELS]
     rows.append(_diff_row(f"difference galerkin - mbs, R = {radius:g} m", base["galerkin"], base["mbs"], rocker))
     rows += [_row(f"{m}, R = {SMALL_RADIUS:g} m", r, rocker) for m, r in small.items() if r is not None]

@@ -111,7 +111,7 @@ def build(ctx: Context) -> Section:
             "first-order, dissipative Newmark variant (beta 0.3025, gamma 0.6) is compared for information only."
         ),
     )
-    rocker = ctx.scenario.support.type == "rocker"
+    rocker = ctx.scenario.one_rocker
     rows: list[list[str]] = []
     for k, (model, label, oa, ob, gate) in enumerate(comparisons(ctx)):
         sa, sb = _spec(ctx, model, oa), _spec(ctx, model, ob)

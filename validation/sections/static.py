@@ -51,7 +51,7 @@ def build(ctx: Context) -> Section:
             "of the sweep."
         ),
     )
-    rocker = ctx.scenario.support.type == "rocker"
+    rocker = ctx.scenario.one_rocker
     pairs: dict[float, tuple[StaticResult, StaticResult]] = {}
     for p in positions(ctx):
         a, b = (ctx.static(spec(ctx, m, p)) for m in MODELS)
