@@ -29,6 +29,10 @@ rocker angle is counter-clockwise positive. Units SI.
 Beams (ropeway_spec.battery): ``beam_angles`` holds every turning beam's
 absolute angle, level by level, left to right (the rocker: its one angle);
 ``rocker_angle`` is the top beam's. Sheaves (rollers) are numbered left to right.
+Several towers (``Scenario.towers``): sheaves left to right over all towers,
+beams tower by tower (level by level, left to right within one);
+``rocker_angle`` is the first beam's, and timeseries.csv writes it only when the
+whole scenario has exactly one beam.
 """
 
 from __future__ import annotations
