@@ -26,6 +26,9 @@ from galerkin.supports import above_chord
 
 #: Modes between exact sin/cos evaluations in the shape recurrence.
 ANCHOR = 32
+#: Floating-point freedoms of the reductions of the loop: reordered sums (so that they
+#: vectorise) and fused multiply-adds; no assumption about NaN or infinity.
+REDUCE = {"reassoc", "contract"}
 
 
 class Constants(NamedTuple):
@@ -58,7 +61,16 @@ class Constants(NamedTuple):
     fixed_dir: np.ndarray
     """(L, r, no)."""
     fixed_obs: np.ndarray
-    law: np.ndarray
+    law_need: np.ndarray
+    """(L r, P) the law matrix on the observed levels the step forms (:func:`observed_levels`)."""
+    need_obs: np.ndarray
+    """(P,) observation row of each observed level."""
+    need_k: np.ndarray
+    """(P,) its time-derivative level."""
+    need_index: np.ndarray
+    """(observations (L + 2),) position in the observed levels of observation o at level k (o (L + 2) + k), -1 if not formed."""
+    kmax: int
+    """Highest state level the laws and penetrations read (at least 1: q and v)."""
     law_const: np.ndarray
     frame: np.ndarray
     pivot_x: float
@@ -90,9 +102,24 @@ class Constants(NamedTuple):
     """1e-12 h, s: the margin of a pass inside a step."""
 
 
+def observed_levels(ops: Operators) -> np.ndarray:
+    """Sorted columns o (L + 2) + k of the law matrix's observations that a step forms.
+
+    Those the laws read (nonzero columns) and the contacts' penetrations at the
+    levels k < L that the switch test reads.
+    """
+    lay, width = ops.layout, ops.layout.levels + 2
+    read = set(np.flatnonzero(np.any(ops.law_matrix != 0.0, axis=0)).tolist())
+    read |= {j * width + lv for j in range(lay.contacts) for lv in range(lay.levels)}
+    return np.array(sorted(read), dtype=np.int64)
+
+
 def constants(ops: Operators) -> Constants:
     """The compiled loop's view of the operators of a run."""
     lay, sy, res = ops.layout, ops.system, ops.residual
+    need, width = observed_levels(ops), lay.levels + 2
+    index = np.full(lay.observations * width, -1)
+    index[need] = np.arange(len(need))
     tw, cab = sy.tower, sy.cabin
     f64 = np.ascontiguousarray
     return Constants(
@@ -121,7 +148,11 @@ def constants(ops: Operators) -> Constants:
         gravity_input=f64(ops.gravity_input.T),
         fixed_dir=f64(ops.fixed_directions.transpose(1, 2, 0)),
         fixed_obs=f64(ops.fixed_observation),
-        law=f64(ops.law_matrix),
+        law_need=f64(ops.law_matrix[:, need]),
+        need_obs=f64(need // width, dtype=np.int64),
+        need_k=f64(need % width, dtype=np.int64),
+        need_index=f64(index, dtype=np.int64),
+        kmax=int(max([1, *(need % width).tolist()])),
         law_const=f64(ops.law_constant),
         frame=f64(np.asarray(ops.frame, float).reshape(-1, 2)),
         pivot_x=float(tw.pivot[0]),
@@ -156,25 +187,38 @@ def constants(ops: Operators) -> Constants:
 @njit(cache=True)
 def _shape_rows(c, x):
     """d^a/dx^a sin(k x) at the points x (m), shape (count, len(x), N): rotation recurrence in n."""
-    N = c.k.shape[0]
-    out = np.empty((c.derivs, x.shape[0], N))
-    sines, cosines = np.empty(N), np.empty(N)
+    N, derivs, k, scale, parity = c.k.shape[0], c.derivs, c.k, c.scale, c.parity
+    out = np.empty((derivs, x.shape[0], N))
     for p in range(x.shape[0]):
-        step = c.k[0] * x[p]  # k_n = n k_1
+        step = k[0] * x[p]  # k_n = n k_1
         cs, sn = math.cos(step), math.sin(step)
         s, co = 0.0, 1.0
         for i in range(N):
             if i % ANCHOR == 0:
-                arg = c.k[i] * x[p]
+                arg = k[i] * x[p]
                 s, co = math.sin(arg), math.cos(arg)
             else:
                 s, co = s * cs + co * sn, co * cs - s * sn
-            sines[i], cosines[i] = s, co
-        for a in range(c.derivs):
-            trig = cosines if c.parity[a] else sines
-            for i in range(N):
-                out[a, p, i] = trig[i] * c.scale[a, i]
+            for a in range(derivs):
+                out[a, p, i] = (co if parity[a] else s) * scale[a, i]
     return out
+
+
+@njit(cache=True, fastmath=REDUCE)
+def _level_pairs(rows, scaled):
+    """pairs[i, a, j, b] = sum_n scaled[i, a, n] rows[j, b, n] for i + j < L (symmetric: each pair once), m/N."""
+    L, rr, N = rows.shape
+    pairs = np.zeros((L, rr, L, rr))
+    for i in range(L):
+        for j in range(i, L - i):
+            for a in range(rr):
+                for b in range(a if i == j else 0, rr):
+                    acc = 0.0
+                    for n in range(N):
+                        acc += scaled[i, a, n] * rows[j, b, n]
+                    pairs[i, a, j, b] = acc
+                    pairs[j, b, i, a] = acc
+    return pairs
 
 
 @njit(cache=True)
@@ -185,7 +229,7 @@ def _compliance_levels(c, positions, rows, scaled, side):
     for a in range(rr):
         rate = positions[1, a] if L > 1 else 0.0
         key[a] = positions[0, a] + side * 1e-9 * rate
-    pairs = np.dot(scaled.reshape(L * rr, N), rows.reshape(L * rr, N).T)  # [(i, a), (j, b)]
+    pairs = _level_pairs(rows, scaled)  # [i, a, j, b], i + j < L
     scale = 1.0 / (c.tension * c.span)
     out = np.zeros((L, rr, rr))
     for a in range(rr):
@@ -198,14 +242,17 @@ def _compliance_levels(c, positions, rows, scaled, side):
                     j = m - i
                     lo_i = positions[i, a] if first else positions[i, b]
                     hi_j = positions[j, b] if first else positions[j, a]
-                    total += c.leibniz[m, i, j] * (scale * lo_i * hi_j + pairs[i * rr + a, j * rr + b])
+                    total += c.leibniz[m, i, j] * (scale * lo_i * hi_j + pairs[i, a, j, b])
                 out[m, a, b] = scale * c.span * lo_m - total
     return out
 
 
 @njit(cache=True)
 def _geometry(c, t, pred):
-    """(O, contact_y, S, xi, eta, xd (3, nc), ph (4), cabin_rows (L, N)) at time t (galerkin.marcher.geometry)."""
+    """(O, contact_y, S, xi, eta, xd (3, nc), ph (4), cabin_rows (L, N)) at time t (galerkin.marcher.geometry).
+
+    pred (L + 2, no): the predicted state levels (the rocker's angle and rates).
+    """
     n, nc = c.n, c.nc
     O = c.fixed_obs.copy()
     ph = np.zeros(4)
@@ -214,8 +261,8 @@ def _geometry(c, t, pred):
     x = np.empty(npts + (1 if c.present else 0))
     contact_y = c.sheave_top.copy()
     if c.rocker:
-        for a in range(min(4, pred.shape[1])):
-            ph[a] = pred[n, a]
+        for a in range(min(4, pred.shape[0])):
+            ph[a] = pred[a, n]
         co, s = math.cos(ph[0]), math.sin(ph[0])
         for j in range(nc):
             fx, fy = c.frame[j, 0], c.frame[j, 1]
@@ -300,19 +347,26 @@ def _known(c, on, ph, cabin_rows):
     return K
 
 
+
+@njit(cache=True, fastmath=REDUCE)
+def _shape_levels(S, pred, nc, n):
+    """W[a, j, b] = sum_i S[a, j, i] pred[b, i] for a, b < 4 (zero beyond the predicted levels)."""
+    W = np.zeros((4, nc, 4))
+    for a in range(4):
+        for j in range(nc):
+            for b in range(min(4, pred.shape[0])):
+                acc = 0.0
+                for i in range(n):
+                    acc += S[a, j, i] * pred[b, i]
+                W[a, j, b] = acc
+    return W
+
+
 @njit(cache=True)
 def _rocker_alpha(c, O, S, contact_y, xi, eta, xd, ph, pred, alpha):
     """The rocker's penetration constants into alpha, and beta into O (galerkin.marcher._rocker_penetration)."""
     n, nc, L = c.n, c.nc, c.L
-    T = np.zeros((n, 4))
-    for b in range(min(4, pred.shape[1])):
-        for i in range(n):
-            T[i, b] = pred[i, b]
-    rows = np.empty((4 * nc, n))
-    for a in range(4):
-        for j in range(nc):
-            rows[a * nc + j] = S[a, j, :n]
-    W = np.dot(rows, T).reshape(4, nc, 4)  # [a, j, b]
+    W = _shape_levels(S, pred, nc, n)  # [a, j, b] = d^a/dx^a d^b/dt^b w at contact j
     p0, p1, p2, p3 = ph[0], ph[1], ph[2], ph[3]
     for j in range(nc):
         W[1, j, 0] += c.chord  # the rope's slope at rest includes the chord's
@@ -428,38 +482,36 @@ def _solve(A, b):
 
 
 @njit(cache=True)
-def step(c, full, predictor, gains, t0, tau, q, v, U0, active, on):
-    """One step of length tau (s) with the contact set held: (q1, v1, U1 (L, no), F (L, r), P (L, nc), ok).
-
-    galerkin.marcher.step with every per-oscillator array oscillator-last (the
-    innermost loops run over the oscillators): full (L + 2, 2L + 2, no),
-    predictor (L + 2, L + 2, no), gains ((L + 2) L, L, no), U0 (L, no). ok is
-    False where the force system is singular or not finite.
-    """
-    no, nc, r, L, nobs = c.no, c.nc, c.r, c.L, c.nobs
-    w = L + 2
-    start = np.empty((2 * L + 2, no))
-    start[0], start[1] = q, v
-    start[2 : 2 + L] = U0
-    pred = np.zeros((no, w))
-    if c.rocker:
-        for kk in range(w):
-            for i in range(w):
-                for o in range(no):
-                    pred[o, kk] += predictor[kk, i, o] * start[i, o]
-    t1 = t0 + tau
-    O, contact_y, S, xi, eta, xd, ph, cabin_rows = _geometry(c, t1, pred)
-    D = _directions(c, on, S, xi, xd, cabin_rows)
-    K = _known(c, on, ph, cabin_rows)
-    start[2 + L :] = K
-    base = np.zeros((w, no))
+def _predict(predictor, start, w, no):
+    """Predicted end-of-step state levels (w, no) from the start data."""
+    pred = np.zeros((w, no))
     for kk in range(w):
-        for i in range(2 * L + 2):
+        row = pred[kk]
+        for i in range(w):
+            p, s = predictor[kk, i], start[i]
             for o in range(no):
-                base[kk, o] += full[kk, i, o] * start[i, o]
-    Lr = L * r
-    gain = np.zeros((w, Lr, no))  # gain[k, m r + j, o] = sum_i gains[k L + m, i, o] D[i, j, o]
-    for kk in range(w):
+                row[o] += p[o] * s[o]
+    return pred
+
+
+@njit(cache=True)
+def _base(full, start, levels, no):
+    """End state levels 0..levels-1 (levels, no) without the unknown forces."""
+    base = np.zeros((levels, no))
+    for kk in range(levels):
+        row = base[kk]
+        for i in range(full.shape[1]):
+            p, s = full[kk, i], start[i]
+            for o in range(no):
+                row[o] += p[o] * s[o]
+    return base
+
+
+@njit(cache=True)
+def _gain(gains, D, levels, L, r, no):
+    """gain[k, m r + j, o] = sum_i gains[k L + m, i, o] D[i, j, o]: the end levels per unit force level."""
+    gain = np.zeros((levels, L * r, no))
+    for kk in range(levels):
         for m in range(L):
             for i in range(L - m):
                 g = gains[kk * L + m, i]
@@ -468,54 +520,89 @@ def step(c, full, predictor, gains, t0, tau, q, v, U0, active, on):
                     row = gain[kk, m * r + j]
                     for o in range(no):
                         row[o] += g[o] * dj[o]
-    alpha = np.zeros((nc, w))
-    if c.rocker:
-        _rocker_alpha(c, O, S, contact_y, xi, eta, xd, ph, pred, alpha)
-    else:
-        for j in range(nc):
-            alpha[j, 0] = contact_y[j]
-    ob = np.dot(O, base.T)  # (nobs, w)
-    for j in range(nc):
-        for kk in range(w):
-            ob[j, kk] += alpha[j, kk]
-    law0 = np.dot(c.law, ob.ravel()) + c.law_const
-    og = np.dot(O, gain.reshape(w * Lr, no).T)  # (nobs, w Lr)
-    Lam = np.dot(c.law, og.reshape(nobs * w, Lr))
-    has_res = c.has_res
-    Wres, wk = np.zeros((Lr, Lr)), np.zeros(Lr)
-    if has_res:
-        Wres, wk = _residual(c, t1, on, D, cabin_rows, xi, xd)
+    return gain
+
+
+@njit(cache=True, fastmath=REDUCE)
+def _observe(c, O, alpha, base, gain):
+    """(ob (P,), og (P, L r)): the observed levels the laws and penetrations need, ob + og X.
+
+    Entry p is observation c.need_obs[p] at level c.need_k[p]; the contacts'
+    penetration constants alpha (nc, L + 2) are added.
+    """
+    count, Lr, no = c.need_obs.shape[0], gain.shape[1], O.shape[1]
+    ob, og = np.empty(count), np.empty((count, Lr))
+    for p in range(count):
+        obs, kk = c.need_obs[p], c.need_k[p]
+        acc = alpha[obs, kk] if obs < c.nc else 0.0
+        for o in range(no):
+            acc += O[obs, o] * base[kk, o]
+        ob[p] = acc
+        for b in range(Lr):
+            acc = 0.0
+            for o in range(no):
+                acc += O[obs, o] * gain[kk, b, o]
+            og[p, b] = acc
+    return ob, og
+
+
+@njit(cache=True)
+def _force_system(c, ob, og, Wres, wk, active, on):
+    """(A, rhs, law0, Lam) of X = law0 + Lam X on the active rows: A X = rhs."""
+    Lr, count = og.shape[1], og.shape[0]
+    law0, Lam = c.law_const.copy(), np.zeros((Lr, Lr))
+    for a in range(Lr):
+        for p in range(count):
+            coef = c.law_need[a, p]
+            if coef != 0.0:
+                law0[a] += coef * ob[p]
+                for b in range(Lr):
+                    Lam[a, b] += coef * og[p, b]
+    if c.has_res:
         for a in range(Lr):
             law0[a] += c.law_sign_rows[a] * wk[a]
             for b in range(Lr):
                 Lam[a, b] += c.law_sign_rows[a] * Wres[a, b]
     rows_on = np.zeros(Lr)
-    for lv in range(L):
-        for j in range(r):
-            rows_on[lv * r + j] = 1.0 if active[j] else 0.0
+    for lv in range(c.L):
+        for j in range(c.r):
+            rows_on[lv * c.r + j] = 1.0 if active[j] else 0.0
         if c.coupled:
-            rows_on[lv * r + nc] = 1.0 if on else 0.0
-    A = np.empty((Lr, Lr))
-    rhs = np.empty(Lr)
+            rows_on[lv * c.r + c.nc] = 1.0 if on else 0.0
+    A, rhs = np.empty((Lr, Lr)), np.empty(Lr)
     for a in range(Lr):
         rhs[a] = law0[a] * rows_on[a]
         for b in range(Lr):
             A[a, b] = (1.0 if a == b else 0.0) - Lam[a, b] * (rows_on[a] * rows_on[b])
-    X = _solve(A, rhs)
-    ok = np.isfinite(X.sum())
+    return A, rhs, law0, Lam
+
+
+@njit(cache=True)
+def _penetrations(c, X, ob, og, Wres, wk, law0, Lam, active):
+    """(F (L, r), P (L, nc)) at the step end from the force levels X (an inactive contact's would-be force)."""
+    L, r, nc, w = c.L, c.r, c.nc, c.L + 2
+    Lr = L * r
     F = X.reshape(L, r).copy()
     P = np.zeros((L, nc))
     for j in range(nc):
         if not active[j]:
             F[0, j] = law0[j] + np.dot(Lam[j], X)
         for lv in range(L):
-            acc = ob[j, lv]
+            p = c.need_index[j * w + lv]
+            acc = ob[p]
             for b in range(Lr):
-                acc += og[j, lv * Lr + b] * X[b]
-            if has_res:
+                acc += og[p, b] * X[b]
+            if c.has_res:
                 row = lv * r + j
                 acc -= np.dot(Wres[row], X) + wk[row]
             P[lv, j] = acc
+    return F, P
+
+
+@njit(cache=True)
+def _end_inputs(c, K, D, X):
+    """U1 (L, no): the known inputs plus the force levels' part (Leibniz)."""
+    L, r, no = c.L, c.r, c.no
     U1 = K.copy()
     for lv in range(L):
         for i in range(lv + 1):
@@ -523,9 +610,52 @@ def step(c, full, predictor, gains, t0, tau, q, v, U0, active, on):
             for j in range(r):
                 f = _binom(lv, i) * X[m * r + j]
                 if f != 0.0:
-                    dj = D[i, j]
+                    dj, row = D[i, j], U1[lv]
                     for o in range(no):
-                        U1[lv, o] += f * dj[o]
+                        row[o] += f * dj[o]
+    return U1
+
+
+@njit(cache=True)
+def step(c, full, predictor, gains, t0, tau, q, v, U0, active, on):
+    """One step of length tau (s) with the contact set held: (q1, v1, U1 (L, no), F (L, r), P (L, nc), ok).
+
+    galerkin.marcher.step with every per-oscillator array oscillator-last (the
+    innermost loops run over the oscillators): full (L + 2, 2L + 2, no),
+    predictor (L + 2, L + 2, no), gains ((L + 2) L, L, no), U0 (L, no). Only
+    the state levels 0..c.kmax that the laws observe are formed, and only the
+    observations they read. ok is False where the force system is singular or
+    not finite.
+    """
+    no, nc, r, L = c.no, c.nc, c.r, c.L
+    w, levels = L + 2, c.kmax + 1
+    start = np.empty((2 * L + 2, no))
+    start[0], start[1] = q, v
+    start[2 : 2 + L] = U0
+    pred = _predict(predictor, start, w, no) if c.rocker else np.zeros((w, no))
+    t1 = t0 + tau
+    O, contact_y, S, xi, eta, xd, ph, cabin_rows = _geometry(c, t1, pred)
+    D = _directions(c, on, S, xi, xd, cabin_rows)
+    K = _known(c, on, ph, cabin_rows)
+    start[2 + L :] = K
+    base = _base(full, start, levels, no)
+    gain = _gain(gains, D, levels, L, r, no)
+    alpha = np.zeros((nc, w))
+    if c.rocker:
+        _rocker_alpha(c, O, S, contact_y, xi, eta, xd, ph, pred, alpha)
+    else:
+        for j in range(nc):
+            alpha[j, 0] = contact_y[j]
+    ob, og = _observe(c, O, alpha, base, gain)
+    Lr = L * r
+    Wres, wk = np.zeros((Lr, Lr)), np.zeros(Lr)
+    if c.has_res:
+        Wres, wk = _residual(c, t1, on, D, cabin_rows, xi, xd)
+    A, rhs, law0, Lam = _force_system(c, ob, og, Wres, wk, active, on)
+    X = _solve(A, rhs)
+    ok = np.isfinite(X.sum())
+    F, P = _penetrations(c, X, ob, og, Wres, wk, law0, Lam, active)
+    U1 = _end_inputs(c, K, D, X)
     q1, v1 = base[0].copy(), base[1].copy()
     for b in range(Lr):
         xb = X[b]
