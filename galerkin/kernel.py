@@ -347,7 +347,6 @@ def _known(c, on, ph, cabin_rows):
     return K
 
 
-
 @njit(cache=True, fastmath=REDUCE)
 def _shape_levels(S, pred, nc, n):
     """W[a, j, b] = sum_i S[a, j, i] pred[b, i] for a, b < 4 (zero beyond the predicted levels)."""

@@ -144,7 +144,8 @@ def _dynamic_result(
         extra = {f"sheave{i + 1}_displacement_m": states[:, system.n + i] for i in range(system.tower.dofs)}
     if system.cabin.vehicle is not None:
         extra.update(carriage_signals(system, t, states))
-    probe_w, map_w = (system.deflection(T, x, pf.x, pf.forces, pf.phi) + system.chord(x) for x in (probes, map_x))
+    both = system.deflection(T, np.concatenate([probes, map_x]), pf.x, pf.forces, pf.phi)  # one pass for both
+    probe_w, map_w = both[:, : len(probes)] + system.chord(probes), both[:, len(probes) :] + system.chord(map_x)
     return DynamicResult(
         model=MODEL,
         static=static,

@@ -28,6 +28,32 @@ import numpy as np
 
 from ropeway_spec.scenario import Scenario
 
+#: Entries (points times modes) from which ModalBasis.shapes takes the recurrence.
+RECURRENCE_ENTRIES = 20_000
+#: Modes between exact sine and cosine evaluations in :func:`sine_rows`.
+ANCHOR = 32
+
+
+def sine_rows(k: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """sin(k_n x), shape (*x.shape, N), for k_n = n k_1, 1/m and x in m.
+
+    The rotation sin((n + 1) a) = sin(n a) cos(a) + cos(n a) sin(a) (and its
+    cosine) vectorised over the points, re-anchored on exact values every
+    ANCHOR modes: 1e-14 relative, about a twentieth of the cost of the sines.
+    """
+    out = np.empty((k.size, *x.shape))  # mode-major while filling, one transpose at the end
+    step = k[0] * x
+    cs, sn = np.cos(step), np.sin(step)
+    s = c = step
+    for i in range(k.size):
+        if i % ANCHOR == 0:
+            arg = k[i] * x
+            s, c = np.sin(arg), np.cos(arg)
+        else:
+            s, c = s * cs + c * sn, c * cs - s * sn
+        out[i] = s
+    return np.ascontiguousarray(np.moveaxis(out, 0, -1))
+
 
 @dataclass(frozen=True, eq=False)
 class ModalBasis:
@@ -59,8 +85,16 @@ class ModalBasis:
         return np.sqrt(self.stiffness / self.mass)
 
     def shapes(self, x: np.ndarray | float) -> np.ndarray:
-        """sin(k_n x), shape (len(x), N) (or (N,) for a scalar x)."""
-        return np.sin(np.multiply.outer(np.asarray(x, dtype=float), self.k))
+        """sin(k_n x), shape (len(x), N) (or (N,) for a scalar x).
+
+        Many points at once (output signals over a run) take the rotation
+        recurrence of :func:`sine_rows` (k_n = n k_1; 1e-14 relative), a
+        handful (a right-hand side) the sine itself.
+        """
+        x = np.asarray(x, dtype=float)
+        if x.size * self.k.size >= RECURRENCE_ENTRIES and self.k.size > 1:
+            return sine_rows(self.k, x)
+        return np.sin(np.multiply.outer(x, self.k))
 
     def slopes(self, x: np.ndarray | float) -> np.ndarray:
         """d/dx sin(k_n x) = k_n cos(k_n x), 1/m."""

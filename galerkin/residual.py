@@ -43,12 +43,19 @@ def compliance_rows(
     """R(xa_i, xb_j) from given shape rows (..., na, N), (..., nb, N): shape (..., na, nb), m/N."""
     xa, xb = np.asarray(xa, float), np.asarray(xb, float)
     green = string_green(xa[..., :, None], xb[..., None, :], modes.span, modes.tension)
-    return green - (rows_a * modes.inverse_string_stiffness) @ np.swapaxes(rows_b, -1, -2)
+    scaled = rows_a * modes.inverse_string_stiffness
+    if scaled.ndim > 2:  # a stack of small products (one per state): einsum, not a gemm per state
+        return green - np.einsum("...an,...bn->...ab", scaled, rows_b)
+    return green - scaled @ np.swapaxes(rows_b, -1, -2)
 
 
 def compliance(xa: np.ndarray, xb: np.ndarray, modes: ModalBasis) -> np.ndarray:
     """R(xa_i, xb_j), shape (..., na, nb), m/N (leading axes of xa, xb broadcast)."""
     return compliance_rows(xa, xb, modes.shapes(xa), modes.shapes(xb), modes)
+
+
+#: States per block of :func:`deflection`.
+BLOCK = 128
 
 
 def deflection(
@@ -69,13 +76,29 @@ def deflection(
     x = np.asarray(x, float)
     points, forces = np.asarray(points, float), np.asarray(forces, float)
     rows = modes.shapes(points) if point_rows is None else point_rows
-    folded = T - np.einsum("...j,...jn->...n", forces, rows) * modes.inverse_string_stiffness
-    w = folded @ modes.shapes(x).T
     span, scale = modes.span, 1.0 / (modes.tension * modes.span)
-    for j in range(points.shape[-1]):  # G(x, p) F: x (L - p) F left of p, p (L - x) F right of it
-        p, f = points[..., j, None], forces[..., j, None] * scale
-        w += np.where(x <= p, x * ((span - p) * f), (span - x) * (p * f))
+    # G(x, p) F = x (L - p) F - L max(x - p, 0) F: its first part is one more column of the product
+    folded = np.empty((*T.shape[:-1], T.shape[-1] + 1))
+    folded[..., :-1] = T
+    for j in range(points.shape[-1]):  # the partial sums of R, one point at a time
+        folded[..., :-1] -= (forces[..., j, None] * modes.inverse_string_stiffness) * rows[..., j, :]
+    folded[..., -1] = np.sum(forces * (span - points), axis=-1) * scale
+    w = folded @ np.ascontiguousarray(np.concatenate([modes.shapes(x), x[:, None]], axis=1).T)
+    if T.ndim == 1:
+        _kinks(w, x, points, forces * (span * scale))
+    for a in range(0, len(T) if T.ndim > 1 else 0, BLOCK):  # blocks of states: temporaries in the cache
+        _kinks(w[a : a + BLOCK], x, points[a : a + BLOCK], forces[a : a + BLOCK] * (span * scale))
     return w
+
+
+def _kinks(w: np.ndarray, x: np.ndarray, points: np.ndarray, weights: np.ndarray) -> None:
+    """w -= sum_j weights_j max(x - p_j, 0) in place (the kinks of G(x, p) under the point forces), m."""
+    buffer = np.empty_like(w)
+    for j in range(points.shape[-1]):
+        np.subtract(x, points[..., j, None], out=buffer)
+        np.maximum(buffer, 0.0, out=buffer)
+        buffer *= weights[..., j, None]
+        w -= buffer
 
 
 def slope(

@@ -34,3 +34,13 @@ def test_gravity_load_projects_the_uniform_weight():
     n = np.arange(1, 7)
     expected = np.where(n % 2 == 1, -2 * 6.4 * 9.81 * 100.0 / (n * np.pi), 0.0)
     assert np.allclose(m.gravity_load, expected, rtol=1e-13, atol=1e-12)
+
+
+def test_the_shape_recurrence_gives_the_sines():
+    # Many points at once take the rotation recurrence (re-anchored every 32 modes). Arguments up to
+    # k x = 3200 rad carry ~3e-13 of rounding in sin itself; the recurrence stays within 2e-12 (9e-13 measured).
+    from galerkin.modes import sine_rows
+
+    k = np.arange(1, 1025) * np.pi / 100.0
+    x = np.linspace(0.0, 100.0, 777).reshape(7, 111)
+    assert np.max(np.abs(sine_rows(k, x) - np.sin(np.multiply.outer(x, k)))) < 2e-12
