@@ -61,6 +61,8 @@ class Constants(NamedTuple):
     fixed_dir: np.ndarray
     """(L, r, no)."""
     fixed_obs: np.ndarray
+    obs_modes: np.ndarray
+    """(nobs,) whether an observation row may have mode entries (else only its fixed body entries)."""
     law_need: np.ndarray
     """(L r, P) the law matrix on the observed levels the step forms (:func:`observed_levels`)."""
     need_obs: np.ndarray
@@ -148,6 +150,13 @@ def constants(ops: Operators) -> Constants:
         gravity_input=f64(ops.gravity_input.T),
         fixed_dir=f64(ops.fixed_directions.transpose(1, 2, 0)),
         fixed_obs=f64(ops.fixed_observation),
+        obs_modes=f64(
+            [
+                row < lay.contacts + lay.cabin_levels or np.any(ops.fixed_observation[row, : lay.modes] != 0.0)
+                for row in range(lay.observations)
+            ],
+            dtype=np.bool_,
+        ),
         law_need=f64(ops.law_matrix[:, need]),
         need_obs=f64(need // width, dtype=np.int64),
         need_k=f64(need % width, dtype=np.int64),
@@ -186,9 +195,13 @@ def constants(ops: Operators) -> Constants:
 # -- pieces of a step ---------------------------------------------------------------------------
 @njit(cache=True)
 def _shape_rows(c, x):
-    """d^a/dx^a sin(k x) at the points x (m), shape (count, len(x), N): rotation recurrence in n."""
+    """d^a/dx^a sin(k x) at the points x (m), shape (count, len(x), N): rotation recurrence in n.
+
+    The sines and cosines of a point first, then each derivative row from one of them.
+    """
     N, derivs, k, scale, parity = c.k.shape[0], c.derivs, c.k, c.scale, c.parity
     out = np.empty((derivs, x.shape[0], N))
+    sines, cosines = np.empty(N), np.empty(N)
     for p in range(x.shape[0]):
         step = k[0] * x[p]  # k_n = n k_1
         cs, sn = math.cos(step), math.sin(step)
@@ -199,8 +212,11 @@ def _shape_rows(c, x):
                 s, co = math.sin(arg), math.cos(arg)
             else:
                 s, co = s * cs + co * sn, co * cs - s * sn
-            for a in range(derivs):
-                out[a, p, i] = (co if parity[a] else s) * scale[a, i]
+            sines[i], cosines[i] = s, co
+        for a in range(derivs):
+            source = cosines if parity[a] else sines
+            for i in range(N):
+                out[a, p, i] = source[i] * scale[a, i]
     return out
 
 
@@ -531,15 +547,23 @@ def _observe(c, O, alpha, base, gain):
     """
     count, Lr, no = c.need_obs.shape[0], gain.shape[1], O.shape[1]
     ob, og = np.empty(count), np.empty((count, Lr))
+    n = c.n
     for p in range(count):
         obs, kk = c.need_obs[p], c.need_k[p]
+        modes = c.obs_modes[obs]  # a row without mode entries (y_c) has zeros there: only its body entries
         acc = alpha[obs, kk] if obs < c.nc else 0.0
-        for o in range(no):
+        if modes:
+            for o in range(n):
+                acc += O[obs, o] * base[kk, o]
+        for o in range(n, no):
             acc += O[obs, o] * base[kk, o]
         ob[p] = acc
         for b in range(Lr):
             acc = 0.0
-            for o in range(no):
+            if modes:
+                for o in range(n):
+                    acc += O[obs, o] * gain[kk, b, o]
+            for o in range(n, no):
                 acc += O[obs, o] * gain[kk, b, o]
             og[p, b] = acc
     return ob, og
