@@ -9,7 +9,8 @@ by run, and prints the ratio of the two medians: the machine's speed may
 drift, the ratio stays meaningful. Last, the peak resident memory of one
 reference run of each model, each in a fresh process.
 The Galerkin rows are followed by the compiled "modal" steps against the numpy
-reference steps (their ratio, run in turn); ``--scaling`` adds the time and
+reference steps (their ratio, run in turn) and by the default against the plain
+RK45 series (ratio and errors); ``--scaling`` adds the time and
 error per mode count (ropeway_xcheck.bench_galerkin). ``--study`` times the
 studies engine's overhead per run instead (ropeway_xcheck.bench_study).
 """
@@ -116,6 +117,7 @@ def run_bench(args: argparse.Namespace) -> int:
         print(f"peak RSS of one reference run, {model}: {peak_rss_mb(model):.0f} MB", flush=True)
     if args.only in (None, "galerkin"):
         bench_galerkin.kernel_gain(repeat)
+        bench_galerkin.plain_gain(repeat)
         if args.scaling:
             bench_galerkin.scaling(repeat)
     return 0

@@ -8,6 +8,10 @@
   time, steps, time per step and mode, and the error of the sheave forces and
   the deflections against the finest level (max difference over the run
   relative to the signal's peak).
+- :func:`plain_gain`: the default against the plain solve_ivp path (RK45,
+  no residual flexibility) at PLAIN_MODES in one run, both with their errors
+  against the converged answer (the default at 1024 modes; the scaling
+  table's metric) and the ratio of their wall times.
 - :func:`peak_rss`: the peak resident memory of one reference run in a fresh
   process (the operating system's accounting of the finished child).
 """
@@ -28,6 +32,13 @@ from ropeway_spec.scenario import load_scenario
 
 #: Mode counts of the scaling table (the last is the finest level).
 SCALING_MODES = (32, 64, 128, 256, 512, 1024)
+#: Modes of the plain RK45 row of :func:`plain_gain`. The plain series reaches the
+#: default's error (128 modes) only beyond 1024 modes (README, "Galerkin speed"),
+#: where one RK45 run would take hours; at 256 it takes minutes and is still
+#: several times less accurate, so the printed ratio is a lower bound of the gain.
+PLAIN_MODES = 256
+#: The converged answer of :func:`plain_gain` (the scaling table's finest level).
+CONVERGED_MODES = 1024
 
 
 def _simulate(overrides: Sequence[str]):
@@ -49,6 +60,33 @@ def kernel_gain(repeat: int) -> None:
     print(f"  galerkin.kernel=numba  {fast:8.3f} s   (runs {', '.join(f'{t:.3f}' for t in rows['numba'])})")
     print(f"  galerkin.kernel=numpy  {slow:8.3f} s   (runs {', '.join(f'{t:.3f}' for t in rows['numpy'])})")
     print(f"  ratio numpy / numba    {slow / fast:8.1f} x")
+
+
+def plain_gain(repeat: int, plain_modes: int = PLAIN_MODES) -> None:
+    """Print the default and the plain RK45 series side by side: time, errors, ratio.
+
+    The default runs ``repeat`` times after a warm-up (median), the plain RK45
+    run once (it takes minutes); errors are those of the scaling table against
+    CONVERGED_MODES modes of the default.
+    """
+    plain = [f"galerkin.modes={plain_modes}", "galerkin.solver=RK45", "galerkin.residual_flexibility=false"]
+    _simulate([])  # warm-up
+    runs = [_simulate([]) for _ in range(repeat)]
+    slow = _simulate(plain)
+    fine = _simulate([f"galerkin.modes={CONVERGED_MODES}"])
+    fast = statistics.median(r.wall_time_s for r in runs)
+    print(
+        f"\nGalerkin reference (5 s): the default against the plain RK45 series (errors against N = {CONVERGED_MODES})"
+    )
+    print(f"  {'setting':52} {'total [s]':>10} {'x real time':>12} {'sheave F err':>13} {'deflection err':>15}")
+    for label, result, wall in (
+        ("128 modes, residual flexibility, modal (default)", runs[-1], fast),
+        (f"{plain_modes} modes, plain series, RK45 rtol 1e-6 (one run)", slow, slow.wall_time_s),
+    ):
+        errors = (_error(result.sheave_forces, fine.sheave_forces), _error(result.probe_w, fine.probe_w))
+        duration = float(result.t[-1] - result.t[0])
+        print(f"  {label:52} {wall:10.3f} {duration / wall:12.2f} {errors[0]:13.2e} {errors[1]:15.2e}")
+    print(f"  ratio plain RK45 / default {slow.wall_time_s / fast:8.1f} x", flush=True)
 
 
 def _error(a: np.ndarray, b: np.ndarray) -> float:
