@@ -10,7 +10,7 @@
   relative to the signal's peak).
 - :func:`plain_gain`: the default against the plain solve_ivp path (RK45,
   no residual flexibility) at PLAIN_MODES in one run, both with their errors
-  against the converged answer (the default at 1024 modes; the scaling
+  against the converged answer (the default at 4096 modes; the scaling
   table's metric) and the ratio of their wall times.
 - :func:`peak_rss`: the peak resident memory of one reference run in a fresh
   process (the operating system's accounting of the finished child).
@@ -32,13 +32,15 @@ from ropeway_spec.scenario import load_scenario
 
 #: Mode counts of the scaling table (the last is the finest level).
 SCALING_MODES = (32, 64, 128, 256, 512, 1024)
-#: Modes of the plain RK45 row of :func:`plain_gain`. The plain series reaches the
-#: default's error (128 modes) only beyond 1024 modes (README, "Galerkin speed"),
-#: where one RK45 run would take hours; at 256 it takes minutes and is still
-#: several times less accurate, so the printed ratio is a lower bound of the gain.
+#: Modes of the plain RK45 row of :func:`plain_gain`. Against 4096 modes of the default
+#: the plain series reaches the default's errors (128 modes) at about 1024 modes
+#: (README, "Galerkin speed"), where one RK45 run takes about half an hour; at 256 it
+#: takes minutes and is still five to six times less accurate, so the printed ratio
+#: is a lower bound of the gain.
 PLAIN_MODES = 256
-#: The converged answer of :func:`plain_gain` (the scaling table's finest level).
-CONVERGED_MODES = 1024
+#: The converged answer of :func:`plain_gain`: the default at 1024 modes is itself
+#: 3 % (sheave forces) from 4096, as far as the default at 128, so a finer one.
+CONVERGED_MODES = 4096
 
 
 def _simulate(overrides: Sequence[str]):
