@@ -149,7 +149,8 @@ def _dynamic_result(
     beams = system.n + system.towers.beam_index()
     if system.cabin.vehicle is not None:
         extra.update(carriage_signals(system, t, states))
-    probe_w, map_w = (system.deflection(T, x, pf.x, pf.forces, pf.phi) + system.chord(x) for x in (probes, map_x))
+    both = system.deflection(T, np.concatenate([probes, map_x]), pf.x, pf.forces, pf.phi)  # one pass for both
+    probe_w, map_w = both[:, : len(probes)] + system.chord(probes), both[:, len(probes) :] + system.chord(map_x)
     return DynamicResult(
         model=MODEL,
         static=static,
