@@ -76,7 +76,14 @@ def test_order_is_twice_the_hold_levels():
         assert order > 0.9 * 2 * levels
 
 
-@pytest.mark.parametrize("name, load", [("level1", "oscillator"), ("level1", "mass"), ("level3", "oscillator")])
+@pytest.mark.parametrize(
+    "name, load",
+    [
+        ("level1", "oscillator"),
+        ("level1", "mass"),
+        pytest.param("level3", "oscillator", marks=pytest.mark.slow),  # 20-40 s (the rocker's solve_ivp run)
+    ],
+)
 def test_default_modal_matches_solve_ivp(name, load):
     # Default settings (order 8, the step chosen by galerkin.modal.step_length)
     # against DOP853 at rtol 1e-12, 32 modes for 1.5 s from 35 m, crossing the

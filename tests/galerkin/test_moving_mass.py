@@ -75,7 +75,13 @@ def test_solve_ivp_matches_the_exact_solution_and_the_modal_integrator():
 
 
 @pytest.mark.parametrize(
-    "modes, solver, duration", [(512, "modal", None), (1024, "modal", None), (512, "RK45", 0.3), (1024, "RK45", 0.15)]
+    "modes, solver, duration",
+    [
+        (512, "modal", None),
+        pytest.param(1024, "modal", None, marks=pytest.mark.slow),  # 20-40 s: with the slow tests
+        (512, "RK45", 0.3),
+        (1024, "RK45", 0.15),
+    ],
 )
 def test_stable_and_converging_at_many_modes(modes, solver, duration):
     # EI = 0: the exact string exactly (with EI = 100 N m^2 the modes above ~500 feel the

@@ -11,6 +11,7 @@ import subprocess
 import time
 from pathlib import Path
 
+import pytest
 from studyhelp import BIN, SMALL, Cluster, ropeway, study_file
 
 METRICS = [
@@ -97,6 +98,7 @@ def _wait_rows(out: Path, count: int, proc: subprocess.Popen, timeout: float = 2
     raise AssertionError(f"study ended or stalled before {count} rows: {proc.poll()}")
 
 
+@pytest.mark.slow  # 40-80 s of cluster start-ups and studies: with the slow tests
 def test_killed_study_resumes_with_only_the_missing_runs(cluster, tmp_path):
     path = study_file(tmp_path, "six", SIX)
     reference = tmp_path / "reference"
@@ -114,6 +116,7 @@ def test_killed_study_resumes_with_only_the_missing_runs(cluster, tmp_path):
     assert table(out) == table(reference)
 
 
+@pytest.mark.slow  # 60-120 s (two clusters, one killed): with the slow tests
 def test_dying_cluster_gives_exit_1_and_resumes_later(tmp_path):
     path = study_file(tmp_path, "six", SIX)
     out = tmp_path / "out"
