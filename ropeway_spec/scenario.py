@@ -122,6 +122,9 @@ class Support:
     """rocker: rotational viscous damper at the pivot, N m s/rad (moment -c phi')."""
     level: tuple[Level, ...] = ()
     """battery: the levels of beams, top beam first ([[support.level]], ropeway_spec.battery)."""
+    ground_height: float | None = None
+    """Height of the ground under the tower, m (absolute y; None: not given). Only checked: a carriage
+    whose cabin would pass below it at this tower gets a warning (validation.validity, rule "hanger")."""
     side: str = "above"
     """"above" (the rope rests on the sheaves, which push it up) or "below" (hold-down rollers of a
     compression tower: the rope runs under them, the contact is each roller's bottom, and the roller
@@ -450,6 +453,8 @@ def check(s: Scenario, own: dict[str, FamilyEntry] | None = None) -> list[str]:
         *_check_simulation(s.simulation),
         *_check_output(s.output, s.rope.span),
     ]
+    if not problems and s.cabin.load == "carriage":
+        problems += _check_carriage_travel(s)
     for key, entry in own.items():
         if entry.check is not None:
             problems += entry.check(getattr(s, key), s)
@@ -560,7 +565,17 @@ def _check_support(p: Support, span: float, key: str = "support") -> list[str]:
         problems += _check_rocker(p, span, key)
     if p.type == "battery":
         problems += _check_battery(p, span, key)
-    return problems
+    return problems + _check_ground(p, key)
+
+
+def _check_ground(p: Support, key: str) -> list[str]:
+    """The ground lies below the tower's sheaves (their lowest top, or the pivot)."""
+    if p.ground_height is None:
+        return []
+    tops = [*p.sheave_top] if p.type in ("fixed", "sprung") else [*(p.pivot or ())][1:2]
+    if tops and p.ground_height >= min(tops):
+        return [f"{key}.ground_height: {p.ground_height} m is not below the tower's sheaves (at {min(tops)} m)"]
+    return []
 
 
 def _foreign_keys(p: Support, key: str = "support") -> list[str]:
@@ -677,6 +692,20 @@ def _check_carriage(c: Cabin, span: float) -> list[str]:
     if not problems and not 0 < c.position < span:
         problems.append(f"cabin.position: a carriage needs rope on both sides, got {c.position} m on a {span} m span")
     return problems
+
+
+def _check_carriage_travel(s: Scenario) -> list[str]:
+    """The carriage never leaves the rope (no model lets it): its drive point's travel over the run
+    must end with the front wheel short of the right anchor."""
+    c = s.cabin
+    lag = 0.5 * c.ramp_time if c.drive == "ramp" else 0.0
+    end = c.position + s.horizontal_speed * max(0.0, s.simulation.duration - lag)
+    if end + 0.5 * c.trolley_wheelbase < s.rope.span:
+        return []
+    return [
+        f"simulation.duration: the carriage's drive point would reach x = {end:.4g} m in {s.simulation.duration} s, "
+        f"leaving no rope ahead of the trolley on the {s.rope.span} m span (the carriage does not leave the rope)"
+    ]
 
 
 def _check_simulation(s: Simulation) -> list[str]:

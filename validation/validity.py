@@ -80,6 +80,14 @@ RULES: dict[str, Rule] = {
         "a point force F kinks the string by the slope change F/S: 0.3 is the 0.15 slope limit on "
         "each side, a force as large as the tension kinks it by 45 deg",
     ),
+    "hanger": Rule(
+        "carriage cabin's depth below the rope at a tower against the tower's clearance to the ground "
+        "(support.ground_height)",
+        1.0,
+        None,
+        "the cabin's centre of mass (r + u + l cos(beta) below the rope) would pass below the ground "
+        "there; a warning only: the models have no ground",
+    ),
 }
 
 
@@ -140,7 +148,51 @@ def measures(scenario: Scenario, result: StaticResult | DynamicResult) -> dict[s
     if scenario.cabin.load != "none":
         values["speed"] = scenario.horizontal_speed / scenario.wave_speed
     values["force"] = max(_nanmax(np.abs(forces)), _nanmax(np.abs(np.asarray(cabin, float)))) / rope.tension
+    if scenario.cabin.load == "carriage" and any(t.ground_height is not None for t in scenario.towers):
+        values["hanger"] = _hanger_reach(scenario, result)
     return values
+
+
+def _hanger_reach(scenario: Scenario, result: StaticResult | DynamicResult) -> float:
+    """Largest ratio over the towers with a ground of the cabin's depth below the rope at the tower to
+    the rope's height above that ground there (static: the cabin hanging plumb at its rest deflection;
+    dynamic: while the trolley is within the tower's reach, r + u(t) + l cos(beta(t)) below the rope at
+    the tower, the trolley's own height change included)."""
+    cab, g = scenario.cabin, scenario.simulation.gravity
+    x, w = (result.map_x, result.map_w[0]) if isinstance(result, DynamicResult) else (result.x, result.w)
+    worst = 0.0
+    for tower in scenario.towers:
+        if tower.ground_height is None or tower.type == "none":
+            continue
+        centre, half = _tower_extent(tower)
+        top = float(np.interp(centre, np.asarray(x, float), np.asarray(w, float)))  # the rope at the tower
+        if isinstance(result, DynamicResult):
+            near = np.abs(np.asarray(result.cabin_x) - centre) <= half + cab.hanger_length + cab.bearing_offset
+            if not near.any():
+                continue
+            extra = result.extra
+            drop = top - np.asarray(result.cabin_y)[near]  # the trolley below the rope's height at the tower
+            depth = float(
+                np.max(
+                    drop
+                    + cab.bearing_offset
+                    + np.asarray(extra["cabin_bearing_deflection"])[near]
+                    + cab.hanger_length * np.cos(np.asarray(extra["cabin_swing_angle"])[near])
+                )
+            )
+        else:
+            depth = cab.bearing_offset + (cab.bearing_mass + cab.mass) * g / cab.bearing_stiffness + cab.hanger_length
+        worst = max(worst, depth / (top - tower.ground_height))
+    return worst
+
+
+def _tower_extent(tower) -> tuple[float, float]:
+    """x of a tower's centre and half its width over the sheaves, m."""
+    if tower.type in ("fixed", "sprung"):
+        xs = np.asarray(tower.sheave_x, float)
+        return float(xs.mean()), float(np.ptp(xs)) / 2 + tower.sheave_radius
+    reach = (tower.half_spacing or 0.0) if tower.type == "rocker" else sum(lv.half_spacing for lv in tower.level)
+    return float(tower.pivot[0]), reach + tower.sheave_radius
 
 
 def _penetration(scenario: Scenario, forces: np.ndarray) -> float:

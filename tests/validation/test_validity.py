@@ -116,3 +116,38 @@ def test_the_builtin_statics_are_inside_every_assumption(name):
 
     scenario = load_scenario(name)
     assert assess(scenario, run_static("galerkin", scenario)) == []
+
+
+def _carriage_over_ground(ground: float):
+    base = load_scenario("carriage")
+    return base.with_values(**{"support.ground_height": ground}), base
+
+
+def test_a_hanger_reaching_below_the_ground_at_a_tower_is_a_warning_only():
+    _, base = _carriage_over_ground(-100.0)
+    cab, g = base.cabin, base.simulation.gravity
+    plumb = cab.bearing_offset + (cab.bearing_mass + cab.mass) * g / cab.bearing_stiffness + cab.hanger_length
+    result = synthetic.static(model="galerkin")
+    top = float(np.interp(base.support.pivot[0], result.x, result.w))  # the rope's height at the tower
+    clear, short = (_carriage_over_ground(top - plumb - d)[0] for d in (0.05, -0.05))
+    assert "hanger" not in _rules(assess(clear, result))
+    found = [f for f in assess(short, result) if f.rule == "hanger"]
+    assert len(found) == 1 and not found[0].hard
+    assert "ground" in found[0].sentence() and found[0].value == pytest.approx(plumb / (plumb - 0.05))
+    # in the run: a swing lifts the cabin (cos beta), the bearing's deflection lowers it, only near the tower
+    run = synthetic.dynamic(model="mbs")
+    n = len(run.t)
+    pivot = base.support.pivot[0]
+    swing = np.where(np.abs(run.cabin_x - pivot) < 10.0, 0.3, 0.0)  # swinging over the whole passage
+    extra = {"cabin_bearing_deflection": np.full(n, 0.05), "cabin_swing_angle": swing}
+    moving = dataclasses.replace(run, cabin_y=np.interp(run.cabin_x, run.map_x, run.map_w[0]), extra=extra)
+    top = float(np.interp(pivot, run.map_x, run.map_w[0]))
+    depth = cab.bearing_offset + 0.05 + cab.hanger_length * np.cos(0.3)
+    lifted = _carriage_over_ground(top - depth - 0.01)[0]
+    assert "hanger" not in _rules(assess(lifted, moving))  # the plumb cabin would be below: the swing lifts it
+    assert _rules(assess(_carriage_over_ground(top - depth + 0.01)[0], moving)) == {"hanger": False}
+
+
+def test_the_ground_must_lie_below_the_tower():
+    with pytest.raises(Exception, match="support.ground_height: 5.0 m is not below the tower's sheaves"):
+        _carriage_over_ground(5.0)
