@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 from cableway import ode
-from cableway.params import Cableway
 from mbs_ropeway import carriage, integrators, shape, signals
 from mbs_ropeway.dynamics import start_motion
 from mbs_ropeway.model import simulate
@@ -21,6 +20,7 @@ from mbs_ropeway.system import build
 from ropeway_spec.results import CARRIAGE_SIGNALS
 from ropeway_spec.scenario import load_scenario
 from ropeway_xcheck.cli import main
+from validation.cableway_limit import cableway_of
 
 OVT = exu.OutputVariableType
 
@@ -66,30 +66,6 @@ def test_free_swing_has_the_compound_pendulum_period():
     assert 2 * half.mean() == pytest.approx(exact, rel=1e-4)
 
 
-def _cableway(s, duration: float) -> Cableway:
-    c = s.cabin
-    return Cableway(
-        m1=c.trolley_mass,
-        m2=c.bearing_mass,
-        m3=c.mass,
-        I3=c.cabin_inertia,
-        g=s.simulation.gravity,
-        alpha=0.0,
-        w0=math.degrees(c.speed),
-        R=1.0,
-        cf=c.bearing_stiffness,
-        cs=c.towing_stiffness,
-        d=c.bearing_damping,
-        Dbeta=c.swing_damping,
-        l=c.hanger_length,
-        r=c.bearing_offset,
-        duration=duration,
-        output_step=s.simulation.output_step,
-        rtol=1e-10,
-        atol=1e-12,
-    )
-
-
 @pytest.mark.parametrize("wheelbase", [0.5, pytest.param(0.0, marks=pytest.mark.slow)])
 def test_rigid_level_rope_is_the_cable_way_at_alpha_zero(wheelbase):
     # The carriage's masses, springs and dampers, drive at 3 m/s from t = 0
@@ -109,7 +85,7 @@ def test_rigid_level_rope_is_the_cable_way_at_alpha_zero(wheelbase):
         ],
     )
     run = simulate(s)
-    ref = ode.simulate(_cableway(s, 4.0))
+    ref = ode.simulate(cableway_of(s))  # alpha 0: the level chord
     assert np.allclose(run.t, ref.t)
     pairs = {
         "travel": (run.cabin_x - run.cabin_x[0], ref.s - ref.s[0]),
