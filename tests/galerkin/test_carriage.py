@@ -200,6 +200,7 @@ def test_128_modes_agree_with_512_within_one_percent():
     w_err = np.abs(coarse.rope_w_at_cabin - fine.rope_w_at_cabin).max() / np.abs(fine.rope_w_at_cabin).max()
     f_fine = lowpass(fine.t, fine.sheave_forces)
     f_err = np.abs(lowpass(coarse.t, coarse.sheave_forces) - f_fine).max(axis=0) / np.abs(f_fine).max(axis=0)
+    print(f"128 against 512 modes: w under the trolley {w_err:.2e}, filtered sheave forces {f_err}")
     assert w_err < 0.01 and np.all(f_err < 0.01), (w_err, f_err)
 
 
