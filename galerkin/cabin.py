@@ -1,7 +1,9 @@
 """The cabin: kinematics and its load models.
 
 The cabin enters at ``position`` at t = 0, moves at ``speed`` and leaves the
-rope at x = L (no force afterwards). With x_p(t) the cabin position and
+rope at x = L (no force afterwards). Several cabins (``Scenario.cabins``) are
+each a Cabin of their own: their point forces follow the sheaves' in cabin
+order, their own coordinates the towers' (galerkin.system). With x_p(t) the cabin position and
 w_p = w(x_p, t) the rope point under it, its force on the rope (down +) is
 
 - "force": m g, a moving weight without inertia;
@@ -117,17 +119,19 @@ class Cabin:
         return self.weight / self.stiffness if self.load == "oscillator" else 0.0
 
 
-def cabin(scenario: Scenario) -> Cabin:
-    """The cabin of a scenario."""
-    c = scenario.cabin
-    return Cabin(
-        load=c.load,
-        mass=c.mass,
-        start=c.position,
-        speed=scenario.horizontal_speed,
-        stiffness=c.suspension_stiffness,
-        gravity=scenario.simulation.gravity,
-        span=scenario.rope.span,
-        tail=c.load == "mass" and scenario.galerkin.residual_flexibility,
-        vehicle=carriage(scenario) if c.load == "carriage" else None,
+def cabins(scenario: Scenario) -> tuple[Cabin, ...]:
+    """Every cabin of a scenario, in cabin order (``Scenario.cabins``; one for a single cabin)."""
+    return tuple(
+        Cabin(
+            load=c.load,
+            mass=c.mass,
+            start=c.position,
+            speed=speed,
+            stiffness=c.suspension_stiffness,
+            gravity=scenario.simulation.gravity,
+            span=scenario.rope.span,
+            tail=c.load == "mass" and scenario.galerkin.residual_flexibility,
+            vehicle=carriage(scenario) if c.load == "carriage" else None,
+        )
+        for c, speed in zip(scenario.cabins, scenario.horizontal_speeds)
     )

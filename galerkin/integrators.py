@@ -1,7 +1,7 @@
 """The table of time integrators, looked up by the name in galerkin.solver.
 
 Every entry has the signature ``run(system, y0, t_out, settings, progress)
--> (states at t_out, statistics)``. The run is split at the time the cabin
+-> (states at t_out, statistics)``. The run is split at the time each cabin
 leaves the rope, where the right-hand side jumps, so that no method has to
 step across the discontinuity.
 """
@@ -28,12 +28,12 @@ MAX_STEP_OUTPUTS = 10
 IMPLICIT = ("Radau", "BDF", "LSODA")
 
 
-def segments(system: RopeSystem, t_end: float) -> list[tuple[float, float, bool]]:
-    """(t0, t1, cabin on rope) pieces of [0, t_end], split where the cabin leaves."""
-    t_exit = system.cabin.exit_time if system.cabin.present else 0.0
-    if 0.0 < t_exit < t_end:
-        return [(0.0, t_exit, True), (t_exit, t_end, False)]
-    return [(0.0, t_end, t_exit > 0.0)]
+def segments(system: RopeSystem, t_end: float) -> list[tuple[float, float, tuple[bool, ...]]]:
+    """(t0, t1, which cabins are on the rope) pieces of [0, t_end], split where a cabin leaves."""
+    exits = [c.exit_time if c.present else 0.0 for c in system.cabins]
+    ends = [*sorted({e for e in exits if 0.0 < e < t_end}), t_end]
+    starts = [0.0, *ends[:-1]]
+    return [(t0, t1, tuple(t0 < e for e in exits)) for t0, t1 in zip(starts, ends)]
 
 
 def run_scipy(

@@ -14,7 +14,7 @@ from galerkin.signals import cabin_signals, carriage_signals, point_signals
 from galerkin.static import StaticState, point_load
 from galerkin.system import RopeSystem, build
 from ropeway_spec.errors import ScenarioError, SolverError
-from ropeway_spec.results import DynamicResult, StaticResult, map_grid, output_times, static_grid
+from ropeway_spec.results import DynamicResult, StaticResult, cabin_stack, map_grid, output_times, static_grid
 from ropeway_spec.scenario import Scenario
 
 MODEL = "galerkin"
@@ -53,12 +53,13 @@ def integrate(
     static = _static_result(scenario, system, state, time.perf_counter() - start)
     t = output_times(scenario)
     y0 = np.concatenate([state.T, state.z, np.zeros(system.n + system.nz)])
-    if system.cabin.vehicle is not None:
+    if system.cabins[0].vehicle is not None:
         y0[system.n + system.nz - 2 : system.n + system.nz] += vehicle_offset
-    if system.cabin.sprung and system.cabin.load == "mass" and system.cabin.on_rope(0.0):
-        y0[-1] = system.cabin.speed * system.slope(
-            state.T, system.cabin.start, *point_load(system, state.contact_x, state.forces)
-        )
+    for i, cab in enumerate(system.cabins):  # a tail mass starts with the rope point's vertical speed
+        if cab.sprung and cab.load == "mass" and cab.on_rope(0.0):
+            y0[2 * system.n + system.nz + system.cabin_dof(i)] = cab.speed * system.slope(
+                state.T, cab.start, *point_load(system, state.contact_x, state.forces)
+            )
     states, stats = INTEGRATORS[settings.solver](system, y0, t, settings, progress)
     if not np.all(np.isfinite(states)):
         raise SolverError(f"galerkin.solver {settings.solver}: the solution is not finite")
@@ -67,7 +68,12 @@ def integrate(
 
 def _check_modal(system: RopeSystem) -> None:
     """The modal integrator's reach: one tower (ScenarioError naming galerkin.solver otherwise), its sheaves
-    under the rope, at most one turning beam, no carriage."""
+    under the rope, at most one turning beam, one cabin, no carriage."""
+    if len(system.cabins) > 1:
+        raise ScenarioError(
+            f"galerkin.solver: the modal integrator carries one cabin; {len(system.cabins)} cabins need a "
+            "solve_ivp method (e.g. LSODA, Radau)"
+        )
     tower = system.towers.only
     if tower.side < 0:
         raise ScenarioError(
@@ -104,13 +110,18 @@ def _solver_info(scenario: Scenario, state: StaticState) -> dict:
 
 
 def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, wall: float) -> StaticResult:
-    cab, beams = system.cabin, system.towers.beam_index()
-    cabin_x = cab.start if cab.present else np.nan
-    x = static_grid(scenario, [*state.contact_x, *([cabin_x] if cab.present else [])])
+    cabs, beams = system.cabins, system.towers.beam_index()
+    starts = [c.start for c in cabs if c.present]
+    cabin_x = cabs[0].start if cabs[0].present else np.nan
+    x = static_grid(scenario, [*state.contact_x, *starts])
     extra = {f"sheave{i + 1}_displacement_m": float(state.z[dof]) for i, dof, _ in system.towers.sprung()}
-    if cab.load == "oscillator":
-        rest = float(state.z[-1]) if cab.on_rope(0.0) else -cab.rest_offset
-        extra["cabin_y_m"] = rest + float(system.chord(cab.position(0.0)))
+    for i, cab in enumerate(cabs):
+        if cab.load == "oscillator":  # one cabin: cabin_y_m; several: cabin<k>_y_m
+            rest = float(state.z[system.cabin_dof(i)]) if cab.on_rope(0.0) else -cab.rest_offset
+            extra["cabin_y_m" if len(cabs) == 1 else f"cabin{i + 1}_y_m"] = rest + float(
+                system.chord(cab.position(0.0))
+            )
+    several = len(cabs) > 1
     # outputs are absolute heights: the chord added to the series about it
     return StaticResult(
         model=MODEL,
@@ -120,12 +131,14 @@ def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, w
         sheave_forces=system.towers.signs * state.forces,  # magnitudes (hold-down rollers push down)
         sheave_points=np.column_stack([state.contact_x, state.contact_y + system.chord(state.contact_x)]),
         cabin_x=cabin_x,
-        cabin_force=state.cabin_force,
+        cabin_force=float(state.cabin_forces[0]) if several else state.cabin_force,
         wall_time_s=wall,
         solver=_solver_info(scenario, state),
         extra=extra,
         beam_angles=state.z[beams].copy(),
         right_height=scenario.rope.right_height,
+        cabins_x=np.array([c.start for c in cabs]) if several else np.zeros(0),
+        cabins_force=state.cabin_forces.copy() if several else np.zeros(0),
     )
 
 
@@ -141,13 +154,14 @@ def _dynamic_result(
     T = states[:, : system.n]
     pf = point_signals(system, t, states)
     forces = system.towers.signs * pf.forces[:, : system.towers.sheaves]  # magnitudes
-    cabin = cabin_signals(system, t, states, pf)
+    tracks = [cabin_signals(system, t, states, pf, i) for i in range(len(system.cabins))]
+    cabin = tracks[0]
     probes = np.array(scenario.output.probes, dtype=float)
     map_x = map_grid(scenario)
     g = scenario.galerkin
     extra = {f"sheave{i + 1}_displacement_m": states[:, system.n + dof] for i, dof, _ in system.towers.sprung()}
     beams = system.n + system.towers.beam_index()
-    if system.cabin.vehicle is not None:
+    if system.cabins[0].vehicle is not None:
         extra.update(carriage_signals(system, t, states))
     both = system.deflection(T, np.concatenate([probes, map_x]), pf.x, pf.forces, pf.phi)  # one pass for both
     probe_w, map_w = both[:, : len(probes)] + system.chord(probes), both[:, len(probes) :] + system.chord(map_x)
@@ -169,4 +183,5 @@ def _dynamic_result(
         solver={"solver": g.solver, "rtol": g.rtol, "atol": g.atol, **static.solver, **stats},
         extra=extra,
         beam_angles=states[:, beams],
+        cabins=cabin_stack(tracks) if len(tracks) > 1 else np.zeros((len(t), 0, 4)),
     )

@@ -58,11 +58,22 @@ def check(g: GalerkinSettings, scenario: Any) -> list[str]:
 
 def run_check(g: GalerkinSettings, scenario: Any) -> list[str]:
     """Rules that matter only when this formulation runs."""
-    if scenario.cabin.load == "carriage" and not g.residual_flexibility:
+    if "carriage" in scenario.cabin_loads and not g.residual_flexibility:
         return ["galerkin.residual_flexibility: the carriage's trolley rides on the tail of the modes; set it true"]
-    if scenario.cabin.load == "carriage" and scenario.cabin.trolley_wheelbase <= 0.0:
+    if "carriage" in scenario.cabin_loads and scenario.cabin.trolley_wheelbase <= 0.0:
         # a guide turned with the slope at one point puts a couple on the string: no convergence
         return ["cabin.trolley_wheelbase: the Galerkin carriage needs two wheels (a wheelbase > 0)"]
+    cabins = len(scenario.cabins)
+    if cabins > 1 and g.solver == "modal":
+        return [
+            f"galerkin.solver: the modal integrator carries one cabin; {cabins} cabins need a solve_ivp method "
+            "(e.g. LSODA, Radau)"
+        ]
+    if cabins > 1 and "mass" in scenario.cabin_loads and not g.residual_flexibility:
+        return [
+            "galerkin.residual_flexibility: several cabins carry the mass load on the tail of the modes (true); "
+            "the plain series carries one"
+        ]
     return []
 
 

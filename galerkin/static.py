@@ -63,19 +63,29 @@ class StaticState:
     forces: np.ndarray
     """Sheave forces on the rope, N."""
     cabin_force: float
-    """Cabin weight on the rope, N (0 without a cabin on the rope)."""
+    """Cabin weight on the rope, N (0 without a cabin on the rope; several cabins: all of them)."""
     residual: float
     """Largest relative residual of force and moment balance."""
     evaluations: int
     """Number of condensed contact solves."""
+    cabin_forces: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+    """Each cabin's weight on the rope, N, in cabin order (0 for a cabin off the rope)."""
 
 
 def cabin_load(system: RopeSystem) -> tuple[np.ndarray, np.ndarray]:
-    """(x_p, P) of the cabin's points at rest on the rope, m and N down, shape (rows,); P = 0 without one.
+    """(x_p, P) of the cabins' points at rest on the rope, m and N down, shape (rows,), cabin after cabin;
+    P = 0 for a cabin off the rope (one point at L).
 
     The carriage: its wheels at x -+ b/2 with their shares of the weight (``Cabin.shares``).
     """
-    cab = system.cabin
+    parts = [_one_load(cab) for cab in system.cabins]
+    if len(parts) == 1:
+        return parts[0]
+    return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+
+def _one_load(cab) -> tuple[np.ndarray, np.ndarray]:
+    """(x_p, P) of one cabin's points at rest (see :func:`cabin_load`)."""
     if not cab.on_rope(0.0):
         return np.array([cab.span]), np.zeros(1)
     if cab.vehicle is not None:
@@ -231,7 +241,7 @@ def equilibrium(system: RopeSystem) -> tuple[RopeSystem, StaticState]:
     settles in a few solves.
     """
     state = solve(system)
-    vehicle = system.cabin.vehicle
+    vehicle = system.cabins[0].vehicle  # the carriage is a single cabin
     if vehicle is None:
         return system, state
     for _ in range(SETTLE_SOLVES):
@@ -243,7 +253,7 @@ def equilibrium(system: RopeSystem) -> tuple[RopeSystem, StaticState]:
         x0, shares = vehicle.rest - gap, (float(-forces[0] / cab.weight), float(-forces[1] / cab.weight))
         if abs(x0 - cab.start) <= SETTLE_TOL and np.allclose(shares, cab.shares, rtol=0.0, atol=SETTLE_TOL):
             return system, state
-        system = dataclasses.replace(system, cabin=dataclasses.replace(cab, start=x0, shares=shares))
+        system = dataclasses.replace(system, cabins=(dataclasses.replace(cab, start=x0, shares=shares),))
         state = solve(system)
     raise SolverError(f"static equilibrium: the carriage's trolley did not settle in {SETTLE_SOLVES} solves")
 
@@ -298,21 +308,14 @@ def _moment_root(moment, key: str = "support") -> float:
 
 def _finish(system, T, z, x, y, forces, evaluations) -> StaticState:
     """Add the oscillator coordinate, check the residual, return the state."""
-    cab = system.cabin
     xp, load = cabin_load(system)
     residual = _residual(system, T, z, xp, load, forces)
     if not residual <= RESIDUAL_TOL:
         raise SolverError(f"static equilibrium: relative residual {residual:.3g} above {RESIDUAL_TOL:g}")
     if system.towers.hold_down:
         _check_under_rollers(system, T, x, y, forces)
-    if cab.dofs:
-        w_p = system.deflection(T, xp, *point_load(system, x, forces))
-        vehicle = cab.vehicle  # the carriage: wheels on the rope, bearing spring loaded, cabin hanging
-        if vehicle is not None:
-            theta = vehicle.axis_angle(w_p[0], w_p[1])
-            z = np.append(z, [cab.start, *w_p, vehicle.rest_deflection(theta), 0.0])
-        else:
-            z = np.append(z, [w_p[0] - cab.rest_offset])
+    z = _cabin_coordinates(system, T, z, xp, x, forces)
+    rows = np.cumsum([0] + [len(_one_load(c)[0]) for c in system.cabins])
     return StaticState(
         T=T,
         z=z,
@@ -322,7 +325,28 @@ def _finish(system, T, z, x, y, forces, evaluations) -> StaticState:
         cabin_force=float(load.sum()),
         residual=residual,
         evaluations=evaluations,
+        cabin_forces=np.array([load[a:b].sum() for a, b in zip(rows[:-1], rows[1:])], dtype=float),
     )
+
+
+def _cabin_coordinates(system: RopeSystem, T, z, xp, x, forces) -> np.ndarray:
+    """z with every cabin's own coordinates at rest appended, in cabin order (y_c; the carriage's five)."""
+    if not any(c.dofs for c in system.cabins):
+        return z
+    w_all = system.deflection(T, xp, *point_load(system, x, forces))
+    first = 0
+    for cab in system.cabins:
+        rows = len(_one_load(cab)[0])
+        w_p, first = w_all[first : first + rows], first + rows
+        if not cab.dofs:
+            continue
+        vehicle = cab.vehicle  # the carriage: wheels on the rope, bearing spring loaded, cabin hanging
+        if vehicle is not None:
+            theta = vehicle.axis_angle(w_p[0], w_p[1])
+            z = np.append(z, [cab.start, *w_p, vehicle.rest_deflection(theta), 0.0])
+        else:
+            z = np.append(z, [w_p[0] - cab.rest_offset])
+    return z
 
 
 def _check_under_rollers(system: RopeSystem, T: np.ndarray, x: np.ndarray, y: np.ndarray, forces: np.ndarray) -> None:

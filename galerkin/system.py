@@ -3,7 +3,13 @@
 State layout (first order): y = [T (N), z (nz), T' (N), z' (nz)] with the
 modal amplitudes T (m) and the coordinates z = [sprung sheave heights (m),
 the rocker angle or the battery's beam angles (rad)], followed by the oscillator cabin's y_c (m)
-or the carriage's (x, y1, y2, u, beta) (m, m, m, m, rad; galerkin.carriage).
+or the carriage's (x, y1, y2, u, beta) (m, m, m, m, rad; galerkin.carriage); several cabins:
+each cabin's own coordinates in cabin order (``RopeSystem.cabin_dof``).
+
+Several cabins: the point forces are the sheave contacts, then the rows of
+every cabin that is a point force and on the rope, in cabin order; a segment
+of the run is given by which cabins are on the rope (``on``, one flag per
+cabin: a bool means all of them).
 
 Rope:     M T'' + C T' + K T = E_g + sum_j phi(p_j) F_j   (F_j up on the rope)
 Sheaves:  see galerkin.supports;  cabin: see galerkin.cabin.
@@ -25,14 +31,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from galerkin.battery import force_gain as battery_force_gain
-from galerkin.cabin import Cabin, cabin
+from galerkin.cabin import Cabin, cabins
 from galerkin.modes import ModalBasis, basis
 from galerkin.points import mirror, solve_forces, solve_sided
 from galerkin.residual import compliance_rows, green_slopes
 from galerkin.residual import deflection as residual_deflection
 from galerkin.residual import slope as residual_slope
 from galerkin.supports import Tower, Towers, contact_points, support_accelerations, towers
-from ropeway_spec.errors import SolverError
+from ropeway_spec.errors import ScenarioError, SolverError
 from ropeway_spec.scenario import Scenario
 
 
@@ -73,7 +79,8 @@ class RopeSystem:
     modes: ModalBasis
     towers: Towers
     """Every tower, left to right (one part for one tower)."""
-    cabin: Cabin
+    cabins: tuple[Cabin, ...]
+    """Every cabin, in cabin order (one, load "none", without a cabin)."""
     gravity: float
     """g, m/s^2."""
     residual: bool = True
@@ -85,6 +92,15 @@ class RopeSystem:
         return self.towers.only
 
     @property
+    def cabin(self) -> Cabin:
+        """The one cabin (code that handles one cabin: the modal integrator, the carriage, the plain mass)."""
+        if len(self.cabins) != 1:
+            raise ScenarioError(
+                f"cabin: this part of the Galerkin model handles one cabin, the scenario has {len(self.cabins)}"
+            )
+        return self.cabins[0]
+
+    @property
     def n(self) -> int:
         """Number of modes N."""
         return len(self.modes.k)
@@ -92,7 +108,28 @@ class RopeSystem:
     @property
     def nz(self) -> int:
         """Number of support and cabin coordinates."""
-        return self.towers.dofs + self.cabin.dofs
+        return self.towers.dofs + sum(c.dofs for c in self.cabins)
+
+    def cabin_dof(self, index: int) -> int:
+        """Index into z of cabin ``index``'s first own coordinate (0-based cabin)."""
+        return self.towers.dofs + sum(c.dofs for c in self.cabins[:index])
+
+    def on_flags(self, on: bool | tuple[bool, ...]) -> tuple[bool, ...]:
+        """One on-the-rope flag per cabin (a bool: the same for every cabin)."""
+        return tuple(on) if isinstance(on, tuple) else (bool(on),) * len(self.cabins)
+
+    def on_at(self, t: float) -> tuple[bool, ...]:
+        """Which cabins load the rope at time t (s)."""
+        return tuple(c.on_rope(t) for c in self.cabins)
+
+    def cabin_rows(self, points: tuple[bool, ...]) -> list[int]:
+        """The point-force row of each cabin's first point among points with the cabins of ``points`` (-1 for
+        a cabin that is no point there)."""
+        rows, row = [], self.towers.sheaves
+        for cab, point in zip(self.cabins, points):
+            rows.append(row if point else -1)
+            row += cab.rows if point else 0
+        return rows
 
     def split(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(T, z, T', z') views of a state vector (or of the last axis of an array)."""
@@ -132,59 +169,75 @@ class RopeSystem:
         R = self.compliance(np.asarray(x)[..., None], pf.x, rows[..., None, :], pf.phi)[..., 0, :]
         return w + np.einsum("...j,...j->...", R, pf.forces)
 
-    def _cabin_law(self) -> tuple[float, bool, float, float]:
-        """The cabin row's k, given, given force and own-force coefficient (galerkin.points)."""
-        cab = self.cabin
+    def _cabin_law(self, cab: Cabin) -> tuple[float, bool, float, float]:
+        """A cabin row's k, given, given force and own-force coefficient (galerkin.points)."""
         if cab.load == "oscillator":
             return cab.stiffness, False, 0.0, 1.0
         if cab.sprung or cab.vehicle is not None:  # a mass on the tail: rigid law R F = y_c - w_N
             return 1.0, False, 0.0, 0.0
         return 0.0, True, -cab.weight, 1.0
 
-    def _laws(self, cabin_point: bool, held: bool = True) -> tuple[np.ndarray, ...]:
+    def _laws(self, points: tuple[bool, ...], held: tuple[bool, ...] | None = None) -> tuple[np.ndarray, ...]:
         """Constant law data of one state: k, c, unilateral, given, force, own (see galerkin.points).
 
-        ``held``: False where a tail mass sits on an anchor (R = 0 there: no rope
-        between it and the support, its force goes to the anchor).
+        ``points``: per cabin, whether its rows are among the points; ``held``: per cabin, False where a
+        tail mass sits on an anchor (R = 0 there: no rope between it and the support, its force goes to
+        the anchor).
         """
         tw, nc = self.towers, self.towers.sheaves
-        kc, given_c, force_c, own_c = self._cabin_law() if held else (0.0, True, 0.0, 1.0)
-        extra = self.cabin.rows if cabin_point else 0
-        k = np.concatenate([tw.stiffness, np.full(extra, kc, dtype=float)])
-        c = np.concatenate([tw.damping, np.zeros(extra)])
-        unilateral = np.array([True] * nc + [False] * extra, dtype=bool)
-        given = np.array([False] * nc + [given_c] * extra, dtype=bool)
-        force = np.array([0.0] * nc + [force_c] * extra, dtype=float)
-        own = np.array([1.0] * nc + [own_c] * extra, dtype=float)
-        return k, c, unilateral, given, force, own
+        held = held if held is not None else (True,) * len(self.cabins)
+        k, c = [tw.stiffness], [tw.damping]
+        unilateral, given, force, own = [True] * nc, [False] * nc, [0.0] * nc, [1.0] * nc
+        for cab, point, hold in zip(self.cabins, points, held):
+            if not point:
+                continue
+            kc, given_c, force_c, own_c = self._cabin_law(cab) if hold else (0.0, True, 0.0, 1.0)
+            extra = cab.rows
+            k.append(np.full(extra, kc, dtype=float))
+            c.append(np.zeros(extra))
+            unilateral += [False] * extra
+            given += [given_c] * extra
+            force += [force_c] * extra
+            own += [own_c] * extra
+        return (
+            np.concatenate(k),
+            np.concatenate(c),
+            np.array(unilateral, dtype=bool),
+            np.array(given, dtype=bool),
+            np.array(force, dtype=float),
+            np.array(own, dtype=float),
+        )
 
-    def on_anchor(self, xp) -> np.ndarray:
-        """True where a tail mass at x_p sits on an anchor (x_p at 0 or L), elementwise."""
-        xp, rigid = np.asarray(xp, float), self.cabin.sprung and self.cabin.load == "mass"
-        return rigid & ((xp <= 0.0) | (xp >= self.cabin.span))
+    def on_anchor(self, xp, index: int = 0) -> np.ndarray:
+        """True where the tail mass of cabin ``index`` at x_p sits on an anchor (x_p at 0 or L), elementwise."""
+        cab = self.cabins[index]
+        xp, rigid = np.asarray(xp, float), cab.sprung and cab.load == "mass"
+        return rigid & ((xp <= 0.0) | (xp >= cab.span))
 
-    def cabin_point(self, t, z) -> tuple:
-        """(x, y) of the cabin's points at time(s) t and coordinates z (..., nz), shapes (..., rows):
+    def cabin_point(self, t, z, index: int = 0) -> tuple:
+        """(x, y) of cabin ``index``'s points at time(s) t and coordinates z (..., nz), shapes (..., rows):
         the carriage's wheels, else x_p(t) with y_c (sprung) or 0, m."""
-        cab, nt = self.cabin, self.towers.dofs
+        cab, nt = self.cabins[index], self.cabin_dof(index)
         if cab.vehicle is not None:
             return cab.vehicle.wheels(z[..., nt]), z[..., nt + 1 : nt + 3]
         xp = np.minimum(cab.start + cab.speed * np.asarray(t, float), cab.span)
         return xp[..., None], (z[..., nt] if cab.sprung else 0.0 * xp)[..., None]
 
-    def point_one(self, t: float, T, z, V, zd, laws, cabin_point: bool) -> PointForces:
-        """:meth:`points` at one state with the cabin on the rope or not (the right-hand side's lean path)."""
+    def point_one(self, t: float, T, z, V, zd, laws, points: tuple[bool, ...]) -> PointForces:
+        """:meth:`points` at one state with the cabins of ``points`` on the rope (the right-hand side's lean path)."""
         tw, modes = self.towers, self.modes
         nt = tw.dofs
         x, y, xdot, ydot = contact_points(tw, z[:nt], zd[:nt])
-        if cabin_point:
-            xp, yp = self.cabin_point(t, z)
+        if any(points):
+            at = [self.cabin_point(t, z, i) if point else None for i, point in enumerate(points)]
+            xp = np.concatenate([a[0] for a in at if a is not None])
             x = np.concatenate((x, xp))
-            y = np.concatenate((y, yp))
+            y = np.concatenate((y, *[a[1] for a in at if a is not None]))
             still = np.zeros(len(xp))
             xdot, ydot = np.concatenate((xdot, still)), np.concatenate((ydot, still))
-            if np.any(self.on_anchor(xp)):
-                laws = self._laws(cabin_point, held=False)
+            anchored = [a is not None and bool(np.any(self.on_anchor(a[0], i))) for i, a in enumerate(at)]
+            if any(anchored):
+                laws = self._laws(points, held=tuple(not a for a in anchored))
         phi = modes.shapes(x)
         k, c, unilateral, given, force, own = laws
         damping = 0.0 * k
@@ -203,9 +256,14 @@ class RopeSystem:
         F, active, A = solve_forces(R, y - phi @ T, k, damping, unilateral, given, force, own)
         return PointForces(x=x, phi=phi, forces=F, active=active, matrix=A, stiffness=k, damping=c, slide=xdot)
 
+    def included(self, on) -> tuple[bool, ...]:
+        """Per cabin, whether its rows are among the batch points of :meth:`points` (``on``: (..., cabins))."""
+        on = np.asarray(on, bool)
+        return tuple(bool(c.point and np.any(on[..., i])) for i, c in enumerate(self.cabins))
+
     def points(self, t, T, z, V, zd, on) -> PointForces:
-        """Point forces at a state (or a batch of states, times t and cabin-on flags ``on``)."""
-        tw, modes, cab = self.towers, self.modes, self.cabin
+        """Point forces at a state (or a batch of states, times t and cabin-on flags ``on``, (..., cabins))."""
+        tw, modes = self.towers, self.modes
         nt, lead = tw.dofs, T.shape[:-1]
         x, y, xdot, ydot = (
             np.broadcast_to(a, (*lead, tw.sheaves)) for a in contact_points(tw, z[..., :nt], zd[..., :nt])
@@ -213,11 +271,13 @@ class RopeSystem:
         ones = np.ones((*lead, tw.sheaves))
         k, c, unilateral = tw.stiffness * ones, tw.damping * ones, ones > 0
         given, force, own = ~unilateral, 0.0 * ones, ones
-        cabin_point = cab.point and np.any(on)
-        if cabin_point:
-            xp, yp = (np.broadcast_to(a, (*lead, cab.rows)) for a in self.cabin_point(t, z))
-            kc, given_c, force_c, own_c = self._cabin_law()
-            law = np.broadcast_to(on, lead)[..., None] & ~self.on_anchor(xp)  # the cabin rows in force
+        on = np.asarray(on, bool)
+        for i, cab in enumerate(self.cabins):
+            if not (cab.point and np.any(on[..., i])):
+                continue
+            xp, yp = (np.broadcast_to(a, (*lead, cab.rows)) for a in self.cabin_point(t, z, i))
+            kc, given_c, force_c, own_c = self._cabin_law(cab)
+            law = np.broadcast_to(on[..., i], lead)[..., None] & ~self.on_anchor(xp, i)  # the cabin rows in force
             x = np.concatenate([x, xp], axis=-1)
             y = np.concatenate([y, np.where(law, yp, 0.0)], axis=-1)
             xdot, ydot = (np.concatenate([a, 0.0 * law], axis=-1) for a in (xdot, ydot))
@@ -242,36 +302,53 @@ class RopeSystem:
             F, active, A = solve_forces(R, gap, k, c * (ydot - rate), unilateral, given, force, own)
         return PointForces(x=x, phi=phi, forces=F, active=active, matrix=A, stiffness=k, damping=c, slide=xdot)
 
-    def rhs(self, on_rope: bool):
-        """f(t, y) of one segment: with the cabin on the rope or after it left."""
-        modes, cab, g = self.modes, self.cabin, self.gravity
+    def _plain_mass(self, on: tuple[bool, ...]) -> Cabin | None:
+        """The plain-series "mass" cabin on the rope (inertia through the mass matrix; one cabin only)."""
+        plain = [c for c, o in zip(self.cabins, on) if o and c.load == "mass" and not c.sprung]
+        if len(plain) > 1:
+            raise ScenarioError(
+                "galerkin.residual_flexibility: the plain series carries one inertial mass cabin; several need "
+                "the residual flexibility (true)"
+            )
+        return plain[0] if plain else None
+
+    def rhs(self, on_rope: bool | tuple[bool, ...]):
+        """f(t, y) of one segment: with the cabins on the rope (``on_rope``: per cabin, or a bool for all)."""
+        modes, g = self.modes, self.gravity
         nt, nc = self.towers.dofs, self.towers.sheaves
-        load = cab.load if on_rope else "none"
-        cabin_point = on_rope and cab.point
-        laws = self._laws(cabin_point)
+        on = self.on_flags(on_rope)
+        points = tuple(o and c.point for c, o in zip(self.cabins, on))
+        laws = self._laws(points)
+        rows = self.cabin_rows(points)
+        sprung = [(i, c) for i, c in enumerate(self.cabins) if points[i] and c.sprung]
+        plain = self._plain_mass(on)
+        vehicle = any(c.vehicle is not None for c in self.cabins)
 
         def f(t: float, y: np.ndarray) -> np.ndarray:
             T, z, V, zd = self.split(y)
-            pf = self.point_one(t, T, z, V, zd, laws, cabin_point)
+            pf = self.point_one(t, T, z, V, zd, laws, points)
             q = modes.gravity_load - modes.stiffness * T - modes.damping * V + pf.forces @ pf.phi
             z_acc = np.zeros(self.nz)
             z_acc[:nt] = support_accelerations(self.towers, z[:nt], pf.x[:nc], pf.forces[:nc], g, zd[:nt])
-            if cabin_point and cab.sprung:
-                z_acc[nt] = -pf.forces[nc] / cab.mass - g
-            if cab.vehicle is not None:
+            for i, cab in sprung:
+                z_acc[self.cabin_dof(i)] = -pf.forces[rows[i]] / cab.mass - g
+            if vehicle:
                 z_acc[nt:] = self._vehicle_acceleration(t, T, z[nt:], zd[nt:], pf)
-            if load == "mass" and not cab.sprung:
-                xp = cab.position(t)
-                return np.concatenate([V, zd, self._mass_acceleration(q, xp, modes.shapes(xp), T, V), z_acc])
+            if plain is not None:
+                xp = plain.position(t)
+                return np.concatenate([V, zd, self._mass_acceleration(q, xp, modes.shapes(xp), T, V, plain), z_acc])
             return np.concatenate([V, zd, q / modes.mass, z_acc])
+
+        parked = [self.cabin_dof(i) for i, c in enumerate(self.cabins) if c.sprung and not on[i]]
+        size = self.n + self.nz
 
         def frozen(t: float, y: np.ndarray) -> np.ndarray:
             out = f(t, y)
-            if cab.sprung:  # the cabin has left: its coordinate stays put
-                out[self.n + nt] = out[-1] = 0.0
+            for dof in parked:  # a cabin that has left: its coordinate stays put
+                out[self.n + dof] = out[size + self.n + dof] = 0.0
             return out
 
-        return frozen if (cab.sprung and not on_rope) else f
+        return frozen if parked else f
 
     def _vehicle_acceleration(self, t: float, T, q, qd, pf: PointForces) -> np.ndarray:
         """The carriage's q'' with the wheels' forces and the rope's mean slopes there (galerkin.carriage)."""
@@ -287,16 +364,16 @@ class RopeSystem:
         slopes += green_slopes(modes, wheels[:, None], pf.x) @ pf.forces  # (wheel, point) by broadcasting
         return vehicle.accelerations(t, q, qd, pf.forces[nc : nc + 2], slopes)
 
-    def _mass_acceleration(self, q, xp, phip, T, V) -> np.ndarray:
-        """T'' of the moving-mass model by Sherman-Morrison on M + m phi phi^T."""
-        modes, cab = self.modes, self.cabin
+    def _mass_acceleration(self, q, xp, phip, T, V, cab: Cabin) -> np.ndarray:
+        """T'' of the moving-mass model (plain series, cabin ``cab``) by Sherman-Morrison on M + m phi phi^T."""
+        modes = self.modes
         v = cab.speed
         convective = 2 * v * (modes.slopes(xp) @ V) + v**2 * (modes.curvatures(xp) @ T)
         q = q - cab.mass * (self.gravity + convective) * phip
         u = phip / modes.mass
         return q / modes.mass - u * (cab.mass * (u @ q) / (1.0 + cab.mass * (u @ phip)))
 
-    def jacobian(self, on_rope: bool):
+    def jacobian(self, on_rope: bool | tuple[bool, ...]):
         """J(t, y) = df/dy: the modal columns analytically, the few z columns by differences."""
         f = self.rhs(on_rope)
         n, nz = self.n, self.nz
@@ -316,17 +393,18 @@ class RopeSystem:
 
         return jac
 
-    def _modal_columns(self, J: np.ndarray, t: float, y: np.ndarray, on_rope: bool) -> None:
+    def _modal_columns(self, J: np.ndarray, t: float, y: np.ndarray, on_rope: bool | tuple[bool, ...]) -> None:
         """Fill d(accelerations)/d(T, T') for the rope and coordinate rows.
 
         On the active laws dF = A^-1 d(rhs) with the law matrix A of
         galerkin.points; R depends on the point positions only (z columns).
         """
-        modes, n, nz, nt, nc = self.modes, self.n, self.nz, self.towers.dofs, self.towers.sheaves
+        modes, n, nz, nt = self.modes, self.n, self.nz, self.towers.dofs
         T, z, V, zd = self.split(y)
-        load = self.cabin.load if on_rope else "none"
-        cabin_point = on_rope and self.cabin.point
-        pf = self.point_one(t, T, z, V, zd, self._laws(cabin_point), cabin_point)
+        flags = self.on_flags(on_rope)
+        points = tuple(o and c.point for c, o in zip(self.cabins, flags))
+        plain = self._plain_mass(flags)
+        pf = self.point_one(t, T, z, V, zd, self._laws(points), points)
         on = pf.active[:, None].astype(float)
         d_rhs_T = -on * pf.stiffness[:, None] * pf.phi
         d_rhs_V = -on * pf.damping[:, None] * pf.phi
@@ -343,19 +421,20 @@ class RopeSystem:
         zrows = 2 * n + nz
         for tw, c, dz in self.towers.slices():  # each tower's coordinate rows through its contacts' forces
             self._tower_columns(J, tw, c, slice(zrows + dz.start, zrows + dz.stop), z[dz], pf.x, dF_dT, dF_dV)
-        if cabin_point and self.cabin.sprung:
-            J[zrows + nt, :n] = -dF_dT[nc] / self.cabin.mass
-            J[zrows + nt, n + nz : 2 * n + nz] = -dF_dV[nc] / self.cabin.mass
-        if self.cabin.vehicle is not None:
+        for i, (cab, row) in enumerate(zip(self.cabins, self.cabin_rows(points))):
+            if points[i] and cab.sprung:
+                J[zrows + self.cabin_dof(i), :n] = -dF_dT[row] / cab.mass
+                J[zrows + self.cabin_dof(i), n + nz : 2 * n + nz] = -dF_dV[row] / cab.mass
+        if any(c.vehicle is not None for c in self.cabins):
             vehicle_rows = slice(zrows + nt, zrows + nt + 5)
             J[vehicle_rows, :n], J[vehicle_rows, n + nz : 2 * n + nz] = self._vehicle_columns(T, z, pf, dF_dT, dF_dV)
-        if load == "mass" and not self.cabin.sprung:
-            v, m = self.cabin.speed, self.cabin.mass
-            xp = self.cabin.position(t)
+        if plain is not None:
+            v, m = plain.speed, plain.mass
+            xp = plain.position(t)
             phip = modes.shapes(xp)
             dQ_dT -= m * v**2 * np.outer(phip, modes.curvatures(xp))
             dQ_dV -= 2 * m * v * np.outer(phip, modes.slopes(xp))
-            inverse = self._inverse_mass(phip)
+            inverse = self._inverse_mass(phip, m)
             J[rows, :n], J[rows, n + nz : 2 * n + nz] = inverse @ dQ_dT, inverse @ dQ_dV
             return
         J[rows, :n] = dQ_dT / modes.mass[:, None]
@@ -398,10 +477,9 @@ class RopeSystem:
                 dQ[1 + k] -= dF[row]
         return inverse @ dQ_dT, inverse @ dQ_dV
 
-    def _inverse_mass(self, phip: np.ndarray) -> np.ndarray:
-        """(M + m phi phi^T)^-1, dense N x N."""
+    def _inverse_mass(self, phip: np.ndarray, m: float) -> np.ndarray:
+        """(M + m phi phi^T)^-1 (m: the plain mass, kg), dense N x N."""
         u = phip / self.modes.mass
-        m = self.cabin.mass
         return np.diag(1.0 / self.modes.mass) - m * np.outer(u, u) / (1.0 + m * (u @ phip))
 
 
@@ -410,7 +488,7 @@ def build(scenario: Scenario) -> RopeSystem:
     return RopeSystem(
         modes=basis(scenario),
         towers=towers(scenario),
-        cabin=cabin(scenario),
+        cabins=cabins(scenario),
         gravity=scenario.simulation.gravity,
         residual=scenario.galerkin.residual_flexibility,
     )

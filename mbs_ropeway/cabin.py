@@ -7,6 +7,8 @@ static solve, at velocity level (dx/dt = speed) for the run. Load models:
 "force" the weight m g on the carriage (no cabin inertia), "mass" the
 carriage itself carries m, "oscillator" a second mass point whose x follows
 the carriage and whose y hangs on a zero-length spring k_R below it.
+Several cabins (``Scenario.cabins``): one carriage, joint, drive and load per
+cabin on the rope, each leaving at its own time (mbs_ropeway.dynamics).
 """
 
 from __future__ import annotations
@@ -35,18 +37,20 @@ class CabinItems:
     """CoordinateConstraint on the carriage y, active once the cabin has left."""
     x0: float
     """Start position, m."""
+    index: int = 0
+    """The cabin's index in ``Scenario.cabins`` (0-based)."""
 
 
-def on_rope(scenario: Scenario) -> bool:
-    """True when there is a cabin on the rope at the start."""
-    cabin = scenario.cabin
+def on_rope(scenario: Scenario, index: int = 0) -> bool:
+    """True when cabin ``index`` is on the rope at the start."""
+    cabin = scenario.cabins[index]
     return cabin.load != "none" and cabin.position < scenario.rope.span
 
 
-def add_cabin(mbs, scenario: Scenario, ground_coordinate, rope: RopeItems, y0: float) -> CabinItems:
-    """Add carriage, sliding joint, drive and the load model at cabin.position,
+def add_cabin(mbs, scenario: Scenario, ground_coordinate, rope: RopeItems, y0: float, index: int = 0) -> CabinItems:
+    """Add carriage, sliding joint, drive and the load model of cabin ``index`` at its position,
     with the rope at height ``y0`` there."""
-    cabin, g = scenario.cabin, scenario.simulation.gravity
+    cabin, g = scenario.cabins[index], scenario.simulation.gravity
     x0 = float(cabin.position)
     weight = cabin.mass * g
     carriage_mass = cabin.mass if cabin.load == "mass" else scenario.mbs.carriage_mass
@@ -64,17 +68,17 @@ def add_cabin(mbs, scenario: Scenario, ground_coordinate, rope: RopeItems, y0: f
     )
     sprung = None
     if cabin.load == "oscillator":
-        sprung = _add_sprung_mass(mbs, scenario, carriage, x0, y0)
+        sprung = _add_sprung_mass(mbs, scenario, carriage, x0, y0, index)
     else:  # the carriage carries the weight (its own weight would be m g too for "mass")
         mbs.AddLoad(ei.LoadForceVector(markerNumber=marker, loadVector=[0.0, -weight, 0.0]))
-    return CabinItems(carriage, sprung, joint, drive, park, x0)
+    return CabinItems(carriage, sprung, joint, drive, park, x0, index)
 
 
-def _add_sprung_mass(mbs, scenario: Scenario, carriage, x0: float, y0: float):
+def _add_sprung_mass(mbs, scenario: Scenario, carriage, x0: float, y0: float, index: int = 0):
     """The oscillator's mass: x tied to the carriage, y on the suspension spring.
     Its reference equals the carriage's, so the spring's zero rest length is
     offset 0; it starts hanging m g / k below."""
-    cabin, g = scenario.cabin, scenario.simulation.gravity
+    cabin, g = scenario.cabins[index], scenario.simulation.gravity
     node = mbs.AddNode(
         ei.NodePoint2D(
             referenceCoordinates=[x0, y0], initialCoordinates=[0.0, -cabin.mass * g / cabin.suspension_stiffness]

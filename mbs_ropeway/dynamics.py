@@ -3,7 +3,8 @@
 The run is one Exudyn solve, or two when the cabin reaches the right anchor
 before the end: the first ends on the last step with the carriage still on
 the rope, then the sliding joint is switched off, the carriage parked and
-the rope runs on alone.
+the rope runs on alone. Several cabins: one more solve for each cabin that
+leaves within the run, each segment starting where a cabin has left.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import exudyn as exu
 import numpy as np
 
 from mbs_ropeway import carriage, integrators, signals
+from mbs_ropeway.cabin import CabinItems
 from mbs_ropeway.static import equilibrate, restart_from_current, static_result
 from mbs_ropeway.system import System, build
 from ropeway_spec.results import DynamicResult, output_times
@@ -30,18 +32,21 @@ def simulate(scenario: Scenario, progress=None, disturbance: carriage.Disturbanc
     static = static_result(system, time.perf_counter() - start, info)
     start_motion(system, disturbance)
     # a counterweight end sits millimetres short of L: the carriage leaves there
-    leave = math.inf
-    if system.cabin is not None:
-        leave = _leave_step_time(scenario, scenario.rope.span + min(0.0, static.extra["right_end_shift_m"]))
+    rope_end = scenario.rope.span + min(0.0, static.extra["right_end_shift_m"])
+    leaves = [_leave_step_time(scenario, rope_end, items.index) for items in system.cabins]
     records, stats = [], []
     duration, half_step = scenario.simulation.duration, 0.5 * scenario.mbs.step
-    segments = [(t0, t1) for t0, t1 in ((0.0, min(leave, duration)), (leave, duration)) if t1 - t0 > half_step]
+    bounds = [0.0, *sorted({t for t in leaves if t < duration}), duration]
+    segments = [(t0, t1) for t0, t1 in zip(bounds[:-1], bounds[1:]) if t1 - t0 > half_step]
+    released: set[int] = set()
     for t0, t1 in segments:
-        if t0 >= leave:
-            _release_cabin(system)
+        for k, items in enumerate(system.cabins):
+            if t0 >= leaves[k] and k not in released:
+                _release_cabin(system, items)
+                released.add(k)
         stats.append(_run(system, t0, t1, progress))
         records.append(signals.sensor_records(system))
-    outputs = signals.dynamic_signals(system, records, output_times(scenario), leave)
+    outputs = signals.dynamic_signals(system, records, output_times(scenario), leaves)
     solver = {
         "name": f"exudyn {scenario.mbs.integrator}",
         "step_s": scenario.mbs.step,
@@ -54,16 +59,16 @@ def simulate(scenario: Scenario, progress=None, disturbance: carriage.Disturbanc
     return DynamicResult(model="mbs", static=static, wall_time_s=time.perf_counter() - start, solver=solver, **outputs)
 
 
-def _leave_step_time(scenario: Scenario, rope_end: float) -> float:
-    """Time of the last step with the carriage on the rope (before
+def _leave_step_time(scenario: Scenario, rope_end: float, index: int = 0) -> float:
+    """Time of the last step with cabin ``index``'s carriage on the rope (before
     ``rope_end``, m), s; inf if it stays."""
-    cabin = scenario.cabin
+    cabin = scenario.cabins[index]
     if cabin.position >= rope_end:
         return 0.0
     if cabin.speed <= 0:
         return math.inf
     h = scenario.mbs.step
-    return math.floor((rope_end - cabin.position) / scenario.horizontal_speed / h + 1e-9) * h
+    return math.floor((rope_end - cabin.position) / scenario.horizontal_speeds[index] / h + 1e-9) * h
 
 
 def start_motion(system: System, disturbance: carriage.Disturbance | None = None) -> None:
@@ -79,27 +84,30 @@ def _start_motion(system: System) -> None:
     along the static rope (dy/dt = v w'), a sprung cabin at v in x and at
     rest in y relative to the chord (dy/dt = v h / L, 0 on a level span; as the
     Galerkin model starts it); the drive switched to dx/dt = v."""
-    mbs, cabin = system.mbs, system.cabin
+    mbs = system.mbs
     restart_from_current(mbs)
-    if cabin is None:
+    if not system.cabins:
         return
-    speed = system.scenario.horizontal_speed
     velocities = np.zeros(mbs.systemData.ODE2Size())
-    slope = signals.rope_slope_at(system, cabin.x0)
-    first = mbs.GetNodeODE2Index(cabin.carriage)
-    velocities[first : first + 2] = [speed, speed * slope]
-    if cabin.cabin is not None:
-        first = mbs.GetNodeODE2Index(cabin.cabin)
-        velocities[first : first + 2] = [speed, speed * system.scenario.rope.chord_slope]
+    for cabin in system.cabins:
+        speed = system.scenario.horizontal_speeds[cabin.index]
+        slope = signals.rope_slope_at(system, cabin.x0)
+        first = mbs.GetNodeODE2Index(cabin.carriage)
+        velocities[first : first + 2] = [speed, speed * slope]
+        if cabin.cabin is not None:
+            first = mbs.GetNodeODE2Index(cabin.cabin)
+            velocities[first : first + 2] = [speed, speed * system.scenario.rope.chord_slope]
     mbs.systemData.SetODE2Coordinates_t(velocities, exu.ConfigurationType.Initial)
-    mbs.SetObjectParameter(cabin.drive, "velocityLevel", True)
-    mbs.SetObjectParameter(cabin.drive, "offset", float(speed))
+    for cabin in system.cabins:
+        speed = system.scenario.horizontal_speeds[cabin.index]
+        mbs.SetObjectParameter(cabin.drive, "velocityLevel", True)
+        mbs.SetObjectParameter(cabin.drive, "offset", float(speed))
 
 
-def _release_cabin(system: System) -> None:
-    """The cabin has left: joint off, carriage held where it is, loads kept."""
-    mbs, cabin = system.mbs, system.cabin
-    assert cabin is not None, "only a cabin on the rope is released"
+def _release_cabin(system: System, cabin: CabinItems) -> None:
+    """Cabin ``cabin`` has left: joint off, carriage held where it is, loads kept (the state now is the start
+    of the next segment)."""
+    mbs = system.mbs
     data = mbs.systemData
     for kind in ("ODE2", "ODE2_t"):
         getter = data.GetODE2Coordinates if kind == "ODE2" else data.GetODE2Coordinates_t

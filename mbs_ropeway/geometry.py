@@ -87,8 +87,9 @@ def _string_shape(x: np.ndarray, scenario: Scenario, supports: list[tuple[float,
     k = np.clip(np.searchsorted(px, x, side="right") - 1, 0, len(px) - 2)
     a, b = px[k], px[k + 1]
     w += rope.mass_per_length * rope.chord_factor * g * (x - a) * (x - b) / (2 * rope.tension)
-    cabin = scenario.cabin
-    if cabin.load != "none" and cabin.position < rope.span:
+    for cabin in scenario.cabins:  # each cabin's load in its sub-span
+        if cabin.load == "none" or cabin.position >= rope.span:
+            continue
         j = min(int(np.searchsorted(px, cabin.position, side="right")) - 1, len(px) - 2)
         a, b, xp = px[j], px[j + 1], cabin.position
         if b > a:

@@ -91,7 +91,7 @@ def check(m: MbsSettings, scenario: Any) -> list[str]:
 def run_check(m: MbsSettings, scenario: Any) -> list[str]:
     """Rules that matter only when this formulation runs (it samples on its own steps)."""
     sim = scenario.simulation
-    if scenario.cabin.load == "carriage":
+    if "carriage" in scenario.cabin_loads:
         problems = _carriage_run_check(scenario)
         if problems:
             return problems

@@ -13,7 +13,7 @@ from mbs_ropeway import battery, carriage, geometry, shape
 from mbs_ropeway import rope as rope_module
 from mbs_ropeway.system import System
 from ropeway_spec.errors import SolverError
-from ropeway_spec.results import map_grid
+from ropeway_spec.results import cabin_stack, map_grid
 
 OVT = exu.OutputVariableType
 #: Exudyn 1.13.6's static solver returns constraint forces (Lagrange
@@ -143,9 +143,8 @@ def sensor_records(system: System) -> dict:
     return walk(system.sensors)
 
 
-def _on_grid(records: list[dict], times: np.ndarray, leave: float) -> tuple[list[dict], np.ndarray]:
-    """Rows of each segment's records at the output times it covers; and the
-    mask of output times after the cabin left."""
+def _on_grid(records: list[dict], times: np.ndarray) -> list[dict]:
+    """Rows of each segment's records at the output times it covers."""
     step = times[1] - times[0] if len(times) > 1 else 1.0
     picked, covered = [], np.zeros(len(times), dtype=bool)
     for record in records:
@@ -164,7 +163,7 @@ def _on_grid(records: list[dict], times: np.ndarray, leave: float) -> tuple[list
         picked.append(_select(record, keep))
     if not covered.all():
         raise SolverError(f"Exudyn stored no sensor data at {np.count_nonzero(~covered)} output times")
-    return picked, times > leave + 1e-9
+    return picked
 
 
 def _select(item, rows: np.ndarray):
@@ -185,11 +184,11 @@ def _join(items: list):
     return np.concatenate(items, axis=0)
 
 
-def dynamic_signals(system: System, records: list[dict], times: np.ndarray, leave: float) -> dict:
-    """The DynamicResult arrays (all but static, wall time and solver)."""
+def dynamic_signals(system: System, records: list[dict], times: np.ndarray, leaves: list[float]) -> dict:
+    """The DynamicResult arrays (all but static, wall time and solver); ``leaves``: the time each carriage of
+    ``system.cabins`` left the rope, s."""
     scenario = system.scenario
-    picked, gone = _on_grid(records, times, leave)
-    data = _join(picked)
+    data = _join(_on_grid(records, times))
     q = np.stack(data["rope_nodes"], axis=1)  # (time, nodes, 4)
     ends = rope_module.element_ends(q, system.rope)
     rope = system.rope
@@ -215,7 +214,7 @@ def dynamic_signals(system: System, records: list[dict], times: np.ndarray, leav
         cabin, vehicle = carriage.signals(scenario, system.carriage, data["vehicle"])
         signals.update(cabin)
     else:
-        signals.update(_cabin_signals(system, data, gone))
+        signals.update(_all_cabin_signals(system, data, times, leaves))
     anchors = anchor_summary(data["anchors"] | {}, scenario.rope.tension)
     signals["extra"] = {
         k: np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), times.shape).copy() for k, v in anchors.items()
@@ -231,13 +230,28 @@ def _sheave_forces(contacts: list, count: int) -> np.ndarray:
     return np.column_stack(columns) if columns else np.zeros((count, 0))
 
 
-def _cabin_signals(system: System, data: dict, gone: np.ndarray) -> dict:
-    """cabin_x, cabin_y, rope_w_at_cabin and cabin_force with the after-leave
-    values of the contract (x = L, the rope point the right anchor's height h, no force)."""
+def _all_cabin_signals(system: System, data: dict, times: np.ndarray, leaves: list[float]) -> dict:
+    """Every cabin's signals (:func:`_cabin_signals`): cabin 1's as the four fields, and with several cabins
+    all of them as ``cabins`` (ropeway_spec.results.DynamicResult)."""
+    on = {items.index: (items, tracked, leave) for items, tracked, leave in zip(system.cabins, data["cabins"], leaves)}
+    tracks = []
+    for index in range(len(system.scenario.cabins)):
+        items, tracked, leave = on.get(index, (None, {}, math.inf))
+        tracks.append(_cabin_signals(system, index, items, tracked, times > leave + 1e-9))
+    out = dict(tracks[0])
+    if len(tracks) > 1:
+        out["cabins"] = cabin_stack(tracks)
+    return out
+
+
+def _cabin_signals(system: System, index: int, items, data: dict, gone: np.ndarray) -> dict:
+    """Cabin ``index``'s cabin_x, cabin_y, rope_w_at_cabin and cabin_force with the after-leave
+    values of the contract (x = L, the rope point the right anchor's height h, no force); ``items``: its
+    carriage (None when it was never on the rope), ``data`` its sensors' values."""
     scenario, n = system.scenario, len(gone)
-    cabin = scenario.cabin
+    cabin = scenario.cabins[index]
     span, anchor = scenario.rope.span, scenario.rope.right_height
-    if system.cabin is None:
+    if items is None:
         hanging = -cabin.mass * scenario.simulation.gravity / cabin.suspension_stiffness
         rest = hanging if cabin.load == "oscillator" else 0.0
         x = span if cabin.load != "none" else math.nan
@@ -247,7 +261,7 @@ def _cabin_signals(system: System, data: dict, gone: np.ndarray) -> dict:
             "rope_w_at_cabin": np.full(n, anchor if cabin.load != "none" else 0.0),
             "cabin_force": np.zeros(n),
         }
-    x0, y0 = system.cabin.x0, _reference_y(system)
+    x0, y0 = items.x0, _reference_y(system, items)
     carriage = data["carriage"]
     cabin_x = np.where(gone, span, x0 + carriage[:, 0])
     rope_w = np.where(gone, anchor, y0 + carriage[:, 1])
@@ -260,10 +274,9 @@ def _cabin_signals(system: System, data: dict, gone: np.ndarray) -> dict:
     return {"cabin_x": cabin_x, "cabin_y": cabin_y, "rope_w_at_cabin": rope_w, "cabin_force": force}
 
 
-def _reference_y(system: System) -> float:
-    """Reference y of the carriage node (its start height on the rope), m."""
-    assert system.cabin is not None, "only a system with a cabin on the rope has a carriage"
+def _reference_y(system: System, items) -> float:
+    """Reference y of a cabin's carriage node (its start height on the rope), m."""
     q = system.mbs.GetNodeOutput(
-        system.cabin.carriage, exu.OutputVariableType.Coordinates, configuration=exu.ConfigurationType.Reference
+        items.carriage, exu.OutputVariableType.Coordinates, configuration=exu.ConfigurationType.Reference
     )
     return float(q[1])

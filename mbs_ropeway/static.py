@@ -200,15 +200,16 @@ def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
     ends = signals.element_ends(system)
     angle, _ = signals.support_state(system)
     points = signals.contact_points(system)
-    cabin_x = scenario.cabin.position if scenario.cabin.load != "none" else np.nan
-    cabin_force = 0.0
+    first = scenario.cabins[0]
+    cabin_x = first.position if first.load != "none" else np.nan
     extra_x = list(points[:, 0])
-    if system.cabin is not None:
-        joint = signals.STATIC_SIGN * np.asarray(
-            system.mbs.GetObjectOutput(system.cabin.joint, exu.OutputVariableType.Force)
-        )
-        cabin_force = float(signals.cabin_force(joint))
-        extra_x.append(cabin_x)
+    forces_now = np.zeros(len(scenario.cabins))  # each cabin's force on the rope (0 off the rope)
+    for cab in system.cabins:
+        joint = signals.STATIC_SIGN * np.asarray(system.mbs.GetObjectOutput(cab.joint, exu.OutputVariableType.Force))
+        forces_now[cab.index] = float(signals.cabin_force(joint))
+        extra_x.append(scenario.cabins[cab.index].position)
+    cabin_force = float(forces_now[0])
+    several = len(scenario.cabins) > 1
     if system.carriage is not None:  # the trolley's x: the drive point rests at cabin.position
         cabin_x, force = carriage.static_state(system.mbs, system.carriage)
         cabin_force = signals.STATIC_SIGN * force
@@ -227,6 +228,7 @@ def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
     extra.update(
         {
             "cabin_rope_force_N": cabin_force,
+            **{f"cabin{k + 1}_rope_force_N": float(f) for k, f in enumerate(forces_now) if several},
             "reference_axial_strain": info["prestrain"],
             "right_end_shift_m": float(ends[1][-1, 0] - scenario.rope.span),
         }
@@ -253,4 +255,6 @@ def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
         extra=extra,
         beam_angles=signals.beam_angles(system),
         right_height=scenario.rope.right_height,
+        cabins_x=np.array([c.position for c in scenario.cabins]) if several else np.zeros(0),
+        cabins_force=forces_now if several else np.zeros(0),
     )

@@ -15,6 +15,7 @@ from mbs_ropeway.cabin import CabinItems, add_cabin, on_rope
 from mbs_ropeway.carriage import CarriageItems
 from mbs_ropeway.rope import RopeItems, add_rope
 from mbs_ropeway.supports import SupportItems, add_supports
+from ropeway_spec.errors import ScenarioError
 from ropeway_spec.scenario import Scenario
 
 OVT = exu.OutputVariableType
@@ -32,11 +33,19 @@ class System:
     rope: RopeItems
     towers: list[SupportItems]
     """Every tower's items, left to right (scenario.towers)."""
-    cabin: CabinItems | None
+    cabins: list[CabinItems]
+    """The carriage of every cabin on the rope at the start, in cabin order (none for the "carriage" load)."""
     sensors: dict = field(default_factory=dict)
     """Sensor indices by name (lists for per-node and per-contact sensors)."""
     carriage: CarriageItems | None = None
-    """The vehicle of the "carriage" load (``cabin`` is None then)."""
+    """The vehicle of the "carriage" load (``cabins`` is empty then)."""
+
+    @property
+    def cabin(self) -> CabinItems | None:
+        """The one cabin's carriage (None without a cabin on the rope); code that handles one cabin."""
+        if len(self.cabins) > 1:
+            raise ScenarioError(f"cabin: this part handles one cabin, the system has {len(self.cabins)}")
+        return self.cabins[0] if self.cabins else None
 
 
 def build(scenario: Scenario) -> System:
@@ -56,17 +65,19 @@ def build(scenario: Scenario) -> System:
     start = np.column_stack([x_ref, w0, cos_a * np.ones_like(x_ref), cos_a * slope0])
     ends = (start[:-1], start[1:])
     towers = add_supports(mbs, scenario, ground, ground_coordinate, rope, ends)
-    cabin, vehicle = None, None
-    if on_rope(scenario):
-        x0 = scenario.cabin.position
+    cabins, vehicle = [], None
+    for index, spec in enumerate(scenario.cabins):
+        if not on_rope(scenario, index):
+            continue
+        x0 = spec.position
         at = np.array([x0, x0 + 1.0e-3])
         y0, y1 = shape.deflection(ends, rope.lengths, x_ref, at, rope.chord_slope)
-        if scenario.cabin.load == "carriage":
+        if spec.load == "carriage":
             slope = float((y1 - y0) / 1.0e-3)
             vehicle = carriage_module.add_carriage(mbs, scenario, ground_coordinate, rope, float(y0), slope)
         else:
-            cabin = add_cabin(mbs, scenario, ground_coordinate, rope, float(y0))
-    system = System(sc, mbs, scenario, rope, towers, cabin, carriage=vehicle)
+            cabins.append(add_cabin(mbs, scenario, ground_coordinate, rope, float(y0), index))
+    system = System(sc, mbs, scenario, rope, towers, cabins, carriage=vehicle)
     system.sensors = _add_sensors(mbs, system)
     mbs.Assemble()
     return system
@@ -89,11 +100,10 @@ def _add_sensors(mbs, system: System) -> dict:
         ],
         "support_nodes": [node(n) for items in system.towers for n in items.body_nodes],
     }
-    if system.cabin is not None:
-        sensors["carriage"] = node(system.cabin.carriage)
-        sensors["joint"] = obj(system.cabin.joint, OVT.Force)
-        if system.cabin.cabin is not None:
-            sensors["cabin"] = node(system.cabin.cabin)
+    sensors["cabins"] = [
+        {"carriage": node(c.carriage), "joint": obj(c.joint, OVT.Force)} | ({"cabin": node(c.cabin)} if c.cabin else {})
+        for c in system.cabins
+    ]
     if system.carriage is not None:
         sensors["vehicle"] = carriage_module.add_sensors(mbs, system.carriage)
     return sensors

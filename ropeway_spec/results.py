@@ -29,6 +29,11 @@ rocker angle is counter-clockwise positive. Units SI.
 Beams (ropeway_spec.battery): ``beam_angles`` holds every turning beam's
 absolute angle, level by level, left to right (the rocker: its one angle);
 ``rocker_angle`` is the top beam's. Sheaves (rollers) are numbered left to right.
+Several cabins (``Scenario.cabins``): the scalar and 1-D cabin fields are cabin
+1's; ``StaticResult.cabins_x``/``cabins_force`` and ``DynamicResult.cabins``
+hold every cabin's (empty with one cabin), and timeseries.csv names the columns
+``cabin<k>_x``, ``cabin<k>_y``, ``rope_w_at_cabin<k>``, ``cabin<k>_force``
+(k from 1, in cabin order; one cabin keeps ``cabin_x`` ...).
 Several towers (``Scenario.towers``): sheaves left to right over all towers,
 beams tower by tower (level by level, left to right within one);
 ``rocker_angle`` is the first beam's, and timeseries.csv writes it only when the
@@ -107,6 +112,10 @@ class StaticResult:
     """Angle of every beam, rad, level by level, left to right, shape (beams,) (a rocker: one)."""
     right_height: float = 0.0
     """Height h of the right anchor (rope.right_height), m: the chord runs from (0, 0) to (L, h)."""
+    cabins_x: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    """Several cabins: each cabin's position, m, in cabin order (empty with one cabin: ``cabin_x``)."""
+    cabins_force: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    """Several cabins: each cabin's static force on the rope, N, down positive (empty with one cabin)."""
 
     @property
     def max_sag(self) -> float:
@@ -118,6 +127,8 @@ class StaticResult:
         """The static.json content: every field as plain JSON, ``max_sag`` after ``w``."""
         data: dict[str, Any] = {}
         for item in dataclasses.fields(self):
+            if item.name in ("cabins_x", "cabins_force") and not len(getattr(self, item.name)):
+                continue  # one cabin: static.json as ever
             data[item.name] = _jsonable(getattr(self, item.name))
             if item.name == "w":
                 data["max_sag"] = self.max_sag
@@ -181,19 +192,39 @@ class DynamicResult:
     """Model-specific signals on ``t`` with units in the key."""
     beam_angles: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     """Angle of every beam, rad, shape (nt, beams), level by level, left to right (a rocker: one)."""
+    cabins: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 4)))
+    """Several cabins: every cabin's signals, shape (nt, cabins, 4), the last axis :data:`CABIN_FIELDS`
+    (cabin 1's are also the 1-D fields); empty (nt, 0, 4) with one cabin."""
 
-    def columns(self, with_rocker: bool, with_cabin_force: bool = False) -> dict[str, np.ndarray]:
+    @property
+    def cabin_count(self) -> int:
+        """Number of cabins the result carries signals of (1 for a single cabin or none)."""
+        return max(1, self.cabins.shape[1] if self.cabins.ndim == 3 else 0)
+
+    def cabin_track(self, index: int) -> dict[str, np.ndarray]:
+        """Cabin ``index``'s (0-based) signals by field name (:data:`CABIN_FIELDS`)."""
+        if self.cabin_count == 1:
+            if index != 0:
+                raise IndexError(f"cabin {index}: the result has one cabin")
+            return {name: getattr(self, name) for name in CABIN_FIELDS}
+        return {name: self.cabins[:, index, j] for j, name in enumerate(CABIN_FIELDS)}
+
+    def columns(self, with_rocker: bool, with_cabin_force: bool | Sequence[bool] = False) -> dict[str, np.ndarray]:
         """The timeseries.csv columns in their documented order (cabin_force, N down +, for the
-        loads whose force varies: "mass" and "oscillator"). With more than one beam the
-        ``rocker_angle`` column gives way to ``beam<j>_angle`` for every beam."""
-        cols = {
-            "t": self.t,
-            "cabin_x": self.cabin_x,
-            "cabin_y": self.cabin_y,
-            "rope_w_at_cabin": self.rope_w_at_cabin,
-        }
-        if with_cabin_force:
-            cols["cabin_force"] = self.cabin_force
+        loads whose force varies: "mass" and "oscillator"; per cabin with several). With more than
+        one beam the ``rocker_angle`` column gives way to ``beam<j>_angle`` for every beam; with
+        several cabins each cabin's columns are ``cabin<k>_x``, ``cabin<k>_y``, ``rope_w_at_cabin<k>``
+        and ``cabin<k>_force``, cabin after cabin."""
+        count = self.cabin_count
+        forces = [with_cabin_force] * count if isinstance(with_cabin_force, bool) else list(with_cabin_force)
+        cols = {"t": self.t}
+        for k in range(count):
+            track, tag = self.cabin_track(k), "" if count == 1 else str(k + 1)
+            cols[f"cabin{tag}_x"] = track["cabin_x"]
+            cols[f"cabin{tag}_y"] = track["cabin_y"]
+            cols[f"rope_w_at_cabin{tag}"] = track["rope_w_at_cabin"]
+            if forces[k]:
+                cols[f"cabin{tag}_force"] = track["cabin_force"]
         beams = self.beam_angles.shape[1] if self.beam_angles.ndim == 2 else 0
         if with_rocker and beams <= 1:
             cols["rocker_angle"] = self.rocker_angle
@@ -207,6 +238,15 @@ class DynamicResult:
             if name in self.extra:
                 cols[name] = np.asarray(self.extra[name])
         return cols
+
+
+#: The per-cabin signals, in the order of ``DynamicResult.cabins``'s last axis.
+CABIN_FIELDS = ("cabin_x", "cabin_y", "rope_w_at_cabin", "cabin_force")
+
+
+def cabin_stack(tracks: Sequence[dict[str, np.ndarray]]) -> np.ndarray:
+    """Every cabin's signals (dicts by :data:`CABIN_FIELDS`) as ``DynamicResult.cabins``, shape (nt, cabins, 4)."""
+    return np.stack([np.column_stack([np.asarray(t[name], float) for name in CABIN_FIELDS]) for t in tracks], axis=1)
 
 
 def _json_float(value: float) -> float | None:

@@ -257,7 +257,10 @@ class Scenario:
     """The towers, left to right: one ``[support]`` table, or an array of tables ``[[support]]`` (one per
     tower, each of any type; their sheaves numbered left to right over all towers, their beams tower by
     tower, level by level, left to right)."""
-    cabin: Cabin = field(default_factory=Cabin)
+    cabins: tuple[Cabin, ...] = field(default_factory=lambda: (Cabin(),))
+    """The cabins: one ``[cabin]`` table, an array of tables ``[[cabin]]`` (one per cabin, each with its own
+    load model, mass, position and speed), or ``cabin.count`` equal cabins ``cabin.headway`` apart behind
+    the first (:func:`_cabins`); numbered in that order (cabin 1 first; a train: the leading cabin)."""
     simulation: Simulation = field(default_factory=Simulation)
     output: Output = field(default_factory=Output)
     models: tuple[tuple[str, Any], ...] = field(default_factory=lambda: default_models())
@@ -273,9 +276,38 @@ class Scenario:
         raise AttributeError(f"scenario has no table {table!r}")
 
     @property
+    def cabin(self) -> Cabin:
+        """The one cabin of a single-cabin scenario (code that handles one cabin reads it here).
+
+        Raises ScenarioError (one line) for a scenario with several cabins: such code must loop over
+        :attr:`cabins`."""
+        if len(self.cabins) != 1:
+            raise ScenarioError(f"cabin: this part handles one cabin, the scenario has {len(self.cabins)} ([[cabin]])")
+        return self.cabins[0]
+
+    def cabin_key(self, index: int) -> str:
+        """The key prefix of cabin ``index`` (0-based) in messages: ``cabin``, or ``cabin[i]`` among several."""
+        return "cabin" if len(self.cabins) == 1 else f"cabin[{index}]"
+
+    @property
+    def has_cabin(self) -> bool:
+        """Whether the scenario has a cabin (a load model other than "none")."""
+        return any(c.load != "none" for c in self.cabins)
+
+    @property
+    def cabin_loads(self) -> tuple[str, ...]:
+        """The load model of every cabin, in cabin order."""
+        return tuple(c.load for c in self.cabins)
+
+    @property
     def horizontal_speed(self) -> float:
-        """dx/dt of the cabin (and of the carriage's drive point), m/s: ``cabin.speed`` is along the chord."""
+        """dx/dt of the one cabin (and of the carriage's drive point), m/s: ``cabin.speed`` is along the chord."""
         return self.cabin.speed / self.rope.chord_factor
+
+    @property
+    def horizontal_speeds(self) -> tuple[float, ...]:
+        """dx/dt of every cabin, m/s (``speed`` along the chord over sqrt(1 + (h/L)^2))."""
+        return tuple(c.speed / self.rope.chord_factor for c in self.cabins)
 
     @property
     def support(self) -> Support:
@@ -339,6 +371,9 @@ class Scenario:
             if f.name == "towers":  # one tower: the [support] table as ever (the same hash); several: [[support]]
                 towers = [dataclasses.asdict(t) for t in self.towers]
                 data["support"] = towers[0] if len(towers) == 1 else towers
+            elif f.name == "cabins":  # one cabin: the [cabin] table as ever (the same hash); several: [[cabin]]
+                cabins = [dataclasses.asdict(c) for c in self.cabins]
+                data["cabin"] = cabins[0] if len(cabins) == 1 else cabins
             elif f.name not in ("models", "name"):
                 data[f.name] = dataclasses.asdict(getattr(self, f.name))
         data |= {key: dataclasses.asdict(settings) for key, settings in self.models}
@@ -359,6 +394,8 @@ class Scenario:
         own = {k: v for k, v in tables.items() if k not in dict(self.models)}
         if "support" in own:  # the one tower of a single-tower scenario
             own["towers"] = (own.pop("support"),)
+        if "cabin" in own:  # the one cabin of a single-cabin scenario
+            own["cabins"] = (own.pop("cabin"),)
         models = tuple((key, tables.get(key, settings)) for key, settings in self.models)
         return dataclasses.replace(self, models=models, **own)
 
@@ -409,13 +446,17 @@ def from_dict(data: dict[str, Any], source: str = "scenario") -> Scenario:
     problems: list[str] = []
     tables = families()
     own = {entry.table_name: entry for entry in tables.values() if entry.settings is not None}
-    physics = {k: v for k, v in data.items() if k not in own and k not in ("models", "support", "towers")}
-    for key in ("models", "towers"):
+    physics = {
+        k: v for k, v in data.items() if k not in own and k not in ("models", "support", "towers", "cabin", "cabins")
+    }
+    for key in ("models", "towers", "cabins"):
         if key in data:
             problems.append(f"{key}: unknown key")
     scenario = build(Scenario, physics, "", problems)
     if "support" in data:
         scenario = dataclasses.replace(scenario, towers=_towers(data["support"], problems))
+    if "cabin" in data:
+        scenario = dataclasses.replace(scenario, cabins=_cabins(data["cabin"], problems))
     models = tuple((key, _settings(entry, data.get(key, {}), problems)) for key, entry in own.items())
     scenario = dataclasses.replace(scenario, models=models)
     problems.extend(check(scenario, own))  # bad-typed values were left at defaults
@@ -435,6 +476,53 @@ def _towers(table: Any, problems: list[str]) -> tuple[Support, ...]:
     return (build(Support, table, "support", problems),)
 
 
+#: The keys of a single ``[cabin]`` table that make a train of equal cabins (not Cabin fields).
+TRAIN_KEYS = ("count", "headway")
+
+
+def _cabins(table: Any, problems: list[str]) -> tuple[Cabin, ...]:
+    """The cabins of the ``cabin`` key: one table (with ``count`` and ``headway``: a train), or an array of tables."""
+    if isinstance(table, list | tuple):
+        if not table:
+            problems.append("cabin: an array of cabins needs at least one table ([[cabin]])")
+            return (Cabin(),)
+        if len(table) == 1:  # [[cabin]] with one table is the one cabin
+            return (build(Cabin, table[0], "cabin", problems),)
+        return tuple(build(Cabin, item, f"cabin[{i}]", problems) for i, item in enumerate(table))
+    if not isinstance(table, dict) or not any(k in table for k in TRAIN_KEYS):
+        return (build(Cabin, table, "cabin", problems),)
+    first = build(Cabin, {k: v for k, v in table.items() if k not in TRAIN_KEYS}, "cabin", problems)
+    count, headway = _train(table, problems)
+    if count <= 1:
+        return (first,)
+    back = first.position - (count - 1) * headway
+    if back < 0.0:  # every cabin starts on the span
+        problems.append(
+            f"cabin.headway: {count} cabins {headway:g} m apart make a train {(count - 1) * headway:g} m long, longer "
+            f"than the {first.position:g} m from its first cabin (cabin.position) back to the left anchor "
+            "(every cabin starts on the span)"
+        )
+        return (first,)
+    return tuple(dataclasses.replace(first, position=first.position - k * headway) for k in range(count))
+
+
+def _train(table: dict[str, Any], problems: list[str]) -> tuple[int, float]:
+    """(count, headway) of a train table; (1, 0) after a problem."""
+    count, headway = table.get("count", 1), table.get("headway")
+    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+        problems.append(f"cabin.count: must be an integer >= 1, got {count!r}")
+        return 1, 0.0
+    if count == 1:
+        return 1, 0.0
+    if headway is None:
+        problems.append(f"cabin.headway: required with cabin.count = {count} (the distance between cabins, m)")
+        return 1, 0.0
+    if isinstance(headway, bool) or not isinstance(headway, int | float) or not math.isfinite(headway) or headway <= 0:
+        problems.append(f"cabin.headway: must be a number > 0, got {headway!r}")
+        return 1, 0.0
+    return count, float(headway)
+
+
 def _settings(entry: FamilyEntry, table: Any, problems: list[str]) -> Any:
     return build(entry.settings, table, entry.table_name, problems)  # type: ignore[arg-type]
 
@@ -446,7 +534,7 @@ def check(s: Scenario, own: dict[str, FamilyEntry] | None = None) -> list[str]:
         *_check_name(s.name),
         *_check_rope(s.rope),
         *_check_towers(s),
-        *_check_cabin(s.cabin, s.rope.span, _safe_wave_speed(s.rope)),
+        *_check_cabins(s),
         *_check_simulation(s.simulation),
         *_check_output(s.output, s.rope.span),
     ]
@@ -638,44 +726,82 @@ def _check_battery(p: Support, span: float, key: str = "support") -> list[str]:
     return problems
 
 
-def _check_cabin(c: Cabin, span: float, wave_speed: float) -> list[str]:
-    problems = one_of("cabin.load", c.load, LOAD_MODELS)
+def _check_cabins(s: Scenario) -> list[str]:
+    """Every cabin on its own, then (several cabins) their loads and that no two meet on the rope."""
+    wave = _safe_wave_speed(s.rope)
+    problems = [p for i, c in enumerate(s.cabins) for p in _check_cabin(c, s.rope.span, wave, s.cabin_key(i))]
+    if len(s.cabins) == 1 or problems:
+        return problems
+    for i, c in enumerate(s.cabins):
+        if c.load in ("none", "carriage"):
+            problems.append(
+                f'cabin[{i}].load: "{c.load}" cannot be one of several cabins (several cabins carry the '
+                '"force", "mass" and "oscillator" loads)'
+            )
+    return problems or _check_cabin_meetings(s)
+
+
+def _check_cabin_meetings(s: Scenario) -> list[str]:
+    """No two cabins at the same place: at the start, or later on the rope within the run (one catching up)."""
+    span, duration, speeds = s.rope.span, s.simulation.duration, s.horizontal_speeds
+    for j in range(1, len(s.cabins)):
+        for i in range(j):
+            a, b = s.cabins[i], s.cabins[j]
+            if a.position == b.position:
+                return [
+                    f"cabin[{j}].position: cabin[{j}] starts at the same place as cabin[{i}] (x = {b.position:g} m)"
+                ]
+            closing = (speeds[j] - speeds[i]) * math.copysign(1.0, a.position - b.position)
+            if closing <= 0.0:
+                continue
+            meet = abs(a.position - b.position) / closing
+            where = a.position + speeds[i] * meet
+            if where < span and meet <= duration:
+                return [
+                    f"cabin[{j}].speed: cabin[{j}] at {b.speed:g} m/s reaches cabin[{i}] at {a.speed:g} m/s at x = "
+                    f"{where:.4g} m, t = {meet:.4g} s, on the rope within the run (two cabins at the same place)"
+                ]
+    return []
+
+
+def _check_cabin(c: Cabin, span: float, wave_speed: float, key: str = "cabin") -> list[str]:
+    problems = one_of(f"{key}.load", c.load, LOAD_MODELS)
     if problems or c.load == "none":
         return problems
-    problems += positive("cabin.mass", c.mass)
+    problems += positive(f"{key}.mass", c.mass)
     if not 0 <= c.position <= span:
-        problems.append(f"cabin.position: {c.position} m is outside the span [0, {span}]")
-    problems += non_negative("cabin.speed", c.speed)
+        problems.append(f"{key}.position: {c.position} m is outside the span [0, {span}]")
+    problems += non_negative(f"{key}.speed", c.speed)
     if c.speed >= wave_speed:
         problems.append(
-            f"cabin.speed: {c.speed} m/s is at or above the rope's wave speed along it "
+            f"{key}.speed: {c.speed} m/s is at or above the rope's wave speed along it "
             f"sqrt(S sqrt(1 + (h/L)^2) / mu) = {wave_speed:.4g} m/s"
         )
     if c.load == "oscillator":
-        problems += positive("cabin.suspension_stiffness", c.suspension_stiffness)
+        problems += positive(f"{key}.suspension_stiffness", c.suspension_stiffness)
     if c.load == "carriage":
-        problems += _check_carriage(c, span)
+        problems += _check_carriage(c, span, key)
     return problems
 
 
-def _check_carriage(c: Cabin, span: float) -> list[str]:
+def _check_carriage(c: Cabin, span: float, key: str = "cabin") -> list[str]:
     problems = [
-        *positive("cabin.trolley_mass", c.trolley_mass),
-        *positive("cabin.bearing_mass", c.bearing_mass),
-        *positive("cabin.cabin_inertia", c.cabin_inertia),
-        *positive("cabin.hanger_length", c.hanger_length),
-        *non_negative("cabin.bearing_offset", c.bearing_offset),
-        *positive("cabin.bearing_stiffness", c.bearing_stiffness),
-        *non_negative("cabin.bearing_damping", c.bearing_damping),
-        *non_negative("cabin.swing_damping", c.swing_damping),
-        *positive("cabin.towing_stiffness", c.towing_stiffness),
-        *one_of("cabin.drive", c.drive, DRIVES),
-        *non_negative("cabin.trolley_wheelbase", c.trolley_wheelbase),
+        *positive(f"{key}.trolley_mass", c.trolley_mass),
+        *positive(f"{key}.bearing_mass", c.bearing_mass),
+        *positive(f"{key}.cabin_inertia", c.cabin_inertia),
+        *positive(f"{key}.hanger_length", c.hanger_length),
+        *non_negative(f"{key}.bearing_offset", c.bearing_offset),
+        *positive(f"{key}.bearing_stiffness", c.bearing_stiffness),
+        *non_negative(f"{key}.bearing_damping", c.bearing_damping),
+        *non_negative(f"{key}.swing_damping", c.swing_damping),
+        *positive(f"{key}.towing_stiffness", c.towing_stiffness),
+        *one_of(f"{key}.drive", c.drive, DRIVES),
+        *non_negative(f"{key}.trolley_wheelbase", c.trolley_wheelbase),
     ]
     if c.drive == "ramp":
-        problems += positive("cabin.ramp_time", c.ramp_time)
+        problems += positive(f"{key}.ramp_time", c.ramp_time)
     if not problems and not 0 < c.position < span:
-        problems.append(f"cabin.position: a carriage needs rope on both sides, got {c.position} m on a {span} m span")
+        problems.append(f"{key}.position: a carriage needs rope on both sides, got {c.position} m on a {span} m span")
     return problems
 
 

@@ -194,8 +194,9 @@ def summary(
         **provenance(),
     }
     if dynamic is not None:
-        columns = dynamic.columns(with_rocker=scenario.beam_count >= 1)
-        columns["cabin_force"] = dynamic.cabin_force
+        columns = dynamic.columns(with_rocker=scenario.beam_count >= 1, with_cabin_force=dynamic.cabin_count > 1)
+        if dynamic.cabin_count == 1:
+            columns["cabin_force"] = dynamic.cabin_force
         data["peaks"] = {name: peak(dynamic.t, values) for name, values in columns.items() if name != "t"}
         data["liftoff"] = {
             f"sheave{i + 1}": liftoff_intervals(dynamic.t, dynamic.sheave_forces[:, i])
@@ -271,7 +272,7 @@ def write_run(
                 stage / "timeseries.csv",
                 dynamic.columns(
                     with_rocker=scenario.beam_count >= 1,
-                    with_cabin_force=scenario.cabin.load in ("mass", "oscillator", "carriage"),
+                    with_cabin_force=[load in ("mass", "oscillator", "carriage") for load in scenario.cabin_loads],
                 ),
             )
         write_json(stage / "summary.json", _finite(summary(scenario, static, dynamic, command, warnings)))

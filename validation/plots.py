@@ -29,8 +29,9 @@ def plot_static(static: StaticResult, ax: Axes | None = None, label: str | None 
     points = np.asarray(static.sheave_points).reshape(-1, 2)
     if len(points):
         ax.plot(points[:, 0], points[:, 1], "v", color="k", label="sheave contact")
-    if np.isfinite(static.cabin_x):
-        ax.axvline(static.cabin_x, color="tab:red", lw=0.8, ls="--", label="cabin")
+    for k, x in enumerate(static.cabins_x if len(static.cabins_x) else [static.cabin_x]):
+        if np.isfinite(x):
+            ax.axvline(x, color="tab:red", lw=0.8, ls="--", label="cabin" if k == 0 else None)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("w [m]")
     ax.set_title(f"Static deflection, max sag {static.max_sag:.4f} m")
@@ -44,7 +45,9 @@ def plot_timeseries(result: DynamicResult, with_rocker: bool) -> Figure:
     rows = 3 if with_rocker else 2
     fig = Figure(figsize=(8, 2.6 * rows), layout="constrained")
     axes = fig.subplots(rows, 1, sharex=True)
-    axes[0].plot(result.t, result.rope_w_at_cabin, label="under cabin")
+    for k in range(result.cabin_count):
+        tag = "" if result.cabin_count == 1 else f" {k + 1}"
+        axes[0].plot(result.t, result.cabin_track(k)["rope_w_at_cabin"], label=f"under cabin{tag}")
     for i, x in enumerate(result.probe_x):
         axes[0].plot(result.t, result.probe_w[:, i], label=probe_column(float(x)))
     axes[0].set_ylabel("w [m]")
@@ -69,7 +72,10 @@ def plot_map(result: DynamicResult, ax: Axes | None = None) -> Figure:
     """Space-time map of the rope deflection w(x, t)."""
     fig, ax = _axes(ax, (8, 4.5))
     mesh = ax.pcolormesh(result.map_x, result.t, result.map_w, shading="auto", cmap="viridis")
-    ax.plot(result.cabin_x, result.t, color="w", lw=0.8, ls="--", label="cabin")
+    for k in range(result.cabin_count):
+        ax.plot(
+            result.cabin_track(k)["cabin_x"], result.t, color="w", lw=0.8, ls="--", label="cabin" if k == 0 else None
+        )
     fig.colorbar(mesh, ax=ax, label="w [m]")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("t [s]")

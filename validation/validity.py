@@ -137,8 +137,12 @@ def measures(scenario: Scenario, result: StaticResult | DynamicResult) -> dict[s
     forces = np.asarray(sheave, float)
     if scenario.has_support and forces.size:
         values["penetration"] = _penetration(scenario, forces)
-    if scenario.cabin.load != "none":
-        values["speed"] = scenario.horizontal_speed / scenario.wave_speed
+    if scenario.has_cabin:  # the fastest cabin
+        values["speed"] = max(scenario.horizontal_speeds) / scenario.wave_speed
+    if isinstance(result, DynamicResult) and result.cabin_count > 1:
+        cabin = result.cabins[..., 3]  # every cabin's force
+    elif isinstance(result, StaticResult) and len(result.cabins_force):
+        cabin = result.cabins_force
     values["force"] = max(_nanmax(np.abs(forces)), _nanmax(np.abs(np.asarray(cabin, float)))) / rope.tension
     return values
 
