@@ -729,16 +729,18 @@ def _check_battery(p: Support, span: float, key: str = "support") -> list[str]:
 def _check_cabins(s: Scenario) -> list[str]:
     """Every cabin on its own, then (several cabins) their loads and that no two meet on the rope."""
     wave = _safe_wave_speed(s.rope)
+    problems = [
+        f'cabin[{i}].load: "{c.load}" cannot be one of several cabins (several cabins carry the '
+        '"force", "mass" and "oscillator" loads)'
+        for i, c in enumerate(s.cabins)
+        if len(s.cabins) > 1 and c.load in ("none", "carriage")
+    ]
+    if problems:
+        return problems
     problems = [p for i, c in enumerate(s.cabins) for p in _check_cabin(c, s.rope.span, wave, s.cabin_key(i))]
     if len(s.cabins) == 1 or problems:
         return problems
-    for i, c in enumerate(s.cabins):
-        if c.load in ("none", "carriage"):
-            problems.append(
-                f'cabin[{i}].load: "{c.load}" cannot be one of several cabins (several cabins carry the '
-                '"force", "mass" and "oscillator" loads)'
-            )
-    return problems or _check_cabin_meetings(s)
+    return _check_cabin_meetings(s)
 
 
 def _check_cabin_meetings(s: Scenario) -> list[str]:
