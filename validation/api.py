@@ -43,7 +43,7 @@ SECTIONS: tuple[ModuleType, ...] = (static, dynamic, liftoff, exact, convergence
 
 def scenario_sections(scenario: Scenario) -> tuple[ModuleType, ...]:
     """The sections only some scenarios have: the carriage's rigid-rope limit (the cable way)."""
-    return (vehicle,) if scenario.cabin.load == "carriage" else ()
+    return (vehicle,) if "carriage" in scenario.cabin_loads else ()
 
 
 @dataclass(frozen=True)
@@ -135,7 +135,7 @@ def validate(
         cache = RunCache(cache_dir or out / "cache")
         ctx = Context(settled, is_quick, stage)
         describe = lambda s: s.label + _diff_label(s.scenario, settled)  # noqa: E731
-        first = [static.spec(ctx, m, settled.cabin.position) for m in MODELS]  # cheap: refuse bad input early
+        first = [static.spec(ctx, m, static.positions(ctx)[0]) for m in MODELS]  # cheap: refuse bad input early
         ctx.records = execute(first, cache, n_workers or workers(), describe)
         _raise_bad_scenario(ctx, first)
         findings = _assess(ctx, first)

@@ -73,19 +73,32 @@ class DynamicPair:
 
     t: np.ndarray
     cabin_x: np.ndarray
+    """The cabin's position, m; several cabins: the foremost (the largest x, L once any has left), which ends
+    the checked window when the first of them nears the right anchor."""
     signals: list[Signal]
     map_x: np.ndarray
     map_a: np.ndarray
     map_b: np.ndarray
+    cabin_paths: np.ndarray | None = None
+    """Every cabin's position, m, shape (nt, cabins) (the first run's; None: ``cabin_x`` alone)."""
 
     def signal(self, name: str) -> Signal:
         """The signal called ``name``."""
         return next(s for s in self.signals if s.name == name)
 
+    @property
+    def under_cabin(self) -> Signal:
+        """The deflection under the (first) cabin."""
+        return next(s for s in self.signals if s.name.startswith("w under cabin"))
+
 
 def signal_table(r: DynamicResult, with_rocker: bool) -> list[tuple[str, str, str, np.ndarray]]:
     """(name, unit, kind, values) of every compared signal of one run."""
-    rows = [("w under cabin", "m", "deflection", r.rope_w_at_cabin)]
+    count = r.cabin_count
+    rows = [
+        ("w under cabin" + ("" if count == 1 else f" {k + 1}"), "m", "deflection", r.cabin_track(k)["rope_w_at_cabin"])
+        for k in range(count)
+    ]
     rows += [(f"w at {x:g} m", "m", "deflection", r.probe_w[:, i]) for i, x in enumerate(r.probe_x)]
     if with_rocker:
         rows.append(("rocker angle", "rad", "angle", r.rocker_angle))
@@ -114,4 +127,6 @@ def common_dynamic(a: DynamicResult, b: DynamicResult, with_rocker: bool) -> Dyn
     if [r[0] for r in rows_a] != [r[0] for r in rows_b]:
         raise GridMismatch(f"signals: {[r[0] for r in rows_a]} against {[r[0] for r in rows_b]}")
     signals = [Signal(name, unit, kind, va, vb) for (name, unit, kind, va), (_, _, _, vb) in zip(rows_a, rows_b)]
-    return DynamicPair(a.t, a.cabin_x, signals, a.map_x, a.map_w, b.map_w)
+    paths = np.column_stack([a.cabin_track(k)["cabin_x"] for k in range(a.cabin_count)])
+    lead = a.cabin_x if a.cabin_count == 1 else paths.max(axis=1)
+    return DynamicPair(a.t, lead, signals, a.map_x, a.map_w, b.map_w, paths)

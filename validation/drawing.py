@@ -123,13 +123,19 @@ def _draw_span(ax, scenario: Scenario, static: StaticResult, shape: TowerShape) 
 
 
 def _draw_cabin(ax, scenario: Scenario, static: StaticResult) -> None:
-    cabin = scenario.cabin
-    if cabin.load == "none" or not np.isfinite(static.cabin_x):
-        return
-    y = float(np.interp(static.cabin_x, static.x, static.w))
-    ax.plot(static.cabin_x, y, "v", color="tab:red", ms=9, label=f"cabin ({cabin.load}, {cabin.mass:g} kg) at start")
+    places = static.cabins_x if len(static.cabins_x) else [static.cabin_x]
+    for k, (cabin, x) in enumerate(zip(scenario.cabins, places)):
+        if cabin.load != "none" and np.isfinite(x):
+            tag = "" if len(scenario.cabins) == 1 else f" {k + 1}"
+            _draw_one(ax, scenario, static, cabin, float(x), tag)
+
+
+def _draw_one(ax, scenario: Scenario, static: StaticResult, cabin, x: float, tag: str) -> None:
+    """One cabin at its start ``x`` (m), its speed as an arrow."""
+    y = float(np.interp(x, static.x, static.w))
+    ax.plot(x, y, "v", color="tab:red", ms=9, label=f"cabin{tag} ({cabin.load}, {cabin.mass:g} kg) at start")
     if cabin.speed > 0:
-        start, end = (static.cabin_x + f * scenario.rope.span for f in (0.01, 0.08))
+        start, end = (x + f * scenario.rope.span for f in (0.01, 0.08))
         ax.annotate("", xy=(end, y), xytext=(start, y), arrowprops={"arrowstyle": "->", "color": "tab:red"})
         ax.text(start, y, f" {cabin.speed:g} m/s", fontsize=7, color="tab:red", va="bottom")
 

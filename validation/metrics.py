@@ -146,7 +146,7 @@ def exact_static_solution(scenario: Scenario, x: np.ndarray) -> tuple[np.ndarray
     cabin a point load m g at its position; on an inclined span
     the string polygon about the chord (exact.inclined_string_static).
     """
-    rope, sup, cab, g = scenario.rope, scenario.support, scenario.cabin, scenario.simulation.gravity
+    rope, sup, g = scenario.rope, scenario.support, scenario.simulation.gravity
     if sup.type not in ("none", "fixed"):
         raise ValueError(f"no exact string solution for support type {sup.type!r}")
     springs = (
@@ -154,7 +154,7 @@ def exact_static_solution(scenario: Scenario, x: np.ndarray) -> tuple[np.ndarray
         if sup.type == "none"
         else [(xs, top, sup.contact_stiffness) for xs, top in zip(sup.sheave_x, sup.sheave_top)]
     )
-    loads = [] if cab.load == "none" else [(cab.position, cab.mass * g)]
+    loads = [(cab.position, cab.mass * g) for cab in scenario.cabins if cab.load != "none"]
     w, forces = exact.inclined_string_static(
         x, rope.span, rope.right_height, rope.tension, rope.mass_per_length, g, springs, loads
     )
@@ -170,9 +170,9 @@ def exact_towers(scenario: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray
     moves by F / k_s), a rocker the one-level battery of its body and sheaves; the cabin a point load
     m g at its position.
     """
-    rope, cab, g = scenario.rope, scenario.cabin, scenario.simulation.gravity
+    rope, g = scenario.rope, scenario.simulation.gravity
     towers = [_exact_tower(t) for t in scenario.towers if t.type != "none"]
-    loads = [] if cab.load == "none" or not 0 < cab.position < rope.span else [(cab.position, cab.mass * g)]
+    loads = [(c.position, c.mass * g) for c in scenario.cabins if c.load != "none" and 0 < c.position < rope.span]
     angles, forces, points = exact.towers_statics(
         rope.span, rope.tension, rope.mass_per_length, g, towers, loads, rope.right_height
     )
@@ -209,12 +209,13 @@ def exact_static_checks(section: str, label: str, scenario: Scenario, r: StaticR
             section, f"max sag, {label}", "m", r.max_sag, max(0.0, -float(np.min(w_exact))), tolerances.STATIC_REL, how
         ),
     ]
-    if scenario.cabin.load != "none":
-        xc = scenario.cabin.position
+    for k, cab in enumerate(c for c in scenario.cabins if c.load != "none"):
+        xc = cab.position
+        tag = "" if len(scenario.cabins) == 1 else f" {k + 1}"
         checks.append(
             relative(
                 section,
-                f"w under cabin, {label}",
+                f"w under cabin{tag}, {label}",
                 "m",
                 float(np.interp(xc, r.x, w_model)),
                 float(np.interp(xc, r.x, w_exact)),

@@ -33,6 +33,14 @@ def pair(ctx: Context) -> DynamicPair | None:
     return common_dynamic(a, b, with_rocker=ctx.scenario.one_rocker)
 
 
+def _cabins_text(s) -> str:
+    """The cabins in words: load, mass, start and speed of each."""
+    words = [f"({c.load}, {c.mass:g} kg) enters at {c.position:g} m at {c.speed:g} m/s" for c in s.cabins]
+    if len(words) == 1:
+        return "The cabin " + words[0]
+    return f"{len(words)} cabins: " + ", ".join(f"cabin {k + 1} {w}" for k, w in enumerate(words))
+
+
 def build(ctx: Context) -> Section:
     """The section; its peak table says per force signal how converged its peak is (section 5's studies)."""
     force_convergence = convergence.force_notes(ctx)
@@ -41,12 +49,11 @@ def build(ctx: Context) -> Section:
         KEY,
         "2 Dynamic run",
         intro=(
-            f"The cabin ({s.cabin.load}, {s.cabin.mass:g} kg) enters at {s.cabin.position:g} m at {s.cabin.speed:g} m/s; "
-            f"{s.simulation.duration:g} s sampled every {s.simulation.output_step:g} s. Both runs are on the contract's "
+            f"{_cabins_text(s)}; {s.simulation.duration:g} s sampled every {s.simulation.output_step:g} s. Both runs are on the contract's "
             "output grid t_k = k dt (asserted identical, not resampled). Deflections and the rocker angle are checked "
             "as the largest difference over the larger peak. Contact forces are shown raw and low-pass filtered "
             f"({filters.describe()}); only the filtered forces are checked, because raw penalty-contact peaks ring "
-            "and are not converged (see the convergence column of the peak table). The checks end when the cabin is "
+            "and are not converged (see the convergence column of the peak table). The checks end when the (first) cabin is "
             f"{tolerances.ANCHOR_EXCLUSION_M:g} m before the right anchor (grey in the figures; why: validation/"
             "tolerances.py); the peak table covers the whole run."
         ),
@@ -99,7 +106,7 @@ def roller_table(s: Scenario, runs: list[DynamicResult]) -> Table:
 def key_signals(p: DynamicPair) -> list[str]:
     """The signals an engineer reads first: the deflection under the cabin, the rocker angle, and the
     filtered force of the sheave with the largest filtered peak."""
-    names = [s.name for s in p.signals if s.name in ("w under cabin", "rocker angle")]
+    names = [s.name for s in p.signals if s.name in ("w under cabin", "w under cabin 1", "rocker angle")]
     forces = [s for s in p.signals if s.kind == "filtered force"]
     if forces:
         names.append(max(forces, key=lambda s: float(np.max(np.abs(s.a)))).name)
@@ -145,7 +152,8 @@ def figures(ctx: Context, p: DynamicPair, prefix: str) -> list:
         )
     stride = max(1, len(p.t) // MAP_ROWS)  # the map is drawn (and stored) on every stride-th sample
     t, a, b = p.t[::stride], p.map_a[::stride], p.map_b[::stride]
-    fig = maps(p.map_x, t, {MODELS[0]: a, MODELS[1]: b}, p.cabin_x[::stride])
+    paths = p.cabin_x if p.cabin_paths is None else p.cabin_paths
+    fig = maps(p.map_x, t, {MODELS[0]: a, MODELS[1]: b}, paths[::stride])
     cols = {"t": t} | {f"{m}_w_at_{x:g}": w[:, j] for m, w in zip(MODELS, (a, b)) for j, x in enumerate(p.map_x)}
     refs.append(
         save(

@@ -69,7 +69,19 @@ def contact_variant(ctx: Context) -> dict:
 
 def load_variants(ctx: Context) -> list[str]:
     # the rope's own loads; the carriage is a vehicle with its own scenario and checks
-    return [load for load in LOAD_MODELS if load not in ("none", "carriage", ctx.scenario.cabin.load)]
+    own = set(ctx.scenario.cabin_loads)
+    return [load for load in LOAD_MODELS if load not in ("none", "carriage") and {load} != own]
+
+
+def scenario_load(ctx: Context) -> str:
+    """The scenario's load model in words (several cabins of different loads: each, joined by "+")."""
+    return "+".join(dict.fromkeys(ctx.scenario.cabin_loads))
+
+
+def with_load(ctx: Context, load: str) -> dict:
+    """The overrides that give every cabin the load model ``load``."""
+    s = ctx.scenario
+    return {f"{s.cabin_key(i)}.load": load for i in range(len(s.cabins))}
 
 
 def _spec(ctx: Context, model: str, overrides: dict) -> RunSpec:
@@ -78,12 +90,13 @@ def _spec(ctx: Context, model: str, overrides: dict) -> RunSpec:
 
 def gate_overrides(ctx: Context, model: str, load: str) -> dict:
     """Overrides of the run that gates ``load`` across the models: the load variant at a converged resolution."""
-    overrides: dict = {"cabin.load": load}
+    overrides: dict = with_load(ctx, load)
     if load != "mass":
         return overrides
     s = ctx.scenario
-    if s.cabin.speed > 0:
-        to_anchor = (s.rope.span - ANCHOR_MARGIN - s.cabin.position) / s.horizontal_speed
+    moving = [(c, v) for c, v in zip(s.cabins, s.horizontal_speeds) if c.speed > 0]
+    if moving:  # until the first cabin is ANCHOR_MARGIN before the right anchor
+        to_anchor = min((s.rope.span - ANCHOR_MARGIN - c.position) / v for c, v in moving)
         overrides["simulation.duration"] = min(s.simulation.duration, max(to_anchor, s.simulation.output_step))
     if model == "mbs":
         overrides["mbs.elements"] = MASS_ELEMENT_FACTOR * s.mbs.elements
@@ -94,9 +107,9 @@ def plan(ctx: Context) -> list[RunSpec]:
     specs = [_spec(ctx, "mbs", anchor_variant(ctx))]
     if ctx.scenario.has_support:
         specs += [_spec(ctx, m, contact_variant(ctx)) for m in MODELS]
-    if ctx.scenario.cabin.load != "none":
+    if ctx.scenario.has_cabin:
         for load in load_variants(ctx):
-            specs += [_spec(ctx, m, {"cabin.load": load}) for m in MODELS]
+            specs += [_spec(ctx, m, with_load(ctx, load)) for m in MODELS]
         if "mass" in load_variants(ctx):
             specs += [_spec(ctx, m, gate_overrides(ctx, m, "mass")) for m in MODELS]
     return specs
@@ -124,7 +137,7 @@ def build(ctx: Context) -> Section:
     _anchor(ctx, sec, base, rocker, effects)
     if ctx.scenario.has_support:
         _contact(ctx, sec, base, rocker, effects)
-    if ctx.scenario.cabin.load != "none":
+    if ctx.scenario.has_cabin:
         _loads(ctx, sec, base, rocker, effects)
     if effects:
         sec.figures.append(_figure(ctx, effects))
@@ -285,13 +298,13 @@ def _gate(ctx: Context, sec: Section, load: str, rocker: bool, runs: dict) -> No
 
 
 def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) -> None:
-    load0 = ctx.scenario.cabin.load
+    load0 = scenario_load(ctx)
     rows = [_row(f"{m}, {load0} (scenario)", base[m], rocker) for m in MODELS]
     for load in load_variants(ctx):
-        runs = {m: ctx.dynamic(_spec(ctx, m, {"cabin.load": load})) for m in MODELS}
+        runs = {m: ctx.dynamic(_spec(ctx, m, with_load(ctx, load))) for m in MODELS}
         for m, r in runs.items():
             if r is None:
-                sec.checks.append(ctx.failed(KEY, f"cabin load {load}", _spec(ctx, m, {"cabin.load": load})))
+                sec.checks.append(ctx.failed(KEY, f"cabin load {load}", _spec(ctx, m, with_load(ctx, load))))
                 continue
             rows += [_row(f"{m}, {load}", r, rocker), _diff_row(f"difference {m} {load} - {load0}", r, base[m], rocker)]
             effects[f"{m}: {load}\nagainst {load0}"] = _changes(r, base[m], rocker)

@@ -144,7 +144,7 @@ def build(ctx: Context) -> Section:
                 _gate_text(gate),
             ]
         )
-        sig = pair.signal("w under cabin")
+        sig = pair.under_cabin
         fig = overlay(pair.t, {f"{model} A": sig.a, f"{model} B": sig.b}, "w under cabin [m]", f"{model}: {label}")
         sec.figures.append(
             save(

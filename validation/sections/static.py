@@ -22,17 +22,25 @@ SWEEP = (0.1, 0.25, 0.4, 0.55, 0.7, 0.9)
 
 
 def positions(ctx: Context) -> list[float]:
-    """Cabin positions of the static comparison, m."""
+    """Cabin positions of the static comparison, m (several cabins: the first's, at the scenario's places only)."""
     s = ctx.scenario
-    if s.cabin.load == "none":
-        return [s.cabin.position]
+    first = s.cabins[0].position
+    if not s.has_cabin or len(s.cabins) > 1:
+        return [first]
     sweep = [round(f * s.rope.span, 6) for f in (SWEEP[::2] if ctx.quick else SWEEP)]
-    return [s.cabin.position] + [p for p in sweep if abs(p - s.cabin.position) > 1e-9]
+    return [first] + [p for p in sweep if abs(p - first) > 1e-9]
+
+
+def at(ctx: Context, position: float):
+    """The scenario with the cabin at ``position`` (several cabins: the scenario itself, its own places)."""
+    if len(ctx.scenario.cabins) > 1:
+        return ctx.scenario
+    return ctx.scenario.with_values(**{"cabin.position": position})
 
 
 def spec(ctx: Context, model: str, position: float) -> RunSpec:
     """The static run of one model with the cabin at ``position``."""
-    return RunSpec(model, "static", ctx.scenario.with_values(**{"cabin.position": position}))
+    return RunSpec(model, "static", at(ctx, position))
 
 
 def plan(ctx: Context) -> list[RunSpec]:
@@ -67,10 +75,7 @@ def build(ctx: Context) -> Section:
         label = _label(ctx, p)
         sec.checks += metrics.static_checks(KEY, label, a, b, rocker_scale=scale, with_rocker=rocker)
         if rocker:
-            sec.checks += [
-                metrics.rocker_moment_check(KEY, label, ctx.scenario.with_values(**{"cabin.position": p}), r)
-                for r in (a, b)
-            ]
+            sec.checks += [metrics.rocker_moment_check(KEY, label, at(ctx, p), r) for r in (a, b)]
     first = next(iter(pairs))
     sec.figures.append(_drawing(ctx, pairs[first][0]))
     pair = common_static(*pairs[first])
@@ -112,7 +117,10 @@ _DRAWING = (
 
 
 def _label(ctx: Context, p: float) -> str:
-    return "no cabin" if ctx.scenario.cabin.load == "none" else f"cabin at {p:g} m"
+    s = ctx.scenario
+    if len(s.cabins) > 1:
+        return "cabins at " + ", ".join(f"{c.position:g}" for c in s.cabins) + " m"
+    return "no cabin" if not s.has_cabin else f"cabin at {p:g} m"
 
 
 def _sweep_lines(ctx: Context, pairs: dict[float, tuple[StaticResult, StaticResult]]) -> FigureRef:
