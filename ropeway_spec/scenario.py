@@ -171,7 +171,11 @@ class Support:
 
 @dataclass(frozen=True)
 class Cabin:
-    """The vehicle travelling along the rope."""
+    """The vehicle travelling along the rope.
+
+    Several cabins (``Scenario.cabins``): ``[[cabin]]`` tables, or one ``[cabin]`` table with
+    ``count`` (cabins, 1 to 100) and ``headway`` (m, > 0): cabin k (1-based) at ``position - (k - 1)
+    headway``, every cabin on the span at the start (:func:`_cabins`)."""
 
     load: str = "none"
     """"none", "force" (moving weight), "mass" (inertial), "oscillator" (sprung), "carriage"
@@ -478,6 +482,8 @@ def _towers(table: Any, problems: list[str]) -> tuple[Support, ...]:
 
 #: The keys of a single ``[cabin]`` table that make a train of equal cabins (not Cabin fields).
 TRAIN_KEYS = ("count", "headway")
+#: Most cabins of a train (``cabin.count``): every cabin is a point force of each step.
+MAX_TRAIN = 100
 
 
 def _cabins(table: Any, problems: list[str]) -> tuple[Cabin, ...]:
@@ -509,8 +515,8 @@ def _cabins(table: Any, problems: list[str]) -> tuple[Cabin, ...]:
 def _train(table: dict[str, Any], problems: list[str]) -> tuple[int, float]:
     """(count, headway) of a train table; (1, 0) after a problem."""
     count, headway = table.get("count", 1), table.get("headway")
-    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-        problems.append(f"cabin.count: must be an integer >= 1, got {count!r}")
+    if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= MAX_TRAIN:
+        problems.append(f"cabin.count: must be an integer from 1 to {MAX_TRAIN}, got {count!r}")
         return 1, 0.0
     if count == 1:
         return 1, 0.0

@@ -78,7 +78,8 @@ def test_overrides_address_a_cabin_by_its_index(tmp_path):
     [
         ("cabins2", ["cabin.headway=50"], "cabin.headway: 2 cabins 50 m apart make a train 50 m long, longer than"),
         ("cabins2", ["cabin.headway=0"], "cabin.headway: must be a number > 0, got 0"),
-        ("cabins2", ["cabin.count=-1"], "cabin.count: must be an integer >= 1, got -1"),
+        ("cabins2", ["cabin.count=-1"], "cabin.count: must be an integer from 1 to 100, got -1"),
+        ("cabins2", ["cabin.count=1000000000", "cabin.headway=1e-9"], "cabin.count: must be an integer from 1 to 100"),
         ("reference", ["cabin.count=2"], "cabin.headway: required with cabin.count = 2"),
         ("cabins2", ["cabin.load=carriage"], 'cabin[0].load: "carriage" cannot be one of several cabins'),
         ("cabins2", ["cabin.load=none"], 'cabin[0].load: "none" cannot be one of several cabins'),
@@ -177,3 +178,18 @@ def test_summary_and_validity_read_every_cabin():
     assert values["force"] == pytest.approx(3924.0 / s.rope.tension) and values["speed"] == pytest.approx(
         20.0 / s.wave_speed
     )
+
+
+def test_the_comparison_has_the_deflection_under_every_cabin_and_ends_with_the_first_near_the_anchor():
+    from validation.compare import common_dynamic
+    from validation.metrics import checked_window
+
+    s = load_scenario("cabins2")
+    a = _dynamic(s)
+    a.cabins[:, 0, 0] = np.minimum(a.cabins[:, 0, 0] * 2.0, 100.0)  # cabin 1 at 80 .. 100 m, 2 at 0 .. 20 m
+    pair = common_dynamic(a, _dynamic(s), with_rocker=True)
+    assert [x.name for x in pair.signals][:2] == ["w under cabin 1", "w under cabin 2"]
+    assert pair.under_cabin.name == "w under cabin 1" and pair.cabin_paths.shape == (len(a.t), 2)
+    np.testing.assert_array_equal(pair.cabin_x, a.cabins[:, 0, 0])  # the foremost cabin
+    keep = checked_window(pair, s.rope.span)
+    assert keep.any() and not keep.all() and np.all(a.cabins[keep, 0, 0] <= 95.0)
