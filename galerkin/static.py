@@ -84,11 +84,13 @@ def cabin_load(system: RopeSystem) -> tuple[np.ndarray, np.ndarray]:
 
 
 def contact_equilibrium(
-    system: RopeSystem, x: np.ndarray, y: np.ndarray, k: np.ndarray
+    system: RopeSystem, x: np.ndarray, y: np.ndarray, k: np.ndarray, bilateral: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """Modal amplitudes and contact forces (up on the rope) for given contact points, (T, F).
 
-    ``k``: the law's stiffness of each contact, N/m (sprung: in series with its spring)."""
+    ``k``: the law's stiffness of each contact, N/m (sprung: in series with its spring).
+    ``bilateral``: every contact a spring that may pull as well (the start of a battery's Newton
+    iteration, :func:`_turning`), no active set."""
     modes = system.modes
     xp, load = cabin_load(system)
     phi, phip = modes.shapes(x), modes.shapes(xp)
@@ -101,7 +103,7 @@ def contact_equilibrium(
     gap = side * gap
     if system.towers.hold_down:
         flex = flex * side[:, None] * side[None, :]
-    active = gap > 0
+    active = np.full(len(x), True) if bilateral else gap > 0
     forces = np.zeros(len(x))
     for _ in range(2 ** len(x) + 2):
         forces[:] = 0.0
@@ -111,7 +113,7 @@ def contact_equilibrium(
         penetration = gap - flex @ forces
         # an active contact stays while it pushes; a free one closes where its law would press
         new = np.where(active, forces > 0, presses(penetration, contact_force(k, penetration)))
-        if np.array_equal(new, active):
+        if bilateral or np.array_equal(new, active):
             return free + (phi.T @ (side * forces)) / modes.stiffness, side * forces
         active = new
     raise SolverError("static contact: the active set of the sheaves did not settle")
@@ -140,14 +142,15 @@ def _law_stiffness(system: RopeSystem) -> np.ndarray:
     return k
 
 
-def _at_angles(system: RopeSystem, theta: np.ndarray) -> tuple[np.ndarray, ...]:
+def _at_angles(system: RopeSystem, theta: np.ndarray, bilateral: bool = False) -> tuple[np.ndarray, ...]:
     """(T, z, x, y, F) with the beams at ``theta`` (rad, beam_angles order): contacts in equilibrium, sprung
-    sheaves at their deflected heights (z = -F / k_s, y their tops), every other coordinate the beams'."""
+    sheaves at their deflected heights (z = -F / k_s, y their tops), every other coordinate the beams'.
+    ``bilateral``: contacts that may pull (:func:`contact_equilibrium`)."""
     tw = system.towers
     z = np.zeros(tw.dofs)
     z[tw.beam_index()] = theta
     x, y, _, _ = contact_points(tw, z, np.zeros(tw.dofs))
-    T, forces = contact_equilibrium(system, x, y, _law_stiffness(system))
+    T, forces = contact_equilibrium(system, x, y, _law_stiffness(system), bilateral)
     for sheave, dof, part in tw.sprung():
         z[dof] = -forces[sheave] / part.spring_stiffness
         y[sheave] = y[sheave] + z[dof]
@@ -169,16 +172,22 @@ def _turning(system: RopeSystem) -> StaticState:
     """The beams' angles as the root of their moments: one angle bracketed (the rocker), more by Newton."""
     calls = count(1)
 
-    def moments(theta: np.ndarray) -> np.ndarray:
+    def moments(theta: np.ndarray, bilateral: bool = False) -> np.ndarray:
         next(calls)
-        _, z, x, _, forces = _at_angles(system, theta)
+        _, z, x, _, forces = _at_angles(system, theta, bilateral)
         return _moments(system, z, x, forces)
 
     rockers = [p for p in system.towers.parts if p.moving]
     if len(system.towers.beam_index()) == 1:
         theta = np.array([_moment_root(lambda phi: float(moments(np.array([phi]))[0]), rockers[0].key)])
     else:
-        theta = _newton(moments, np.zeros(len(system.towers.beam_index())))
+        level = np.zeros(len(system.towers.beam_index()))
+        theta, converged = _newton(moments, level)
+        if not converged:
+            # Level beams can leave rollers without contact (hold-down rollers on one height, the rope
+            # sagging away from the inner ones) and Newton then turns towards a root with rollers lifted:
+            # start again from the root with every contact a spring, where every roller carries load.
+            theta, _ = _newton(moments, _newton(lambda t: moments(t, bilateral=True), level)[0])
         next(calls)  # the final solve below (counted, as the battery always has)
         if not np.all(np.isfinite(theta)) or np.max(np.abs(theta)) > MAX_ROCKER_ANGLE:
             key = rockers[0].key if len(rockers) == 1 else _keys(rockers, "pivot")
@@ -255,15 +264,18 @@ def _derivative(moments, theta: np.ndarray, step: float = 1e-7) -> np.ndarray:
     ).T
 
 
-def _newton(moments, theta: np.ndarray) -> np.ndarray:
-    """Newton's method from level beams, each step at most MAX_BATTERY_STEP per beam (the moments
-    have other roots, beams turned until a roller lifts off, that an unlimited step can reach)."""
+def _newton(moments, theta: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Newton's method from ``theta``, each step at most MAX_BATTERY_STEP per beam (the moments
+    have other roots, beams turned until a roller lifts off, that an unlimited step can reach);
+    the angles and whether the last step was below 1e-13 rad (a root)."""
     for _ in range(MAX_BATTERY_ITERATIONS):
         step = np.linalg.solve(_derivative(moments, theta), moments(theta))
         theta = theta - step * min(1.0, MAX_BATTERY_STEP / max(float(np.abs(step).max()), 1e-300))
-        if np.abs(step).max() < 1e-13 or np.abs(theta).max() > MAX_ROCKER_ANGLE:
+        if np.abs(step).max() < 1e-13:
+            return theta, True
+        if np.abs(theta).max() > MAX_ROCKER_ANGLE:
             break
-    return theta
+    return theta, False
 
 
 def _battery_stability(stiffness: np.ndarray, keys: str = "support.level") -> None:
