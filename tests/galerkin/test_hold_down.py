@@ -15,6 +15,7 @@ from galerkin.model import simulate, solve_static
 from ropeway_spec.scenario import load_scenario
 from ropeway_xcheck.cli import main
 from validation import exact
+from validation.metrics import exact_towers
 
 L, S, MU, G = 100.0, 196200.0, 6.4, 9.81
 #: Level 1 with two hold-down rollers whose bottoms are 1 m below the anchors' line: the rope,
@@ -77,6 +78,26 @@ def test_hold_down_rocker_balances_on_the_exact_string():
     total = s.body_mass + 2 * s.sheave_mass
     moment = exact.rocker_moment(-st.sheave_forces, st.sheave_points, s.pivot, st.rocker_angle, s.axle_height, total, G)
     assert abs(moment) < 1e-9 * s.half_spacing * st.sheave_forces.sum()
+
+
+@pytest.mark.parametrize("position", [20.0, 55.0, 80.0])
+def test_eight_roller_hold_down_battery_against_the_exact_string(position):
+    # battery8-hold-down (three levels hanging below the pivot, every roller pushing the rope down) with
+    # the cabin's weight left of, on and right of the battery: the exact string polygon with every beam in
+    # moment balance (validation.exact.towers_statics, side -1). Measured (64 modes, EI = 0): forces
+    # within 8.0e-7 of each roller's own, beam angles within 5.1e-5 of the largest, contact points
+    # within 6.9e-7 m. The level start leaves the inner rollers without contact, so this also holds
+    # the static solve's start from the bilateral root (galerkin.static). Tolerances: 1e-5, 4e-4, 1e-5 m.
+    s = load_scenario("battery8-hold-down", [f"cabin.position={position}", "cabin.load=force", *HOLD_DOWN[2:]])
+    angles, forces, points = exact_towers(s)
+    st = solve_static(s)
+    assert st.sheave_forces.shape == (8,) and st.beam_angles.shape == (7,) and np.all(forces > 0)
+    scale = np.abs(angles).max()
+    assert scale > 1e-2  # the beams turn by tens of mrad
+    np.testing.assert_allclose(st.sheave_forces, forces, rtol=1e-5)
+    np.testing.assert_allclose(st.beam_angles, angles, atol=4e-4 * scale, rtol=0)
+    np.testing.assert_allclose(st.sheave_points, points, atol=1e-5)
+    assert st.solver["static_residual"] < 1e-9
 
 
 def test_a_standing_cabin_stays_at_the_hold_down_equilibrium():

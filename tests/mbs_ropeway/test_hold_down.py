@@ -10,11 +10,13 @@ each roller as a spring at its bottom whose force comes out downward
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from mbs_ropeway.model import simulate, solve_static
 from ropeway_spec.scenario import from_dict, load_scenario
 from ropeway_xcheck.cli import main
 from validation import exact
+from validation.metrics import exact_towers
 
 L, S, MU, G = 100.0, 196200.0, 6.4, 9.81
 
@@ -73,6 +75,25 @@ def test_hold_down_battery_rests_the_rope_under_every_roller():
     assert np.all(f_ref < 0) and np.all(st.sheave_forces > 0)
     assert np.allclose(st.sheave_forces, -f_ref, rtol=1e-2)
     assert np.all(st.sheave_points[:, 1] < -1.0)
+
+
+@pytest.mark.parametrize("position", [20.0, 55.0, 80.0])
+def test_eight_roller_hold_down_battery_against_the_exact_string(position):
+    # battery8-hold-down with the cabin's weight left of, on and right of the battery against the exact
+    # string polygon with every beam in moment balance (side -1). Measured (the scenario's 400 elements,
+    # circle contact, EI = 100 N m^2): contact points within 0.19 mm, beam angles within 0.74 % of the
+    # largest, roller forces within 2.4 % of each roller's own (200 elements: the same). The rollers are 1.2 m apart, so
+    # a roller's force moves by about S (1/1.2 + 1/1.2) = 3.3e5 N/m times a height difference: 0.1 mm
+    # is 33 N, 3 % of a 1000 N roller; with a fixed right anchor (no counterweight end 29 mm short of
+    # L) the forces are 1.9 % off. Tolerances: 3 %, 2 %, 1 mm.
+    s = load_scenario("battery8-hold-down", [f"cabin.position={position}", "cabin.load=force"])
+    angles, forces, points = exact_towers(s)
+    st = solve_static(s)
+    assert st.sheave_forces.shape == (8,) and st.beam_angles.shape == (7,) and np.all(forces > 0)
+    scale = np.abs(angles).max()
+    np.testing.assert_allclose(st.beam_angles, angles, atol=0.02 * scale, rtol=0)
+    np.testing.assert_allclose(st.sheave_forces, forces, rtol=0.03)
+    np.testing.assert_allclose(st.sheave_points, points, atol=1e-3)
 
 
 def test_a_standing_cabin_stays_at_the_hold_down_equilibrium():

@@ -96,3 +96,31 @@ def test_outputs_name_every_beam_and_summarise_every_roller(tmp_path):
     assert second["roller"] == 2 and second["min_force_N"] == 0.0 and second["liftoff_time_s"] > 0
     assert second["dynamic_factor"] == pytest.approx(second["peak_filtered_force_N"] / forces[0, 1])
     assert json.loads(json.dumps(static.to_dict()))["beam_angles"] == [1.0, 1.0, 1.0]
+
+
+def test_battery8_hold_down_keeps_every_roller_pressed_with_the_cabin_anywhere():
+    # The compression tower: eight hold-down rollers (three levels hanging below the pivot) whose bottoms
+    # lie 1.75 m below the anchors' line. On the exact string with every beam in moment balance the rope
+    # presses up into every roller with the cabin standing anywhere on the span: measured at least 939 N
+    # (cabin at 54 m, by roller 4; without a cabin 1431 N), beams within 32 mrad of level, over
+    # 1 m steps from 5 to 95 m; checked here at the span's quarter points and every 2 m over the battery.
+    s = load_scenario("battery8-hold-down")
+    sup = s.support
+    assert (sup.type, sup.side, len(sup.level), sup.sheave_count, sup.beam_count) == ("battery", "below", 3, 8, 7)
+    assert np.allclose([55.0 + x for x in roller_offsets(sup.level)], [49.9, 51.1, 52.9, 54.1, 55.9, 57.1, 58.9, 60.1])
+    tower = exact.BatteryTower(
+        tuple(sup.pivot),
+        tuple((lv.half_spacing, lv.axle_height, lv.mass) for lv in sup.level),
+        sup.sheave_radius,
+        sup.sheave_mass,
+        sup.contact_stiffness,
+        side=-1.0,
+    )
+    rope, g = s.rope, s.simulation.gravity
+    weakest, turned = np.inf, 0.0
+    for x in (25.0, *np.arange(48.0, 63.0, 2.0), 75.0):
+        angles, forces, _ = exact.towers_statics(
+            rope.span, rope.tension, rope.mass_per_length, g, [tower], [(x, s.cabin.mass * g)]
+        )
+        weakest, turned = min(weakest, float(-forces.max())), max(turned, float(np.abs(angles).max()))
+    assert weakest > 900.0 and turned < 0.035
