@@ -547,7 +547,7 @@ def check(s: Scenario, own: dict[str, FamilyEntry] | None = None) -> list[str]:
         *_check_simulation(s.simulation),
         *_check_output(s.output, s.rope.span),
     ]
-    if not problems and s.cabin.load == "carriage":
+    if not problems and s.cabins[0].load == "carriage":  # (a carriage is always the only cabin)
         problems += _check_carriage_travel(s)
     for key, entry in own.items():
         if entry.check is not None:

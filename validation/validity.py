@@ -152,7 +152,7 @@ def measures(scenario: Scenario, result: StaticResult | DynamicResult) -> dict[s
     elif isinstance(result, StaticResult) and len(result.cabins_force):
         cabin = result.cabins_force
     values["force"] = max(_nanmax(np.abs(forces)), _nanmax(np.abs(np.asarray(cabin, float)))) / rope.tension
-    if scenario.cabin.load == "carriage" and any(t.ground_height is not None for t in scenario.towers):
+    if scenario.cabins[0].load == "carriage" and any(t.ground_height is not None for t in scenario.towers):
         values["hanger"] = _hanger_reach(scenario, result)
     return values
 

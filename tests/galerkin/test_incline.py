@@ -52,13 +52,21 @@ def self_weight_bound(modes: int) -> float:
     return MU * G * FACTOR * L**2 / (math.pi**3 * S * modes**2)
 
 
-def test_level_span_gives_the_reference_statics_bit_for_bit():
-    # right_height = 0 (the default, or set) leaves every number of the reference statics as it was.
+def test_level_span_gives_the_reference_statics_as_before():
+    # right_height = 0 (the default, or set) leaves every number of the reference statics as it was: bit for
+    # bit when the inclined spans landed; since then the mode shapes at many points come from a rotation
+    # recurrence (the compiled step's speed-up), which moves them by rounding only (measured: w by 7e-16 of
+    # its peak, the forces and the angle not at all)
+    def close(values, pinned):
+        return np.allclose(np.array(values), [float.fromhex(v) for v in pinned], rtol=1e-12, atol=0.0)
+
     for overrides in ([], ["rope.right_height=0.0"]):
         st = solve_static(load_scenario("reference", overrides))
-        assert [float(v).hex() for v in st.w[::50]] == REFERENCE_BEFORE["w"]
-        assert [float(v).hex() for v in st.sheave_forces] == REFERENCE_BEFORE["forces"]
-        assert float(st.rocker_angle).hex() == REFERENCE_BEFORE["angle"]
+        assert close(st.w[::50], REFERENCE_BEFORE["w"])
+        assert close(st.sheave_forces, REFERENCE_BEFORE["forces"])
+        assert close([st.rocker_angle], [REFERENCE_BEFORE["angle"]])
+    level = solve_static(load_scenario("reference", ["rope.right_height=0.0"]))
+    assert np.array_equal(level.w, solve_static(load_scenario("reference")).w)  # one code path: identical
 
 
 def test_self_weight_is_the_parabola_about_the_chord():

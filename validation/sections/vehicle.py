@@ -25,7 +25,7 @@ KEY = "vehicle"
 
 def applies(ctx: Context) -> bool:
     """The section belongs to carriage scenarios only."""
-    return ctx.scenario.cabin.load == "carriage"
+    return ctx.scenario.cabins[0].load == "carriage"  # (a carriage is always the only cabin)
 
 
 def rigid_spec(ctx: Context, model: str) -> RunSpec:
