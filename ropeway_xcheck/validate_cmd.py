@@ -61,11 +61,18 @@ def run_validate(args: argparse.Namespace, command_line: str) -> int:
             out,
             args.quick,
             command_line,
-            extra_sections=(cableway_section,),
+            extra_sections=(cableway_section, *scenario_sections(scenario)),
             allow_large=args.allow_large,
             pdf=args.pdf,
         )
     )
+
+
+def scenario_sections(scenario: Scenario) -> tuple:
+    """The report sections only some scenarios have: a carriage's limiting case, the cable way (section 8)."""
+    from cableway import limit_section
+
+    return (limit_section,) if limit_section.applies(scenario) else ()
 
 
 def _check_out(out: Path) -> None:
@@ -134,6 +141,7 @@ def validate_all(out: Path, is_quick: bool, command_line: str, allow_large: bool
                 stage / name,
                 is_quick,
                 command_line,
+                extra_sections=scenario_sections(load_scenario(name)),
                 cache_dir=cache_dir,
                 allow_large=allow_large,
                 pdf=pdf,

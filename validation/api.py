@@ -34,16 +34,11 @@ from validation.checks import Check
 from validation.outputs import staged_output
 from validation.provenance import provenance
 from validation.runs import execute
-from validation.sections import Section, convergence, dynamic, exact, liftoff, modelling, solvers, static, vehicle
+from validation.sections import Section, convergence, dynamic, exact, liftoff, modelling, solvers, static
 from validation.sections.context import MODELS, Context, quick
 
 #: The scenario's sections in report order; each has plan(ctx) and build(ctx).
 SECTIONS: tuple[ModuleType, ...] = (static, dynamic, liftoff, exact, convergence, solvers, modelling)
-
-
-def scenario_sections(scenario: Scenario) -> tuple[ModuleType, ...]:
-    """The sections only some scenarios have: the carriage's rigid-rope limit (the cable way)."""
-    return (vehicle,) if "carriage" in scenario.cabin_loads else ()
 
 
 @dataclass(frozen=True)
@@ -130,7 +125,7 @@ def validate(
     settled = quick(scenario) if is_quick else scenario
     for model in MODELS:
         check_run(settled, model, "dynamic", allow_large)
-    modules = (*SECTIONS, *scenario_sections(settled), *extra_sections)
+    modules = (*SECTIONS, *extra_sections)
     with staged_output(out, keep=() if cache_dir else ("cache",)) as stage:
         cache = RunCache(cache_dir or out / "cache")
         ctx = Context(settled, is_quick, stage)

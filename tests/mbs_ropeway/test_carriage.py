@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from cableway import ode
+from cableway.limit import cableway_of
 from mbs_ropeway import carriage, integrators, shape, signals
 from mbs_ropeway.dynamics import start_motion
 from mbs_ropeway.model import simulate
@@ -20,7 +21,6 @@ from mbs_ropeway.system import build
 from ropeway_spec.results import CARRIAGE_SIGNALS
 from ropeway_spec.scenario import load_scenario
 from ropeway_xcheck.cli import main
-from validation.cableway_limit import cableway_of
 
 OVT = exu.OutputVariableType
 

@@ -4,19 +4,18 @@ from __future__ import annotations
 
 import pytest
 
+from cableway import limit_section as vehicle
 from ropeway_spec.scenario import load_scenario
-from validation.api import scenario_sections
 from validation.cache import RunCache
 from validation.runs import execute
-from validation.sections import vehicle
 from validation.sections.context import MODELS, Context
 
 
 @pytest.mark.slow  # two 8 s rigid-rope runs (10 s of CPU): with the slow tests
 def test_only_carriage_scenarios_have_the_section_and_its_checks_pass(tmp_path):
-    assert scenario_sections(load_scenario("reference")) == ()
+    assert not vehicle.applies(load_scenario("reference"))
     ctx = Context(load_scenario("carriage"), False, tmp_path)
-    assert scenario_sections(ctx.scenario) == (vehicle,)
+    assert vehicle.applies(ctx.scenario)
     assert vehicle.plan(Context(load_scenario("reference"), False, tmp_path)) == []
     specs = vehicle.plan(ctx)
     assert [s.model for s in specs] == list(MODELS)

@@ -11,8 +11,7 @@ import pytest
 
 import galerkin.model
 import mbs_ropeway.model
-from cableway import ode
-from validation import cableway_limit as limit
+from cableway import limit, ode
 
 #: Long enough for the first swing and bearing peaks after the drive's step (the report runs 8 s).
 DURATION = 4.0

@@ -1,8 +1,8 @@
-"""Section 8 (carriage scenarios): the carriage's limiting case, the cable way.
+"""Section 9 of carriage scenarios: the carriage's limiting case, the cable way.
 
 On a rigid straight rope inclined at the cable way's alpha, with no tower,
 both formulations' carriage must reproduce the cable-way cabin of the second
-source (cableway.ode) within validation.cableway_limit.TOLERANCE of each
+source (cableway.ode) within cableway.limit.TOLERANCE of each
 signal's peak. The rigid runs are planned (cached, in parallel); the cable way
 itself is cheap and runs here.
 """
@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from cableway import ode
-from validation import cableway_limit as limit
+from cableway import limit, ode
+from ropeway_spec.scenario import Scenario
 from validation.cache import RunSpec
 from validation.checks import relative
 from validation.sections import FigureRef, Section, Table
@@ -23,9 +23,9 @@ from validation.sections.figures import COLORS, save
 KEY = "vehicle"
 
 
-def applies(ctx: Context) -> bool:
-    """The section belongs to carriage scenarios only."""
-    return ctx.scenario.cabins[0].load == "carriage"  # (a carriage is always the only cabin)
+def applies(scenario: Scenario) -> bool:
+    """The section belongs to carriage scenarios only (a carriage is always the only cabin)."""
+    return scenario.cabins[0].load == "carriage"
 
 
 def rigid_spec(ctx: Context, model: str) -> RunSpec:
@@ -34,12 +34,12 @@ def rigid_spec(ctx: Context, model: str) -> RunSpec:
 
 
 def plan(ctx: Context) -> list[RunSpec]:
-    return [rigid_spec(ctx, m) for m in MODELS] if applies(ctx) else []
+    return [rigid_spec(ctx, m) for m in MODELS] if applies(ctx.scenario) else []
 
 
 def build(ctx: Context) -> Section:
     scenario = limit.rigid_scenario(ctx.scenario)
-    sec = Section(KEY, "8 The carriage on a rigid rope: the cable way", intro=_intro(scenario))
+    sec = Section(KEY, "9 The carriage on a rigid rope: the cable way", intro=_intro(scenario))
     runs = {m: ctx.dynamic(rigid_spec(ctx, m)) for m in MODELS}
     if any(r is None for r in runs.values()):
         sec.checks += [ctx.failed(KEY, "rigid-rope carriage", rigid_spec(ctx, m)) for m, r in runs.items() if r is None]
