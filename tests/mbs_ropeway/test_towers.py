@@ -13,9 +13,9 @@ from validation.metrics import exact_towers
 @pytest.mark.parametrize("case", [fixed_and_rocker, two_batteries])
 @pytest.mark.parametrize("position", POSITIONS)
 def test_towers_statics_against_the_exact_string_polygon(case, position):
-    # Measured (200 elements, circle contact, EI = 100 N m^2 against the point-contact string): sheave forces
-    # within 0.37 % of each sheave's own (fixed + rocker; two batteries 0.97 %), beam angles within 1.0 % of
-    # the largest, contact points within 0.3 mm. Tolerances as the battery's: 2.5 %, 2 %, 1 mm.
+    # Measured (towers2's 400 elements, circle contact, EI = 100 N m^2 against the point-contact string; 200
+    # elements the same): sheave forces within 0.37 % of each sheave's own (fixed + rocker; two batteries
+    # 0.97 %), beam angles within 1.0 % of the largest, contact points within 0.3 mm. Tolerances as the battery's: 2.5 %, 2 %, 1 mm.
     s = case(position)
     angles, forces, points = exact_towers(s)
     st = solve_static(s)
