@@ -54,3 +54,15 @@ def fake_report(tmp_path_factory):
         return validate(
             scenario, tmp_path_factory.mktemp("fake_report") / "out", True, "ropeway validate --quick", n_workers=1
         )
+
+
+@pytest.fixture
+def no_solving(monkeypatch):
+    """Any solve fails the test: refusals must come before it."""
+    import validation.api
+
+    def solve(*args, **kwargs):
+        raise AssertionError("the solver was reached")
+
+    for name in ("run", "run_static", "execute"):
+        monkeypatch.setattr(validation.api, name, solve)

@@ -12,19 +12,6 @@ from ropeway_xcheck.cli import main
 from validation import validity
 from validation.outputs import summary
 
-
-@pytest.fixture
-def no_solving(monkeypatch):
-    """Any solve fails the test: refusals must come before it."""
-    import validation.api
-
-    def solve(*args, **kwargs):
-        raise AssertionError("the solver was reached")
-
-    for name in ("run", "run_static", "execute"):
-        monkeypatch.setattr(validation.api, name, solve)
-
-
 TWO = """
 [rope]
 span = 100.0

@@ -14,18 +14,6 @@ from validation import exact, metrics
 from validation.outputs import rollers, summary
 
 
-@pytest.fixture
-def no_solving(monkeypatch):
-    """Any solve fails the test: refusals must come before it."""
-    import validation.api
-
-    def solve(*args, **kwargs):
-        raise AssertionError("the solver was reached")
-
-    for name in ("run", "run_static", "execute"):
-        monkeypatch.setattr(validation.api, name, solve)
-
-
 def test_towers2_loads_two_towers_left_to_right():
     s = load_scenario("towers2")
     assert [t.type for t in s.towers] == ["fixed", "rocker"]
