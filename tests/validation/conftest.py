@@ -66,3 +66,22 @@ def no_solving(monkeypatch):
 
     for name in ("run", "run_static", "execute"):
         monkeypatch.setattr(validation.api, name, solve)
+
+
+@pytest.fixture
+def refused(capsys):
+    """Run the command line ``argv`` with each of ``overrides`` as a --set; assert exit 2 and one line on
+    stderr; return that line."""
+
+    def run(argv: list[str], overrides) -> str:
+        from ropeway_xcheck.cli import main
+
+        args = [*argv]
+        for item in overrides:
+            args += ["--set", item]
+        assert main(args) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1, err
+        return err
+
+    return run

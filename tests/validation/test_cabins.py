@@ -8,7 +8,6 @@ import pytest
 from ropeway_spec.errors import ScenarioError
 from ropeway_spec.results import DynamicResult, StaticResult
 from ropeway_spec.scenario import from_dict, load_scenario
-from ropeway_xcheck.cli import main
 from validation import validity
 from validation.outputs import summary
 
@@ -79,18 +78,13 @@ def test_overrides_address_a_cabin_by_its_index(tmp_path):
     ],
 )
 def test_bad_cabins_are_one_line_naming_the_key_exit_2_nothing_written(
-    source, overrides, words, tmp_path, capsys, no_solving
+    source, overrides, words, tmp_path, refused, no_solving
 ):
     if source == "two":
         source = str(tmp_path / "two.toml")
         (tmp_path / "two.toml").write_text(TWO)
-    out = tmp_path / "out"
-    argv = ["galerkin", source, "--static", "--out", str(out)]
-    for item in overrides:
-        argv += ["--set", item]
-    assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and words in err, err
+    err = refused(["galerkin", source, "--static", "--out", str(tmp_path / "out")], overrides)
+    assert words in err, err
     assert sorted(p.name for p in tmp_path.iterdir()) == (["two.toml"] if source.endswith(".toml") else [])
 
 
@@ -104,14 +98,9 @@ def test_bad_cabins_are_one_line_naming_the_key_exit_2_nothing_written(
         ),
     ],
 )
-def test_the_galerkin_run_rules_of_several_cabins_refuse_before_solving(overrides, words, tmp_path, capsys):
-    out = tmp_path / "out"
-    argv = ["galerkin", "cabins2", "--out", str(out)]
-    for item in overrides:
-        argv += ["--set", item]
-    assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and words in err, err
+def test_the_galerkin_run_rules_of_several_cabins_refuse_before_solving(overrides, words, tmp_path, refused):
+    err = refused(["galerkin", "cabins2", "--out", str(tmp_path / "out")], overrides)
+    assert words in err, err
     assert list(tmp_path.iterdir()) == []
 
 

@@ -9,7 +9,6 @@ from towers_cases import fixed_and_rocker, two_batteries
 from ropeway_spec.errors import ScenarioError
 from ropeway_spec.results import DynamicResult, StaticResult
 from ropeway_spec.scenario import from_dict, load_scenario
-from ropeway_xcheck.cli import main
 from validation import exact, metrics
 from validation.outputs import rollers, summary
 
@@ -55,14 +54,9 @@ def test_overrides_address_a_tower_by_its_index():
         (["support[2].pivot=[60.0, 0.0]"], "support[2]: support has 2 entries"),
     ],
 )
-def test_bad_towers_are_one_line_naming_the_key_exit_2_nothing_written(overrides, words, tmp_path, capsys, no_solving):
-    out = tmp_path / "out"
-    argv = ["galerkin", "towers2", "--static", "--out", str(out)]
-    for item in overrides:
-        argv += ["--set", item]
-    assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and words in err, err
+def test_bad_towers_are_one_line_naming_the_key_exit_2_nothing_written(overrides, words, tmp_path, refused, no_solving):
+    err = refused(["galerkin", "towers2", "--static", "--out", str(tmp_path / "out")], overrides)
+    assert words in err, err
     assert list(tmp_path.iterdir()) == []
 
 
