@@ -53,28 +53,81 @@ def contact_points(support: Support, centres: np.ndarray, angle: float = 0.0) ->
     return centres + support.side_sign * support.sheave_radius * up
 
 
+def start_angle(scenario: Scenario, support: Support) -> float:
+    """Angle every beam of a rocker or battery starts the static solve at, rad: the mean of the
+    angles of the two chords from its level contact points to its neighbours' (the towers beside it,
+    or the anchors). On an inclined line a battery lies along the rope (9 deg on the built-in
+    `line`); started level, its rollers would stand decimetres off the start shape and Newton would
+    not find it. 0 with mbs.material_mesh = false (the earlier start)."""
+    if support.type not in ("rocker", "battery") or not scenario.mbs.material_mesh:
+        return 0.0
+    rope, towers = scenario.rope, scenario.towers
+    points = [(0.0, 0.0)] + [tuple(contact_points(t, sheave_centres(t)).mean(axis=0)) for t in towers]
+    points.append((rope.span, rope.right_height))
+    k = next(i for i, t in enumerate(towers) if t is support) + 1
+    (x0, y0), (x1, y1), (x2, y2) = points[k - 1], points[k], points[k + 1]
+    return 0.5 * (math.atan2(y1 - y0, x1 - x0) + math.atan2(y2 - y1, x2 - x1))
+
+
+def start_points(scenario: Scenario, support: Support) -> np.ndarray:
+    """Nominal contact points [x, y] of one tower's sheaves at the start angle, m."""
+    angle = start_angle(scenario, support)
+    return contact_points(support, sheave_centres(support, angle), angle)
+
+
 def all_contact_points(scenario: Scenario) -> np.ndarray:
-    """Nominal contact points [x, y] of every tower's sheaves unloaded, left to right over all towers, m."""
-    points = [contact_points(s, sheave_centres(s)) for s in scenario.towers]
+    """Nominal contact points [x, y] of every tower's sheaves at the start angle, left to right over all towers,
+    m."""
+    points = [start_points(scenario, s) for s in scenario.towers]
     return np.concatenate(points) if points else np.zeros((0, 2))
 
 
 def mesh(scenario: Scenario) -> tuple[np.ndarray, set[int]]:
     """Reference x of the cable mesh points, m, and the indices of the points
-    moved onto the sheave contact points (the rope kinks there)."""
+    moved onto the sheave contact points (the rope kinks there): the reference x
+    of the material that rests on each contact point (:func:`material_map`)."""
     span, count = scenario.rope.span, scenario.mbs.elements
     x = np.linspace(0.0, span, count + 1)
+    at, material = material_map(scenario)
     moved = set()
     for xc in all_contact_points(scenario)[:, 0]:
-        i = int(np.argmin(np.abs(x - xc)))
+        xm = float(np.interp(xc, at, material))
+        i = int(np.argmin(np.abs(x - xm)))
         if not 0 < i < count or i in moved:
             raise ScenarioError(
                 f"mbs.elements: {count} elements give the sheave at x = {xc:g} m no node of its "
                 "own (it is too near an anchor or another sheave); use more elements"
             )
-        x[i] = xc
+        x[i] = xm
         moved.add(i)
     return x, moved
+
+
+#: Points of the fine grid the material map is integrated on, per cable element.
+MATERIAL_POINTS = 20
+
+
+def material_map(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
+    """(x, reference x of the rope's material resting there), m, on a fine grid over the span.
+
+    The rope is longer than its chord by its sag and its kinks over the towers (0.36 m of
+    self-weight sag alone on a 440 m span), and the material slides over the sheaves by that
+    much in the static solve: the material at x lies at the reference x (arc length of the
+    start string from the left anchor) / sqrt(1 + (h/L)^2), scaled to end at L for a fixed
+    anchor. A mesh point put there lands on its sheave's contact point (mbs.material_mesh;
+    false: the reference x is x). Hold-down rollers are left out of the start string here:
+    whether the rope rests under them is for the static solve to find (a roller above the
+    rope's line lets it drop away), and a compression tower's kink is small.
+    """
+    span = scenario.rope.span
+    x = np.linspace(0.0, span, MATERIAL_POINTS * scenario.mbs.elements + 1)
+    if not scenario.mbs.material_mesh:
+        return x, x.copy()
+    y = _string_shape(x, scenario, _start_supports(scenario, hold_down=False))
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))]) / scenario.rope.chord_factor
+    if scenario.rope.right_anchor == "fixed":
+        arc *= span / arc[-1]
+    return x, arc
 
 
 def _string_shape(x: np.ndarray, scenario: Scenario, supports: list[tuple[float, float]]) -> np.ndarray:
@@ -99,16 +152,27 @@ def _string_shape(x: np.ndarray, scenario: Scenario, supports: list[tuple[float,
     return w
 
 
-def start_shape(scenario: Scenario, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Start deflection and slope at ``x``: the string pressed START_PENETRATION
-    into every unloaded sheave from above (into every hold-down roller from below;
-    never through one)."""
-    supports = [
+def _start_supports(scenario: Scenario, hold_down: bool = True) -> list[tuple[float, float]]:
+    """The start string's support points: every contact point at the start angle, pressed
+    START_PENETRATION into its sheave from above (into a hold-down roller from below; those
+    left out with ``hold_down`` false)."""
+    return [
         (float(px), float(py) - support.side_sign * START_PENETRATION)
         for support in scenario.towers
-        for px, py in contact_points(support, sheave_centres(support))
+        if hold_down or support.side != "below"
+        for px, py in start_points(scenario, support)
     ]
+
+
+def start_shape(scenario: Scenario, x_ref: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Start x, deflection and slope dw/dx of the mesh points with reference x ``x_ref``: the
+    string pressed START_PENETRATION into every unloaded sheave from above (into every
+    hold-down roller from below; never through one), each point where its material rests
+    (:func:`material_map`)."""
+    at, material = material_map(scenario)
+    x = np.interp(x_ref, material, at)
+    supports = _start_supports(scenario)
     delta = 1.0e-6 * scenario.rope.span
     w = _string_shape(x, scenario, supports)
     slope = (_string_shape(x + delta, scenario, supports) - _string_shape(x - delta, scenario, supports)) / (2 * delta)
-    return w, slope
+    return x, w, slope

@@ -42,6 +42,12 @@ class RopeItems:
     """Reference axial strain now set on every element."""
     chord_slope: float = 0.0
     """h / L of the reference line, 1."""
+    start_x: np.ndarray | None = None
+    """x of the mesh points in the start state, m (geometry.start_shape; None: at x_ref)."""
+
+    def reference_of(self, x: float) -> float:
+        """Reference x of the rope's material at span point x in the start state, m."""
+        return float(x) if self.start_x is None else float(np.interp(x, self.start_x, self.x_ref))
 
 
 def add_rope(
@@ -52,6 +58,7 @@ def add_rope(
     w0: np.ndarray,
     slope0: np.ndarray,
     hinges: set[int] | frozenset[int] = frozenset(),
+    x0: np.ndarray | None = None,
 ) -> RopeItems:
     """Add nodes, elements, anchors, and gravity and damping (one object).
 
@@ -64,7 +71,7 @@ def add_rope(
     the horizontal tension S at its reference length, so the counterweight end
     stays near x = L; with a fixed anchor the static solve corrects it (see
     mbs_ropeway.static). ``w0`` and ``slope0`` are the start heights (m, absolute)
-    and slopes dw/dx.
+    and slopes dw/dx at the start x ``x0`` of the mesh points (m; None: x_ref).
     """
     rope, settings = scenario.rope, scenario.mbs
     chord, factor = rope.chord_slope, rope.chord_factor
@@ -72,7 +79,8 @@ def add_rope(
     lengths = np.diff(x_ref) * factor
     prestrain = -rope.tension * factor / rope.axial_stiffness
     nodes, element_nodes = [], np.zeros((len(lengths), 2), dtype=int)
-    for i, (x, w, s) in enumerate(zip(x_ref, w0, slope0)):
+    start_x = x_ref if x0 is None else x0
+    for i, (x, xs, w, s) in enumerate(zip(x_ref, start_x, w0, slope0)):
         copies = 2 if i in hinges else 1
         for _ in range(copies):
             nodes.append(
@@ -80,7 +88,7 @@ def add_rope(
                     ei.NodePoint2DSlope1(
                         # the slope is d/ds along the chord: cos a (1, dw/dx); its reference cos a (1, h/L)
                         referenceCoordinates=[float(x), chord * float(x), cos_a, chord * cos_a],
-                        initialCoordinates=[0.0, float(w - chord * x), 0.0, float(cos_a * (s - chord))],
+                        initialCoordinates=[float(xs - x), float(w - chord * x), 0.0, float(cos_a * (s - chord))],
                     )
                 )
             )
@@ -121,7 +129,7 @@ def add_rope(
     else:
         add_distributed_forces(mbs, nodes, element_nodes, lengths, weight, rope.damping)
     anchors = _add_anchors(mbs, scenario, ground_coordinate, nodes)
-    return RopeItems(x_ref, lengths, nodes, element_nodes, elements, anchors, prestrain, chord)
+    return RopeItems(x_ref, lengths, nodes, element_nodes, elements, anchors, prestrain, chord, x0)
 
 
 def coordinate_marker(mbs, node, coordinate: int):
@@ -253,8 +261,9 @@ def add_sliding_joint(mbs, marker, rope: RopeItems, x0: float, rotate: bool = Fa
     at the element holding x0, the sliding coordinate being the reference arc length along the chord."""
     markers = [mbs.AddMarker(ei.MarkerBodyCable2DCoordinates(bodyNumber=e)) for e in rope.elements]
     offsets = np.concatenate([[0.0], np.cumsum(rope.lengths)[:-1]])
-    start = int(np.clip(np.searchsorted(rope.x_ref, x0, side="right") - 1, 0, len(rope.elements) - 1))
-    along = x0 * math.hypot(1.0, rope.chord_slope)
+    s0 = rope.reference_of(x0)  # the material under x0 (the start state is where the material will rest)
+    start = int(np.clip(np.searchsorted(rope.x_ref, s0, side="right") - 1, 0, len(rope.elements) - 1))
+    along = s0 * math.hypot(1.0, rope.chord_slope)
     data = mbs.AddNode(ei.NodeGenericData(initialCoordinates=[float(start), along], numberOfDataCoordinates=2))
     return mbs.AddObject(
         ei.ObjectJointSliding2D(

@@ -63,6 +63,12 @@ class MbsSettings:
     ObjectGenericODE2 over all rope nodes (default), "per_element" a gravity
     load per element and a damper per node (the same equations; the earlier
     formulation, 1.45x the cost of a residual evaluation)."""
+    material_mesh: bool = True
+    """Mesh points and start shape where the rope's material rests in equilibrium
+    (geometry.material_map): each sheave's hinge node lands on its contact point.
+    false: at the chord's x (the earlier mesh; the rope then slides over the
+    sheaves in the static solve, by about 1 cm on the reference scenario and by
+    decimetres on a long inclined line, and the hinge ends up beside its sheave)."""
     store_every_step: bool = False
     """Sensors store every time step instead of every simulation.output_step
     (the earlier behaviour; the outputs are the same)."""

@@ -43,14 +43,19 @@ def deflection(
 ) -> np.ndarray:
     """Rope height w (absolute, y = 0 at the left anchor) at span points ``x``, m, shape (..., len(x)).
 
-    ``ends`` as for :func:`positions`; ``x_ref`` are the reference mesh
-    positions (for finding the element);
+    ``ends`` as for :func:`positions`; each point's element is found from the
+    elements' current first-node x (the material may rest an element or more
+    from its reference x on a long line); ``x_ref`` (the reference mesh) is kept for the callers;
     points outside the rope's current extent (a counterweight end moves by
     millimetres) get the chord's height ``chord`` x (h/L x; 0 on a level span).
     """
     x = np.asarray(x, dtype=float)
-    element = np.clip(np.searchsorted(x_ref, x, side="right") - 1, 0, len(lengths) - 1)
-    a, b = ends[0][..., element, :], ends[1][..., element, :]
+    element = _elements_at(ends[0][..., 0], x, len(lengths))
+    if element.ndim == 1:
+        a, b = ends[0][element], ends[1][element]
+    else:  # one row of elements per time
+        a = np.take_along_axis(ends[0], element[..., None], axis=-2)
+        b = np.take_along_axis(ends[1], element[..., None], axis=-2)
     ell = lengths[element]
     lam = np.clip((x - a[..., 0]) / (b[..., 0] - a[..., 0]), 0.0, 1.0)
     for _ in range(4):  # Newton on x(lam) = x; x(lam) is nearly linear
@@ -62,3 +67,13 @@ def deflection(
     w = h00 * a[..., 1] + h10 * ell * a[..., 3] + h01 * b[..., 1] + h11 * ell * b[..., 3]
     inside = (x >= ends[0][..., :1, 0]) & (x <= ends[1][..., -1:, 0])
     return np.where(inside, w, chord * x)
+
+
+def _elements_at(first_x: np.ndarray, x: np.ndarray, count: int) -> np.ndarray:
+    """Element holding each point of ``x`` from the elements' first-node x (shape (..., elements)):
+    shape (len(x),) for one state, (..., len(x)) per row for several."""
+    if first_x.ndim == 1:
+        return np.clip(np.searchsorted(first_x, x, side="right") - 1, 0, count - 1)
+    rows = first_x.reshape(-1, first_x.shape[-1])
+    found = np.stack([np.searchsorted(row, x, side="right") for row in rows]) - 1
+    return np.clip(found, 0, count - 1).reshape(first_x.shape[:-1] + x.shape)

@@ -9,7 +9,7 @@ import time
 import exudyn as exu
 import numpy as np
 
-from mbs_ropeway import carriage, integrators, shape, signals
+from mbs_ropeway import carriage, geometry, integrators, shape, signals
 from mbs_ropeway.rope import set_prestrain
 from mbs_ropeway.system import System, build
 from ropeway_spec.errors import ScenarioError, SolverError
@@ -18,7 +18,7 @@ from ropeway_spec.scenario import Scenario
 
 #: Pretension corrections allowed for a fixed anchor (two or three suffice).
 MAX_PRETENSION_STEPS = 8
-#: A rocker turned further than this from level has no useful equilibrium, rad.
+#: A rocker turned further than this from the chord (level on a level span) has no useful equilibrium, rad.
 MAX_ROCKER_ANGLE = 0.2
 
 
@@ -141,7 +141,7 @@ def _check_rocker(system: System, ss, tower: int = 0) -> None:
     equilibrium (Newton finds those too)."""
     key = system.scenario.tower_key(tower)
     angle = float(signals.tower_state(system, tower)[0][0])
-    if abs(angle) > MAX_ROCKER_ANGLE:
+    if abs(angle - geometry.start_angle(system.scenario, system.scenario.towers[tower])) > MAX_ROCKER_ANGLE:
         raise ScenarioError(_rocker_message(f"it turns to {angle:.3f} rad", key))
     if max(signals.sheave_forces(system, tower)) <= 0:
         raise ScenarioError(_rocker_message("the rope is off both sheaves", key))
@@ -160,8 +160,9 @@ def _check_battery(system: System, ss, tower: int = 0) -> None:
     key = system.scenario.tower_key(tower)
     angles = signals.tower_state(system, tower)[0]
     message = f"{key}: the battery has no stable equilibrium with {key}.level and {key}.pivot as given: {{}}"
-    if np.max(np.abs(angles)) > MAX_ROCKER_ANGLE:
-        raise ScenarioError(message.format(f"a beam turns to {angles[np.argmax(np.abs(angles))]:.3f} rad"))
+    off = np.abs(angles - geometry.start_angle(system.scenario, system.scenario.towers[tower]))
+    if np.max(off) > MAX_ROCKER_ANGLE:
+        raise ScenarioError(message.format(f"a beam turns to {angles[np.argmax(off)]:.3f} rad"))
     if max(signals.sheave_forces(system, tower)) <= 0:
         raise ScenarioError(message.format("the rope is off every roller"))
     for j, (lock, angle) in enumerate(zip(system.towers[tower].locks, angles)):

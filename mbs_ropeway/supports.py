@@ -11,6 +11,7 @@ tests/mbs_ropeway/test_contact.py).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -70,7 +71,8 @@ def add_support(
     items = SupportItems(support.type)
     if support.type == "none":
         return items
-    centres = geometry.sheave_centres(support)
+    angle = geometry.start_angle(scenario, support)
+    centres = geometry.sheave_centres(support, angle)
     if support.type == "fixed":
         items.centre_markers = [
             mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=ground, localPosition=[*c, 0.0])) for c in centres
@@ -78,10 +80,10 @@ def add_support(
     elif support.type == "sprung":
         _add_sprung(mbs, support, ground_coordinate, centres, items)
     elif support.type == "battery":
-        _add_battery(mbs, support, scenario.simulation.gravity, ground, ground_coordinate, items)
+        _add_battery(mbs, support, scenario.simulation.gravity, ground, ground_coordinate, items, angle)
     else:
-        _add_rocker(mbs, support, scenario.simulation.gravity, ground, ground_coordinate, items)
-    tops = geometry.contact_points(support, centres)
+        _add_rocker(mbs, support, scenario.simulation.gravity, ground, ground_coordinate, items, angle)
+    tops = geometry.contact_points(support, centres, angle)
     for marker, centre, top in zip(items.centre_markers, centres, tops):
         items.contacts.append(_add_contacts(mbs, scenario, support, marker, centre, rope, top[0], start_nodes))
     return items
@@ -110,14 +112,19 @@ def _add_sprung(mbs, support, ground_coordinate, centres: np.ndarray, items: Sup
         items.centre_markers.append(mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0])))
 
 
-def _add_rocker(mbs, support: Support, g: float, ground, ground_coordinate, items: SupportItems) -> None:
+def _add_rocker(
+    mbs, support: Support, g: float, ground, ground_coordinate, items: SupportItems, angle: float = 0.0
+) -> None:
     """One rigid body (body and both sheaves) with its node at the combined
-    centre of mass (0, d) of the rocker frame, pinned at the pivot (g: gravity, m/s^2)."""
+    centre of mass (0, d) of the rocker frame, pinned at the pivot (g: gravity, m/s^2), starting
+    turned by ``angle`` (rad; its reference configuration stays level, so its coordinate is the angle)."""
     pivot, d, a = np.asarray(support.pivot, dtype=float), support.axle_height, support.half_spacing
     assert d is not None and a is not None, "a rocker has an axle height and a half spacing"
     mass = support.body_mass + 2 * support.sheave_mass
     inertia_com = support.body_inertia + 2 * support.sheave_mass * a**2
-    node = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[pivot[0], pivot[1] + d, 0.0]))
+    node = mbs.AddNode(
+        ei.NodeRigidBody2D(referenceCoordinates=[pivot[0], pivot[1] + d, 0.0], initialCoordinates=_turned(angle, d))
+    )
     body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=node, mass=mass, inertia=inertia_com))
     pin_ground = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=ground, localPosition=[*pivot, 0.0]))
     pin_body = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, -d, 0.0]))
@@ -143,19 +150,37 @@ def _add_rocker(mbs, support: Support, g: float, ground, ground_coordinate, item
     ]
 
 
-def _add_battery(mbs, support: Support, g: float, ground, ground_coordinate, items: SupportItems) -> None:
+def _turned(angle: float, d: float, moved: np.ndarray | None = None) -> list[float]:
+    """Initial coordinates (displacements from the level reference) of a body node at (0, d) in its
+    frame, m, m, rad, once the frame has turned by ``angle`` about its pivot and the pivot has moved
+    by ``moved`` (m)."""
+    dx, dy = (0.0, 0.0) if moved is None else (float(moved[0]), float(moved[1]))
+    return [dx - d * math.sin(angle), dy + d * (math.cos(angle) - 1.0), angle]
+
+
+def _add_battery(
+    mbs, support: Support, g: float, ground, ground_coordinate, items: SupportItems, angle: float = 0.0
+) -> None:
     """One rigid body per beam (node at its centre of mass (0, d) of its frame), each on a
     revolute joint at its pivot: the top beam to ground, the others to their parent's end.
-    The leaf beams carry their two rollers as point masses at their ends (as the rocker)."""
+    The leaf beams carry their two rollers as point masses at their ends (as the rocker).
+    Every beam starts turned by ``angle`` (rad; the reference configuration stays level)."""
     a, d = battery.beam_geometry(support)
     at = battery.pivots(support, np.zeros(len(a)))
+    turned_at = battery.pivots(support, np.full(len(a), angle))
     leaves = set(battery.leaves(support))
     bodies: list[int] = []
     for b, level in enumerate(support.level[beam_level(j)] for j in range(len(a))):
         rollers = 2 * support.sheave_mass if b in leaves else 0.0
         assert level.mass is not None and level.inertia is not None, "a valid level has its mass and inertia"
         mass, inertia = level.mass + rollers, level.inertia + rollers * a[b] ** 2
-        node = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[at[b][0], at[b][1] + d[b], 0.0]))
+        moved = turned_at[b] - at[b]  # the pivot's displacement from the level reference
+        node = mbs.AddNode(
+            ei.NodeRigidBody2D(
+                referenceCoordinates=[at[b][0], at[b][1] + d[b], 0.0],
+                initialCoordinates=_turned(angle, d[b], moved),
+            )
+        )
         body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=node, mass=mass, inertia=inertia))
         pin_body = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, -d[b], 0.0]))
         if b == 0:
@@ -205,6 +230,7 @@ def _add_contacts(
     n = settings.contact_segments
     midpoints = 0.5 * (rope.x_ref[:-1] + rope.x_ref[1:])
     contacts = []
+    x_contact = rope.reference_of(x_contact)  # the hinge's reference x
     touching = (rope.x_ref[:-1] <= x_contact + 1e-9) & (rope.x_ref[1:] >= x_contact - 1e-9)
     for i in np.flatnonzero(touching | (np.abs(midpoints - x_contact) <= settings.contact_range)):
         shape_marker = mbs.AddMarker(ei.MarkerBodyCable2DShape(bodyNumber=rope.elements[i], numberOfSegments=n))

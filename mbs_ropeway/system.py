@@ -57,12 +57,12 @@ def build(scenario: Scenario) -> System:
         ei.MarkerNodeCoordinate(nodeNumber=mbs.AddNode(ei.NodePointGround()), coordinate=0)
     )
     x_ref, moved = geometry.mesh(scenario)
-    w0, slope0 = geometry.start_shape(scenario, x_ref)
+    x_start, w0, slope0 = geometry.start_shape(scenario, x_ref)
     hinges = moved if scenario.mbs.sheave_hinges else set()
-    rope = add_rope(mbs, scenario, ground_coordinate, x_ref, w0, slope0, hinges)
+    rope = add_rope(mbs, scenario, ground_coordinate, x_ref, w0, slope0, hinges, x_start)
     # [x, y, x', y'] per reference arc length along the chord: cos a (1, dw/dx); both copies of a hinge alike
     cos_a = 1.0 / scenario.rope.chord_factor
-    start = np.column_stack([x_ref, w0, cos_a * np.ones_like(x_ref), cos_a * slope0])
+    start = np.column_stack([x_start, w0, cos_a * np.ones_like(x_ref), cos_a * slope0])
     ends = (start[:-1], start[1:])
     towers = add_supports(mbs, scenario, ground, ground_coordinate, rope, ends)
     cabins, vehicle = [], None

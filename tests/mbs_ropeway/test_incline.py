@@ -17,7 +17,11 @@ import math
 import numpy as np
 import pytest
 
+from mbs_ropeway import signals
 from mbs_ropeway.model import simulate, solve_static
+from mbs_ropeway.static import equilibrate
+from mbs_ropeway.system import build
+from ropeway_spec.errors import SolverError
 from ropeway_spec.scenario import load_scenario
 from ropeway_xcheck.cli import main
 from validation import exact
@@ -58,8 +62,9 @@ REFERENCE_BEFORE = {
 
 
 def test_level_span_gives_the_reference_statics_bit_for_bit():
-    # right_height = 0 (the default, or set) leaves every number of the reference statics as it was.
-    for overrides in ([], ["rope.right_height=0.0"]):
+    # right_height = 0 (the default, or set) leaves every number of the reference statics as it was,
+    # on the earlier mesh (mbs.material_mesh = false; the default mesh moves the hinges by about 1 cm).
+    for overrides in (["mbs.material_mesh=false"], ["rope.right_height=0.0", "mbs.material_mesh=false"]):
         st = solve_static(load_scenario("reference", overrides))
         assert [float(v).hex() for v in st.w[::50]] == REFERENCE_BEFORE["w"]
         assert [float(v).hex() for v in st.sheave_forces] == REFERENCE_BEFORE["forces"]
@@ -80,7 +85,7 @@ def test_self_weight_with_fixed_anchors_is_the_parabola_about_the_chord():
     # level span's order-w'^2 terms that is 2.1e-4 of the sag (measured; level: 2.3e-5).
     # Allowed: 5e-4 of the sag.
     st, ref, sag = _self_weight("fixed")
-    assert st.w[0] == 0.0 and st.w[-1] == pytest.approx(H, abs=1e-12)
+    assert st.w[0] == pytest.approx(0.0, abs=1e-12) and st.w[-1] == pytest.approx(H, abs=1e-12)
     assert np.max(np.abs(st.w - ref)) < 5e-4 * sag
     assert st.max_sag == pytest.approx(sag, rel=5e-4)
     left, right = st.extra["horizontal_tension_left_N"], st.extra["horizontal_tension_right_N"]
@@ -158,3 +163,44 @@ def test_bad_input_exits_2_with_one_line_naming_the_key(tmp_path, capfd, args, w
     err = capfd.readouterr().err.strip().splitlines()
     assert len(err) == 1 and words in err[0]
     assert not out.exists()
+
+
+def test_a_cabin_on_a_long_inclined_line_rests_on_the_exact_string():
+    # 440 m rising 30 m (the length of the built-in line's rope), 880 elements, a 400 kg force cabin at
+    # 250.1 m, in the first 40 % of its element. On the earlier mesh (chord x) the rope's material
+    # slides 0.1-0.5 m along the chord while it takes its 7.7 m sag, the sliding joint's material under
+    # the cabin with it, and Exudyn's static solve finds no equilibrium (a SolverError); the material
+    # mesh starts the rope where its material rests. Against the string polygon about the chord: w
+    # within 1.5 % of the largest deflection from the chord (the first-order h/L terms of the module
+    # docstring with 7.7 m of sag; measured 0.82 %).
+    base = ["rope.span=440.0", "rope.right_height=30.0", "mbs.elements=880", "cabin.load=force"]
+    sc = load_scenario("bare-string", [*base, "cabin.position=250.1"])
+    st = solve_static(sc)
+    w_ref, _ = exact.inclined_string_static(st.x, 440.0, 30.0, S, MU, G, [], [(250.1, 400 * G)])
+    peak = np.max(np.abs(w_ref - 30.0 * st.x / 440.0))
+    assert np.max(np.abs(st.w - w_ref)) < 1.5e-2 * peak
+    with pytest.raises(SolverError):
+        solve_static(load_scenario("bare-string", [*base, "cabin.position=250.1", "mbs.material_mesh=false"]))
+
+
+def test_the_hinge_nodes_rest_on_their_sheaves():
+    # One fixed sheave 0.3 m up at 50 m under the bare rope: the hinge node of the material mesh rests on
+    # the contact point within 0.1 mm (measured 6 um); on the earlier mesh the counterweight pulls it
+    # 1.4 mm beside it, on a 440 m line decimetres.
+    offsets = {}
+    for mesh in ("true", "false"):
+        sc = load_scenario(
+            "bare-string",
+            [
+                "cabin.load=none",
+                "support.type=fixed",
+                "support.sheave_x=[50.0]",
+                "support.sheave_top=[0.3]",
+                f"mbs.material_mesh={mesh}",
+            ],
+        )
+        system = build(sc)
+        equilibrate(system)
+        hinge = int(np.argmin(np.abs(system.rope.x_ref - 50.0)))
+        offsets[mesh] = abs(float(signals.element_ends(system)[0][hinge, 0]) - 50.0)
+    assert offsets["true"] < 1e-4 < 1e-3 < offsets["false"]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import exudyn as exu
 import numpy as np
 import pytest
@@ -100,13 +102,14 @@ def test_level1_static_deflection_matches_string_with_penalty_supports(mass, see
 
 @pytest.mark.parametrize("stiffness", [1.0e6, 1.0e7])
 def test_contact_stiffness_is_calibrated_to_a_point_contact(stiffness):
-    # One fixed sheave lifting a bare rope: force over penetration of the
-    # contact point must be the scenario's point stiffness. Exudyn's stiffness
-    # is per segment and two segments meet at the hinge node on the sheave,
-    # so sheaves.CONTACT_SHARE = 2 halves it. Tolerance 1 %: the counterweight
-    # pulls the hinge node 1.4 mm beside the sheave top, which shifts the
-    # measured penetration by slope x 1.4 mm = 2e-5 m (0.4 % of the 5.5 mm at
-    # 1e6 N/m, up to 4 % of the 0.55 mm at 1e7 N/m; 0.7 % measured there).
+    # One fixed sheave lifting a bare rope: force over penetration must be the
+    # scenario's point stiffness. Exudyn's stiffness is per segment and two
+    # segments meet at the hinge node on the sheave, so sheaves.CONTACT_SHARE
+    # = 2 halves it. The hinge node sits on the sheave top (mbs.material_mesh:
+    # 6 um beside it; 1.4 mm on the earlier mesh) and each straight segment
+    # leaving it at the half kink angle a = F / (2 S) dips into the circle by
+    # p cos a + r (1 - cos a): the circle's own geometry, 0.7 % of the 5.5 mm
+    # at 1e6 N/m and 4.5 % of the 0.55 mm at 1e7. Tolerance 1 % on that penetration.
     s = load_scenario(
         "bare-string",
         [
@@ -118,8 +121,10 @@ def test_contact_stiffness_is_calibrated_to_a_point_contact(stiffness):
         ],
     )
     st = solve_static(s)
-    penetration = 0.3 - _at(st, 50.0)
-    assert penetration > 0
+    top_penetration = 0.3 - _at(st, 50.0)
+    assert top_penetration > 0
+    half_kink = st.sheave_forces[0] / (2 * s.rope.tension)
+    penetration = top_penetration * math.cos(half_kink) + 0.25 * (1 - math.cos(half_kink))
     assert st.sheave_forces[0] / penetration == pytest.approx(stiffness, rel=1e-2)
     _, exact = string_static(
         [50.0], s.rope.span, s.rope.tension, s.rope.mass_per_length, G, springs=[(50.0, 0.3, stiffness)]
