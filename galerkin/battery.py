@@ -16,8 +16,10 @@ about it) and the rollers (point masses at the leaf ends):
 
 with the contact forces F_k acting vertically on the rope at the rollers'
 tops (the rope pushes the roller down), G_y[k, b] = dy_k/dtheta_b, and the
-pivot dampers on the relative rates. For one level M = J_pivot and the
-equation is the rocker's of galerkin.supports.
+pivot dampers on the relative rates. With galerkin.roller_push = "normal" the
+push on the roller is F_k (t_k, -1), normal to the rope of slope t_k, and G_y
+becomes G_y - t_k G_x (G_x[k, b] = dx_k/dtheta_b). For one level M = J_pivot
+and the equation is the rocker's of galerkin.supports.
 """
 
 from __future__ import annotations
@@ -125,9 +127,11 @@ def contact_points(tr: Tree, theta: np.ndarray, rate: np.ndarray) -> tuple[np.nd
     )
 
 
-def lever_matrix(tr: Tree, theta: np.ndarray) -> np.ndarray:
-    """G_y (nc, nb): d(roller top height)/d theta, m/rad (one state)."""
-    return _segments(tr.contact_path, theta)[0]
+def lever_matrix(tr: Tree, theta: np.ndarray, slopes: np.ndarray | None = None) -> np.ndarray:
+    """G (nc, nb): d(roller top height)/d theta, m/rad (one state); with the rope's slopes t_k at the
+    rollers (the "normal" push) G_y - t_k G_x."""
+    sx, sy = _segments(tr.contact_path, theta)
+    return sx if slopes is None else sx + np.asarray(slopes)[:, None] * sy
 
 
 def mass_and_forces(tr: Tree, theta: np.ndarray, rate: np.ndarray, gravity: float) -> tuple[np.ndarray, np.ndarray]:
@@ -145,19 +149,31 @@ def mass_and_forces(tr: Tree, theta: np.ndarray, rate: np.ndarray, gravity: floa
     return matrix, force
 
 
-def accelerations(tr: Tree, theta: np.ndarray, rate: np.ndarray, forces: np.ndarray, gravity: float) -> np.ndarray:
-    """theta'' (nb,), rad/s^2, with the contact forces ``forces`` (nc,) N up on the rope."""
+def accelerations(
+    tr: Tree, theta: np.ndarray, rate: np.ndarray, forces: np.ndarray, gravity: float, slopes: np.ndarray | None = None
+) -> np.ndarray:
+    """theta'' (nb,), rad/s^2, with the contact forces ``forces`` (nc,) N up on the rope (``slopes``: the
+    rope's at the rollers for the "normal" push, None for the vertical one)."""
     matrix, force = mass_and_forces(tr, theta, rate, gravity)
-    return np.linalg.solve(matrix, force - lever_matrix(tr, theta).T @ forces)
+    return np.linalg.solve(matrix, force - lever_matrix(tr, theta, slopes).T @ forces)
 
 
-def static_moments(tr: Tree, theta: np.ndarray, forces: np.ndarray, gravity: float) -> np.ndarray:
-    """Generalized forces at rest, Q_g - G_y^T F (nb,), N m: zero at a static equilibrium."""
+def static_moments(
+    tr: Tree, theta: np.ndarray, forces: np.ndarray, gravity: float, slopes: np.ndarray | None = None
+) -> np.ndarray:
+    """Generalized forces at rest, Q_g - G^T F (nb,), N m: zero at a static equilibrium."""
     _, force = mass_and_forces(tr, theta, np.zeros(tr.beams), gravity)
-    return force - lever_matrix(tr, theta).T @ forces
+    return force - lever_matrix(tr, theta, slopes).T @ forces
 
 
-def force_gain(tr: Tree, theta: np.ndarray) -> np.ndarray:
-    """d theta'' / dF (nb, nc) = -M^-1 G_y^T, rad/(s^2 N) (the Jacobian's contact part)."""
+def force_gain(tr: Tree, theta: np.ndarray, slopes: np.ndarray | None = None) -> np.ndarray:
+    """d theta'' / dF (nb, nc) = -M^-1 G^T, rad/(s^2 N) (the Jacobian's contact part; the slopes held)."""
     matrix, _ = mass_and_forces(tr, theta, np.zeros(tr.beams), 0.0)
-    return -np.linalg.solve(matrix, lever_matrix(tr, theta).T)
+    return -np.linalg.solve(matrix, lever_matrix(tr, theta, slopes).T)
+
+
+def slope_gain(tr: Tree, theta: np.ndarray, forces: np.ndarray) -> np.ndarray:
+    """d theta'' / dt (nb, nc) of the "normal" push: -M^-1 (dG/dt)^T F, dG/dt_k = G_x row k, rad/s^2."""
+    matrix, _ = mass_and_forces(tr, theta, np.zeros(tr.beams), 0.0)
+    sy = _segments(tr.contact_path, theta)[1]
+    return -np.linalg.solve(matrix, (sy * np.asarray(forces)[:, None]).T)

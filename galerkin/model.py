@@ -66,9 +66,15 @@ def integrate(
     return system, static, t, states, stats
 
 
+#: The modal integrator's refusal of galerkin.roller_push = "normal" (galerkin.settings.run_check says the same).
+MODAL_PUSH = 'galerkin.roller_push: the modal integrator takes the push vertical; "normal" needs a solve_ivp method'
+
+
 def _check_modal(system: RopeSystem) -> None:
     """The modal integrator's reach: one tower (ScenarioError naming galerkin.solver otherwise), its sheaves
-    under the rope, at most one turning beam, one cabin, no carriage."""
+    under the rope, at most one turning beam, one cabin, no carriage, the rope's push vertical."""
+    if system.normal_push:
+        raise ScenarioError(MODAL_PUSH)
     if len(system.cabins) > 1:
         raise ScenarioError(
             f"galerkin.solver: the modal integrator carries one cabin; {len(system.cabins)} cabins need a "

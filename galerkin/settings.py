@@ -13,6 +13,8 @@ from ropeway_spec.tomlio import one_of, positive
 SOLVERS = ("RK45", "DOP853", "Radau", "BDF", "LSODA", "modal")
 #: Implementations of the "modal" steps (galerkin.modal.run_modal).
 KERNELS = ("numba", "numpy")
+#: Directions of the rope's push on a roller's beam (galerkin.roller_push).
+ROLLER_PUSH = ("vertical", "normal")
 
 
 @dataclass(frozen=True)
@@ -38,6 +40,14 @@ class GalerkinSettings:
     (galerkin.residual): w(x) = phi(x)^T T + sum_j R(x, p_j) F_j in the force
     laws, the static solve and every output. false gives the plain truncated
     series, whose point compliance is too small by about L / (pi^2 S N)."""
+    roller_push: str = "vertical"
+    """Direction of the rope's push on the beams of a rocker or battery, one of ROLLER_PUSH.
+    "vertical": F (0, -1) at each contact point (the string's own force; the earlier model).
+    "normal": normal to the rope, F (tan t, -1), t the rope's slope at the contact (the
+    mean of both sides), as a frictionless roller takes it and the multibody circle does:
+    its horizontal part adds F tan t times the contact's height above each pivot to the
+    beams' moments. The string itself keeps the vertical force (constant horizontal
+    tension). The modal integrator takes "vertical" only (README, "Roller battery")."""
     kernel: str = "numba"
     """"modal" only: the implementation of its steps, one of KERNELS. "numba"
     (galerkin.kernel) compiles the plain steps (machine code cached on disk
@@ -53,6 +63,7 @@ def check(g: GalerkinSettings, scenario: Any) -> list[str]:
     problems += positive("galerkin.atol", g.atol)
     problems += positive("galerkin.step", g.step)
     problems += one_of("galerkin.kernel", g.kernel, KERNELS)
+    problems += one_of("galerkin.roller_push", g.roller_push, ROLLER_PUSH)
     return problems
 
 
@@ -63,6 +74,8 @@ def run_check(g: GalerkinSettings, scenario: Any) -> list[str]:
     if "carriage" in scenario.cabin_loads and scenario.cabin.trolley_wheelbase <= 0.0:
         # a guide turned with the slope at one point puts a couple on the string: no convergence
         return ["cabin.trolley_wheelbase: the Galerkin carriage needs two wheels (a wheelbase > 0)"]
+    if g.roller_push == "normal" and g.solver == "modal":
+        return ['galerkin.roller_push: the modal integrator takes the push vertical; "normal" needs a solve_ivp method']
     cabins = len(scenario.cabins)
     if cabins > 1 and g.solver == "modal":
         return [

@@ -167,14 +167,24 @@ def _at_angles(system: RopeSystem, theta: np.ndarray, bilateral: bool = False) -
     return T, z, x, y, forces
 
 
-def _moments(system: RopeSystem, z: np.ndarray, x: np.ndarray, forces: np.ndarray) -> np.ndarray:
+def contact_slopes(system: RopeSystem, T: np.ndarray, x: np.ndarray, forces: np.ndarray) -> np.ndarray | None:
+    """The rope's absolute slope at every contact at rest (the "normal" push), None for the vertical one."""
+    if not system.normal_push:
+        return None
+    points = point_load(system, x, forces)
+    return np.array([system.towers.chord_slope + system.slope(T, float(xk), *points) for xk in x])
+
+
+def _moments(system: RopeSystem, z: np.ndarray, x: np.ndarray, forces: np.ndarray, T: np.ndarray) -> np.ndarray:
     """Every beam's generalized force at rest (N m, beam_angles order): zero at a static equilibrium."""
     out, g = [], system.gravity
+    slopes = contact_slopes(system, T, x, forces)
     for part, c, dz in system.towers.slices():
+        part_slopes = None if slopes is None else slopes[c]
         if part.tree is not None:
-            out.append(battery.static_moments(part.tree, z[dz], forces[c], g))
+            out.append(battery.static_moments(part.tree, z[dz], forces[c], g, part_slopes))
         elif part.kind == "rocker":
-            out.append(np.array([rocker_moment(part, z[dz][0], x[c], forces[c], g)]))
+            out.append(np.array([rocker_moment(part, z[dz][0], x[c], forces[c], g, part_slopes)]))
     return np.concatenate(out)
 
 
@@ -184,8 +194,8 @@ def _turning(system: RopeSystem) -> StaticState:
 
     def moments(theta: np.ndarray, bilateral: bool = False) -> np.ndarray:
         next(calls)
-        _, z, x, _, forces = _at_angles(system, theta, bilateral)
-        return _moments(system, z, x, forces)
+        T, z, x, _, forces = _at_angles(system, theta, bilateral)
+        return _moments(system, z, x, forces, T)
 
     rockers = [p for p in system.towers.parts if p.moving]
     if len(system.towers.beam_index()) == 1:
@@ -397,21 +407,23 @@ def _residual(system, T, z, xp, load, solved) -> float:
     balance = modes.gravity_load - load @ modes.shapes(xp) + forces @ phi - modes.stiffness * T
     scale = np.abs(modes.gravity_load).sum() + np.abs(load).sum() + np.abs(forces).sum()
     residual = float(np.abs(balance).max() / scale)
+    slopes = contact_slopes(system, T, x_now, forces)
     for part, c, dz in tw.slices():
-        residual = max(residual, _tower_residual(system, part, z[dz], x_now[c], forces[c], scale))
+        part_slopes = None if slopes is None else slopes[c]
+        residual = max(residual, _tower_residual(system, part, z[dz], x_now[c], forces[c], scale, part_slopes))
     return residual
 
 
-def _tower_residual(system, tw, z, x_now, forces, scale) -> float:
+def _tower_residual(system, tw, z, x_now, forces, scale, slopes=None) -> float:
     """One tower's relative residual: its sprung sheaves' spring balance, its beams' moments."""
     if tw.kind == "sprung":
         return float(np.abs(tw.spring_stiffness * z + forces).max() / scale)
     if tw.tree is not None:
         reach = float(np.abs(x_now - tw.tree.pivot[0]).max())
-        moments = battery.static_moments(tw.tree, z, forces, system.gravity)
+        moments = battery.static_moments(tw.tree, z, forces, system.gravity, slopes)
         return float(np.abs(moments).max()) / (reach * scale)
     if tw.kind == "rocker":
         lever = np.abs(x_now - tw.pivot[0]).max()
-        moment = rocker_moment(tw, z[0], x_now, forces, system.gravity)
+        moment = rocker_moment(tw, z[0], x_now, forces, system.gravity, slopes)
         return abs(moment) / (lever * scale)
     return 0.0

@@ -342,29 +342,52 @@ def support_accelerations(
     forces: np.ndarray,
     gravity: float,
     zd: np.ndarray | None = None,
+    slopes: np.ndarray | None = None,
 ) -> np.ndarray:
     """Accelerations of the support coordinates (m/s^2 or rad/s^2); ``zd`` their rates (pivot damper).
 
-    ``x``, ``forces``: the contact points (m) and forces up on the rope (N) of every sheave."""
+    ``x``, ``forces``: the contact points (m) and forces up on the rope (N) of every sheave; ``slopes``:
+    the rope's absolute slope at each (the "normal" push on the beams), None for the vertical push."""
     if isinstance(tw, Towers):
         if len(tw.parts) == 1:
-            return support_accelerations(tw.parts[0], z, x, forces, gravity, zd)
+            return support_accelerations(tw.parts[0], z, x, forces, gravity, zd, slopes)
         return np.concatenate(
             [
-                support_accelerations(p, z[dz], x[c], forces[c], gravity, None if zd is None else zd[dz])
+                support_accelerations(
+                    p,
+                    z[dz],
+                    x[c],
+                    forces[c],
+                    gravity,
+                    None if zd is None else zd[dz],
+                    None if slopes is None else slopes[c],
+                )
                 for p, c, dz in tw.slices()
             ]
         )
     if tw.kind == "sprung":
         return (-tw.spring_stiffness * z - forces) / tw.sheave_mass
     if tw.tree is not None:
-        return battery.accelerations(tw.tree, z, np.zeros_like(z) if zd is None else zd, forces, gravity)
+        return battery.accelerations(tw.tree, z, np.zeros_like(z) if zd is None else zd, forces, gravity, slopes)
     if tw.kind == "rocker":
         damper = tw.pivot_damping * zd[0] if zd is not None else 0.0
-        return np.array([(rocker_moment(tw, z[0], x, forces, gravity) - damper) / tw.inertia])
+        return np.array([(rocker_moment(tw, z[0], x, forces, gravity, slopes) - damper) / tw.inertia])
     return np.zeros(0)
 
 
-def rocker_moment(tw: Tower, phi: float, x: np.ndarray, forces: np.ndarray, gravity: float) -> float:
-    """Moment about the pivot, N m (CCW +): rope pushing the sheaves down plus weight."""
-    return float(-np.dot(x - tw.pivot[0], forces) + tw.total_mass * gravity * tw.axle_height * np.sin(phi))
+def rocker_levers(tw: Tower, phi: float, x: np.ndarray, slopes: np.ndarray | None = None) -> np.ndarray:
+    """Moment about the pivot per unit force up on the rope at each sheave, m: -(x - x_p), and with the
+    rope's slopes t (the "normal" push F (t, -1) on the sheave) also -(y - y_p) t."""
+    levers = -(np.asarray(x) - tw.pivot[0])
+    if slopes is not None:
+        levers = levers - (rocker_points(tw, phi)[1] - tw.pivot[1]) * np.asarray(slopes)
+    return levers
+
+
+def rocker_moment(
+    tw: Tower, phi: float, x: np.ndarray, forces: np.ndarray, gravity: float, slopes: np.ndarray | None = None
+) -> float:
+    """Moment about the pivot, N m (CCW +): rope pushing the sheaves (vertically, or normal to the rope of
+    slopes ``slopes``) plus weight."""
+    rope = float(np.dot(rocker_levers(tw, phi, x, slopes), forces))
+    return rope + float(tw.total_mass * gravity * tw.axle_height * np.sin(phi))

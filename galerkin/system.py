@@ -31,13 +31,22 @@ from dataclasses import dataclass
 import numpy as np
 
 from galerkin.battery import force_gain as battery_force_gain
+from galerkin.battery import slope_gain as battery_slope_gain
 from galerkin.cabin import Cabin, cabins
 from galerkin.modes import ModalBasis, basis
 from galerkin.points import mirror, solve_forces, solve_sided
 from galerkin.residual import compliance_rows, green_slopes
 from galerkin.residual import deflection as residual_deflection
 from galerkin.residual import slope as residual_slope
-from galerkin.supports import Tower, Towers, contact_points, support_accelerations, towers
+from galerkin.supports import (
+    Tower,
+    Towers,
+    contact_points,
+    rocker_levers,
+    rocker_points,
+    support_accelerations,
+    towers,
+)
 from ropeway_spec.errors import ScenarioError, SolverError
 from ropeway_spec.scenario import Scenario
 
@@ -85,6 +94,17 @@ class RopeSystem:
     """g, m/s^2."""
     residual: bool = True
     """Residual flexibility of the truncated modes at the point forces (galerkin.residual)."""
+    normal_push: bool = False
+    """galerkin.roller_push = "normal": the rope pushes the beams normal to itself (galerkin.battery)."""
+
+    def contact_slopes(self, T: np.ndarray, pf: PointForces) -> np.ndarray | None:
+        """The rope's absolute slope at every sheave contact (chord + dw/dx, the mean of both sides), 1; None
+        for the vertical push."""
+        if not self.normal_push:
+            return None
+        nc = self.towers.sheaves
+        chord = self.towers.chord_slope
+        return np.array([chord + self.slope(T, float(x), pf.x, pf.forces) for x in pf.x[:nc]])
 
     @property
     def tower(self) -> Tower:
@@ -329,7 +349,8 @@ class RopeSystem:
             pf = self.point_one(t, T, z, V, zd, laws, points)
             q = modes.gravity_load - modes.stiffness * T - modes.damping * V + pf.forces @ pf.phi
             z_acc = np.zeros(self.nz)
-            z_acc[:nt] = support_accelerations(self.towers, z[:nt], pf.x[:nc], pf.forces[:nc], g, zd[:nt])
+            slopes = self.contact_slopes(T, pf)
+            z_acc[:nt] = support_accelerations(self.towers, z[:nt], pf.x[:nc], pf.forces[:nc], g, zd[:nt], slopes)
             for i, cab in sprung:
                 z_acc[self.cabin_dof(i)] = -pf.forces[rows[i]] / cab.mass - g
             if vehicle:
@@ -419,8 +440,11 @@ class RopeSystem:
         dQ_dV = np.diag(-modes.damping) + pf.phi.T @ dF_dV
         rows = slice(n + nz, 2 * n + nz)  # rope acceleration rows
         zrows = 2 * n + nz
+        slopes = self.contact_slopes(T, pf)
+        push = None if slopes is None else (slopes, *self._slope_columns(pf, dF_dT, dF_dV))
         for tw, c, dz in self.towers.slices():  # each tower's coordinate rows through its contacts' forces
-            self._tower_columns(J, tw, c, slice(zrows + dz.start, zrows + dz.stop), z[dz], pf.x, dF_dT, dF_dV)
+            part = None if push is None else tuple(a[c] for a in push)
+            self._tower_columns(J, tw, c, slice(zrows + dz.start, zrows + dz.stop), z[dz], pf, dF_dT, dF_dV, part)
         for i, (cab, row) in enumerate(zip(self.cabins, self.cabin_rows(points))):
             if points[i] and cab.sprung:
                 J[zrows + self.cabin_dof(i), :n] = -dF_dT[row] / cab.mass
@@ -440,20 +464,42 @@ class RopeSystem:
         J[rows, :n] = dQ_dT / modes.mass[:, None]
         J[rows, n + nz : 2 * n + nz] = dQ_dV / modes.mass[:, None]
 
-    def _tower_columns(self, J, tw: Tower, c: slice, rows: slice, z, x, dF_dT, dF_dV) -> None:
-        """d(tower coordinate accelerations)/d(T, T') on the rows ``rows`` of one tower (sheaves ``c``)."""
+    def _slope_columns(self, pf: PointForces, dF_dT, dF_dV) -> tuple[np.ndarray, np.ndarray]:
+        """d(rope slope at each contact)/d(T, T') (nc, N) each: phi'(x_k) dT plus, with the residual part,
+        (dG/dx - phi'(x_k)^T diag(1/K) phi_j) dF_j (as the carriage's wheels, :meth:`_vehicle_columns`)."""
+        modes, nc = self.modes, self.towers.sheaves
+        rows = modes.slopes(pf.x[:nc])
+        if not self.residual:
+            return rows, np.zeros_like(rows)
+        per_force = green_slopes(modes, pf.x[:nc, None], pf.x[None, :]) - rows @ (
+            pf.phi * modes.inverse_string_stiffness
+        ).T
+        return rows + per_force @ dF_dT, per_force @ dF_dV
+
+    def _tower_columns(self, J, tw: Tower, c: slice, rows: slice, z, pf: PointForces, dF_dT, dF_dV, push=None) -> None:
+        """d(tower coordinate accelerations)/d(T, T') on the rows ``rows`` of one tower (sheaves ``c``;
+        ``push``: the rope's slopes at its contacts and their (T, T') derivatives for the normal push)."""
         n, nz = self.n, self.nz
+        x, slopes = pf.x, None if push is None else push[0]
         if tw.kind == "sprung":
             J[rows, :n] = -dF_dT[c] / tw.sheave_mass
             J[rows, n + nz : 2 * n + nz] = -dF_dV[c] / tw.sheave_mass
         elif tw.tree is not None:
-            gain = battery_force_gain(tw.tree, z)
+            gain = battery_force_gain(tw.tree, z, slopes)
             J[rows, :n] = gain @ dF_dT[c]
             J[rows, n + nz : 2 * n + nz] = gain @ dF_dV[c]
+            if push is not None:  # the levers turn with the slopes: G = G_y - t G_x
+                turn = battery_slope_gain(tw.tree, z, pf.forces[c])
+                J[rows, :n] += turn @ push[1]
+                J[rows, n + nz : 2 * n + nz] += turn @ push[2]
         elif tw.kind == "rocker":
-            lever = (x[c] - tw.pivot[0]) / tw.inertia
-            J[rows.start, :n] = -lever @ dF_dT[c]
-            J[rows.start, n + nz : 2 * n + nz] = -lever @ dF_dV[c]
+            lever = rocker_levers(tw, z[0], x[c], slopes) / tw.inertia
+            J[rows.start, :n] = lever @ dF_dT[c]
+            J[rows.start, n + nz : 2 * n + nz] = lever @ dF_dV[c]
+            if push is not None:  # d/dt of -(y - y_p) t F
+                turn = -(rocker_points(tw, z[0])[1] - tw.pivot[1]) * pf.forces[c] / tw.inertia
+                J[rows.start, :n] += turn @ push[1]
+                J[rows.start, n + nz : 2 * n + nz] += turn @ push[2]
 
     def _vehicle_columns(self, T, z, pf: PointForces, dF_dT, dF_dV) -> tuple[np.ndarray, np.ndarray]:
         """d(carriage q'')/d(T, T'): through the wheels' forces F_k and the mean slopes sigma_k there.
@@ -491,4 +537,5 @@ def build(scenario: Scenario) -> RopeSystem:
         cabins=cabins(scenario),
         gravity=scenario.simulation.gravity,
         residual=scenario.galerkin.residual_flexibility,
+        normal_push=scenario.galerkin.roller_push == "normal",
     )

@@ -56,4 +56,5 @@ def exact_battery(s: Scenario):
         sup.sheave_mass,
         sup.contact_stiffness,
         loads,
+        normal=s.galerkin.roller_push == "normal",
     )

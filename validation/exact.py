@@ -252,18 +252,23 @@ def battery_moments(
     roller_mass: float,
     angles: np.ndarray,
     gravity: float,
+    slopes: np.ndarray | None = None,
 ) -> np.ndarray:
     """Moment about its own pivot on every beam, N m, CCW +, heap order: zero at a static equilibrium.
 
     A leaf beam carries its rollers' weights at its ends and the rope's push F_k
     down at the roller tops; a beam above carries at each end the child's subtree
     load (its rollers' forces and every weight below); each beam's weight acts at
-    its centre of mass.
+    its centre of mass. With the rope's slopes t_k at the rollers the push is
+    normal to the rope, F_k (t_k, -1), and its horizontal part F_k t_k passes up
+    the tree as well (None: vertical, F_k (0, -1)).
     """
     pivots, turns = _battery_frames(pivot, levels, angles)
     count, first = len(angles), 2 ** (len(levels) - 1) - 1
     tops = battery_tops(pivot, levels, radius, angles)
+    pull = np.zeros(len(forces)) if slopes is None else np.asarray(forces) * np.asarray(slopes)
     load = np.zeros(count)  # downward load of each beam's subtree on its pivot, N
+    side = np.zeros(count)  # its horizontal load on the pivot, N
     moments = np.zeros(count)
     for j in range(count - 1, -1, -1):
         a, d, mass = levels[(j + 1).bit_length() - 1]
@@ -273,11 +278,15 @@ def battery_moments(
         if j >= first:
             for k, x in ((2 * (j - first), -a), (2 * (j - first) + 1, a)):
                 moments[j] -= (c * x - s * d) * roller_mass * gravity + (tops[k, 0] - pivots[j, 0]) * forces[k]
+                moments[j] -= (tops[k, 1] - pivots[j, 1]) * pull[k]
                 load[j] += roller_mass * gravity + forces[k]
+                side[j] += pull[k]
         else:
             for child in (2 * j + 1, 2 * j + 2):
                 moments[j] -= (pivots[child, 0] - pivots[j, 0]) * load[child]
+                moments[j] -= (pivots[child, 1] - pivots[j, 1]) * side[child]
                 load[j] += load[child]
+                side[j] += side[child]
     return moments
 
 
@@ -292,8 +301,10 @@ def battery_statics(
     roller_mass: float,
     stiffness: float,
     loads: Sequence[tuple[float, float]] = (),
+    normal: bool = False,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A battery's static beam angles (rad), roller forces (N) and tops (m) on the exact string.
+    """A battery's static beam angles (rad), roller forces (N) and tops (m) on the exact string
+    (``normal``: the rope's push normal to itself, see :func:`towers_statics`).
 
     For trial angles the string (:func:`string_static`) rests on the roller tops
     as springs of the contact ``stiffness``; the angles are the root of every
@@ -302,7 +313,7 @@ def battery_statics(
     of :func:`towers_statics`.
     """
     tower = BatteryTower(tuple(pivot), tuple(levels), radius, roller_mass, stiffness)
-    return towers_statics(span, tension, mass_per_length, gravity, [tower], loads)
+    return towers_statics(span, tension, mass_per_length, gravity, [tower], loads, normal=normal)
 
 
 # -- several towers on one string --------------------------------------------------------
@@ -354,9 +365,13 @@ def towers_statics(
     towers: Sequence[FixedTower | BatteryTower],
     loads: Sequence[tuple[float, float]] = (),
     height: float = 0.0,
+    normal: bool = False,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Static beam angles (rad; tower by tower, heap order), sheave forces (N, up on the rope) and contact
     points (m) of several towers on the exact string, in tower order.
+
+    ``normal``: the rope pushes each roller normal to itself (its slope there the mean of the
+    polygon's two sides), else vertically (:func:`battery_moments`).
 
     The string polygon (:func:`inclined_string_static`, the chord from (0, 0) to
     (L, ``height``)) rests on every tower's contact points as springs; every
@@ -367,7 +382,7 @@ def towers_statics(
     beams = [t.beams if isinstance(t, BatteryTower) else 0 for t in towers]
     ends = np.cumsum([0, *beams])
 
-    def solve(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[int]]:
+    def solve(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[int], np.ndarray | None]:
         tops, springs, counts = [], [], []
         for t, a, b in zip(towers, ends[:-1], ends[1:]):
             if isinstance(t, BatteryTower):
@@ -380,16 +395,29 @@ def towers_statics(
                 springs += list(t.springs)
                 counts.append(len(t.springs))
         points = np.array(tops, dtype=float).reshape(-1, 2)
-        _, forces = inclined_string_static(
-            points[:, 0], span, height, tension, mass_per_length, gravity, springs, loads
-        )
-        return points, forces, counts
+        string = (span, height, tension, mass_per_length, gravity, springs, loads)
+        _, forces = inclined_string_static(points[:, 0], *string)
+        slopes = None
+        if normal:  # the polygon's mean slope at each contact
+            step = 1e-6 * span
+            left = inclined_string_static(points[:, 0] - step, *string)[0]
+            slopes = (inclined_string_static(points[:, 0] + step, *string)[0] - left) / (2 * step)
+        return points, forces, counts, slopes
 
     def moments(angles: np.ndarray) -> np.ndarray:
-        _, forces, counts = solve(angles)
+        _, forces, counts, slopes = solve(angles)
         first = np.cumsum([0, *counts])
         out = [
-            battery_moments(forces[c0:c1], t.pivot, t.levels, t.side * t.radius, t.roller_mass, angles[a:b], gravity)
+            battery_moments(
+                forces[c0:c1],
+                t.pivot,
+                t.levels,
+                t.side * t.radius,
+                t.roller_mass,
+                angles[a:b],
+                gravity,
+                None if slopes is None else slopes[c0:c1],
+            )
             for t, a, b, c0, c1 in zip(towers, ends[:-1], ends[1:], first[:-1], first[1:])
             if isinstance(t, BatteryTower)
         ]
@@ -398,7 +426,7 @@ def towers_statics(
     angles = np.zeros(int(ends[-1]))
     if len(angles):
         angles = root(moments, angles, method="hybr", options={"xtol": 1e-14}).x
-    tops, forces, counts = solve(angles)
+    tops, forces, counts, _ = solve(angles)
     sides = np.concatenate([np.full(n, t.side) for t, n in zip(towers, counts)])
     if not np.all(sides * forces > 0):
         raise ValueError(f"a roller is off the string (forces {forces}): the spring solution is not the contact one")

@@ -165,7 +165,8 @@ def exact_towers(scenario: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray
     """Exact statics of every tower on the string: beam angles (rad, beam_angles order), sheave forces
     (magnitudes, N) and contact points (m), left to right (exact.towers_statics).
 
-    Fixed sheaves are springs of the contact stiffness at their contact points, sprung ones the contact
+    The rope pushes the beams vertically or normal to itself as galerkin.roller_push says (the multibody
+    circle always pushes normal). Fixed sheaves are springs of the contact stiffness at their contact points, sprung ones the contact
     in series with their spring at the unloaded contact point (their static force; the point itself
     moves by F / k_s), a rocker the one-level battery of its body and sheaves; the cabin a point load
     m g at its position.
@@ -173,8 +174,9 @@ def exact_towers(scenario: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray
     rope, g = scenario.rope, scenario.simulation.gravity
     towers = [_exact_tower(t) for t in scenario.towers if t.type != "none"]
     loads = [(c.position, c.mass * g) for c in scenario.cabins if c.load != "none" and 0 < c.position < rope.span]
+    normal = scenario.galerkin.roller_push == "normal"  # the push as the scenario's Galerkin model takes it
     angles, forces, points = exact.towers_statics(
-        rope.span, rope.tension, rope.mass_per_length, g, towers, loads, rope.right_height
+        rope.span, rope.tension, rope.mass_per_length, g, towers, loads, rope.right_height, normal
     )
     sides = np.concatenate([np.full(t.sheave_count, t.side_sign) for t in scenario.towers] or [np.zeros(0)])
     return angles, sides * forces, points

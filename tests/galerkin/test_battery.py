@@ -19,12 +19,14 @@ from ropeway_spec.scenario import load_scenario
 EXACT = ["rope.bending_stiffness=0", "galerkin.modes=64"]
 
 
+@pytest.mark.parametrize("push", ["normal", "vertical"])
 @pytest.mark.parametrize("rollers", [4, 8])
 @pytest.mark.parametrize("position", POSITIONS)
-def test_battery_statics_against_the_exact_string_polygon(rollers, position):
+def test_battery_statics_against_the_exact_string_polygon(rollers, position, push):
     # Measured (64 modes, EI = 0): angles within 4e-5 of the largest beam angle, roller forces within
-    # 5e-7 of each roller's own; the tops within 1e-6 m. Tolerances 10x.
-    s = battery(rollers, position, EXACT)
+    # 5e-7 of each roller's own; the tops within 1e-6 m. Tolerances 10x. The exact string takes the
+    # rope's push on the beams as galerkin.roller_push says (battery4 sets "normal").
+    s = battery(rollers, position, [*EXACT, f"galerkin.roller_push={push}"])
     angles, forces, tops = exact_battery(s)
     st = solve_static(s)
     assert st.sheave_forces.shape == (rollers,) and st.beam_angles.shape == (rollers - 1,)
@@ -53,11 +55,13 @@ def test_one_level_battery_is_the_rocker():
     assert b.beam_angles.shape == (len(b.t), 1) and "rocker_angle" in b.columns(with_rocker=True)
 
 
-def test_the_general_battery_equations_at_one_level_are_the_rocker_s():
+@pytest.mark.parametrize("push", ["vertical", "normal"])
+def test_the_general_battery_equations_at_one_level_are_the_rocker_s(push):
     # The tree's kinematics and Lagrange equations (galerkin.battery) with one beam against the rocker's
     # own (galerkin.supports), both on LSODA (rtol 1e-6): static to 1e-15 rad, the run to 1e-6 of the peak
-    # angle (measured 2e-7: the two right-hand sides differ by rounding, LSODA's error control does the rest).
-    rocker = load_scenario("reference", REFERENCE + ["galerkin.solver=LSODA"])
+    # angle (measured 2e-7: the two right-hand sides differ by rounding, LSODA's error control does the rest),
+    # with the rope's push vertical or normal to the rope (G_y - t G_x against the levers -(x - x_p) - (y - y_p) t).
+    rocker = load_scenario("reference", REFERENCE + ["galerkin.solver=LSODA", f"galerkin.roller_push={push}"])
     plain = build(rocker)
     tree = dataclasses.replace(plain, towers=supports.combine((supports.battery_tower(one_level(rocker)),)))
     t = output_times(rocker)
@@ -74,9 +78,28 @@ def test_the_general_battery_equations_at_one_level_are_the_rocker_s():
     assert np.abs(ya[:, :n] - yb[:, :n]).max() < 1e-6 * np.abs(ya[:, :n]).max()
 
 
+def test_the_normal_push_turns_the_battery_beams():
+    # On battery4 with the cabin on the battery the push's horizontal part (F tan t at the rollers' 0.45-0.75 m
+    # above their pivots) moves the roller forces by 0.36 % of their own and the beam angles by 0.93 % of the
+    # largest (measured): far more than the 5e-6 and 4e-4 the statics test holds each push to, so it tests it.
+    normal, vertical = (
+        solve_static(battery(4, 54.0, [*EXACT, f"galerkin.roller_push={push}"])) for push in ("normal", "vertical")
+    )
+    scale = np.abs(vertical.beam_angles).max()
+    assert np.abs(normal.beam_angles - vertical.beam_angles).max() > 5e-3 * scale
+    assert np.max(np.abs(normal.sheave_forces / vertical.sheave_forces - 1)) > 2e-3
+
+
+def test_the_modal_integrator_refuses_the_normal_push():
+    with pytest.raises(ScenarioError, match="galerkin.roller_push: the modal integrator") as info:
+        simulate(load_scenario("reference", ["galerkin.roller_push=normal", "simulation.duration=0.01"]))
+    assert "\n" not in str(info.value)
+
+
 def test_the_modal_integrator_refuses_a_battery_of_two_levels():
     with pytest.raises(ScenarioError, match="galerkin.solver: the modal integrator") as info:
-        simulate(load_scenario("battery4", ["galerkin.solver=modal", "simulation.duration=0.01"]))
+        overrides = ["galerkin.solver=modal", "galerkin.roller_push=vertical", "simulation.duration=0.01"]
+        simulate(load_scenario("battery4", overrides))
     assert "\n" not in str(info.value)
 
 

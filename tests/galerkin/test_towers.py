@@ -72,10 +72,13 @@ def test_a_run_over_two_towers_starts_from_its_statics_and_keeps_every_roller():
     ]
 
 
-def test_the_jacobian_of_several_towers_matches_differences():
-    # Radau's analytic modal columns over two batteries (each tower's rows through its own rollers):
-    # against central differences of the right-hand side, within 1e-5 of the column's largest entry.
-    s = two_batteries(48.0, ["galerkin.modes=16", "galerkin.solver=Radau"])
+@pytest.mark.parametrize("push", ["normal", "vertical"])
+@pytest.mark.parametrize("case", [two_batteries, fixed_and_rocker])
+def test_the_jacobian_of_several_towers_matches_differences(case, push):
+    # Radau's analytic modal columns over two batteries, or a fixed tower and a rocker (each tower's rows
+    # through its own rollers, with the normal push also through the rope's slopes at them): against
+    # central differences of the right-hand side, within 1e-5 of the column's largest entry.
+    s = case(48.0, ["galerkin.modes=16", "galerkin.solver=Radau", f"galerkin.roller_push={push}"])
     system = build(s)
     state = solve(system)
     y = np.concatenate([state.T, state.z, 1e-3 * np.ones(system.n + system.nz)])
@@ -90,7 +93,7 @@ def test_the_jacobian_of_several_towers_matches_differences():
 
 
 def test_the_modal_integrator_refuses_several_towers():
-    s = load_scenario("towers2", ["galerkin.solver=modal", "simulation.duration=0.01"])
+    s = load_scenario("towers2", ["galerkin.solver=modal", "galerkin.roller_push=vertical", "simulation.duration=0.01"])
     with pytest.raises(ScenarioError, match="galerkin.solver: the modal integrator carries one tower") as info:
         simulate(s)
     assert "\n" not in str(info.value)

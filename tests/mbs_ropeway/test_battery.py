@@ -12,16 +12,17 @@ from ropeway_spec.scenario import load_scenario
 @pytest.mark.parametrize("rollers", [4, 8])
 @pytest.mark.parametrize("position", POSITIONS)
 def test_battery_statics_against_the_exact_string_polygon(rollers, position):
-    # Measured (200 elements, circle contact, EI = 100 N m^2 against the point-contact string): beam
-    # angles within 1.1 % of the largest beam angle, roller forces within 1.7 % of each roller's own
-    # (4 rollers: 1.0 %); the contact point slides round the circle by R times the rope's kink.
+    # Measured (battery4's 400 elements, circle contact, EI = 100 N m^2, the material mesh, against the exact
+    # string with the rope's push normal to it, as battery4's galerkin.roller_push): beam angles within
+    # 0.71 % of the largest beam angle, roller forces within 0.63 % of each roller's own (the vertical push:
+    # 0.85 % and 1.3 %); the contact point slides round the circle by R times the rope's kink.
     s = battery(rollers, position)
     angles, forces, tops = exact_battery(s)
     st = solve_static(s)
     assert st.sheave_forces.shape == (rollers,) and st.beam_angles.shape == (rollers - 1,)
     scale = np.abs(angles).max()
-    np.testing.assert_allclose(st.beam_angles, angles, atol=0.02 * scale, rtol=0)
-    np.testing.assert_allclose(st.sheave_forces, forces, rtol=0.025)
+    np.testing.assert_allclose(st.beam_angles, angles, atol=0.015 * scale, rtol=0)
+    np.testing.assert_allclose(st.sheave_forces, forces, rtol=0.012)
     np.testing.assert_allclose(st.sheave_points, tops, atol=1e-3)
     assert st.rocker_angle == st.beam_angles[0]
 

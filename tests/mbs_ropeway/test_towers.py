@@ -13,16 +13,17 @@ from validation.metrics import exact_towers
 @pytest.mark.parametrize("case", [fixed_and_rocker, two_batteries])
 @pytest.mark.parametrize("position", POSITIONS)
 def test_towers_statics_against_the_exact_string_polygon(case, position):
-    # Measured (towers2's 400 elements, circle contact, EI = 100 N m^2 against the point-contact string; 200
-    # elements the same): sheave forces within 0.37 % of each sheave's own (fixed + rocker; two batteries
-    # 0.97 %), beam angles within 1.0 % of the largest, contact points within 0.3 mm. Tolerances as the battery's: 2.5 %, 2 %, 1 mm.
+    # Measured (towers2's 400 elements, circle contact, EI = 100 N m^2, the material mesh, against the exact
+    # string with the rope's push normal to it, as towers2's galerkin.roller_push): sheave forces within 0.37 %
+    # of each sheave's own, beam angles within 0.37 % of the largest, contact points within 0.16 mm (the
+    # vertical push: 1.3 %, 0.80 %, 0.29 mm). Tolerances as the battery's: 1.2 %, 1.5 %, 1 mm.
     s = case(position)
     angles, forces, points = exact_towers(s)
     st = solve_static(s)
     assert st.sheave_forces.shape == (s.sheave_count,) and st.beam_angles.shape == (s.beam_count,)
     scale = np.abs(angles).max()
-    np.testing.assert_allclose(st.beam_angles, angles, atol=0.02 * scale, rtol=0)
-    np.testing.assert_allclose(st.sheave_forces, forces, rtol=0.025)
+    np.testing.assert_allclose(st.beam_angles, angles, atol=0.015 * scale, rtol=0)
+    np.testing.assert_allclose(st.sheave_forces, forces, rtol=0.012)
     np.testing.assert_allclose(st.sheave_points, points, atol=1e-3)
     assert st.rocker_angle == st.beam_angles[0]
     joints = sorted(k for k in st.extra if k.endswith("_joint_force_y_N"))

@@ -67,8 +67,10 @@ def test_exact_one_level_battery_is_the_exact_rocker():
 
 
 def test_exact_battery_moments_vanish_and_balance_the_whole_battery():
-    # At the root every beam balances; the forces and weights together balance about the tower pivot too.
-    s = load_scenario("battery4", ["cabin.position=30", "cabin.load=force"])
+    # At the root every beam balances; the forces and weights together balance about the tower pivot too
+    # (the vertical push: battery_moments without slopes; the normal one is test_exact's hand check and the
+    # Galerkin battery's statics against it).
+    s = load_scenario("battery4", ["cabin.position=30", "cabin.load=force", "galerkin.roller_push=vertical"])
     angles, forces, tops = exact_battery(s)
     sup, g = s.support, s.simulation.gravity
     levels = [(lv.half_spacing, lv.axle_height, lv.mass) for lv in sup.level]

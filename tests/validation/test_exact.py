@@ -176,3 +176,25 @@ def test_damped_supports_root_without_damping_is_real_and_rigid_in_the_limit():
 def test_damped_supports_root_decays_more_with_more_damping():
     roots = [exact.damped_supports_root(2 * math.pi * 1.7, L, S, MU, [50.0, 60.0], 1e5, cd) for cd in (0.0, 1e3, 3e3)]
     assert abs(roots[0].imag) < 1e-9 and 0 < roots[1].imag < roots[2].imag
+
+
+def test_the_normal_push_adds_its_horizontal_part_to_the_beam_moments():
+    # The rope's push F (t, -1) on each roller, normal to the rope of slope t, against the vertical F (0, -1):
+    # each beam's moment gains -(y - y_p) F t for its own rollers (r x f = (x - x_p) f_y - (y - y_p) f_x) and
+    # -(y_c - y_p) times the horizontal load of each child's subtree at the child's pivot, by hand.
+    pivot, radius, roller = (55.0, 0.0), 0.25, 40.0
+    forces, slopes = np.array([1000.0, 2000.0, 1500.0, 500.0]), np.array([0.1, -0.05, 0.02, 0.2])
+    levels = ((2.5, 0.3, 150.0), (1.0, 0.2, 40.0))
+    angles = np.array([0.05, 0.12, -0.03])
+    tops = exact.battery_tops(pivot, levels, radius, angles)
+    base = exact.battery_moments(forces, pivot, levels, radius, roller, angles, G)
+    pushed = exact.battery_moments(forces, pivot, levels, radius, roller, angles, G, slopes)
+    c, s = math.cos(angles[0]), math.sin(angles[0])
+    child_pivots = [(pivot[0] + c * x - s * 0.3, pivot[1] + s * x + c * 0.3) for x in (-2.5, 2.5)]
+    pull = forces * slopes
+    expected = [
+        -sum((child_pivots[j][1] - pivot[1]) * pull[2 * j : 2 * j + 2].sum() for j in range(2)),
+        *(-sum((tops[k, 1] - child_pivots[j][1]) * pull[k] for k in (2 * j, 2 * j + 1)) for j in range(2)),
+    ]
+    np.testing.assert_allclose(pushed - base, expected, rtol=1e-12)
+    assert np.array_equal(exact.battery_moments(forces, pivot, levels, radius, roller, angles, G, 0 * slopes), base)

@@ -120,8 +120,9 @@ def test_summary_rollers_and_lift_off_warnings_name_the_tower():
 
 def test_exact_towers_hold_every_beam_in_moment_balance():
     # The exact reference itself: the rocker's moment (exact.rocker_moment, written independently of the
-    # battery's moments) vanishes at the solution, and the fixed tower is the string's springs.
-    s = fixed_and_rocker(48.0)
+    # battery's moments, for the vertical push) vanishes at the solution, and the fixed tower is the string's
+    # springs.
+    s = fixed_and_rocker(48.0, ["galerkin.roller_push=vertical"])
     angles, forces, points = metrics.exact_towers(s)
     rocker = s.towers[1]
     moment = exact.rocker_moment(forces[2:], points[2:], rocker.pivot, angles[0], rocker.axle_height,
