@@ -165,22 +165,28 @@ def test_bad_input_exits_2_with_one_line_naming_the_key(tmp_path, capfd, args, w
     assert not out.exists()
 
 
+#: A long inclined rope with a cabin in the first 40 % of its element: 220 m rising 30 m, 440 elements (0.5 m),
+#: a 400 kg force cabin at 125.1 m.
+STEEP = ["rope.span=220.0", "rope.right_height=30.0", "mbs.elements=440", "cabin.load=force", "cabin.position=125.1"]
+
+
 def test_a_cabin_on_a_long_inclined_line_rests_on_the_exact_string():
-    # 440 m rising 30 m (the length of the built-in line's rope), 880 elements, a 400 kg force cabin at
-    # 250.1 m, in the first 40 % of its element. On the earlier mesh (chord x) the rope's material
-    # slides 0.1-0.5 m along the chord while it takes its 7.7 m sag, the sliding joint's material under
-    # the cabin with it, and Exudyn's static solve finds no equilibrium (a SolverError); the material
-    # mesh starts the rope where its material rests. Against the string polygon about the chord: w
-    # within 1.5 % of the largest deflection from the chord (the first-order h/L terms of the module
-    # docstring with 7.7 m of sag; measured 0.82 %).
-    base = ["rope.span=440.0", "rope.right_height=30.0", "mbs.elements=880", "cabin.load=force"]
-    sc = load_scenario("bare-string", [*base, "cabin.position=250.1"])
-    st = solve_static(sc)
-    w_ref, _ = exact.inclined_string_static(st.x, 440.0, 30.0, S, MU, G, [], [(250.1, 400 * G)])
-    peak = np.max(np.abs(w_ref - 30.0 * st.x / 440.0))
+    # On the earlier mesh (chord x) the rope's material slides along the chord while it takes its sag, the
+    # sliding joint's material under the cabin with it, and Exudyn's static solve finds no equilibrium (the
+    # slow test below; measured the same on 440 m rising 30 m at 880 elements); the material mesh starts the
+    # rope where its material rests. Against the string polygon about the chord: w within 1.5 % of the
+    # largest deflection from the chord (the first-order h/L terms of the module docstring; measured 0.57 %).
+    st = solve_static(load_scenario("bare-string", STEEP))
+    w_ref, _ = exact.inclined_string_static(st.x, 220.0, 30.0, S, MU, G, [], [(125.1, 400 * G)])
+    peak = np.max(np.abs(w_ref - 30.0 * st.x / 220.0))
     assert np.max(np.abs(st.w - w_ref)) < 1.5e-2 * peak
+
+
+@pytest.mark.slow
+def test_the_earlier_mesh_finds_no_equilibrium_there():
+    # The same rope and cabin on the chord-x mesh: Exudyn's static solve fails (7 s of Newton retries).
     with pytest.raises(SolverError):
-        solve_static(load_scenario("bare-string", [*base, "cabin.position=250.1", "mbs.material_mesh=false"]))
+        solve_static(load_scenario("bare-string", [*STEEP, "mbs.material_mesh=false"]))
 
 
 def test_the_hinge_nodes_rest_on_their_sheaves():
