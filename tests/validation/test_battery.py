@@ -13,6 +13,7 @@ from ropeway_spec.results import DynamicResult, StaticResult
 from ropeway_spec.scenario import load_scenario
 from validation import exact
 from validation.outputs import rollers, summary
+from validation.sections.dynamic import beam_table
 
 LEVEL = "{half_spacing=1.0, axle_height=0.2, mass=40.0, inertia=8.0}"
 
@@ -126,3 +127,26 @@ def test_battery8_hold_down_keeps_every_roller_pressed_with_the_cabin_anywhere()
         )
         weakest, turned = min(weakest, float(-forces.max())), max(turned, float(np.abs(angles).max()))
     assert weakest > 900.0 and turned < 0.035
+
+
+def test_the_report_tables_every_beam_of_both_formulations():
+    # Section 2's beam table: per beam (battery4: three) each formulation's static angle, max, min and swing in
+    # mrad, then their largest difference over the run; the numbers are the runs' own.
+    s = load_scenario("battery4", ["simulation.duration=0.1"])
+    t = np.linspace(0.0, 0.1, 51)
+    zeros, forces = np.zeros_like(t), np.full((51, 4), 2400.0)
+
+    def run(model: str, scale: float) -> DynamicResult:
+        static = StaticResult(model, t, 0 * t, 0.01, forces[0], np.zeros((4, 2)), 0.0, 0.0, 0.0,
+                              beam_angles=np.array([1e-3, 2e-3, 3e-3]))  # fmt: skip
+        angles = scale * np.column_stack([1e-3 + t, 2e-3 - t, 3e-3 + 0 * t])
+        return DynamicResult(
+            model, static, t, zeros, zeros, zeros, zeros, forces, zeros, np.zeros(0), np.zeros((51, 0)),
+            np.zeros(2), np.zeros((51, 2)), 0.0, beam_angles=angles,
+        )  # fmt: skip
+
+    table = beam_table(s, [run("galerkin", 1.0), run("mbs", 1.1)])
+    assert len(table.rows) == 3 * 3 and table.rows[0][:4] == ["1", "1", "1", "galerkin"]
+    first = table.rows[0]
+    assert [float(v) for v in first[4:]] == pytest.approx([1.0, 101.0, 1.0, 100.0])
+    assert table.rows[2][3] == "largest difference" and float(table.rows[2][-1]) == pytest.approx(10.1)

@@ -70,10 +70,37 @@ def build(ctx: Context) -> Section:
     key = {f"dyn_{_slug(name)}.png" for name in key_signals(p)}
     sec.figures += [dataclasses.replace(f, key=f.png.name in key) for f in figures(ctx, p, "dyn")]
     sec.tables.append(dataclasses.replace(peak_table(p, force_convergence, s.rope.span), key=True))
+    runs = [r for r in (ctx.dynamic(ctx.dynamic_spec(m)) for m in MODELS) if r is not None]
     if s.sheave_count:
-        runs = [ctx.dynamic(ctx.dynamic_spec(m)) for m in MODELS]
-        sec.tables.append(roller_table(s, [r for r in runs if r is not None]))
+        sec.tables.append(roller_table(s, runs))
+    if s.beam_count > 1:
+        sec.tables.append(beam_table(s, runs))
     return sec
+
+
+def beam_table(s: Scenario, runs: list[DynamicResult]) -> Table:
+    """Per beam (beam_angles order: tower by tower, level by level, left to right) and formulation: the
+    static angle, the largest and smallest over the whole run and their swing, mrad; then the largest
+    difference between the two formulations over the run (not a check: the roller forces are checked)."""
+    where = [(i + 1, j + 1) for i, t in enumerate(s.towers) for j in range(t.beam_count)]
+    head = ["beam", "tower", "beam of tower", "model", "static [mrad]", "max [mrad]", "min [mrad]", "swing [mrad]"]
+    rows = []
+    for b, (tower, own) in enumerate(where):
+        for r in runs:
+            angle = 1e3 * r.beam_angles[:, b]
+            values = (1e3 * r.static.beam_angles[b], angle.max(), angle.min(), angle.max() - angle.min())
+            rows.append([str(b + 1), str(tower), str(own), r.model, *(f"{v:.3f}" for v in values)])
+        if len(runs) == 2 and runs[0].beam_angles.shape == runs[1].beam_angles.shape:
+            gap = 1e3 * np.abs(runs[0].beam_angles[:, b] - runs[1].beam_angles[:, b]).max()
+            rows.append([str(b + 1), str(tower), str(own), "largest difference", "", "", "", f"{gap:.3f}"])
+    return Table(
+        "Per beam over the whole run (beams numbered tower by tower, level by level, left to right; angles "
+        "from the horizontal, counter-clockwise positive): the static angle with the cabin at its start, the "
+        "largest and smallest angle and their swing, and the largest difference between the formulations "
+        "(on the common output times; reported, not checked).",
+        head,
+        rows,
+    )
 
 
 def roller_table(s: Scenario, runs: list[DynamicResult]) -> Table:
