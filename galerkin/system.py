@@ -471,9 +471,9 @@ class RopeSystem:
         rows = modes.slopes(pf.x[:nc])
         if not self.residual:
             return rows, np.zeros_like(rows)
-        per_force = green_slopes(modes, pf.x[:nc, None], pf.x[None, :]) - rows @ (
-            pf.phi * modes.inverse_string_stiffness
-        ).T
+        per_force = (
+            green_slopes(modes, pf.x[:nc, None], pf.x[None, :]) - rows @ (pf.phi * modes.inverse_string_stiffness).T
+        )
         return rows + per_force @ dF_dT, per_force @ dF_dV
 
     def _tower_columns(self, J, tw: Tower, c: slice, rows: slice, z, pf: PointForces, dF_dT, dF_dV, push=None) -> None:
