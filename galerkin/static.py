@@ -167,18 +167,10 @@ def _at_angles(system: RopeSystem, theta: np.ndarray, bilateral: bool = False) -
     return T, z, x, y, forces
 
 
-def contact_slopes(system: RopeSystem, T: np.ndarray, x: np.ndarray, forces: np.ndarray) -> np.ndarray | None:
-    """The rope's absolute slope at every contact at rest (the "normal" push), None for the vertical one."""
-    if not system.normal_push:
-        return None
-    points = point_load(system, x, forces)
-    return np.array([system.towers.chord_slope + system.slope(T, float(xk), *points) for xk in x])
-
-
 def _moments(system: RopeSystem, z: np.ndarray, x: np.ndarray, forces: np.ndarray, T: np.ndarray) -> np.ndarray:
     """Every beam's generalized force at rest (N m, beam_angles order): zero at a static equilibrium."""
     out, g = [], system.gravity
-    slopes = contact_slopes(system, T, x, forces)
+    slopes = system.contact_slopes(T, x, *point_load(system, x, forces))
     for part, c, dz in system.towers.slices():
         part_slopes = None if slopes is None else slopes[c]
         if part.tree is not None:
@@ -407,7 +399,7 @@ def _residual(system, T, z, xp, load, solved) -> float:
     balance = modes.gravity_load - load @ modes.shapes(xp) + forces @ phi - modes.stiffness * T
     scale = np.abs(modes.gravity_load).sum() + np.abs(load).sum() + np.abs(forces).sum()
     residual = float(np.abs(balance).max() / scale)
-    slopes = contact_slopes(system, T, x_now, forces)
+    slopes = system.contact_slopes(T, x_now, *point_load(system, x_now, forces))
     for part, c, dz in tw.slices():
         part_slopes = None if slopes is None else slopes[c]
         residual = max(residual, _tower_residual(system, part, z[dz], x_now[c], forces[c], scale, part_slopes))

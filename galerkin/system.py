@@ -97,14 +97,18 @@ class RopeSystem:
     normal_push: bool = False
     """galerkin.roller_push = "normal": the rope pushes the beams normal to itself (galerkin.battery)."""
 
-    def contact_slopes(self, T: np.ndarray, pf: PointForces) -> np.ndarray | None:
-        """The rope's absolute slope at every sheave contact (chord + dw/dx, the mean of both sides), 1; None
-        for the vertical push."""
+    def contact_slopes(self, T: np.ndarray, x: np.ndarray, points: np.ndarray, forces: np.ndarray) -> np.ndarray | None:
+        """The rope's absolute slope at the sheave contacts ``x`` (chord + dw/dx, the mean of both sides) with
+        the point forces ``forces`` at ``points`` (all of them, for the residual part), 1; None for the
+        vertical push (galerkin.roller_push)."""
         if not self.normal_push:
             return None
-        nc = self.towers.sheaves
         chord = self.towers.chord_slope
-        return np.array([chord + self.slope(T, float(x), pf.x, pf.forces) for x in pf.x[:nc]])
+        return np.array([chord + self.slope(T, float(xk), points, forces) for xk in x])
+
+    def _contact_slopes(self, T: np.ndarray, pf: PointForces) -> np.ndarray | None:
+        """:meth:`contact_slopes` at the sheave contacts of the point forces ``pf``."""
+        return self.contact_slopes(T, pf.x[: self.towers.sheaves], pf.x, pf.forces)
 
     @property
     def tower(self) -> Tower:
@@ -349,7 +353,7 @@ class RopeSystem:
             pf = self.point_one(t, T, z, V, zd, laws, points)
             q = modes.gravity_load - modes.stiffness * T - modes.damping * V + pf.forces @ pf.phi
             z_acc = np.zeros(self.nz)
-            slopes = self.contact_slopes(T, pf)
+            slopes = self._contact_slopes(T, pf)
             z_acc[:nt] = support_accelerations(self.towers, z[:nt], pf.x[:nc], pf.forces[:nc], g, zd[:nt], slopes)
             for i, cab in sprung:
                 z_acc[self.cabin_dof(i)] = -pf.forces[rows[i]] / cab.mass - g
@@ -440,7 +444,7 @@ class RopeSystem:
         dQ_dV = np.diag(-modes.damping) + pf.phi.T @ dF_dV
         rows = slice(n + nz, 2 * n + nz)  # rope acceleration rows
         zrows = 2 * n + nz
-        slopes = self.contact_slopes(T, pf)
+        slopes = self._contact_slopes(T, pf)
         push = None if slopes is None else (slopes, *self._slope_columns(pf, dF_dT, dF_dV))
         for tw, c, dz in self.towers.slices():  # each tower's coordinate rows through its contacts' forces
             part = None if push is None else tuple(a[c] for a in push)
@@ -467,14 +471,18 @@ class RopeSystem:
     def _slope_columns(self, pf: PointForces, dF_dT, dF_dV) -> tuple[np.ndarray, np.ndarray]:
         """d(rope slope at each contact)/d(T, T') (nc, N) each: phi'(x_k) dT plus, with the residual part,
         (dG/dx - phi'(x_k)^T diag(1/K) phi_j) dF_j (as the carriage's wheels, :meth:`_vehicle_columns`)."""
-        modes, nc = self.modes, self.towers.sheaves
-        rows = modes.slopes(pf.x[:nc])
+        rows, per_force = self._slope_gradient(pf, pf.x[: self.towers.sheaves])
         if not self.residual:
             return rows, np.zeros_like(rows)
-        per_force = (
-            green_slopes(modes, pf.x[:nc, None], pf.x[None, :]) - rows @ (pf.phi * modes.inverse_string_stiffness).T
-        )
         return rows + per_force @ dF_dT, per_force @ dF_dV
+
+    def _slope_gradient(self, pf: PointForces, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(phi'(x_k) (k, N), d sigma_k / dF_j (k, points)) of the mean slopes sigma at the points ``x`` with the
+        residual part: dG(x_k, p_j)/dx - phi'(x_k)^T diag(1/K) phi_j (galerkin.residual.slope)."""
+        modes = self.modes
+        rows = modes.slopes(x)
+        per_force = green_slopes(modes, x[:, None], pf.x[None, :]) - rows @ (pf.phi * modes.inverse_string_stiffness).T
+        return rows, per_force
 
     def _tower_columns(self, J, tw: Tower, c: slice, rows: slice, z, pf: PointForces, dF_dT, dF_dV, push=None) -> None:
         """d(tower coordinate accelerations)/d(T, T') on the rows ``rows`` of one tower (sheaves ``c``;
@@ -513,10 +521,10 @@ class RopeSystem:
         assert vehicle is not None, "only the carriage has a vehicle"
         inverse = np.linalg.inv(vehicle.mass_matrix(z[nt : nt + 5]))
         dQ_dT, dQ_dV = np.zeros((5, self.n)), np.zeros((5, self.n))
-        for k, xw in enumerate(pf.x[nc : nc + 2]):
-            row = nc + k
-            slope_row = modes.slopes(xw)
-            per_force = green_slopes(modes, xw, pf.x) - (pf.phi * modes.inverse_string_stiffness) @ slope_row
+        wheels = pf.x[nc : nc + 2]
+        slope_rows, per_forces = self._slope_gradient(pf, wheels)
+        for k, xw in enumerate(wheels):
+            row, slope_row, per_force = nc + k, slope_rows[k], per_forces[k]
             sigma = residual_slope(modes, T, xw, pf.x, pf.forces, pf.phi)
             for dQ, dF, d_sigma in ((dQ_dT, dF_dT, slope_row + per_force @ dF_dT), (dQ_dV, dF_dV, per_force @ dF_dV)):
                 dQ[0] += sigma * dF[row] + pf.forces[row] * d_sigma
