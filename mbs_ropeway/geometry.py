@@ -56,8 +56,8 @@ def contact_points(support: Support, centres: np.ndarray, angle: float = 0.0) ->
 def start_angle(scenario: Scenario, support: Support) -> float:
     """Angle every beam of a rocker or battery starts the static solve at, rad: the mean of the
     angles of the two chords from its level contact points to its neighbours' (the towers beside it,
-    or the anchors). On an inclined line a battery lies along the rope (9 deg on the built-in
-    `line`); started level, its rollers would stand decimetres off the start shape and Newton would
+    or the anchors). On an inclined line a battery lies along the rope (up to 11 deg on a trial
+    440 m line rising 60 m); started level, its rollers would stand decimetres off the start shape and Newton would
     not find it. 0 with mbs.material_mesh = false (the earlier start)."""
     if support.type not in ("rocker", "battery") or not scenario.mbs.material_mesh:
         return 0.0
