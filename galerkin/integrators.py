@@ -54,7 +54,7 @@ def run_scipy(
         t_eval = np.unique(np.concatenate([t_out[mask], [t1]]))
         options = {"jac": system.jacobian(on_rope)} if method in IMPLICIT else {}
         sol = solve_ivp(
-            _reporting(system.rhs(on_rope), progress),
+            _reporting(_rhs(system, on_rope, settings.kernel), progress),
             (t0, t1),
             y,
             method=method,
@@ -74,6 +74,16 @@ def run_scipy(
         for key in stats:
             stats[key] += int(getattr(sol, key))
     return states, stats
+
+
+def _rhs(system: RopeSystem, on_rope: tuple[bool, ...], kernel: str) -> Callable:
+    """The right-hand side of one segment: compiled (galerkin.rhs_kernel) where it carries the system."""
+    if kernel == "numba":
+        from galerkin import rhs_kernel  # imported here: numpy runs load no Numba
+
+        if rhs_kernel.supported(system):
+            return rhs_kernel.compiled_rhs(system, on_rope)
+    return system.rhs(on_rope)
 
 
 def _reporting(f: Callable, progress: Callable[[float], None] | None) -> Callable:

@@ -49,10 +49,13 @@ class GalerkinSettings:
     beams' moments. The string itself keeps the vertical force (constant horizontal
     tension). The modal integrator takes "vertical" only (README, "Roller battery")."""
     kernel: str = "numba"
-    """"modal" only: the implementation of its steps, one of KERNELS. "numba"
-    (galerkin.kernel) compiles the plain steps (machine code cached on disk
-    after the first run), "numpy" (galerkin.marcher.step) is the
-    reference implementation the tests hold it against; the same equations."""
+    """The implementation of the hot loop, one of KERNELS; the same equations either way.
+    "modal": "numba" (galerkin.kernel) compiles the plain steps, "numpy"
+    (galerkin.marcher.step) is the reference the tests hold it against. The
+    solve_ivp methods: "numba" evaluates the right-hand side compiled
+    (galerkin.rhs_kernel; not for the plain-series mass and the carriage),
+    "numpy" with galerkin.system.RopeSystem.rhs, its reference. Machine code is
+    cached on disk after the first run."""
 
 
 def check(g: GalerkinSettings, scenario: Any) -> list[str]:
