@@ -78,18 +78,18 @@ def _check_modal(system: RopeSystem) -> None:
     if len(system.cabins) > 1:
         raise ScenarioError(
             f"galerkin.solver: the modal integrator carries one cabin; {len(system.cabins)} cabins need a "
-            "solve_ivp method (e.g. LSODA, Radau)"
+            "solve_ivp method (e.g. DOP853, LSODA)"
         )
     tower = system.towers.only
     if tower.side < 0:
         raise ScenarioError(
             'galerkin.solver: the modal integrator carries sheaves under the rope; support.side = "below" '
-            "needs a solve_ivp method (e.g. LSODA, Radau)"
+            "needs a solve_ivp method (e.g. DOP853, LSODA)"
         )
     if tower.tree is not None:
         raise ScenarioError(
             "galerkin.solver: the modal integrator carries one turning beam (a rocker or a one-level battery); "
-            f"a battery of {(tower.tree.beams + 1).bit_length() - 1} levels needs a solve_ivp method (e.g. LSODA, Radau)"
+            f"a battery of {(tower.tree.beams + 1).bit_length() - 1} levels needs a solve_ivp method (e.g. DOP853, LSODA)"
         )
     if system.cabin.vehicle is not None:
         raise ScenarioError(

@@ -83,7 +83,7 @@ def run_check(g: GalerkinSettings, scenario: Any) -> list[str]:
     if cabins > 1 and g.solver == "modal":
         return [
             f"galerkin.solver: the modal integrator carries one cabin; {cabins} cabins need a solve_ivp method "
-            "(e.g. LSODA, Radau)"
+            "(e.g. DOP853, LSODA)"
         ]
     if cabins > 1 and "mass" in scenario.cabin_loads and not g.residual_flexibility:
         return [

@@ -165,7 +165,7 @@ class Towers:
         if len(self.parts) != 1:
             raise ScenarioError(
                 f"galerkin.solver: the modal integrator carries one tower, the scenario has {len(self.parts)}; "
-                "several towers need a solve_ivp method (e.g. LSODA, Radau)"
+                "several towers need a solve_ivp method (e.g. DOP853, LSODA)"
             )
         return self.parts[0]
 

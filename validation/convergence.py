@@ -22,13 +22,15 @@ from validation import tolerances
 from validation.cache import RunSpec
 from validation.filters import lowpass
 
-#: Resolution levels of each study (full validation, --quick). MBS steps must
-#: divide the output step, so they halve from it; below 50 elements (2 m) the
-#: multibody rope cannot resolve the 10 m rocker and its contacts.
-LEVELS = {
-    "galerkin.modes": ((16, 32, 64, 128, 256), (16, 32, 64)),
-    "mbs.elements": ((50, 100, 200, 400), (50, 100, 200)),
-    "mbs.step": ((2.0e-3, 1.0e-3, 5.0e-4, 2.5e-4), (4.0e-3, 2.0e-3, 1.0e-3)),
+#: Resolution levels of each study (full validation, --quick) as factors of the
+#: scenario's own setting (on the reference: 16..256 modes, 50..400 elements,
+#: steps 2 ms..0.25 ms). MBS steps must divide the output step, so they halve
+#: from it; a quarter of the elements is the coarsest rope that still gives
+#: every sheave a node of its own on the built-ins.
+FACTORS = {
+    "galerkin.modes": ((0.125, 0.25, 0.5, 1.0, 2.0), (0.125, 0.25, 0.5)),
+    "mbs.elements": ((0.25, 0.5, 1.0, 2.0), (0.25, 0.5, 1.0)),
+    "mbs.step": ((2.0, 1.0, 0.5, 0.25), (4.0, 2.0, 1.0)),
 }
 STUDIES = (("galerkin", "galerkin.modes"), ("mbs", "mbs.elements"), ("mbs", "mbs.step"))
 
@@ -42,9 +44,14 @@ def resolution(parameter: str, value: float, span: float) -> float:
     return value if parameter == "mbs.step" else span / value
 
 
-def levels(parameter: str, quick: bool) -> tuple[float, ...]:
-    """The resolution levels of a study."""
-    return LEVELS[parameter][1 if quick else 0]
+def levels(parameter: str, quick: bool, scenario: Scenario) -> tuple[float, ...]:
+    """The resolution levels of a study: FACTORS times the scenario's setting (whole modes and elements)."""
+    section, key = parameter.split(".")
+    base = getattr(getattr(scenario, section), key)
+    factors = FACTORS[parameter][1 if quick else 0]
+    if parameter == "mbs.step":
+        return tuple(base * f for f in factors)
+    return tuple(max(1, round(base * f)) for f in factors)
 
 
 def study_specs(model: str, parameter: str, scenario: Scenario, values: tuple[float, ...]) -> list[RunSpec]:

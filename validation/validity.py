@@ -51,11 +51,13 @@ RULES: dict[str, Rule] = {
         "a parabola's anchor slope is 4 f/L: these are the slope limits 0.15 and 0.5 as a sag",
     ),
     "rocker": Rule(
-        "rocker angle |phi| (rad)",
+        "beam angle against the line over its tower |phi - alpha| (rad)",
         0.1,
         0.5,
-        "the contact forces act vertically at the rotated sheave points: at 0.1 rad they are 0.1 R off "
-        "the sheave tops and tilted 5.7 deg; at 0.5 rad (29 deg) the sheave heights move by half the "
+        "the contact forces act at the rotated sheave points, not where the rope meets the sheave: at 0.1 rad "
+        "from the rope's line they are 0.1 R off the sheave tops and tilted 5.7 deg; alpha, the line's angle, "
+        "is the mean of the chords' from the tower to its neighbours (0 on a level span with one tower); at 0.5 "
+        "rad (29 deg) the sheave heights move by half the "
         "rocker spacing and the contact model has no meaning (real rockers have stops long before)",
     ),
     "penetration": Rule(
@@ -139,9 +141,10 @@ def measures(scenario: Scenario, result: StaticResult | DynamicResult) -> dict[s
         "slope": _largest_slope(x, w),
         "sag": max(0.0, -_nanmin(w)) / rope.span,
     }
-    if scenario.beam_count >= 1:  # a battery, several towers: the largest beam angle
+    if scenario.beam_count >= 1:  # the largest beam angle from its tower's line
         beams = np.asarray(result.beam_angles, float)
-        values["rocker"] = _nanmax(np.abs(beams if beams.size else np.asarray(angle, float)))
+        beams = beams if beams.size else np.asarray(angle, float)
+        values["rocker"] = _nanmax(np.abs(beams - line_angles(scenario)))
     forces = np.asarray(sheave, float)
     if scenario.has_support and forces.size:
         values["penetration"] = _penetration(scenario, forces)
@@ -155,6 +158,27 @@ def measures(scenario: Scenario, result: StaticResult | DynamicResult) -> dict[s
     if scenario.cabins[0].load == "carriage" and any(t.ground_height is not None for t in scenario.towers):
         values["hanger"] = _hanger_reach(scenario, result)
     return values
+
+
+def line_angles(scenario: Scenario) -> np.ndarray:
+    """The angle alpha of the rope's line over the tower of every beam (``beam_angles`` order), rad: the
+    mean of the chords' angles from the tower (its pivot, or its sheaves' mean point) to its neighbours
+    (the towers beside it or the anchors)."""
+    rope, towers = scenario.rope, scenario.towers
+    points = [(0.0, 0.0), *(_tower_point(t) for t in towers), (rope.span, rope.right_height)]
+    angles = []
+    for k, tower in enumerate(towers, start=1):
+        (x0, y0), (x1, y1), (x2, y2) = points[k - 1 : k + 2]
+        alpha = 0.5 * (math.atan2(y1 - y0, x1 - x0) + math.atan2(y2 - y1, x2 - x1))
+        angles += [alpha] * tower.beam_count
+    return np.array(angles)
+
+
+def _tower_point(tower) -> tuple[float, float]:
+    """Where a tower holds the rope, for its line's angle: the pivot, or the sheaves' mean contact point, m."""
+    if tower.pivot is not None:
+        return float(tower.pivot[0]), float(tower.pivot[1])
+    return float(np.mean(tower.sheave_x)), float(np.mean(tower.sheave_top))
 
 
 def _hanger_reach(scenario: Scenario, result: StaticResult | DynamicResult) -> float:

@@ -43,7 +43,10 @@ def test_galerkin_statics_converge_second_order_in_the_modes_on_a_string():
     # EI = 0, the rope the residual flexibility is exact for (galerkin/residual.py): w under the cabin at
     # 16..256 modes (measured changes 4.7e-4 .. 1.4e-6 of w, order 2.5).
     h, w = _study(
-        "galerkin", "galerkin.modes", convergence.levels("galerkin.modes", False), ["rope.bending_stiffness=0"]
+        "galerkin",
+        "galerkin.modes",
+        convergence.levels("galerkin.modes", False, load_scenario("reference")),
+        ["rope.bending_stiffness=0"],
     )
     changes = np.abs(np.diff(w)) / abs(w[-1])
     assert changes[0] > NOISE  # above the noise floor: the order is observable
@@ -69,7 +72,7 @@ def test_galerkin_statics_with_bending_converge_only_beyond_a_thousand_modes():
 
 def test_multibody_statics_converge_first_order_in_the_element_length():
     # w under the cabin at 50..400 elements (measured changes 1.9 %, 0.66 %, 0.30 %: order 1.3).
-    h, w = _study("mbs", "mbs.elements", convergence.levels("mbs.elements", False))
+    h, w = _study("mbs", "mbs.elements", convergence.levels("mbs.elements", False, load_scenario("reference")))
     changes = np.abs(np.diff(w)) / abs(w[-1])
     assert changes[-1] > NOISE
     order = convergence.observed_order(h, w)
@@ -79,7 +82,7 @@ def test_multibody_statics_converge_first_order_in_the_element_length():
     # elements; from the Richardson estimate with the fitted order 1.3 it is 0.51 %, but the galerkin value
     # converged in the modes, -0.0872 m, lies beside the 400-element one, so the fit overshoots here)
     default = load_scenario("reference").mbs.elements
-    value = w[list(convergence.levels("mbs.elements", False)).index(default)]
+    value = w[list(convergence.levels("mbs.elements", False, load_scenario("reference"))).index(default)]
     assert abs(value - w[-1]) / abs(w[-1]) <= convergence.CONVERGED_TOLERANCE["static"]
 
 
@@ -89,5 +92,15 @@ def test_every_study_includes_the_default_setting(parameter):
     # (and not the finest) of the full study, whatever the defaults become.
     table, key = parameter.split(".")
     default = getattr(getattr(load_scenario("reference"), table), key)
-    levels = convergence.levels(parameter, False)
+    levels = convergence.levels(parameter, False, load_scenario("reference"))
     assert default in levels and default != levels[-1], (parameter, default, levels)
+
+
+def test_study_levels_are_factors_of_the_scenario_setting():
+    # the reference keeps its levels; a finer default moves its study with it (battery4: 400 elements)
+    reference, battery = load_scenario("reference"), load_scenario("battery4")
+    assert convergence.levels("galerkin.modes", False, reference) == (16, 32, 64, 128, 256)
+    assert convergence.levels("mbs.elements", False, reference) == (50, 100, 200, 400)
+    assert convergence.levels("mbs.step", True, reference) == pytest.approx((4e-3, 2e-3, 1e-3))
+    assert convergence.levels("mbs.elements", False, battery) == (100, 200, 400, 800)
+    assert convergence.levels("galerkin.modes", True, load_scenario("line")) == (32, 64, 128)

@@ -23,7 +23,9 @@ pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("reference_validation")]
 
 def _runs(model, parameter, cache_dir):
     scenario = load_scenario("reference")
-    specs = convergence.study_specs(model, parameter, scenario, convergence.levels(parameter, quick=False))
+    specs = convergence.study_specs(
+        model, parameter, scenario, convergence.levels(parameter, False, load_scenario("reference"))
+    )
     records = execute(specs, RunCache(cache_dir), workers=2)
     runs = [records[s.key()].result for s in specs]
     assert all(r is not None for r in runs), [records[s.key()].error for s in specs]
@@ -32,7 +34,7 @@ def _runs(model, parameter, cache_dir):
 
 def _trends(model, parameter, cache_dir):
     scenario, runs = _runs(model, parameter, cache_dir)
-    values = convergence.levels(parameter, quick=False)
+    values = convergence.levels(parameter, False, load_scenario("reference"))
     h = [convergence.resolution(parameter, v, scenario.rope.span) for v in values]
     trends = convergence.analyse(h, runs, with_rocker=True)
     for t in trends:
@@ -77,7 +79,7 @@ def test_the_default_is_within_the_readme_claim_of_the_finest_level(model, param
     scenario, runs = _runs(model, parameter, run_cache_dir)
     table, key = parameter.split(".")
     default = getattr(getattr(scenario, table), key)
-    levels = convergence.levels(parameter, quick=False)
+    levels = convergence.levels(parameter, False, load_scenario("reference"))
     pair = common_dynamic(runs[levels.index(default)], runs[-1], with_rocker=True)
     checks = metrics.dynamic_checks(
         "convergence", pair, ("default", "finest"), scenario.rope.span, tolerance=CLAIMS[parameter]

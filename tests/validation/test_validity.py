@@ -10,7 +10,7 @@ import synthetic
 from ropeway_spec.scenario import load_scenario
 from ropeway_xcheck.cli import main
 from validation import validity
-from validation.validity import RULES, assess
+from validation.validity import RULES, assess, line_angles
 
 REFERENCE = load_scenario("reference")
 
@@ -37,7 +37,22 @@ def test_a_rocker_turned_over_and_multi_meganewton_forces_are_past_the_hard_limi
     found = _rules(assess(REFERENCE, turned))
     assert found["rocker"] and found["force"]
     sentence = [f for f in assess(REFERENCE, turned) if f.rule == "rocker"][0].sentence()
-    assert "rocker angle" in sentence and "3.403" in sentence and "hard limit 0.5" in sentence
+    assert "beam angle against the line over its tower" in sentence and "3.403" in sentence
+    assert "hard limit 0.5" in sentence
+
+
+def test_beam_angles_are_measured_from_the_line_over_their_tower():
+    # the reference rocker stands on a level span (alpha 0); the line's batteries lie along a climbing rope
+    assert line_angles(REFERENCE).tolist() == [0.0]
+    line = load_scenario("line")
+    alpha = line_angles(line)
+    assert len(alpha) == line.beam_count == 13 and np.all((alpha > 0.05) & (alpha < 0.2))
+    assert len(set(alpha[:3])) == 1 and alpha[3] != alpha[0]  # one angle per tower: 3, 7 and 3 beams
+    run = synthetic.static(model="galerkin")
+    along = dataclasses.replace(run, beam_angles=alpha + 0.05, rocker_angle=float("nan"))
+    assert "rocker" not in _rules(assess(line, along))  # 0.1-0.25 rad from level, within 0.1 of the line
+    across = dataclasses.replace(run, beam_angles=alpha + 0.15, rocker_angle=float("nan"))
+    assert _rules(assess(line, across))["rocker"] is False  # a warning, not a hard finding
 
 
 def test_steep_sag_and_deep_penetration_are_graded():

@@ -21,7 +21,9 @@ _TOL = tolerances.CONVERGED_TOLERANCE
 
 
 def specs(ctx: Context, model: str, parameter: str) -> list[RunSpec]:
-    return convergence.study_specs(model, parameter, ctx.scenario, convergence.levels(parameter, ctx.quick))
+    return convergence.study_specs(
+        model, parameter, ctx.scenario, convergence.levels(parameter, ctx.quick, ctx.scenario)
+    )
 
 
 def plan(ctx: Context) -> list[RunSpec]:
@@ -34,7 +36,10 @@ def trends(ctx: Context, model: str, parameter: str) -> list[convergence.Trend] 
     runs = [r for r in found if r is not None]
     if len(runs) < len(found):
         return None
-    h = [convergence.resolution(parameter, v, ctx.scenario.rope.span) for v in convergence.levels(parameter, ctx.quick)]
+    h = [
+        convergence.resolution(parameter, v, ctx.scenario.rope.span)
+        for v in convergence.levels(parameter, ctx.quick, ctx.scenario)
+    ]
     return convergence.analyse(h, runs, ctx.scenario.one_rocker)
 
 
@@ -87,7 +92,7 @@ def build(ctx: Context) -> Section:
                     _pct(trend.distance(theirs)),
                 ]
             )
-        values = convergence.levels(parameter, ctx.quick)
+        values = convergence.levels(parameter, ctx.quick, ctx.scenario)
         sec.checks += _history_checks(ctx, model, parameter, default_value, values[-1])
         sec.tables.append(
             Table(
@@ -139,8 +144,8 @@ def _finest_table(ctx: Context) -> Table | None:
         if r["kind"] != "force"
     ]
     return Table(
-        f"The formulations at their finest levels ({gp} = {convergence.levels(gp, ctx.quick)[-1]:g} "
-        f"against {mp} = {convergence.levels(mp, ctx.quick)[-1]:g}): largest difference over the larger "
+        f"The formulations at their finest levels ({gp} = {convergence.levels(gp, ctx.quick, ctx.scenario)[-1]:g} "
+        f"against {mp} = {convergence.levels(mp, ctx.quick, ctx.scenario)[-1]:g}): largest difference over the larger "
         "peak in the checked window, for comparison with section 2 (information, not checked).",
         ["signal", "max diff / peak"],
         rows,
@@ -209,7 +214,7 @@ def _figure(ctx: Context, model: str, parameter: str, trends: list[convergence.T
 
 def _history_figure(ctx: Context, model: str, parameter: str, default: float) -> FigureRef:
     """Distance of each level's time histories from the finest level (the measure of the history checks)."""
-    values = convergence.levels(parameter, ctx.quick)
+    values = convergence.levels(parameter, ctx.quick, ctx.scenario)
     found = [ctx.dynamic(s) for s in specs(ctx, model, parameter)]
     runs = [r for r in found if r is not None]
     assert len(runs) == len(found), "drawn only after trends() found every run"
@@ -271,7 +276,7 @@ def force_notes(ctx: Context) -> dict[str, str]:
         tr = trends(ctx, model, parameter)
         if tr is None:
             continue
-        values = convergence.levels(parameter, ctx.quick)
+        values = convergence.levels(parameter, ctx.quick, ctx.scenario)
         for trend in tr:
             if "peak sheave" not in trend.quantity:
                 continue

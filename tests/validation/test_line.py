@@ -1,0 +1,30 @@
+"""The built-in ``line``: three towers with batteries on a climbing rope, three cabins (issue: real lines)."""
+
+import numpy as np
+
+from galerkin.model import solve_static as galerkin_static
+from ropeway_spec.scenario import load_scenario
+from validation import metrics
+
+LINE = load_scenario("line")
+
+
+def test_the_line_is_three_battery_towers_four_climbing_spans_and_a_train_of_three_cabins():
+    s = LINE
+    pivots = [t.pivot[0] for t in s.towers]
+    spans = np.diff([0.0, *pivots, s.rope.span])
+    assert [t.type for t in s.towers] == ["battery"] * 3 and [t.sheave_count for t in s.towers] == [4, 8, 4]
+    assert spans.tolist() == [100.0, 140.0, 120.0, 80.0] and s.rope.right_height == 60.0
+    assert (s.sheave_count, s.beam_count) == (16, 13)
+    assert [c.position for c in s.cabins] == [250.0, 130.0, 10.0]
+    assert {c.speed for c in s.cabins} == {6.0} and s.simulation.duration == 20.0
+    assert s.galerkin.roller_push == "normal"
+
+
+def test_galerkin_line_statics_are_the_exact_string_polygon_with_every_beam_balanced():
+    # the exact statics of every battery on the string (validation.exact.towers_statics, the normal push as the
+    # scenario's): measured 2.9e-6 of each roller's force and 9e-6 of the largest beam angle
+    angles, forces, _ = metrics.exact_towers(LINE)
+    result = galerkin_static(LINE)
+    np.testing.assert_allclose(result.sheave_forces, forces, rtol=2e-5)
+    np.testing.assert_allclose(result.beam_angles, angles, rtol=0, atol=1e-4 * np.max(np.abs(angles)))
