@@ -50,7 +50,7 @@ def simulate(scenario: Scenario, progress=None, disturbance: carriage.Disturbanc
     solver = {
         "name": f"exudyn {scenario.mbs.integrator}",
         "step_s": scenario.mbs.step,
-        "elements": scenario.mbs.elements,
+        "elements": len(system.rope.elements),
         "spectral_radius": scenario.mbs.spectral_radius,
         "newton_rtol": scenario.mbs.newton_rtol,
         "segments": stats,

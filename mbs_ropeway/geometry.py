@@ -85,7 +85,10 @@ def all_contact_points(scenario: Scenario) -> np.ndarray:
 def mesh(scenario: Scenario) -> tuple[np.ndarray, set[int]]:
     """Reference x of the cable mesh points, m, and the indices of the points
     moved onto the sheave contact points (the rope kinks there): the reference x
-    of the material that rests on each contact point (:func:`material_map`)."""
+    of the material that rests on each contact point (:func:`material_map`).
+    mbs.tower_element_length > 0: the graded mesh (:func:`graded_mesh`)."""
+    if scenario.mbs.tower_element_length > 0:
+        return graded_mesh(scenario)
     span, count = scenario.rope.span, scenario.mbs.elements
     x = np.linspace(0.0, span, count + 1)
     at, material = material_map(scenario)
@@ -101,6 +104,143 @@ def mesh(scenario: Scenario) -> tuple[np.ndarray, set[int]]:
         x[i] = xm
         moved.add(i)
     return x, moved
+
+
+#: Largest ratio of neighbouring element lengths in a graded mesh (the tests hold it).
+GRADING = 1.25
+#: Growth rate of the graded mesh's target element length with the distance beyond a tower's zone, 1:
+#: an element length growing linearly at rate ln(q) makes each element q times its neighbour
+#: (q = 1.2, leaving room below GRADING for the joins at the contact points).
+GROWTH = math.log(1.2)
+#: Share by which an element may exceed its target length in a graded mesh: the material between two
+#: rollers 2 m apart is a few micrometres longer, and 8 elements of 0.25 m still suffice there.
+LENGTH_SLACK = 1.0e-3
+#: Nearest two contact points (or a contact point and an anchor) may lie in a graded mesh, m.
+MIN_CONTACT_GAP = 1.0e-3
+#: Passes that shorten the elements beside a contact point whose two sides differ by more than GRADING.
+GRADING_PASSES = 20
+
+
+def tower_zones(scenario: Scenario, at: np.ndarray, material: np.ndarray) -> list[tuple[float, float]]:
+    """Each tower's fine zone in the reference x of the material, m: from its leftmost contact point's
+    material less mbs.tower_zone to its rightmost's plus mbs.tower_zone (towers without sheaves have none)."""
+    zones = []
+    for support in scenario.towers:
+        points = start_points(scenario, support)
+        if len(points):
+            xm = np.interp(points[:, 0], at, material)
+            zones.append((float(xm.min()) - scenario.mbs.tower_zone, float(xm.max()) + scenario.mbs.tower_zone))
+    return zones
+
+
+def graded_mesh(scenario: Scenario) -> tuple[np.ndarray, set[int]]:
+    """The graded mesh of mbs.tower_element_length > 0: (reference x of the mesh points, m; indices
+    of the points on the contact points), as :func:`mesh`.
+
+    Every contact point's material is a mesh point; between them (and the anchors) the elements
+    follow a target length: mbs.tower_element_length over each tower's zone (:func:`tower_zones`)
+    and one such length beyond it (so an element reaching into the zone is no longer), then growing
+    by the rate GROWTH with the distance up to span / mbs.elements. Each stretch between two
+    contact points (or a contact point and an anchor) gets the fewest elements of at most their
+    target length (within LENGTH_SLACK), spread by equal shares of the integral of 1 / target
+    length: neighbours differ by at most 1.2 inside a stretch. Where the two stretches beside a
+    contact point then differ by more than GRADING (a short stretch between two close sheaves),
+    the target there is lowered to the shorter side's length and the mesh made again.
+    """
+    span, settings = scenario.rope.span, scenario.mbs
+    coarse = span / settings.elements
+    fine = min(settings.tower_element_length, coarse)
+    at, material = material_map(scenario)
+    contacts_x = all_contact_points(scenario)[:, 0]
+    contacts = np.interp(contacts_x, at, material)
+    order = np.argsort(contacts, kind="stable")
+    breaks = np.concatenate([[0.0], contacts[order], [span]])
+    for k, gap in enumerate(np.diff(breaks)):
+        if gap < MIN_CONTACT_GAP:
+            xc = contacts_x[order[min(k, len(order) - 1)]]
+            raise ScenarioError(
+                f"mbs.tower_element_length: the sheave at x = {xc:g} m lies within {MIN_CONTACT_GAP * 1e3:g} mm "
+                "of an anchor or another sheave and gets no node of its own"
+            )
+    zones = tower_zones(scenario, at, material)
+    caps = np.full(len(breaks), coarse)  # the target length at each contact point
+    for _ in range(GRADING_PASSES):
+        x = _graded_points(breaks, zones, caps, fine, coarse)
+        where = np.searchsorted(x, breaks[1:-1])
+        lengths = np.diff(x)
+        left, right = lengths[where - 1], lengths[where]
+        steep = np.maximum(left, right) > GRADING * np.minimum(left, right)
+        if not steep.any():
+            break
+        caps[1:-1] = np.where(steep, np.minimum(left, right), caps[1:-1])
+    moved = set(int(i) for i in where)
+    return x, moved
+
+
+#: Most elements a graded mesh is counted for by making it (:func:`element_count`).
+COUNTED_ELEMENTS = 100_000
+
+
+def element_count(scenario: Scenario) -> int:
+    """Cable elements of the scenario's mesh: mbs.elements, or the graded mesh's count (made; where
+    mbs.elements plus the towers' zones over mbs.tower_element_length is above COUNTED_ELEMENTS,
+    far over the memory limit, that sum)."""
+    settings = scenario.mbs
+    if settings.tower_element_length <= 0:
+        return settings.elements
+    fine = min(settings.tower_element_length, scenario.rope.span / settings.elements)
+    widths = 0.0
+    for support in scenario.towers:
+        points = start_points(scenario, support)[:, 0]
+        widths += float(np.ptp(points)) + 2.0 * settings.tower_zone if len(points) else 0.0
+    rough = settings.elements + math.ceil(widths / fine)
+    if rough > COUNTED_ELEMENTS:
+        return rough
+    return len(graded_mesh(scenario)[0]) - 1
+
+
+def _graded_points(
+    breaks: np.ndarray, zones: list[tuple[float, float]], caps: np.ndarray, fine: float, coarse: float
+) -> np.ndarray:
+    """Mesh points over every stretch between consecutive ``breaks`` (see :func:`graded_mesh`)."""
+    finest = min(fine, float(caps.min()))
+    points = [breaks[:1]]
+    for a, b in zip(breaks[:-1], breaks[1:]):
+        s = _grid(a, b, coarse, finest, lambda s: _target(s, zones, breaks, caps, fine, coarse))
+        inverse = 1.0 / _target(s, zones, breaks, caps, fine, coarse)
+        integral = np.concatenate([[0.0], np.cumsum(0.5 * (inverse[1:] + inverse[:-1]) * np.diff(s))])
+        count = max(1, math.ceil(integral[-1] * (1.0 - LENGTH_SLACK)))
+        inner = np.interp(np.arange(1, count) * integral[-1] / count, integral, s)
+        points += [inner, [b]]
+    return np.concatenate(points)
+
+
+def _target(
+    s: np.ndarray, zones: list[tuple[float, float]], breaks: np.ndarray, caps: np.ndarray, fine: float, coarse: float
+) -> np.ndarray:
+    """Target element length at reference x ``s``, m (see :func:`graded_mesh`)."""
+    target = np.full(s.shape, coarse)
+    for lo, hi in zones:
+        beyond = np.maximum(np.maximum(lo - s, s - hi) - fine, 0.0)
+        target = np.minimum(target, fine + GROWTH * beyond)
+    for p, cap in zip(breaks[1:-1], caps[1:-1]):
+        if cap < coarse:
+            target = np.minimum(target, cap + GROWTH * np.abs(s - p))
+    return target
+
+
+def _grid(a: float, b: float, coarse: float, finest: float, target) -> np.ndarray:
+    """Points from a to b at most a tenth of the target length apart (a tenth of ``coarse`` where the
+    target is ``coarse`` at both ends of such a step, a tenth of ``finest`` elsewhere)."""
+    s = np.linspace(a, b, max(2, math.ceil(10.0 * (b - a) / coarse) + 1))
+    h = target(s)
+    refine = (h[:-1] < coarse) | (h[1:] < coarse)
+    per = max(1, math.ceil(coarse / finest))
+    share = np.arange(1, per + 1) / per
+    inner = s[:-1, None] + share[None, :] * np.diff(s)[:, None]  # each step cut in ``per``
+    inner[~refine, :-1] = np.nan  # a coarse step keeps its end only
+    inner = inner.ravel()
+    return np.concatenate([s[:1], inner[~np.isnan(inner)]])
 
 
 #: Points of the fine grid the material map is integrated on, per cable element.

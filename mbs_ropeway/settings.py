@@ -24,6 +24,15 @@ class MbsSettings:
     """Number of ANCF cable elements over the span (nodes are moved onto the
     sheave contact points). 200 on the reference scenario: within 1.5 % of 400
     elements in rocker angle and filtered sheave forces (100: up to 5 %)."""
+    tower_element_length: float = 0.0
+    """Longest cable element within every tower's zone (mbs.tower_zone), m, measured in x as
+    span / elements is. 0: the uniform mesh of mbs.elements elements (the default). > 0: a graded
+    mesh (geometry.graded_mesh): a mesh point on every contact point, elements at most this long
+    (within 0.1 %) over each zone, span / elements long away from the towers, neighbouring lengths
+    within a factor 1.25; mbs.elements then sets the long elements, and the mesh has more."""
+    tower_zone: float = 5.0
+    """How far beyond each tower's outermost contact points the fine elements of
+    mbs.tower_element_length reach, m (only with mbs.tower_element_length > 0)."""
     step: float = 1.0e-3
     """Time step, s; must divide simulation.output_step."""
     integrator: str = "generalized_alpha"
@@ -77,6 +86,10 @@ class MbsSettings:
 def check(m: MbsSettings, scenario: Any) -> list[str]:
     """Every range problem of the [mbs] table, each naming its dotted key."""
     problems = [] if m.elements >= 2 else [f"mbs.elements: must be >= 2, got {m.elements}"]
+    if not m.tower_element_length >= 0:
+        problems.append(f"mbs.tower_element_length: must be >= 0 (0: a uniform mesh), got {m.tower_element_length}")
+    if not m.tower_zone >= 0:
+        problems.append(f"mbs.tower_zone: must be >= 0, got {m.tower_zone}")
     problems += positive("mbs.step", m.step)
     problems += one_of("mbs.integrator", m.integrator, INTEGRATORS)
     if not 0 <= m.spectral_radius <= 1:
@@ -138,15 +151,18 @@ NODE_VALUES = 16.0
 
 def estimate(m: MbsSettings, scenario: Any, kind: str) -> list[Estimate]:
     """Memory, time steps and output samples of a run (see ropeway_spec.limits)."""
-    nodes = m.elements + 1 + 2 * scenario.sheave_count  # a hinge splits the node at each sheave
+    from mbs_ropeway import geometry  # numpy only (a graded mesh is counted by making it)
+
+    nodes = geometry.element_count(scenario) + 1 + 2 * scenario.sheave_count  # a hinge splits the node at each sheave
     memory = ELEMENT_BYTES * nodes
+    keys = "mbs.elements" + (", mbs.tower_element_length, mbs.tower_zone" if m.tower_element_length > 0 else "")
     if kind == "static":
-        return [Estimate("memory", memory, "mbs.elements")]
+        return [Estimate("memory", memory, keys)]
     sim, out = scenario.simulation, scenario.output
     nt = samples(sim.duration, sim.output_step)
     memory += FLOAT * nt * (NODE_VALUES * nodes + COPIES * (out.map_points + len(out.probes) + 16))
     return [
-        Estimate("memory", memory, "mbs.elements, simulation.duration/output_step, output.map_points"),
+        Estimate("memory", memory, f"{keys}, simulation.duration/output_step, output.map_points"),
         Estimate("steps", sim.duration / m.step, "simulation.duration/mbs.step"),
         Estimate("samples", nt, "simulation.duration/output_step"),
     ]
