@@ -20,6 +20,7 @@ SCENARIOS = [
     ("towers2", ["mbs.elements=100", "mbs.tower_element_length=0.2"]),
     ("battery8-hold-down", ["mbs.elements=100", "mbs.tower_element_length=0.2"]),
     ("battery4", ["mbs.elements=100", "mbs.tower_element_length=3.0"]),  # longer than span / elements
+    ("bare-string", ["mbs.elements=50", "mbs.tower_element_length=0.25"]),  # no tower: 50 uniform elements
 ]
 
 
