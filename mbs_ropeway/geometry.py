@@ -143,7 +143,7 @@ def graded_mesh(scenario: Scenario) -> tuple[np.ndarray, set[int]]:
     by the rate GROWTH with the distance up to span / mbs.elements. Each stretch between two
     contact points (or a contact point and an anchor) gets the fewest elements of at most their
     target length (within LENGTH_SLACK), spread by equal shares of the integral of 1 / target
-    length: neighbours differ by at most 1.2 inside a stretch. Where the two stretches beside a
+    length: neighbours differ by about 1.2 at most inside a stretch. Where the two stretches beside a
     contact point then differ by more than GRADING (a short stretch between two close sheaves),
     the target there is lowered to the shorter side's length and the mesh made again.
     """
@@ -236,11 +236,9 @@ def _grid(a: float, b: float, coarse: float, finest: float, target) -> np.ndarra
     h = target(s)
     refine = (h[:-1] < coarse) | (h[1:] < coarse)
     per = max(1, math.ceil(coarse / finest))
-    share = np.arange(1, per + 1) / per
-    inner = s[:-1, None] + share[None, :] * np.diff(s)[:, None]  # each step cut in ``per``
-    inner[~refine, :-1] = np.nan  # a coarse step keeps its end only
-    inner = inner.ravel()
-    return np.concatenate([s[:1], inner[~np.isnan(inner)]])
+    steps = np.flatnonzero(refine)
+    inner = s[steps, None] + (np.arange(1, per) / per)[None, :] * (s[steps + 1] - s[steps])[:, None]
+    return np.sort(np.concatenate([s, inner.ravel()]))
 
 
 #: Points of the fine grid the material map is integrated on, per cable element.
