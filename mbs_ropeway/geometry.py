@@ -99,7 +99,8 @@ def mesh(scenario: Scenario) -> tuple[np.ndarray, set[int]]:
         if not 0 < i < count or i in moved:
             raise ScenarioError(
                 f"mbs.elements: {count} elements give the sheave at x = {xc:g} m no node of its "
-                "own (it is too near an anchor or another sheave); use more elements"
+                "own (it is too near an anchor or another sheave); use more elements or a graded mesh "
+                "(mbs.tower_element_length)"
             )
         x[i] = xm
         moved.add(i)

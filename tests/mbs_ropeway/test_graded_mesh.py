@@ -181,10 +181,13 @@ def test_dynamic_battery4_graded_against_uniform_400():
 
 def test_a_sheave_on_an_anchor_has_no_node_of_its_own():
     # the graded mesh puts a node on any contact point, except within MIN_CONTACT_GAP of an anchor or
-    # another contact point; the uniform mesh's message asks for more elements, which cannot help here
+    # another contact point (the uniform mesh's message asks for more elements or a graded mesh)
     s = load_scenario("level1", [*GRADED, "support.sheave_x=[0.0005, 60.0]"])
     with pytest.raises(ScenarioError, match="mbs.tower_element_length: the sheave at x = 0.0005 m") as info:
         geometry.mesh(s)
     assert "no node of its own" in str(info.value) and "\n" not in str(info.value)
-    with pytest.raises(ScenarioError, match="mbs.elements: 100 elements give the sheave at x = 0.0005 m no node"):
+    with pytest.raises(
+        ScenarioError, match="mbs.elements: 100 elements give the sheave at x = 0.0005 m no node"
+    ) as info:
         geometry.mesh(load_scenario("level1", ["mbs.elements=100", "support.sheave_x=[0.0005, 60.0]"]))
+    assert "use more elements or a graded mesh (mbs.tower_element_length)" in str(info.value)
