@@ -56,7 +56,17 @@ def levels(parameter: str, quick: bool, scenario: Scenario) -> tuple[float, ...]
 
 def study_specs(model: str, parameter: str, scenario: Scenario, values: tuple[float, ...]) -> list[RunSpec]:
     """The dynamic runs of a study, coarse to fine."""
-    return [RunSpec(model, "dynamic", scenario.with_values(**{parameter: v})) for v in values]
+    return [RunSpec(model, "dynamic", scenario.with_values(**level_values(parameter, v, scenario))) for v in values]
+
+
+def level_values(parameter: str, value: float, scenario: Scenario) -> dict[str, float]:
+    """The settings of one level: the parameter, and for the elements of a graded multibody mesh the
+    fine elements at the towers refined by the same factor (the whole mesh, not its long elements only)."""
+    out: dict[str, float] = {parameter: value}
+    fine = scenario.mbs.tower_element_length
+    if parameter == "mbs.elements" and fine > 0:
+        out["mbs.tower_element_length"] = fine * scenario.mbs.elements / value
+    return out
 
 
 def quantities(r: DynamicResult, with_rocker: bool) -> dict[str, tuple[str, float]]:

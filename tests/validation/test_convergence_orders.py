@@ -104,3 +104,12 @@ def test_study_levels_are_factors_of_the_scenario_setting():
     assert convergence.levels("mbs.step", True, reference) == pytest.approx((4e-3, 2e-3, 1e-3))
     assert convergence.levels("mbs.elements", False, battery) == (100, 200, 400, 800)
     assert convergence.levels("galerkin.modes", True, load_scenario("line")) == (32, 64, 128)
+
+
+def test_a_graded_mesh_is_refined_as_a_whole_in_the_element_study():
+    graded = load_scenario("battery4", ["mbs.elements=100", "mbs.tower_element_length=0.25"])
+    specs = convergence.study_specs("mbs", "mbs.elements", graded, convergence.levels("mbs.elements", False, graded))
+    meshes = [(s.scenario.mbs.elements, s.scenario.mbs.tower_element_length) for s in specs]
+    assert meshes == [(25, 1.0), (50, 0.5), (100, 0.25), (200, 0.125)]
+    uniform = convergence.study_specs("mbs", "mbs.elements", load_scenario("battery4"), (100, 200))
+    assert [s.scenario.mbs.tower_element_length for s in uniform] == [0.0, 0.0]

@@ -28,7 +28,7 @@ from ropeway_spec.scenario import LOAD_MODELS
 from validation import metrics
 from validation.cache import RunSpec
 from validation.compare import common_dynamic
-from validation.convergence import quantities
+from validation.convergence import level_values, quantities
 from validation.sections import Section, Table
 from validation.sections.context import MODELS, Context
 from validation.sections.figures import save
@@ -99,7 +99,7 @@ def gate_overrides(ctx: Context, model: str, load: str) -> dict:
         to_anchor = min((s.rope.span - ANCHOR_MARGIN - c.position) / v for c, v in moving)
         overrides["simulation.duration"] = min(s.simulation.duration, max(to_anchor, s.simulation.output_step))
     if model == "mbs":
-        overrides["mbs.elements"] = MASS_ELEMENT_FACTOR * s.mbs.elements
+        overrides.update(level_values("mbs.elements", MASS_ELEMENT_FACTOR * s.mbs.elements, s))
     return overrides
 
 
