@@ -24,13 +24,14 @@ from validation.filters import lowpass
 
 #: Resolution levels of each study (full validation, --quick) as factors of the
 #: scenario's own setting (on the reference: 16..256 modes, 50..400 elements,
-#: steps 2 ms..0.25 ms). MBS steps must divide the output step, so they halve
-#: from it; a quarter of the elements is the coarsest rope that still gives
-#: every sheave a node of its own on the built-ins.
+#: steps 2 ms..0.25 ms; --quick, about its coarse settings 32 modes, 50 elements,
+#: 2 ms: 16..64, 50..200, 4..1 ms). MBS steps must divide the output step, so
+#: they halve from it; a quarter of the elements is the coarsest rope that still
+#: gives every sheave a node of its own on the built-ins.
 FACTORS = {
-    "galerkin.modes": ((0.125, 0.25, 0.5, 1.0, 2.0), (0.125, 0.25, 0.5)),
-    "mbs.elements": ((0.25, 0.5, 1.0, 2.0), (0.25, 0.5, 1.0)),
-    "mbs.step": ((2.0, 1.0, 0.5, 0.25), (4.0, 2.0, 1.0)),
+    "galerkin.modes": ((0.125, 0.25, 0.5, 1.0, 2.0), (0.5, 1.0, 2.0)),
+    "mbs.elements": ((0.25, 0.5, 1.0, 2.0), (1.0, 2.0, 4.0)),
+    "mbs.step": ((2.0, 1.0, 0.5, 0.25), (2.0, 1.0, 0.5)),
 }
 STUDIES = (("galerkin", "galerkin.modes"), ("mbs", "mbs.elements"), ("mbs", "mbs.step"))
 

@@ -14,6 +14,7 @@ import pytest
 from ropeway_spec.scenario import load_scenario
 from validation import convergence
 from validation.api import run_static
+from validation.sections.context import quick
 
 #: The order each study must show on a quantity with a discretisation error above NOISE:
 #: galerkin modes 2 (with the residual flexibility the point forces are exact and the self-weight series
@@ -101,9 +102,12 @@ def test_study_levels_are_factors_of_the_scenario_setting():
     reference, battery = load_scenario("reference"), load_scenario("battery4")
     assert convergence.levels("galerkin.modes", False, reference) == (16, 32, 64, 128, 256)
     assert convergence.levels("mbs.elements", False, reference) == (50, 100, 200, 400)
-    assert convergence.levels("mbs.step", True, reference) == pytest.approx((4e-3, 2e-3, 1e-3))
+    coarse = quick(reference)  # --quick studies about the coarse settings the quick validation runs at
+    assert convergence.levels("mbs.step", True, coarse) == pytest.approx((4e-3, 2e-3, 1e-3))
+    assert convergence.levels("mbs.elements", True, coarse) == (50, 100, 200)
+    assert convergence.levels("galerkin.modes", True, coarse) == (16, 32, 64)
     assert convergence.levels("mbs.elements", False, battery) == (100, 200, 400, 800)
-    assert convergence.levels("galerkin.modes", True, load_scenario("line")) == (32, 64, 128)
+    assert convergence.levels("galerkin.modes", False, load_scenario("line"))[-1] == 512
 
 
 def test_a_graded_mesh_is_refined_as_a_whole_in_the_element_study():
