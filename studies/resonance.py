@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ropeway_spec.scenario import Scenario
+from ropeway_spec.battery import beam_level
+from ropeway_spec.scenario import Scenario, Support
 
 
 @dataclass(frozen=True)
@@ -33,8 +34,9 @@ class Resonance:
     length: float
 
 
-def frequencies(scenario: Scenario, modes: int = 48) -> tuple[np.ndarray, float | None]:
-    """Rope-dominated frequencies (Hz, ascending) and the rocker's (Hz, None without a rocker)."""
+def frequencies(scenario: Scenario, modes: int = 48) -> tuple[np.ndarray, dict[str, float]]:
+    """Rope-dominated frequencies (Hz, ascending) and each turning beam's (Hz, by name: "rocker" for the one
+    rocker, else "beam j" in ``beam_angles`` order): the mode with the largest share of that beam's angle."""
     from galerkin import static as static_solver
     from galerkin.system import build
 
@@ -49,37 +51,66 @@ def frequencies(scenario: Scenario, modes: int = 48) -> tuple[np.ndarray, float 
     f = values.imag / (2 * np.pi)
     order = np.argsort(f)
     f, vectors = f[order], vectors[:, order]
-    rocker = None
-    if scenario.support.type == "rocker":
-        n = system.n
-        share = np.abs(vectors[n]) * scenario.support.half_spacing
-        share = share / np.maximum(share + np.linalg.norm(vectors[:n], axis=0), 1e-300)
+    names = ["rocker"] if scenario.one_rocker else [f"beam {j + 1}" for j in range(scenario.beam_count)]
+    beams, taken = {}, []
+    rope_part = np.linalg.norm(vectors[: system.n], axis=0)
+    for name, index, arm in zip(names, system.towers.beam_index(), _arms(scenario)):
+        share = np.abs(vectors[system.n + index]) * arm
+        share = share / np.maximum(share + rope_part, 1e-300)
+        share[taken] = -1.0  # one mode per beam
         k = int(np.argmax(share))
-        rocker = float(f[k])
-        f = np.delete(f, k)
-    return f, rocker
+        beams[name] = float(f[k])
+        taken.append(k)
+    return np.delete(f, taken), beams
+
+
+def _arms(scenario: Scenario) -> list[float]:
+    """Each turning beam's half spacing (m, ``beam_angles`` order): its angle times this is a length."""
+    arms: list[float] = []
+    for t in scenario.towers:
+        if t.type == "rocker":
+            assert t.half_spacing is not None, "a rocker has a half spacing"
+            arms.append(t.half_spacing)
+        elif t.type == "battery":
+            arms += [t.level[beam_level(b)].half_spacing for b in range(t.beam_count)]
+    return arms
+
+
+def _extent(tower: Support) -> tuple[float, float] | None:
+    """x of a tower's first and last contact, m (at level beams), None without sheaves."""
+    if tower.type in ("rocker", "battery"):
+        assert tower.pivot is not None, "a turning support has a pivot"
+        reach = tower.half_spacing if tower.type == "rocker" else sum(v.half_spacing for v in tower.level)
+        assert reach is not None, "a rocker has a half spacing"
+        return tower.pivot[0] - reach, tower.pivot[0] + reach
+    if tower.type in ("fixed", "sprung"):
+        return tower.sheave_x[0], tower.sheave_x[-1]
+    return None
 
 
 def passages(scenario: Scenario) -> list[tuple[str, float]]:
-    """(name, length m) of the passages whose times the cabin's speed sets."""
-    sup, span = scenario.support, scenario.rope.span
-    if sup.type == "rocker":
-        assert sup.pivot is not None and sup.half_spacing is not None, "a rocker has a pivot and a half spacing"
-        x1, x2 = sup.pivot[0] - sup.half_spacing, sup.pivot[0] + sup.half_spacing
-    elif sup.type in ("fixed", "sprung"):
-        x1, x2 = sup.sheave_x[0], sup.sheave_x[-1]
-    else:
+    """(name, length m) of the passages whose times the cabin's speed sets: each tower's sheaves, the
+    segments between the towers and the anchors, the span. One tower: "sheave spacing", "left segment",
+    "right segment"; several: "tower i sheaves", "segment j" (left to right)."""
+    span = scenario.rope.span
+    extents = [e for e in (_extent(t) for t in scenario.towers) if e is not None]
+    if not extents:
         return [("span", span)]
-    found = [("sheave spacing", x2 - x1), ("left segment", x1), ("right segment", span - x2), ("span", span)]
+    ends = [0.0, *(x for e in extents for x in e), span]
+    segments = [ends[2 * j + 1] - ends[2 * j] for j in range(len(extents) + 1)]
+    if len(extents) == 1:
+        (x1, x2), (left, right) = extents[0], segments
+        found = [("sheave spacing", x2 - x1), ("left segment", left), ("right segment", right), ("span", span)]
+    else:
+        found = [(f"tower {i + 1} sheaves", x2 - x1) for i, (x1, x2) in enumerate(extents)]
+        found += [(f"segment {j + 1}", d) for j, d in enumerate(segments)] + [("span", span)]
     return [(name, length) for name, length in found if length > 0]
 
 
 def resonances(scenario: Scenario, low: float, high: float, rope_modes: int = 6) -> list[Resonance]:
     """Every resonance speed in [low, high] m/s from the lowest rope frequencies and the rocker's."""
-    rope, rocker = frequencies(scenario)
-    modes = [(f"rope {i + 1}", float(f)) for i, f in enumerate(rope[:rope_modes])]
-    if rocker is not None:
-        modes.insert(0, ("rocker", rocker))
+    rope, beams = frequencies(scenario)
+    modes = [*beams.items(), *((f"rope {i + 1}", float(f)) for i, f in enumerate(rope[:rope_modes]))]
     found = [
         Resonance(length * f, f, mode, name, length)
         for mode, f in modes
