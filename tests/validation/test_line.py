@@ -28,3 +28,16 @@ def test_galerkin_line_statics_are_the_exact_string_polygon_with_every_beam_bala
     result = galerkin_static(LINE)
     np.testing.assert_allclose(result.sheave_forces, forces, rtol=2e-5)
     np.testing.assert_allclose(result.beam_angles, angles, rtol=0, atol=1e-4 * np.max(np.abs(angles)))
+
+
+def test_multibody_line_statics_are_near_the_string_by_the_rollers_horizontal_pushes():
+    # The multibody cable over frictionless rollers keeps its tension's magnitude through each roller, so the
+    # horizontal tension steps by F t at every roller (t the rope's slope, 0.08-0.19 here) where the string keeps
+    # it at S: measured 0.2-3.8 % of each roller's force (largest on each battery's last roller), 0.78 % of the
+    # largest beam angle; on the level battery4 0.63 % (README, "The line").
+    from mbs_ropeway.model import solve_static as mbs_static
+
+    angles, forces, _ = metrics.exact_towers(LINE)
+    result = mbs_static(LINE)
+    np.testing.assert_allclose(result.sheave_forces, forces, rtol=0.045)
+    np.testing.assert_allclose(result.beam_angles, angles, rtol=0, atol=0.01 * np.max(np.abs(angles)))
