@@ -379,6 +379,8 @@ class LiftoffRow(TypedDict):
     min_force: float
     t_min: float
     cabin_x_min: float
+    cabins_x_min: list[float]
+    """Every cabin's x at t_min, m (cabin order; one entry with one cabin)."""
 
 
 # --- lift-off -----------------------------------------------------------------
@@ -406,9 +408,17 @@ def liftoff_summary(r: DynamicResult) -> list[LiftoffRow]:
                 "min_force": float(force[k]),
                 "t_min": float(r.t[k]),
                 "cabin_x_min": float(r.cabin_x[k]),
+                "cabins_x_min": cabin_positions(r, k),
             }
         )
     return rows
+
+
+def cabin_positions(r: DynamicResult, k: int) -> list[float]:
+    """Every cabin's x at output ``k``, m, in cabin order."""
+    if r.cabin_count > 1:
+        return [float(x) for x in r.cabins[k, :, 0]]
+    return [float(r.cabin_x[k])]
 
 
 def static_liftoff(r: StaticResult) -> list[int]:

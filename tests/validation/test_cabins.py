@@ -169,3 +169,14 @@ def test_the_comparison_has_the_deflection_under_every_cabin_and_ends_with_the_f
     np.testing.assert_array_equal(pair.cabin_x, a.cabins[:, 0, 0])  # the foremost cabin
     keep = checked_window(pair, s.rope.span)
     assert keep.any() and not keep.all() and np.all(a.cabins[keep, 0, 0] <= 95.0)
+
+
+def test_lift_off_rows_and_warnings_give_every_cabin_position():
+    from validation.metrics import liftoff_summary
+    from validation.sections.liftoff import _cabins_at, _cabins_words
+
+    r = _dynamic(load_scenario("cabins2"))  # both sheaves unloaded from t = 0, cabins at 40 and 0 m then
+    row = liftoff_summary(r)[0]
+    assert row["t_min"] == 0.0 and row["cabins_x_min"] == [40.0, 0.0] and row["cabin_x_min"] == 40.0
+    assert _cabins_words(row["cabins_x_min"]) == "cabins at 40.00 / 0.00 m"
+    assert _cabins_at(r, 1.0) == pytest.approx([60.0, 20.0])

@@ -83,18 +83,15 @@ def _report_runs(
                     spans,
                     f"{row['min_force']:.1f}",
                     f"{row['t_min']:.3f}",
-                    f"{row['cabin_x_min']:.2f}",
+                    " / ".join(f"{x:.2f}" for x in row["cabins_x_min"]),
                     "yes" if row["sheave"] in lifted else "no",
                 ]
             )
             if warn and (row["intervals"] or row["sheave"] in lifted):
-                near = [
-                    a
-                    for a, _ in row["intervals"]
-                    if np.interp(a, r.t, r.cabin_x) > r.map_x[-1] - tolerances.ANCHOR_EXCLUSION_M
-                ]
+                edge = r.map_x[-1] - tolerances.ANCHOR_EXCLUSION_M
+                near = [a for a, _ in row["intervals"] if max(_cabins_at(r, a)) > edge]
                 where = (
-                    f" (all with the cabin in the last {tolerances.ANCHOR_EXCLUSION_M:g} m before the anchor)"
+                    f" (all with a cabin in the last {tolerances.ANCHOR_EXCLUSION_M:g} m before the anchor)"
                     if row["intervals"] and len(near) == len(row["intervals"])
                     else ""
                 )
@@ -102,17 +99,44 @@ def _report_runs(
                     f"LIFT-OFF ({name}, {m}): {metrics.sheave_label(scenario, row['sheave'])} carries no load "
                     f"during {spans}"
                     + (" and in the static equilibrium" if row["sheave"] in lifted else "")
-                    + f"{where}; smallest load {row['min_force']:.1f} N at t = {row['t_min']:.3f} s, cabin at "
-                    f"{row['cabin_x_min']:.2f} m."
+                    + f"{where}; smallest load {row['min_force']:.1f} N at t = {row['t_min']:.3f} s, "
+                    + _cabins_words(row["cabins_x_min"])
+                    + "."
                 )
     sec.tables.append(
         Table(
             f"Lift-off intervals and smallest sheave load, scenario `{name}`.",
-            ["model", "sheave", "lift-off intervals", "min load [N]", "at t [s]", "cabin x [m]", "lifted in static"],
+            [
+                "model",
+                "sheave",
+                "lift-off intervals",
+                "min load [N]",
+                "at t [s]",
+                _cabin_header(scenario),
+                "lifted in static",
+            ],
             rows,
         )
     )
     sec.figures.append(_figure(ctx, runs, slug, name))
+
+
+def _cabins_at(r: DynamicResult, t: float) -> list[float]:
+    """Every cabin's x at time t (s), m."""
+    xs = r.cabins[:, :, 0].T if r.cabin_count > 1 else [r.cabin_x]
+    return [float(np.interp(t, r.t, x)) for x in xs]
+
+
+def _cabins_words(xs: list[float]) -> str:
+    """ "cabin at 52.30 m", or with several "cabins at 250.30 / 130.30 / 10.30 m"."""
+    if len(xs) == 1:
+        return f"cabin at {xs[0]:.2f} m"
+    return "cabins at " + " / ".join(f"{x:.2f}" for x in xs) + " m"
+
+
+def _cabin_header(scenario: Scenario) -> str:
+    """The table's cabin column: one position, or every cabin's in cabin order."""
+    return "cabin x [m]" if len(scenario.cabins) == 1 else "cabins x [m] (1 / 2 / ...)"
 
 
 def _figure(ctx: Context, runs: dict[str, DynamicResult], slug: str, name: str) -> FigureRef:
