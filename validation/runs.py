@@ -108,14 +108,25 @@ def execute(
     return records
 
 
-#: CPU seconds per simulated second of the reference scenario, per model and
-#: solver (measured on the 2-core machine; only their order matters: the
-#: pool starts the longest runs first so the workers finish together). The
-#: implicit solve_ivp methods cost far more than the modal marcher and the
-#: multibody run, and started last they would leave one core idle.
-GALERKIN_COST = {"modal": 0.15, "RK45": 6.5, "DOP853": 2.4, "LSODA": 30.0, "Radau": 100.0, "BDF": 100.0}
+#: CPU seconds per simulated second at 128 modes, per solver (measured on the
+#: 2-core machine, the solve_ivp methods with the compiled right-hand side on
+#: battery4; only their order matters: the pool starts the longest runs first
+#: so the workers finish together). The implicit solve_ivp methods cost far
+#: more than the explicit ones (dense Jacobians), and started last they would
+#: leave one core idle.
+GALERKIN_COST = {"modal": 0.15, "RK45": 1.5, "DOP853": 1.0, "LSODA": 5.0, "Radau": 20.0, "BDF": 20.0}
 MBS_COST = 2.0
 """CPU seconds per simulated second of the 200-element, 1 ms multibody run."""
+
+
+def _elements(s) -> float:
+    """About how many cable elements a multibody run has: mbs.elements, and with a graded mesh the fine
+    elements over each tower's zone (mbs.tower_element_length, mbs.tower_zone) on top."""
+    m = s.mbs
+    if m.tower_element_length <= 0:
+        return float(m.elements)
+    zones = (2 * m.tower_zone + 10.0) * len(s.towers)  # a tower's rollers span about 10 m at most
+    return m.elements + zones / m.tower_element_length
 
 
 def _cost(spec: RunSpec) -> float:
@@ -125,7 +136,7 @@ def _cost(spec: RunSpec) -> float:
         return 0.0
     duration = getattr(getattr(s, "simulation", None), "duration", 1.0)
     if spec.model == "mbs":
-        return MBS_COST * duration * (s.mbs.elements / 200) ** 1.2 * (1e-3 / s.mbs.step)
+        return MBS_COST * duration * (_elements(s) / 200) ** 1.2 * (1e-3 / s.mbs.step)
     if spec.model == "galerkin":
         g = s.galerkin
         per_second = GALERKIN_COST.get(g.solver, 30.0) * g.modes / 128
