@@ -30,6 +30,9 @@ from ropeway_spec.scenario import load_scenario
 #: dampers, sensors stored at every step): the baseline of the default row.
 MBS_EARLIER = ["mbs.distributed_forces=per_element", "mbs.store_every_step=true", "mbs.contact_range=1.5"]
 
+#: The solve_ivp right-hand side in numpy (RopeSystem.rhs): the baseline of its compiled row.
+GALERKIN_NUMPY_RHS = ["galerkin.solver=DOP853", "galerkin.kernel=numpy"]
+
 #: (model, setting label, scenario overrides, baseline overrides or None) per row.
 BENCH_ROWS: list[tuple[str, str, list[str], list[str] | None]] = [
     ("galerkin", "128 modes, modal order 8 (default)", [], None),
@@ -37,6 +40,8 @@ BENCH_ROWS: list[tuple[str, str, list[str], list[str] | None]] = [
     ("galerkin", "64 modes, modal order 8, h 4 ms", ["galerkin.modes=64"], None),
     ("galerkin", "64 modes, DOP853 rtol 1e-6", ["galerkin.modes=64", "galerkin.solver=DOP853"], None),
     ("galerkin", "64 modes, RK45 rtol 1e-6", ["galerkin.modes=64", "galerkin.solver=RK45"], None),
+    # the solve_ivp methods' compiled right-hand side (galerkin.rhs_kernel) against RopeSystem.rhs
+    ("galerkin", "128 modes, DOP853, compiled right-hand side", ["galerkin.solver=DOP853"], GALERKIN_NUMPY_RHS),
     ("mbs", "200 elements, h 1e-3 (default)", [], MBS_EARLIER),
     ("mbs", "50 elements, h 1e-3", ["mbs.elements=50"], None),
     ("mbs", "100 elements, h 1e-3", ["mbs.elements=100"], None),
