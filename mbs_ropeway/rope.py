@@ -243,8 +243,10 @@ def set_prestrain(mbs, items: RopeItems, prestrain: float) -> None:
 def element_ends(q: np.ndarray, items: RopeItems) -> tuple[np.ndarray, np.ndarray]:
     """Absolute [x, y, x', y'] of each element's first and second node from
     the nodes' displacement coordinates q (shape (..., nodes, 4))."""
-    first = q[..., items.element_nodes[:, 0], :] + _reference(items.x_ref[:-1], items.chord_slope)
-    second = q[..., items.element_nodes[:, 1], :] + _reference(items.x_ref[1:], items.chord_slope)
+    first = np.take(q, items.element_nodes[:, 0], axis=-2)
+    second = np.take(q, items.element_nodes[:, 1], axis=-2)
+    first += _reference(items.x_ref[:-1], items.chord_slope)
+    second += _reference(items.x_ref[1:], items.chord_slope)
     return first, second
 
 
