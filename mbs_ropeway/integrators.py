@@ -72,6 +72,8 @@ def dynamic_settings(settings: MbsSettings, start: float, end: float, write_peri
     ti.newton.relativeTolerance = settings.newton_rtol
     ti.newton.absoluteTolerance = 1.0e-8
     ti.newton.useModifiedNewton = True
+    ti.newton.modifiedNewtonContractivity = settings.jacobian_contractivity
+    ss.linearSolver.reuseAnalyzedPattern = settings.reuse_pattern
     ti.adaptiveStep = False
     ti.verboseMode = 1
     ss.solution.sensors.writePeriod = write_period

@@ -30,9 +30,23 @@ class MbsSettings:
     """Integrator name, one of INTEGRATORS."""
     spectral_radius: float = 0.5
     """Spectral radius at infinity of generalized-alpha (numerical damping, 1 = none)."""
-    newton_rtol: float = 1.0e-4
-    """Relative Newton tolerance of the dynamic steps (against the start residual).
-    The carriage load needs 1e-6 (its built-in scenario sets it; README)."""
+    newton_rtol: float = 2.0e-4
+    """Relative Newton tolerance of the dynamic steps (against the start residual,
+    about 4.4e5 N on the reference scenario: mostly the constraint forces, which
+    Exudyn restarts from zero every step). 2e-4 moves the reference run's 20 Hz
+    filtered sheave forces by up to 0.3 % of their peaks and the rocker angle by
+    0.1 % from the earlier 1e-4 (tests/mbs_ropeway/test_newton_defaults.py); 3e-4
+    moves them by 0.6 %. The carriage load needs 1e-6 (its built-in scenario sets
+    it; README)."""
+    jacobian_contractivity: float = 0.3
+    """Modified Newton: a new Jacobian once an iteration (the third or later of a
+    step) shrinks the residual by less than this factor (Exudyn's
+    modifiedNewtonContractivity; 0.5 earlier). 0.3 takes 14 % fewer iterations
+    for 27 % more Jacobians on the reference run."""
+    reuse_pattern: bool = True
+    """The sparse LU of the dynamic steps reuses the analysed pattern of the
+    Jacobian (Exudyn's reuseAnalyzedPattern): the same numbers, each
+    factorisation about a quarter cheaper (false: the earlier behaviour)."""
     static_rtol: float = 1.0e-8
     """Relative Newton tolerance of the static solve."""
     static_load_steps: int = 1
@@ -82,6 +96,8 @@ def check(m: MbsSettings, scenario: Any) -> list[str]:
     if not 0 <= m.spectral_radius <= 1:
         problems.append(f"mbs.spectral_radius: must be in [0, 1], got {m.spectral_radius}")
     problems += positive("mbs.newton_rtol", m.newton_rtol)
+    if not 0 < m.jacobian_contractivity < 1:
+        problems.append(f"mbs.jacobian_contractivity: must be in (0, 1), got {m.jacobian_contractivity}")
     problems += positive("mbs.static_rtol", m.static_rtol)
     if m.static_load_steps < 1:
         problems.append(f"mbs.static_load_steps: must be >= 1, got {m.static_load_steps}")

@@ -27,8 +27,17 @@ from ropeway_spec.family import family
 from ropeway_spec.scenario import load_scenario
 
 #: The multibody settings before the speed-up (per-element loads and nodal
-#: dampers, sensors stored at every step): the baseline of the default row.
-MBS_EARLIER = ["mbs.distributed_forces=per_element", "mbs.store_every_step=true", "mbs.contact_range=1.5"]
+#: dampers, sensors stored at every step, contacts within 1.5 m, Newton
+#: tolerance 1e-4, a new Jacobian below contractivity 0.5, a fresh sparse
+#: pattern per factorisation): the baseline of the default row.
+MBS_EARLIER = [
+    "mbs.distributed_forces=per_element",
+    "mbs.store_every_step=true",
+    "mbs.contact_range=1.5",
+    "mbs.newton_rtol=1e-4",
+    "mbs.jacobian_contractivity=0.5",
+    "mbs.reuse_pattern=false",
+]
 
 #: (model, setting label, scenario overrides, baseline overrides or None) per row.
 BENCH_ROWS: list[tuple[str, str, list[str], list[str] | None]] = [

@@ -1,8 +1,9 @@
 """The default (fast) Exudyn formulation against the earlier one it replaced.
 
-The rope's self-weight and damping as one generic object and sensors stored
-at the output step are the same equations and the same outputs as a load per
-element, a damper per node and sensors at every step; only the cost differs.
+The rope's self-weight and damping as one generic object, sensors stored
+at the output step and a reused sparse pattern are the same equations and the
+same outputs as a load per element, a damper per node, sensors at every step
+and a fresh pattern per factorisation; only the cost differs.
 The benchmark shows the cost, these tests the numbers.
 """
 
@@ -14,7 +15,15 @@ import pytest
 from mbs_ropeway.model import simulate, solve_static
 from ropeway_spec.scenario import load_scenario
 
-EARLIER = ["mbs.distributed_forces=per_element", "mbs.store_every_step=true", "mbs.contact_range=1.5"]
+#: The default Newton settings against the earlier ones are held in
+#: test_newton_defaults.py (within 0.5 %); here both runs take the same ones.
+NEWTON = ["mbs.newton_rtol=1e-4", "mbs.jacobian_contractivity=0.5"]
+EARLIER = [
+    "mbs.distributed_forces=per_element",
+    "mbs.store_every_step=true",
+    "mbs.contact_range=1.5",
+    "mbs.reuse_pattern=false",
+]
 
 
 @pytest.mark.parametrize("name", ["level1", "reference"])
@@ -29,7 +38,7 @@ def test_static_equilibrium_is_that_of_the_per_element_forces(name):
 def test_dynamic_run_is_that_of_the_per_element_forces():
     # 0.1 s of the reference run (50 output times, the cabin on its first
     # elements, damping active): the same time series
-    overrides = ["simulation.duration=0.1"]
+    overrides = ["simulation.duration=0.1", *NEWTON]
     fast = simulate(load_scenario("reference", overrides))
     earlier = simulate(load_scenario("reference", overrides + EARLIER))
     np.testing.assert_array_equal(fast.t, earlier.t)
