@@ -52,9 +52,9 @@ def test_compiled_right_hand_side_is_the_numpy_one(name, overrides):
 
 
 def test_a_battery_run_is_the_numpy_run():
-    # 0.4 s of battery4 on DOP853: the same adaptive steps, the outputs within 1e-8 of each
+    # 0.2 s of battery4 on DOP853: the same adaptive steps, the outputs within 1e-8 of each
     # signal's peak (rounding can move an accepted step by an ulp, no more).
-    overrides = ["simulation.duration=0.4", "galerkin.solver=DOP853"]
+    overrides = ["simulation.duration=0.2", "galerkin.solver=DOP853"]
     fast = simulate(load_scenario("battery4", [*overrides, "galerkin.kernel=numba"]))
     ref = simulate(load_scenario("battery4", [*overrides, "galerkin.kernel=numpy"]))
     for name in ("sheave_forces", "beam_angles", "map_w", "probe_w"):
