@@ -362,23 +362,12 @@ def _support_accelerations(p, z, zd, x, y, F, slopes, out):
 
 
 @njit(cache=True)
-def evaluate(p, t, yv, on, parked, out):
-    """f(t, y) of RopeSystem.rhs into ``out``; ``on``: per cabin, a point force on the rope now; ``parked``:
-    per cabin, a sprung cabin that has left (its coordinate frozen). False: hand the state to numpy."""
-    n, nz, nc = p.n, p.nz, p.nc
-    m = n + nz
-    T, z, V, zd = yv[:n], yv[n:m], yv[m : m + n], yv[m + n :]
-    r = nc
-    for i in range(on.shape[0]):
-        r += 1 if on[i] else 0
-    x, y, xd, yd = np.zeros(r), np.zeros(r), np.zeros(r), np.zeros(r)
-    _contact_points(p, z, zd, x, y, xd, yd)
-    k, d, force, own = np.zeros(r), np.zeros(r), np.zeros(r), np.ones(r)
-    sign, unilateral, given = np.ones(r), np.zeros(r, np.bool_), np.zeros(r, np.bool_)
-    row = np.full(on.shape[0], -1, np.int64)
-    for j in range(nc):
+def _laws(p, t, z, on, x, y, k, force, own, sign, unilateral, given, row):
+    """The contacts' and the cabins' law data (galerkin.points) and the cabins' points into the arrays;
+    ``row``: each cabin's point-force row (-1 off the rope)."""
+    for j in range(p.nc):
         k[j], sign[j], unilateral[j] = p.c_stiff[j], p.c_sign[j], True
-    j = nc
+    j = p.nc
     for i in range(on.shape[0]):
         if not on[i]:
             continue
@@ -395,22 +384,20 @@ def evaluate(p, t, yv, on, parked, out):
         else:
             k[j], own[j] = 1.0, 0.0
         j += 1
-    height = y[:nc].copy()  # absolute: the rocker's levers
-    for j in range(nc):  # heights above the chord
-        y[j] -= p.chord * x[j]
-        yd[j] -= p.chord * xd[j]
-    sines, cosines = np.empty((r, n)), np.empty((r, n))
-    _rows(p.k, x, sines, cosines)
-    gap, R = np.empty(r), np.zeros((r, r))
+
+
+@njit(cache=True)
+def _gaps(p, T, V, x, y, xd, yd, sign, sines, cosines, gap, d, R):
+    """The mirrored series gaps, contact damping forces and compliance R of galerkin.points.solve_sided."""
+    r = x.shape[0]
     for a in range(r):
         wa = 0.0
-        rate = 0.0
-        for q in range(n):
+        for q in range(p.n):
             wa += sines[a, q] * T[q]
         gap[a] = sign[a] * (y[a] - wa)
-        if p.damped and a < nc:
-            slope = 0.0
-            for q in range(n):
+        if p.damped and a < p.nc:  # the series part's penetration rate, with the contact's slide
+            rate = slope = 0.0
+            for q in range(p.n):
                 rate += sines[a, q] * V[q]
                 slope += p.k[q] * cosines[a, q] * T[q]
             if p.moving:
@@ -419,35 +406,60 @@ def evaluate(p, t, yv, on, parked, out):
         if p.residual:
             for b in range(a + 1):
                 acc = _green(p, x[a], x[b])
-                for q in range(n):
+                for q in range(p.n):
                     acc -= sines[a, q] * p.inv_k[q] * sines[b, q]
                 R[a, b] = R[b, a] = sign[a] * sign[b] * acc
+
+
+@njit(cache=True)
+def _slopes(p, T, x, F, load, cosines):
+    """The rope's absolute mean slope at each contact, with the residual part (the normal push), 1."""
+    slopes = np.zeros(p.nc)
+    for a in range(p.nc):
+        s = p.chord
+        for q in range(p.n):
+            folded = T[q] - (load[q] * p.inv_k[q] if p.residual else 0.0)
+            s += p.k[q] * cosines[a, q] * folded
+        if p.residual:
+            for b in range(x.shape[0]):
+                s += F[b] * _green_slope(p, x[a], x[b])
+        slopes[a] = s
+    return slopes
+
+
+@njit(cache=True)
+def evaluate(p, t, yv, on, parked, out):
+    """f(t, y) of RopeSystem.rhs into ``out``; ``on``: per cabin, a point force on the rope now; ``parked``:
+    per cabin, a sprung cabin that has left (its coordinate frozen). False: hand the state to numpy."""
+    n, nz, nc = p.n, p.nz, p.nc
+    m = n + nz
+    T, z, V, zd = yv[:n], yv[n:m], yv[m : m + n], yv[m + n :]
+    r = nc + int(on.sum())
+    x, y, xd, yd = np.zeros(r), np.zeros(r), np.zeros(r), np.zeros(r)
+    _contact_points(p, z, zd, x, y, xd, yd)
+    k, d, force, own = np.zeros(r), np.zeros(r), np.zeros(r), np.ones(r)
+    sign, unilateral, given = np.ones(r), np.zeros(r, np.bool_), np.zeros(r, np.bool_)
+    row = np.full(on.shape[0], -1, np.int64)
+    _laws(p, t, z, on, x, y, k, force, own, sign, unilateral, given, row)
+    height = y[:nc].copy()  # absolute: the rocker's levers
+    for j in range(nc):  # heights above the chord
+        y[j] -= p.chord * x[j]
+        yd[j] -= p.chord * xd[j]
+    sines, cosines = np.empty((r, n)), np.empty((r, n))
+    _rows(p.k, x, sines, cosines)
+    gap, R = np.empty(r), np.zeros((r, r))
+    _gaps(p, T, V, x, y, xd, yd, sign, sines, cosines, gap, d, R)
     F, settled = _forces(R, gap, k, d, unilateral, given, force, own)
     if not settled:
         return False
-    for a in range(r):
-        F[a] *= sign[a]
-    load = np.zeros(n)  # sum_j F_j phi_j
-    for a in range(r):
-        for q in range(n):
-            load[q] += F[a] * sines[a, q]
+    F *= sign
+    load = F @ sines  # sum_j F_j phi_j
     for q in range(n):
         out[q] = V[q]
         out[m + q] = (p.gload[q] - p.stiff[q] * T[q] - p.damp[q] * V[q] + load[q]) / p.mass[q]
-    for q in range(nz):
-        out[n + q] = zd[q]
-        out[m + n + q] = 0.0
-    slopes = np.zeros(nc)
-    if p.normal:  # the rope's mean slope at each contact, with the residual part
-        for a in range(nc):
-            s = p.chord
-            for q in range(n):
-                folded = T[q] - (load[q] * p.inv_k[q] if p.residual else 0.0)
-                s += p.k[q] * cosines[a, q] * folded
-            if p.residual:
-                for b in range(r):
-                    s += F[b] * _green_slope(p, x[a], x[b])
-            slopes[a] = s
+    out[n:m] = zd
+    out[m + n :] = 0.0
+    slopes = _slopes(p, T, x, F, load, cosines) if p.normal else np.zeros(nc)
     _support_accelerations(p, z, zd, x, height, F, slopes, out[m + n :])
     for i in range(on.shape[0]):
         dof = p.k_dof[i]
