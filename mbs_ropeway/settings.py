@@ -39,19 +39,19 @@ class MbsSettings:
     """Integrator name, one of INTEGRATORS."""
     spectral_radius: float = 0.5
     """Spectral radius at infinity of generalized-alpha (numerical damping, 1 = none)."""
-    newton_rtol: float = 2.0e-4
+    newton_rtol: float = 1.0e-4
     """Relative Newton tolerance of the dynamic steps (against the start residual,
     about 4.4e5 N on the reference scenario: mostly the constraint forces, which
-    Exudyn restarts from zero every step). 2e-4 moves the reference run's 20 Hz
-    filtered sheave forces by up to 0.3 % of their peaks and the rocker angle by
-    0.1 % from the earlier 1e-4 (tests/mbs_ropeway/test_newton_defaults.py); 3e-4
-    moves them by 0.6 %. The carriage load needs 1e-6 (its built-in scenario sets
-    it; README)."""
-    jacobian_contractivity: float = 0.3
+    Exudyn restarts from zero every step). 2e-4 (with contractivity 0.3: 19 %
+    fewer iterations) moves the reference run's 20 Hz filtered sheave forces by up
+    to 0.3 % of their peaks, but on the `line` 1e-4 itself already lies 0.6-1.9 %
+    from 1e-8, past the 0.5 % solver check: not loosened (README). The carriage
+    load needs 1e-6 (its built-in scenario sets it; README)."""
+    jacobian_contractivity: float = 0.5
     """Modified Newton: a new Jacobian once an iteration (the third or later of a
     step) shrinks the residual by less than this factor (Exudyn's
-    modifiedNewtonContractivity; 0.5 earlier). 0.3 takes 14 % fewer iterations
-    for 27 % more Jacobians on the reference run."""
+    modifiedNewtonContractivity). 0.3 takes 14 % fewer iterations for 27 % more
+    Jacobians on the reference run at tolerance 2e-4."""
     reuse_pattern: bool = True
     """The sparse LU of the dynamic steps reuses the analysed pattern of the
     Jacobian (Exudyn's reuseAnalyzedPattern): the same numbers, each
