@@ -132,16 +132,17 @@ def _trees(system: RopeSystem) -> dict[str, np.ndarray]:
 
 def _contacts(system: RopeSystem) -> tuple[np.ndarray, np.ndarray]:
     """(x, y) per contact: fixed and sprung contact points, rocker frame points (zeros on a tree), m."""
-    xs, ys = [], []
+    xs, ys = [np.zeros(0)], [np.zeros(0)]
     for p in system.towers.parts:
         if p.kind == "rocker":
-            xs.append(p.frame_points[:, 0]), ys.append(p.frame_points[:, 1])
+            x, y = p.frame_points[:, 0], p.frame_points[:, 1]
         elif p.tree is None:
-            xs.append(p.sheave_x), ys.append(p.sheave_top)
+            x, y = p.sheave_x, p.sheave_top
         else:
-            xs.append(np.zeros(p.sheaves)), ys.append(np.zeros(p.sheaves))
-    cat = [np.zeros(0)]
-    return np.concatenate(cat + xs).astype(float), np.concatenate(cat + ys).astype(float)
+            x, y = np.zeros(p.sheaves), np.zeros(p.sheaves)
+        xs.append(x)
+        ys.append(y)
+    return np.concatenate(xs).astype(float), np.concatenate(ys).astype(float)
 
 
 def _pivot(tower) -> tuple[float, float]:

@@ -212,7 +212,7 @@ def _graded_points(
         integral = np.concatenate([[0.0], np.cumsum(0.5 * (inverse[1:] + inverse[:-1]) * np.diff(s))])
         count = max(1, math.ceil(integral[-1] * (1.0 - LENGTH_SLACK)))
         inner = np.interp(np.arange(1, count) * integral[-1] / count, integral, s)
-        points += [inner, [b]]
+        points += [inner, np.array([b])]
     return np.concatenate(points)
 
 

@@ -52,7 +52,8 @@ def frequencies(scenario: Scenario, modes: int = 48) -> tuple[np.ndarray, dict[s
     order = np.argsort(f)
     f, vectors = f[order], vectors[:, order]
     names = ["rocker"] if scenario.one_rocker else [f"beam {j + 1}" for j in range(scenario.beam_count)]
-    beams, taken = {}, []
+    beams: dict[str, float] = {}
+    taken: list[int] = []
     rope_part = np.linalg.norm(vectors[: system.n], axis=0)
     for name, index, arm in zip(names, system.towers.beam_index(), _arms(scenario)):
         share = np.abs(vectors[system.n + index]) * arm
@@ -72,7 +73,7 @@ def _arms(scenario: Scenario) -> list[float]:
             assert t.half_spacing is not None, "a rocker has a half spacing"
             arms.append(t.half_spacing)
         elif t.type == "battery":
-            arms += [t.level[beam_level(b)].half_spacing for b in range(t.beam_count)]
+            arms += [float(t.level[beam_level(b)].half_spacing or 0.0) for b in range(t.beam_count)]
     return arms
 
 
@@ -80,7 +81,7 @@ def _extent(tower: Support) -> tuple[float, float] | None:
     """x of a tower's first and last contact, m (at level beams), None without sheaves."""
     if tower.type in ("rocker", "battery"):
         assert tower.pivot is not None, "a turning support has a pivot"
-        reach = tower.half_spacing if tower.type == "rocker" else sum(v.half_spacing for v in tower.level)
+        reach = tower.half_spacing if tower.type == "rocker" else sum(float(v.half_spacing or 0.0) for v in tower.level)
         assert reach is not None, "a rocker has a half spacing"
         return tower.pivot[0] - reach, tower.pivot[0] + reach
     if tower.type in ("fixed", "sprung"):
