@@ -78,15 +78,9 @@ def _arms(scenario: Scenario) -> list[float]:
 
 
 def _extent(tower: Support) -> tuple[float, float] | None:
-    """x of a tower's first and last contact, m (at level beams), None without sheaves."""
-    if tower.type in ("rocker", "battery"):
-        assert tower.pivot is not None, "a turning support has a pivot"
-        reach = tower.half_spacing if tower.type == "rocker" else sum(float(v.half_spacing or 0.0) for v in tower.level)
-        assert reach is not None, "a rocker has a half spacing"
-        return tower.pivot[0] - reach, tower.pivot[0] + reach
-    if tower.type in ("fixed", "sprung"):
-        return tower.sheave_x[0], tower.sheave_x[-1]
-    return None
+    """x of a tower's first and last sheave, m (beams level: Support.roller_x), None without sheaves."""
+    xs = tower.roller_x()
+    return (xs[0], xs[-1]) if xs else None
 
 
 def passages(scenario: Scenario) -> list[tuple[str, float]]:
