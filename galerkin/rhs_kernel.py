@@ -26,10 +26,9 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from galerkin.modes import ANCHOR  # the re-anchoring of the shape recurrence, as in ModalBasis.shapes
 from galerkin.system import RopeSystem
 
-#: Modes between exact sin/cos evaluations in the shape recurrence.
-ANCHOR = 32
 #: Active-set iterations before the evaluation goes to the numpy path (galerkin.points: 4).
 MAX_SWEEPS = 4
 #: Tower kinds as the kernel numbers them.
