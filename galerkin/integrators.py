@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from galerkin.block_bdf import SecondOrderBDF
 from galerkin.modal import run_modal
 from galerkin.settings import GalerkinSettings
 from galerkin.system import RopeSystem
@@ -26,6 +27,9 @@ from ropeway_spec.errors import SolverError
 MAX_STEP_OUTPUTS = 10
 #: Methods that get the analytic Jacobian (implicit ones).
 IMPLICIT = ("Radau", "BDF", "LSODA")
+#: solve_ivp's method for a name where it is not scipy's own: BDF factors its Newton
+#: matrix by the blocks of y = (q, v) (galerkin.block_bdf; the same solution to rounding).
+METHODS: dict[str, Any] = {"BDF": SecondOrderBDF}
 
 
 def segments(system: RopeSystem, t_end: float) -> list[tuple[float, float, tuple[bool, ...]]]:
@@ -57,7 +61,7 @@ def run_scipy(
             _reporting(_rhs(system, on_rope, settings.kernel), progress),
             (t0, t1),
             y,
-            method=method,
+            method=METHODS.get(method, method),
             t_eval=t_eval,
             rtol=settings.rtol,
             atol=settings.atol,

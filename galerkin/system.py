@@ -399,10 +399,14 @@ class RopeSystem:
         return q / modes.mass - u * (cab.mass * (u @ q) / (1.0 + cab.mass * (u @ phip)))
 
     def jacobian(self, on_rope: bool | tuple[bool, ...]):
-        """J(t, y) = df/dy: the modal columns analytically, the few z columns by differences."""
+        """J(t, y) = df/dy: the modal columns analytically, the few z columns by differences.
+
+        The kinematic rows (T, z)' = (T', z') are exactly [0, I] (galerkin.block_bdf
+        relies on it): only the acceleration rows of a z column are differenced.
+        """
         f = self.rhs(on_rope)
         n, nz = self.n, self.nz
-        size = 2 * (n + nz)
+        m, size = n + nz, 2 * (n + nz)
 
         def jac(t: float, y: np.ndarray) -> np.ndarray:
             J = np.zeros((size, size))
@@ -413,7 +417,7 @@ class RopeSystem:
                 step = 1e-7 * max(1.0, abs(y[col]))
                 shifted = y.copy()
                 shifted[col] += step
-                J[:, col] = (f(t, shifted) - f0) / step
+                J[m:, col] = (f(t, shifted)[m:] - f0[m:]) / step
             return J
 
         return jac
