@@ -35,7 +35,9 @@ def simulate(scenario: Scenario, progress=None, disturbance: carriage.Disturbanc
     rope_end = scenario.rope.span + min(0.0, static.extra["right_end_shift_m"])
     leaves = [_leave_step_time(scenario, rope_end, items.index) for items in system.cabins]
     records, stats = [], []
-    duration, half_step = scenario.simulation.duration, 0.5 * scenario.mbs.step
+    # the run ends at the last output time: a duration between outputs would put every
+    # step, and so every stored row, off the output grid
+    duration, half_step = float(output_times(scenario)[-1]), 0.5 * scenario.mbs.step
     bounds = [0.0, *sorted({t for t in leaves if t < duration}), duration]
     segments = [(t0, t1) for t0, t1 in zip(bounds[:-1], bounds[1:]) if t1 - t0 > half_step]
     released: set[int] = set()
