@@ -118,6 +118,125 @@ def inclined_string_static(
     return w + chord * np.asarray(x, dtype=float), forces
 
 
+# -- the string with a stepped horizontal tension ---------------------------------------------
+#
+# Over frictionless rollers a rope keeps the magnitude of its tension, so its horizontal
+# part H steps at every roller by the horizontal part of the roller's push: with the push
+# F (-t, 1) on the rope (F its vertical part, up +, t the rope's mean slope there)
+# H_right - H_left = F t. Between the steps (H y')' = q - sum F_j delta(x - x_j) holds with H
+# constant, so with R(x) = int_0^x ds / H the Green's function of the pinned string is
+# R(x<) (R_L - R(x>)) / R_L (x / H (L - x) / L for constant H); the chord h R(x) / R_L is
+# no longer straight: on the line h x / L each step of H is a point force h / L times it.
+
+
+@dataclass(frozen=True)
+class SteppedTension:
+    """A horizontal tension piecewise constant between ``knots`` (m, ascending, inside the span):
+    ``values`` (N) on the len(knots) + 1 pieces, left to right."""
+
+    knots: np.ndarray
+    values: np.ndarray
+
+    def _clipped(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(lo, min(max(x, lo), hi)) of every piece, shape (len(x), pieces); the last piece runs on to infinity."""
+        lo = np.concatenate([[0.0], self.knots])
+        hi = np.concatenate([self.knots, [np.inf]])
+        x = np.asarray(x, dtype=float)[..., None]
+        return lo, np.clip(x, lo, hi)
+
+    def reach(self, x: np.ndarray) -> np.ndarray:
+        """R(x) = int_0^x ds / H(s), m/N."""
+        lo, b = self._clipped(x)
+        return ((b - lo) / self.values).sum(axis=-1)
+
+    def first_moment(self, x: np.ndarray) -> np.ndarray:
+        """int_0^x s ds / H(s), m^2/N."""
+        lo, b = self._clipped(x)
+        return ((b**2 - lo**2) / (2.0 * self.values)).sum(axis=-1)
+
+    def at(self, x: np.ndarray, right: bool) -> np.ndarray:
+        """H at x, N: at a knot the value on its right (``right``) or on its left."""
+        return self.values[np.searchsorted(self.knots, x, side="right" if right else "left")]
+
+
+def constant_tension(tension: float) -> SteppedTension:
+    """The constant horizontal tension S as a :class:`SteppedTension` without steps."""
+    return SteppedTension(np.zeros(0), np.array([float(tension)]))
+
+
+def _stepped_green(x: np.ndarray, xi: float, reach_l: float, tension: SteppedTension) -> np.ndarray:
+    """Deflection of the pinned stepped string under a unit upward force at ``xi``, m/N."""
+    r, r_xi = tension.reach(x), float(tension.reach(np.array([xi]))[0])
+    return np.where(np.asarray(x) <= xi, r * (reach_l - r_xi), r_xi * (reach_l - r)) / reach_l
+
+
+def stepped_string_static(
+    x: np.ndarray,
+    span: float,
+    height: float,
+    tension: SteppedTension,
+    mass_per_length: float,
+    gravity: float,
+    springs: Sequence[tuple[float, float, float]] = (),
+    loads: Sequence[tuple[float, float]] = (),
+) -> tuple[np.ndarray, np.ndarray, Callable[[np.ndarray, bool], np.ndarray]]:
+    """:func:`inclined_string_static` with the horizontal tension ``tension`` (piecewise constant).
+
+    (H y')' = q + sum P delta - sum F delta, y(0) = 0, y(L) = h, q = mu g sqrt(1 + (h/L)^2)
+    per horizontal metre; ``springs`` (x_i, y_i absolute, k_i) and ``loads`` (x_p, P down) as there.
+
+    Returns:
+        (absolute heights at x [m], support forces [N], slope(at, right): the slope dy/dx at the
+        points ``at`` from their right (True) or left side).
+    """
+    q = mass_per_length * gravity * math.hypot(1.0, height / span)
+    reach_l, moment_l = float(tension.reach(np.array([span]))[0]), float(tension.first_moment(np.array([span]))[0])
+
+    def free(at: np.ndarray) -> np.ndarray:
+        r = tension.reach(at)
+        w = height * r / reach_l + q * (tension.first_moment(at) - moment_l * r / reach_l)
+        for xp, force in loads:
+            w = w - force * _stepped_green(at, xp, reach_l, tension)
+        return w
+
+    xs = np.array([s[0] for s in springs], dtype=float)
+    forces = np.zeros(0)
+    if springs:
+        ys = np.array([s[1] for s in springs], dtype=float)
+        compliance = np.array([0.0 if math.isinf(s[2]) else 1.0 / s[2] for s in springs])
+        influence = np.column_stack([_stepped_green(xs, xj, reach_l, tension) for xj in xs])
+        forces = np.linalg.solve(influence + np.diag(compliance), ys - free(xs))
+    w = free(np.asarray(x, dtype=float))
+    for xj, force in zip(xs, forces):
+        w = w + force * _stepped_green(x, xj, reach_l, tension)
+    points = [(float(xj), float(f)) for xj, f in zip(xs, forces)] + [(xp, -p) for xp, p in loads]
+
+    def slope(at: np.ndarray, right: bool) -> np.ndarray:
+        """H y' / H from either side: the flux H y' jumps by -F at an upward force F."""
+        at = np.asarray(at, dtype=float)
+        flux = height / reach_l + q * (at - moment_l / reach_l)
+        for xj, force in points:
+            r_j = float(tension.reach(np.array([xj]))[0])
+            after = at > xj if not right else at >= xj
+            flux = flux + force * np.where(after, -r_j, reach_l - r_j) / reach_l
+        return flux / tension.at(at, right)
+
+    return w, forces, slope
+
+
+def roller_steps(
+    points: np.ndarray, forces: np.ndarray, slopes: np.ndarray, tension: float, right_anchor: str = "counterweight"
+) -> SteppedTension:
+    """The horizontal tension stepped at every point force: H_right - H_left = F t (N; F up on the rope,
+    t the rope's mean slope there, the force normal to the rope), H = S (``tension``) in the last piece at a
+    counterweight, the mean of the first and last pieces S at a fixed anchor."""
+    order = np.argsort(points)
+    steps = np.asarray(forces, dtype=float)[order] * np.asarray(slopes, dtype=float)[order]
+    values = np.concatenate([[0.0], np.cumsum(steps)])
+    shift = tension - values[-1] if right_anchor == "counterweight" else tension - 0.5 * values[-1]
+    return SteppedTension(np.asarray(points, dtype=float)[order], values + shift)
+
+
 def string_frequencies(
     n: np.ndarray | int, span: float, tension: float, mass_per_length: float, bending_stiffness: float = 0.0
 ) -> np.ndarray:
@@ -357,6 +476,50 @@ class BatteryTower:
         return 2 ** len(self.levels) - 1
 
 
+@dataclass(frozen=True)
+class Stepping:
+    """How the horizontal tension steps (:func:`roller_steps`): at a ``right_anchor`` "counterweight" H = S
+    in the last span, "fixed": the mean of both end spans' S; ``loads``: the point loads too push normal to
+    the rope (a cabin on a frictionless sliding grip) and step H, else they hang vertically."""
+
+    right_anchor: str = "counterweight"
+    loads: bool = False
+
+
+#: The fixed point of the stepped tension ends when no piece changes by more than this part of S.
+STEP_RTOL = 1e-13
+
+
+def _stepped_polygon(
+    span: float,
+    height: float,
+    tension: float,
+    mu: float,
+    gravity: float,
+    springs: Sequence[tuple[float, float, float]],
+    loads: Sequence[tuple[float, float]],
+    stepping: Stepping,
+) -> tuple[np.ndarray, np.ndarray, SteppedTension]:
+    """The polygon on ``springs`` with the tension stepped by its own forces: the fixed point of
+    :func:`roller_steps` from H = S (each pass shrinks the change by about the steps' share of S).
+    Returns (forces, mean slopes at the springs, the tension)."""
+    xs = np.array([sp[0] for sp in springs], dtype=float)
+    xp = np.array([x for x, _ in loads], dtype=float) if stepping.loads else np.zeros(0)
+    up = np.array([-p for _, p in loads], dtype=float) if stepping.loads else np.zeros(0)
+    steps = constant_tension(tension)
+    for _ in range(200):
+        _, forces, slope = stepped_string_static(xs, span, height, steps, mu, gravity, springs, loads)
+        at = np.concatenate([xs, xp])
+        mean = 0.5 * (slope(at, False) + slope(at, True))
+        new = roller_steps(at, np.concatenate([forces, up]), mean, tension, stepping.right_anchor)
+        same = len(new.values) == len(steps.values)
+        change = float(np.max(np.abs(new.values - steps.values))) if same else np.inf
+        steps = new
+        if change <= STEP_RTOL * tension:
+            return forces, mean[: len(xs)], steps
+    raise ValueError("stepped string: the horizontal tension did not settle")
+
+
 def towers_statics(
     span: float,
     tension: float,
@@ -366,12 +529,14 @@ def towers_statics(
     loads: Sequence[tuple[float, float]] = (),
     height: float = 0.0,
     normal: bool = False,
+    stepped: Stepping | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Static beam angles (rad; tower by tower, heap order), sheave forces (N, up on the rope) and contact
     points (m) of several towers on the exact string, in tower order.
 
     ``normal``: the rope pushes each roller normal to itself (its slope there the mean of the
     polygon's two sides), else vertically (:func:`battery_moments`).
+    ``stepped``: the horizontal tension steps at every sheave (:class:`Stepping`), else S throughout.
 
     The string polygon (:func:`inclined_string_static`, the chord from (0, 0) to
     (L, ``height``)) rests on every tower's contact points as springs; every
@@ -379,10 +544,27 @@ def towers_statics(
     root (Powell's hybrid method from level beams). Every sheave must press on
     its side, else ValueError.
     """
+    args = (span, tension, mass_per_length, gravity, towers, loads, height, normal, stepped)
+    return stepped_towers_statics(*args)[:3]
+
+
+def stepped_towers_statics(
+    span: float,
+    tension: float,
+    mass_per_length: float,
+    gravity: float,
+    towers: Sequence[FixedTower | BatteryTower],
+    loads: Sequence[tuple[float, float]] = (),
+    height: float = 0.0,
+    normal: bool = False,
+    stepped: Stepping | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, SteppedTension]:
+    """:func:`towers_statics` and the horizontal tension of its solution (constant S unless ``stepped``):
+    (angles [rad], forces [N], contact points [m], tension)."""
     beams = [t.beams if isinstance(t, BatteryTower) else 0 for t in towers]
     ends = np.cumsum([0, *beams])
 
-    def solve(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[int], np.ndarray | None]:
+    def solve(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[int], np.ndarray | None, SteppedTension]:
         tops, springs, counts = [], [], []
         for t, a, b in zip(towers, ends[:-1], ends[1:]):
             if isinstance(t, BatteryTower):
@@ -395,6 +577,11 @@ def towers_statics(
                 springs += list(t.springs)
                 counts.append(len(t.springs))
         points = np.array(tops, dtype=float).reshape(-1, 2)
+        if stepped is not None:
+            forces, mean, steps = _stepped_polygon(
+                span, height, tension, mass_per_length, gravity, springs, loads, stepped
+            )
+            return points, forces, counts, mean if normal else None, steps
         string = (span, height, tension, mass_per_length, gravity, springs, loads)
         _, forces = inclined_string_static(points[:, 0], *string)
         slopes = None
@@ -402,10 +589,10 @@ def towers_statics(
             step = 1e-6 * span
             left = inclined_string_static(points[:, 0] - step, *string)[0]
             slopes = (inclined_string_static(points[:, 0] + step, *string)[0] - left) / (2 * step)
-        return points, forces, counts, slopes
+        return points, forces, counts, slopes, constant_tension(tension)
 
     def moments(angles: np.ndarray) -> np.ndarray:
-        _, forces, counts, slopes = solve(angles)
+        _, forces, counts, slopes, _ = solve(angles)
         first = np.cumsum([0, *counts])
         out = [
             battery_moments(
@@ -426,11 +613,11 @@ def towers_statics(
     angles = np.zeros(int(ends[-1]))
     if len(angles):
         angles = root(moments, angles, method="hybr", options={"xtol": 1e-14}).x
-    tops, forces, counts, _ = solve(angles)
+    tops, forces, counts, _, steps = solve(angles)
     sides = np.concatenate([np.full(n, t.side) for t, n in zip(towers, counts)])
     if not np.all(sides * forces > 0):
         raise ValueError(f"a roller is off the string (forces {forces}): the spring solution is not the contact one")
-    return angles, forces, tops
+    return angles, forces, tops, steps
 
 
 # -- a point mass crossing a taut string -------------------------------------------------

@@ -41,3 +41,23 @@ def test_multibody_line_statics_are_near_the_string_by_the_rollers_horizontal_pu
     result = mbs_static(LINE)
     np.testing.assert_allclose(result.sheave_forces, forces, rtol=0.045)
     np.testing.assert_allclose(result.beam_angles, angles, rtol=0, atol=0.01 * np.max(np.abs(angles)))
+
+
+def test_multibody_line_statics_against_the_stepped_tension_polygon():
+    # The polygon with H stepped by F t at every roller (t the rope's mean slope, the push normal to the rope;
+    # H = S in the counterweight's span; validation.exact.stepped_towers_statics) is the frictionless cable's
+    # statics. The multibody's rope does step (its left anchor's H is 189819 N, the polygon's 189275 N: 0.28 %
+    # of S), but its roller forces lie 0.04-3.0 % from the polygon's (the constant-H polygon's: 0.24-3.8 %) and
+    # its beam angles within 0.36 % of the largest: its pushes on the batteries are 12-20 % more horizontal than
+    # F t, i.e. not normal to its rope (README, "The line"), so the stepped string alone does not bring the
+    # two within the 1 % static gate.
+    from mbs_ropeway.model import solve_static as mbs_static
+    from validation import exact
+
+    angles, forces, _, tension = metrics.exact_towers_tension(LINE, exact.Stepping())
+    result = mbs_static(LINE)
+    assert tension.values[-1] == LINE.rope.tension and len(tension.knots) == LINE.sheave_count
+    left = result.extra["horizontal_tension_left_N"]
+    assert abs(left - tension.values[0]) < 0.004 * LINE.rope.tension
+    np.testing.assert_allclose(result.sheave_forces, forces, rtol=0.032)
+    np.testing.assert_allclose(result.beam_angles, angles, rtol=0, atol=0.004 * np.max(np.abs(angles)))
