@@ -1,5 +1,5 @@
-"""Exact solutions of the constant-tension string, the references of the tests
-and of the report. The models never import this module.
+"""Exact solutions of the taut string (constant horizontal tension, or stepped at the sheaves),
+the references of the tests and of the report. The models never import this module.
 
 Sign conventions as everywhere: w up positive, point loads P downward
 positive, support (spring) forces upward positive.
@@ -125,7 +125,7 @@ def inclined_string_static(
 # F (-t, 1) on the rope (F its vertical part, up +, t the rope's mean slope there)
 # H_right - H_left = F t. Between the steps (H y')' = q - sum F_j delta(x - x_j) holds with H
 # constant, so with R(x) = int_0^x ds / H the Green's function of the pinned string is
-# R(x<) (R_L - R(x>)) / R_L (x / H (L - x) / L for constant H); the chord h R(x) / R_L is
+# R(x<) (R_L - R(x>)) / R_L (x< (L - x>) / (H L) for constant H); the chord h R(x) / R_L is
 # no longer straight: on the line h x / L each step of H is a point force h / L times it.
 
 
@@ -479,7 +479,7 @@ class BatteryTower:
 @dataclass(frozen=True)
 class Stepping:
     """How the horizontal tension steps (:func:`roller_steps`): at a ``right_anchor`` "counterweight" H = S
-    in the last span, "fixed": the mean of both end spans' S; ``loads``: the point loads too push normal to
+    in the last span, "fixed": the mean of both end spans' H is S; ``loads``: the point loads too push normal to
     the rope (a cabin on a frictionless sliding grip) and step H, else they hang vertically."""
 
     right_anchor: str = "counterweight"
