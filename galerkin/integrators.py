@@ -72,12 +72,24 @@ def run_scipy(
         if not sol.success:
             raise SolverError(
                 f"solve_ivp({method}) failed at t = {sol.t[-1] if sol.t.size else t0:.6g} s: {sol.message}"
+                + _stiff_end_hint(system, method, t1)
             )
         states[mask] = sol.y.T[np.isin(t_eval, t_out[mask])]
         y = sol.y[:, -1]
         for key in stats:
             stats[key] += int(getattr(sol, key))
     return states, stats
+
+
+def _stiff_end_hint(system: RopeSystem, method: str, t1: float) -> str:
+    """A hint when an explicit method fails in a segment ending where a tail mass reaches an anchor.
+
+    Its law R F = y_c - w_N stiffens without bound as R -> 0 at the anchor.
+    """
+    tail = any(c.sprung and c.load == "mass" and abs(c.exit_time - t1) < 1e-9 for c in system.cabins)
+    if not tail or method in IMPLICIT:
+        return ""
+    return " (a 'mass' cabin on the residual tail stiffens as it reaches the anchor: use an implicit galerkin.solver, e.g. LSODA)"
 
 
 def _rhs(system: RopeSystem, on_rope: tuple[bool, ...], kernel: str) -> Callable:

@@ -84,6 +84,22 @@ def with_load(ctx: Context, load: str) -> dict:
     return {f"{s.cabin_key(i)}.load": load for i in range(len(s.cabins))}
 
 
+#: Explicit solve_ivp methods cannot carry the tail mass onto the anchor (its law R F = y_c - w_N
+#: stiffens without bound as R -> 0 there: battery4 on DOP853 stopped 2 ms before the end): the
+#: Galerkin run of the "mass" variant over the whole passage takes this implicit method instead.
+STIFF_END_SOLVER = "LSODA"
+EXPLICIT_SOLVERS = ("RK45", "DOP853")
+
+
+def variant_overrides(ctx: Context, model: str, load: str) -> dict:
+    """Overrides of ``model``'s run of the load variant ``load`` over the scenario's whole duration."""
+    overrides = with_load(ctx, load)
+    g = ctx.scenario.galerkin
+    if model == "galerkin" and load == "mass" and g.residual_flexibility and g.solver in EXPLICIT_SOLVERS:
+        overrides["galerkin.solver"] = STIFF_END_SOLVER
+    return overrides
+
+
 def _spec(ctx: Context, model: str, overrides: dict) -> RunSpec:
     return RunSpec(model, "dynamic", ctx.scenario.with_values(**overrides))
 
@@ -109,7 +125,7 @@ def plan(ctx: Context) -> list[RunSpec]:
         specs += [_spec(ctx, m, contact_variant(ctx)) for m in MODELS]
     if ctx.scenario.has_cabin:
         for load in load_variants(ctx):
-            specs += [_spec(ctx, m, with_load(ctx, load)) for m in MODELS]
+            specs += [_spec(ctx, m, variant_overrides(ctx, m, load)) for m in MODELS]
         if "mass" in load_variants(ctx):
             specs += [_spec(ctx, m, gate_overrides(ctx, m, "mass")) for m in MODELS]
     return specs
@@ -301,10 +317,11 @@ def _loads(ctx: Context, sec: Section, base: dict, rocker: bool, effects: dict) 
     load0 = scenario_load(ctx)
     rows = [_row(f"{m}, {load0} (scenario)", base[m], rocker) for m in MODELS]
     for load in load_variants(ctx):
-        runs = {m: ctx.dynamic(_spec(ctx, m, with_load(ctx, load))) for m in MODELS}
+        specs = {m: _spec(ctx, m, variant_overrides(ctx, m, load)) for m in MODELS}
+        runs = {m: ctx.dynamic(spec) for m, spec in specs.items()}
         for m, r in runs.items():
             if r is None:
-                sec.checks.append(ctx.failed(KEY, f"cabin load {load}", _spec(ctx, m, with_load(ctx, load))))
+                sec.checks.append(ctx.failed(KEY, f"cabin load {load}", specs[m]))
                 continue
             rows += [_row(f"{m}, {load}", r, rocker), _diff_row(f"difference {m} {load} - {load0}", r, base[m], rocker)]
             effects[f"{m}: {load}\nagainst {load0}"] = _changes(r, base[m], rocker)
