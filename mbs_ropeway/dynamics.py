@@ -17,8 +17,8 @@ import numpy as np
 
 from mbs_ropeway import carriage, integrators, signals
 from mbs_ropeway.cabin import CabinItems
-from mbs_ropeway.static import equilibrate, restart_from_current, static_result
-from mbs_ropeway.system import System, build
+from mbs_ropeway.static import restart_from_current, settle, static_result
+from mbs_ropeway.system import System
 from ropeway_spec.results import DynamicResult, output_times
 from ropeway_spec.scenario import Scenario
 
@@ -27,8 +27,7 @@ def simulate(scenario: Scenario, progress=None, disturbance: carriage.Disturbanc
     """Static equilibrium, then the dynamic run (contract of ropeway_spec.results);
     ``disturbance`` moves a carriage's bearing and cabin from it at the start (tests)."""
     start = time.perf_counter()
-    system = build(scenario)
-    info = equilibrate(system)
+    system, info = settle(scenario)
     static = static_result(system, time.perf_counter() - start, info)
     start_motion(system, disturbance)
     # a counterweight end sits millimetres short of L: the carriage leaves there

@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from mbs_ropeway import battery
-from ropeway_spec.errors import ScenarioError
+from ropeway_spec.errors import ScenarioError, SolverError
 from ropeway_spec.scenario import Scenario, Support
 
 #: Start penetration of the rope into each sheave, m: a few millimetres of
@@ -80,6 +80,54 @@ def all_contact_points(scenario: Scenario) -> np.ndarray:
     m."""
     points = [start_points(scenario, s) for s in scenario.towers]
     return np.concatenate(points) if points else np.zeros((0, 2))
+
+
+def hinge_materials(scenario: Scenario) -> np.ndarray:
+    """Reference x of the material on each contact point of :func:`all_contact_points`, m: the
+    hinges' mesh points (:func:`material_map`)."""
+    at, material = material_map(scenario)
+    return np.interp(all_contact_points(scenario)[:, 0], at, material)
+
+
+def shifted_mesh(scenario: Scenario, shift: np.ndarray) -> tuple[np.ndarray, set[int], np.ndarray]:
+    """:func:`mesh` with every hinge moved by ``shift`` (reference x, m, one per contact point of
+    :func:`all_contact_points`), the points between them by the shifts interpolated linearly in
+    reference x (0 at both anchors); returns (mesh points, hinge indices, each contact point's hinge
+    material), m.
+
+    The settled hinges' mesh (mbs_ropeway.static.settle): the same elements, each a few mm longer
+    or shorter, so a graded mesh stays graded (its neighbours' ratio within GRADING, checked).
+    """
+    x, moved = mesh(scenario)
+    hinges = hinge_materials(scenario)
+    order = np.argsort(hinges, kind="stable")
+    knots = np.concatenate([[0.0], hinges[order], [x[-1]]])
+    values = np.concatenate([[0.0], np.asarray(shift, dtype=float)[order], [0.0]])
+    moved_x = x + np.interp(x, knots, values)
+    lengths = np.diff(moved_x)
+    graded = scenario.mbs.tower_element_length > 0
+    if np.any(lengths <= 0.0) or (graded and _largest_ratio(lengths) > GRADING):
+        raise SolverError(
+            f"mbs.settle_hinges: hinges moved by up to {np.max(np.abs(shift)) * 1e3:.3g} mm spoil the mesh "
+            f"(neighbouring element lengths {_largest_ratio(lengths):.4g} apart); use mbs.settle_hinges = false"
+        )
+    index = np.array(sorted(moved), dtype=int)
+    return moved_x, moved, _on_mesh(hinges + shift, moved_x, index)
+
+
+def _largest_ratio(lengths: np.ndarray) -> float:
+    """Largest ratio of neighbouring ``lengths``, 1."""
+    if len(lengths) < 2:
+        return 1.0
+    return float(np.max(np.maximum(lengths[1:] / lengths[:-1], lengths[:-1] / lengths[1:])))
+
+
+def _on_mesh(materials: np.ndarray, x: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """Each material replaced by the hinge mesh point it lies on (equal to rounding; the contacts
+    find their two elements by it), m."""
+    if len(index) == 0:
+        return materials
+    return x[index[np.argmin(np.abs(x[index][None, :] - materials[:, None]), axis=1)]]
 
 
 def mesh(scenario: Scenario) -> tuple[np.ndarray, set[int]]:

@@ -55,10 +55,8 @@ def add_rope(
     scenario: Scenario,
     ground_coordinate,
     x_ref: np.ndarray,
-    w0: np.ndarray,
-    slope0: np.ndarray,
+    start: np.ndarray,
     hinges: set[int] | frozenset[int] = frozenset(),
-    x0: np.ndarray | None = None,
 ) -> RopeItems:
     """Add nodes, elements, anchors, and gravity and damping (one object).
 
@@ -70,25 +68,25 @@ def add_rope(
     The reference strain -S sqrt(1 + (h/L)^2)/EA makes the straight rope carry
     the horizontal tension S at its reference length, so the counterweight end
     stays near x = L; with a fixed anchor the static solve corrects it (see
-    mbs_ropeway.static). ``w0`` and ``slope0`` are the start heights (m, absolute)
-    and slopes dw/dx at the start x ``x0`` of the mesh points (m; None: x_ref).
+    mbs_ropeway.static). ``start`` is the absolute start state [x, y, x', y'] of every mesh point
+    (m and the slope per reference arc length along the chord, shape (points, 4); both copies of a
+    hinge alike).
     """
     rope, settings = scenario.rope, scenario.mbs
     chord, factor = rope.chord_slope, rope.chord_factor
-    cos_a = 1.0 / factor
     lengths = np.diff(x_ref) * factor
     prestrain = -rope.tension * factor / rope.axial_stiffness
     nodes, element_nodes = [], np.zeros((len(lengths), 2), dtype=int)
-    start_x = x_ref if x0 is None else x0
-    for i, (x, xs, w, s) in enumerate(zip(x_ref, start_x, w0, slope0)):
+    reference = _reference(x_ref, chord)
+    for i, (ref, state) in enumerate(zip(reference, start)):
         copies = 2 if i in hinges else 1
         for _ in range(copies):
             nodes.append(
                 mbs.AddNode(
                     ei.NodePoint2DSlope1(
-                        # the slope is d/ds along the chord: cos a (1, dw/dx); its reference cos a (1, h/L)
-                        referenceCoordinates=[float(x), chord * float(x), cos_a, chord * cos_a],
-                        initialCoordinates=[float(xs - x), float(w - chord * x), 0.0, float(cos_a * (s - chord))],
+                        # the slope is d/ds along the chord: its reference cos a (1, h/L)
+                        referenceCoordinates=ref.tolist(),
+                        initialCoordinates=(state - ref).tolist(),
                     )
                 )
             )
@@ -129,7 +127,7 @@ def add_rope(
     else:
         add_distributed_forces(mbs, nodes, element_nodes, lengths, weight, rope.damping)
     anchors = _add_anchors(mbs, scenario, ground_coordinate, nodes)
-    return RopeItems(x_ref, lengths, nodes, element_nodes, elements, anchors, prestrain, chord, x0)
+    return RopeItems(x_ref, lengths, nodes, element_nodes, elements, anchors, prestrain, chord, start[:, 0].copy())
 
 
 def coordinate_marker(mbs, node, coordinate: int):

@@ -92,6 +92,13 @@ class MbsSettings:
     false: at the chord's x (the earlier mesh; the rope then slides over the
     sheaves in the static solve, by about 1 cm on the reference scenario and by
     decimetres on a long inclined line, and the hinge ends up beside its sheave)."""
+    settle_hinges: bool = True
+    """Rebuild the mesh after the static solve with every sheave's hinge on the material where the
+    rope's normal passes through the sheave's centre, and solve again from that state (static.settle:
+    two more solves on the line), so each frictionless sheave pushes normal to the rope. false: one
+    solve, the hinges where the start string put them (up to 42 mm beside their touching points on
+    the line, whose rollers then push 12-21 % more horizontally than normal pushes would; the earlier
+    numbers)."""
     store_every_step: bool = False
     """Sensors store every time step instead of every simulation.output_step
     (the earlier behaviour; the outputs are the same)."""

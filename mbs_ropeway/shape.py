@@ -38,6 +38,17 @@ def positions(
     return h00 * a[..., :2] + h10 * ell * a[..., 2:] + h01 * b[..., :2] + h11 * ell * b[..., 2:]
 
 
+def slopes(
+    ends: tuple[np.ndarray, np.ndarray], lengths: np.ndarray, element: np.ndarray, lam: np.ndarray
+) -> np.ndarray:
+    """Slopes dr/ds (s the reference arc length) at local coordinates ``lam`` of ``element``, 1, shape
+    (..., 2); ``ends`` as for :func:`positions`."""
+    a, b = ends[0][..., element, :], ends[1][..., element, :]
+    ell = lengths[element][..., None]
+    _, (d00, d10, d01, d11) = _basis(np.asarray(lam)[..., None])
+    return (d00 * a[..., :2] + d01 * b[..., :2]) / ell + d10 * a[..., 2:] + d11 * b[..., 2:]
+
+
 def deflection(
     ends: tuple[np.ndarray, np.ndarray], lengths: np.ndarray, x_ref: np.ndarray, x: np.ndarray, chord: float = 0.0
 ) -> np.ndarray:

@@ -42,6 +42,28 @@ def sheave_forces(system: System, tower: int | None = None) -> np.ndarray:
     )
 
 
+def hinge_offsets(system: System) -> np.ndarray:
+    """How far right of its hinge (reference x, m) the rope's material lies where its normal passes through
+    each sheave's centre now, every tower's sheaves left to right; 0 for a sheave off the rope.
+
+    The rope's normal at the hinge is the bisector of the two straight contact segments meeting there
+    (the push of a frictionless sheave on the kink); the material point is the foot of the centre on the
+    line along that bisector's tangent, over the rope's stretch there.
+    """
+    first, second = element_ends(system)
+    x_ref, forces, out = system.rope.x_ref, sheave_forces(system), []
+    for tower, items in enumerate(system.towers):
+        centres = tower_state(system, tower)[1]
+        for centre, hinge in zip(centres, items.hinges):
+            i = int(np.argmin(np.abs(x_ref - hinge)))  # the hinge's mesh point: end of element i - 1, start of i
+            left, right = second[i - 1, :2] - first[i - 1, :2], second[i, :2] - first[i, :2]
+            tangent = left / np.linalg.norm(left) + right / np.linalg.norm(right)
+            along = float(np.dot(centre[:2] - first[i, :2], tangent / np.linalg.norm(tangent)))
+            stretch = (np.linalg.norm(left) + np.linalg.norm(right)) / (x_ref[i + 1] - x_ref[i - 1])
+            out.append(along / stretch)
+    return np.where(forces != 0.0, np.array(out), 0.0)
+
+
 def tower_state(system: System, tower: int) -> tuple[np.ndarray, np.ndarray]:
     """Beam angles (rad: the rocker's one, a battery's in beam order, none else) and sheave centres (m) of tower
     ``tower`` now."""

@@ -20,19 +20,71 @@ from ropeway_spec.scenario import Scenario
 MAX_PRETENSION_STEPS = 8
 #: A rocker turned further than this from the chord (level on a level span) has no useful equilibrium, rad.
 MAX_ROCKER_ANGLE = 0.2
+#: Most rebuilds that move the hinges onto their touching points (:func:`settle`); two suffice.
+SETTLE_PASSES = 4
+#: Hinge offset (reference x) below which a hinge counts as settled, in sheave radii: 1e-3 r
+#: leaves the push within 1 mrad of the rope's normal.
+SETTLE_RTOL = 1.0e-3
 
 
 def solve_static(scenario: Scenario) -> StaticResult:
     """The static equilibrium with the cabin at cabin.position (contract of
     ropeway_spec.results)."""
     start = time.perf_counter()
-    system = build(scenario)
-    info = equilibrate(system)
+    system, info = settle(scenario)
     return static_result(system, time.perf_counter() - start, info)
 
 
-def equilibrate(system: System) -> dict:
-    """Solve the static equilibrium in place; returns solver information."""
+def settle(scenario: Scenario) -> tuple[System, dict]:
+    """The system in static equilibrium with every hinge where the rope touches its sheave; returns
+    (system, solver information).
+
+    The mesh puts each hinge on the material of the start string's contact point
+    (geometry.material_map), but the rope stretches as its tension changes over the sheaves and
+    the beams turn from their start angle: settled, a hinge lies up to 4 cm beside the point where
+    the rope's normal passes through its sheave's centre (the built-in line). A sheave pushes
+    from its centre to the hinge, so its push then leans off the rope's normal and the rope's
+    tension steps across it as over a sheave with friction. With mbs.settle_hinges each pass
+    moves every hinge's material by its offset (signals.hinge_offsets) and solves again from the
+    settled state resampled on the new mesh, until the offsets are within SETTLE_RTOL of the
+    sheave radius (two passes on the line: 42 mm, 2.7 mm, 0.1 mm).
+    """
+    system = build(scenario)
+    info = equilibrate(system, checks=False)
+    shift, passes = np.zeros(scenario.sheave_count), 0
+    if scenario.mbs.settle_hinges and scenario.mbs.sheave_hinges and len(shift):
+        radii = np.concatenate([np.full(t.sheave_count, t.sheave_radius) for t in scenario.towers])
+        offsets = signals.hinge_offsets(system)
+        while np.max(np.abs(offsets) / radii) > SETTLE_RTOL:
+            if passes == SETTLE_PASSES:
+                raise SolverError(
+                    f"mbs.settle_hinges: a hinge is still {np.max(np.abs(offsets)) * 1e3:.3g} mm from its "
+                    f"sheave's touching point after {SETTLE_PASSES} passes"
+                )
+            shift, passes = shift + offsets, passes + 1
+            system = _rebuilt(system, shift)
+            corrections = info["pretension_corrections"]
+            info = equilibrate(system, checks=False)
+            info["pretension_corrections"] += corrections  # over every pass
+            offsets = signals.hinge_offsets(system)
+        info["hinge_offset_max_m"] = float(np.max(np.abs(offsets)))
+    info["hinge_passes"] = passes
+    _check(system, integrators.static_settings(scenario.mbs))
+    return system, info
+
+
+def _rebuilt(previous: System, shift: np.ndarray) -> System:
+    """The system rebuilt with the hinges' materials shifted by ``shift`` (m), started from
+    ``previous``'s equilibrium with its reference strain."""
+    system = build(previous.scenario, (previous, shift))
+    if previous.rope.prestrain != system.rope.prestrain:
+        set_prestrain(system.mbs, system.rope, previous.rope.prestrain)
+    return system
+
+
+def equilibrate(system: System, checks: bool = True) -> dict:
+    """Solve the static equilibrium in place; returns solver information. ``checks``: refuse a wrong
+    equilibrium or an unstable rocker (:func:`settle` checks its last pass only)."""
     scenario = system.scenario
     ss = integrators.static_settings(scenario.mbs)
     _solve(system, ss)
@@ -40,12 +92,18 @@ def equilibrate(system: System) -> dict:
     if scenario.rope.right_anchor == "fixed":
         steps = _match_pretension(system, ss)
     _check_above_sheaves(system)
-    for tower, support in enumerate(scenario.towers):
+    if checks:
+        _check(system, ss)
+    return {"pretension_corrections": steps, "prestrain": system.rope.prestrain}
+
+
+def _check(system: System, ss) -> None:
+    """Refuse a tipped, lifted or unstable rocker or battery beam."""
+    for tower, support in enumerate(system.scenario.towers):
         if support.type == "rocker":
             _check_rocker(system, ss, tower)
         if support.type == "battery":
             _check_battery(system, ss, tower)
-    return {"pretension_corrections": steps, "prestrain": system.rope.prestrain}
 
 
 def _solve(system: System, ss) -> None:

@@ -46,16 +46,31 @@ class SupportItems:
     """Rocker: constraint on its angle, inactive except in the stability check."""
     locks: list = field(default_factory=list)
     """Battery: one such constraint per beam."""
+    hinges: list = field(default_factory=list)
+    """Per sheave: the reference x of the rope's material on its contact point at the start (its hinge), m."""
 
 
 def add_supports(
-    mbs, scenario: Scenario, ground, ground_coordinate, rope: RopeItems, start_nodes: tuple[np.ndarray, np.ndarray]
+    mbs,
+    scenario: Scenario,
+    ground,
+    ground_coordinate,
+    rope: RopeItems,
+    start_nodes: tuple[np.ndarray, np.ndarray],
+    hinges: np.ndarray,
+    centres: list[np.ndarray] | None = None,
 ) -> list[SupportItems]:
-    """Add every tower (left to right) with its sheaves and their contacts;
-    ``start_nodes`` is the rope's start state (rope.element_ends)."""
-    return [
-        add_support(mbs, scenario, support, ground, ground_coordinate, rope, start_nodes) for support in scenario.towers
-    ]
+    """Add every tower (left to right) with its sheaves and their contacts; ``start_nodes`` is the
+    rope's start state (rope.element_ends), ``hinges`` the reference x of every sheave's hinge (m,
+    left to right), ``centres`` every tower's sheave centres in that state (m; None: unloaded at the
+    start angle)."""
+    items, first = [], 0
+    for k, support in enumerate(scenario.towers):
+        own = [float(h) for h in hinges[first : first + support.sheave_count]]
+        at = None if centres is None else centres[k]
+        items.append(add_support(mbs, scenario, support, ground, ground_coordinate, rope, start_nodes, own, at))
+        first += support.sheave_count
+    return items
 
 
 def add_support(
@@ -66,8 +81,12 @@ def add_support(
     ground_coordinate,
     rope: RopeItems,
     start_nodes: tuple[np.ndarray, np.ndarray],
+    hinges: list[float],
+    start_centres: np.ndarray | None = None,
 ) -> SupportItems:
-    """Add one tower's sheaves (fixed, sprung, rocker or battery) and their contacts."""
+    """Add one tower's sheaves (fixed, sprung, rocker or battery) and their contacts at the ``hinges``
+    (reference x, m, one per sheave), their start gaps to ``start_centres`` (m; None: the unloaded
+    centres at the start angle)."""
     items = SupportItems(support.type)
     if support.type == "none":
         return items
@@ -83,9 +102,10 @@ def add_support(
         _add_battery(mbs, support, scenario.simulation.gravity, ground, ground_coordinate, items, angle)
     else:
         _add_rocker(mbs, support, scenario.simulation.gravity, ground, ground_coordinate, items, angle)
-    tops = geometry.contact_points(support, centres, angle)
-    for marker, centre, top in zip(items.centre_markers, centres, tops):
-        items.contacts.append(_add_contacts(mbs, scenario, support, marker, centre, rope, top[0], start_nodes))
+    gaps_to = centres if start_centres is None else start_centres
+    for marker, centre, hinge in zip(items.centre_markers, gaps_to, hinges):
+        items.contacts.append(_add_contacts(mbs, scenario, support, marker, centre, rope, hinge, start_nodes))
+    items.hinges = hinges
     return items
 
 
@@ -218,21 +238,20 @@ def _add_contacts(
     centre_marker,
     centre: np.ndarray,
     rope: RopeItems,
-    x_contact: float,
+    hinge: float,
     start_nodes: tuple[np.ndarray, np.ndarray],
 ) -> list:
     """Contacts of one sheave with every element whose midpoint is within
-    mbs.contact_range of the contact point, and always the two that meet at
-    it (the hinge). Each data node starts with the
+    mbs.contact_range of the hinge (its reference x, m), and always the two that meet
+    there. Each data node starts with the
     real gaps of the start shape: a segment marked clear while it overlaps
     would let Newton pull the rope through the sheave."""
     settings = scenario.mbs
     n = settings.contact_segments
     midpoints = 0.5 * (rope.x_ref[:-1] + rope.x_ref[1:])
     contacts = []
-    x_contact = rope.reference_of(x_contact)  # the hinge's reference x
-    touching = (rope.x_ref[:-1] <= x_contact + 1e-9) & (rope.x_ref[1:] >= x_contact - 1e-9)
-    for i in np.flatnonzero(touching | (np.abs(midpoints - x_contact) <= settings.contact_range)):
+    touching = (rope.x_ref[:-1] <= hinge + 1e-9) & (rope.x_ref[1:] >= hinge - 1e-9)
+    for i in np.flatnonzero(touching | (np.abs(midpoints - hinge) <= settings.contact_range)):
         shape_marker = mbs.AddMarker(ei.MarkerBodyCable2DShape(bodyNumber=rope.elements[i], numberOfSegments=n))
         gaps = segment_gaps(start_nodes, rope, int(i), centre, support.sheave_radius, n)
         gaps = np.where(gaps < 0, gaps, CLEAR_GAP).tolist()

@@ -125,8 +125,9 @@ def test_bad_input_names_the_key(override, key):
 
 def test_static_battery4_graded_against_uniform_400():
     # cabin between rollers 1 and 2 (52.5 m): graded (160 elements) against uniform 400, both 0.25 m over
-    # the battery. Measured: roller forces 4.5e-6 of the largest, beam angles 1.2e-5 of the largest, rope
-    # height under the cabin 2.6e-6 m. Uniform 100 (1 m over the battery) is 7.3e-5, 3.0e-4 and 1.2 mm off.
+    # the battery. Measured: roller forces 1.2e-6 of the largest, beam angles 2.5e-6 of the largest, rope
+    # height under the cabin 1.4e-5 m (the settled hinges move it by 0.12 mm; unsettled, mbs.settle_hinges =
+    # false: 4.5e-6, 1.2e-5 and 2.6e-6 m). Uniform 100 (1 m over the battery) is 7.3e-5, 3.0e-4 and 1.2 mm off.
     cabin = ["cabin.position=52.5", "cabin.load=force"]
     uniform = solve_static(load_scenario("battery4", ["mbs.elements=400", *cabin]))
     graded = solve_static(load_scenario("battery4", [*GRADED, *cabin]))
@@ -138,7 +139,7 @@ def test_static_battery4_graded_against_uniform_400():
     def under_cabin(result):
         return float(result.w[np.argmin(np.abs(result.x - 52.5))])
 
-    assert abs(under_cabin(graded) - under_cabin(uniform)) < 1.0e-5
+    assert abs(under_cabin(graded) - under_cabin(uniform)) < 2.0e-5
 
 
 def _filtered_and_angles(a, b, keep=slice(None)):

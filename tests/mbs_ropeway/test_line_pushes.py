@@ -1,11 +1,12 @@
 """How the multibody rollers push the rope on the built-in line: along the line from each roller's centre to
-the nearest point of each contact segment, which is not the rope's normal where that point is the hinge node."""
+the nearest point of each contact segment, which is the rope's normal only where the hinge node sits on the
+point the rope really touches (mbs.settle_hinges, mbs_ropeway.static.settle)."""
 
 import exudyn as exu
 import numpy as np
 
 from mbs_ropeway import signals
-from mbs_ropeway.static import equilibrate
+from mbs_ropeway.static import equilibrate, settle
 from mbs_ropeway.system import build
 from ropeway_spec.scenario import load_scenario
 
@@ -38,25 +39,49 @@ def _pushes(system, tower: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.array(radial), np.array(normal), np.array(offset)
 
 
-def test_the_line_rollers_push_from_their_centres_not_normal_to_the_rope():
-    # Each tower's pivot carries exactly the sum of the centre-to-nearest-point pushes (to 1e-9), not the
-    # segments' normal pushes, whose horizontal sum is 11-18 % smaller (2945, 2368, 1590 N against 3315, 2680,
-    # 1928 N). Settled, the hinges lie up to 42 mm left of their rollers' touching points (one 4 mm right; the
-    # beams turned apart from their common start angle, the rope stretched by its tension's changes): there
-    # the left segment's nearest point is the hinge node and its push leans downhill of the rope's normal. The
-    # rope's horizontal tension steps across each tower by the pivot's horizontal force, so the multibody
-    # cable is not frictionless over these rollers (validation.exact.stepped_towers_statics is; README "The
-    # line"). This holds the present contact as measured: with every hinge on its touching point the excess
-    # vanishes, and this test is to be turned round.
+def _joint_balance(system, tower: int, radial: np.ndarray) -> None:
+    """The tower's pivot carries exactly the sum of the centre-to-nearest-point pushes and the tower's weight."""
+    s = system.scenario
+    joint = signals.STATIC_SIGN * np.asarray(system.mbs.GetObjectOutput(system.towers[tower].joint, OVT.Force))
+    weight = s.simulation.gravity * (sum(lv.mass * 2**k for k, lv in enumerate(s.towers[tower].level)))
+    weight += s.simulation.gravity * s.towers[tower].sheave_mass * len(radial)
+    np.testing.assert_allclose(-radial.sum(axis=0), joint[:2] + [0.0, weight], rtol=1e-9, atol=1e-6)
+
+
+def test_the_settled_line_rollers_push_normal_to_the_rope():
+    # Settled (two more solves, mbs_ropeway.static.settle) every hinge lies within 0.10 mm of the foot of its
+    # roller's centre on the rope (the segments' bisector, the settling's own measure, bound 1e-3 of the
+    # radius; the sum of both segments' feet here: 0.06-0.21 mm). Within the half kink times the radius
+    # (1.3-1.6 mm here) the centre's foot lies inside both segments meeting at the hinge, each pushed along its
+    # own normal: every roller's push is its segments' normal pushes to 6e-14 rad (unsettled: 34-40 mrad), each
+    # tower's horizontal push to 5e-14 (pivots 2960.5, 2391.0, 1598.2 N; the stepped exact polygon with the
+    # cabins' normal pushes steps H by 2954, 2389, 1605 N over the towers' rollers).
     s = load_scenario("line")
+    system, info = settle(s)
+    assert info["hinge_passes"] == 2 and info["hinge_offset_max_m"] < 1e-3 * s.towers[0].sheave_radius
+    for tower in range(len(s.towers)):
+        radial, normal, offset = _pushes(system, tower)
+        _joint_balance(system, tower, radial)
+        assert abs(radial[:, 0].sum() / normal[:, 0].sum() - 1.0) < 1e-9
+        cross = radial[:, 0] * normal[:, 1] - radial[:, 1] * normal[:, 0]
+        lean = np.abs(np.arctan2(cross, np.sum(radial * normal, axis=1)))
+        assert np.max(lean) < 1e-9, lean
+        assert np.max(np.abs(offset)) < 3e-4, offset
+
+
+def test_unsettled_the_line_rollers_push_from_their_centres_not_normal_to_the_rope():
+    # The control (mbs.settle_hinges = false, one solve from the start string): the settled hinges lie up to
+    # 42 mm left of their rollers' touching points (one 4 mm right; the beams turned apart from their common
+    # start angle, the rope stretched by its tension's changes): there the left segment's nearest point is
+    # the hinge node and its push leans downhill of the rope's normal. The pivots' horizontal forces are then
+    # 12-21 % more than the segments' normal pushes (3315, 2680, 1928 N against 2945, 2368, 1590 N): the
+    # rope's horizontal tension steps across each tower as over rollers with friction.
+    s = load_scenario("line", ["mbs.settle_hinges=false"])
     system = build(s)
     equilibrate(system)
     for tower in range(len(s.towers)):
         radial, normal, offset = _pushes(system, tower)
-        joint = signals.STATIC_SIGN * np.asarray(system.mbs.GetObjectOutput(system.towers[tower].joint, OVT.Force))
-        weight = s.simulation.gravity * (sum(lv.mass * 2**k for k, lv in enumerate(s.towers[tower].level)))
-        weight += s.simulation.gravity * s.towers[tower].sheave_mass * len(radial)
-        np.testing.assert_allclose(-radial.sum(axis=0), joint[:2] + [0.0, weight], rtol=1e-9, atol=1e-6)
+        _joint_balance(system, tower, radial)
         excess = radial[:, 0].sum() / normal[:, 0].sum() - 1.0
         assert 0.08 < excess < 0.25, excess
         assert np.all(offset > -0.006) and 0.02 < offset.max() < 0.05, offset
