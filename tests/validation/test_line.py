@@ -33,31 +33,37 @@ def test_galerkin_line_statics_are_the_exact_string_polygon_with_every_beam_bala
 def test_multibody_line_statics_are_near_the_string_by_the_rollers_horizontal_pushes():
     # The multibody cable over frictionless rollers keeps its tension's magnitude through each roller, so the
     # horizontal tension steps by F t at every roller (t the rope's slope, 0.08-0.19 here) where the string keeps
-    # it at S: measured 0.2-3.8 % of each roller's force (largest on each battery's last roller), 0.78 % of the
-    # largest beam angle; on the level battery4 0.63 % (README, "The line").
+    # it at S: measured 0.41-2.28 % of each roller's force (largest on each battery's last roller: 2.28, 1.37,
+    # 1.54 %), 0.48 % of the largest beam angle (unsettled hinges, mbs.settle_hinges = false: 0.24-3.8 % and
+    # 0.78 %); on the level battery4 0.03 % (README, "The line").
     from mbs_ropeway.model import solve_static as mbs_static
 
     angles, forces, _ = metrics.exact_towers(LINE)
     result = mbs_static(LINE)
-    np.testing.assert_allclose(result.sheave_forces, forces, rtol=0.045)
-    np.testing.assert_allclose(result.beam_angles, angles, rtol=0, atol=0.01 * np.max(np.abs(angles)))
+    np.testing.assert_allclose(result.sheave_forces, forces, rtol=0.03)
+    np.testing.assert_allclose(result.beam_angles, angles, rtol=0, atol=0.006 * np.max(np.abs(angles)))
 
 
 def test_multibody_line_statics_against_the_stepped_tension_polygon():
-    # The polygon with H stepped by F t at every roller (t the rope's mean slope, the push normal to the rope;
-    # H = S in the counterweight's span; validation.exact.stepped_towers_statics) is the frictionless cable's
-    # statics. The multibody's rope does step (its left anchor's H is 189819 N, the polygon's 189275 N: 0.28 %
-    # of S), but its roller forces lie 0.04-3.0 % from the polygon's (the constant-H polygon's: 0.24-3.8 %) and
-    # its beam angles within 0.36 % of the largest: its pushes on the batteries are 12-20 % more horizontal than
-    # F t, i.e. not normal to its rope (README, "The line"), so the stepped string alone does not bring the
-    # two within the 1 % static gate.
+    # The polygon with H stepped by F t at every roller and by P t at every cabin (t the rope's mean slope, the
+    # push normal to the rope: the rollers are frictionless, the cabins' carriages slide on frictionless
+    # joints; H = S in the counterweight's span; validation.exact.stepped_towers_statics) is the frictionless
+    # cable's statics. Measured with the settled hinges (each roller pushes normal to the rope): the left
+    # anchor's H 190785 N against the polygon's 190804 N (9e-5 of S; stepped at the rollers alone 189275 N),
+    # each roller's normal force within -0.64 .. +0.20 % of the polygon's along its normal (F sqrt(1 + t^2);
+    # tower 1 +0.17..0.20 %, tower 2 +0.02..0.04 %, tower 3 -0.63..-0.64 %, the same without the cabins), the
+    # beam angles within 0.20 % of the largest. Unsettled (mbs.settle_hinges = false) the rollers push 12-21 %
+    # more horizontally than F t: the left anchor's H 0.50 % of S below the polygon's, the forces -2.0..+1.4 %,
+    # the angles 0.29 % (README, "The line").
     from mbs_ropeway.model import solve_static as mbs_static
     from validation import exact
 
-    angles, forces, _, tension = metrics.exact_towers_tension(LINE, exact.Stepping())
+    angles, forces, _, tension = metrics.exact_towers_tension(LINE, exact.Stepping(loads=True))
     result = mbs_static(LINE)
-    assert tension.values[-1] == LINE.rope.tension and len(tension.knots) == LINE.sheave_count
+    assert tension.values[-1] == LINE.rope.tension and len(tension.knots) == LINE.sheave_count + len(LINE.cabins)
     left = result.extra["horizontal_tension_left_N"]
-    assert abs(left - tension.values[0]) < 0.004 * LINE.rope.tension
-    np.testing.assert_allclose(result.sheave_forces, forces, rtol=0.032)
-    np.testing.assert_allclose(result.beam_angles, angles, rtol=0, atol=0.004 * np.max(np.abs(angles)))
+    assert abs(left - tension.values[0]) < 2e-4 * LINE.rope.tension
+    x = result.sheave_points[:, 0]
+    slope = (np.interp(x + 0.1, result.x, result.w) - np.interp(x - 0.1, result.x, result.w)) / 0.2
+    np.testing.assert_allclose(result.sheave_forces, forces * np.hypot(1.0, slope), rtol=0.008)
+    np.testing.assert_allclose(result.beam_angles, angles, rtol=0, atol=0.0025 * np.max(np.abs(angles)))
