@@ -63,8 +63,10 @@ REFERENCE_BEFORE = {
 
 def test_level_span_gives_the_reference_statics_bit_for_bit():
     # right_height = 0 (the default, or set) leaves every number of the reference statics as it was,
-    # on the earlier mesh (mbs.material_mesh = false; the default mesh moves the hinges by about 1 cm).
-    for overrides in (["mbs.material_mesh=false"], ["rope.right_height=0.0", "mbs.material_mesh=false"]):
+    # on the earlier mesh (mbs.material_mesh = false; the default mesh moves the hinges by about 1 cm)
+    # with the hinges left where it puts them (mbs.settle_hinges = false).
+    earlier = ["mbs.material_mesh=false", "mbs.settle_hinges=false"]
+    for overrides in (earlier, ["rope.right_height=0.0", *earlier]):
         st = solve_static(load_scenario("reference", overrides))
         assert [float(v).hex() for v in st.w[::50]] == REFERENCE_BEFORE["w"]
         assert [float(v).hex() for v in st.sheave_forces] == REFERENCE_BEFORE["forces"]
