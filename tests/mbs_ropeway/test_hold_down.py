@@ -82,17 +82,18 @@ def test_eight_roller_hold_down_battery_against_the_exact_string(position):
     # battery8-hold-down with the cabin's weight left of, on and right of the battery against the exact
     # string polygon with every beam in moment balance (side -1; the rope's push normal to it, as the
     # scenario's galerkin.roller_push). Measured (the scenario's 400 elements, circle contact, EI = 100 N m^2,
-    # the material mesh): contact points within 0.27 mm, beam angles within 0.46 % of the largest, roller
-    # forces within 1.05 % of each roller's own (the vertical push: 0.37 mm, 0.82 %, 2.4 %). The rollers are
-    # 1.2 m apart, so a roller's force moves by about S (1/1.2 + 1/1.2) = 3.3e5 N/m times a height
-    # difference: 0.1 mm is 33 N, 3 % of a 1000 N roller. Tolerances: 2 %, 1 %, 1 mm.
+    # the material mesh, the settled hinges): contact points within 0.25 mm, beam angles within 0.35 % of the
+    # largest, roller forces within 0.30 % of each roller's own (hinges unsettled, mbs.settle_hinges = false:
+    # 0.27 mm, 0.46 %, 1.05 %; the vertical push: 0.37 mm, 0.82 %, 2.4 %). The rollers are 1.2 m apart, so a
+    # roller's force moves by about S (1/1.2 + 1/1.2) = 3.3e5 N/m times a height difference: 0.1 mm is 33 N,
+    # 3 % of a 1000 N roller. Tolerances: 0.6 %, 0.7 %, 1 mm.
     s = load_scenario("battery8-hold-down", [f"cabin.position={position}", "cabin.load=force"])
     angles, forces, points = exact_towers(s)
     st = solve_static(s)
     assert st.sheave_forces.shape == (8,) and st.beam_angles.shape == (7,) and np.all(forces > 0)
     scale = np.abs(angles).max()
-    np.testing.assert_allclose(st.beam_angles, angles, atol=0.01 * scale, rtol=0)
-    np.testing.assert_allclose(st.sheave_forces, forces, rtol=0.02)
+    np.testing.assert_allclose(st.beam_angles, angles, atol=0.007 * scale, rtol=0)
+    np.testing.assert_allclose(st.sheave_forces, forces, rtol=0.006)
     np.testing.assert_allclose(st.sheave_points, points, atol=1e-3)
 
 
