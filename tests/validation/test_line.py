@@ -44,17 +44,30 @@ def test_multibody_line_statics_are_near_the_string_by_the_rollers_horizontal_pu
     np.testing.assert_allclose(result.beam_angles, angles, rtol=0, atol=0.006 * np.max(np.abs(angles)))
 
 
+def _normal_forces(result, forces: np.ndarray) -> np.ndarray:
+    """The polygon's vertical roller forces as the multibody reports them, along the rope's normal: F sqrt(1 +
+    t^2), t the multibody rope's mean slope at each roller (over +-0.1 m), N."""
+    x = result.sheave_points[:, 0]
+    slope = (np.interp(x + 0.1, result.x, result.w) - np.interp(x - 0.1, result.x, result.w)) / 0.2
+    return forces * np.hypot(1.0, slope)
+
+
 def test_multibody_line_statics_against_the_stepped_tension_polygon():
     # The polygon with H stepped by F t at every roller and by P t at every cabin (t the rope's mean slope, the
     # push normal to the rope: the rollers are frictionless, the cabins' carriages slide on frictionless
     # joints; H = S in the counterweight's span; validation.exact.stepped_towers_statics) is the frictionless
     # cable's statics. Measured with the settled hinges (each roller pushes normal to the rope): the left
     # anchor's H 190785 N against the polygon's 190804 N (9e-5 of S; stepped at the rollers alone 189275 N),
-    # each roller's normal force within -0.64 .. +0.20 % of the polygon's along its normal (F sqrt(1 + t^2);
-    # tower 1 +0.17..0.20 %, tower 2 +0.02..0.04 %, tower 3 -0.63..-0.64 %, the same without the cabins), the
-    # beam angles within 0.20 % of the largest. Unsettled (mbs.settle_hinges = false) the rollers push 12-21 %
+    # each roller's normal force within -0.64 .. +0.20 % of the polygon's along its normal (tower 1
+    # +0.17..0.20 %, tower 2 +0.02..0.04 %, tower 3 -0.63..-0.64 %, the same without the cabins), the beam
+    # angles within 0.20 % of the largest. Unsettled (mbs.settle_hinges = false) the rollers push 12-21 %
     # more horizontally than F t: the left anchor's H 0.50 % of S below the polygon's, the forces -2.0..+1.4 %,
-    # the angles 0.29 % (README, "The line").
+    # the angles 0.29 %. What remains is two differences of the models (README, "The line"): the multibody's
+    # counterweight end rests 0.40 m short of L (its rope's reference length is the chord's; the sag and the
+    # kinks pull the end in), which the second polygon, its anchor there, takes out (tower 3 -0.13..-0.14 %,
+    # the angles 0.05 %); and its weight per arc length where the polygon takes mu g sqrt(1 + (h/L)^2) per
+    # horizontal metre on every span (spans sloping 0.07-0.18 against the chord's 0.14: towers 1 and 2 within
+    # 0.015 % of the polygon with the polygon's weight, measured by patching it in).
     from mbs_ropeway.model import solve_static as mbs_static
     from validation import exact
 
@@ -63,7 +76,11 @@ def test_multibody_line_statics_against_the_stepped_tension_polygon():
     assert tension.values[-1] == LINE.rope.tension and len(tension.knots) == LINE.sheave_count + len(LINE.cabins)
     left = result.extra["horizontal_tension_left_N"]
     assert abs(left - tension.values[0]) < 2e-4 * LINE.rope.tension
-    x = result.sheave_points[:, 0]
-    slope = (np.interp(x + 0.1, result.x, result.w) - np.interp(x - 0.1, result.x, result.w)) / 0.2
-    np.testing.assert_allclose(result.sheave_forces, forces * np.hypot(1.0, slope), rtol=0.008)
+    np.testing.assert_allclose(result.sheave_forces, _normal_forces(result, forces), rtol=0.008)
     np.testing.assert_allclose(result.beam_angles, angles, rtol=0, atol=0.0025 * np.max(np.abs(angles)))
+    end = result.extra["right_end_shift_m"]
+    assert -0.45 < end < -0.35
+    short = LINE.with_values(**{"rope.span": LINE.rope.span + end})
+    angles, forces, _, _ = metrics.exact_towers_tension(short, exact.Stepping(loads=True))
+    np.testing.assert_allclose(result.sheave_forces, _normal_forces(result, forces), rtol=0.0025)
+    np.testing.assert_allclose(result.beam_angles, angles, rtol=0, atol=0.001 * np.max(np.abs(angles)))
