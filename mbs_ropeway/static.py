@@ -22,8 +22,9 @@ MAX_PRETENSION_STEPS = 8
 MAX_ROCKER_ANGLE = 0.2
 #: Most rebuilds that move the hinges onto their touching points (:func:`settle`); two suffice.
 SETTLE_PASSES = 4
-#: Hinge offset (reference x) below which a hinge counts as settled, in sheave radii: 1e-3 r
-#: leaves the push within 1 mrad of the rope's normal.
+#: Hinge offset (reference x) below which a hinge counts as settled, in sheave radii: 1e-3 r (0.25 mm
+#: on the line) lies well inside half the kink angle times r (1.3-1.6 mm there), within which the
+#: centre's foot lies inside both segments at the hinge and each is pushed along its own normal.
 SETTLE_RTOL = 1.0e-3
 
 
