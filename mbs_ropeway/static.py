@@ -112,9 +112,19 @@ def _solve(system: System, ss) -> None:
         integrators.solve_static(system.mbs, ss)
     except SolverError as exc:
         turning = [i for i, t in enumerate(system.scenario.towers) if t.type in ("rocker", "battery")]
-        if turning:
-            key = system.scenario.tower_key(turning[0]) if len(turning) == 1 else "support"
+        if len(turning) == 1 and system.scenario.towers[turning[0]].type == "rocker":
+            key = system.scenario.tower_key(turning[0])
             raise ScenarioError(_rocker_message(f"the static solve found no equilibrium ({exc})", key)) from None
+        if turning:  # batteries or several turning towers: name each one's geometry keys
+            keys = [system.scenario.tower_key(i) for i in turning]
+            names = ", ".join(
+                f"{k}.level" if system.scenario.towers[i].type == "battery" else f"{k}.axle_height"
+                for k, i in zip(keys, turning)
+            )
+            raise ScenarioError(
+                f"{keys[0] if len(keys) == 1 else 'support'}: the multibody static solve found no equilibrium "
+                f"of the turning beams ({names} and the pivots as given; or a start too far from it): {exc}"
+            ) from None
         raise
 
 
