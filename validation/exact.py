@@ -561,10 +561,44 @@ def stepped_towers_statics(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, SteppedTension]:
     """:func:`towers_statics` and the horizontal tension of its solution (constant S unless ``stepped``):
     (angles [rad], forces [N], contact points [m], tension)."""
+    s = tower_contacts(span, tension, mass_per_length, gravity, towers, loads, height, normal, stepped)
+    return s.angles, s.forces, s.points, s.tension
+
+
+@dataclass(frozen=True)
+class TowerStatics:
+    """The exact statics of several towers on the string (:func:`tower_contacts`)."""
+
+    angles: np.ndarray
+    """Beam angles, rad (tower by tower, heap order)."""
+    forces: np.ndarray
+    """Sheave forces up on the rope, N (the vertical component of a normal push)."""
+    points: np.ndarray
+    """Contact points (x, y), m."""
+    tension: SteppedTension
+    """The horizontal tension, N."""
+    slopes: np.ndarray
+    """The polygon's mean slope dy/dx at each contact (the mean of its two sides), 1."""
+
+
+def tower_contacts(
+    span: float,
+    tension: float,
+    mass_per_length: float,
+    gravity: float,
+    towers: Sequence[FixedTower | BatteryTower],
+    loads: Sequence[tuple[float, float]] = (),
+    height: float = 0.0,
+    normal: bool = False,
+    stepped: Stepping | None = None,
+) -> TowerStatics:
+    """:func:`stepped_towers_statics` with the polygon's slopes at the contacts."""
     beams = [t.beams if isinstance(t, BatteryTower) else 0 for t in towers]
     ends = np.cumsum([0, *beams])
 
-    def solve(angles: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[int], np.ndarray | None, SteppedTension]:
+    def solve(
+        angles: np.ndarray, slopes_too: bool
+    ) -> tuple[np.ndarray, np.ndarray, list[int], np.ndarray | None, SteppedTension]:
         tops, springs, counts = [], [], []
         for t, a, b in zip(towers, ends[:-1], ends[1:]):
             if isinstance(t, BatteryTower):
@@ -581,18 +615,18 @@ def stepped_towers_statics(
             forces, mean, steps = _stepped_polygon(
                 span, height, tension, mass_per_length, gravity, springs, loads, stepped
             )
-            return points, forces, counts, mean if normal else None, steps
+            return points, forces, counts, mean if slopes_too else None, steps
         string = (span, height, tension, mass_per_length, gravity, springs, loads)
         _, forces = inclined_string_static(points[:, 0], *string)
         slopes = None
-        if normal:  # the polygon's mean slope at each contact
+        if slopes_too:  # the polygon's mean slope at each contact
             step = 1e-6 * span
             left = inclined_string_static(points[:, 0] - step, *string)[0]
             slopes = (inclined_string_static(points[:, 0] + step, *string)[0] - left) / (2 * step)
         return points, forces, counts, slopes, constant_tension(tension)
 
     def moments(angles: np.ndarray) -> np.ndarray:
-        _, forces, counts, slopes, _ = solve(angles)
+        _, forces, counts, slopes, _ = solve(angles, normal)
         first = np.cumsum([0, *counts])
         out = [
             battery_moments(
@@ -613,11 +647,12 @@ def stepped_towers_statics(
     angles = np.zeros(int(ends[-1]))
     if len(angles):
         angles = root(moments, angles, method="hybr", options={"xtol": 1e-14}).x
-    tops, forces, counts, _, steps = solve(angles)
+    tops, forces, counts, slopes, steps = solve(angles, True)
     sides = np.concatenate([np.full(n, t.side) for t, n in zip(towers, counts)])
     if not np.all(sides * forces > 0):
         raise ValueError(f"a roller is off the string (forces {forces}): the spring solution is not the contact one")
-    return angles, forces, tops, steps
+    assert slopes is not None
+    return TowerStatics(angles, forces, tops, steps, slopes)
 
 
 # -- a point mass crossing a taut string -------------------------------------------------

@@ -8,6 +8,7 @@ Nothing here runs a model or writes a file.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import TypedDict
 
 import numpy as np
@@ -64,17 +65,77 @@ def curve_check(section: str, name: str, unit: str, a: np.ndarray, b: np.ndarray
 # --- static -----------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class StaticGap:
+    """The exact modelling difference between the two formulations' statics: the frictionless rope (the
+    multibody cable's: over frictionless rollers and carriages its tension keeps its magnitude, so the
+    horizontal tension steps by F t at every roller and cabin, F the force, t the rope's slope; each roller's
+    force reported along the rope's normal) less the string of the issues (horizontal tension S throughout, the
+    push as galerkin.roller_push says, the force's vertical component). Both are exact string polygons on the
+    same towers and loads (validation.exact.tower_contacts)."""
+
+    forces: np.ndarray
+    """Per sheave, left to right, N."""
+    angles: np.ndarray
+    """Per beam (beam_angles order), rad."""
+    how: str
+    """One line on what the gap is, for the checks' descriptions."""
+
+
+def static_model_gap(scenario: Scenario) -> StaticGap | None:
+    """The :class:`StaticGap` of ``scenario`` (None without towers, or when a roller is off an exact polygon)."""
+    if not any(t.type != "none" for t in scenario.towers):
+        return None
+    try:
+        string_angles, string_forces, _ = exact_towers(scenario)
+        rope_angles, rope_forces = _frictionless_statics(scenario)
+    except ValueError:
+        return None
+    how = (
+        "less the exact modelling difference (the frictionless rope's polygon, its horizontal tension stepped "
+        "by F t at every roller and cabin and its forces along the normal, less the constant-S string's)"
+    )
+    return StaticGap(rope_forces - string_forces, rope_angles - string_angles, how)
+
+
+def _frictionless_statics(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
+    """Beam angles (rad) and sheave forces along the rope's normal (magnitudes, N) of the frictionless rope's
+    exact polygon (every push normal to the rope, the tension stepped at the rollers and the cabins)."""
+    rope, g = scenario.rope, scenario.simulation.gravity
+    towers = [_exact_tower(t) for t in scenario.towers if t.type != "none"]
+    loads = [(c.position, c.mass * g) for c in scenario.cabins if c.load != "none" and 0 < c.position < rope.span]
+    stepping = exact.Stepping(rope.right_anchor, loads=True)
+    r = exact.tower_contacts(
+        rope.span, rope.tension, rope.mass_per_length, g, towers, loads, rope.right_height, True, stepping
+    )
+    sides = np.concatenate([np.full(t.sheave_count, t.side_sign) for t in scenario.towers])
+    return r.angles, sides * r.forces * np.hypot(1.0, r.slopes)
+
+
 def static_checks(
-    section: str, label: str, a: StaticResult, b: StaticResult, rocker_scale: float = 0.0, with_rocker: bool = False
+    section: str,
+    label: str,
+    a: StaticResult,
+    b: StaticResult,
+    rocker_scale: float = 0.0,
+    with_rocker: bool = False,
+    gap: StaticGap | None = None,
+    with_beams: bool = False,
 ) -> list[Check]:
-    """Deflection line, max sag, rocker angle and each sheave force of ``a`` against ``b``.
+    """Deflection line, max sag, rocker angle (``with_rocker``) or every beam angle (``with_beams``) and each
+    sheave force of ``a`` against ``b``.
 
     ``rocker_scale`` (rad) is the angle range the comparison is relative to
     when larger than both angles (angles near zero); each sheave force is
-    relative to that sheave's own load (:func:`sheave_scale`).
+    relative to that sheave's own load (:func:`sheave_scale`). With ``gap``
+    (b's model less a's, :class:`StaticGap`) the forces and angles of ``b``
+    are compared less the gap.
     """
     pair = common_static(a, b)
     vs = f"{a.model} against {b.model}"
+    less = "" if gap is None else f" ({b.model} {gap.how})"
+    gap_forces = np.zeros(len(b.sheave_forces)) if gap is None else gap.forces
+    gap_angles = np.zeros(max(1, len(b.beam_angles))) if gap is None else gap.angles
     checks = [
         curve_check(
             section,
@@ -105,13 +166,30 @@ def static_checks(
                 f"rocker angle, {label}",
                 "rad",
                 a.rocker_angle,
-                b.rocker_angle,
+                b.rocker_angle - float(gap_angles[0]),
                 tolerances.STATIC_REL,
-                f"static {vs}, relative to {scale:.4g} rad (the larger of both angles and the "
+                f"static {vs}{less}, relative to {scale:.4g} rad (the larger of both angles and the "
                 "largest angle over all static positions)",
                 scale=scale,
             )
         )
+    if with_beams:
+        largest = max(float(np.max(np.abs(r.beam_angles), initial=0.0)) for r in (a, b))
+        scale = max(largest, rocker_scale, tolerances.ROCKER_SCALE_FLOOR_RAD)
+        for j, (pa, pb) in enumerate(zip(a.beam_angles, b.beam_angles)):
+            checks.append(
+                relative(
+                    section,
+                    f"beam {j + 1} angle, {label}",
+                    "rad",
+                    float(pa),
+                    float(pb) - float(gap_angles[j]),
+                    tolerances.STATIC_REL,
+                    f"static {vs}{less}, relative to {scale:.4g} rad (the largest beam angle of both and over "
+                    "all static positions)",
+                    scale=scale,
+                )
+            )
     total = max(float(np.sum(a.sheave_forces)), float(np.sum(b.sheave_forces)))
     for i, (fa, fb) in enumerate(zip(a.sheave_forces, b.sheave_forces)):
         scale = sheave_scale(float(fa), float(fb), total)
@@ -121,9 +199,9 @@ def static_checks(
                 f"sheave {i + 1} force, {label}",
                 "N",
                 float(fa),
-                float(fb),
+                float(fb) - float(gap_forces[i]),
                 tolerances.FORCE_REL,
-                f"static {vs}, relative to the sheave's own load "
+                f"static {vs}{less}, relative to the sheave's own load "
                 f"{scale:.1f} N (the larger of both, at least "
                 f"{100 * tolerances.FORCE_FLOOR_SHARE:g} % of the total support load)",
                 scale=scale,

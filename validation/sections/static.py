@@ -55,8 +55,13 @@ def build(ctx: Context) -> Section:
             "Static equilibrium of both formulations with the cabin at the scenario's position and at "
             f"{len(positions(ctx)) - 1} more positions along the span (cabin as a point weight m g; the oscillator "
             "spring carries the same weight statically). Deflection lines are compared on the union of both x "
-            "grids; sheave forces relative to each sheave's own load, rocker angles relative to the largest angle "
-            "of the sweep."
+            "grids; sheave forces relative to each sheave's own load, rocker and beam angles relative to the "
+            "largest angle of the sweep. The multibody cable is a rope over frictionless rollers: its tension keeps "
+            "its magnitude through every roller and cabin, so its horizontal tension steps by F t there (F the "
+            "force, t the rope's slope) where the issues' string keeps S, and it reports each roller's force along "
+            "the rope's normal. Its forces and angles are compared less that difference, computed exactly from the "
+            "two string polygons on the same towers (the table of modelling differences); the raw values are in "
+            "the table of static results."
         ),
     )
     rocker = ctx.scenario.one_rocker
@@ -70,10 +75,14 @@ def build(ctx: Context) -> Section:
         pairs[p] = (a, b)
     if not pairs:
         return sec
-    scale = max(abs(r.rocker_angle) for pair in pairs.values() for r in pair)
+    scale = max(float(np.max(np.abs(r.beam_angles), initial=abs(r.rocker_angle))) for pr in pairs.values() for r in pr)
+    beams = not rocker and ctx.scenario.beam_count > 0
     for p, (a, b) in pairs.items():
         label = _label(ctx, p)
-        sec.checks += metrics.static_checks(KEY, label, a, b, rocker_scale=scale, with_rocker=rocker)
+        gap = _gap(ctx, p, a, b)
+        sec.checks += metrics.static_checks(
+            KEY, label, a, b, rocker_scale=scale, with_rocker=rocker, gap=gap, with_beams=beams
+        )
         if rocker:
             sec.checks += [metrics.rocker_moment_check(KEY, label, at(ctx, p), r) for r in (a, b)]
     first = next(iter(pairs))
@@ -99,7 +108,37 @@ def build(ctx: Context) -> Section:
         sec.figures.append(_sweep_lines(ctx, pairs))
         sec.figures.append(_sweep_scalars(ctx, pairs, rocker))
     sec.tables.append(_table(ctx, pairs, rocker))
+    gaps = {p: _gap(ctx, p, a, b) for p, (a, b) in pairs.items()}
+    if any(g is not None for g in gaps.values()):
+        sec.tables.append(_gap_table(gaps))
     return sec
+
+
+def _gap_table(gaps: dict[float, metrics.StaticGap | None]) -> Table:
+    """The exact modelling difference (multibody less Galerkin) per cabin position, sheave and beam."""
+    first = next(g for g in gaps.values() if g is not None)
+    header = ["cabin x [m]"] + [f"dF{i + 1} [N]" for i in range(len(first.forces))]
+    header += [f"dphi{j + 1} [mrad]" for j in range(len(first.angles))]
+    rows = [
+        [f"{p:g}"] + [f"{f:.1f}" for f in g.forces] + [f"{1e3 * a:.4f}" for a in g.angles]
+        for p, g in gaps.items()
+        if g is not None
+    ]
+    return Table(
+        "Exact modelling difference, multibody less Galerkin (the frictionless rope's polygon less the constant-S "
+        "string's): subtracted from the multibody values in the checks.",
+        header,
+        rows,
+    )
+
+
+def _gap(ctx: Context, p: float, a: StaticResult, b: StaticResult) -> metrics.StaticGap | None:
+    """The exact modelling difference of the multibody cable (b) from the Galerkin string (a) at ``p``: the
+    frictionless rope's stepped horizontal tension and normal forces, which the issues' constant-S string
+    leaves out (metrics.StaticGap); None for another pair of models or without an exact tower solution."""
+    if (a.model, b.model) != ("galerkin", "mbs"):
+        return None
+    return metrics.static_model_gap(at(ctx, p))
 
 
 def _drawing(ctx: Context, rest: StaticResult) -> FigureRef:
