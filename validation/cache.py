@@ -97,6 +97,15 @@ def _imported(path: Path, name: str, is_package: bool) -> list[str]:
     return found + parents
 
 
+def own_tables(model: str, data: dict[str, Any]) -> dict[str, Any]:
+    """The resolved scenario ``data`` without the other families' settings tables: a model never reads them
+    (the formulations are independent), so a change to [mbs] keeps the Galerkin runs and the other way round.
+    A reused run's provenance then shows the other tables as they were when it ran."""
+    own = family(model).table_name
+    others = {entry.table_name for entry in table().values()} - {own}
+    return {key: value for key, value in data.items() if key not in others}
+
+
 @dataclass(frozen=True)
 class RunSpec:
     """One model run: model family, "static" or "dynamic", and the resolved scenario."""
@@ -112,7 +121,7 @@ class RunSpec:
             {
                 "model": self.model,
                 "kind": self.kind,
-                "scenario": self.scenario.to_dict(with_name=False),
+                "scenario": own_tables(self.model, self.scenario.to_dict(with_name=False)),
                 "code": model_code_version(self.model),
             },
             sort_keys=True,

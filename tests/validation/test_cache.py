@@ -27,3 +27,16 @@ def test_key_changes_with_any_setting_model_or_kind():
     assert key != RunSpec("galerkin", "dynamic", base.with_values(**{"galerkin.modes": 65})).key()
     assert key != RunSpec("mbs", "dynamic", base).key()
     assert key != RunSpec("galerkin", "static", base).key()
+
+
+def test_key_ignores_the_other_formulations_settings_table():
+    # a model never reads the other family's table: a change to [mbs] keeps the Galerkin runs, and back
+    base = load_scenario("reference")
+    other_mbs = base.with_values(**{"mbs.newton_rtol": 1e-6})
+    other_galerkin = base.with_values(**{"galerkin.modes": 65})
+    assert RunSpec("galerkin", "dynamic", base).key() == RunSpec("galerkin", "dynamic", other_mbs).key()
+    assert RunSpec("mbs", "dynamic", base).key() != RunSpec("mbs", "dynamic", other_mbs).key()
+    assert RunSpec("mbs", "static", base).key() == RunSpec("mbs", "static", other_galerkin).key()
+    # the shared tables still count for both
+    loaded = base.with_values(**{"rope.tension": base.rope.tension * 1.01})
+    assert RunSpec("galerkin", "dynamic", base).key() != RunSpec("galerkin", "dynamic", loaded).key()
