@@ -56,6 +56,7 @@ def static_settings(settings: MbsSettings) -> Any:
     ss = _common()
     ss.solution.sensors.writePeriod = 1.0e9
     ss.staticSolver.numberOfLoadSteps = settings.static_load_steps
+    ss.staticSolver.stabilizerODE2term = settings.static_stabilizer
     ss.staticSolver.newton.relativeTolerance = settings.static_rtol
     ss.staticSolver.newton.absoluteTolerance = 1.0e-10
     ss.staticSolver.newton.maxIterations = 50

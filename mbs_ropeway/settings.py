@@ -60,6 +60,13 @@ class MbsSettings:
     """Relative Newton tolerance of the static solve."""
     static_load_steps: int = 1
     """Load steps of the static solve."""
+    static_stabilizer: float = 1.0e4
+    """Exudyn's stabilizerODE2term of the static solve: the mass matrix times this, scaled by
+    1 - (load factor)^2, joins the Jacobian (never the residual) on the reduced load steps that
+    follow a failed Newton solve, 1/s^2. The first solve at the full load is the plain Newton's,
+    bit for bit; the rope sliding freely over frictionless rollers leaves that Jacobian nearly
+    singular along the rope, and from some starts (the `line` with one cabin at 295-305 m) the
+    plain Newton then fails at every load factor; 1e4 solves them (100 does not). 0: off."""
     contact_segments: int = 1
     """Straight contact segments per cable element (Exudyn allows at most 12).
     One suffices with sheave_hinges: the rope touches a sheave only at its
@@ -119,6 +126,8 @@ def check(m: MbsSettings, scenario: Any) -> list[str]:
     if not 0 < m.jacobian_contractivity < 1:
         problems.append(f"mbs.jacobian_contractivity: must be in (0, 1), got {m.jacobian_contractivity}")
     problems += positive("mbs.static_rtol", m.static_rtol)
+    if not m.static_stabilizer >= 0:
+        problems.append(f"mbs.static_stabilizer: must be >= 0 (0: off), got {m.static_stabilizer}")
     if m.static_load_steps < 1:
         problems.append(f"mbs.static_load_steps: must be >= 1, got {m.static_load_steps}")
     if not 1 <= m.contact_segments <= 12:

@@ -307,6 +307,7 @@ def static_result(system: System, wall_time: float, info: dict) -> StaticResult:
         "name": "exudyn SolveStatic",
         "static_rtol": scenario.mbs.static_rtol,
         "load_steps": scenario.mbs.static_load_steps,
+        "stabilizer": scenario.mbs.static_stabilizer,
         "elements": len(system.rope.elements),
         "exudyn_version": exu.__version__,
         **info,
