@@ -60,10 +60,19 @@ def simulate(scenario: Scenario, progress=None, disturbance: carriage.Disturbanc
     return DynamicResult(model="mbs", static=static, wall_time_s=time.perf_counter() - start, solver=solver, **outputs)
 
 
+#: A "mass" cabin leaves the rope this far before its end, m: its carriage carries the cabin's mass onto
+#: a rope piece whose stiffness grows without bound at the anchor (the rope under it moved at 2.3 m/s on
+#: battery4's last step), and the step after it left failed Newton in 4 of 6 trials within the last
+#: centimetre; 5 cm: 12 of 12 solved. The validation's checks end 5 m before the anchor.
+MASS_LEAVE_MARGIN = 0.05
+
+
 def _leave_step_time(scenario: Scenario, rope_end: float, index: int = 0) -> float:
     """Time of the last step with cabin ``index``'s carriage on the rope (before
-    ``rope_end``, m), s; inf if it stays."""
+    ``rope_end``, m; a "mass" cabin MASS_LEAVE_MARGIN before it), s; inf if it stays."""
     cabin = scenario.cabins[index]
+    if cabin.load == "mass":
+        rope_end -= MASS_LEAVE_MARGIN
     if cabin.position >= rope_end:
         return 0.0
     if cabin.speed <= 0:
