@@ -544,25 +544,8 @@ def towers_statics(
     root (Powell's hybrid method from level beams). Every sheave must press on
     its side, else ValueError.
     """
-    args = (span, tension, mass_per_length, gravity, towers, loads, height, normal, stepped)
-    return stepped_towers_statics(*args)[:3]
-
-
-def stepped_towers_statics(
-    span: float,
-    tension: float,
-    mass_per_length: float,
-    gravity: float,
-    towers: Sequence[FixedTower | BatteryTower],
-    loads: Sequence[tuple[float, float]] = (),
-    height: float = 0.0,
-    normal: bool = False,
-    stepped: Stepping | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, SteppedTension]:
-    """:func:`towers_statics` and the horizontal tension of its solution (constant S unless ``stepped``):
-    (angles [rad], forces [N], contact points [m], tension)."""
     s = tower_contacts(span, tension, mass_per_length, gravity, towers, loads, height, normal, stepped)
-    return s.angles, s.forces, s.points, s.tension
+    return s.angles, s.forces, s.points
 
 
 @dataclass(frozen=True)
@@ -592,7 +575,8 @@ def tower_contacts(
     normal: bool = False,
     stepped: Stepping | None = None,
 ) -> TowerStatics:
-    """:func:`stepped_towers_statics` with the polygon's slopes at the contacts."""
+    """:func:`towers_statics` with the horizontal tension of its solution (constant S unless ``stepped``) and
+    the polygon's slopes at the contacts."""
     beams = [t.beams if isinstance(t, BatteryTower) else 0 for t in towers]
     ends = np.cumsum([0, *beams])
 

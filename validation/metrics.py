@@ -257,14 +257,15 @@ def exact_towers_tension(
     scenario: Scenario, stepped: exact.Stepping | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, exact.SteppedTension]:
     """:func:`exact_towers` and the string's horizontal tension (N): constant S, or with ``stepped`` the
-    stepped tension of a rope over frictionless sheaves (exact.stepped_towers_statics)."""
+    stepped tension of a rope over frictionless sheaves (exact.tower_contacts)."""
     rope, g = scenario.rope, scenario.simulation.gravity
     towers = [_exact_tower(t) for t in scenario.towers if t.type != "none"]
     loads = [(c.position, c.mass * g) for c in scenario.cabins if c.load != "none" and 0 < c.position < rope.span]
     normal = scenario.galerkin.roller_push == "normal"  # the push as the scenario's Galerkin model takes it
-    angles, forces, points, tension = exact.stepped_towers_statics(
+    r = exact.tower_contacts(
         rope.span, rope.tension, rope.mass_per_length, g, towers, loads, rope.right_height, normal, stepped
     )
+    angles, forces, points, tension = r.angles, r.forces, r.points, r.tension
     sides = np.concatenate([np.full(t.sheave_count, t.side_sign) for t in scenario.towers] or [np.zeros(0)])
     return angles, sides * forces, points, tension
 

@@ -55,7 +55,7 @@ def _normal_forces(result, forces: np.ndarray) -> np.ndarray:
 def test_multibody_line_statics_against_the_stepped_tension_polygon():
     # The polygon with H stepped by F t at every roller and by P t at every cabin (t the rope's mean slope, the
     # push normal to the rope: the rollers are frictionless, the cabins' carriages slide on frictionless
-    # joints; H = S in the counterweight's span; validation.exact.stepped_towers_statics) is the frictionless
+    # joints; H = S in the counterweight's span; validation.exact.tower_contacts) is the frictionless
     # cable's statics. Measured with the settled hinges (each roller pushes normal to the rope): the left
     # anchor's H 190785 N against the polygon's 190804 N (9e-5 of S; stepped at the rollers alone 189275 N),
     # each roller's normal force within -0.64 .. +0.20 % of the polygon's along its normal (tower 1

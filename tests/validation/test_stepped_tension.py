@@ -76,9 +76,8 @@ def test_stepped_towers_keep_the_tension_magnitude_through_each_sheave():
     # (the counterweight), and each step is its sheave's F t. Constant H would break it by F t, 0.2-1 % of S here.
     tower = exact.FixedTower(((39.0, 7.0, 1.0e9), (40.0, 7.12, 1.0e9), (41.0, 7.18, 1.0e9)))
     loads = [(70.0, 3924.0)]
-    _, forces, points, steps = exact.stepped_towers_statics(
-        L, S, MU, G, [tower], loads, H_RIGHT, stepped=exact.Stepping()
-    )
+    r = exact.tower_contacts(L, S, MU, G, [tower], loads, H_RIGHT, stepped=exact.Stepping())
+    forces, points, steps = r.forces, r.points, r.tension
     springs = list(tower.springs)
     _, _, slope = exact.stepped_string_static(points[:, 0], L, H_RIGHT, steps, MU, G, springs, loads)
     left, right = slope(points[:, 0], False), slope(points[:, 0], True)
@@ -92,8 +91,8 @@ def test_stepped_towers_keep_the_tension_magnitude_through_each_sheave():
 def test_stepped_towers_with_loads_pushing_normal_step_at_the_loads_too():
     tower = exact.FixedTower(((40.0, 6.8, 1.0e9),))
     loads = [(70.0, 3924.0)]
-    plain = exact.stepped_towers_statics(L, S, MU, G, [tower], loads, H_RIGHT, stepped=exact.Stepping())[3]
-    pushed = exact.stepped_towers_statics(L, S, MU, G, [tower], loads, H_RIGHT, stepped=exact.Stepping(loads=True))[3]
+    plain = exact.tower_contacts(L, S, MU, G, [tower], loads, H_RIGHT, stepped=exact.Stepping()).tension
+    pushed = exact.tower_contacts(L, S, MU, G, [tower], loads, H_RIGHT, stepped=exact.Stepping(loads=True)).tension
     np.testing.assert_array_equal(plain.knots, [40.0])
     np.testing.assert_array_equal(pushed.knots, [40.0, 70.0])
     # the load pushes the rope down and uphill along its normal: H falls by P t across it, going right
@@ -107,8 +106,8 @@ def test_towers_statics_without_steps_is_unchanged_by_the_stepped_option():
     stepped_angles, stepped_forces, _ = exact.towers_statics(*args, stepped=exact.Stepping())
     # the two rollers' horizontal pushes lower H on the left by 2 F t, 1.7 % of S: the forces move by 1.1 %
     assert 3e-3 < np.max(np.abs(stepped_forces / forces - 1)) < 3e-2
-    constant = exact.stepped_towers_statics(*args)
-    np.testing.assert_array_equal(constant[1], forces)
-    np.testing.assert_array_equal(constant[0], angles)
-    assert len(constant[3].knots) == 0 and constant[3].values[0] == S
+    constant = exact.tower_contacts(*args)
+    np.testing.assert_array_equal(constant.forces, forces)
+    np.testing.assert_array_equal(constant.angles, angles)
+    assert len(constant.tension.knots) == 0 and constant.tension.values[0] == S
     assert not np.allclose(stepped_angles, angles, rtol=0, atol=1e-9)
