@@ -101,15 +101,8 @@ def static_model_gap(scenario: Scenario) -> StaticGap | None:
 def _frictionless_statics(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
     """Beam angles (rad) and sheave forces along the rope's normal (magnitudes, N) of the frictionless rope's
     exact polygon (every push normal to the rope, the tension stepped at the rollers and the cabins)."""
-    rope, g = scenario.rope, scenario.simulation.gravity
-    towers = [_exact_tower(t) for t in scenario.towers if t.type != "none"]
-    loads = [(c.position, c.mass * g) for c in scenario.cabins if c.load != "none" and 0 < c.position < rope.span]
-    stepping = exact.Stepping(rope.right_anchor, loads=True)
-    r = exact.tower_contacts(
-        rope.span, rope.tension, rope.mass_per_length, g, towers, loads, rope.right_height, True, stepping
-    )
-    sides = np.concatenate([np.full(t.sheave_count, t.side_sign) for t in scenario.towers])
-    return r.angles, sides * r.forces * np.hypot(1.0, r.slopes)
+    r = _contacts(scenario, True, exact.Stepping(scenario.rope.right_anchor, loads=True))
+    return r.angles, _sides(scenario) * r.forces * np.hypot(1.0, r.slopes)
 
 
 def static_checks(
@@ -258,16 +251,24 @@ def exact_towers_tension(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, exact.SteppedTension]:
     """:func:`exact_towers` and the string's horizontal tension (N): constant S, or with ``stepped`` the
     stepped tension of a rope over frictionless sheaves (exact.tower_contacts)."""
+    normal = scenario.galerkin.roller_push == "normal"  # the push as the scenario's Galerkin model takes it
+    r = _contacts(scenario, normal, stepped)
+    return r.angles, _sides(scenario) * r.forces, r.points, r.tension
+
+
+def _contacts(scenario: Scenario, normal: bool, stepped: exact.Stepping | None) -> exact.TowerStatics:
+    """exact.tower_contacts of the scenario's towers, the cabins as point weights m g where they are."""
     rope, g = scenario.rope, scenario.simulation.gravity
     towers = [_exact_tower(t) for t in scenario.towers if t.type != "none"]
     loads = [(c.position, c.mass * g) for c in scenario.cabins if c.load != "none" and 0 < c.position < rope.span]
-    normal = scenario.galerkin.roller_push == "normal"  # the push as the scenario's Galerkin model takes it
-    r = exact.tower_contacts(
+    return exact.tower_contacts(
         rope.span, rope.tension, rope.mass_per_length, g, towers, loads, rope.right_height, normal, stepped
     )
-    angles, forces, points, tension = r.angles, r.forces, r.points, r.tension
-    sides = np.concatenate([np.full(t.sheave_count, t.side_sign) for t in scenario.towers] or [np.zeros(0)])
-    return angles, sides * forces, points, tension
+
+
+def _sides(scenario: Scenario) -> np.ndarray:
+    """Each sheave's side sign (hold-down rollers -1), left to right."""
+    return np.concatenate([np.full(t.sheave_count, t.side_sign) for t in scenario.towers] or [np.zeros(0)])
 
 
 def _exact_tower(t) -> exact.FixedTower | exact.BatteryTower:
