@@ -64,6 +64,12 @@ def static_settings(settings: MbsSettings) -> Any:
     return ss
 
 
+#: Newton iterations of a dynamic step before it fails (Exudyn's default 25). A step that converges within 25
+#: is the same step; battery4's mass cabin, carrying its mass from the left anchor, took more at 1e-5 on its
+#: first step (1.5e-5 after 25) and the run failed there.
+NEWTON_MAX_ITERATIONS = 50
+
+
 def dynamic_settings(settings: MbsSettings, start: float, end: float, write_period: float) -> Any:
     """Settings of one dynamic segment [start, end] with fixed step ``settings.step``."""
     ss = _common()
@@ -72,6 +78,7 @@ def dynamic_settings(settings: MbsSettings, start: float, end: float, write_peri
     ti.numberOfSteps = max(1, round((end - start) / settings.step))
     ti.newton.relativeTolerance = settings.newton_rtol
     ti.newton.absoluteTolerance = 1.0e-8
+    ti.newton.maxIterations = NEWTON_MAX_ITERATIONS
     ti.newton.useModifiedNewton = True
     ti.newton.modifiedNewtonContractivity = settings.jacobian_contractivity
     ss.linearSolver.reuseAnalyzedPattern = settings.reuse_pattern

@@ -1,4 +1,5 @@
-"""A "mass" cabin leaves the rope 5 cm before its end (mbs_ropeway.dynamics.MASS_LEAVE_MARGIN).
+"""A "mass" cabin at the rope's ends: it leaves 5 cm before the right one (mbs_ropeway.dynamics.MASS_LEAVE_MARGIN),
+and its first steps from the left anchor get up to 50 Newton iterations (mbs_ropeway.integrators).
 
 Its carriage carries the cabin's mass onto a rope piece whose stiffness grows without bound at the anchor:
 battery4's mass variant at 0.5 ms failed Newton on the step after the carriage left 8 mm before the end
@@ -9,6 +10,7 @@ the last centimetre; with the margin 12 of 12 ran.
 import numpy as np
 import pytest
 
+from mbs_ropeway import integrators
 from mbs_ropeway.dynamics import MASS_LEAVE_MARGIN, _leave_step_time, simulate
 from ropeway_spec.scenario import load_scenario
 
@@ -28,3 +30,20 @@ def test_a_mass_cabin_runs_onto_the_anchor_end(position):
     s = load_scenario("battery4", ["cabin.load=mass", f"cabin.position={position}", "simulation.duration=0.5"])
     r = simulate(s)
     assert r.t[-1] == pytest.approx(0.5) and np.all(np.isfinite(r.sheave_forces))
+
+
+def test_a_mass_cabin_starts_from_the_left_anchor_at_a_strict_newton():
+    # battery4's mass variant at Newton 1e-5 failed its first step: 1.5e-5 after Exudyn's default 25 iterations
+    s = load_scenario("battery4", ["cabin.load=mass", "simulation.duration=0.05"])
+    assert s.cabins[0].position == 0.0 and s.mbs.newton_rtol == 1e-5
+    r = simulate(s)
+    assert r.t[-1] == pytest.approx(0.05) and np.all(np.isfinite(r.sheave_forces))
+
+
+def test_the_iteration_cap_leaves_a_converging_run_bit_for_bit(monkeypatch):
+    s = load_scenario("reference", ["simulation.duration=0.3"])
+    capped = simulate(s)
+    monkeypatch.setattr(integrators, "NEWTON_MAX_ITERATIONS", 25)
+    default = simulate(s)
+    assert np.array_equal(capped.sheave_forces, default.sheave_forces)
+    assert np.array_equal(capped.rope_w_at_cabin, default.rope_w_at_cabin)
