@@ -13,7 +13,6 @@ import fake_core
 import numpy as np
 import pytest
 
-from ropeway_spec.family import table
 from ropeway_spec.scenario import load_scenario
 from validation import metrics, tolerances
 from validation.api import validate
@@ -33,14 +32,10 @@ TITLES = [
 @pytest.fixture(scope="module")
 def fakes():
     """Both families replaced by their stand-ins for this module; the multibody one's injections reset."""
-    import mbs_fake
+    with fake_core.stand_in_families():
+        import mbs_fake
 
-    saved = {name: table()[name] for name in ("galerkin", "mbs")}
-    for name in saved:
-        table()[name] = dataclasses.replace(saved[name], module=f"{name}_fake")
-    yield mbs_fake.INJECT
-    table().update(saved)
-    mbs_fake.INJECT.update(fake_core.NO_INJECTION)
+        yield mbs_fake.INJECT
 
 
 @pytest.fixture

@@ -47,20 +47,31 @@ NO_INJECTION = {"scale": 1.0, "time_shift": 0.0, "bump": None, "sheave_drop": No
 
 @contextlib.contextmanager
 def stand_in_families() -> Iterator[None]:
-    """Both ropeway families replaced by these stand-ins, without injected errors; restored on exit."""
+    """Both ropeway families replaced by these stand-ins, without injected errors; restored on exit. The
+    static section's exact modelling difference (validation.metrics.static_model_gap: the frictionless rope
+    of the real multibody cable against the constant-S string) is off: both stand-ins are one exact model."""
     import mbs_fake
 
     from ropeway_spec.family import table
+    from validation import metrics
 
     saved, injected = {name: table()[name] for name in ("galerkin", "mbs")}, dict(mbs_fake.INJECT)
+    gap = metrics.static_model_gap
     mbs_fake.INJECT.update(NO_INJECTION)
     for name, entry in saved.items():
         table()[name] = dataclasses.replace(entry, module=f"{name}_fake")
+    metrics.static_model_gap = no_gap
     try:
         yield
     finally:
         table().update(saved)
         mbs_fake.INJECT.update(injected)
+        metrics.static_model_gap = gap
+
+
+def no_gap(scenario) -> None:
+    """validation.metrics.static_model_gap for the stand-ins: no modelling difference between them."""
+    return None
 
 
 def discretisation_factor(s, family: str) -> float:
