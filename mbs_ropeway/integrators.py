@@ -56,7 +56,9 @@ def static_settings(settings: MbsSettings) -> Any:
     ss = _common()
     ss.solution.sensors.writePeriod = 1.0e9
     ss.staticSolver.numberOfLoadSteps = settings.static_load_steps
-    ss.staticSolver.stabilizerODE2term = settings.static_stabilizer
+    # off on the earlier chord-x mesh: there the stabilized Newton reached a wrong equilibrium (a 220 m rope
+    # rising 30 m, 20 % of the deflection off the exact string) where the plain one fails
+    ss.staticSolver.stabilizerODE2term = settings.static_stabilizer if settings.material_mesh else 0.0
     ss.staticSolver.newton.relativeTolerance = settings.static_rtol
     ss.staticSolver.newton.absoluteTolerance = 1.0e-10
     ss.staticSolver.newton.maxIterations = 50

@@ -66,7 +66,10 @@ class MbsSettings:
     follow a failed Newton solve, 1/s^2. The first solve at the full load is the plain Newton's,
     bit for bit; the rope sliding freely over frictionless rollers leaves that Jacobian nearly
     singular along the rope, and from some starts (the `line` with one cabin at 295-305 m) the
-    plain Newton then fails at every load factor; 1e4 solves them (100 does not). 0: off."""
+    plain Newton then fails at every load factor; 1e4 solves them (100 does not), each within 0.56 % of
+    the exact polygon's forces like its neighbours. 0: off. Off on the earlier mesh (mbs.material_mesh =
+    false), where it reached a wrong equilibrium (20 % of the deflection off the exact string) instead of
+    failing."""
     contact_segments: int = 1
     """Straight contact segments per cable element (Exudyn allows at most 12).
     One suffices with sheave_hinges: the rope touches a sheave only at its

@@ -72,5 +72,7 @@ def test_static_rocker_angle_and_sag_converge_over_elements():
         q = [values[n][k] for n in (50, 100, 200, 400)]
         order = _order(q[1], q[2], q[3])
         print(f"{name}: {q}, observed order {order:.2f}")
-        assert order > 0.7
+        # with the settled hinges the rocker angle no longer depends on the mesh: 100..400 elements within
+        # 1.2e-6 of it (steps of 3e-9 rad, the settling's noise), where no order can be observed
+        assert order > 0.7 or abs(q[1] - q[3]) < 1e-5 * abs(q[3])
         assert abs(values[default][k] - q[3]) < CONVERGED_TOLERANCE["static"] * abs(q[3])
