@@ -423,16 +423,17 @@ def battery_statics(
     normal: bool = False,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A battery's static beam angles (rad), roller forces (N) and tops (m) on the exact string
-    (``normal``: the rope's push normal to itself, see :func:`towers_statics`).
+    (``normal``: the rope's push normal to itself, see :func:`tower_contacts`).
 
     For trial angles the string (:func:`string_static`) rests on the roller tops
     as springs of the contact ``stiffness``; the angles are the root of every
     beam's moment (:func:`battery_moments`, Powell's hybrid method from level
     beams). Every roller must press (F > 0), else ValueError. The one-tower case
-    of :func:`towers_statics`.
+    of :func:`tower_contacts`.
     """
     tower = BatteryTower(tuple(pivot), tuple(levels), radius, roller_mass, stiffness)
-    return towers_statics(span, tension, mass_per_length, gravity, [tower], loads, normal=normal)
+    s = tower_contacts(span, tension, mass_per_length, gravity, [tower], loads, normal=normal)
+    return s.angles, s.forces, s.points
 
 
 # -- several towers on one string --------------------------------------------------------
@@ -520,34 +521,6 @@ def _stepped_polygon(
     raise ValueError("stepped string: the horizontal tension did not settle")
 
 
-def towers_statics(
-    span: float,
-    tension: float,
-    mass_per_length: float,
-    gravity: float,
-    towers: Sequence[FixedTower | BatteryTower],
-    loads: Sequence[tuple[float, float]] = (),
-    height: float = 0.0,
-    normal: bool = False,
-    stepped: Stepping | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Static beam angles (rad; tower by tower, heap order), sheave forces (N, up on the rope) and contact
-    points (m) of several towers on the exact string, in tower order.
-
-    ``normal``: the rope pushes each roller normal to itself (its slope there the mean of the
-    polygon's two sides), else vertically (:func:`battery_moments`).
-    ``stepped``: the horizontal tension steps at every sheave (:class:`Stepping`), else S throughout.
-
-    The string polygon (:func:`inclined_string_static`, the chord from (0, 0) to
-    (L, ``height``)) rests on every tower's contact points as springs; every
-    battery's beams in moment balance (:func:`battery_moments`), all angles one
-    root (Powell's hybrid method from level beams). Every sheave must press on
-    its side, else ValueError.
-    """
-    s = tower_contacts(span, tension, mass_per_length, gravity, towers, loads, height, normal, stepped)
-    return s.angles, s.forces, s.points
-
-
 @dataclass(frozen=True)
 class TowerStatics:
     """The exact statics of several towers on the string (:func:`tower_contacts`)."""
@@ -575,8 +548,20 @@ def tower_contacts(
     normal: bool = False,
     stepped: Stepping | None = None,
 ) -> TowerStatics:
-    """:func:`towers_statics` with the horizontal tension of its solution (constant S unless ``stepped``) and
-    the polygon's slopes at the contacts."""
+    """The exact statics of several towers on the string, in tower order: beam angles (rad; tower by tower,
+    heap order), sheave forces (N, up on the rope), contact points (m), the horizontal tension of the solution
+    and the polygon's slopes at the contacts (:class:`TowerStatics`).
+
+    ``normal``: the rope pushes each roller normal to itself (its slope there the mean of the
+    polygon's two sides), else vertically (:func:`battery_moments`).
+    ``stepped``: the horizontal tension steps at every sheave (:class:`Stepping`), else S throughout.
+
+    The string polygon (:func:`inclined_string_static`, the chord from (0, 0) to
+    (L, ``height``)) rests on every tower's contact points as springs; every
+    battery's beams in moment balance (:func:`battery_moments`), all angles one
+    root (Powell's hybrid method from level beams). Every sheave must press on
+    its side, else ValueError.
+    """
     beams = [t.beams if isinstance(t, BatteryTower) else 0 for t in towers]
     ends = np.cumsum([0, *beams])
 

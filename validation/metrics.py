@@ -234,7 +234,7 @@ def exact_static_solution(scenario: Scenario, x: np.ndarray) -> tuple[np.ndarray
 
 def exact_towers(scenario: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Exact statics of every tower on the string: beam angles (rad, beam_angles order), sheave forces
-    (magnitudes, N) and contact points (m), left to right (exact.towers_statics).
+    (magnitudes, N) and contact points (m), left to right (exact.tower_contacts).
 
     The rope pushes the beams vertically or normal to itself as galerkin.roller_push says (the multibody
     circle always pushes normal). Fixed sheaves are springs of the contact stiffness at their contact points, sprung ones the contact
@@ -272,7 +272,7 @@ def _sides(scenario: Scenario) -> np.ndarray:
 
 
 def _exact_tower(t) -> exact.FixedTower | exact.BatteryTower:
-    """One tower of the scenario as exact.towers_statics takes it."""
+    """One tower of the scenario as exact.tower_contacts takes it."""
     if t.type in ("fixed", "sprung"):
         k = t.contact_stiffness
         if t.type == "sprung":

@@ -84,7 +84,7 @@ def test_hold_down_rocker_balances_on_the_exact_string():
 def test_eight_roller_hold_down_battery_against_the_exact_string(position):
     # battery8-hold-down (three levels hanging below the pivot, every roller pushing the rope down) with
     # the cabin's weight left of, on and right of the battery: the exact string polygon with every beam in
-    # moment balance (validation.exact.towers_statics, side -1). Measured (64 modes, EI = 0): forces
+    # moment balance (validation.exact.tower_contacts, side -1). Measured (64 modes, EI = 0): forces
     # within 8.0e-7 of each roller's own, beam angles within 5.1e-5 of the largest, contact points
     # within 6.9e-7 m. The level start leaves the inner rollers without contact, so this also holds
     # the static solve's start from the bilateral root (galerkin.static). Tolerances: 1e-5, 4e-4, 1e-5 m.

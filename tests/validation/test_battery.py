@@ -122,9 +122,8 @@ def test_battery8_hold_down_keeps_every_roller_pressed_with_the_cabin_anywhere()
     rope, g = s.rope, s.simulation.gravity
     weakest, turned = np.inf, 0.0
     for x in (25.0, *np.arange(48.0, 63.0, 2.0), 75.0):
-        angles, forces, _ = exact.towers_statics(
-            rope.span, rope.tension, rope.mass_per_length, g, [tower], [(x, s.cabin.mass * g)]
-        )
+        r = exact.tower_contacts(rope.span, rope.tension, rope.mass_per_length, g, [tower], [(x, s.cabin.mass * g)])
+        angles, forces = r.angles, r.forces
         weakest, turned = min(weakest, float(-forces.max())), max(turned, float(np.abs(angles).max()))
     assert weakest > 900.0 and turned < 0.035
 

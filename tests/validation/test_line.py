@@ -22,7 +22,7 @@ def test_the_line_is_three_battery_towers_four_climbing_spans_and_a_train_of_thr
 
 
 def test_galerkin_line_statics_are_the_exact_string_polygon_with_every_beam_balanced():
-    # the exact statics of every battery on the string (validation.exact.towers_statics, the normal push as the
+    # the exact statics of every battery on the string (validation.exact.tower_contacts, the normal push as the
     # scenario's): measured 2.9e-6 of each roller's force and 9e-6 of the largest beam angle
     angles, forces, _ = metrics.exact_towers(LINE)
     result = galerkin_static(LINE)

@@ -102,12 +102,12 @@ def test_stepped_towers_with_loads_pushing_normal_step_at_the_loads_too():
 def test_towers_statics_without_steps_is_unchanged_by_the_stepped_option():
     tower = exact.BatteryTower((50.0, 6.0), ((1.0, 0.3, 60.0),), 0.25, 40.0, 1.0e6)
     args = (L, S, MU, G, [tower], [(20.0, 3924.0)], H_RIGHT, True)
-    angles, forces, _ = exact.towers_statics(*args)
-    stepped_angles, stepped_forces, _ = exact.towers_statics(*args, stepped=exact.Stepping())
+    plain = exact.tower_contacts(*args)
+    angles, forces = plain.angles, plain.forces
+    stepped = exact.tower_contacts(*args, stepped=exact.Stepping())
+    stepped_angles, stepped_forces = stepped.angles, stepped.forces
     # the two rollers' horizontal pushes lower H on the left by 2 F t, 1.7 % of S: the forces move by 1.1 %
     assert 3e-3 < np.max(np.abs(stepped_forces / forces - 1)) < 3e-2
-    constant = exact.tower_contacts(*args)
-    np.testing.assert_array_equal(constant.forces, forces)
-    np.testing.assert_array_equal(constant.angles, angles)
-    assert len(constant.tension.knots) == 0 and constant.tension.values[0] == S
+    # without steps the one function's tension is S throughout (it was a second function's equal output)
+    assert len(plain.tension.knots) == 0 and plain.tension.values[0] == S
     assert not np.allclose(stepped_angles, angles, rtol=0, atol=1e-9)

@@ -77,11 +77,11 @@ def build(ctx: Context) -> Section:
         return sec
     scale = max(float(np.max(np.abs(r.beam_angles), initial=abs(r.rocker_angle))) for pr in pairs.values() for r in pr)
     beams = not rocker and ctx.scenario.beam_count > 0
+    gaps = {p: _gap(ctx, p, a, b) for p, (a, b) in pairs.items()}  # an exact solve each: once per position
     for p, (a, b) in pairs.items():
         label = _label(ctx, p)
-        gap = _gap(ctx, p, a, b)
         sec.checks += metrics.static_checks(
-            KEY, label, a, b, rocker_scale=scale, with_rocker=rocker, gap=gap, with_beams=beams
+            KEY, label, a, b, rocker_scale=scale, with_rocker=rocker, gap=gaps[p], with_beams=beams
         )
         if rocker:
             sec.checks += [metrics.rocker_moment_check(KEY, label, at(ctx, p), r) for r in (a, b)]
@@ -108,7 +108,6 @@ def build(ctx: Context) -> Section:
         sec.figures.append(_sweep_lines(ctx, pairs))
         sec.figures.append(_sweep_scalars(ctx, pairs, rocker))
     sec.tables.append(_table(ctx, pairs, rocker))
-    gaps = {p: _gap(ctx, p, a, b) for p, (a, b) in pairs.items()}
     if any(g is not None for g in gaps.values()):
         sec.tables.append(_gap_table(gaps))
     return sec
