@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 from exudyn import itemInterface as ei
 
+from mbs_ropeway.kink import KinkCompliance
 from mbs_ropeway.rope import RopeItems, add_sliding_joint, coordinate_marker
 from ropeway_spec.scenario import Scenario
 
@@ -39,6 +40,19 @@ class CabinItems:
     """Start position, m."""
     index: int = 0
     """The cabin's index in ``Scenario.cabins`` (0-based)."""
+    spring: int | None = None
+    """CoordinateSpringDamper of the suspension (oscillator only)."""
+
+
+def suspension(stiffness: float, compliance: float) -> float:
+    """The suspension (N/m) in series with a point compliance of the rope (m/N), N/m."""
+    return stiffness / (1.0 + stiffness * compliance)
+
+
+def suspension_at(scenario: Scenario, rope: RopeItems, kink: KinkCompliance | None, x: float, index: int) -> float:
+    """Cabin ``index``'s effective suspension with its carriage at span point x (m), N/m."""
+    k = scenario.cabins[index].suspension_stiffness
+    return k if kink is None else suspension(k, kink.at(rope.reference_of(x)))
 
 
 def on_rope(scenario: Scenario, index: int = 0) -> bool:
@@ -47,9 +61,17 @@ def on_rope(scenario: Scenario, index: int = 0) -> bool:
     return cabin.load != "none" and cabin.position < scenario.rope.span
 
 
-def add_cabin(mbs, scenario: Scenario, ground_coordinate, rope: RopeItems, y0: float, index: int = 0) -> CabinItems:
+def add_cabin(
+    mbs,
+    scenario: Scenario,
+    ground_coordinate,
+    rope: RopeItems,
+    y0: float,
+    index: int = 0,
+    kink: KinkCompliance | None = None,
+) -> CabinItems:
     """Add carriage, sliding joint, drive and the load model of cabin ``index`` at its position,
-    with the rope at height ``y0`` there."""
+    with the rope at height ``y0`` there (``kink``: the suspension in series with it, an oscillator)."""
     cabin, g = scenario.cabins[index], scenario.simulation.gravity
     x0 = float(cabin.position)
     weight = cabin.mass * g
@@ -66,22 +88,23 @@ def add_cabin(mbs, scenario: Scenario, ground_coordinate, rope: RopeItems, y0: f
             markerNumbers=[ground_coordinate, coordinate_marker(mbs, carriage, 1)], activeConnector=False
         )
     )
-    sprung = None
+    sprung = spring = None
     if cabin.load == "oscillator":
-        sprung = _add_sprung_mass(mbs, scenario, carriage, x0, y0, index)
+        stiffness = suspension_at(scenario, rope, kink, x0, index)
+        sprung, spring = _add_sprung_mass(mbs, scenario, carriage, x0, y0, index, stiffness)
     else:  # the carriage carries the weight (its own weight would be m g too for "mass")
         mbs.AddLoad(ei.LoadForceVector(markerNumber=marker, loadVector=[0.0, -weight, 0.0]))
-    return CabinItems(carriage, sprung, joint, drive, park, x0, index)
+    return CabinItems(carriage, sprung, joint, drive, park, x0, index, spring)
 
 
-def _add_sprung_mass(mbs, scenario: Scenario, carriage, x0: float, y0: float, index: int = 0):
-    """The oscillator's mass: x tied to the carriage, y on the suspension spring.
-    Its reference equals the carriage's, so the spring's zero rest length is
+def _add_sprung_mass(mbs, scenario: Scenario, carriage, x0: float, y0: float, index: int, stiffness: float):
+    """The oscillator's mass: x tied to the carriage, y on the suspension spring (``stiffness``, N/m);
+    returns (node, spring). Its reference equals the carriage's, so the spring's zero rest length is
     offset 0; it starts hanging m g / k below."""
     cabin, g = scenario.cabins[index], scenario.simulation.gravity
     node = mbs.AddNode(
         ei.NodePoint2D(
-            referenceCoordinates=[x0, y0], initialCoordinates=[0.0, -cabin.mass * g / cabin.suspension_stiffness]
+            referenceCoordinates=[x0, y0], initialCoordinates=[0.0, -cabin.mass * g / stiffness]
         )
     )
     body = mbs.AddObject(ei.MassPoint2D(nodeNumber=node, mass=cabin.mass))
@@ -90,11 +113,11 @@ def _add_sprung_mass(mbs, scenario: Scenario, carriage, x0: float, y0: float, in
     mbs.AddObject(
         ei.CoordinateConstraint(markerNumbers=[coordinate_marker(mbs, carriage, 0), coordinate_marker(mbs, node, 0)])
     )
-    mbs.AddObject(
+    spring = mbs.AddObject(
         ei.CoordinateSpringDamper(
             markerNumbers=[coordinate_marker(mbs, carriage, 1), coordinate_marker(mbs, node, 1)],
-            stiffness=cabin.suspension_stiffness,
+            stiffness=stiffness,
             damping=0.0,
         )
     )
-    return node
+    return node, spring

@@ -16,7 +16,7 @@ import exudyn as exu
 import numpy as np
 
 from mbs_ropeway import carriage, integrators, signals
-from mbs_ropeway.cabin import CabinItems
+from mbs_ropeway.cabin import CabinItems, suspension
 from mbs_ropeway.static import restart_from_current, settle, static_result
 from mbs_ropeway.system import System
 from ropeway_spec.results import DynamicResult, output_times
@@ -45,7 +45,7 @@ def simulate(scenario: Scenario, progress=None, disturbance: carriage.Disturbanc
             if t0 >= leaves[k] and k not in released:
                 _release_cabin(system, items)
                 released.add(k)
-        stats.append(_run(system, t0, t1, progress))
+        stats.append(_run(system, t0, t1, _each_step(system, released, progress)))
         records.append(signals.sensor_records(system))
     outputs = signals.dynamic_signals(system, records, output_times(scenario), leaves)
     solver = {
@@ -128,6 +128,33 @@ def _release_cabin(system: System, cabin: CabinItems) -> None:
     y_now = float(mbs.GetNodeOutput(cabin.carriage, exu.OutputVariableType.Coordinates)[1])
     mbs.SetObjectParameter(cabin.park, "offset", y_now)
     mbs.SetObjectParameter(cabin.park, "activeConnector", True)
+
+
+def _each_step(system: System, released: set[int], progress=None):
+    """What runs before every step (t, s): each oscillator cabin's suspension set to its value in
+    series with the mesh's missing point compliance (System.kink) where its carriage will be at the
+    step's end (the material under it now, from its sliding joint, plus the step's travel along the
+    rope: the rope slides over its rollers by centimetres, as much as a tower element's fifth), then
+    ``progress(t)``."""
+    springs = [c for c in system.cabins if c.spring is not None and c.index not in released]
+    if system.kink is None or not springs:
+        return progress
+    mbs, scenario = system.mbs, system.scenario
+    data = {c.index: mbs.GetObjectParameter(c.joint, "nodeNumber") for c in springs}
+    along = {c.index: scenario.horizontal_speeds[c.index] * scenario.mbs.step for c in springs}
+
+    def each(t: float) -> None:
+        for c in springs:
+            if c.index in released:
+                continue
+            sliding = float(mbs.GetNodeOutput(data[c.index], exu.OutputVariableType.Coordinates)[1])
+            x_ref = sliding / scenario.rope.chord_factor + along[c.index]
+            stiffness = suspension(scenario.cabins[c.index].suspension_stiffness, system.kink.at(x_ref))
+            mbs.SetObjectParameter(c.spring, "stiffness", stiffness)
+        if progress is not None:
+            progress(t)
+
+    return each
 
 
 def _run(system: System, t0: float, t1: float, progress=None) -> dict:

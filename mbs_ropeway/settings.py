@@ -109,6 +109,13 @@ class MbsSettings:
     solve, the hinges where the start string put them (up to 42 mm beside their touching points on
     the line, whose rollers then push 12-21 % more horizontally than normal pushes would; the earlier
     numbers)."""
+    kink_compliance: bool = True
+    """The oscillator cabin's suspension in series with the point compliance the cubic cable
+    elements miss under its carriage (mbs_ropeway.kink): the cabin hangs from the exact string's
+    kink, not from the element's smoothed centre line, which passes 0.47-0.75 mm above it on the
+    reference mesh (0.5 m elements), varying with the carriage's place in its element; driven
+    through the mesh that ripple rings the stiff suspension at v / dx. false: the spring alone
+    (the earlier numbers)."""
     store_every_step: bool = False
     """Sensors store every time step instead of every simulation.output_step
     (the earlier behaviour; the outputs are the same)."""

@@ -13,6 +13,7 @@ from mbs_ropeway import carriage as carriage_module
 from mbs_ropeway import geometry, shape
 from mbs_ropeway.cabin import CabinItems, add_cabin, on_rope
 from mbs_ropeway.carriage import CarriageItems
+from mbs_ropeway.kink import KinkCompliance, kink_compliance
 from mbs_ropeway.rope import RopeItems, add_rope, element_ends
 from mbs_ropeway.supports import SupportItems, add_supports
 from ropeway_spec.errors import ScenarioError
@@ -39,6 +40,8 @@ class System:
     """Sensor indices by name (lists for per-node and per-contact sensors)."""
     carriage: CarriageItems | None = None
     """The vehicle of the "carriage" load (``cabins`` is empty then)."""
+    kink: KinkCompliance | None = None
+    """The mesh's missing point compliance under an oscillator cabin (mbs.kink_compliance; None: off)."""
 
     @property
     def cabin(self) -> CabinItems | None:
@@ -77,6 +80,9 @@ def build(scenario: Scenario, settled: tuple[System, np.ndarray] | None = None) 
     if previous is not None:
         _take_bodies(mbs, previous, towers)
     cabins, vehicle = [], None
+    kink = None
+    if scenario.mbs.kink_compliance and "oscillator" in scenario.cabin_loads:
+        kink = kink_compliance(rope, scenario.rope.tension, scenario.rope.bending_stiffness)
     for index, spec in enumerate(scenario.cabins):
         if not on_rope(scenario, index):
             continue
@@ -87,8 +93,8 @@ def build(scenario: Scenario, settled: tuple[System, np.ndarray] | None = None) 
             slope = float((y1 - y0) / 1.0e-3)
             vehicle = carriage_module.add_carriage(mbs, scenario, ground_coordinate, rope, float(y0), slope)
         else:
-            cabins.append(add_cabin(mbs, scenario, ground_coordinate, rope, float(y0), index))
-    system = System(sc, mbs, scenario, rope, towers, cabins, carriage=vehicle)
+            cabins.append(add_cabin(mbs, scenario, ground_coordinate, rope, float(y0), index, kink))
+    system = System(sc, mbs, scenario, rope, towers, cabins, carriage=vehicle, kink=kink)
     system.sensors = _add_sensors(mbs, system)
     mbs.Assemble()
     return system

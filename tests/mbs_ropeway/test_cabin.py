@@ -19,8 +19,9 @@ def _run(load, *extra):
 def test_oscillator_hangs_m_g_over_k_below_and_its_force_is_the_spring():
     # At t = 0 the sprung mass rests m g / k_R = 3.9 mm below the rope point;
     # its force on the rope is the spring's, k_R (y_rope - y_cabin), to 1 %
-    # (the 1 g carriage's inertia is the rest).
-    s = load_scenario("level1", RUN)
+    # (the 1 g carriage's inertia is the rest). The spring alone: with mbs.kink_compliance it is in
+    # series with the mesh's missing point compliance (tests/mbs_ropeway/test_kink.py).
+    s = load_scenario("level1", [*RUN, "mbs.kink_compliance=false"])
     run = simulate(s)
     k = s.cabin.suspension_stiffness
     assert run.rope_w_at_cabin[0] - run.cabin_y[0] == pytest.approx(s.cabin.mass * G / k, rel=1e-6)

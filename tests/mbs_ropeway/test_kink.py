@@ -1,0 +1,93 @@
+"""The oscillator cabin hangs from the exact string's kink (mbs.kink_compliance, mbs_ropeway.kink)."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import exudyn as exu
+import numpy as np
+import pytest
+
+from mbs_ropeway.cabin import suspension
+from mbs_ropeway.kink import kink_compliance
+from mbs_ropeway.model import simulate
+from mbs_ropeway.static import settle
+from ropeway_spec.scenario import load_scenario
+from validation.exact import string_static
+
+G = 9.81
+
+
+def _mesh(points: np.ndarray, hinges: tuple[int, ...] = ()) -> SimpleNamespace:
+    """Mesh points and element nodes as RopeItems holds them (a hinge point carries two nodes)."""
+    left, right, count = [], [], 0
+    for p in range(len(points)):
+        left.append(count)
+        count += 2 if p in hinges else 1
+        right.append(count - 1)
+    elements = [[right[i], left[i + 1]] for i in range(len(points) - 1)]
+    return SimpleNamespace(x_ref=points, element_nodes=np.array(elements))
+
+
+def test_the_missing_compliance_is_the_element_error_and_shrinks_with_the_element():
+    # A C1 cubic mesh under a point load is stiffer than the string at the load: the difference is
+    # positive, periodic over the elements and proportional to the element length (EI -> 0).
+    S = 196200.0
+    coarse = kink_compliance(_mesh(np.linspace(0.0, 100.0, 101)), S, 1.0e-6)
+    fine = kink_compliance(_mesh(np.linspace(0.0, 100.0, 201)), S, 1.0e-6)
+    places = [0.0, 0.1, 0.25, 0.5, 0.8]
+    c1 = np.array([coarse.at(40.0 + p) for p in places])
+    c2 = np.array([fine.at(40.0 + 0.5 * p) for p in places])
+    assert (c1 > 0).all()
+    np.testing.assert_allclose(c1, [coarse.at(57.0 + p) for p in places], rtol=1e-9)  # the same in every element
+    np.testing.assert_allclose(c2, 0.5 * c1, rtol=1e-6)
+    assert c1.max() - c1.min() > 0.3 * c1.mean()  # it varies with the place in the element
+
+
+def test_a_hinge_holds_the_kink_on_its_point():
+    # At a hinge (two nodes, free slopes) the mesh can kink: nothing is missing there.
+    plain = kink_compliance(_mesh(np.linspace(0.0, 100.0, 201)), 196200.0, 100.0)
+    hinged = kink_compliance(_mesh(np.linspace(0.0, 100.0, 201), hinges=(60,)), 196200.0, 100.0)
+    assert abs(hinged.at(30.0)) < 1e-3 * plain.at(30.0)
+    assert hinged.at(35.0) == pytest.approx(plain.at(35.0), rel=1e-3)  # 10 elements away: as without
+
+
+def _static_cabin_height(overrides: list[str]) -> tuple[float, float]:
+    """(cabin's static height, the exact string's) on the bare string with an oscillator cabin, m."""
+    s = load_scenario("bare-string", ["cabin.load=oscillator", "cabin.suspension_stiffness=1.0e6", *overrides])
+    system, _ = settle(s)
+    y = system.mbs.GetNodeOutput(system.cabins[0].cabin, exu.OutputVariableType.Position)[1]
+    cabin = s.cabins[0]
+    x = np.array([cabin.position])
+    w, _ = string_static(x, s.rope.span, s.rope.tension, s.rope.mass_per_length, G, loads=[(cabin.position, cabin.mass * G)])
+    return float(y), float(w[0] - cabin.mass * G / cabin.suspension_stiffness)
+
+
+def test_the_static_cabin_hangs_from_the_exact_kink():
+    # 200 elements (0.5 m) on 100 m, 3924 N at 30 m + a place in the element: the cabin's height
+    # against the exact string's less m g / k. Without the compliance it hangs 0.44-0.70 mm high,
+    # the height varying by 0.26 mm with its place in the element (the earlier numbers); with it
+    # 0.02-0.05 mm low, varying by 0.03 mm (the elastic rope's stretch and the string's order w'^2
+    # terms make the rest).
+    places = [0.0, 0.1, 0.25, 0.35]
+    with_kink = np.array([np.subtract(*_static_cabin_height([f"cabin.position={30.0 + p}"])) for p in places])
+    without = np.array(
+        [np.subtract(*_static_cabin_height([f"cabin.position={30.0 + p}", "mbs.kink_compliance=false"])) for p in places]
+    )
+    assert without.min() > 4.0e-4 and np.ptp(without) > 2.0e-4
+    assert np.abs(with_kink).max() < 1.0e-4 and np.ptp(with_kink) < 5.0e-5
+
+
+def test_the_suspension_follows_the_carriage_through_its_elements():
+    # Driven at 20 m/s through 0.5 m elements the carriage's place in its element sweeps 40 times a
+    # second: the cabin's force on the rope is the series suspension k / (1 + k c) at each step's
+    # place times the spring's stretch, to 1 % (the 1 g carriage's inertia), where the start's alone
+    # would be 3 % off somewhere.
+    s = load_scenario("bare-string", ["cabin.load=oscillator", "cabin.suspension_stiffness=1.0e6", "cabin.position=20", "simulation.duration=0.3"])
+    run = simulate(s)
+    system, _ = settle(s)
+    k = s.cabins[0].suspension_stiffness
+    stiffness = np.array([suspension(k, system.kink.at(system.rope.reference_of(x))) for x in run.cabin_x])
+    stretch = run.rope_w_at_cabin - run.cabin_y
+    assert np.max(np.abs(run.cabin_force - stiffness * stretch)) < 1e-2 * np.max(run.cabin_force)
+    assert np.max(np.abs(run.cabin_force - stiffness[0] * stretch)) > 3e-2 * np.max(run.cabin_force)
