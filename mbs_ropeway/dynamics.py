@@ -16,7 +16,7 @@ import exudyn as exu
 import numpy as np
 
 from mbs_ropeway import carriage, integrators, signals
-from mbs_ropeway.cabin import CabinItems, suspension
+from mbs_ropeway.cabin import CabinItems, own_suspension, suspension
 from mbs_ropeway.static import restart_from_current, settle, static_result
 from mbs_ropeway.system import System
 from ropeway_spec.results import DynamicResult, output_times
@@ -93,7 +93,7 @@ def _start_motion(system: System) -> None:
     """Static state as the initial state; the carriage moving at dx/dt = v (cabin.speed along the chord)
     along the static rope (dy/dt = v w'), a sprung cabin at v in x and at
     rest in y relative to the chord (dy/dt = v h / L, 0 on a level span; as the
-    Galerkin model starts it); the drive switched to dx/dt = v."""
+    Galerkin model starts it), a "mass" cabin on its tie with its carriage; the drive switched to dx/dt = v."""
     mbs = system.mbs
     restart_from_current(mbs)
     if not system.cabins:
@@ -104,9 +104,10 @@ def _start_motion(system: System) -> None:
         slope = signals.rope_slope_at(system, cabin.x0)
         first = mbs.GetNodeODE2Index(cabin.carriage)
         velocities[first : first + 2] = [speed, speed * slope]
-        if cabin.cabin is not None:
+        if cabin.cabin is not None:  # a "mass" cabin on its tie moves with its carriage
+            rising = slope if system.scenario.cabins[cabin.index].load == "mass" else system.scenario.rope.chord_slope
             first = mbs.GetNodeODE2Index(cabin.cabin)
-            velocities[first : first + 2] = [speed, speed * system.scenario.rope.chord_slope]
+            velocities[first : first + 2] = [speed, speed * rising]
     mbs.systemData.SetODE2Coordinates_t(velocities, exu.ConfigurationType.Initial)
     for cabin in system.cabins:
         speed = system.scenario.horizontal_speeds[cabin.index]
@@ -149,7 +150,7 @@ def _each_step(system: System, released: set[int], progress=None):
                 continue
             sliding = float(mbs.GetNodeOutput(data[c.index], exu.OutputVariableType.Coordinates)[1])
             x_ref = sliding / scenario.rope.chord_factor + along[c.index]
-            stiffness = suspension(scenario.cabins[c.index].suspension_stiffness, system.kink.at(x_ref))
+            stiffness = suspension(own_suspension(scenario, c.index), system.kink.at(x_ref))
             mbs.SetObjectParameter(c.spring, "stiffness", stiffness)
         if progress is not None:
             progress(t)

@@ -111,11 +111,11 @@ class MbsSettings:
     numbers)."""
     kink_compliance: bool = True
     """The oscillator cabin's suspension in series with the point compliance the cubic cable
-    elements miss under its carriage (mbs_ropeway.kink): the cabin hangs from the exact string's
-    kink, not from the element's smoothed centre line, which passes 0.47-0.75 mm above it on the
-    reference mesh (0.5 m elements), varying with the carriage's place in its element; driven
-    through the mesh that ripple rings the stiff suspension at v / dx. false: the spring alone
-    (the earlier numbers)."""
+    elements miss under its carriage (mbs_ropeway.kink), the "mass" cabin hung from its carriage on
+    that compliance alone: the cabin hangs from the exact string's kink, not from the element's
+    smoothed centre line, which passes 0.47-0.75 mm above it on the reference mesh (0.5 m elements),
+    varying with the carriage's place in its element; driven through the mesh that ripple rings a
+    stiff suspension, or the mass, at v / dx. false: the earlier models (the numbers before)."""
     store_every_step: bool = False
     """Sensors store every time step instead of every simulation.output_step
     (the earlier behaviour; the outputs are the same)."""

@@ -81,7 +81,7 @@ def build(scenario: Scenario, settled: tuple[System, np.ndarray] | None = None) 
         _take_bodies(mbs, previous, towers)
     cabins, vehicle = [], None
     kink = None
-    if scenario.mbs.kink_compliance and "oscillator" in scenario.cabin_loads:
+    if scenario.mbs.kink_compliance and {"oscillator", "mass"} & set(scenario.cabin_loads):
         kink = kink_compliance(rope, scenario.rope.tension, scenario.rope.bending_stiffness)
     for index, spec in enumerate(scenario.cabins):
         if not on_rope(scenario, index):

@@ -52,28 +52,33 @@ def test_a_hinge_holds_the_kink_on_its_point():
     assert hinged.at(35.0) == pytest.approx(plain.at(35.0), rel=1e-3)  # 10 elements away: as without
 
 
-def _static_cabin_height(overrides: list[str]) -> tuple[float, float]:
-    """(cabin's static height, the exact string's) on the bare string with an oscillator cabin, m."""
-    s = load_scenario("bare-string", ["cabin.load=oscillator", "cabin.suspension_stiffness=1.0e6", *overrides])
+def _static_cabin_height(overrides: list[str], load: str = "oscillator") -> tuple[float, float]:
+    """(cabin's static height, the exact string's) on the bare string with an oscillator (or a "mass") cabin, m."""
+    s = load_scenario("bare-string", [f"cabin.load={load}", "cabin.suspension_stiffness=1.0e6", *overrides])
     system, _ = settle(s)
-    y = system.mbs.GetNodeOutput(system.cabins[0].cabin, exu.OutputVariableType.Position)[1]
+    items = system.cabins[0]
+    node = items.cabin if items.cabin is not None else items.carriage
+    y = system.mbs.GetNodeOutput(node, exu.OutputVariableType.Position)[1]
     cabin = s.cabins[0]
     x = np.array([cabin.position])
     w, _ = string_static(x, s.rope.span, s.rope.tension, s.rope.mass_per_length, G, loads=[(cabin.position, cabin.mass * G)])
-    return float(y), float(w[0] - cabin.mass * G / cabin.suspension_stiffness)
+    hanging = cabin.mass * G / cabin.suspension_stiffness if load == "oscillator" else 0.0
+    return float(y), float(w[0] - hanging)
 
 
-def test_the_static_cabin_hangs_from_the_exact_kink():
+@pytest.mark.parametrize("load", ["oscillator", "mass"])
+def test_the_static_cabin_hangs_from_the_exact_kink(load):
     # 200 elements (0.5 m) on 100 m, 3924 N at 30 m + a place in the element: the cabin's height
-    # against the exact string's less m g / k. Without the compliance it hangs 0.44-0.70 mm high,
-    # the height varying by 0.26 mm with its place in the element (the earlier numbers); with it
-    # 0.02-0.05 mm low, varying by 0.03 mm (the elastic rope's stretch and the string's order w'^2
-    # terms make the rest).
+    # against the exact string's (less m g / k for the oscillator). Without the compliance it hangs
+    # 0.44-0.70 mm high, the height varying by 0.26 mm with its place in the element (the earlier
+    # numbers); with it 0.02-0.05 mm low, varying by 0.03 mm (the elastic rope's stretch and the
+    # string's order w'^2 terms make the rest). The "mass" cabin on its tie alike.
     places = [0.0, 0.1, 0.25, 0.35]
-    with_kink = np.array([np.subtract(*_static_cabin_height([f"cabin.position={30.0 + p}"])) for p in places])
-    without = np.array(
-        [np.subtract(*_static_cabin_height([f"cabin.position={30.0 + p}", "mbs.kink_compliance=false"])) for p in places]
-    )
+
+    def heights(extra):
+        return np.array([np.subtract(*_static_cabin_height([f"cabin.position={30.0 + p}", *extra], load)) for p in places])
+
+    with_kink, without = heights([]), heights(["mbs.kink_compliance=false"])
     assert without.min() > 4.0e-4 and np.ptp(without) > 2.0e-4
     assert np.abs(with_kink).max() < 1.0e-4 and np.ptp(with_kink) < 5.0e-5
 
