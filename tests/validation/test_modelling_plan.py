@@ -12,13 +12,17 @@ def _galerkin_runs(scenario, tmp_path) -> list:
 
 def test_an_explicit_scenario_runs_its_mass_variant_on_lsoda_until_the_anchor(tmp_path):
     # battery4 (DOP853): the tail mass's law stiffens as R -> 0 at the anchor and the explicit
-    # method stopped 2 ms before the end; the gate run (it stops before the anchor) keeps DOP853.
+    # method stopped 2 ms before the end. The variant's own runs gate the mass (the multibody mass on
+    # its tie); without the tie a gate run at twice the elements stops before the anchor on DOP853.
     runs = _galerkin_runs(load_scenario("battery4"), tmp_path)
     mass = [s for s in runs if s.cabin.load == "mass"]
+    assert [(s.galerkin.solver, s.simulation.duration) for s in mass] == [("LSODA", 5.0)]
+    assert all(s.galerkin.solver == "DOP853" for s in runs if s.cabin.load != "mass")
+    untied = _galerkin_runs(load_scenario("battery4", ["mbs.kink_compliance=false"]), tmp_path)
+    mass = [s for s in untied if s.cabin.load == "mass"]
     whole = [s for s in mass if s.simulation.duration == 5.0]
     gate = [s for s in mass if s.simulation.duration < 5.0]
     assert [s.galerkin.solver for s in whole] == ["LSODA"] and [s.galerkin.solver for s in gate] == ["DOP853"]
-    assert all(s.galerkin.solver == "DOP853" for s in runs if s.cabin.load != "mass")
 
 
 def test_the_modal_and_implicit_scenarios_keep_their_solver(tmp_path):

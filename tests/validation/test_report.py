@@ -144,12 +144,10 @@ def _assert_fair_gates(by_key):
     assert len(history) == 3 * 7  # three studies; w under cabin, three probes, rocker, two filtered forces
     assert all(c.tolerance == tolerances.CONVERGED_TOLERANCE[_kind(c.name)] for c in history)
     modelling = {c.name for c in by_key["modelling"].checks}
-    # the mass load is gated at the scenario's own modes (it converges there: galerkin.cabin's tail) and at
-    # twice the multibody elements (the mass shares an element with a sheave contact as it crosses it)
-    from validation.sections.context import quick
-
-    mass_gate = f"cabin load mass (mbs at {2 * quick(_cheap()).mbs.elements} elements)"
-    assert any(n.endswith(mass_gate) for n in modelling) and not any("modes" in n for n in modelling)
+    # the mass load is gated at the scenario's own modes (it converges there: galerkin.cabin's tail) and
+    # elements (the multibody mass on its tie, mbs.kink_compliance)
+    assert any(n.endswith("cabin load mass") for n in modelling) and not any("modes" in n for n in modelling)
+    assert not any("elements)" in n for n in modelling)
     assert any(n.endswith("cabin load force") for n in modelling)
 
 

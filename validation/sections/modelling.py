@@ -7,15 +7,17 @@ load model, at a resolution where that load model is converged. For the
 moving force and the oscillator that is the scenario's own. The inertial mass
 rides on the Galerkin series' residual tail (galerkin.cabin: on the reference
 scenario 128 modes agree with 512 within 0.05 % in the deflection under it and
-0.8 % in the filtered sheave forces). In the multibody rope it shares an
-element with the sheave contact as it crosses a sheave, so its filtered sheave
-forces there converge only with the element length. Measured on the
-reference (filtered sheave-2 force against Galerkin, of the peak): 6.0 % at
-200 elements, 4.9 % at 300 and 3.9 % at 400. Its gate therefore runs the
-multibody model at MASS_ELEMENT_FACTOR times the scenario's elements. Both
-runs end ANCHOR_MARGIN before the right anchor, where that finer rope's Newton
-iteration fails as the mass reaches the anchor. The checked window ends 5 m
-before it anyway.
+0.8 % in the filtered sheave forces). The multibody mass hangs from its
+carriage on the point compliance its cubic elements miss (mbs.kink_compliance,
+the default): it is converged at the scenario's elements, and its gate is the
+variant's own pair of runs (on the reference, filtered sheave-2 force against
+Galerkin of the peak: 1.4 % at 200 elements). With mbs.kink_compliance = false
+the mass rides the elements' centre line and its filtered sheave forces
+converge only with the element length (6.0 % at 200 elements, 4.9 % at 300,
+3.9 % at 400): its gate then runs the multibody model at MASS_ELEMENT_FACTOR
+times the scenario's elements, both runs ending ANCHOR_MARGIN before the right
+anchor, where that finer rope's Newton iteration failed as the mass reached
+the anchor. The checked window ends 5 m before it anyway.
 """
 
 from __future__ import annotations
@@ -119,6 +121,11 @@ def gate_overrides(ctx: Context, model: str, load: str) -> dict:
     return overrides
 
 
+def _own_gate(ctx: Context) -> bool:
+    """The mass variant's own runs gate it (the multibody mass on its tie, mbs.kink_compliance)."""
+    return ctx.scenario.mbs.kink_compliance
+
+
 def plan(ctx: Context) -> list[RunSpec]:
     specs = [_spec(ctx, "mbs", anchor_variant(ctx))]
     if ctx.scenario.has_support:
@@ -126,7 +133,7 @@ def plan(ctx: Context) -> list[RunSpec]:
     if ctx.scenario.has_cabin:
         for load in load_variants(ctx):
             specs += [_spec(ctx, m, variant_overrides(ctx, m, load)) for m in MODELS]
-        if "mass" in load_variants(ctx):
+        if "mass" in load_variants(ctx) and not _own_gate(ctx):
             specs += [_spec(ctx, m, gate_overrides(ctx, m, "mass")) for m in MODELS]
     return specs
 
@@ -301,7 +308,7 @@ def _contact_verdict(gaps: list[metrics.PeakRow]) -> str:
 def _gate(ctx: Context, sec: Section, load: str, rocker: bool, runs: dict) -> None:
     """Both formulations agree on ``load`` like in section 2 (its own converged runs for the mass)."""
     label = f"cabin load {load}"
-    if load == "mass":
+    if load == "mass" and not _own_gate(ctx):
         specs = {m: _spec(ctx, m, gate_overrides(ctx, m, load)) for m in MODELS}
         runs = {m: ctx.dynamic(spec) for m, spec in specs.items()}
         failed = [m for m, r in runs.items() if r is None]
