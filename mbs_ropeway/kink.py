@@ -10,13 +10,24 @@ element-crossing frequency v / dx (0.3 mm and 1e6 N/m: 300 N peak to peak).
 
 ``KinkCompliance`` gives, per material point, the exact string's point
 compliance less the cable mesh's (m/N), from a patch of PATCH elements either
-side of the carriage's element with the mesh's own lengths and hinges, tension
-S and bending stiffness EI, both ends held, against the string a b / (S l) on
-that patch (the difference is local: 3 elements either side hold it to 1e-3).
-The suspension spring in series with it, k / (1 + k c), puts the cabin where
-it hangs from the exact string's kink. Horizontal lengths and the horizontal
-tension: on an incline the error across the rope, over the cosine of the
-slope, is the vertical one at the driven x, and both carry one cosine.
+side of the carriage's element with the mesh's own lengths, tension S and
+bending stiffness EI, both ends held, against the string a b / (S l) on that
+patch (the difference is local: 3 elements either side hold it to 1e-3, and a
+support on a node changes nothing). The suspension spring in series with it,
+k / (1 + k c), puts the cabin where it hangs from the exact string's kink.
+Horizontal lengths and the horizontal tension: on an incline the error across
+the rope, over the cosine of the slope, is the vertical one at the driven x,
+and both carry one cosine.
+
+A sheave's hinge (two nodes, free slopes) is taken as an ordinary node. The
+hinge can kink, so the static table would dip to 0 over a tenth of an element
+either side of it; the carriage crosses that dip in 2.5 ms at 20 m/s, faster
+than an element's shape follows (its own modes lie near 200 Hz), and the
+quasi-static dip then pulsed the suspension at every sheave crossing: the
+reference's multibody step study (filtered sheave-2 force, 1 ms against 0.25
+ms) 2.52 % with the dip, 2.48 % without, 2.36 % without the compliance at all;
+the line within 0.3 % either way. Statically the cabin then hangs up to c F
+(0.6 mm on the reference) below the exact kink when it stands on a sheave.
 """
 
 from __future__ import annotations
@@ -74,41 +85,25 @@ class KinkCompliance:
 
 
 def kink_compliance(rope: RopeItems, tension: float, bending: float) -> KinkCompliance:
-    """The table of ``rope``'s mesh (its hinges included) at horizontal tension S and EI (N m^2)."""
+    """The table of ``rope``'s mesh at horizontal tension S (N) and EI (N m^2)."""
     x = np.asarray(rope.x_ref, float)
-    hinge = rope.element_nodes[1:, 0] != rope.element_nodes[:-1, 1]  # mesh point i + 1 carries two nodes
     count = len(x) - 1
     flexibility, start, patch = np.zeros((count, 4, 4)), np.zeros(count), np.zeros(count)
     for k in range(count):
         lo, hi = max(0, k - PATCH), min(count, k + PATCH + 1)
-        flexibility[k] = _patch_flexibility(x[lo : hi + 1], hinge[lo : hi - 1], k - lo, tension, bending)
+        flexibility[k] = _patch_flexibility(x[lo : hi + 1], k - lo, tension, bending)
         start[k], patch[k] = x[k] - x[lo], x[hi] - x[lo]
     return KinkCompliance(x, flexibility, start, patch, float(tension))
 
 
-def _patch_flexibility(points: np.ndarray, hinges: np.ndarray, element: int, tension: float, bending: float):
-    """The inverse stiffness at ``element``'s freedoms of a patch over ``points`` (both ends held in w,
-    ``hinges[i]``: a separate slope either side of inner point i + 1)."""
-    dofs, index = [], 0
-    slope_right = np.zeros(len(points), int)
-    slope_left = np.zeros(len(points), int)
-    for i in range(len(points)):
-        w = index
-        index += 1
-        slope_left[i] = index
-        if 0 < i < len(points) - 1 and hinges[i - 1]:
-            index += 1
-        slope_right[i] = index
-        index += 1
-        dofs.append(w)
-    K = np.zeros((index, index))
-    element_dofs = []
+def _patch_flexibility(points: np.ndarray, element: int, tension: float, bending: float) -> np.ndarray:
+    """The inverse stiffness at ``element``'s freedoms [w0, w0', w1, w1'] of a Hermite string over
+    ``points`` with both ends held in w."""
+    size = 2 * len(points)
+    K = np.zeros((size, size))
     for e in range(len(points) - 1):
-        ids = [dofs[e], slope_right[e], dofs[e + 1], slope_left[e + 1]]
-        K[np.ix_(ids, ids)] += _element_stiffness(points[e + 1] - points[e], tension, bending)
-        element_dofs.append(ids)
-    free = np.setdiff1d(np.arange(index), [dofs[0], dofs[-1]])
-    inverse = np.zeros((index, index))
+        K[2 * e : 2 * e + 4, 2 * e : 2 * e + 4] += _element_stiffness(points[e + 1] - points[e], tension, bending)
+    free = np.setdiff1d(np.arange(size), [0, size - 2])
+    inverse = np.zeros((size, size))
     inverse[np.ix_(free, free)] = np.linalg.inv(K[np.ix_(free, free)])
-    ids = element_dofs[element]
-    return inverse[np.ix_(ids, ids)]
+    return inverse[2 * element : 2 * element + 4, 2 * element : 2 * element + 4]

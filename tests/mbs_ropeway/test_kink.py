@@ -18,15 +18,9 @@ from validation.exact import string_static
 G = 9.81
 
 
-def _mesh(points: np.ndarray, hinges: tuple[int, ...] = ()) -> SimpleNamespace:
-    """Mesh points and element nodes as RopeItems holds them (a hinge point carries two nodes)."""
-    left, right, count = [], [], 0
-    for p in range(len(points)):
-        left.append(count)
-        count += 2 if p in hinges else 1
-        right.append(count - 1)
-    elements = [[right[i], left[i + 1]] for i in range(len(points) - 1)]
-    return SimpleNamespace(x_ref=points, element_nodes=np.array(elements))
+def _mesh(points: np.ndarray) -> SimpleNamespace:
+    """Mesh points as RopeItems holds them."""
+    return SimpleNamespace(x_ref=points)
 
 
 def test_the_missing_compliance_is_the_element_error_and_shrinks_with_the_element():
@@ -42,14 +36,6 @@ def test_the_missing_compliance_is_the_element_error_and_shrinks_with_the_elemen
     np.testing.assert_allclose(c1, [coarse.at(57.0 + p) for p in places], rtol=1e-9)  # the same in every element
     np.testing.assert_allclose(c2, 0.5 * c1, rtol=1e-6)
     assert c1.max() - c1.min() > 0.3 * c1.mean()  # it varies with the place in the element
-
-
-def test_a_hinge_holds_the_kink_on_its_point():
-    # At a hinge (two nodes, free slopes) the mesh can kink: nothing is missing there.
-    plain = kink_compliance(_mesh(np.linspace(0.0, 100.0, 201)), 196200.0, 100.0)
-    hinged = kink_compliance(_mesh(np.linspace(0.0, 100.0, 201), hinges=(60,)), 196200.0, 100.0)
-    assert abs(hinged.at(30.0)) < 1e-3 * plain.at(30.0)
-    assert hinged.at(35.0) == pytest.approx(plain.at(35.0), rel=1e-3)  # 10 elements away: as without
 
 
 def _static_cabin_height(overrides: list[str], load: str = "oscillator") -> tuple[float, float]:
