@@ -127,11 +127,7 @@ def _add_sprung_mass(mbs, scenario: Scenario, carriage, x0: float, y0: float, ma
     returns (node, spring). Its reference equals the carriage's, so the spring's zero rest length is
     offset 0; it starts hanging m g / k below."""
     g = scenario.simulation.gravity
-    node = mbs.AddNode(
-        ei.NodePoint2D(
-            referenceCoordinates=[x0, y0], initialCoordinates=[0.0, -mass * g / stiffness]
-        )
-    )
+    node = mbs.AddNode(ei.NodePoint2D(referenceCoordinates=[x0, y0], initialCoordinates=[0.0, -mass * g / stiffness]))
     body = mbs.AddObject(ei.MassPoint2D(nodeNumber=node, mass=mass))
     marker = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
     mbs.AddLoad(ei.LoadForceVector(markerNumber=marker, loadVector=[0.0, -mass * g, 0.0]))

@@ -132,13 +132,14 @@ def _release_cabin(system: System, cabin: CabinItems) -> None:
 
 
 def _each_step(system: System, released: set[int], progress=None):
-    """What runs before every step (t, s): each oscillator cabin's suspension set to its value in
+    """What runs before every step (t, s): each oscillator (or tied "mass") cabin's suspension set to its value in
     series with the mesh's missing point compliance (System.kink) where its carriage will be at the
     step's end (the material under it now, from its sliding joint, plus the step's travel along the
     rope: the rope slides over its rollers by centimetres, as much as a tower element's fifth), then
     ``progress(t)``."""
     springs = [c for c in system.cabins if c.spring is not None and c.index not in released]
-    if system.kink is None or not springs:
+    kink = system.kink
+    if kink is None or not springs:
         return progress
     mbs, scenario = system.mbs, system.scenario
     data = {c.index: mbs.GetObjectParameter(c.joint, "nodeNumber") for c in springs}
@@ -150,7 +151,7 @@ def _each_step(system: System, released: set[int], progress=None):
                 continue
             sliding = float(mbs.GetNodeOutput(data[c.index], exu.OutputVariableType.Coordinates)[1])
             x_ref = sliding / scenario.rope.chord_factor + along[c.index]
-            stiffness = suspension(own_suspension(scenario, c.index), system.kink.at(x_ref))
+            stiffness = suspension(own_suspension(scenario, c.index), kink.at(x_ref))
             mbs.SetObjectParameter(c.spring, "stiffness", stiffness)
         if progress is not None:
             progress(t)

@@ -289,7 +289,11 @@ def _cabin_signals(system: System, index: int, items, data: dict, gone: np.ndarr
     rope_w = np.where(gone, anchor, y0 + carriage[:, 1])
     force = np.where(gone, 0.0, cabin_force(data["joint"]))
     if "cabin" in data:
-        hanging = -cabin.mass * scenario.simulation.gravity / cabin.suspension_stiffness if cabin.load == "oscillator" else 0.0
+        hanging = (
+            -cabin.mass * scenario.simulation.gravity / cabin.suspension_stiffness
+            if cabin.load == "oscillator"
+            else 0.0
+        )
         cabin_y = np.where(gone, anchor + hanging, y0 + data["cabin"][:, 1])
     else:
         cabin_y = rope_w

@@ -47,7 +47,9 @@ def _static_cabin_height(overrides: list[str], load: str = "oscillator") -> tupl
     y = system.mbs.GetNodeOutput(node, exu.OutputVariableType.Position)[1]
     cabin = s.cabins[0]
     x = np.array([cabin.position])
-    w, _ = string_static(x, s.rope.span, s.rope.tension, s.rope.mass_per_length, G, loads=[(cabin.position, cabin.mass * G)])
+    w, _ = string_static(
+        x, s.rope.span, s.rope.tension, s.rope.mass_per_length, G, loads=[(cabin.position, cabin.mass * G)]
+    )
     hanging = cabin.mass * G / cabin.suspension_stiffness if load == "oscillator" else 0.0
     return float(y), float(w[0] - hanging)
 
@@ -62,7 +64,9 @@ def test_the_static_cabin_hangs_from_the_exact_kink(load):
     places = [0.0, 0.1, 0.25, 0.35]
 
     def heights(extra):
-        return np.array([np.subtract(*_static_cabin_height([f"cabin.position={30.0 + p}", *extra], load)) for p in places])
+        return np.array(
+            [np.subtract(*_static_cabin_height([f"cabin.position={30.0 + p}", *extra], load)) for p in places]
+        )
 
     with_kink, without = heights([]), heights(["mbs.kink_compliance=false"])
     assert without.min() > 4.0e-4 and np.ptp(without) > 2.0e-4
@@ -74,7 +78,10 @@ def test_the_suspension_follows_the_carriage_through_its_elements():
     # second: the cabin's force on the rope is the series suspension k / (1 + k c) at each step's
     # place times the spring's stretch, to 1 % (the 1 g carriage's inertia), where the start's alone
     # would be 3 % off somewhere.
-    s = load_scenario("bare-string", ["cabin.load=oscillator", "cabin.suspension_stiffness=1.0e6", "cabin.position=20", "simulation.duration=0.3"])
+    s = load_scenario(
+        "bare-string",
+        ["cabin.load=oscillator", "cabin.suspension_stiffness=1.0e6", "cabin.position=20", "simulation.duration=0.3"],
+    )
     run = simulate(s)
     system, _ = settle(s)
     k = s.cabins[0].suspension_stiffness
