@@ -29,3 +29,11 @@ def test_the_modal_and_implicit_scenarios_keep_their_solver(tmp_path):
     for name, solver in (("reference", "modal"), ("battery4", "LSODA")):
         scenario = load_scenario(name, [f"galerkin.solver={solver}"] if name == "battery4" else [])
         assert {s.galerkin.solver for s in _galerkin_runs(scenario, tmp_path)} == {solver}
+
+
+def test_a_run_whose_cabins_stay_off_the_anchor_keeps_its_explicit_method(tmp_path):
+    # The line (DOP853): no cabin reaches the right anchor in 20 s (cabin 1 ends at 369 m of 440), so the
+    # mass variant has no stiff end and keeps DOP853 (LSODA took 224 s against 16 s there, the two within
+    # 0.007 % of every filtered roller peak).
+    runs = _galerkin_runs(load_scenario("line"), tmp_path)
+    assert {s.galerkin.solver for s in runs if s.cabins[0].load == "mass"} == {"DOP853"}

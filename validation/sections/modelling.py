@@ -88,16 +88,28 @@ def with_load(ctx: Context, load: str) -> dict:
 
 #: Explicit solve_ivp methods cannot carry the tail mass onto the anchor (its law R F = y_c - w_N
 #: stiffens without bound as R -> 0 there: battery4 on DOP853 stopped 2 ms before the end): the
-#: Galerkin run of the "mass" variant over the whole passage takes this implicit method instead.
+#: Galerkin run of the "mass" variant over the whole passage takes this implicit method instead, when a
+#: cabin reaches the right anchor within the run (the line's do not: there LSODA took 224 s against
+#: DOP853's 16 s, the two within 0.007 % of every filtered roller peak).
 STIFF_END_SOLVER = "LSODA"
 EXPLICIT_SOLVERS = ("RK45", "DOP853")
+
+
+def reaches_anchor(ctx: Context) -> bool:
+    """Whether a moving cabin reaches the right anchor within the run."""
+    s = ctx.scenario
+    return any(
+        c.speed > 0 and c.position + v * s.simulation.duration >= s.rope.span
+        for c, v in zip(s.cabins, s.horizontal_speeds)
+    )
 
 
 def variant_overrides(ctx: Context, model: str, load: str) -> dict:
     """Overrides of ``model``'s run of the load variant ``load`` over the scenario's whole duration."""
     overrides = with_load(ctx, load)
     g = ctx.scenario.galerkin
-    if model == "galerkin" and load == "mass" and g.residual_flexibility and g.solver in EXPLICIT_SOLVERS:
+    explicit = g.residual_flexibility and g.solver in EXPLICIT_SOLVERS
+    if model == "galerkin" and load == "mass" and explicit and reaches_anchor(ctx):
         overrides["galerkin.solver"] = STIFF_END_SOLVER
     return overrides
 
