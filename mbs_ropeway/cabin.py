@@ -67,10 +67,11 @@ def own_suspension(scenario: Scenario, index: int) -> float:
     return cabin.suspension_stiffness if cabin.load == "oscillator" else math.inf
 
 
-def suspension_at(scenario: Scenario, rope: RopeItems, kink: KinkCompliance | None, x: float, index: int) -> float:
-    """Cabin ``index``'s effective suspension with its carriage at span point x (m), N/m."""
+def suspension_at(scenario: Scenario, kink: KinkCompliance | None, x_ref: float, index: int) -> float:
+    """Cabin ``index``'s effective suspension with its carriage on the rope's material point ``x_ref``
+    (reference x, m), N/m."""
     k = own_suspension(scenario, index)
-    return k if kink is None else suspension(k, kink.at(rope.reference_of(x)))
+    return k if kink is None else suspension(k, kink.at(x_ref))
 
 
 def on_rope(scenario: Scenario, index: int = 0) -> bool:
@@ -95,9 +96,9 @@ def add_cabin(
     weight = cabin.mass * g
     # with the kink the "mass" cabin hangs from its carriage on the mesh's missing compliance alone
     tied_mass = cabin.load == "mass" and kink is not None
-    carriage_mass = {"mass": cabin.mass, "tied": CARRIAGE_SHARE * cabin.mass}.get(
-        "tied" if tied_mass else cabin.load, scenario.mbs.carriage_mass
-    )
+    carriage_mass = scenario.mbs.carriage_mass
+    if cabin.load == "mass":
+        carriage_mass = CARRIAGE_SHARE * cabin.mass if tied_mass else cabin.mass
     carriage = mbs.AddNode(ei.NodePoint2D(referenceCoordinates=[x0, y0]))
     body = mbs.AddObject(ei.MassPoint2D(nodeNumber=carriage, mass=carriage_mass))
     marker = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
@@ -112,7 +113,7 @@ def add_cabin(
     )
     sprung = spring = None
     if cabin.load == "oscillator" or tied_mass:
-        stiffness = suspension_at(scenario, rope, kink, x0, index)
+        stiffness = suspension_at(scenario, kink, rope.reference_of(x0), index)
         hung = cabin.mass - (carriage_mass if tied_mass else 0.0)
         sprung, spring = _add_sprung_mass(mbs, scenario, carriage, x0, y0, hung, stiffness)
         if tied_mass:

@@ -16,7 +16,7 @@ import exudyn as exu
 import numpy as np
 
 from mbs_ropeway import carriage, integrators, signals
-from mbs_ropeway.cabin import CabinItems, own_suspension, suspension
+from mbs_ropeway.cabin import CabinItems, suspension_at
 from mbs_ropeway.static import restart_from_current, settle, static_result
 from mbs_ropeway.system import System
 from ropeway_spec.results import DynamicResult, output_times
@@ -136,10 +136,9 @@ def _each_step(system: System, released: set[int], progress=None):
     series with the mesh's missing point compliance (System.kink) where its carriage will be at the
     step's end (the material under it now, from its sliding joint, plus the step's travel along the
     rope: the rope slides over its rollers by centimetres, as much as a tower element's fifth), then
-    ``progress(t)``."""
+    ``progress(t)``. The cabins released before this segment are left out; none leaves within it."""
     springs = [c for c in system.cabins if c.spring is not None and c.index not in released]
-    kink = system.kink
-    if kink is None or not springs:
+    if system.kink is None or not springs:
         return progress
     mbs, scenario = system.mbs, system.scenario
     data = {c.index: mbs.GetObjectParameter(c.joint, "nodeNumber") for c in springs}
@@ -147,12 +146,9 @@ def _each_step(system: System, released: set[int], progress=None):
 
     def each(t: float) -> None:
         for c in springs:
-            if c.index in released:
-                continue
             sliding = float(mbs.GetNodeOutput(data[c.index], exu.OutputVariableType.Coordinates)[1])
             x_ref = sliding / scenario.rope.chord_factor + along[c.index]
-            stiffness = suspension(own_suspension(scenario, c.index), kink.at(x_ref))
-            mbs.SetObjectParameter(c.spring, "stiffness", stiffness)
+            mbs.SetObjectParameter(c.spring, "stiffness", suspension_at(scenario, system.kink, x_ref, c.index))
         if progress is not None:
             progress(t)
 

@@ -273,13 +273,15 @@ def _cabin_signals(system: System, index: int, items, data: dict, gone: np.ndarr
     scenario, n = system.scenario, len(gone)
     cabin = scenario.cabins[index]
     span, anchor = scenario.rope.span, scenario.rope.right_height
-    if items is None:
+    # a gone cabin rests at the anchor: the oscillator m g / k below it, the ("mass") others on it
+    hanging = 0.0
+    if cabin.load == "oscillator":
         hanging = -cabin.mass * scenario.simulation.gravity / cabin.suspension_stiffness
-        rest = hanging if cabin.load == "oscillator" else 0.0
+    if items is None:
         x = span if cabin.load != "none" else math.nan
         return {
             "cabin_x": np.full(n, x),
-            "cabin_y": np.full(n, anchor + rest if cabin.load != "none" else 0.0),
+            "cabin_y": np.full(n, anchor + hanging if cabin.load != "none" else 0.0),
             "rope_w_at_cabin": np.full(n, anchor if cabin.load != "none" else 0.0),
             "cabin_force": np.zeros(n),
         }
@@ -289,11 +291,6 @@ def _cabin_signals(system: System, index: int, items, data: dict, gone: np.ndarr
     rope_w = np.where(gone, anchor, y0 + carriage[:, 1])
     force = np.where(gone, 0.0, cabin_force(data["joint"]))
     if "cabin" in data:
-        hanging = (
-            -cabin.mass * scenario.simulation.gravity / cabin.suspension_stiffness
-            if cabin.load == "oscillator"
-            else 0.0
-        )
         cabin_y = np.where(gone, anchor + hanging, y0 + data["cabin"][:, 1])
     else:
         cabin_y = rope_w
