@@ -413,7 +413,8 @@ def _rocker_alpha(c, O, S, contact_y, xi, eta, xd, ph, pred, alpha):
 def _residual(c, t, on, D, cabin_rows, xi, xd):
     """(W (L r, L r), wk (L r)): the residual part of the point deflections' levels (galerkin.marcher)."""
     n, nc, L, r = c.n, c.nc, c.L, c.r
-    rr = nc + (1 if c.res_cabin else 0)
+    cabin = c.res_cabin and on  # off the rope the cabin's point carries no force
+    rr = nc + (1 if cabin else 0)
     positions = np.zeros((L, rr))
     rows = np.empty((L, rr, n))
     for j in range(nc):
@@ -424,7 +425,7 @@ def _residual(c, t, on, D, cabin_rows, xi, xd):
                 positions[lv, j] = c.fixed_positions[lv, j]
             for i in range(n):
                 rows[lv, j, i] = D[lv, j, i]
-    if c.res_cabin:
+    if cabin:
         positions[0, nc] = min(c.cab_start + c.cab_speed * t, c.cab_span)
         if L > 1:
             positions[1, nc] = c.cab_speed
@@ -433,14 +434,14 @@ def _residual(c, t, on, D, cabin_rows, xi, xd):
                 rows[lv, nc, i] = cabin_rows[lv, i] * c.vpow[lv]
     scaled = rows * c.inv_string
     Rm = _compliance_levels(c, positions, rows, scaled, -1.0)
-    ku = c.res_unknown
+    ku = min(c.res_unknown, rr)
     Rx = np.zeros((L, r, r))
     for m in range(L):
         for a in range(ku):
             for b in range(ku):
                 Rx[m, a, b] = Rm[m, a, b] * c.force_sign[b]
     wk = np.zeros((L, r))
-    if c.res_cabin and not c.spring and on:
+    if cabin and not c.spring:
         for m in range(L):
             for j in range(nc):
                 wk[m, j] = -c.cab_weight * Rm[m, j, nc]
@@ -523,14 +524,17 @@ def _base(full, start, levels, no):
 
 
 @njit(cache=True)
-def _gain(gains, D, levels, L, r, no):
-    """gain[k, m r + j, o] = sum_i gains[k L + m, i, o] D[i, j, o]: the end levels per unit force level."""
+def _gain(gains, D, levels, L, r, no, rj):
+    """gain[k, m r + j, o] = sum_i gains[k L + m, i, o] D[i, j, o]: the end levels per unit force level.
+
+    Only the first rj force columns (the others, a cabin off the rope, have zero directions).
+    """
     gain = np.zeros((levels, L * r, no))
     for kk in range(levels):
         for m in range(L):
             for i in range(L - m):
                 g = gains[kk * L + m, i]
-                for j in range(r):
+                for j in range(rj):
                     dj = D[i, j]
                     row = gain[kk, m * r + j]
                     for o in range(no):
@@ -539,17 +543,21 @@ def _gain(gains, D, levels, L, r, no):
 
 
 @njit(cache=True, fastmath=REDUCE)
-def _observe(c, O, alpha, base, gain):
+def _observe(c, O, alpha, base, gain, rj):
     """(ob (P,), og (P, L r)): the observed levels the laws and penetrations need, ob + og X.
 
     Entry p is observation c.need_obs[p] at level c.need_k[p]; the contacts'
-    penetration constants alpha (nc, L + 2) are added.
+    penetration constants alpha (nc, L + 2) are added. With rj = nc (a cabin off
+    the rope) the cabin's observations and force columns are left zero: its laws
+    are out of force and its force levels zero.
     """
     count, Lr, no = c.need_obs.shape[0], gain.shape[1], O.shape[1]
-    ob, og = np.empty(count), np.empty((count, Lr))
-    n = c.n
+    ob, og = np.zeros(count), np.zeros((count, Lr))
+    n, r = c.n, c.r
     for p in range(count):
         obs, kk = c.need_obs[p], c.need_k[p]
+        if rj < r and obs >= c.nc:
+            continue
         modes = c.obs_modes[obs]  # a row without mode entries (y_c) has zeros there: only its body entries
         acc = alpha[obs, kk] if obs < c.nc else 0.0
         if modes:
@@ -559,6 +567,8 @@ def _observe(c, O, alpha, base, gain):
             acc += O[obs, o] * base[kk, o]
         ob[p] = acc
         for b in range(Lr):
+            if b % r >= rj:
+                continue
             acc = 0.0
             if modes:
                 for o in range(n):
@@ -662,14 +672,15 @@ def step(c, full, predictor, gains, t0, tau, q, v, U0, active, on):
     K = _known(c, on, ph, cabin_rows)
     start[2 + L :] = K
     base = _base(full, start, levels, no)
-    gain = _gain(gains, D, levels, L, r, no)
+    rj = nc if c.coupled and not on else r  # a cabin off the rope: no force, no law
+    gain = _gain(gains, D, levels, L, r, no, rj)
     alpha = np.zeros((nc, w))
     if c.rocker:
         _rocker_alpha(c, O, S, contact_y, xi, eta, xd, ph, pred, alpha)
     else:
         for j in range(nc):
             alpha[j, 0] = contact_y[j]
-    ob, og = _observe(c, O, alpha, base, gain)
+    ob, og = _observe(c, O, alpha, base, gain, rj)
     Lr = L * r
     Wres, wk = np.zeros((Lr, Lr)), np.zeros(Lr)
     if c.has_res:
@@ -833,20 +844,7 @@ def plan(
 ) -> Plan:
     """The plan of a run: prop the Propagation of h; dense_output(sigma, h) the dense tables (s)."""
     h, L = ops.step, ops.layout.levels
-    t_end = float(t_out[-1])
-    out_step = np.zeros(len(t_out), np.int64)
-    out_dense = np.full(len(t_out), -1, np.int64)
-    keys: dict[float, int] = {}
-    k, s = 1, 0
-    while k < len(t_out):  # the output bookkeeping of galerkin.modal.run_modal for plain steps
-        t1 = min((s + 1) * h, t_end)
-        while k < len(t_out) and t_out[k] <= t1 + 1e-9 * h:
-            sigma = float(t_out[k]) - s * h
-            out_step[k] = s
-            if sigma < h * (1 - 1e-9):
-                out_dense[k] = keys.setdefault(round(sigma, 12), len(keys))
-            k += 1
-        s += 1
+    out_step, out_dense, keys, steps = _outputs(t_out, h)
     no = ops.layout.oscillators
     dense = np.zeros((max(len(keys), 1), no, 2, 2 * L + 2))
     for sigma, index in keys.items():
@@ -867,8 +865,31 @@ def plan(
         special=np.asarray(special, np.int64),
         samples=np.ascontiguousarray(sample_weights),
         reach=reach,
-        steps=s,
+        steps=steps,
     )
+
+
+def _outputs(t_out: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, dict[float, int], int]:
+    """(out_step, out_dense, the dense offsets sigma (s) by table, steps) of plain steps of h, s.
+
+    The output bookkeeping of galerkin.modal.run_modal: output k is due after the
+    first step whose end (the run's end for the last) reaches t_out[k] within
+    1e-9 h; inside that step it is dense output at sigma = t_out[k] - s h.
+    """
+    t_end, t = float(t_out[-1]), np.asarray(t_out[1:], float)
+    s = np.maximum(np.floor(t / h).astype(np.int64) - 2, 0)
+    while True:  # from below to the first step that reaches each output (one or two rounds)
+        late = t > np.minimum((s + 1) * h, t_end) + 1e-9 * h
+        if not late.any():
+            break
+        s = s + late
+    s = np.maximum.accumulate(s)
+    sigma = t - s * h
+    inside = sigma < h * (1 - 1e-9)
+    keys: dict[float, int] = {}
+    out_dense = np.full(len(t_out), -1, np.int64)
+    out_dense[1:][inside] = [keys.setdefault(x, len(keys)) for x in np.round(sigma[inside], 12).tolist()]
+    return np.concatenate([[0], s]).astype(np.int64), out_dense, keys, int(s[-1]) + 1 if len(t) else 0
 
 
 def run_plain(
