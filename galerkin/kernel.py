@@ -21,6 +21,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from galerkin.holds import hermite_map
 from galerkin.marcher import Operators
 from galerkin.supports import above_chord
 
@@ -410,8 +411,9 @@ def _rocker_alpha(c, O, S, contact_y, xi, eta, xd, ph, pred, alpha):
 
 
 @njit(cache=True)
-def _residual(c, t, on, D, cabin_rows, xi, xd):
-    """(W (L r, L r), wk (L r)): the residual part of the point deflections' levels (galerkin.marcher)."""
+def _residual_levels(c, t, on, D, cabin_rows, xi, xd, side):
+    """(Rx (L, r, r), wk (L, r)): the residual compliance levels between the unknown forces and the
+    known weight's part (galerkin.marcher.residual_terms); ``side`` -1 at a step end, +1 at a start."""
     n, nc, L, r = c.n, c.nc, c.L, c.r
     cabin = c.res_cabin and on  # off the rope the cabin's point carries no force
     rr = nc + (1 if cabin else 0)
@@ -433,7 +435,7 @@ def _residual(c, t, on, D, cabin_rows, xi, xd):
             for i in range(n):
                 rows[lv, nc, i] = cabin_rows[lv, i] * c.vpow[lv]
     scaled = rows * c.inv_string
-    Rm = _compliance_levels(c, positions, rows, scaled, -1.0)
+    Rm = _compliance_levels(c, positions, rows, scaled, side)
     ku = min(c.res_unknown, rr)
     Rx = np.zeros((L, r, r))
     for m in range(L):
@@ -445,6 +447,14 @@ def _residual(c, t, on, D, cabin_rows, xi, xd):
         for m in range(L):
             for j in range(nc):
                 wk[m, j] = -c.cab_weight * Rm[m, j, nc]
+    return Rx, wk
+
+
+@njit(cache=True)
+def _residual(c, t, on, D, cabin_rows, xi, xd):
+    """(W (L r, L r), wk (L r)): the residual part of the point deflections' levels at a step end (galerkin.marcher)."""
+    L, r = c.L, c.r
+    Rx, wk = _residual_levels(c, t, on, D, cabin_rows, xi, xd, -1.0)
     W = np.zeros((L * r, L * r))
     for lv in range(L):
         for l2 in range(lv + 1):
@@ -462,6 +472,89 @@ def _binom(a, b):
     for i in range(b):
         out = out * (a - i) / (i + 1)
     return out
+
+
+# -- propagators of a step (galerkin.holds.propagators, galerkin.marcher.build_propagation) ----------
+@njit(cache=True)
+def _phi(z, count, inverse_factorials):
+    """phi_0..phi_count of one complex z (galerkin.holds.phi_functions), (count + 1,)."""
+    out = np.empty(count + 1, np.complex128)
+    if abs(z) < 0.5:  # Taylor for the highest, then phi_j = z phi_(j+1) + 1/j! downward (stable)
+        top = 0.0 + 0.0j
+        for i in range(23, -1, -1):
+            top = top * z + inverse_factorials[i + count]
+        out[count] = top
+        for j in range(count - 1, -1, -1):
+            out[j] = z * out[j + 1] + inverse_factorials[j]
+        return out
+    out[0] = np.exp(z)
+    for j in range(count):
+        out[j + 1] = (out[j] - inverse_factorials[j]) / z
+    return out
+
+
+@njit(cache=True)
+def _propagation(mass, damp, stiff, tau, L, hermite, inverse_factorials):
+    """(full (L + 2, 2L + 2, no), predictor (L + 2, L + 2, no), gains ((L + 2) L, L, no)) of a step
+    of length tau (s), oscillator-last; hermite = galerkin.holds.hermite_map(L, tau)."""
+    no, count = mass.shape[0], 2 * L
+    J = np.zeros((2, count, no))
+    E = np.zeros((4, no))
+    for o in range(no):
+        m, c, k = mass[o], damp[o], stiff[o]
+        if k == 0.0 and c == 0.0:  # double integrator
+            E[0, o], E[1, o], E[2, o], E[3, o] = 1.0, tau, 0.0, 1.0
+            for j in range(count):
+                J[0, j, o] = tau ** (j + 2) * inverse_factorials[j + 2] / m
+                J[1, j, o] = tau ** (j + 1) * inverse_factorials[j + 1] / m
+            continue
+        scale = c**2 + 4 * m * abs(k)
+        disc = complex(c**2 - 4 * m * k, 0.0)
+        if abs(disc) < 1e-12 * scale:  # critical damping: nudge
+            disc = complex(1e-12 * scale, 0.0)
+        root = np.sqrt(disc)
+        l1, l2 = (-c + root) / (2 * m), (-c - root) / (2 * m)
+        p1, p2 = _phi(l1 * tau, count, inverse_factorials), _phi(l2 * tau, count, inverse_factorials)
+        d = l1 - l2
+        e1, e2 = p1[0], p2[0]
+        E[0, o] = ((l1 * e2 - l2 * e1) / d).real
+        E[1, o] = ((e1 - e2) / d).real
+        E[2, o] = (l1 * l2 * (e2 - e1) / d).real
+        E[3, o] = ((l1 * e1 - l2 * e2) / d).real
+        for j in range(count):
+            sc = tau ** (j + 1) / m
+            J[0, j, o] = (sc * (p1[j + 1] - p2[j + 1]) / d).real
+            J[1, j, o] = (sc * (l1 * p1[j + 1] - l2 * p2[j + 1]) / d).real
+    full = np.zeros((L + 2, 2 * L + 2, no))
+    full[0, 0], full[0, 1], full[1, 0], full[1, 1] = E[0], E[1], E[2], E[3]
+    for a in range(count):  # Cq, Cv = hermite^T J
+        for b in range(count):
+            hb = hermite[b, a]
+            if hb != 0.0:
+                for o in range(no):
+                    full[0, 2 + a, o] += hb * J[0, b, o]
+                    full[1, 2 + a, o] += hb * J[1, b, o]
+    for kk in range(L):  # higher levels from the oscillator equation
+        for i in range(2 * L + 2):
+            for o in range(no):
+                full[kk + 2, i, o] = (-damp[o] * full[kk + 1, i, o] - stiff[o] * full[kk, i, o]) / mass[o]
+        for o in range(no):
+            full[kk + 2, 2 + L + kk, o] += 1.0 / mass[o]
+    predictor = full[:, : L + 2].copy()
+    for kk in range(L + 2):
+        for d in range(L):
+            for lv in range(d + 1):
+                coef = tau ** (d - lv) * inverse_factorials[d - lv]
+                for o in range(no):
+                    predictor[kk, 2 + d, o] += full[kk, 2 + L + lv, o] * coef
+    gains = np.zeros(((L + 2) * L, L, no))
+    for kk in range(L + 2):
+        for m in range(L):
+            for i in range(L - m):
+                coef = _binom(m + i, i)
+                for o in range(no):
+                    gains[kk * L + m, i, o] = full[kk, 2 + L + m + i, o] * coef
+    return full, predictor, gains
 
 
 # -- the step ------------------------------------------------------------------------------------
@@ -700,6 +793,129 @@ def step(c, full, predictor, gains, t0, tau, q, v, U0, active, on):
     return q1, v1, U1, F, P, ok
 
 
+# -- levels at a known state ----------------------------------------------------------------------
+@njit(cache=True)
+def _penetration_constants(c, O, S, contact_y, xi, eta, xd, ph, Q):
+    """alpha (nc, L + 2) at the state levels Q (L + 2, no), and a rocker's beta column into O."""
+    alpha = np.zeros((c.nc, c.L + 2))
+    if c.rocker:
+        _rocker_alpha(c, O, S, contact_y, xi, eta, xd, ph, Q, alpha)
+    else:
+        for j in range(c.nc):
+            alpha[j, 0] = contact_y[j]
+    return alpha
+
+
+@njit(cache=True)
+def _observed(c, O, alpha, Q, obs, kk):
+    """Observation obs at level kk of the state levels Q (L + 2, no), a contact's with its constant."""
+    acc = alpha[obs, kk] if obs < c.nc else 0.0
+    for o in range(c.no):
+        acc += O[obs, o] * Q[kk, o]
+    return acc
+
+
+@njit(cache=True)
+def _law_level(c, O, alpha, Q, lv):
+    """(r,) the force laws of level lv without the unknown forces' residual part (galerkin.marcher.laws)."""
+    r = c.r
+    out = np.empty(r)
+    for j in range(r):
+        a = lv * r + j
+        acc = c.law_const[a]
+        for p in range(c.need_obs.shape[0]):
+            coef = c.law_need[a, p]
+            if coef != 0.0:
+                acc += coef * _observed(c, O, alpha, Q, c.need_obs[p], c.need_k[p])
+        out[j] = acc
+    return out
+
+
+@njit(cache=True)
+def _accelerate(c, U, Q, lv):
+    """Q[lv + 2] from the oscillator equations at input level lv."""
+    for o in range(c.no):
+        Q[lv + 2, o] = (U[lv, o] - c.damp[o] * Q[lv + 1, o] - c.stiff[o] * Q[lv, o]) / c.mass[o]
+
+
+@njit(cache=True)
+def _residual_solve(c, F, Rx, wk, active, lv):
+    """F[lv] with the residual flexibility: (I - s Rx_0) F_lv = F_lv + s (wk_lv + sum binom Rx_m F_(lv-m))."""
+    r = c.r
+    A, rhs = np.empty((r, r)), np.empty(r)
+    for a in range(r):
+        lower = wk[lv, a]
+        for m in range(1, lv + 1):
+            coef = _binom(lv, m)
+            for b in range(r):
+                lower += coef * Rx[m, a, b] * F[lv - m, b]
+        sign = c.law_sign_rows[a] if active[a] else 0.0
+        for b in range(r):
+            A[a, b] = (1.0 if a == b else 0.0) - sign * Rx[0, a, b]
+        rhs[a] = F[lv, a] + sign * lower
+    F[lv] = _solve(A, rhs)
+
+
+@njit(cache=True)
+def levels_at(c, t, exit_time, q, v, active_in, given):
+    """(U (L, no), active (r,), F (L, r), P (L, nc)) at a known state (galerkin.marcher.levels_at).
+
+    Level l of the laws needs the state derivatives up to l + 1, which need the
+    inputs up to l - 1: the levels follow one another, in two passes (the rocker's
+    geometry at the derivatives of the first). Without ``given`` the touching
+    contacts are active. Not for the "mass" cabin (its tail law and inertia).
+    """
+    no, nc, r, L = c.no, c.nc, c.r, c.L
+    Q = np.zeros((L + 2, no))
+    Q[0], Q[1] = q, v
+    active = active_in.copy() if given else np.ones(r, np.bool_)
+    on = c.present and t < exit_time
+    F, U = np.zeros((L, r)), np.zeros((L, no))
+    Rx, wk = np.zeros((L, r, r)), np.zeros((L, r))
+    for _ in range(2):
+        O, contact_y, S, xi, eta, xd, ph, cabin_rows = _geometry(c, t, Q)
+        D = _directions(c, on, S, xi, xd, cabin_rows)
+        K = _known(c, on, ph, cabin_rows)
+        if c.has_res:
+            Rx, wk = _residual_levels(c, t, on, D, cabin_rows, xi, xd, 1.0)
+        alpha = _penetration_constants(c, O, S, contact_y, xi, eta, xd, ph, Q)
+        if not given:
+            for j in range(nc):
+                active[j] = _observed(c, O, alpha, Q, j, 0) > 0
+        if c.coupled:
+            active[nc] = on
+        F[:, :], U[:, :] = 0.0, 0.0
+        for lv in range(L):
+            U[lv] = K[lv]
+            for i in range(1, lv + 1):
+                coef = _binom(lv, i)
+                for j in range(r):
+                    U[lv] += (coef * F[lv - i, j]) * D[i, j]
+            _accelerate(c, U, Q, lv)
+            alpha = _penetration_constants(c, O, S, contact_y, xi, eta, xd, ph, Q)
+            law = _law_level(c, O, alpha, Q, lv)
+            for j in range(r):
+                F[lv, j] = law[j] if active[j] else 0.0
+            if c.has_res:
+                _residual_solve(c, F, Rx, wk, active, lv)
+            for j in range(r):
+                U[lv] += F[lv, j] * D[0, j]
+            _accelerate(c, U, Q, lv)
+    alpha = _penetration_constants(c, O, S, contact_y, xi, eta, xd, ph, Q)
+    P = np.zeros((L, nc))
+    for lv in range(L):
+        for j in range(nc):
+            acc = _observed(c, O, alpha, Q, j, lv)
+            if c.has_res:
+                acc -= wk[lv, j]
+                for l2 in range(lv + 1):
+                    coef = _binom(lv, lv - l2)
+                    for b in range(r):
+                        acc -= coef * Rx[lv - l2, j, b] * F[l2, b]
+            P[lv, j] = acc
+    return U, active, F, P
+
+
 @njit(cache=True)
 def switches(c, active, F0, P0, F1, P1, samples, reach):
     """Whether a contact opens or closes in or at the end of a step (galerkin.modal._switches)."""
@@ -851,14 +1067,12 @@ def plan(
         dense[index] = dense_output(sigma, h)
     reach = np.array([(h / 2) ** lv / math.factorial(lv) for lv in range(1, L)] or [0.0])
 
-    def last(a):  # oscillator-last copy
-        return np.ascontiguousarray(np.moveaxis(a, 0, -1))
-
+    full, predictor, gains = step_arrays(prop)
     return Plan(
         constants=constants(ops),
-        full=last(prop.full),
-        predictor=last(prop.predictor),
-        gains=last(prop.gains),
+        full=full,
+        predictor=predictor,
+        gains=gains,
         dense=dense,
         out_step=out_step,
         out_dense=out_dense,
@@ -867,6 +1081,41 @@ def plan(
         reach=reach,
         steps=steps,
     )
+
+
+def step_arrays(prop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(full, predictor, gains) of a galerkin.marcher.Propagation, oscillator-last (the compiled layout)."""
+
+    def last(a):
+        return np.ascontiguousarray(np.moveaxis(a, 0, -1))
+
+    return last(prop.full), last(prop.predictor), last(prop.gains)
+
+
+#: 1 / n! for the phi-functions' Taylor series (n up to 23 + 2 L).
+INVERSE_FACTORIALS = np.array([1.0 / math.factorial(i) for i in range(48)])
+
+
+def propagation_arrays(ops: Operators, tau: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """step_arrays of galerkin.marcher.build_propagation(ops, tau), compiled (the same numbers to rounding)."""
+    L = ops.layout.levels
+    return _propagation(ops.mass, ops.damping, ops.stiffness, tau, L, hermite_map(L, tau), INVERSE_FACTORIALS)
+
+
+def known_levels(c: Constants, t: float, exit_time: float, q, v, active=None) -> tuple:
+    """galerkin.marcher.levels_at compiled: (inputs (no, L), active (r,), forces (L, r), penetrations (L, nc))."""
+    given = active is not None
+    start = np.array(active, np.bool_) if given else np.ones(c.r, np.bool_)
+    U, act, F, P = levels_at(c, t, exit_time, np.ascontiguousarray(q), np.ascontiguousarray(v), start, given)
+    return np.ascontiguousarray(U.T), act, F, P
+
+
+def trial_step(c: Constants, arrays: tuple, t0: float, tau: float, q, v, inputs, active, on: bool) -> tuple:
+    """One compiled step of length tau (s) from t0 with arrays = step_arrays of its propagation:
+    (q1, v1, inputs (no, L), forces (L, r), penetrations (L, nc), ok)."""
+    full, predictor, gains = arrays
+    q1, v1, U1, F, P, ok = step(c, full, predictor, gains, t0, tau, q, v, np.ascontiguousarray(inputs.T), active, on)
+    return q1, v1, np.ascontiguousarray(U1.T), F, P, ok
 
 
 def _outputs(t_out: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, dict[float, int], int]:

@@ -79,6 +79,7 @@ class Tables:
         self.dense: dict[tuple[float, float], np.ndarray] = {}
         self.samples: dict[float, np.ndarray] = {}
         self.masks: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        self.arrays: dict[float, tuple] = {}
 
     def propagation(self, tau: float) -> Propagation:
         """:func:`galerkin.marcher.build_propagation` of a step of length tau, s."""
@@ -87,6 +88,16 @@ class Tables:
                 self.steps = {key: val for key, val in self.steps.items() if key == self.ops.step}
             self.steps[tau] = build_propagation(self.ops, tau)
         return self.steps[tau]
+
+    def step_arrays(self, tau: float) -> tuple:
+        """The propagation of tau in the compiled loop's layout (galerkin.kernel.step_arrays)."""
+        from galerkin import kernel
+
+        if tau not in self.arrays:
+            if len(self.arrays) > CACHE_SIZE:
+                self.arrays.clear()
+            self.arrays[tau] = kernel.propagation_arrays(self.ops, tau)
+        return self.arrays[tau]
 
     def dense_output(self, sigma: float, tau: float) -> np.ndarray:
         """:func:`galerkin.marcher.dense_propagation` at sigma inside a step of length tau, s."""
@@ -183,22 +194,41 @@ class March:
     """Steps that took their end contact set as it was (MAX_SWITCHES_PER_STEP reached)."""
     segments: list[Segment] = field(default_factory=list)
     """The accepted pieces of the current step."""
+    compiled: Any = None
+    """The compiled loop's plan (galerkin.kernel.Plan): the pieces of special steps and the levels
+    at a known state are then compiled too; None: numpy (galerkin.marcher) throughout."""
 
 
-def start_march(ops: Operators, q: np.ndarray, v: np.ndarray) -> March:
-    """The march at t = 0 from the state q, v (no,)."""
-    lv = levels_at(ops, 0.0, q, v)
-    return March(
+def start_march(
+    ops: Operators, q: np.ndarray, v: np.ndarray, tables: Tables | None = None, compiled: Any = None
+) -> March:
+    """The march at t = 0 from the state q, v (no,); ``compiled``: the compiled loop's plan (or None)."""
+    run = March(
         ops=ops,
-        tables=Tables(ops),
+        tables=tables if tables is not None else Tables(ops),
         t=0.0,
         q=q,
         v=v,
-        inputs=lv.inputs,
-        active=lv.active,
-        forces=lv.forces,
-        penetrations=lv.penetrations,
+        inputs=np.zeros((ops.layout.oscillators, ops.layout.levels)),
+        active=np.zeros(ops.layout.forces, bool),
+        forces=np.zeros((ops.layout.levels, ops.layout.forces)),
+        penetrations=np.zeros((ops.layout.levels, ops.layout.contacts)),
+        compiled=compiled,
     )
+    _restart(run, _levels(run, 0.0, q, v, None))
+    return run
+
+
+def _levels(run: March, t: float, q: np.ndarray, v: np.ndarray, active: np.ndarray | None) -> Levels:
+    """The levels at a known state (galerkin.marcher.levels_at, or its compiled twin)."""
+    if run.compiled is None:
+        return levels_at(run.ops, t, q, v, active)
+    from galerkin import kernel
+
+    inputs, act, forces, pens = kernel.known_levels(
+        run.compiled.constants, t, run.ops.system.cabin.exit_time, q, v, active
+    )
+    return Levels(inputs=inputs, active=act, forces=forces, penetrations=pens)
 
 
 def _restart(run: March, levels: Levels) -> None:
@@ -213,6 +243,16 @@ def _restart(run: March, levels: Levels) -> None:
 
 def _trial(run: March, tau: float, on: bool) -> StepEnd:
     """One step of length tau (s) from the march state with its contact set held."""
+    if run.compiled is not None:
+        from galerkin import kernel
+
+        arrays = run.tables.step_arrays(tau)
+        q1, v1, U1, F, P, ok = kernel.trial_step(
+            run.compiled.constants, arrays, run.t, tau, run.q, run.v, run.inputs, run.active, on
+        )
+        if not ok:
+            raise SolverError(f"modal integrator: singular or non-finite point-force system at t = {run.t + tau:.6g} s")
+        return StepEnd(q=q1, v=v1, inputs=U1, forces=F, penetrations=P)
     return step(
         run.ops,
         run.tables.propagation(tau),
@@ -271,7 +311,7 @@ def advance(run: March, t1: float, depth: int = 0) -> None:
     if passing is not None:  # the cabin passes a contact: R's kink is a step end (galerkin.residual)
         advance(run, passing, depth)
         run.substeps += 1
-        _restart(run, levels_at(ops, run.t, run.q, run.v, run.active))
+        _restart(run, _levels(run, run.t, run.q, run.v, run.active))
         if run.t < t1:
             advance(run, t1, depth)
         return
@@ -287,7 +327,7 @@ def advance(run: March, t1: float, depth: int = 0) -> None:
             run.chattered += 1
             run.active[:nc] = presses(end.penetrations[0], end.forces[0, :nc])
         if chatter or (on and t1 >= exit_time):  # the cabin may have just left: inputs without it
-            _restart(run, levels_at(ops, t1, end.q, end.v, run.active))
+            _restart(run, _levels(run, t1, end.q, end.v, run.active))
         return
     times = [(_switch_time(run.forces[:, j], end.forces[:, j], tau), j) for j in np.flatnonzero(lift)]
     times += [(_switch_time(run.penetrations[:, j], end.penetrations[:, j], tau), j) for j in np.flatnonzero(touch)]
@@ -297,7 +337,7 @@ def advance(run: March, t1: float, depth: int = 0) -> None:
         _accept(run, s, _trial(run, s, on))
         run.substeps += 1
     run.active[j] = not run.active[j]
-    _restart(run, levels_at(ops, run.t, run.q, run.v, run.active))
+    _restart(run, _levels(run, run.t, run.q, run.v, run.active))
     run.events += 1
     if run.t < t1:
         advance(run, t1, depth + 1)
@@ -407,15 +447,16 @@ def run_modal(
     ops = build_operators(system, h, levels, phi0)
     lay = ops.layout
     no, yc, spring = lay.oscillators, lay.cabin_index, lay.spring_cabin
-    run = start_march(ops, y0[:no].copy(), y0[no:].copy())
+    # The compiled loop knows the point laws of contacts and the oscillator spring, not the
+    # "mass" cabin's inertia or its tail law (R F = y_c - w_N): that load takes the numpy steps.
+    compiled_ok = (kernel or settings.kernel) == "numba" and ops.layout.load != "mass"
+    tables = Tables(ops)
+    compiled = _compiled_plan(ops, tables, t_out) if compiled_ok else None
+    run = start_march(ops, y0[:no].copy(), y0[no:].copy(), tables, compiled)
     states = np.empty((len(t_out), 2 * no))
     states[0] = y0
     t_end, k, steps = float(t_out[-1]), 1, 0
     held = run.q[yc] if spring else 0.0
-    # The compiled loop knows the point laws of contacts and the oscillator spring, not the
-    # "mass" cabin's inertia or its tail law (R F = y_c - w_N): that load takes the numpy steps.
-    compiled_ok = (kernel or settings.kernel) == "numba" and ops.layout.load != "mass"
-    compiled = _compiled_plan(run, t_out) if compiled_ok else None
     deferred: dict[float, list[tuple]] = {}  # dense outputs inside plain steps, done in one batch
     while k < len(t_out):
         if compiled is not None:
@@ -464,18 +505,18 @@ def run_modal(
     }
 
 
-def _compiled_plan(run: March, t_out: np.ndarray):
+def _compiled_plan(ops: Operators, tables: Tables, t_out: np.ndarray):
     """The compiled loop's plan of a run (galerkin.kernel; imported here, so numpy runs load no Numba)."""
     from galerkin import kernel
 
-    h = run.ops.step
+    h = ops.step
     return kernel.plan(
-        run.ops,
-        run.tables.propagation(h),
-        run.tables.dense_output,
-        run.tables.sample_weights(h),
+        ops,
+        tables.propagation(h),
+        tables.dense_output,
+        tables.sample_weights(h),
         t_out,
-        special_steps(run.ops, float(t_out[-1])),
+        special_steps(ops, float(t_out[-1])),
     )
 
 

@@ -57,3 +57,60 @@ def test_the_mass_cabin_takes_the_numpy_steps_on_a_bare_string():
     assert fast.solver["kernel"] == "numpy"
     assert np.array_equal(fast.cabin_force, ref.cabin_force)
     assert np.max(fast.cabin_force) < 1.5 * scenario.cabin.mass * scenario.simulation.gravity
+
+
+def _operators(name: str, overrides: list[str]):
+    """The modal integrator's operators of a scenario's run (its static state as the start)."""
+    from galerkin import modal, static
+    from galerkin.marcher import build_operators
+    from galerkin.system import build
+
+    scenario = load_scenario(name, overrides)
+    system, state = static.equilibrium(build(scenario))
+    h = modal.step_length(scenario.galerkin, scenario.simulation.output_step, system)
+    phi0 = float(state.z[0]) if system.tower.kind == "rocker" else 0.0
+    return build_operators(system, h, modal.LEVELS, phi0), state
+
+
+@pytest.mark.parametrize("name", ["reference", "level2"])
+def test_compiled_propagators_match_the_numpy_ones(name):
+    # The compiled path builds the propagators of its split steps (a contact switch or a pass
+    # inside a step) itself: galerkin.marcher.build_propagation's numbers to rounding, for the
+    # plain step and pieces of it, over every kind of oscillator (modes, the sprung sheaves or
+    # the rocker, the cabin's free coordinate). Each entry is measured against the largest of
+    # its row over the oscillators: the weights of the highest input levels are Hermite sums
+    # of terms near 1/h^7 that cancel to 1e-19, so both computations carry rounding there
+    # (measured 9e-8 of the row at most, 1e-13 on the short pieces); the runs themselves agree
+    # to 1e-9 of every signal (test_compiled_steps_match_numpy_steps).
+    from galerkin import kernel
+    from galerkin.marcher import build_propagation
+
+    ops, _ = _operators(name, ["galerkin.modes=32"])
+    for tau in (ops.step, 1e-7 * ops.step, 0.37 * ops.step, 2.5 * ops.step):
+        fast = kernel.propagation_arrays(ops, tau)
+        ref = kernel.step_arrays(build_propagation(ops, tau))
+        for a, b in zip(fast, ref):
+            row = np.max(np.abs(b), axis=-1, keepdims=True)
+            assert np.all(np.abs(a - b) <= 1e-6 * row), tau
+
+
+@pytest.mark.parametrize("name, touching", [("reference", None), ("level1", None), ("level1", [True, False, True])])
+def test_compiled_levels_at_a_known_state_match_numpy(name, touching):
+    # The levels after a switch, a pass or the cabin's exit (galerkin.marcher.levels_at) come
+    # from the compiled twin in the compiled path: inputs, forces and penetrations to 1e-9 of
+    # their peaks, the same contacts in force (found touching, or given).
+    from galerkin import kernel
+    from galerkin.marcher import levels_at
+
+    ops, state = _operators(name, ["galerkin.modes=32"])
+    no = ops.layout.oscillators
+    rng = np.random.default_rng(3)
+    q = np.concatenate([state.T, state.z])  # the static state, set in motion below
+    assert len(q) == no
+    v = 1e-2 * rng.standard_normal(no)
+    active = None if touching is None else np.array(touching[: ops.layout.forces], bool)
+    ref = levels_at(ops, 0.4, q, v, active)
+    U, act, F, P = kernel.known_levels(kernel.constants(ops), 0.4, ops.system.cabin.exit_time, q, v, active)
+    assert np.array_equal(act, ref.active)
+    for fast, slow in ((U, ref.inputs), (F, ref.forces), (P, ref.penetrations)):
+        assert np.max(np.abs(fast - slow)) <= 1e-9 * max(np.max(np.abs(slow)), 1e-300)
