@@ -164,11 +164,11 @@ def _run_all(todo: list[RunSpec], workers: int, describe: Callable[[RunSpec], st
             for future in as_completed(futures):
                 yield futures[future], future.result()
         except BaseException:  # interrupted (Ctrl-C, SIGTERM): do not wait for the running solves
-            _stop(pool)
+            stop_pool(pool)
             raise
 
 
-def _stop(pool: ProcessPoolExecutor) -> None:
+def stop_pool(pool: ProcessPoolExecutor) -> None:
     """Cancel the queued runs and end the worker processes now."""
     workers = list((getattr(pool, "_processes", None) or {}).values())
     pool.shutdown(wait=False, cancel_futures=True)
