@@ -9,9 +9,10 @@
   the deflections against the finest level (max difference over the run
   relative to the signal's peak).
 - :func:`plain_gain`: the default against the plain solve_ivp path (RK45,
-  no residual flexibility) at PLAIN_MODES in one run, both with their errors
-  against the converged answer (the default at 4096 modes; the scaling
-  table's metric) and the ratio of their wall times.
+  no residual flexibility) at PLAIN_MODES, where it reaches the default's
+  errors, in one run, both with their errors against the converged answer
+  (the default at 4096 modes; the scaling table's metric) and the ratio of
+  their wall times.
 - :func:`peak_rss`: the peak resident memory of one reference run in a fresh
   process (the operating system's accounting of the finished child).
 """
@@ -32,12 +33,11 @@ from ropeway_spec.scenario import load_scenario
 
 #: Mode counts of the scaling table (the last is the finest level).
 SCALING_MODES = (32, 64, 128, 256, 512, 1024)
-#: Modes of the plain RK45 row of :func:`plain_gain`. Against 4096 modes of the default
-#: the plain series reaches the default's errors (128 modes) at about 1024 modes
-#: (README, "Galerkin speed"), where one RK45 run takes about half an hour; at 256 it
-#: takes minutes and is still five to six times less accurate, so the printed ratio
-#: is a lower bound of the gain.
-PLAIN_MODES = 256
+#: Modes of the plain RK45 row of :func:`plain_gain`: the fewest of the scaling levels at which
+#: the plain series reaches the default's errors (128 modes) against 4096 modes of the default
+#: (README, "Galerkin speed": 4.2 % / 0.21 % at 1024 against the default's 4.7 % / 0.27 %; at 512
+#: still 10 % / 0.54 %). One RK45 run with the compiled right-hand side takes about half a minute.
+PLAIN_MODES = 1024
 #: The converged answer of :func:`plain_gain`: the default at 1024 modes is itself
 #: 3 % (sheave forces) from 4096, as far as the default at 128, so a finer one.
 CONVERGED_MODES = 4096
@@ -88,7 +88,9 @@ def plain_gain(repeat: int, plain_modes: int = PLAIN_MODES) -> None:
         errors = (_error(result.sheave_forces, fine.sheave_forces), _error(result.probe_w, fine.probe_w))
         duration = float(result.t[-1] - result.t[0])
         print(f"  {label:52} {wall:10.3f} {duration / wall:12.2f} {errors[0]:13.2e} {errors[1]:15.2e}")
-    print(f"  ratio plain RK45 / default {slow.wall_time_s / fast:8.1f} x", flush=True)
+    print(
+        f"  ratio plain RK45 / default {slow.wall_time_s / fast:8.1f} x (the same model, errors as listed)", flush=True
+    )
 
 
 def _error(a: np.ndarray, b: np.ndarray) -> float:

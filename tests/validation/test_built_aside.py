@@ -8,7 +8,7 @@ from ropeway_spec.errors import ScenarioError
 from ropeway_spec.scenario import load_scenario
 from validation.api import built_aside
 
-PROBE = '''
+PROBE = """
 import os
 from ropeway_spec.errors import ScenarioError
 from validation.sections import Section
@@ -21,7 +21,7 @@ def build(ctx):
     (ctx.fig_dir).mkdir(parents=True, exist_ok=True)
     (ctx.fig_dir / "probe.txt").write_text("written")
     return Section("probe", "probe", intro=str(os.getpid()))
-'''
+"""
 
 
 @pytest.fixture
