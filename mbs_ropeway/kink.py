@@ -32,6 +32,8 @@ the line within 0.3 % either way. Statically the cabin then hangs up to c F
 
 from __future__ import annotations
 
+import bisect
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,13 +42,6 @@ from mbs_ropeway.rope import RopeItems
 
 #: Elements of the patch either side of the carriage's element.
 PATCH = 4
-
-
-def _shape(xi: float, h: float) -> np.ndarray:
-    """Cubic Hermite shape functions [w0, w0', w1, w1'] at xi in [0, 1] of an element h long."""
-    return np.array(
-        [1 - 3 * xi**2 + 2 * xi**3, h * (xi - 2 * xi**2 + xi**3), 3 * xi**2 - 2 * xi**3, h * (xi**3 - xi**2)]
-    )
 
 
 def _element_stiffness(h: float, tension: float, bending: float) -> np.ndarray:
@@ -86,14 +81,30 @@ class KinkCompliance:
     """Horizontal tension S, N."""
 
     def at(self, x_ref: float) -> float:
-        """The exact string's point compliance less the mesh's at material point ``x_ref`` (m), m/N (>= 0)."""
-        k = int(np.clip(np.searchsorted(self.x, x_ref, side="right") - 1, 0, len(self.start) - 1))
-        h = self.x[k + 1] - self.x[k]
-        xi = min(max((x_ref - self.x[k]) / h, 0.0), 1.0)
-        n = _shape(xi, h)
-        a = self.start[k] + xi * h
-        exact = a * (self.patch[k] - a) / (self.tension * self.patch[k])
-        return float(exact - n @ self.flexibility[k] @ n)
+        """The exact string's point compliance less the mesh's at material point ``x_ref`` (m), m/N (>= 0).
+
+        Plain floats: it runs before every step of a run (numpy's scalar calls cost 0.1 ms a call).
+        """
+        x, flexibility, start, patch = self._lists
+        k = min(max(bisect.bisect_right(x, x_ref) - 1, 0), len(start) - 1)
+        h = x[k + 1] - x[k]
+        xi = min(max((x_ref - x[k]) / h, 0.0), 1.0)
+        x2, x3 = xi * xi, xi * xi * xi
+        n0, n1, n2, n3 = 1 - 3 * x2 + 2 * x3, h * (xi - 2 * x2 + x3), 3 * x2 - 2 * x3, h * (x3 - x2)  # Hermite
+        (f00, f01, f02, f03), (f10, f11, f12, f13), (f20, f21, f22, f23), (f30, f31, f32, f33) = flexibility[k]
+        quadratic = (
+            (n0 * f00 + n1 * f10 + n2 * f20 + n3 * f30) * n0
+            + (n0 * f01 + n1 * f11 + n2 * f21 + n3 * f31) * n1
+            + (n0 * f02 + n1 * f12 + n2 * f22 + n3 * f32) * n2
+            + (n0 * f03 + n1 * f13 + n2 * f23 + n3 * f33) * n3
+        )
+        a = start[k] + xi * h
+        return a * (patch[k] - a) / (self.tension * patch[k]) - quadratic
+
+    @functools.cached_property
+    def _lists(self) -> tuple[list, list, list, list]:
+        """The table as Python lists (for :meth:`at`)."""
+        return self.x.tolist(), self.flexibility.tolist(), self.start.tolist(), self.patch.tolist()
 
 
 def kink_compliance(rope: RopeItems, tension: float, bending: float) -> KinkCompliance:
