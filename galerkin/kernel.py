@@ -46,6 +46,8 @@ class Constants(NamedTuple):
     yc: int
     rocker: bool
     spring: bool
+    rigid: bool
+    """The tail mass: its law holds no force of its own (R F = y_c - w_N) while it is on the rope."""
     inertial: bool
     coupled: bool
     present: bool
@@ -137,6 +139,7 @@ def constants(ops: Operators) -> Constants:
         yc=lay.cabin_index,
         rocker=lay.rocker,
         spring=lay.spring_cabin,
+        rigid=lay.rigid_cabin,
         inertial=lay.inertial_cabin,
         coupled=lay.coupled,
         present=lay.cabin_present,
@@ -698,8 +701,9 @@ def _force_system(c, ob, og, Wres, wk, active, on):
     A, rhs = np.empty((Lr, Lr)), np.empty(Lr)
     for a in range(Lr):
         rhs[a] = law0[a] * rows_on[a]
+        own = 0.0 if c.rigid and on and a % c.r == c.nc else 1.0  # galerkin.marcher.Operators.own_identity
         for b in range(Lr):
-            A[a, b] = (1.0 if a == b else 0.0) - Lam[a, b] * (rows_on[a] * rows_on[b])
+            A[a, b] = (own if a == b else 0.0) - Lam[a, b] * (rows_on[a] * rows_on[b])
     return A, rhs, law0, Lam
 
 
@@ -850,8 +854,9 @@ def _residual_solve(c, F, Rx, wk, active, lv):
             for b in range(r):
                 lower += coef * Rx[m, a, b] * F[lv - m, b]
         sign = c.law_sign_rows[a] if active[a] else 0.0
+        own = 0.0 if c.rigid and a == c.nc and active[a] else 1.0  # galerkin.marcher._own
         for b in range(r):
-            A[a, b] = (1.0 if a == b else 0.0) - sign * Rx[0, a, b]
+            A[a, b] = (own if a == b else 0.0) - sign * Rx[0, a, b]
         rhs[a] = F[lv, a] + sign * lower
     F[lv] = _solve(A, rhs)
 
@@ -863,7 +868,7 @@ def levels_at(c, t, exit_time, q, v, active_in, given):
     Level l of the laws needs the state derivatives up to l + 1, which need the
     inputs up to l - 1: the levels follow one another, in two passes (the rocker's
     geometry at the derivatives of the first). Without ``given`` the touching
-    contacts are active. Not for the "mass" cabin (its tail law and inertia).
+    contacts are active. Not for the plain-series "mass" cabin (its inertia).
     """
     no, nc, r, L = c.no, c.nc, c.r, c.L
     Q = np.zeros((L + 2, no))
@@ -882,8 +887,9 @@ def levels_at(c, t, exit_time, q, v, active_in, given):
         if not given:
             for j in range(nc):
                 active[j] = _observed(c, O, alpha, Q, j, 0) > 0
-        if c.coupled:
-            active[nc] = on
+        if c.coupled:  # a tail mass on an anchor loads the anchor, not the rope (R = 0 there)
+            x = min(c.cab_start + c.cab_speed * t, c.cab_span)
+            active[nc] = on and not (c.rigid and (x <= 0.0 or x >= c.cab_span))
         F[:, :], U[:, :] = 0.0, 0.0
         for lv in range(L):
             U[lv] = K[lv]

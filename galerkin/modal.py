@@ -447,9 +447,9 @@ def run_modal(
     ops = build_operators(system, h, levels, phi0)
     lay = ops.layout
     no, yc, spring = lay.oscillators, lay.cabin_index, lay.spring_cabin
-    # The compiled loop knows the point laws of contacts and the oscillator spring, not the
-    # "mass" cabin's inertia or its tail law (R F = y_c - w_N): that load takes the numpy steps.
-    compiled_ok = (kernel or settings.kernel) == "numba" and ops.layout.load != "mass"
+    # The compiled loop knows the point laws of contacts, the oscillator spring and the tail mass's
+    # law (R F = y_c - w_N), not the plain-series mass's inertia: that load takes the numpy steps.
+    compiled_ok = (kernel or settings.kernel) == "numba" and not ops.layout.inertial_cabin
     tables = Tables(ops)
     compiled = _compiled_plan(ops, tables, t_out) if compiled_ok else None
     run = start_march(ops, y0[:no].copy(), y0[no:].copy(), tables, compiled)

@@ -26,7 +26,9 @@ def _series(result) -> dict[str, np.ndarray]:
         ("reference", []),  # the benchmark case: rocker, oscillator cabin, 128 modes, residual flexibility, 5 s
         ("level1", SHORT),  # fixed sheaves with lift-off and touch-down (contact switches)
         ("level2", [*SHORT, "cabin.load=force"]),  # sprung sheaves, the moving weight as a point of R
-        ("level3", [*SHORT, "cabin.load=mass"]),  # rocker, the inertial mass
+        ("level3", [*SHORT, "cabin.load=mass"]),  # rocker, the mass on the residual tail (its law R F = y_c - w_N)
+        ("reference", ["cabin.load=mass"]),  # the validation's mass variant: from the left anchor (no force there)
+        ("level3", [*SHORT, "cabin.load=mass", "galerkin.residual_flexibility=false"]),  # the inertial mass
         ("level2", [*SHORT, "galerkin.residual_flexibility=false"]),
         ("liftoff", [*SHORT, "support.contact_damping=2000"]),
         ("bare-string", SHORT),  # no point force to solve for
@@ -37,8 +39,10 @@ def test_compiled_steps_match_numpy_steps(name, overrides):
     # signal's peak (measured 5e-12 at most), the same contact events.
     fast = simulate(load_scenario(name, [*overrides, "galerkin.kernel=numba"]))
     ref = simulate(load_scenario(name, [*overrides, "galerkin.kernel=numpy"]))
-    # the compiled loop hands the "mass" cabin (inertia and tail law) to the numpy steps
-    expected = "numpy" if "cabin.load=mass" in overrides else "numba"
+    # the compiled loop hands the plain-series mass (its inertia) to the numpy steps
+    expected = (
+        "numpy" if "galerkin.residual_flexibility=false" in overrides and "cabin.load=mass" in overrides else "numba"
+    )
     assert fast.solver["kernel"] == expected and ref.solver["kernel"] == "numpy"
     for key in ("steps", "contact_events", "event_substeps", "unresolved_switch_steps"):
         assert fast.solver[key] == ref.solver[key], key
@@ -47,15 +51,16 @@ def test_compiled_steps_match_numpy_steps(name, overrides):
         assert error < 1e-9, f"{key}: {error:.2e}"
 
 
-def test_the_mass_cabin_takes_the_numpy_steps_on_a_bare_string():
+def test_the_tail_mass_on_a_bare_string_keeps_its_weight_in_the_compiled_steps():
     # Regression: the compiled loop once stepped the mass's tail coordinate with the
     # oscillator's law, which drove the force to 30x the weight (the validity limits
-    # caught it). The force stays near m g, as the numpy steps give it.
+    # caught it). With the tail's own law (no force of its own while on the rope, none
+    # on an anchor) the compiled steps give the numpy steps' force, near m g.
     scenario = load_scenario("bare-string", ["cabin.load=mass", "simulation.duration=0.3", "galerkin.modes=16"])
     fast = simulate(scenario)
     ref = simulate(scenario.with_values(**{"galerkin.kernel": "numpy"}))
-    assert fast.solver["kernel"] == "numpy"
-    assert np.array_equal(fast.cabin_force, ref.cabin_force)
+    assert fast.solver["kernel"] == "numba"
+    assert np.max(np.abs(fast.cabin_force - ref.cabin_force)) <= 1e-9 * np.max(np.abs(ref.cabin_force))
     assert np.max(fast.cabin_force) < 1.5 * scenario.cabin.mass * scenario.simulation.gravity
 
 
