@@ -5,8 +5,14 @@ written as loops over small arrays so that Numba compiles them; compiled
 once per machine (``cache=True`` keeps the machine code on disk, so a later
 process loads it). galerkin.modal hands this loop every run of plain steps
 (length h, fixed contact set, no exit of the cabin and no pass of a contact
-inside) and takes every other step itself with the numpy step: a step whose
-contact set changes is detected here, not taken, and handed back.
+inside) and takes every other step itself (galerkin.modal.advance: where a
+switch falls, the split): a step whose contact set changes is detected here,
+not taken, and handed back. Those steps' pieces are compiled here too: a trial
+step of any length (:func:`trial_step`), its propagators
+(:func:`propagation_arrays`, galerkin.marcher.build_propagation) and the levels
+at a known state after a switch or pass (:func:`levels_at`,
+galerkin.marcher.levels_at). The plain-series "mass" cabin (its inertia) is not
+here: that load takes the numpy steps throughout.
 
 Differences from the reference are rounding only: the sums run in another
 order, and the mode shapes sin(k_n x) come from a rotation recurrence
