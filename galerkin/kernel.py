@@ -462,8 +462,14 @@ def _residual_levels(c, t, on, D, cabin_rows, xi, xd, side):
 @njit(cache=True)
 def _residual(c, t, on, D, cabin_rows, xi, xd):
     """(W (L r, L r), wk (L r)): the residual part of the point deflections' levels at a step end (galerkin.marcher)."""
-    L, r = c.L, c.r
     Rx, wk = _residual_levels(c, t, on, D, cabin_rows, xi, xd, -1.0)
+    return _level_shift(Rx), wk.ravel()
+
+
+@njit(cache=True)
+def _level_shift(Rx):
+    """W (L r, L r) with W[l r + a, l2 r + b] = binom(l, l - l2) Rx[l - l2, a, b]: the levels of R F (Leibniz)."""
+    L, r = Rx.shape[0], Rx.shape[1]
     W = np.zeros((L * r, L * r))
     for lv in range(L):
         for l2 in range(lv + 1):
@@ -472,7 +478,7 @@ def _residual(c, t, on, D, cabin_rows, xi, xd):
             for a in range(r):
                 for b in range(r):
                     W[lv * r + a, l2 * r + b] = coef * Rx[mm, a, b]
-    return W, wk.ravel()
+    return W
 
 
 @njit(cache=True)
@@ -777,12 +783,7 @@ def step(c, full, predictor, gains, t0, tau, q, v, U0, active, on):
     base = _base(full, start, levels, no)
     rj = nc if c.coupled and not on else r  # a cabin off the rope: no force, no law
     gain = _gain(gains, D, levels, L, r, no, rj)
-    alpha = np.zeros((nc, w))
-    if c.rocker:
-        _rocker_alpha(c, O, S, contact_y, xi, eta, xd, ph, pred, alpha)
-    else:
-        for j in range(nc):
-            alpha[j, 0] = contact_y[j]
+    alpha = _penetration_constants(c, O, S, contact_y, xi, eta, xd, ph, pred)
     ob, og = _observe(c, O, alpha, base, gain, rj)
     Lr = L * r
     Wres, wk = np.zeros((Lr, Lr)), np.zeros(Lr)
@@ -914,16 +915,13 @@ def levels_at(c, t, exit_time, q, v, active_in, given):
                 U[lv] += F[lv, j] * D[0, j]
             _accelerate(c, U, Q, lv)
     alpha = _penetration_constants(c, O, S, contact_y, xi, eta, xd, ph, Q)
+    W, X = _level_shift(Rx), F.ravel()
     P = np.zeros((L, nc))
     for lv in range(L):
         for j in range(nc):
             acc = _observed(c, O, alpha, Q, j, lv)
             if c.has_res:
-                acc -= wk[lv, j]
-                for l2 in range(lv + 1):
-                    coef = _binom(lv, lv - l2)
-                    for b in range(r):
-                        acc -= coef * Rx[lv - l2, j, b] * F[l2, b]
+                acc -= np.dot(W[lv * r + j], X) + wk[lv, j]
             P[lv, j] = acc
     return U, active, F, P
 
@@ -1068,9 +1066,9 @@ class Plan(NamedTuple):
 
 
 def plan(
-    ops: Operators, prop, dense_output, sample_weights: np.ndarray, t_out: np.ndarray, special: np.ndarray
+    ops: Operators, arrays: tuple, dense_output, sample_weights: np.ndarray, t_out: np.ndarray, special: np.ndarray
 ) -> Plan:
-    """The plan of a run: prop the Propagation of h; dense_output(sigma, h) the dense tables (s)."""
+    """The plan of a run: arrays = :func:`propagation_arrays` of h; dense_output(sigma, h) the dense tables (s)."""
     h, L = ops.step, ops.layout.levels
     out_step, out_dense, keys, steps = _outputs(t_out, h)
     no = ops.layout.oscillators
@@ -1079,7 +1077,7 @@ def plan(
         dense[index] = dense_output(sigma, h)
     reach = np.array([(h / 2) ** lv / math.factorial(lv) for lv in range(1, L)] or [0.0])
 
-    full, predictor, gains = step_arrays(prop)
+    full, predictor, gains = arrays
     return Plan(
         constants=constants(ops),
         full=full,
@@ -1095,21 +1093,13 @@ def plan(
     )
 
 
-def step_arrays(prop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(full, predictor, gains) of a galerkin.marcher.Propagation, oscillator-last (the compiled layout)."""
-
-    def last(a):
-        return np.ascontiguousarray(np.moveaxis(a, 0, -1))
-
-    return last(prop.full), last(prop.predictor), last(prop.gains)
-
-
 #: 1 / n! for the phi-functions' Taylor series (n up to 23 + 2 L).
 INVERSE_FACTORIALS = np.array([1.0 / math.factorial(i) for i in range(48)])
 
 
 def propagation_arrays(ops: Operators, tau: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """step_arrays of galerkin.marcher.build_propagation(ops, tau), compiled (the same numbers to rounding)."""
+    """(full, predictor, gains) of galerkin.marcher.build_propagation(ops, tau), compiled and oscillator-last
+    (the same numbers to rounding)."""
     L = ops.layout.levels
     return _propagation(ops.mass, ops.damping, ops.stiffness, tau, L, hermite_map(L, tau), INVERSE_FACTORIALS)
 
@@ -1123,7 +1113,7 @@ def known_levels(c: Constants, t: float, exit_time: float, q, v, active=None) ->
 
 
 def trial_step(c: Constants, arrays: tuple, t0: float, tau: float, q, v, inputs, active, on: bool) -> tuple:
-    """One compiled step of length tau (s) from t0 with arrays = step_arrays of its propagation:
+    """One compiled step of length tau (s) from t0 with arrays = :func:`propagation_arrays` of tau:
     (q1, v1, inputs (no, L), forces (L, r), penetrations (L, nc), ok)."""
     full, predictor, gains = arrays
     q1, v1, U1, F, P, ok = step(c, full, predictor, gains, t0, tau, q, v, np.ascontiguousarray(inputs.T), active, on)

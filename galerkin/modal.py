@@ -89,8 +89,9 @@ class Tables:
             self.steps[tau] = build_propagation(self.ops, tau)
         return self.steps[tau]
 
-    def step_arrays(self, tau: float) -> tuple:
-        """The propagation of tau in the compiled loop's layout (galerkin.kernel.step_arrays)."""
+    def compiled_propagation(self, tau: float) -> tuple:
+        """:func:`galerkin.kernel.propagation_arrays` of a step of length tau, s (the plain step's and every
+        split step's in a compiled run)."""
         from galerkin import kernel
 
         if tau not in self.arrays:
@@ -203,31 +204,28 @@ def start_march(
     ops: Operators, q: np.ndarray, v: np.ndarray, tables: Tables | None = None, compiled: Any = None
 ) -> March:
     """The march at t = 0 from the state q, v (no,); ``compiled``: the compiled loop's plan (or None)."""
-    run = March(
+    lv = _levels(ops, compiled, 0.0, q, v, None)
+    return March(
         ops=ops,
         tables=tables if tables is not None else Tables(ops),
         t=0.0,
         q=q,
         v=v,
-        inputs=np.zeros((ops.layout.oscillators, ops.layout.levels)),
-        active=np.zeros(ops.layout.forces, bool),
-        forces=np.zeros((ops.layout.levels, ops.layout.forces)),
-        penetrations=np.zeros((ops.layout.levels, ops.layout.contacts)),
+        inputs=lv.inputs,
+        active=lv.active,
+        forces=lv.forces,
+        penetrations=lv.penetrations,
         compiled=compiled,
     )
-    _restart(run, _levels(run, 0.0, q, v, None))
-    return run
 
 
-def _levels(run: March, t: float, q: np.ndarray, v: np.ndarray, active: np.ndarray | None) -> Levels:
-    """The levels at a known state (galerkin.marcher.levels_at, or its compiled twin)."""
-    if run.compiled is None:
-        return levels_at(run.ops, t, q, v, active)
+def _levels(ops: Operators, compiled: Any, t: float, q: np.ndarray, v: np.ndarray, active: np.ndarray | None) -> Levels:
+    """The levels at a known state (galerkin.marcher.levels_at, or its compiled twin with a plan)."""
+    if compiled is None:
+        return levels_at(ops, t, q, v, active)
     from galerkin import kernel
 
-    inputs, act, forces, pens = kernel.known_levels(
-        run.compiled.constants, t, run.ops.system.cabin.exit_time, q, v, active
-    )
+    inputs, act, forces, pens = kernel.known_levels(compiled.constants, t, ops.system.cabin.exit_time, q, v, active)
     return Levels(inputs=inputs, active=act, forces=forces, penetrations=pens)
 
 
@@ -246,7 +244,7 @@ def _trial(run: March, tau: float, on: bool) -> StepEnd:
     if run.compiled is not None:
         from galerkin import kernel
 
-        arrays = run.tables.step_arrays(tau)
+        arrays = run.tables.compiled_propagation(tau)
         q1, v1, U1, F, P, ok = kernel.trial_step(
             run.compiled.constants, arrays, run.t, tau, run.q, run.v, run.inputs, run.active, on
         )
@@ -311,7 +309,7 @@ def advance(run: March, t1: float, depth: int = 0) -> None:
     if passing is not None:  # the cabin passes a contact: R's kink is a step end (galerkin.residual)
         advance(run, passing, depth)
         run.substeps += 1
-        _restart(run, _levels(run, run.t, run.q, run.v, run.active))
+        _restart(run, _levels(ops, run.compiled, run.t, run.q, run.v, run.active))
         if run.t < t1:
             advance(run, t1, depth)
         return
@@ -327,7 +325,7 @@ def advance(run: March, t1: float, depth: int = 0) -> None:
             run.chattered += 1
             run.active[:nc] = presses(end.penetrations[0], end.forces[0, :nc])
         if chatter or (on and t1 >= exit_time):  # the cabin may have just left: inputs without it
-            _restart(run, _levels(run, t1, end.q, end.v, run.active))
+            _restart(run, _levels(ops, run.compiled, t1, end.q, end.v, run.active))
         return
     times = [(_switch_time(run.forces[:, j], end.forces[:, j], tau), j) for j in np.flatnonzero(lift)]
     times += [(_switch_time(run.penetrations[:, j], end.penetrations[:, j], tau), j) for j in np.flatnonzero(touch)]
@@ -337,7 +335,7 @@ def advance(run: March, t1: float, depth: int = 0) -> None:
         _accept(run, s, _trial(run, s, on))
         run.substeps += 1
     run.active[j] = not run.active[j]
-    _restart(run, _levels(run, run.t, run.q, run.v, run.active))
+    _restart(run, _levels(ops, run.compiled, run.t, run.q, run.v, run.active))
     run.events += 1
     if run.t < t1:
         advance(run, t1, depth + 1)
@@ -512,7 +510,7 @@ def _compiled_plan(ops: Operators, tables: Tables, t_out: np.ndarray):
     h = ops.step
     return kernel.plan(
         ops,
-        tables.propagation(h),
+        tables.compiled_propagation(h),
         tables.dense_output,
         tables.sample_weights(h),
         t_out,

@@ -135,13 +135,14 @@ def validate(
         ctx = Context(settled, is_quick, stage)
         describe = lambda s: s.label + _diff_label(s.scenario, settled)  # noqa: E731
         first = [static.spec(ctx, m, static.positions(ctx)[0]) for m in MODELS]  # cheap: refuse bad input early
-        ctx.records = execute(first, cache, n_workers or workers(), describe)
+        pool_size = n_workers or workers()
+        ctx.records = execute(first, cache, pool_size, describe)
         _raise_bad_scenario(ctx, first)
         findings = _assess(ctx, first)
         specs = [s for module in modules for s in module.plan(ctx)]
         aside = [m for m in modules if getattr(m, "SCENARIO_FREE", False)]
-        with built_aside(aside, settled, is_quick, stage, n_workers or workers()) as pending:
-            ctx.records = execute(specs, cache, n_workers or workers(), describe)
+        with built_aside(aside, settled, is_quick, stage, pool_size) as pending:
+            ctx.records = execute(specs, cache, pool_size, describe)
             _raise_bad_scenario(ctx, [ctx.dynamic_spec(m) for m in MODELS])
             findings += _assess(ctx, [ctx.dynamic_spec(m) for m in MODELS])
             run_wall = time.perf_counter() - start

@@ -93,7 +93,8 @@ def test_compiled_propagators_match_the_numpy_ones(name):
     ops, _ = _operators(name, ["galerkin.modes=32"])
     for tau in (ops.step, 1e-7 * ops.step, 0.37 * ops.step, 2.5 * ops.step):
         fast = kernel.propagation_arrays(ops, tau)
-        ref = kernel.step_arrays(build_propagation(ops, tau))
+        prop = build_propagation(ops, tau)  # oscillator-first: the compiled layout has the oscillators last
+        ref = [np.moveaxis(a, 0, -1) for a in (prop.full, prop.predictor, prop.gains)]
         for a, b in zip(fast, ref):
             row = np.max(np.abs(b), axis=-1, keepdims=True)
             assert np.all(np.abs(a - b) <= 1e-6 * row), tau
