@@ -142,9 +142,17 @@ def generalized_forces(p: Parameters, t: float, y: np.ndarray) -> np.ndarray:
 
 
 def rhs(t: float, y: np.ndarray, p: Parameters) -> np.ndarray:
-    """First-order form y' = (q-dot, M^-1 (Q - k))."""
-    qdd = np.linalg.solve(mass_matrix(p, y[2]), generalized_forces(p, t, y))
-    return np.concatenate([y[3:], qdd])
+    """First-order form y' = (q-dot, M^-1 (Q - k)).
+
+    M couples s and u only through beta (an arrowhead matrix, ``mass_matrix``), so M^-1 f is the Schur
+    complement's closed form in plain floats: np.linalg.solve of the 3x3 cost 25 of the 45 us an
+    evaluation took, and a cable-way section makes 180 000 of them.
+    """
+    f1, f2, f3 = generalized_forces(p, t, y)
+    c, s = math.cos(p.a + y[2]), math.sin(p.a + y[2])
+    m11, m22, m13, m23 = p.m1 + p.m2 + p.m3, p.m2 + p.m3, -p.m3 * p.l * c, -p.m3 * p.l * s
+    bdd = (f3 - m13 * f1 / m11 - m23 * f2 / m22) / (p.I3 + p.m3 * p.l**2 - m13 * m13 / m11 - m23 * m23 / m22)
+    return np.array([y[3], y[4], y[5], (f1 - m13 * bdd) / m11, (f2 - m23 * bdd) / m22, bdd])
 
 
 def energy(cw: Cableway, y: np.ndarray) -> np.ndarray:

@@ -43,7 +43,7 @@ from validation.tolerances import (
 
 SECTION = "cableway"
 #: The section needs no run of the validated scenario (it runs its own cable-way cases):
-#: validation.api builds it in a process of its own while the scenario's runs execute.
+#: validation.building builds it in a worker process while the scenario's runs execute.
 SCENARIO_FREE = True
 #: Strict settings for comparing the formulations: the ode model far below the
 #: difference looked for (rtol 1e-10), the mbs step where its second-order error

@@ -14,13 +14,9 @@ over these two.
 
 from __future__ import annotations
 
-import importlib
-import multiprocessing
 import os
 import time
-from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor
-from contextlib import contextmanager
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -33,11 +29,12 @@ from ropeway_spec.results import DynamicResult, StaticResult
 from ropeway_spec.scenario import Scenario, check_run
 from validation import browser, validity
 from validation import report as report_writer
+from validation.building import build_aside, build_sections, section_pool
 from validation.cache import RunCache, RunSpec
 from validation.checks import Check
 from validation.outputs import staged_output
 from validation.provenance import provenance
-from validation.runs import execute, stop_pool
+from validation.runs import execute
 from validation.sections import Section, convergence, dynamic, exact, liftoff, modelling, solvers, static
 from validation.sections.context import MODELS, Context, quick
 
@@ -140,13 +137,13 @@ def validate(
         _raise_bad_scenario(ctx, first)
         findings = _assess(ctx, first)
         specs = [s for module in modules for s in module.plan(ctx)]
-        aside = [m for m in modules if getattr(m, "SCENARIO_FREE", False)]
-        with built_aside(aside, settled, is_quick, stage, pool_size) as pending:
+        with section_pool(pool_size) as pool:
+            pending = build_aside(pool, modules, settled, is_quick, stage)
             ctx.records = execute(specs, cache, pool_size, describe)
             _raise_bad_scenario(ctx, [ctx.dynamic_spec(m) for m in MODELS])
             findings += _assess(ctx, [ctx.dynamic_spec(m) for m in MODELS])
             run_wall = time.perf_counter() - start
-            sections = [pending[m.__name__].result() if m.__name__ in pending else m.build(ctx) for m in modules]
+            sections = build_sections(pool, modules, ctx, pending)
         meta = report_meta(
             f"Validation report: scenario {scenario.name}",
             command_line,
@@ -160,34 +157,6 @@ def validate(
         meta.validity = validity.warnings(findings)
         report_writer.write(stage, sections, meta, pdf)
     return Report(sections, out, meta.validity)
-
-
-@contextmanager
-def built_aside(
-    modules: Sequence[ModuleType], scenario: Scenario, is_quick: bool, out_dir: Path, n_workers: int
-) -> Iterator[dict[str, Future]]:
-    """Build the sections that need no run of the scenario (``SCENARIO_FREE``, the cable way) in a process
-    of their own while the caller runs the scenario's runs; yields {module name: future of its Section}.
-
-    With one worker nothing is started (the caller builds them in turn). Interrupted, the process ends
-    at once; a section that raised re-raises its error from ``result()``.
-    """
-    if n_workers <= 1 or not modules:
-        yield {}
-        return
-    pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
-    try:
-        yield {m.__name__: pool.submit(_build_section, m.__name__, scenario, is_quick, out_dir) for m in modules}
-    except BaseException:
-        stop_pool(pool)
-        raise
-    pool.shutdown(wait=True)
-
-
-def _build_section(module_name: str, scenario: Scenario, is_quick: bool, out_dir: Path) -> Section:
-    """One section built in a worker process (its figures written into ``out_dir/figures``)."""
-    section: Section = importlib.import_module(module_name).build(Context(scenario, is_quick, out_dir))
-    return section
 
 
 def _assess(ctx: Context, specs: list[RunSpec]) -> list[validity.Finding]:

@@ -128,3 +128,18 @@ def test_every_solver_by_name_gives_the_same_motion(solver):
     assert result.solver["solver"] == solver
     assert np.max(np.abs(result.s - reference.s)) < 1e-5
     assert np.max(np.abs(result.beta_deg - reference.beta_deg)) < 1e-3
+
+
+def test_the_closed_form_accelerations_solve_the_mass_matrix():
+    # rhs solves M(beta) qdd = Q - k by the arrowhead's Schur complement; against the dense solve at
+    # states across the swing (beta to +-80 deg) and the drum running.
+    cw = load_cableway(None, [])
+    p = ode.parameters(cw)
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        y = rng.normal(size=6) * np.array([1.0, 0.01, 0.7, 2.0, 0.1, 1.5])
+        t = rng.uniform(0.0, 5.0)
+        dense = np.linalg.solve(ode.mass_matrix(p, y[2]), ode.generalized_forces(p, t, y))
+        got = ode.rhs(t, y, p)
+        assert np.array_equal(got[:3], y[3:])
+        assert np.allclose(got[3:], dense, rtol=1e-12, atol=1e-12 * np.max(np.abs(dense)))

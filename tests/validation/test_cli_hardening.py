@@ -228,6 +228,11 @@ READY = (
 )
 
 
+#: Settings that keep a 60 s run solving well past the signal 3 s in: the compiled Galerkin steps
+#: finish 60 s in about 2 s, the numpy ones in 15-25 s.
+SLOW_ENOUGH = {"galerkin": ["--set", "galerkin.kernel=numpy"], "mbs": []}
+
+
 @pytest.mark.parametrize(
     "model, module, number, code",
     [
@@ -248,6 +253,7 @@ def test_a_killed_run_exits_128_plus_the_signal_and_leaves_nothing(tmp_path, mod
             "--no-figures",
             "--set",
             "simulation.duration=60",
+            *SLOW_ENOUGH[model],
             "--out",
             str(out),
         ],

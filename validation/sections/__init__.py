@@ -2,8 +2,11 @@
 
 A section module has ``plan(ctx) -> list[RunSpec]`` (the runs it needs,
 deterministic, so building can look them up again) and ``build(ctx) ->
-Section`` (checks, figures with their CSV data, tables, text). Nothing in a
-section renders HTML or Markdown; :mod:`validation.report` does.
+Section`` (checks, figures with their CSV data, tables, text). A section
+reads the runs of its own plan and both models' dynamic runs of the scenario;
+one that reads another section's runs names that section in ``READS`` (it may
+be built in a process that holds only those, :mod:`validation.building`).
+Nothing in a section renders HTML or Markdown; :mod:`validation.report` does.
 """
 
 from __future__ import annotations

@@ -19,6 +19,8 @@ from validation.sections.figures import maps, overlay, save
 KEY = "dynamic"
 #: Time rows of the space-time maps (figure and CSV), enough for the figure's pixels.
 MAP_ROWS = 300
+#: Sections whose planned runs this one reads too (the peak table's convergence column: section 5's).
+READS = (convergence,)
 
 
 def plan(ctx: Context) -> list[RunSpec]:
