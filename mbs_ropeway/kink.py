@@ -44,22 +44,25 @@ from mbs_ropeway.rope import RopeItems
 PATCH = 4
 
 
-def _element_stiffness(h: float, tension: float, bending: float) -> np.ndarray:
-    """The string's (tension) and the beam's (EI) stiffness of one Hermite element, N/m."""
-    geometric = np.array(
+def _element_stiffness(h: np.ndarray, tension: float, bending: float) -> np.ndarray:
+    """The string's (tension) and the beam's (EI) stiffness of Hermite elements of lengths ``h`` (any
+    shape), N/m: shape (*h.shape, 4, 4)."""
+    h = np.asarray(h, float)[..., None, None]
+    one, hh = np.ones_like(h), h * h
+    geometric = np.block(
         [
-            [36, 3 * h, -36, 3 * h],
-            [3 * h, 4 * h * h, -3 * h, -h * h],
-            [-36, -3 * h, 36, -3 * h],
-            [3 * h, -h * h, -3 * h, 4 * h * h],
+            [36 * one, 3 * h, -36 * one, 3 * h],
+            [3 * h, 4 * hh, -3 * h, -hh],
+            [-36 * one, -3 * h, 36 * one, -3 * h],
+            [3 * h, -hh, -3 * h, 4 * hh],
         ]
     ) * (tension / (30 * h))
-    beam = np.array(
+    beam = np.block(
         [
-            [12, 6 * h, -12, 6 * h],
-            [6 * h, 4 * h * h, -6 * h, 2 * h * h],
-            [-12, -6 * h, 12, -6 * h],
-            [6 * h, 2 * h * h, -6 * h, 4 * h * h],
+            [12 * one, 6 * h, -12 * one, 6 * h],
+            [6 * h, 4 * hh, -6 * h, 2 * hh],
+            [-12 * one, -6 * h, 12 * one, -6 * h],
+            [6 * h, 2 * hh, -6 * h, 4 * hh],
         ]
     ) * (bending / h**3)
     return geometric + beam
@@ -112,21 +115,27 @@ def kink_compliance(rope: RopeItems, tension: float, bending: float) -> KinkComp
     x = np.asarray(rope.x_ref, float)
     count = len(x) - 1
     flexibility, start, patch = np.zeros((count, 4, 4)), np.zeros(count), np.zeros(count)
-    for k in range(count):
-        lo, hi = max(0, k - PATCH), min(count, k + PATCH + 1)
-        flexibility[k] = _patch_flexibility(x[lo : hi + 1], k - lo, tension, bending)
-        start[k], patch[k] = x[k] - x[lo], x[hi] - x[lo]
+    lo = np.maximum(0, np.arange(count) - PATCH)
+    hi = np.minimum(count, np.arange(count) + PATCH + 1)
+    start[:], patch[:] = x[:count] - x[lo], x[hi] - x[lo]
+    # patches of one shape (elements, the carriage's element in it) at once: all but 2 PATCH of them alike
+    shapes = np.stack([hi - lo, np.arange(count) - lo], axis=1)
+    for size, element in np.unique(shapes, axis=0):
+        rows = np.flatnonzero((shapes[:, 0] == size) & (shapes[:, 1] == element))
+        points = x[lo[rows, None] + np.arange(size + 1)]
+        flexibility[rows] = _patch_flexibility(points, int(element), tension, bending)
     return KinkCompliance(x, flexibility, start, patch, float(tension))
 
 
 def _patch_flexibility(points: np.ndarray, element: int, tension: float, bending: float) -> np.ndarray:
-    """The inverse stiffness at ``element``'s freedoms [w0, w0', w1, w1'] of a Hermite string over
-    ``points`` with both ends held in w."""
-    size = 2 * len(points)
-    K = np.zeros((size, size))
-    for e in range(len(points) - 1):
-        K[2 * e : 2 * e + 4, 2 * e : 2 * e + 4] += _element_stiffness(points[e + 1] - points[e], tension, bending)
+    """The inverse stiffness at ``element``'s freedoms [w0, w0', w1, w1'] of Hermite strings over
+    ``points`` (patches, point) with both ends held in w: (patches, 4, 4)."""
+    patches, size = points.shape[0], 2 * points.shape[1]
+    stiffness = _element_stiffness(np.diff(points, axis=1), tension, bending)  # (patches, elements, 4, 4)
+    K = np.zeros((patches, size, size))
+    for e in range(points.shape[1] - 1):
+        K[:, 2 * e : 2 * e + 4, 2 * e : 2 * e + 4] += stiffness[:, e]
     free = np.setdiff1d(np.arange(size), [0, size - 2])
-    inverse = np.zeros((size, size))
-    inverse[np.ix_(free, free)] = np.linalg.inv(K[np.ix_(free, free)])
-    return inverse[2 * element : 2 * element + 4, 2 * element : 2 * element + 4]
+    inverse = np.zeros((patches, size, size))
+    inverse[:, free[:, None], free] = np.linalg.inv(K[:, free[:, None], free])
+    return inverse[:, 2 * element : 2 * element + 4, 2 * element : 2 * element + 4]

@@ -38,6 +38,57 @@ def test_the_missing_compliance_is_the_element_error_and_shrinks_with_the_elemen
     assert c1.max() - c1.min() > 0.3 * c1.mean()  # it varies with the place in the element
 
 
+def _one_patch(points: np.ndarray, element: int, S: float, EI: float) -> np.ndarray:
+    """The flexibility at one element's freedoms, assembled element by element with scalar lengths."""
+    size = 2 * len(points)
+    K = np.zeros((size, size))
+    for e in range(len(points) - 1):
+        h = points[e + 1] - points[e]
+        string = (
+            S
+            / (30 * h)
+            * np.array(
+                [
+                    [36, 3 * h, -36, 3 * h],
+                    [3 * h, 4 * h * h, -3 * h, -h * h],
+                    [-36, -3 * h, 36, -3 * h],
+                    [3 * h, -h * h, -3 * h, 4 * h * h],
+                ]
+            )
+        )
+        beam = (
+            EI
+            / h**3
+            * np.array(
+                [
+                    [12, 6 * h, -12, 6 * h],
+                    [6 * h, 4 * h * h, -6 * h, 2 * h * h],
+                    [-12, -6 * h, 12, -6 * h],
+                    [6 * h, 2 * h * h, -6 * h, 4 * h * h],
+                ]
+            )
+        )
+        K[2 * e : 2 * e + 4, 2 * e : 2 * e + 4] += string + beam
+    free = [i for i in range(size) if i not in (0, size - 2)]
+    inverse = np.zeros((size, size))
+    inverse[np.ix_(free, free)] = np.linalg.inv(K[np.ix_(free, free)])
+    return inverse[2 * element : 2 * element + 4, 2 * element : 2 * element + 4]
+
+
+def test_the_table_holds_each_elements_own_patch_on_an_uneven_mesh():
+    # The table is built in batches of patches of one shape; every element's entry must be the patch of
+    # its own neighbours (PATCH either side, cut at the anchors), here on uneven lengths.
+    from mbs_ropeway.kink import PATCH
+
+    x = np.cumsum(np.r_[0.0, 0.5 + 0.2 * np.random.default_rng(5).random(40)])
+    S, EI = 196200.0, 100.0
+    table = kink_compliance(_mesh(x), S, EI)
+    for k in (0, 1, PATCH, 17, len(x) - 3, len(x) - 2):
+        lo, hi = max(0, k - PATCH), min(len(x) - 1, k + PATCH + 1)
+        np.testing.assert_allclose(table.flexibility[k], _one_patch(x[lo : hi + 1], k - lo, S, EI), rtol=1e-12, atol=0)
+        assert table.start[k] == x[k] - x[lo] and table.patch[k] == x[hi] - x[lo]
+
+
 def _static_cabin_height(overrides: list[str], load: str = "oscillator") -> tuple[float, float]:
     """(cabin's static height, the exact string's) on the bare string with an oscillator (or a "mass") cabin, m."""
     s = load_scenario("bare-string", [f"cabin.load={load}", "cabin.suspension_stiffness=1.0e6", *overrides])
