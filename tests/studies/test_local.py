@@ -10,8 +10,12 @@ import psutil
 from studyhelp import SMALL, ropeway, study_file
 from test_cluster import _start, _wait_rows, table
 
-FIVE = SMALL.replace("values = [10.0, 25.0]", "values = [8.0, 12.0, 16.0, 20.0, 24.0]").replace(
-    "values = [0.3, 40.0]", "values = [0.3]"
+#: Five runs of about half a second each (the numpy steps over 4 s), so that Ctrl-C after the first row
+#: lands among them: 0.4 s on the compiled steps took 10 ms a run, all five done before the signal.
+FIVE = (
+    SMALL.replace("values = [10.0, 25.0]", "values = [8.0, 12.0, 16.0, 20.0, 24.0]")
+    .replace("values = [0.3, 40.0]", "values = [0.3]")
+    .replace('"simulation.duration" = 0.4', '"simulation.duration" = 4.0\n"galerkin.kernel" = "numpy"')
 )
 
 

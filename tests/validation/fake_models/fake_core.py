@@ -54,6 +54,7 @@ def stand_in_families() -> Iterator[None]:
 
     from ropeway_spec.family import table
     from validation import metrics
+    from validation.cache import model_code_version
 
     saved, injected = {name: table()[name] for name in ("galerkin", "mbs")}, dict(mbs_fake.INJECT)
     gap = metrics.static_model_gap
@@ -61,12 +62,14 @@ def stand_in_families() -> Iterator[None]:
     for name, entry in saved.items():
         table()[name] = dataclasses.replace(entry, module=f"{name}_fake")
     metrics.static_model_gap = no_gap
+    model_code_version.cache_clear()  # run keys name the family's code: the stand-ins' now, as in a worker
     try:
         yield
     finally:
         table().update(saved)
         mbs_fake.INJECT.update(injected)
         metrics.static_model_gap = gap
+        model_code_version.cache_clear()
 
 
 def no_gap(scenario) -> None:
