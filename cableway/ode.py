@@ -120,11 +120,16 @@ def initial_state(cw: Cableway) -> np.ndarray:
     return equilibrium(cw) + np.array([cw.s_offset, cw.u_offset, math.radians(cw.beta_offset), 0.0, 0.0, 0.0])
 
 
+def _mass_entries(p: Parameters, beta: float) -> tuple[float, float, float, float, float]:
+    """(M11, M22, M33, M13, M23) of the mass matrix M(beta); M12 = 0 (the arrowhead), SI."""
+    c, s = math.cos(p.a + beta), math.sin(p.a + beta)
+    return p.m1 + p.m2 + p.m3, p.m2 + p.m3, p.I3 + p.m3 * p.l**2, -p.m3 * p.l * c, -p.m3 * p.l * s
+
+
 def mass_matrix(p: Parameters, beta: float) -> np.ndarray:
     """Symmetric mass matrix M(beta) of q = (s, u, beta), SI."""
-    c, s = math.cos(p.a + beta), math.sin(p.a + beta)
-    m13, m23 = -p.m3 * p.l * c, -p.m3 * p.l * s
-    return np.array([[p.m1 + p.m2 + p.m3, 0.0, m13], [0.0, p.m2 + p.m3, m23], [m13, m23, p.I3 + p.m3 * p.l**2]])
+    m11, m22, m33, m13, m23 = _mass_entries(p, beta)
+    return np.array([[m11, 0.0, m13], [0.0, m22, m23], [m13, m23, m33]])
 
 
 def generalized_forces(p: Parameters, t: float, y: np.ndarray) -> np.ndarray:
@@ -149,9 +154,8 @@ def rhs(t: float, y: np.ndarray, p: Parameters) -> np.ndarray:
     evaluation took, and a cable-way section makes 180 000 of them.
     """
     f1, f2, f3 = generalized_forces(p, t, y)
-    c, s = math.cos(p.a + y[2]), math.sin(p.a + y[2])
-    m11, m22, m13, m23 = p.m1 + p.m2 + p.m3, p.m2 + p.m3, -p.m3 * p.l * c, -p.m3 * p.l * s
-    bdd = (f3 - m13 * f1 / m11 - m23 * f2 / m22) / (p.I3 + p.m3 * p.l**2 - m13 * m13 / m11 - m23 * m23 / m22)
+    m11, m22, m33, m13, m23 = _mass_entries(p, y[2])
+    bdd = (f3 - m13 * f1 / m11 - m23 * f2 / m22) / (m33 - m13 * m13 / m11 - m23 * m23 / m22)
     return np.array([y[3], y[4], y[5], (f1 - m13 * bdd) / m11, (f2 - m23 * bdd) / m22, bdd])
 
 

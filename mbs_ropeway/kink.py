@@ -114,17 +114,16 @@ def kink_compliance(rope: RopeItems, tension: float, bending: float) -> KinkComp
     """The table of ``rope``'s mesh at horizontal tension S (N) and EI (N m^2)."""
     x = np.asarray(rope.x_ref, float)
     count = len(x) - 1
-    flexibility, start, patch = np.zeros((count, 4, 4)), np.zeros(count), np.zeros(count)
-    lo = np.maximum(0, np.arange(count) - PATCH)
-    hi = np.minimum(count, np.arange(count) + PATCH + 1)
-    start[:], patch[:] = x[:count] - x[lo], x[hi] - x[lo]
+    own = np.arange(count)
+    lo, hi = np.maximum(0, own - PATCH), np.minimum(count, own + PATCH + 1)
+    flexibility = np.zeros((count, 4, 4))
     # patches of one shape (elements, the carriage's element in it) at once: all but 2 PATCH of them alike
-    shapes = np.stack([hi - lo, np.arange(count) - lo], axis=1)
+    shapes = np.stack([hi - lo, own - lo], axis=1)
     for size, element in np.unique(shapes, axis=0):
         rows = np.flatnonzero((shapes[:, 0] == size) & (shapes[:, 1] == element))
         points = x[lo[rows, None] + np.arange(size + 1)]
         flexibility[rows] = _patch_flexibility(points, int(element), tension, bending)
-    return KinkCompliance(x, flexibility, start, patch, float(tension))
+    return KinkCompliance(x, flexibility, x[:count] - x[lo], x[hi] - x[lo], float(tension))
 
 
 def _patch_flexibility(points: np.ndarray, element: int, tension: float, bending: float) -> np.ndarray:

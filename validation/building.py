@@ -60,8 +60,8 @@ def build_sections(
     """Every section of ``modules`` in their order: those in ``pending`` from their futures, the others
     built from ``ctx``'s runs (in ``pool``, each with the records it reads, or here in turn without one).
     A section that raised re-raises its error here."""
-    if pool is None:
-        return [pending[m.__name__].result() if m.__name__ in pending else m.build(ctx) for m in modules]
+    if pool is None:  # then build_aside started nothing
+        return [m.build(ctx) for m in modules]
     futures = dict(pending)
     for m in modules:
         if m.__name__ not in futures:
