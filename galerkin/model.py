@@ -104,15 +104,20 @@ def offset_run(scenario: Scenario, vehicle_offset: tuple[float, float]) -> Dynam
     return _dynamic_result(scenario, system, static, t, states, stats, start)
 
 
-def _solver_info(scenario: Scenario, state: StaticState) -> dict:
+def _solver_info(scenario: Scenario, system: RopeSystem, state: StaticState) -> dict:
     g = scenario.galerkin
-    return {
+    info = {
         "modes": g.modes,
         "residual_flexibility": g.residual_flexibility,
         "static_residual": state.residual,
         "static_residual_tol": static_solver.RESIDUAL_TOL,
         "static_contact_solves": state.evaluations,
     }
+    steps = system.modes.steps
+    if steps is not None:  # the stepped tension, left to right (N) and where it steps (m)
+        info["horizontal_tension_N"] = steps.values.tolist()
+        info["tension_steps_x_m"] = steps.breaks.tolist()
+    return info
 
 
 def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, wall: float) -> StaticResult:
@@ -139,7 +144,7 @@ def _static_result(scenario: Scenario, system: RopeSystem, state: StaticState, w
         cabin_x=cabin_x,
         cabin_force=float(state.cabin_forces[0]) if several else state.cabin_force,
         wall_time_s=wall,
-        solver=_solver_info(scenario, state),
+        solver=_solver_info(scenario, system, state),
         extra=extra,
         beam_angles=state.z[beams].copy(),
         right_height=scenario.rope.right_height,

@@ -15,6 +15,10 @@ The tail modes respond quasi-statically to point forces F_j at p_j, so
 K_n here is the string's S k_n^2 L / 2: the tail of G is the string's, and
 bending adds EI k_n^2 / S to the tail's stiffness (2e-3 at n = 64 for EI =
 100 N m^2), a 1e-3 relative effect on the point compliance, neglected.
+
+With a stepped tension (galerkin.modes.TensionSteps) every formula holds about
+the modes' coordinate xi(x) with tension S and length xi(L): positions are
+mapped there and slopes carry dxi/dx.
 """
 
 from __future__ import annotations
@@ -34,15 +38,15 @@ def string_green(xa: np.ndarray, xb: np.ndarray, span: float, tension: float) ->
 
 def string_stiffness(modes: ModalBasis) -> np.ndarray:
     """Modal stiffnesses of the string without bending, S k_n^2 L / 2, N/m."""
-    return modes.tension * modes.k**2 * modes.span / 2.0
+    return modes.tension * modes.k**2 * modes.xi_span / 2.0
 
 
 def compliance_rows(
     xa: np.ndarray, xb: np.ndarray, rows_a: np.ndarray, rows_b: np.ndarray, modes: ModalBasis
 ) -> np.ndarray:
     """R(xa_i, xb_j) from given shape rows (..., na, N), (..., nb, N): shape (..., na, nb), m/N."""
-    xa, xb = np.asarray(xa, float), np.asarray(xb, float)
-    green = string_green(xa[..., :, None], xb[..., None, :], modes.span, modes.tension)
+    xa, xb = modes.xi(xa), modes.xi(xb)
+    green = string_green(xa[..., :, None], xb[..., None, :], modes.xi_span, modes.tension)
     scaled = rows_a * modes.inverse_string_stiffness
     if scaled.ndim > 2:  # a stack of small products (one per state): einsum, not a gemm per state
         return green - np.einsum("...an,...bn->...ab", scaled, rows_b)
@@ -73,17 +77,19 @@ def deflection(
     into the amplitudes, so the cost is that of the plain series.
     ``point_rows``: modes.shapes(points) if the caller has them.
     """
-    x = np.asarray(x, float)
     points, forces = np.asarray(points, float), np.asarray(forces, float)
     rows = modes.shapes(points) if point_rows is None else point_rows
-    span, scale = modes.span, 1.0 / (modes.tension * modes.span)
+    shapes = modes.shapes(x)
+    x, points = modes.xi(x), modes.xi(points)  # G's closed form about xi
+    span = modes.xi_span
+    scale = 1.0 / (modes.tension * span)
     # G(x, p) F = x (L - p) F - L max(x - p, 0) F: its first part is one more column of the product
     folded = np.empty((*T.shape[:-1], T.shape[-1] + 1))
     folded[..., :-1] = T
     for j in range(points.shape[-1]):  # the partial sums of R, one point at a time
         folded[..., :-1] -= (forces[..., j, None] * modes.inverse_string_stiffness) * rows[..., j, :]
     folded[..., -1] = np.sum(forces * (span - points), axis=-1) * scale
-    w = folded @ np.ascontiguousarray(np.concatenate([modes.shapes(x), x[:, None]], axis=1).T)
+    w = folded @ np.ascontiguousarray(np.concatenate([shapes, x[:, None]], axis=1).T)
     if T.ndim == 1:
         _kinks(w, x, points, forces * (span * scale))
     for a in range(0, len(T) if T.ndim > 1 else 0, BLOCK):  # blocks of states: temporaries in the cache
@@ -108,23 +114,28 @@ def slope(
     points: np.ndarray,
     forces: np.ndarray,
     point_rows: np.ndarray | None = None,
+    factor: float | None = None,
 ) -> float:
     """dw/dx at x of phi^T T + sum_j R(x, p_j) F_j, the mean of both sides at a kink (x = p_j), 1.
 
-    ``point_rows``: modes.shapes(points) if the caller has them.
+    ``point_rows``: modes.shapes(points) if the caller has them; ``factor``: dxi/dx to take (a sheave's
+    step factor, galerkin.modes.TensionSteps.step_factors), else the position's.
     """
     points, forces = np.asarray(points, float), np.asarray(forces, float)
     rows = modes.shapes(points) if point_rows is None else point_rows
     folded = T - (forces @ rows) * modes.inverse_string_stiffness
-    return float(modes.slopes(np.array([x]))[0] @ folded + np.sum(forces * green_slopes(modes, x, points)))
+    along = modes.slopes(np.array([x]), None if factor is None else np.array([factor]))[0]
+    return float(along @ folded + np.sum(forces * green_slopes(modes, x, points, factor)))
 
 
-def green_slopes(modes: ModalBasis, x: float | np.ndarray, points: np.ndarray) -> np.ndarray:
-    """d/dx G(x, p_j) at x for each point, the mean of both sides at x = p_j, 1/N (x and points broadcast)."""
-    span = modes.span
+def green_slopes(modes: ModalBasis, x: float | np.ndarray, points: np.ndarray, factor=None) -> np.ndarray:
+    """d/dx G(x, p_j) at x for each point, the mean of both sides at x = p_j, 1/N (x and points broadcast;
+    ``factor``: dxi/dx to take, broadcast as x, else the position's)."""
+    factor = modes.xi_slope(x) if factor is None else factor
+    x, points, span = modes.xi(x), modes.xi(points), modes.xi_span
     kink = np.where(x < points, span - points, np.where(x > points, -points, span / 2 - points))
     kink = np.where((points > 0) & (points < span), kink, 0.0)  # G(x, p) = 0 for a point on an anchor
-    return kink / (modes.tension * span)
+    return factor * kink / (modes.tension * span)
 
 
 def leibniz(levels: int) -> np.ndarray:

@@ -15,6 +15,8 @@ SOLVERS = ("RK45", "DOP853", "Radau", "BDF", "LSODA", "modal")
 KERNELS = ("numba", "numpy")
 #: Directions of the rope's push on a roller's beam (galerkin.roller_push).
 ROLLER_PUSH = ("vertical", "normal")
+#: Laws of the rope's horizontal tension (galerkin.horizontal_tension).
+HORIZONTAL_TENSION = ("constant", "stepped")
 
 
 @dataclass(frozen=True)
@@ -48,6 +50,14 @@ class GalerkinSettings:
     its horizontal part adds F tan t times the contact's height above each pivot to the
     beams' moments. The string itself keeps the vertical force (constant horizontal
     tension). The modal integrator takes "vertical" only (README, "Roller battery")."""
+    horizontal_tension: str = "constant"
+    """The rope's horizontal tension, one of HORIZONTAL_TENSION. "constant": rope.tension S
+    throughout (the string about its chord). "stepped": as over frictionless rollers, H steps at
+    each sheave by the horizontal part of its push normal to the rope, F tan t (the tension along
+    the rope is continuous through it), with H = S in the last span (right_anchor "counterweight")
+    or S the mean of both end spans' H ("fixed"); the steps are the static equilibrium's (the
+    cabins at their start; the cabins hang vertically and do not step it) and stay fixed in the
+    run (galerkin.modes, README "The line"). Needs roller_push = "normal" and a solve_ivp method."""
     kernel: str = "numba"
     """The implementation of the hot loop, one of KERNELS; the same equations either way.
     "modal": "numba" (galerkin.kernel) compiles the plain steps, "numpy"
@@ -67,6 +77,7 @@ def check(g: GalerkinSettings, scenario: Any) -> list[str]:
     problems += positive("galerkin.step", g.step)
     problems += one_of("galerkin.kernel", g.kernel, KERNELS)
     problems += one_of("galerkin.roller_push", g.roller_push, ROLLER_PUSH)
+    problems += one_of("galerkin.horizontal_tension", g.horizontal_tension, HORIZONTAL_TENSION)
     return problems
 
 
@@ -79,6 +90,9 @@ def run_check(g: GalerkinSettings, scenario: Any) -> list[str]:
         return ["cabin.trolley_wheelbase: the Galerkin carriage needs two wheels (a wheelbase > 0)"]
     if g.roller_push == "normal" and g.solver == "modal":
         return ['galerkin.roller_push: the modal integrator takes the push vertical; "normal" needs a solve_ivp method']
+    stepped = _stepped_problems(g, scenario)
+    if stepped:
+        return stepped
     cabins = len(scenario.cabins)
     if cabins > 1 and g.solver == "modal":
         return [
@@ -89,6 +103,28 @@ def run_check(g: GalerkinSettings, scenario: Any) -> list[str]:
         return [
             "galerkin.residual_flexibility: several cabins carry the mass load on the tail of the modes (true); "
             "the plain series carries one"
+        ]
+    return []
+
+
+def _stepped_problems(g: GalerkinSettings, scenario: Any) -> list[str]:
+    """What galerkin.horizontal_tension = "stepped" does not carry."""
+    if g.horizontal_tension != "stepped":
+        return []
+    key = "galerkin.horizontal_tension"
+    if g.solver == "modal":
+        return [f'{key}: the modal integrator takes the tension constant; "stepped" needs a solve_ivp method']
+    if g.roller_push != "normal":
+        return [
+            f'{key}: "stepped" takes the steps from the rollers\' normal pushes; set galerkin.roller_push = "normal"'
+        ]
+    if g.kernel != "numpy":
+        return [
+            f'{key}: the compiled right-hand side takes the tension constant; "stepped" needs galerkin.kernel = "numpy"'
+        ]
+    if "carriage" in scenario.cabin_loads or ("mass" in scenario.cabin_loads and not g.residual_flexibility):
+        return [
+            f'{key}: "stepped" carries the force, oscillator and tail-mass cabins (not the carriage or the plain-series mass)'
         ]
     return []
 

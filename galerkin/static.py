@@ -32,6 +32,7 @@ from scipy.optimize import brentq
 
 from galerkin import battery
 from galerkin.contact import contact_force, presses
+from galerkin.modes import TensionSteps
 from galerkin.supports import contact_points, rocker_moment
 from galerkin.system import RopeSystem
 from ropeway_spec.errors import ScenarioError, SolverError
@@ -254,6 +255,8 @@ def equilibrium(system: RopeSystem) -> tuple[RopeSystem, StaticState]:
     settles in a few solves.
     """
     state = solve(system)
+    if system.stepped_tension:
+        return _stepped(system, state)
     vehicle = system.cabins[0].vehicle  # the carriage is a single cabin
     if vehicle is None:
         return system, state
@@ -269,6 +272,45 @@ def equilibrium(system: RopeSystem) -> tuple[RopeSystem, StaticState]:
         system = dataclasses.replace(system, cabins=(dataclasses.replace(cab, start=x0, shares=shares),))
         state = solve(system)
     raise SolverError(f"static equilibrium: the carriage's trolley did not settle in {SETTLE_SOLVES} solves")
+
+
+#: Static solves of the stepped tension's fixed point before it gives up, and when it has settled
+#: (no piece of H changes by more than this part of S).
+STEP_SOLVES = 40
+STEP_RTOL = 1e-10
+
+
+def tension_steps(system: RopeSystem, state: StaticState) -> TensionSteps:
+    """The horizontal tension a static state's sheave forces step (galerkin.horizontal_tension "stepped").
+
+    Across a frictionless sheave with the vertical force F (up on the rope) where the rope's slope is t
+    (the mean of both sides) the rope's normal push has the horizontal part -F t, so H steps up by F t
+    from left to right; H = S right of the last sheave (a counterweight there) or S the mean of both
+    end pieces (fixed anchors)."""
+    x = np.asarray(state.contact_x, float)
+    slopes = system.contact_slopes(state.T, x, *point_load(system, x, state.forces))
+    assert slopes is not None  # "stepped" needs the normal push (galerkin.settings)
+    order = np.argsort(x, kind="stable")
+    rise = np.concatenate([[0.0], np.cumsum((state.forces * slopes)[order])])  # H - H_0 on each piece
+    start = -rise[-1] if system.stepped_tension == "counterweight" else -0.5 * rise[-1]
+    tension = system.modes.tension
+    return TensionSteps(breaks=x[order], values=tension + start + rise)
+
+
+def _stepped(system: RopeSystem, state: StaticState) -> tuple[RopeSystem, StaticState]:
+    """The static state whose own sheave forces step the tension it was solved with (the fixed point
+    of :func:`tension_steps`, from the constant tension; each pass shrinks the change by about the
+    steps' share of S)."""
+    for _ in range(STEP_SOLVES):
+        steps, old = tension_steps(system, state), system.modes.steps
+        if old is not None and len(old.values) == len(steps.values):
+            change = float(np.max(np.abs(steps.values - old.values)))
+            if change <= STEP_RTOL * system.modes.tension:
+                return system, state
+        modes = system.modes.restepped(steps)
+        system = dataclasses.replace(system, modes=modes, towers=system.towers.referenced(modes.reference_knots()))
+        state = solve(system)
+    raise SolverError(f"static equilibrium: the stepped horizontal tension did not settle in {STEP_SOLVES} solves")
 
 
 def _derivative(moments, theta: np.ndarray, step: float = 1e-7) -> np.ndarray:

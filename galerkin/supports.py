@@ -84,6 +84,9 @@ class Tower:
     """battery: the beams."""
     chord_slope: float = 0.0
     """h / L of the rope's chord (rope.right_height / rope.span), 1."""
+    reference: tuple[np.ndarray, np.ndarray] | None = None
+    """(x, y) knots of the piecewise straight line heights are measured from with a stepped tension
+    (galerkin.modes.ModalBasis.reference_knots), m; None: the chord."""
     side: float = 1.0
     """+1: the rope rests on the sheaves (pushed up); -1: hold-down rollers push it down (support.side)."""
     sheave_radius: float = 0.0
@@ -158,6 +161,10 @@ class Towers:
     def chord_slope(self) -> float:
         """h / L of the rope's chord, 1."""
         return self.parts[0].chord_slope
+
+    def referenced(self, knots: tuple[np.ndarray, np.ndarray]) -> Towers:
+        """The same towers with heights measured from the line through ``knots`` (Tower.reference)."""
+        return dataclasses.replace(self, parts=tuple(dataclasses.replace(p, reference=knots) for p in self.parts))
 
     @property
     def only(self) -> Tower:
@@ -296,8 +303,21 @@ def rocker_points(tw: Tower, phi: float | np.ndarray) -> tuple[np.ndarray, np.nd
 
 
 def above_chord(tw: Tower | Towers, x, y):
-    """Height above the chord y - (h/L) x of points (x, y), m (y itself on a level span)."""
-    return y - tw.chord_slope * x
+    """Height above the chord y - (h/L) x of points (x, y), m (y itself on a level span; above the
+    Tower.reference line with a stepped tension)."""
+    reference = tw.reference if isinstance(tw, Tower) else tw.parts[0].reference
+    if reference is None:
+        return y - tw.chord_slope * x
+    return y - np.interp(x, *reference)
+
+
+def _rate_above_chord(tw: Tower, x, xdot, ydot):
+    """d/dt of :func:`above_chord` at points x moving at (xdot, ydot), m/s."""
+    if tw.reference is None:
+        return above_chord(tw, xdot, ydot)
+    kx, ky = tw.reference
+    slope = np.diff(ky) / np.diff(kx)
+    return ydot - slope[np.clip(np.searchsorted(kx, x, side="right") - 1, 0, len(slope) - 1)] * xdot
 
 
 def contact_points(tw: Tower | Towers, z: np.ndarray, zd: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -316,7 +336,7 @@ def contact_points(tw: Tower | Towers, z: np.ndarray, zd: np.ndarray) -> tuple[n
         ]
         return tuple(np.concatenate([part[k] for part in each], axis=-1) for k in range(4))
     x, y, xdot, ydot = _world_points(tw, z, zd)
-    return x, above_chord(tw, x, y), xdot, above_chord(tw, xdot, ydot)
+    return x, above_chord(tw, x, y), xdot, _rate_above_chord(tw, x, xdot, ydot)
 
 
 def _world_points(tw: Tower, z: np.ndarray, zd: np.ndarray) -> tuple[np.ndarray, ...]:

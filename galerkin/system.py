@@ -96,6 +96,9 @@ class RopeSystem:
     """Residual flexibility of the truncated modes at the point forces (galerkin.residual)."""
     normal_push: bool = False
     """galerkin.roller_push = "normal": the rope pushes the beams normal to itself (galerkin.battery)."""
+    stepped_tension: str = ""
+    """galerkin.horizontal_tension = "stepped": rope.right_anchor, where H is anchored to S
+    (galerkin.static.tension_steps); "" for the constant tension."""
 
     def contact_slopes(self, T: np.ndarray, x: np.ndarray, points: np.ndarray, forces: np.ndarray) -> np.ndarray | None:
         """The rope's absolute slope at the sheave contacts ``x`` (chord + dw/dx, the mean of both sides) with
@@ -103,8 +106,21 @@ class RopeSystem:
         vertical push (galerkin.roller_push)."""
         if not self.normal_push:
             return None
-        chord = self.towers.chord_slope
-        return np.array([chord + self.slope(T, float(xk), points, forces) for xk in x])
+        factors = self.step_factors(len(x))
+        modes = self.modes
+        if modes.steps is None:
+            chords = [self.towers.chord_slope] * len(x)
+        else:  # the reference line's slope h / xi(L) dxi/dx, with each sheave's own step factor
+            chords = [modes.rise / modes.xi_span * float(f or 1.0) for f in factors]
+        return np.array([c + self.slope(T, float(xk), points, forces, f) for xk, f, c in zip(x, factors, chords)])
+
+    def step_factors(self, contacts: int) -> list[float | None]:
+        """dxi/dx of each sheave's mean slope: its own step's (galerkin.modes.TensionSteps.step_factors), or
+        None (the position's) with a constant tension."""
+        steps = self.modes.steps
+        if steps is None:
+            return [None] * contacts
+        return [float(f) for f in steps.step_factors(self.modes.tension)]
 
     def _contact_slopes(self, T: np.ndarray, pf: PointForces) -> np.ndarray | None:
         """:meth:`contact_slopes` at the sheave contacts of the point forces ``pf``."""
@@ -167,8 +183,11 @@ class RopeSystem:
         return np.zeros((*rows_a.shape[:-1], rows_b.shape[-2]))
 
     def chord(self, x):
-        """Height of the chord (h/L) x at x, m: added to w (about the chord) for every output."""
-        return self.towers.chord_slope * np.asarray(x, dtype=float)
+        """Height of the chord (h/L) x at x, m: added to w (about the chord) for every output (with a stepped
+        tension the reference line, galerkin.modes.ModalBasis.reference_knots)."""
+        if self.modes.steps is None:
+            return self.towers.chord_slope * np.asarray(x, dtype=float)
+        return np.interp(np.asarray(x, dtype=float), *self.modes.reference_knots())
 
     def deflection(
         self, T: np.ndarray, x: np.ndarray, points: np.ndarray, forces: np.ndarray, point_rows: np.ndarray | None = None
@@ -178,14 +197,15 @@ class RopeSystem:
             return residual_deflection(self.modes, T, x, points, forces, point_rows)
         return self.modes.deflection(T, x)
 
-    def slope(self, T: np.ndarray, x: float, points: np.ndarray, forces: np.ndarray) -> float:
-        """dw/dx at x with the point forces' residual part (mean of both sides at a kink), 1.
+    def slope(self, T: np.ndarray, x: float, points: np.ndarray, forces: np.ndarray, factor=None) -> float:
+        """dw/dx at x with the point forces' residual part (mean of both sides at a kink), 1; ``factor``:
+        dxi/dx to take (a sheave's step factor), else the position's.
 
         The tail mass starts with the vertical speed v dw/dx of the rope point under it.
         """
         if self.residual:
-            return residual_slope(self.modes, T, x, points, forces)
-        return float(self.modes.slopes(np.array([x]))[0] @ T)
+            return residual_slope(self.modes, T, x, points, forces, factor=factor)
+        return float(self.modes.slopes(np.array([x]), None if factor is None else np.array([factor]))[0] @ T)
 
     def point_deflection(self, T, x, rows, pf: PointForces) -> np.ndarray:
         """w at one moving point per state (x (...,), rows (..., N)) with the point forces' residual part, m."""
@@ -351,7 +371,7 @@ class RopeSystem:
         def f(t: float, y: np.ndarray) -> np.ndarray:
             T, z, V, zd = self.split(y)
             pf = self.point_one(t, T, z, V, zd, laws, points)
-            q = modes.gravity_load - modes.stiffness * T - modes.damping * V + pf.forces @ pf.phi
+            q = modes.gravity_load - modes.stiffness * T - modes.damping_forces(V) + pf.forces @ pf.phi
             z_acc = np.zeros(self.nz)
             slopes = self._contact_slopes(T, pf)
             z_acc[:nt] = support_accelerations(self.towers, z[:nt], pf.x[:nc], pf.forces[:nc], g, zd[:nt], slopes)
@@ -362,7 +382,7 @@ class RopeSystem:
             if plain is not None:
                 xp = plain.position(t)
                 return np.concatenate([V, zd, self._mass_acceleration(q, xp, modes.shapes(xp), T, V, plain), z_acc])
-            return np.concatenate([V, zd, q / modes.mass, z_acc])
+            return np.concatenate([V, zd, modes.accelerations(q), z_acc])
 
         parked = [self.cabin_dof(i) for i, c in enumerate(self.cabins) if c.sprung and not on[i]]
         size = self.n + self.nz
@@ -445,7 +465,7 @@ class RopeSystem:
         if pf.sign is not None:
             dF_dT, dF_dV = pf.sign[:, None] * dF_dT, pf.sign[:, None] * dF_dV
         dQ_dT = np.diag(-modes.stiffness) + pf.phi.T @ dF_dT
-        dQ_dV = np.diag(-modes.damping) + pf.phi.T @ dF_dV
+        dQ_dV = -modes.damping_block() + pf.phi.T @ dF_dV
         rows = slice(n + nz, 2 * n + nz)  # rope acceleration rows
         zrows = 2 * n + nz
         slopes = self._contact_slopes(T, pf)
@@ -469,23 +489,28 @@ class RopeSystem:
             inverse = self._inverse_mass(phip, m)
             J[rows, :n], J[rows, n + nz : 2 * n + nz] = inverse @ dQ_dT, inverse @ dQ_dV
             return
-        J[rows, :n] = dQ_dT / modes.mass[:, None]
-        J[rows, n + nz : 2 * n + nz] = dQ_dV / modes.mass[:, None]
+        J[rows, :n] = modes.accelerations(dQ_dT.T).T
+        J[rows, n + nz : 2 * n + nz] = modes.accelerations(dQ_dV.T).T
 
     def _slope_columns(self, pf: PointForces, dF_dT, dF_dV) -> tuple[np.ndarray, np.ndarray]:
         """d(rope slope at each contact)/d(T, T') (nc, N) each: phi'(x_k) dT plus, with the residual part,
         (dG/dx - phi'(x_k)^T diag(1/K) phi_j) dF_j (as the carriage's wheels, :meth:`_vehicle_columns`)."""
-        rows, per_force = self._slope_gradient(pf, pf.x[: self.towers.sheaves])
+        nc = self.towers.sheaves
+        factors = None if self.modes.steps is None else self.modes.steps.step_factors(self.modes.tension)
+        rows, per_force = self._slope_gradient(pf, pf.x[:nc], factors)
         if not self.residual:
             return rows, np.zeros_like(rows)
         return rows + per_force @ dF_dT, per_force @ dF_dV
 
-    def _slope_gradient(self, pf: PointForces, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _slope_gradient(self, pf: PointForces, x: np.ndarray, factors=None) -> tuple[np.ndarray, np.ndarray]:
         """(phi'(x_k) (k, N), d sigma_k / dF_j (k, points)) of the mean slopes sigma at the points ``x`` with the
-        residual part: dG(x_k, p_j)/dx - phi'(x_k)^T diag(1/K) phi_j (galerkin.residual.slope)."""
+        residual part: dG(x_k, p_j)/dx - phi'(x_k)^T diag(1/K) phi_j (galerkin.residual.slope); ``factors``:
+        the sheaves' dxi/dx (their step factors) where x are the contacts."""
         modes = self.modes
-        rows = modes.slopes(x)
-        per_force = green_slopes(modes, x[:, None], pf.x[None, :]) - rows @ (pf.phi * modes.inverse_string_stiffness).T
+        rows = modes.slopes(x, factors)
+        column = None if factors is None else np.asarray(factors)[:, None]
+        per_force = green_slopes(modes, x[:, None], pf.x[None, :], column)
+        per_force = per_force - rows @ (pf.phi * modes.inverse_string_stiffness).T
         return rows, per_force
 
     def _tower_columns(self, J, tw: Tower, c: slice, rows: slice, z, pf: PointForces, dF_dT, dF_dV, push=None) -> None:
@@ -550,4 +575,5 @@ def build(scenario: Scenario) -> RopeSystem:
         gravity=scenario.simulation.gravity,
         residual=scenario.galerkin.residual_flexibility,
         normal_push=scenario.galerkin.roller_push == "normal",
+        stepped_tension=scenario.rope.right_anchor if scenario.galerkin.horizontal_tension == "stepped" else "",
     )
