@@ -93,6 +93,20 @@ class Packed(NamedTuple):
     k_weight: np.ndarray
     k_dof: np.ndarray
     """(cabins,) load (LOADS), m, start, speed, k, m g, index of y_c in z (-1: none)."""
+    stepped: bool
+    """A stepped horizontal tension (galerkin.modes.TensionSteps): the modes about xi."""
+    gspan: float
+    """xi(L), the Green's function's length, m (L with a constant tension)."""
+    xi_x: np.ndarray
+    xi_v: np.ndarray
+    ref_y: np.ndarray
+    """Knots (x, xi(x), the reference line's height), m (galerkin.modes.ModalBasis.xi_knots, reference_knots)."""
+    c_factor: np.ndarray
+    """(nc,) each contact's step factor dxi/dx (TensionSteps.step_factors; ones with a constant tension)."""
+    inv_mass: np.ndarray
+    """(N, N) M^-1 with a stepped tension, 1/kg ((1, 1) unused otherwise)."""
+    damp_ratio: float
+    """c / mu, 1/s (C = (c / mu) M with a stepped tension)."""
 
 
 def supported(system: RopeSystem) -> bool:
@@ -149,6 +163,35 @@ def _pivot(tower) -> tuple[float, float]:
     return tower.tree.pivot if tower.tree is not None else tower.pivot
 
 
+def _stepped(system: RopeSystem) -> dict:
+    """The stepped tension's fields of Packed (neutral values with a constant tension)."""
+    modes, nc = system.modes, system.towers.sheaves
+    if modes.steps is None:
+        knots = np.array([0.0, modes.span])
+        return {
+            "stepped": False,
+            "gspan": modes.span,
+            "xi_x": knots,
+            "xi_v": knots.copy(),
+            "ref_y": knots * system.towers.chord_slope,
+            "c_factor": np.ones(nc),
+            "inv_mass": np.zeros((1, 1)),
+            "damp_ratio": 0.0,
+        }
+    kx, kv = modes.xi_knots
+    assert modes.inverse_mass is not None
+    return {
+        "stepped": True,
+        "gspan": modes.xi_span,
+        "xi_x": np.asarray(kx, float),
+        "xi_v": np.asarray(kv, float),
+        "ref_y": np.asarray(modes.reference_knots()[1], float),
+        "c_factor": np.asarray(modes.steps.step_factors(modes.tension), float),
+        "inv_mass": np.ascontiguousarray(modes.inverse_mass),
+        "damp_ratio": float(modes.damping_ratio),
+    }
+
+
 def pack(system: RopeSystem) -> Packed:
     """The kernel's data of a system (built once per run)."""
     modes, tw = system.modes, system.towers
@@ -197,6 +240,7 @@ def pack(system: RopeSystem) -> Packed:
         k_stiff=np.array([c.stiffness for c in cabs], float),
         k_weight=np.array([c.weight for c in cabs], float),
         k_dof=np.array([system.cabin_dof(i) if c.sprung else -1 for i, c in enumerate(cabs)], np.int64),
+        **_stepped(system),
     )
 
 
@@ -260,16 +304,47 @@ def _contact_points(p, z, zd, x, y, xd, yd):
 def _green(p, a, b):
     """G(a, b) of the pinned string, m/N."""
     lo, hi = min(a, b), max(a, b)
-    return lo * (p.span - hi) / (p.tension * p.span)
+    return lo * (p.gspan - hi) / (p.tension * p.gspan)
 
 
 @njit(cache=True)
 def _green_slope(p, x, q):
-    """d/dx G(x, q), the mean of both sides at x = q, 0 for q on an anchor, 1/N."""
-    if not (0.0 < q < p.span):
+    """d/dx G(x, q), the mean of both sides at x = q, 0 for q on an anchor, 1/N (about xi: d/dxi)."""
+    if not (0.0 < q < p.gspan):
         return 0.0
-    kink = p.span - q if x < q else (-q if x > q else p.span / 2 - q)
-    return kink / (p.tension * p.span)
+    kink = p.gspan - q if x < q else (-q if x > q else p.gspan / 2 - q)
+    return kink / (p.tension * p.gspan)
+
+
+@njit(cache=True)
+def _piece(p, x):
+    """The knot interval of x (clamped to the first and last), galerkin.modes.ModalBasis.xi_knots."""
+    i = np.searchsorted(p.xi_x, x, side="right") - 1
+    return min(max(i, 0), p.xi_x.shape[0] - 2)
+
+
+@njit(cache=True)
+def _xi(p, x):
+    """xi(x), linear between the knots and beyond the anchors (galerkin.modes.ModalBasis.xi), m."""
+    if not p.stepped:
+        return x
+    i = _piece(p, x)
+    if x <= 0.0:
+        return x
+    if x >= p.span:
+        return p.gspan + (x - p.span)
+    slope = (p.xi_v[i + 1] - p.xi_v[i]) / (p.xi_x[i + 1] - p.xi_x[i])
+    return p.xi_v[i] + slope * (x - p.xi_x[i])
+
+
+@njit(cache=True)
+def _above_reference(p, x, y, xd, yd):
+    """(height, its rate) of a point above the reference line (galerkin.supports.above_chord), m, m/s."""
+    if not p.stepped:
+        return y - p.chord * x, yd - p.chord * xd
+    i = _piece(p, x)
+    slope = (p.ref_y[i + 1] - p.ref_y[i]) / (p.xi_x[i + 1] - p.xi_x[i])
+    return y - (p.ref_y[i] + slope * (x - p.xi_x[i])), yd - slope * xd
 
 
 @njit(cache=True)
@@ -387,9 +462,10 @@ def _laws(p, t, z, on, x, y, k, force, own, sign, unilateral, given, row):
 
 
 @njit(cache=True)
-def _gaps(p, T, V, x, y, xd, yd, sign, sines, cosines, gap, d, R):
-    """The mirrored series gaps, contact damping forces and compliance R of galerkin.points.solve_sided."""
-    r = x.shape[0]
+def _gaps(p, T, V, xs, y, xd, yd, sign, sines, cosines, gap, d, R):
+    """The mirrored series gaps, contact damping forces and compliance R of galerkin.points.solve_sided
+    (``xs``: the points' xi)."""
+    r = xs.shape[0]
     for a in range(r):
         wa = 0.0
         for q in range(p.n):
@@ -401,28 +477,31 @@ def _gaps(p, T, V, x, y, xd, yd, sign, sines, cosines, gap, d, R):
                 rate += sines[a, q] * V[q]
                 slope += p.k[q] * cosines[a, q] * T[q]
             if p.moving:
-                rate += slope * xd[a]
+                rate += p.c_factor[a] * slope * xd[a] if p.stepped else slope * xd[a]
             d[a] = sign[a] * p.c_damp[a] * (yd[a] - rate)
         if p.residual:
             for b in range(a + 1):
-                acc = _green(p, x[a], x[b])
+                acc = _green(p, xs[a], xs[b])
                 for q in range(p.n):
                     acc -= sines[a, q] * p.inv_k[q] * sines[b, q]
                 R[a, b] = R[b, a] = sign[a] * sign[b] * acc
 
 
 @njit(cache=True)
-def _slopes(p, T, x, F, load, cosines):
-    """The rope's absolute mean slope at each contact, with the residual part (the normal push), 1."""
+def _slopes(p, T, xs, F, load, cosines):
+    """The rope's absolute mean slope at each contact, with the residual part (the normal push), 1 (``xs``:
+    the points' xi; with a stepped tension the reference line's slope and dw/dxi times the step factor)."""
     slopes = np.zeros(p.nc)
     for a in range(p.nc):
-        s = p.chord
+        s = 0.0 if p.stepped else p.chord
         for q in range(p.n):
             folded = T[q] - (load[q] * p.inv_k[q] if p.residual else 0.0)
             s += p.k[q] * cosines[a, q] * folded
         if p.residual:
-            for b in range(x.shape[0]):
-                s += F[b] * _green_slope(p, x[a], x[b])
+            for b in range(xs.shape[0]):
+                s += F[b] * _green_slope(p, xs[a], xs[b])
+        if p.stepped:
+            s = p.c_factor[a] * (p.ref_y[-1] / p.gspan + s)
         slopes[a] = s
     return slopes
 
@@ -443,12 +522,15 @@ def evaluate(p, t, yv, on, parked, out):
     _laws(p, t, z, on, x, y, k, force, own, sign, unilateral, given, row)
     height = y[:nc].copy()  # absolute: the rocker's levers
     for j in range(nc):  # heights above the chord
-        y[j] -= p.chord * x[j]
-        yd[j] -= p.chord * xd[j]
+        y[j], yd[j] = _above_reference(p, x[j], y[j], xd[j], yd[j])
+    xs = x.copy()
+    if p.stepped:  # the modes' coordinate
+        for j in range(r):
+            xs[j] = _xi(p, x[j])
     sines, cosines = np.empty((r, n)), np.empty((r, n))
-    _rows(p.k, x, sines, cosines)
+    _rows(p.k, xs, sines, cosines)
     gap, R = np.empty(r), np.zeros((r, r))
-    _gaps(p, T, V, x, y, xd, yd, sign, sines, cosines, gap, d, R)
+    _gaps(p, T, V, xs, y, xd, yd, sign, sines, cosines, gap, d, R)
     F, settled = _forces(R, gap, k, d, unilateral, given, force, own)
     if not settled:
         return False
@@ -457,9 +539,16 @@ def evaluate(p, t, yv, on, parked, out):
     for q in range(n):
         out[q] = V[q]
         out[m + q] = (p.gload[q] - p.stiff[q] * T[q] - p.damp[q] * V[q] + load[q]) / p.mass[q]
+    if p.stepped:  # the full mass matrix: M^-1 (E_g - K T + load) - (c / mu) T'
+        forces = np.empty(n)
+        for q in range(n):
+            forces[q] = p.gload[q] - p.stiff[q] * T[q] + load[q]
+        acc = p.inv_mass @ forces
+        for q in range(n):
+            out[m + q] = acc[q] - p.damp_ratio * V[q]
     out[n:m] = zd
     out[m + n :] = 0.0
-    slopes = _slopes(p, T, x, F, load, cosines) if p.normal else np.zeros(nc)
+    slopes = _slopes(p, T, xs, F, load, cosines) if p.normal else np.zeros(nc)
     _support_accelerations(p, z, zd, x, height, F, slopes, out[m + n :])
     for i in range(on.shape[0]):
         dof = p.k_dof[i]

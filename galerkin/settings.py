@@ -118,10 +118,6 @@ def _stepped_problems(g: GalerkinSettings, scenario: Any) -> list[str]:
         return [
             f'{key}: "stepped" takes the steps from the rollers\' normal pushes; set galerkin.roller_push = "normal"'
         ]
-    if g.kernel != "numpy":
-        return [
-            f'{key}: the compiled right-hand side takes the tension constant; "stepped" needs galerkin.kernel = "numpy"'
-        ]
     if "carriage" in scenario.cabin_loads or ("mass" in scenario.cabin_loads and not g.residual_flexibility):
         return [
             f'{key}: "stepped" carries the force, oscillator and tail-mass cabins (not the carriage or the plain-series mass)'

@@ -114,6 +114,16 @@ class RopeSystem:
             chords = [modes.rise / modes.xi_span * float(f or 1.0) for f in factors]
         return np.array([c + self.slope(T, float(xk), points, forces, f) for xk, f, c in zip(x, factors, chords)])
 
+    def slide_slopes(self, x: np.ndarray) -> np.ndarray:
+        """The shapes' slopes at the points x (..., r): the sheave contacts first, which take their own step
+        factors with a stepped tension (the points after them, the cabins, do not slide: any factor), 1/m."""
+        steps, modes = self.modes.steps, self.modes
+        if steps is None:
+            return modes.slopes(x)
+        factors = np.ones(np.shape(x))
+        factors[..., : self.towers.sheaves] = steps.step_factors(modes.tension)
+        return modes.slopes(x, factors)
+
     def step_factors(self, contacts: int) -> list[float | None]:
         """dxi/dx of each sheave's mean slope: its own step's (galerkin.modes.TensionSteps.step_factors), or
         None (the position's) with a constant tension."""
@@ -288,7 +298,7 @@ class RopeSystem:
         if tw.damped:
             rate = phi @ V
             if tw.moving:
-                rate = rate + (modes.slopes(x) @ T) * xdot
+                rate = rate + (self.slide_slopes(x) @ T) * xdot
             damping = c * (ydot - rate)
         R = self.compliance(x, x, phi, phi)
         if tw.hold_down:  # hold-down rollers: the mirrored laws
@@ -336,7 +346,7 @@ class RopeSystem:
         if tw.damped:
             rate = np.einsum("...jn,...n->...j", phi, V)
             if tw.moving:  # the contact point slides along the rope
-                rate = rate + np.einsum("...jn,...n->...j", modes.slopes(x), T) * xdot
+                rate = rate + np.einsum("...jn,...n->...j", self.slide_slopes(x), T) * xdot
         gap = y - np.einsum("...jn,...n->...j", phi, T)
         R = self.compliance(x, x, phi, phi)
         if tw.hold_down:  # hold-down rollers: the mirrored laws
@@ -458,7 +468,7 @@ class RopeSystem:
         d_rhs_T = -on * pf.stiffness[:, None] * pf.phi
         d_rhs_V = -on * pf.damping[:, None] * pf.phi
         if self.towers.moving:
-            d_rhs_T = d_rhs_T - on * (pf.damping * pf.slide)[:, None] * modes.slopes(pf.x)
+            d_rhs_T = d_rhs_T - on * (pf.damping * pf.slide)[:, None] * self.slide_slopes(pf.x)
         if pf.sign is not None:  # the mirrored laws of hold-down rollers (galerkin.points.solve_sided)
             d_rhs_T, d_rhs_V = pf.sign[:, None] * d_rhs_T, pf.sign[:, None] * d_rhs_V
         dF_dT, dF_dV = np.linalg.solve(pf.matrix, d_rhs_T), np.linalg.solve(pf.matrix, d_rhs_V)

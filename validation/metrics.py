@@ -70,8 +70,9 @@ class StaticGap:
     """The exact modelling difference between the two formulations' statics: the frictionless rope (the
     multibody cable's: over frictionless rollers and carriages its tension keeps its magnitude, so the
     horizontal tension steps by F t at every roller and cabin, F the force, t the rope's slope; each roller's
-    force reported along the rope's normal) less the string of the issues (horizontal tension S throughout, the
-    push as galerkin.roller_push says, the force's vertical component). Both are exact string polygons on the
+    force reported along the rope's normal) less the string of the Galerkin model (horizontal tension S
+    throughout, or stepped at the sheaves alone as galerkin.horizontal_tension says, the push as
+    galerkin.roller_push says, the force's vertical component). Both are exact string polygons on the
     same towers and loads (validation.exact.tower_contacts)."""
 
     forces: np.ndarray
@@ -91,9 +92,14 @@ def static_model_gap(scenario: Scenario) -> StaticGap | None:
         rope_angles, rope_forces = _frictionless_statics(scenario)
     except ValueError:
         return None
+    string = (
+        "the string's stepped at the rollers alone"
+        if scenario.galerkin.horizontal_tension == "stepped"
+        else "the constant-S string's"
+    )
     how = (
         "less the exact modelling difference (the frictionless rope's polygon, its horizontal tension stepped "
-        "by F t at every roller and cabin and its forces along the normal, less the constant-S string's)"
+        f"by F t at every roller and cabin and its forces along the normal, less {string})"
     )
     return StaticGap(rope_forces - string_forces, rope_angles - string_angles, how)
 
@@ -249,9 +255,12 @@ def exact_towers(scenario: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray
 def exact_towers_tension(
     scenario: Scenario, stepped: exact.Stepping | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, exact.SteppedTension]:
-    """:func:`exact_towers` and the string's horizontal tension (N): constant S, or with ``stepped`` the
+    """:func:`exact_towers` and the string's horizontal tension (N): as the scenario's Galerkin model takes it
+    (galerkin.horizontal_tension: S throughout, or stepped at the sheaves alone), or with ``stepped`` that
     stepped tension of a rope over frictionless sheaves (exact.tower_contacts)."""
     normal = scenario.galerkin.roller_push == "normal"  # the push as the scenario's Galerkin model takes it
+    if stepped is None and scenario.galerkin.horizontal_tension == "stepped":
+        stepped = exact.Stepping(scenario.rope.right_anchor, loads=False)
     r = _contacts(scenario, normal, stepped)
     return r.angles, _sides(scenario) * r.forces, r.points, r.tension
 

@@ -21,6 +21,19 @@ CASES = [
     ("reference", [*IVP, "cabin.load=mass"]),  # the tail mass (rigid law)
     ("reference", [*IVP, "cabin.load=force", "support.contact_damping=2000"]),  # damping on sliding contacts
     ("battery4", ["galerkin.roller_push=vertical", "galerkin.residual_flexibility=false"]),
+    # the stepped tension: the modes about xi, the full mass matrix, heights above the reference line
+    ("line", ["galerkin.horizontal_tension=stepped", "galerkin.modes=64"]),
+    ("towers2", ["galerkin.horizontal_tension=stepped"]),  # a fixed tower steps it too (level: F t small)
+    (
+        "reference",
+        [
+            *IVP,
+            "galerkin.roller_push=normal",
+            "galerkin.horizontal_tension=stepped",
+            "support.contact_damping=2000",
+            "cabin.load=force",
+        ],
+    ),  # damped contacts sliding on a rocker
 ]
 
 

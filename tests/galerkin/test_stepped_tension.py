@@ -12,7 +12,7 @@ from galerkin.settings import run_check
 from ropeway_spec.scenario import load_scenario
 from validation import exact, metrics
 
-STEPPED = ["galerkin.horizontal_tension=stepped", "galerkin.kernel=numpy"]
+STEPPED = ["galerkin.horizontal_tension=stepped"]
 
 
 def _string(modes: int):
@@ -84,7 +84,7 @@ def test_galerkin_line_statics_are_the_exact_polygon_with_the_tension_stepped_at
     values = np.array(result.solver["horizontal_tension_N"])
     np.testing.assert_allclose(values, tension.values, rtol=0, atol=1e-5 * line.rope.tension)
     assert values[-1] == line.rope.tension and values[0] < 0.97 * line.rope.tension
-    constant = solve_static(load_scenario("line"))
+    constant = solve_static(load_scenario("line", ["galerkin.horizontal_tension=constant"]))
     assert np.abs(constant.sheave_forces / forces - 1).max() > 0.01  # the constant tension's are 1.1-3.8 % off
 
 
@@ -93,7 +93,6 @@ def test_galerkin_line_statics_are_the_exact_polygon_with_the_tension_stepped_at
     [
         (["galerkin.solver=modal", "galerkin.roller_push=vertical"], "galerkin.horizontal_tension: the modal"),
         (["galerkin.roller_push=vertical"], 'set galerkin.roller_push = "normal"'),
-        (["galerkin.kernel=numba"], 'needs galerkin.kernel = "numpy"'),
     ],
 )
 def test_the_stepped_tension_refuses_what_it_does_not_carry(overrides, message):

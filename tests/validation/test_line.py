@@ -7,6 +7,8 @@ from ropeway_spec.scenario import load_scenario
 from validation import metrics
 
 LINE = load_scenario("line")
+#: The line with the string of the issue (S throughout): the numbers of the earlier sessions.
+CONSTANT = load_scenario("line", ["galerkin.horizontal_tension=constant"])
 
 
 def test_the_line_is_three_battery_towers_four_climbing_spans_and_a_train_of_three_cabins():
@@ -18,16 +20,18 @@ def test_the_line_is_three_battery_towers_four_climbing_spans_and_a_train_of_thr
     assert (s.sheave_count, s.beam_count) == (16, 13)
     assert [c.position for c in s.cabins] == [250.0, 130.0, 10.0]
     assert {c.speed for c in s.cabins} == {6.0} and s.simulation.duration == 20.0
-    assert s.galerkin.roller_push == "normal"
+    assert s.galerkin.roller_push == "normal" and s.galerkin.horizontal_tension == "stepped"
 
 
 def test_galerkin_line_statics_are_the_exact_string_polygon_with_every_beam_balanced():
     # the exact statics of every battery on the string (validation.exact.tower_contacts, the normal push as the
-    # scenario's): measured 2.9e-6 of each roller's force and 9e-6 of the largest beam angle
-    angles, forces, _ = metrics.exact_towers(LINE)
-    result = galerkin_static(LINE)
-    np.testing.assert_allclose(result.sheave_forces, forces, rtol=2e-5)
-    np.testing.assert_allclose(result.beam_angles, angles, rtol=0, atol=1e-4 * np.max(np.abs(angles)))
+    # scenario's), S throughout: measured 2.9e-6 of each roller's force and 9e-6 of the largest beam angle; the
+    # line's own, its tension stepped at the rollers: 2.2e-5 and 9.7e-6 (tests/galerkin/test_stepped_tension.py)
+    for scenario, rtol in ((CONSTANT, 2e-5), (LINE, 5e-5)):
+        angles, forces, _ = metrics.exact_towers(scenario)
+        result = galerkin_static(scenario)
+        np.testing.assert_allclose(result.sheave_forces, forces, rtol=rtol)
+        np.testing.assert_allclose(result.beam_angles, angles, rtol=0, atol=1e-4 * np.max(np.abs(angles)))
 
 
 def test_multibody_line_statics_are_near_the_string_by_the_rollers_horizontal_pushes():
@@ -38,7 +42,7 @@ def test_multibody_line_statics_are_near_the_string_by_the_rollers_horizontal_pu
     # 0.78 %); on the level battery4 0.03 % (README, "The line").
     from mbs_ropeway.model import solve_static as mbs_static
 
-    angles, forces, _ = metrics.exact_towers(LINE)
+    angles, forces, _ = metrics.exact_towers(CONSTANT)
     result = mbs_static(LINE)
     np.testing.assert_allclose(result.sheave_forces, forces, rtol=0.03)
     np.testing.assert_allclose(result.beam_angles, angles, rtol=0, atol=0.006 * np.max(np.abs(angles)))

@@ -19,10 +19,10 @@ from ropeway_spec.scenario import load_scenario
 from validation import metrics
 
 
-def _differences(name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _differences(name: str, overrides=()) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(raw, less the gap) of every roller force, relative to its load as the static checks take it, and the
     same of every beam angle relative to the largest."""
-    s = load_scenario(name)
+    s = load_scenario(name, list(overrides))
     a, b, gap = galerkin_static(s), mbs_static(s), metrics.static_model_gap(s)
     assert gap is not None
     total = max(float(np.sum(a.sheave_forces)), float(np.sum(b.sheave_forces)))
@@ -37,12 +37,23 @@ def _differences(name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndar
 
 
 def test_the_line_rollers_differ_by_the_stepped_tension_and_agree_less_it():
-    # measured: raw -0.34 .. -2.28 % (each battery's last roller the most), less the gap -0.64 .. +0.20 % (tower
-    # 3 the counterweight end's 0.40 m, tests/validation/test_line.py); beam angles raw 0.48 %, less it 0.20 %
-    raw, net, raw_angles, net_angles = _differences("line")
+    # The string of the issue (S throughout), measured: raw -0.34 .. -2.28 % (each battery's last roller the
+    # most), less the gap -0.64 .. +0.20 % (tower 3 the counterweight end's 0.40 m, tests/validation/test_line.py);
+    # beam angles raw 0.48 %, less it 0.20 %
+    raw, net, raw_angles, net_angles = _differences("line", ["galerkin.horizontal_tension=constant"])
     assert np.max(np.abs(raw)) > 0.02  # the raw difference is past the 1 % static gate
     assert np.max(np.abs(net)) < 0.008
     assert np.max(np.abs(net_angles)) < 0.003 < np.max(np.abs(raw_angles))
+
+
+def test_the_line_with_the_galerkin_tension_stepped_at_the_rollers_differs_by_the_cabins_steps_and_the_normal():
+    # The line's own string, stepped at the rollers (galerkin.horizontal_tension = "stepped"): the gap is the
+    # cabins' steps and the multibody's forces along the normal. Measured: raw -0.30 .. +2.29 % (the normal's
+    # magnitude, F sqrt(1 + t^2)), less the gap -0.49 .. +0.17 %; beam angles raw 0.20 %, less it 0.20 %
+    raw, net, raw_angles, net_angles = _differences("line")
+    assert np.max(np.abs(raw)) > 0.02
+    assert np.max(np.abs(net)) < 0.006
+    assert np.max(np.abs(net_angles)) < 0.003 and np.max(np.abs(raw_angles)) < 0.003
 
 
 @pytest.mark.parametrize(("name", "bound"), [("battery8-hold-down", 0.0015), ("towers2", 0.0015)])

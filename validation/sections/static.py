@@ -58,8 +58,9 @@ def build(ctx: Context) -> Section:
             "grids; sheave forces relative to each sheave's own load, rocker and beam angles relative to the "
             "largest angle of the sweep. The multibody cable is a rope over frictionless rollers: its tension keeps "
             "its magnitude through every roller and cabin, so its horizontal tension steps by F t there (F the "
-            "force, t the rope's slope) where the issues' string keeps S, and it reports each roller's force along "
-            "the rope's normal. Its forces and angles are compared less that difference, computed exactly from the "
+            "force, t the rope's slope) where the issues' string keeps S (galerkin.horizontal_tension = \"stepped\" "
+            "steps the string's at the rollers alone), and it reports each roller's force along the rope's normal. "
+            "Its forces and angles are compared less that difference, computed exactly from the "
             "two string polygons on the same towers (the table of modelling differences); the raw values are in "
             "the table of static results."
         ),
