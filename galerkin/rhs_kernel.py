@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -114,7 +114,7 @@ def supported(system: RopeSystem) -> bool:
     return all(c.vehicle is None and (c.load != "mass" or c.tail) for c in system.cabins if c.present)
 
 
-def _trees(system: RopeSystem) -> dict[str, np.ndarray]:
+def _trees(system: RopeSystem) -> dict[str, Any]:
     """The battery trees' arrays padded to the largest tree (zeros for the other towers)."""
     parts = system.towers.parts
     trees = [p.tree for p in parts]
@@ -163,7 +163,7 @@ def _pivot(tower) -> tuple[float, float]:
     return tower.tree.pivot if tower.tree is not None else tower.pivot
 
 
-def _stepped(system: RopeSystem) -> dict:
+def _stepped(system: RopeSystem) -> dict[str, Any]:
     """The stepped tension's fields of Packed (neutral values with a constant tension)."""
     modes, nc = system.modes, system.towers.sheaves
     if modes.steps is None:
