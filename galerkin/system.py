@@ -112,7 +112,8 @@ class RopeSystem:
             chords = [self.towers.chord_slope] * len(x)
         else:  # the reference line's slope h / xi(L) dxi/dx, with each sheave's own step factor
             chords = [modes.rise / modes.xi_span * float(f or 1.0) for f in factors]
-        return np.array([c + self.slope(T, float(xk), points, forces, f) for xk, f, c in zip(x, factors, chords)])
+        rows = modes.shapes(points) if self.residual else None  # once for every contact
+        return np.array([c + self.slope(T, float(xk), points, forces, f, rows) for xk, f, c in zip(x, factors, chords)])
 
     def slide_slopes(self, x: np.ndarray) -> np.ndarray:
         """The shapes' slopes at the points x (..., r): the sheave contacts first, which take their own step
@@ -207,14 +208,17 @@ class RopeSystem:
             return residual_deflection(self.modes, T, x, points, forces, point_rows)
         return self.modes.deflection(T, x)
 
-    def slope(self, T: np.ndarray, x: float, points: np.ndarray, forces: np.ndarray, factor=None) -> float:
+    def slope(
+        self, T: np.ndarray, x: float, points: np.ndarray, forces: np.ndarray, factor=None, point_rows=None
+    ) -> float:
         """dw/dx at x with the point forces' residual part (mean of both sides at a kink), 1; ``factor``:
-        dxi/dx to take (a sheave's step factor), else the position's.
+        dxi/dx to take (a sheave's step factor), else the position's; ``point_rows``: modes.shapes(points)
+        if the caller has them.
 
         The tail mass starts with the vertical speed v dw/dx of the rope point under it.
         """
         if self.residual:
-            return residual_slope(self.modes, T, x, points, forces, factor=factor)
+            return residual_slope(self.modes, T, x, points, forces, point_rows, factor=factor)
         return float(self.modes.slopes(np.array([x]), None if factor is None else np.array([factor]))[0] @ T)
 
     def point_deflection(self, T, x, rows, pf: PointForces) -> np.ndarray:
