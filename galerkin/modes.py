@@ -73,7 +73,7 @@ class TensionSteps:
     """(m + 1,) H on each piece, left to right, N."""
 
     def at(self, x: np.ndarray) -> np.ndarray:
-        """H at x, N; at a step the mean of both sides' S / H is taken (:meth:`ModalBasis.xi_slope`)."""
+        """H at x, N (at a step the right side's; :meth:`ModalBasis.xi_slope` takes the mean there)."""
         return self.values[np.searchsorted(self.breaks, np.asarray(x, float), side="right")]
 
     def step_factors(self, tension: float) -> np.ndarray:
@@ -82,10 +82,16 @@ class TensionSteps:
         taken by position would jump as a contact crosses its own step)."""
         return 0.5 * (tension / self.values[:-1] + tension / self.values[1:])
 
+    def knots(self, span: float, tension: float) -> tuple[np.ndarray, np.ndarray]:
+        """(x, xi) at the anchors and the steps, m: xi(x) = integral_0^x S / H is linear between them."""
+        x = np.concatenate([[0.0], self.breaks, [span]])
+        return x, np.concatenate([[0.0], np.cumsum(np.diff(x) * tension / self.values)])
+
 
 @dataclass(frozen=True, eq=False)
 class ModalBasis:
-    """Diagonal modal matrices of N sine modes (all arrays shape (N,))."""
+    """Modal matrices of N sine modes (arrays shape (N,): diagonal; with a stepped tension the mass is the
+    full ``mass_matrix`` and ``mass``, ``damping`` its diagonal's)."""
 
     span: float
     """L, m."""
@@ -129,8 +135,13 @@ class ModalBasis:
         """(x, xi) at the anchors and the steps, m: xi(x) is linear between them."""
         if self.steps is None:
             return np.array([0.0, self.span]), np.array([0.0, self.span])
-        x = np.concatenate([[0.0], self.steps.breaks, [self.span]])
-        return x, np.concatenate([[0.0], np.cumsum(np.diff(x) * self.tension / self.steps.values)])
+        return self.steps.knots(self.span, self.tension)
+
+    @functools.cached_property
+    def contact_factors(self) -> np.ndarray | None:
+        """Each sheave's dxi/dx, its own step's (TensionSteps.step_factors), in sheave order; None with a
+        constant tension."""
+        return None if self.steps is None else self.steps.step_factors(self.tension)
 
     @property
     def xi_span(self) -> float:
@@ -262,8 +273,7 @@ def stepped_basis(
 ) -> ModalBasis:
     """The basis about xi with the tension ``steps`` (module docstring): k_n = n pi / xi(L), the full mass
     matrix mu sum_i (H_i / S) integral sin(k_n xi) sin(k_m xi) dxi over each piece, closed form."""
-    probe = ModalBasis(span, tension, np.ones(1), np.ones(1), np.ones(1), np.ones(1), np.ones(1), steps=steps)
-    _, xi = probe.xi_knots
+    _, xi = steps.knots(span, tension)
     length = float(xi[-1])
     k = np.arange(1, modes + 1, dtype=float) * np.pi / length
     weights = c.mass_per_length * steps.values / tension  # mass per unit of xi on each piece, kg/m

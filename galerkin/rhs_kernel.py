@@ -186,7 +186,7 @@ def _stepped(system: RopeSystem) -> dict[str, Any]:
         "xi_x": np.asarray(kx, float),
         "xi_v": np.asarray(kv, float),
         "ref_y": np.asarray(modes.reference_knots()[1], float),
-        "c_factor": np.asarray(modes.steps.step_factors(modes.tension), float),
+        "c_factor": np.asarray(modes.contact_factors, float),
         "inv_mass": np.ascontiguousarray(modes.inverse_mass),
         "damp_ratio": float(modes.damping_ratio),
     }
@@ -326,13 +326,11 @@ def _piece(p, x):
 @njit(cache=True)
 def _xi(p, x):
     """xi(x), linear between the knots and beyond the anchors (galerkin.modes.ModalBasis.xi), m."""
-    if not p.stepped:
-        return x
-    i = _piece(p, x)
-    if x <= 0.0:
+    if not p.stepped or x <= 0.0:
         return x
     if x >= p.span:
         return p.gspan + (x - p.span)
+    i = _piece(p, x)
     slope = (p.xi_v[i + 1] - p.xi_v[i]) / (p.xi_x[i + 1] - p.xi_x[i])
     return p.xi_v[i] + slope * (x - p.xi_x[i])
 
@@ -536,9 +534,7 @@ def evaluate(p, t, yv, on, parked, out):
         return False
     F *= sign
     load = F @ sines  # sum_j F_j phi_j
-    for q in range(n):
-        out[q] = V[q]
-        out[m + q] = (p.gload[q] - p.stiff[q] * T[q] - p.damp[q] * V[q] + load[q]) / p.mass[q]
+    out[:n] = V
     if p.stepped:  # the full mass matrix: M^-1 (E_g - K T + load) - (c / mu) T'
         forces = np.empty(n)
         for q in range(n):
@@ -546,6 +542,9 @@ def evaluate(p, t, yv, on, parked, out):
         acc = p.inv_mass @ forces
         for q in range(n):
             out[m + q] = acc[q] - p.damp_ratio * V[q]
+    else:
+        for q in range(n):
+            out[m + q] = (p.gload[q] - p.stiff[q] * T[q] - p.damp[q] * V[q] + load[q]) / p.mass[q]
     out[n:m] = zd
     out[m + n :] = 0.0
     slopes = _slopes(p, T, xs, F, load, cosines) if p.normal else np.zeros(nc)

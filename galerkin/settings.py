@@ -57,7 +57,7 @@ class GalerkinSettings:
     the rope is continuous through it), with H = S in the last span (right_anchor "counterweight")
     or S the mean of both end spans' H ("fixed"); the steps are the static equilibrium's (the
     cabins at their start; the cabins hang vertically and do not step it) and stay fixed in the
-    run (galerkin.modes, README "The line"). Needs roller_push = "normal" and a solve_ivp method."""
+    run (galerkin.modes, README "The stepped horizontal tension"). Needs roller_push = "normal" and a solve_ivp method."""
     kernel: str = "numba"
     """The implementation of the hot loop, one of KERNELS; the same equations either way.
     "modal": "numba" (galerkin.kernel) compiles the plain steps, "numpy"

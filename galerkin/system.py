@@ -106,32 +106,26 @@ class RopeSystem:
         vertical push (galerkin.roller_push)."""
         if not self.normal_push:
             return None
-        factors = self.step_factors(len(x))
         modes = self.modes
-        if modes.steps is None:
-            chords = [self.towers.chord_slope] * len(x)
-        else:  # the reference line's slope h / xi(L) dxi/dx, with each sheave's own step factor
-            chords = [modes.rise / modes.xi_span * float(f or 1.0) for f in factors]
         rows = modes.shapes(points) if self.residual else None  # once for every contact
-        return np.array([c + self.slope(T, float(xk), points, forces, f, rows) for xk, f, c in zip(x, factors, chords)])
+        factors = modes.contact_factors
+        if factors is None:
+            chord = self.towers.chord_slope
+            return np.array([chord + self.slope(T, float(xk), points, forces, None, rows) for xk in x])
+        lift = modes.rise / modes.xi_span  # the reference line's slope about xi, times each sheave's dxi/dx
+        return np.array(
+            [lift * f + self.slope(T, float(xk), points, forces, float(f), rows) for xk, f in zip(x, factors)]
+        )
 
     def slide_slopes(self, x: np.ndarray) -> np.ndarray:
         """The shapes' slopes at the points x (..., r): the sheave contacts first, which take their own step
         factors with a stepped tension (the points after them, the cabins, do not slide: any factor), 1/m."""
-        steps, modes = self.modes.steps, self.modes
-        if steps is None:
+        modes = self.modes
+        if modes.contact_factors is None:
             return modes.slopes(x)
         factors = np.ones(np.shape(x))
-        factors[..., : self.towers.sheaves] = steps.step_factors(modes.tension)
+        factors[..., : self.towers.sheaves] = modes.contact_factors
         return modes.slopes(x, factors)
-
-    def step_factors(self, contacts: int) -> list[float | None]:
-        """dxi/dx of each sheave's mean slope: its own step's (galerkin.modes.TensionSteps.step_factors), or
-        None (the position's) with a constant tension."""
-        steps = self.modes.steps
-        if steps is None:
-            return [None] * contacts
-        return [float(f) for f in steps.step_factors(self.modes.tension)]
 
     def _contact_slopes(self, T: np.ndarray, pf: PointForces) -> np.ndarray | None:
         """:meth:`contact_slopes` at the sheave contacts of the point forces ``pf``."""
@@ -510,8 +504,7 @@ class RopeSystem:
         """d(rope slope at each contact)/d(T, T') (nc, N) each: phi'(x_k) dT plus, with the residual part,
         (dG/dx - phi'(x_k)^T diag(1/K) phi_j) dF_j (as the carriage's wheels, :meth:`_vehicle_columns`)."""
         nc = self.towers.sheaves
-        factors = None if self.modes.steps is None else self.modes.steps.step_factors(self.modes.tension)
-        rows, per_force = self._slope_gradient(pf, pf.x[:nc], factors)
+        rows, per_force = self._slope_gradient(pf, pf.x[:nc], self.modes.contact_factors)
         if not self.residual:
             return rows, np.zeros_like(rows)
         return rows + per_force @ dF_dT, per_force @ dF_dV
