@@ -10,6 +10,8 @@ from ropeway_spec.tomlio import one_of, positive
 
 #: Values of mbs.distributed_forces.
 DISTRIBUTED_FORCES = ("generic", "per_element")
+#: Mass of a sheave's rim with mbs.rim_factor > 0, kg (mbs_ropeway.supports, where it is used).
+RIM_MASS = 1.0
 #: Integrator names (the keys of mbs_ropeway.integrators.INTEGRATORS; a test
 #: holds the two equal). Kept here so that a scenario loads without Exudyn.
 INTEGRATORS = ("generalized_alpha", "newmark")
@@ -75,6 +77,16 @@ class MbsSettings:
     One suffices with sheave_hinges: the rope touches a sheave only at its
     hinge node; segments shorter than the contact overlap (~8 cm) would stiffen
     the contact. Without hinges use about 8."""
+    rim_factor: float = 0.0
+    """0: each sheave's penalty contact carries support.contact_stiffness and contact_damping (the
+    default). >= 2: the lining as a spring: a light rim (supports.RIM_MASS) on an isotropic
+    spring-damper to the sheave's axle, in contact with the rope this many times stiffer, the spring
+    set so that the two in series are the lining's stiffness when the two segments at the hinge touch
+    (one touching: 1 / (1 + 1 / rim_factor) of it). Without rims the contact's own stiffness is the
+    lining's, so the point compliance doubles when the rope's hinge drifts off its roller and one
+    segment bears alone, and segments shorter than the contact's overlap (about 8 cm) stiffen it: a
+    fine mesh at the rollers could not be used. The static solve stiffens the contacts step by step
+    (static.rim_ramp). The line sets 100 with 0.05 m elements at its towers (README, "The sheave rims")."""
     contact_range: float = 0.5
     """Cable elements whose midpoint is within this distance of a sheave's
     contact point get a contact, m; the two elements meeting at the contact
@@ -142,10 +154,26 @@ def check(m: MbsSettings, scenario: Any) -> list[str]:
         problems.append(f"mbs.static_load_steps: must be >= 1, got {m.static_load_steps}")
     if not 1 <= m.contact_segments <= 12:
         problems.append(f"mbs.contact_segments: must be in 1..12, got {m.contact_segments}")
+    if not (m.rim_factor == 0 or m.rim_factor >= 2):
+        problems.append(f"mbs.rim_factor: must be 0 (no rim) or at least 2, got {m.rim_factor}")
+    elif m.rim_factor > 0:
+        problems += _rim_check(scenario)
     problems += positive("mbs.contact_range", m.contact_range)
     problems += positive("mbs.carriage_mass", m.carriage_mass)
     problems += positive("mbs.pretension_rtol", m.pretension_rtol)
     problems += one_of("mbs.distributed_forces", m.distributed_forces, DISTRIBUTED_FORCES)
+    return problems
+
+
+def _rim_check(scenario: Any) -> list[str]:
+    """A rim's mass is part of its sheave's (mbs_ropeway.supports.RIM_MASS, 1 kg; fixed sheaves carry none)."""
+    problems = []
+    for i, support in enumerate(scenario.towers):
+        if support.type not in ("fixed", "none") and support.sheave_mass < RIM_MASS:
+            problems.append(
+                f"{scenario.tower_key(i)}.sheave_mass: mbs.rim_factor > 0 takes each rim's {RIM_MASS:g} kg from its "
+                f"sheave's, got {support.sheave_mass}"
+            )
     return problems
 
 

@@ -4,12 +4,13 @@ refuse a wrong equilibrium or an unstable rocker."""
 
 from __future__ import annotations
 
+import math
 import time
 
 import exudyn as exu
 import numpy as np
 
-from mbs_ropeway import carriage, geometry, integrators, shape, signals
+from mbs_ropeway import carriage, geometry, integrators, shape, signals, supports
 from mbs_ropeway.rope import set_prestrain
 from mbs_ropeway.system import System, build
 from ropeway_spec.errors import ScenarioError, SolverError
@@ -26,6 +27,8 @@ SETTLE_PASSES = 4
 #: on the line) lies well inside half the kink angle times r (1.3-1.6 mm there), within which the
 #: centre's foot lies inside both segments at the hinge and each is pushed along its own normal.
 SETTLE_RTOL = 1.0e-3
+#: Largest stiffening of the rims' contacts from one static solve to the next (rim_ramp).
+RIM_RAMP = 10.0
 
 
 def solve_static(scenario: Scenario) -> StaticResult:
@@ -109,7 +112,13 @@ def _check(system: System, ss) -> None:
 
 def _solve(system: System, ss) -> None:
     try:
-        integrators.solve_static(system.mbs, ss)
+        factors = rim_ramp(system.scenario.mbs.rim_factor)
+        for i, factor in enumerate(factors):
+            if len(factors) > 1:
+                supports.stiffen_rims(system.mbs, system.scenario, system.towers, factor)
+            if i:
+                restart_from_current(system.mbs)
+            integrators.solve_static(system.mbs, ss)
     except SolverError as exc:
         turning = [i for i, t in enumerate(system.scenario.towers) if t.type in ("rocker", "battery")]
         if len(turning) == 1 and system.scenario.towers[turning[0]].type == "rocker":
@@ -126,6 +135,17 @@ def _solve(system: System, ss) -> None:
                 f"of the turning beams ({names} and the pivots as given; or a start too far from it): {exc}"
             ) from None
         raise
+
+
+def rim_ramp(factor: float) -> list[float]:
+    """The contact stiffness factors of the static solves with rims (mbs.rim_factor > 0): from the soft
+    contact (1) up to ``factor``, each at most RIM_RAMP times the last; [0.0] without rims (one solve
+    as built). Solved at once, the stiff contacts of a rope sliding over its rollers failed the static
+    Newton on the line at some meshes (0.25 m at the towers, or 220 elements with 0.05 m)."""
+    if factor <= 0:
+        return [0.0]
+    steps = max(1, math.ceil(math.log(factor) / math.log(RIM_RAMP) - 1e-9))
+    return [factor ** (i / steps) for i in range(steps + 1)]
 
 
 def restart_from_current(mbs) -> None:

@@ -6,11 +6,14 @@ geometry.mesh), which is a vertex shared by the last segment of one element
 and the first of the next: both see the same penetration, so Exudyn's
 per-segment stiffness acts twice. CONTACT_SHARE halves it so the effective
 point stiffness equals support.contact_stiffness (measured in
-tests/mbs_ropeway/test_contact.py).
+tests/mbs_ropeway/test_static.py). With mbs.rim_factor > 0 the contacts are
+that many times stiffer and touch a light rim on a spring of the lining's
+stiffness to the axle (_add_rim; tests/mbs_ropeway/test_rim.py).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -19,11 +22,15 @@ from exudyn import itemInterface as ei
 
 from mbs_ropeway import battery, geometry, shape
 from mbs_ropeway.rope import RopeItems, coordinate_marker
+from mbs_ropeway.settings import RIM_MASS, MbsSettings
 from ropeway_spec.battery import beam_level
 from ropeway_spec.scenario import Scenario, Support
 
 #: Segments of the cable that carry one point contact at a mesh node.
 CONTACT_SHARE = 2.0
+#: Mass of a sheave's rim with mbs.rim_factor > 0 (settings.RIM_MASS, 1 kg), taken from the sheave's:
+#: the lining's spring is massless in the Galerkin law; 1 kg between the 1e8 N/m contact and the
+#: lining rings at 1.6 kHz, which the integrator's numerical damping takes out.
 #: Gap written for a segment that is clear of the sheave (Exudyn's convention).
 CLEAR_GAP = 0.1
 
@@ -92,6 +99,9 @@ def add_support(
         return items
     angle = geometry.start_angle(scenario, support)
     centres = geometry.sheave_centres(support, angle)
+    own = support
+    if scenario.mbs.rim_factor > 0 and support.type != "fixed":  # each rim's mass is part of its sheave's
+        support = dataclasses.replace(support, sheave_mass=support.sheave_mass - RIM_MASS)
     if support.type == "fixed":
         items.centre_markers = [
             mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=ground, localPosition=[*c, 0.0])) for c in centres
@@ -102,11 +112,38 @@ def add_support(
         _add_battery(mbs, support, scenario.simulation.gravity, ground, ground_coordinate, items, angle)
     else:
         _add_rocker(mbs, support, scenario.simulation.gravity, ground, ground_coordinate, items, angle)
+    support = own
     gaps_to = centres if start_centres is None else start_centres
     for marker, centre, hinge in zip(items.centre_markers, gaps_to, hinges):
+        if scenario.mbs.rim_factor > 0:
+            marker = _add_rim(
+                mbs, support, scenario.mbs, scenario.simulation.gravity, ground_coordinate, marker, centre
+            )
         items.contacts.append(_add_contacts(mbs, scenario, support, marker, centre, rope, hinge, start_nodes))
     items.hinges = hinges
     return items
+
+
+def _add_rim(
+    mbs, support: Support, settings: MbsSettings, g: float, ground_coordinate, axle_marker, centre: np.ndarray
+):
+    """A light rim (RIM_MASS) at the sheave's centre ``centre`` (m) on an isotropic spring-damper to its
+    axle (support.contact_damping; the stiffness below), for mbs.rim_factor > 0; returns its rigid marker."""
+    node = mbs.AddNode(ei.NodeRigidBody2D(referenceCoordinates=[float(centre[0]), float(centre[1]), 0.0]))
+    inertia = 0.5 * RIM_MASS * support.sheave_radius**2
+    body = mbs.AddObject(ei.ObjectRigidBody2D(nodeNumber=node, mass=RIM_MASS, inertia=inertia))
+    rim = mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
+    # its turn is held: a frictionless contact puts no moment on it
+    mbs.AddObject(ei.CoordinateConstraint(markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, 2)]))
+    # in series with the stiff contact of two touching segments (the kink on its hinge node) the spring
+    # gives exactly the lining's stiffness; one segment touching: 1 / (1 + 1 / mbs.rim_factor) of it
+    factor = settings.rim_factor
+    k, c = support.contact_stiffness * factor / (factor - 1.0), support.contact_damping
+    mbs.AddObject(
+        ei.CartesianSpringDamper(markerNumbers=[axle_marker, rim], stiffness=[k, k, 0.0], damping=[c, c, 0.0])
+    )
+    mbs.AddLoad(ei.LoadForceVector(markerNumber=rim, loadVector=[0.0, -RIM_MASS * g, 0.0]))
+    return rim
 
 
 def _add_sprung(mbs, support, ground_coordinate, centres: np.ndarray, items: SupportItems) -> None:
@@ -263,8 +300,8 @@ def _add_contacts(
                 markerNumbers=[centre_marker, shape_marker],
                 nodeNumber=data,
                 numberOfContactSegments=n,
-                contactStiffness=support.contact_stiffness / CONTACT_SHARE,
-                contactDamping=support.contact_damping / CONTACT_SHARE,
+                contactStiffness=support.contact_stiffness * max(1.0, settings.rim_factor) / CONTACT_SHARE,
+                contactDamping=0.0 if settings.rim_factor > 0 else support.contact_damping / CONTACT_SHARE,
                 frictionCoefficient=0.0,
                 circleRadius=support.sheave_radius,
                 useSegmentNormals=True,
@@ -272,6 +309,15 @@ def _add_contacts(
         )
         contacts.append((contact, data, int(i)))
     return contacts
+
+
+def stiffen_rims(mbs, scenario: Scenario, towers: list[SupportItems], factor: float) -> None:
+    """Set every contact's stiffness to ``factor`` times its lining's (mbs.rim_factor > 0: the static
+    solve's continuation from the soft contact, 1, to the rims' mbs.rim_factor)."""
+    for support, items in zip(scenario.towers, towers):
+        for contacts in items.contacts:
+            for contact, _, _ in contacts:
+                mbs.SetObjectParameter(contact, "contactStiffness", support.contact_stiffness * factor / CONTACT_SHARE)
 
 
 def segment_gaps(

@@ -4,9 +4,10 @@ point the rope really touches (mbs.settle_hinges, mbs_ropeway.static.settle)."""
 
 import exudyn as exu
 import numpy as np
+import pytest
 
 from mbs_ropeway import signals
-from mbs_ropeway.static import equilibrate, settle
+from mbs_ropeway.static import SETTLE_RTOL, equilibrate, settle
 from mbs_ropeway.system import build
 from ropeway_spec.scenario import load_scenario
 
@@ -48,15 +49,21 @@ def _joint_balance(system, tower: int, radial: np.ndarray) -> None:
     np.testing.assert_allclose(-radial.sum(axis=0), joint[:2] + [0.0, weight], rtol=1e-9, atol=1e-6)
 
 
-def test_the_settled_line_rollers_push_normal_to_the_rope():
+#: The line before its rims (0.25 m at the towers, contacts within 0.5 m, no rims), and as built.
+EARLIER = ["mbs.rim_factor=0", "mbs.tower_element_length=0.25", "mbs.tower_zone=5", "mbs.contact_range=0.5"]
+
+
+@pytest.mark.parametrize("overrides, feet", [(EARLIER, 3e-4), ([], 2 * SETTLE_RTOL * 0.25)], ids=["earlier", "rims"])
+def test_the_settled_line_rollers_push_normal_to_the_rope(overrides, feet):
     # Settled (two more solves, mbs_ropeway.static.settle) every hinge lies within 0.10 mm of the foot of its
     # roller's centre on the rope (the segments' bisector, the settling's own measure, bound 1e-3 of the
-    # radius; the sum of both segments' feet here: 0.06-0.21 mm). Within the half kink times the radius
+    # radius; the sum of both segments' feet, earlier line: 0.06-0.21 mm, bound 0.3 mm; with the rims'
+    # stiff contacts 0.12-0.31 mm, bound twice the settling's). Within the half kink times the radius
     # (1.3-1.6 mm here) the centre's foot lies inside both segments meeting at the hinge, each pushed along its
     # own normal: every roller's push is its segments' normal pushes to 6e-14 rad (unsettled: 34-40 mrad), each
-    # tower's horizontal push to 5e-14 (pivots 2960.5, 2391.0, 1598.2 N; the stepped exact polygon with the
-    # cabins' normal pushes steps H by 2954, 2389, 1605 N over the towers' rollers).
-    s = load_scenario("line")
+    # tower's horizontal push to 5e-14 (earlier line: pivots 2960.5, 2391.0, 1598.2 N; the stepped exact
+    # polygon with the cabins' normal pushes steps H by 2954, 2389, 1605 N over the towers' rollers).
+    s = load_scenario("line", overrides)
     system, info = settle(s)
     assert info["hinge_passes"] == 2 and info["hinge_offset_max_m"] < 1e-3 * s.towers[0].sheave_radius
     for tower in range(len(s.towers)):
@@ -66,7 +73,7 @@ def test_the_settled_line_rollers_push_normal_to_the_rope():
         cross = radial[:, 0] * normal[:, 1] - radial[:, 1] * normal[:, 0]
         lean = np.abs(np.arctan2(cross, np.sum(radial * normal, axis=1)))
         assert np.max(lean) < 1e-9, lean
-        assert np.max(np.abs(offset)) < 3e-4, offset
+        assert np.max(np.abs(offset)) < feet, offset
 
 
 def test_unsettled_the_line_rollers_push_from_their_centres_not_normal_to_the_rope():
@@ -76,7 +83,7 @@ def test_unsettled_the_line_rollers_push_from_their_centres_not_normal_to_the_ro
     # the hinge node and its push leans downhill of the rope's normal. The pivots' horizontal forces are then
     # 12-21 % more than the segments' normal pushes (3315, 2680, 1928 N against 2945, 2368, 1590 N): the
     # rope's horizontal tension steps across each tower as over rollers with friction.
-    s = load_scenario("line", ["mbs.settle_hinges=false"])
+    s = load_scenario("line", ["mbs.settle_hinges=false", *EARLIER])
     system = build(s)
     equilibrate(system)
     for tower in range(len(s.towers)):

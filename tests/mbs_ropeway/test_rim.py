@@ -1,0 +1,64 @@
+"""The sheave's lining as a spring between a light rim and the axle (mbs.rim_factor)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from free_vibration import contact_decay
+
+from mbs_ropeway.model import simulate, solve_static
+from ropeway_spec.errors import ScenarioError
+from ropeway_spec.scenario import load_scenario
+from validation.exact import string_static
+
+G = 9.81
+RIM = "mbs.rim_factor=100"
+
+
+@pytest.mark.parametrize("stiffness", [1.0e6, 1.0e7])
+def test_a_rim_on_its_spring_is_the_lining_point_stiffness(stiffness):
+    # One fixed sheave lifting a bare rope, the lining on the rim's spring: the sheave's force
+    # against the exact string on a point spring of the lining's stiffness. The spring in series with
+    # the two stiff segments that touch at the hinge is the lining's stiffness exactly; what is left
+    # is the circle's own geometry, as without the rim (0.1-0.5 % of the penetration, a few 1e-4 of
+    # the force). Tolerance 5e-3 of the force, the one of the test without a rim.
+    s = load_scenario(
+        "bare-string",
+        [
+            "cabin.load=none",
+            "support.type=fixed",
+            "support.sheave_x=[50.0]",
+            "support.sheave_top=[0.3]",
+            f"support.contact_stiffness={stiffness}",
+            RIM,
+        ],
+    )
+    st = solve_static(s)
+    _, exact = string_static(
+        [50.0], s.rope.span, s.rope.tension, s.rope.mass_per_length, G, springs=[(50.0, 0.3, stiffness)]
+    )
+    print(f"k {stiffness:g}: force {st.sheave_forces[0]:.3f} N, exact {exact[0]:.3f} N")
+    assert st.sheave_forces[0] == pytest.approx(exact[0], rel=5e-3)
+
+
+def test_the_rims_leave_the_reference_statics():
+    # The reference rocker with and without rims: the same static sheave forces and rocker angle
+    # (measured 5e-5 of the forces); tolerance 1e-3.
+    plain, rims = (solve_static(load_scenario("reference", extra)) for extra in ([], [RIM]))
+    np.testing.assert_allclose(rims.sheave_forces, plain.sheave_forces, rtol=1e-3)
+    assert rims.rocker_angle == pytest.approx(plain.rocker_angle, rel=1e-3)
+
+
+def test_the_rims_dashpots_give_the_exact_decay():
+    # The contact's dashpot on the rim's spring: the free vibration on two fixed sheaves against the
+    # exact damped string, the tolerances of the test without rims (1 % decay, 0.5 % frequency).
+    f, sigma, f_exact, sigma_exact = contact_decay(simulate, [RIM])
+    print(f"f {f:.5f} Hz (exact {f_exact:.5f}), decay {sigma:.5f} 1/s (exact {sigma_exact:.5f})")
+    assert abs(sigma / sigma_exact - 1) < 0.01
+    assert abs(f / f_exact - 1) < 0.005
+
+
+@pytest.mark.parametrize("value", ["1.0", "-3", "0.5"])
+def test_a_rim_factor_below_two_is_refused(value):
+    with pytest.raises(ScenarioError, match=r"mbs\.rim_factor"):
+        load_scenario("reference", [f"mbs.rim_factor={value}"])
