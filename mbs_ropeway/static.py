@@ -112,13 +112,7 @@ def _check(system: System, ss) -> None:
 
 def _solve(system: System, ss) -> None:
     try:
-        factors = rim_ramp(system.scenario.mbs.rim_factor)
-        for i, factor in enumerate(factors):
-            if len(factors) > 1:
-                supports.stiffen_rims(system.mbs, system.scenario, system.towers, factor)
-            if i:
-                restart_from_current(system.mbs)
-            integrators.solve_static(system.mbs, ss)
+        _solve_stiff(system, ss)
     except SolverError as exc:
         turning = [i for i, t in enumerate(system.scenario.towers) if t.type in ("rocker", "battery")]
         if len(turning) == 1 and system.scenario.towers[turning[0]].type == "rocker":
@@ -137,15 +131,38 @@ def _solve(system: System, ss) -> None:
         raise
 
 
-def rim_ramp(factor: float) -> list[float]:
-    """The contact stiffness factors of the static solves with rims (mbs.rim_factor > 0): from the soft
-    contact (1) up to ``factor``, each at most RIM_RAMP times the last; [0.0] without rims (one solve
-    as built). Solved at once, the stiff contacts of a rope sliding over its rollers failed the static
-    Newton on the line at some meshes (0.25 m at the towers, or 220 elements with 0.05 m)."""
+def _solve_stiff(system: System, ss) -> None:
+    """Exudyn's static solve; with rims (mbs.rim_factor > 0) at the rims' stiff contacts. Their
+    contacts are built at the linings' own stiffness (supports.stiffen_rims' factor 1) and stiffened
+    here; where Newton fails from the start state at once, the contacts are stiffened from there
+    step by step instead (:func:`rim_ramp`, each solve from the last one's equilibrium)."""
+    factor = system.scenario.mbs.rim_factor
     if factor <= 0:
-        return [0.0]
-    steps = max(1, math.ceil(math.log(factor) / math.log(RIM_RAMP) - 1e-9))
-    return [factor ** (i / steps) for i in range(steps + 1)]
+        integrators.solve_static(system.mbs, ss)
+        return
+    now = supports.rim_stiffness(system.mbs, system.scenario, system.towers)
+    supports.stiffen_rims(system.mbs, system.scenario, system.towers, factor)
+    try:
+        integrators.solve_static(system.mbs, ss)
+    except SolverError:
+        if now >= factor:
+            raise
+        for i, stiffer in enumerate(rim_ramp(now, factor)):
+            supports.stiffen_rims(system.mbs, system.scenario, system.towers, stiffer)
+            if i:
+                restart_from_current(system.mbs)
+            integrators.solve_static(system.mbs, ss)
+
+
+def rim_ramp(now: float, factor: float) -> list[float]:
+    """The contact stiffness factors of the stepped static solves with rims: from the contacts'
+    factor ``now`` up to ``factor``, each at most RIM_RAMP times the last. Solved stiff at once from
+    the start shape, the line's static Newton failed at some meshes (0.25 m at the towers with
+    mbs.rim_factor = 100, or 220 elements with 0.05 m), and these steps solve it; the other way
+    round, its fixed-anchor variant solves at once and fails in these steps (a solve restarted
+    from an equilibrium of the softer contacts)."""
+    steps = max(1, math.ceil(math.log(factor / now) / math.log(RIM_RAMP) - 1e-9))
+    return [now * (factor / now) ** (i / steps) for i in range(steps + 1)]
 
 
 def restart_from_current(mbs) -> None:

@@ -300,7 +300,7 @@ def _add_contacts(
                 markerNumbers=[centre_marker, shape_marker],
                 nodeNumber=data,
                 numberOfContactSegments=n,
-                contactStiffness=support.contact_stiffness * max(1.0, settings.rim_factor) / CONTACT_SHARE,
+                contactStiffness=support.contact_stiffness / CONTACT_SHARE,  # rims: stiffened by the static solve
                 contactDamping=0.0 if settings.rim_factor > 0 else support.contact_damping / CONTACT_SHARE,
                 frictionCoefficient=0.0,
                 circleRadius=support.sheave_radius,
@@ -313,11 +313,24 @@ def _add_contacts(
 
 def stiffen_rims(mbs, scenario: Scenario, towers: list[SupportItems], factor: float) -> None:
     """Set every contact's stiffness to ``factor`` times its lining's (mbs.rim_factor > 0: the static
-    solve's continuation from the soft contact, 1, to the rims' mbs.rim_factor)."""
+    solve's continuation from the soft contact, 1, as built, to the rims' mbs.rim_factor)."""
     for support, items in zip(scenario.towers, towers):
         for contacts in items.contacts:
             for contact, _, _ in contacts:
                 mbs.SetObjectParameter(contact, "contactStiffness", support.contact_stiffness * factor / CONTACT_SHARE)
+
+
+def rim_stiffness(mbs, scenario: Scenario, towers: list[SupportItems]) -> float:
+    """The contacts' stiffness now over their linings' (stiffen_rims' factor; 1 without contacts)."""
+    for support, items in zip(scenario.towers, towers):
+        for contacts in items.contacts:
+            for contact, _, _ in contacts:
+                return (
+                    float(mbs.GetObjectParameter(contact, "contactStiffness"))
+                    * CONTACT_SHARE
+                    / support.contact_stiffness
+                )
+    return 1.0
 
 
 def segment_gaps(
