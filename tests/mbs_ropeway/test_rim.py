@@ -62,3 +62,24 @@ def test_the_rims_dashpots_give_the_exact_decay():
 def test_a_rim_factor_below_two_is_refused(value):
     with pytest.raises(ScenarioError, match=r"mbs\.rim_factor"):
         load_scenario("reference", [f"mbs.rim_factor={value}"])
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        # stiff at once, Newton fails from the start shape; the stepped stiffening solves it
+        ["mbs.tower_element_length=0.25", "mbs.tower_zone=5", "mbs.contact_range=0.5"],
+        # solves at once; the stepped stiffening would fail (a re-solve from an equilibrium)
+        ["rope.right_anchor=fixed"],
+    ],
+    ids=["coarse-mesh", "fixed-anchor"],
+)
+def test_the_line_with_rims_finds_the_statics_without_them(overrides):
+    # The line's static roller forces and beam angles with rims (mbs.rim_factor = 100, its own setting)
+    # against the same line without: measured within 2.2e-4 (0.25 m mesh) and 5.7e-4 (fixed anchor) of
+    # each force and 3.9e-5 / 1.5e-4 of the largest angle (the rims' 1 % series compliance where one
+    # segment bears, and the rims' weight on the beams' ends); tolerance 1e-3 of each.
+    rims, plain = (solve_static(load_scenario("line", [*overrides, *extra])) for extra in ([], ["mbs.rim_factor=0"]))
+    np.testing.assert_allclose(rims.sheave_forces, plain.sheave_forces, rtol=1e-3)
+    angles = np.max(np.abs(plain.beam_angles))
+    np.testing.assert_allclose(rims.beam_angles, plain.beam_angles, atol=1e-3 * angles)
