@@ -5,13 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from free_vibration import contact_decay
+from sheave_cases import exact_force, one_sheave
 
 from mbs_ropeway.model import simulate, solve_static
 from ropeway_spec.errors import ScenarioError
 from ropeway_spec.scenario import load_scenario
-from validation.exact import string_static
 
-G = 9.81
 RIM = "mbs.rim_factor=100"
 
 
@@ -22,23 +21,11 @@ def test_a_rim_on_its_spring_is_the_lining_point_stiffness(stiffness):
     # the two stiff segments that touch at the hinge is the lining's stiffness exactly; what is left
     # is the circle's own geometry, as without the rim (0.1-0.5 % of the penetration, a few 1e-4 of
     # the force). Tolerance 5e-3 of the force, the one of the test without a rim.
-    s = load_scenario(
-        "bare-string",
-        [
-            "cabin.load=none",
-            "support.type=fixed",
-            "support.sheave_x=[50.0]",
-            "support.sheave_top=[0.3]",
-            f"support.contact_stiffness={stiffness}",
-            RIM,
-        ],
-    )
+    s = one_sheave(stiffness, (RIM,))
     st = solve_static(s)
-    _, exact = string_static(
-        [50.0], s.rope.span, s.rope.tension, s.rope.mass_per_length, G, springs=[(50.0, 0.3, stiffness)]
-    )
-    print(f"k {stiffness:g}: force {st.sheave_forces[0]:.3f} N, exact {exact[0]:.3f} N")
-    assert st.sheave_forces[0] == pytest.approx(exact[0], rel=5e-3)
+    exact = exact_force(s, stiffness)
+    print(f"k {stiffness:g}: force {st.sheave_forces[0]:.3f} N, exact {exact:.3f} N")
+    assert st.sheave_forces[0] == pytest.approx(exact, rel=5e-3)
 
 
 def test_the_rims_leave_the_reference_statics():

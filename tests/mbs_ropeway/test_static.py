@@ -7,6 +7,7 @@ import math
 import exudyn as exu
 import numpy as np
 import pytest
+from sheave_cases import SHEAVE_TOP, SHEAVE_X, exact_force, one_sheave
 
 from mbs_ropeway import geometry, signals
 from mbs_ropeway.model import simulate, solve_static
@@ -110,26 +111,14 @@ def test_contact_stiffness_is_calibrated_to_a_point_contact(stiffness):
     # leaving it at the half kink angle a = F / (2 S) dips into the circle by
     # p cos a + r (1 - cos a): the circle's own geometry, 0.7 % of the 5.5 mm
     # at 1e6 N/m and 4.5 % of the 0.55 mm at 1e7. Tolerance 1 % on that penetration.
-    s = load_scenario(
-        "bare-string",
-        [
-            "cabin.load=none",
-            "support.type=fixed",
-            "support.sheave_x=[50.0]",
-            "support.sheave_top=[0.3]",
-            f"support.contact_stiffness={stiffness}",
-        ],
-    )
+    s = one_sheave(stiffness)
     st = solve_static(s)
-    top_penetration = 0.3 - _at(st, 50.0)
+    top_penetration = SHEAVE_TOP - _at(st, SHEAVE_X)
     assert top_penetration > 0
     half_kink = st.sheave_forces[0] / (2 * s.rope.tension)
     penetration = top_penetration * math.cos(half_kink) + 0.25 * (1 - math.cos(half_kink))
     assert st.sheave_forces[0] / penetration == pytest.approx(stiffness, rel=1e-2)
-    _, exact = string_static(
-        [50.0], s.rope.span, s.rope.tension, s.rope.mass_per_length, G, springs=[(50.0, 0.3, stiffness)]
-    )
-    assert st.sheave_forces[0] == pytest.approx(exact[0], rel=5e-3)
+    assert st.sheave_forces[0] == pytest.approx(exact_force(s, stiffness), rel=5e-3)
 
 
 def test_rocker_moment_balance_and_joint_force():
