@@ -10,7 +10,9 @@ from ropeway_spec.tomlio import one_of, positive
 
 #: Values of mbs.distributed_forces.
 DISTRIBUTED_FORCES = ("generic", "per_element")
-#: Mass of a sheave's rim with mbs.rim_factor > 0, kg (mbs_ropeway.supports, where it is used).
+#: Mass of a sheave's rim with mbs.rim_factor > 0, kg, taken from the sheave's (mbs_ropeway.supports):
+#: the lining's spring is massless in the Galerkin law; 1 kg between a 1e8 N/m contact and a 1e6 N/m
+#: lining rings at 1.6 kHz, which the integrator's numerical damping takes out.
 RIM_MASS = 1.0
 #: Integrator names (the keys of mbs_ropeway.integrators.INTEGRATORS; a test
 #: holds the two equal). Kept here so that a scenario loads without Exudyn.
@@ -79,14 +81,15 @@ class MbsSettings:
     the contact. Without hinges use about 8."""
     rim_factor: float = 0.0
     """0: each sheave's penalty contact carries support.contact_stiffness and contact_damping (the
-    default). >= 2: the lining as a spring: a light rim (supports.RIM_MASS) on an isotropic
+    default). >= 2: the lining as a spring: a light rim (RIM_MASS) on an isotropic
     spring-damper to the sheave's axle, in contact with the rope this many times stiffer, the spring
     set so that the two in series are the lining's stiffness when the two segments at the hinge touch
     (one touching: 1 / (1 + 1 / rim_factor) of it). Without rims the contact's own stiffness is the
     lining's, so the point compliance doubles when the rope's hinge drifts off its roller and one
     segment bears alone, and segments shorter than the contact's overlap (about 8 cm) stiffen it: a
-    fine mesh at the rollers could not be used. The static solve stiffens the contacts step by step
-    (static.rim_ramp). The line sets 100 with 0.05 m elements at its towers (README, "The sheave rims")."""
+    fine mesh at the rollers could not be used. The contacts are built at the lining's stiffness and the
+    static solve stiffens them (stepwise only where Newton fails at once, static.rim_ramp). The line sets
+    100 with 0.05 m elements at its towers (README, "The sheave rims")."""
     contact_range: float = 0.5
     """Cable elements whose midpoint is within this distance of a sheave's
     contact point get a contact, m; the two elements meeting at the contact
@@ -166,7 +169,7 @@ def check(m: MbsSettings, scenario: Any) -> list[str]:
 
 
 def _rim_check(scenario: Any) -> list[str]:
-    """A rim's mass is part of its sheave's (mbs_ropeway.supports.RIM_MASS, 1 kg; fixed sheaves carry none)."""
+    """A rim's mass is part of its sheave's (RIM_MASS, 1 kg; fixed sheaves carry none)."""
     problems = []
     for i, support in enumerate(scenario.towers):
         if support.type not in ("fixed", "none") and support.sheave_mass < RIM_MASS:

@@ -28,9 +28,6 @@ from ropeway_spec.scenario import Scenario, Support
 
 #: Segments of the cable that carry one point contact at a mesh node.
 CONTACT_SHARE = 2.0
-#: Mass of a sheave's rim with mbs.rim_factor > 0 (settings.RIM_MASS, 1 kg), taken from the sheave's:
-#: the lining's spring is massless in the Galerkin law; 1 kg between the 1e8 N/m contact and the
-#: lining rings at 1.6 kHz, which the integrator's numerical damping takes out.
 #: Gap written for a segment that is clear of the sheave (Exudyn's convention).
 CLEAR_GAP = 0.1
 
@@ -136,13 +133,16 @@ def _add_rim(
     # its turn is held: a frictionless contact puts no moment on it
     mbs.AddObject(ei.CoordinateConstraint(markerNumbers=[ground_coordinate, coordinate_marker(mbs, node, 2)]))
     # in series with the stiff contact of two touching segments (the kink on its hinge node) the spring
-    # gives exactly the lining's stiffness; one segment touching: 1 / (1 + 1 / mbs.rim_factor) of it
-    factor = settings.rim_factor
-    k, c = support.contact_stiffness * factor / (factor - 1.0), support.contact_damping
+    # gives exactly the lining's stiffness, and the dashpot its damping at frequencies well below the
+    # lining's k / c (the dashpot sees the rim's share (f - 1) / f of the penetration); one segment
+    # touching: 1 / (1 + 1 / mbs.rim_factor) of the stiffness
+    share = settings.rim_factor / (settings.rim_factor - 1.0)
+    k, c = support.contact_stiffness * share, support.contact_damping * share**2
     mbs.AddObject(
         ei.CartesianSpringDamper(markerNumbers=[axle_marker, rim], stiffness=[k, k, 0.0], damping=[c, c, 0.0])
     )
-    mbs.AddLoad(ei.LoadForceVector(markerNumber=rim, loadVector=[0.0, -RIM_MASS * g, 0.0]))
+    if support.type in ("rocker", "battery"):  # where the sheaves weigh (a sprung one's weight is its preload)
+        mbs.AddLoad(ei.LoadForceVector(markerNumber=rim, loadVector=[0.0, -RIM_MASS * g, 0.0]))
     return rim
 
 

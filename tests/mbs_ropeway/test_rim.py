@@ -37,8 +37,10 @@ def test_the_rims_leave_the_reference_statics():
 
 
 def test_the_rims_dashpots_give_the_exact_decay():
-    # The contact's dashpot on the rim's spring: the free vibration on two fixed sheaves against the
-    # exact damped string, the tolerances of the test without rims (1 % decay, 0.5 % frequency).
+    # The contact's dashpot on the rim's spring (its damping compensated for the stiff contact in
+    # series): the free vibration on two fixed sheaves against the exact damped string, measured decay
+    # +0.40 % and frequency +0.26 % (without rims +0.38 % and +0.26 %; uncompensated -0.82 %), the
+    # tolerances of the test without rims (1 % decay, 0.5 % frequency).
     f, sigma, f_exact, sigma_exact = contact_decay(simulate, [RIM])
     print(f"f {f:.5f} Hz (exact {f_exact:.5f}), decay {sigma:.5f} 1/s (exact {sigma_exact:.5f})")
     assert abs(sigma / sigma_exact - 1) < 0.01
