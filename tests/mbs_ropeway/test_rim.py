@@ -28,12 +28,15 @@ def test_a_rim_on_its_spring_is_the_lining_point_stiffness(stiffness):
     assert st.sheave_forces[0] == pytest.approx(exact, rel=5e-3)
 
 
-def test_the_rims_leave_the_reference_statics():
-    # The reference rocker with and without rims: the same static sheave forces and rocker angle
-    # (measured 5e-5 of the forces); tolerance 1e-3.
-    plain, rims = (solve_static(load_scenario("reference", extra)) for extra in ([], [RIM]))
+@pytest.mark.parametrize("name", ["reference", "level1", "level2", "battery4", "battery8-hold-down", "towers2"])
+def test_the_rims_leave_the_builtins_statics(name):
+    # Every kind of sheave with and without rims (the rocker, fixed sheaves, sprung ones, batteries,
+    # hold-down rollers, two towers): the same static sheave forces and beam angles (measured within
+    # 3.4e-6 .. 2.1e-5 of each force and 3.1e-5 of the largest angle); tolerance 1e-3 of each.
+    plain, rims = (solve_static(load_scenario(name, extra)) for extra in ([], [RIM]))
     np.testing.assert_allclose(rims.sheave_forces, plain.sheave_forces, rtol=1e-3)
-    assert rims.rocker_angle == pytest.approx(plain.rocker_angle, rel=1e-3)
+    largest = max(float(np.max(np.abs(plain.beam_angles), initial=0.0)), 1e-12)
+    np.testing.assert_allclose(rims.beam_angles, plain.beam_angles, rtol=0.0, atol=1e-3 * largest)
 
 
 def test_the_rims_dashpots_give_the_exact_decay():
