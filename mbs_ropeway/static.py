@@ -140,29 +140,29 @@ def _solve_stiff(system: System, ss) -> None:
     if factor <= 0:
         integrators.solve_static(system.mbs, ss)
         return
-    now = supports.rim_stiffness(system.mbs, system.scenario, system.towers)
+    stiffened = supports.rim_stiffness(system.mbs, system.scenario, system.towers) >= factor  # a re-solve
     supports.stiffen_rims(system.mbs, system.scenario, system.towers, factor)
     try:
         integrators.solve_static(system.mbs, ss)
     except SolverError:
-        if now >= factor:
+        if stiffened:
             raise
-        for i, stiffer in enumerate(rim_ramp(now, factor)):
+        for i, stiffer in enumerate(rim_ramp(factor)):
             supports.stiffen_rims(system.mbs, system.scenario, system.towers, stiffer)
             if i:
                 restart_from_current(system.mbs)
             integrators.solve_static(system.mbs, ss)
 
 
-def rim_ramp(now: float, factor: float) -> list[float]:
-    """The contact stiffness factors of the stepped static solves with rims: from the contacts'
-    factor ``now`` up to ``factor``, each at most RIM_RAMP times the last. Solved stiff at once from
+def rim_ramp(factor: float) -> list[float]:
+    """The contact stiffness factors of the stepped static solves with rims: from the contacts as
+    built (1) up to ``factor``, each at most RIM_RAMP times the last. Solved stiff at once from
     the start shape, the line's static Newton failed at some meshes (0.25 m at the towers with
     mbs.rim_factor = 100, or 220 elements with 0.05 m), and these steps solve it; the other way
     round, its fixed-anchor variant solves at once and fails in these steps (a solve restarted
     from an equilibrium of the softer contacts)."""
-    steps = max(1, math.ceil(math.log(factor / now) / math.log(RIM_RAMP) - 1e-9))
-    return [now * (factor / now) ** (i / steps) for i in range(steps + 1)]
+    steps = max(1, math.ceil(math.log(factor) / math.log(RIM_RAMP) - 1e-9))
+    return [factor ** (i / steps) for i in range(steps + 1)]
 
 
 def restart_from_current(mbs) -> None:

@@ -96,20 +96,17 @@ def add_support(
         return items
     angle = geometry.start_angle(scenario, support)
     centres = geometry.sheave_centres(support, angle)
-    own = support
-    if scenario.mbs.rim_factor > 0 and support.type != "fixed":  # each rim's mass is part of its sheave's
-        support = dataclasses.replace(support, sheave_mass=support.sheave_mass - RIM_MASS)
+    bodies = _without_rims(support, scenario.mbs)
     if support.type == "fixed":
         items.centre_markers = [
             mbs.AddMarker(ei.MarkerBodyRigid(bodyNumber=ground, localPosition=[*c, 0.0])) for c in centres
         ]
     elif support.type == "sprung":
-        _add_sprung(mbs, support, ground_coordinate, centres, items)
+        _add_sprung(mbs, bodies, ground_coordinate, centres, items)
     elif support.type == "battery":
-        _add_battery(mbs, support, scenario.simulation.gravity, ground, ground_coordinate, items, angle)
+        _add_battery(mbs, bodies, scenario.simulation.gravity, ground, ground_coordinate, items, angle)
     else:
-        _add_rocker(mbs, support, scenario.simulation.gravity, ground, ground_coordinate, items, angle)
-    support = own
+        _add_rocker(mbs, bodies, scenario.simulation.gravity, ground, ground_coordinate, items, angle)
     gaps_to = centres if start_centres is None else start_centres
     for marker, centre, hinge in zip(items.centre_markers, gaps_to, hinges):
         if scenario.mbs.rim_factor > 0:
@@ -119,6 +116,13 @@ def add_support(
         items.contacts.append(_add_contacts(mbs, scenario, support, marker, centre, rope, hinge, start_nodes))
     items.hinges = hinges
     return items
+
+
+def _without_rims(support: Support, settings: MbsSettings) -> Support:
+    """The support whose bodies carry its sheaves: with rims each sheave's mass less its rim's (RIM_MASS)."""
+    if settings.rim_factor > 0 and support.type != "fixed":
+        return dataclasses.replace(support, sheave_mass=support.sheave_mass - RIM_MASS)
+    return support
 
 
 def _add_rim(
@@ -311,25 +315,25 @@ def _add_contacts(
     return contacts
 
 
-def stiffen_rims(mbs, scenario: Scenario, towers: list[SupportItems], factor: float) -> None:
-    """Set every contact's stiffness to ``factor`` times its lining's (mbs.rim_factor > 0: the static
-    solve's continuation from the soft contact, 1, as built, to the rims' mbs.rim_factor)."""
+def _contacts(scenario: Scenario, towers: list[SupportItems]):
+    """Every contact object with its support, tower by tower."""
     for support, items in zip(scenario.towers, towers):
         for contacts in items.contacts:
             for contact, _, _ in contacts:
-                mbs.SetObjectParameter(contact, "contactStiffness", support.contact_stiffness * factor / CONTACT_SHARE)
+                yield support, contact
+
+
+def stiffen_rims(mbs, scenario: Scenario, towers: list[SupportItems], factor: float) -> None:
+    """Set every contact's stiffness to ``factor`` times its lining's (mbs.rim_factor > 0: the static
+    solve's continuation from the soft contact, 1, as built, to the rims' mbs.rim_factor)."""
+    for support, contact in _contacts(scenario, towers):
+        mbs.SetObjectParameter(contact, "contactStiffness", support.contact_stiffness * factor / CONTACT_SHARE)
 
 
 def rim_stiffness(mbs, scenario: Scenario, towers: list[SupportItems]) -> float:
     """The contacts' stiffness now over their linings' (stiffen_rims' factor; 1 without contacts)."""
-    for support, items in zip(scenario.towers, towers):
-        for contacts in items.contacts:
-            for contact, _, _ in contacts:
-                return (
-                    float(mbs.GetObjectParameter(contact, "contactStiffness"))
-                    * CONTACT_SHARE
-                    / support.contact_stiffness
-                )
+    for support, contact in _contacts(scenario, towers):
+        return float(mbs.GetObjectParameter(contact, "contactStiffness")) * CONTACT_SHARE / support.contact_stiffness
     return 1.0
 
 
