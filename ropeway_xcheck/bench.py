@@ -84,23 +84,50 @@ def _time_row(
     return totals[0], static, (totals[1] if baseline is not None else None), scenarios[0].simulation.duration
 
 
-def _reference_run_rss(model: str, queue) -> None:  # runs in a fresh process
-    scenario = load_scenario("reference")
+def own_peak_rss_mb() -> float:
+    """This process's own peak resident set size, MB: VmHWM of /proc/self/status, the
+    high-water mark of its address space since its exec.
+
+    Not ru_maxrss: Linux carries that over fork and execve, so a process started
+    from a large one reports at least its parent's size (the bench, grown to
+    495 MB by its timed rows, gave 495 MB for both models' runs). ru_maxrss
+    only where /proc is not there."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as status:
+            for line in status:
+                if line.startswith("VmHWM:"):
+                    return float(line.split()[1]) / 1024.0  # kB
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # kB on Linux
+
+
+def _measured_in_child(queue, target, args) -> None:  # runs in a fresh process
+    target(*args)
+    queue.put(own_peak_rss_mb())
+
+
+def peak_rss_in_fresh_process(target, *args) -> float:
+    """Peak resident set size of ``target(*args)`` run in a fresh interpreter
+    (spawned; imports included), MB."""
+    context = multiprocessing.get_context("spawn")
+    queue = context.Queue()
+    process = context.Process(target=_measured_in_child, args=(queue, target, args))
+    process.start()
+    value = float(queue.get())
+    process.join()
+    return value
+
+
+def _reference_run(model: str) -> None:
     with captured_stdout():
-        family(model).load().simulate(scenario)
-    queue.put(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0)  # kB on Linux
+        family(model).load().simulate(load_scenario("reference"))
 
 
 def peak_rss_mb(model: str) -> float:
     """Peak resident set size of one reference run of ``model`` in a fresh
     process (imports included), MB."""
-    context = multiprocessing.get_context("spawn")
-    queue = context.Queue()
-    process = context.Process(target=_reference_run_rss, args=(model, queue))
-    process.start()
-    value = float(queue.get())
-    process.join()
-    return value
+    return peak_rss_in_fresh_process(_reference_run, model)
 
 
 def run_bench(args: argparse.Namespace) -> int:

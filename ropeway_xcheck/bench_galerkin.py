@@ -1,4 +1,4 @@
-"""The Galerkin parts of ``ropeway bench``: compiled against numpy steps, the N scaling, peak memory.
+"""The Galerkin parts of ``ropeway bench``: compiled against numpy steps, the N scaling, the plain series.
 
 - :func:`kernel_gain`: the reference scenario with the compiled "modal" steps
   (galerkin.kernel = numba, the default) and the numpy reference steps, run
@@ -13,16 +13,13 @@
   errors, in one run, both with their errors against the converged answer
   (the default at 4096 modes; the scaling table's metric) and the ratio of
   their wall times.
-- :func:`peak_rss`: the peak resident memory of one reference run in a fresh
-  process (the operating system's accounting of the finished child).
+
+The peak memory of a reference run is measured by ropeway_xcheck.bench (one place for every model).
 """
 
 from __future__ import annotations
 
-import resource
 import statistics
-import subprocess
-import sys
 from collections.abc import Sequence
 
 import numpy as np
@@ -121,15 +118,3 @@ def scaling(repeat: int, modes: Sequence[int] = SCALING_MODES) -> None:
             f"{shown[0]:>13} {shown[1]:>15}",
             flush=True,
         )
-
-
-def peak_rss(overrides: Sequence[str] = ()) -> float:
-    """Peak resident memory of one Galerkin reference run in a fresh process, MB."""
-    code = (
-        "import sys; from ropeway_spec.family import family; from ropeway_spec.scenario import load_scenario; "
-        "family('galerkin').load().simulate(load_scenario('reference', sys.argv[1:]))"
-    )
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    subprocess.run([sys.executable, "-c", code, *overrides], check=True, capture_output=True)
-    after = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    return max(after, before) / 1024.0  # Linux reports KiB (the largest child so far: run this first)
