@@ -14,6 +14,8 @@ DISTRIBUTED_FORCES = ("generic", "per_element")
 #: the lining's spring is massless in the Galerkin law; 1 kg between a 1e8 N/m contact and a 1e6 N/m
 #: lining rings at 1.6 kHz, which the integrator's numerical damping takes out.
 RIM_MASS = 1.0
+#: Support types whose sheaves are no bodies (fixed to the ground, or none): their rims take no mass from them.
+RIMS_MASSLESS = ("fixed", "none")
 #: Integrator names (the keys of mbs_ropeway.integrators.INTEGRATORS; a test
 #: holds the two equal). Kept here so that a scenario loads without Exudyn.
 INTEGRATORS = ("generalized_alpha", "newmark")
@@ -172,7 +174,7 @@ def _rim_check(scenario: Any) -> list[str]:
     """A rim's mass is part of its sheave's (RIM_MASS, 1 kg; fixed sheaves carry none)."""
     problems = []
     for i, support in enumerate(scenario.towers):
-        if support.type not in ("fixed", "none") and support.sheave_mass < RIM_MASS:
+        if support.type not in RIMS_MASSLESS and support.sheave_mass < RIM_MASS:
             problems.append(
                 f"{scenario.tower_key(i)}.sheave_mass: mbs.rim_factor > 0 takes each rim's {RIM_MASS:g} kg from its "
                 f"sheave's, got {support.sheave_mass}"

@@ -22,7 +22,7 @@ from exudyn import itemInterface as ei
 
 from mbs_ropeway import battery, geometry, shape
 from mbs_ropeway.rope import RopeItems, coordinate_marker
-from mbs_ropeway.settings import RIM_MASS, MbsSettings
+from mbs_ropeway.settings import RIM_MASS, RIMS_MASSLESS, MbsSettings
 from ropeway_spec.battery import beam_level
 from ropeway_spec.scenario import Scenario, Support
 
@@ -120,7 +120,7 @@ def add_support(
 
 def _without_rims(support: Support, settings: MbsSettings) -> Support:
     """The support whose bodies carry its sheaves: with rims each sheave's mass less its rim's (RIM_MASS)."""
-    if settings.rim_factor > 0 and support.type != "fixed":
+    if settings.rim_factor > 0 and support.type not in RIMS_MASSLESS:
         return dataclasses.replace(support, sheave_mass=support.sheave_mass - RIM_MASS)
     return support
 

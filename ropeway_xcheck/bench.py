@@ -21,6 +21,7 @@ import argparse
 import multiprocessing
 import resource
 import statistics
+import sys
 
 from ropeway_spec.console import captured_stdout
 from ropeway_spec.family import family
@@ -91,7 +92,7 @@ def own_peak_rss_mb() -> float:
     Not ru_maxrss: Linux carries that over fork and execve, so a process started
     from a large one reports at least its parent's size (the bench, grown to
     495 MB by its timed rows, gave 495 MB for both models' runs). ru_maxrss
-    only where /proc is not there."""
+    only where /proc is not there (kB on Linux, bytes on macOS)."""
     try:
         with open("/proc/self/status", encoding="ascii") as status:
             for line in status:
@@ -99,7 +100,8 @@ def own_peak_rss_mb() -> float:
                     return float(line.split()[1]) / 1024.0  # kB
     except OSError:
         pass
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # kB on Linux
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / (1024.0**2 if sys.platform == "darwin" else 1024.0)
 
 
 def _measured_in_child(queue, target, args) -> None:  # runs in a fresh process
