@@ -11,6 +11,7 @@ address it cannot use (exit 2, within CONNECT_TIMEOUT_S).
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import hashlib
 import logging
@@ -38,6 +39,8 @@ WORKER_WAIT_S = 4.0
 #: 5-10 ms of CPU), longer ones alone. A row is stored when its task finishes, so a kill loses at most about
 #: this much finished work per worker.
 TASK_S = 1.0
+#: Seconds to fetch a finished task's rows (a few kB) before the cluster counts as gone.
+RESULT_TIMEOUT_S = 30.0
 #: Most runs in one task.
 TASK_RUNS = 64
 #: Tasks kept submitted per worker thread (the estimate of a run's time is taken afresh for each task).
@@ -161,7 +164,8 @@ class Engine:
             self.bar.close()
         if self.client is None:
             return
-        self.stats.cluster["worker_memory_MiB"] = self.worker_memory()
+        if not isinstance(exc[1], ClusterError):  # a lost cluster has no workers to ask
+            self.stats.cluster["worker_memory_MiB"] = self.worker_memory()
         with contextlib.suppress(Exception):
             self.client.close(timeout=5)
         if self.cluster is not None:
@@ -224,7 +228,9 @@ class Engine:
         start = time.perf_counter()
         waiting = list(todo)  # longest first
         tasks: dict[Any, list[Job]] = {}
-        finished = as_completed(loop=self.client.loop, with_results=True, raise_errors=False)
+        # Futures only, their results fetched here: as_completed's own fetch loses a task whose result is in
+        # flight when the scheduler dies (its error is not passed on), and the loop would wait for it forever.
+        finished = as_completed(loop=self.client.loop)
 
         def submit(chunk: list[Job]) -> None:
             items = [(r.model, r.scenario, _series(series_root, r)) for r in chunk]
@@ -236,10 +242,10 @@ class Engine:
         rows: dict[str, dict[str, Any]] = {}
         try:
             self._top_up(waiting, submit, len(tasks))
-            for batch in finished.batches():  # results gathered in the background, many at a time
-                for future, result in batch:
+            for batch in finished.batches():
+                for future in batch:
                     chunk = tasks.pop(future)
-                    outcome = task_outcome(future, result)
+                    outcome = task_outcome(future)
                     if isinstance(outcome, BaseException) and len(chunk) > 1:
                         for run in chunk:  # a lost worker: each run alone again, so only the culprit fails
                             submit([run])
@@ -247,9 +253,11 @@ class Engine:
                     for run, row in zip(chunk, self._results(chunk, outcome)):
                         rows[run.key] = self._finish(run, row)
                 self._top_up(waiting, submit, len(tasks))
+        except ClusterError:
+            raise  # nothing left to cancel: the scheduler is gone
         except BaseException:
-            for future in tasks:
-                future.cancel()
+            with contextlib.suppress(Exception):
+                self.client.cancel(list(tasks))
             raise
         finally:
             self.stats.wall_s += time.perf_counter() - start
@@ -310,19 +318,18 @@ class Engine:
         return stored
 
 
-def task_outcome(future: Any, result: Any) -> list[dict[str, Any]] | BaseException | None:
-    """What a task that ``as_completed(..., with_results=True, raise_errors=False)`` yielded means: its rows,
-    the exception it ended with, or None when it was cancelled or its result lost (the cluster went away).
-
-    An errored future comes back as the tuple (type, exception, traceback), not as the exception.
-    """
+def task_outcome(future: Any, timeout: float = RESULT_TIMEOUT_S) -> list[dict[str, Any]] | BaseException | None:
+    """What a task that as_completed yielded means: its rows, the exception it ended with, or None when it was
+    cancelled or its result cannot be fetched within ``timeout`` s (the cluster went away)."""
     if future.status == "error":
-        if isinstance(result, tuple) and len(result) >= 2 and isinstance(result[1], BaseException):
-            return result[1]
-        return result if isinstance(result, BaseException) else RuntimeError(repr(result))
-    if future.status == "cancelled" or not isinstance(result, list):
+        return future.exception(timeout=timeout)
+    if future.status != "finished":
         return None
-    return result
+    try:
+        result = future.result(timeout=timeout)
+    except (Exception, asyncio.CancelledError):  # the scheduler's connection or the result lost on the way
+        return None
+    return result if isinstance(result, list) else None
 
 
 def _task_error(exc: BaseException) -> str:
@@ -356,8 +363,6 @@ def check_address(address: str) -> None:
     port that is not a scheduler does not pass); the command checks the
     address before anything else is done.
     """
-    import asyncio
-
     host, sep, port = address.removeprefix("tcp://").rpartition(":")
     if not address.startswith("tcp://") or not sep or not host or not port.isdigit():
         raise ScenarioError(f"--address {address!r}: expected tcp://HOST:PORT")

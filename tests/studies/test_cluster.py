@@ -30,9 +30,14 @@ METRICS = [
     "peak_cabin_acceleration",
 ]
 
-#: Six cheap points, slow enough in total to be killed midway.
-SIX = SMALL.replace("values = [10.0, 25.0]", "values = [8.0, 12.0, 16.0, 20.0, 24.0, 28.0]").replace(
-    "values = [0.3, 40.0]", "values = [0.3]"
+#: Six points of 1.4-2.2 s each (RK45 on 64 modes for 6 s; one worker thread), so that a kill after the first
+#: rows lands midway. At SMALL's 16 modes and 0.4 s a run takes 11 ms: the rest of the study could finish
+#: before the kill, and the test then failed with exit 0.
+SIX = (
+    SMALL.replace("values = [10.0, 25.0]", "values = [8.0, 12.0, 16.0, 20.0, 24.0, 28.0]")
+    .replace("values = [0.3, 40.0]", "values = [0.3]")
+    .replace('"galerkin.modes" = 16', '"galerkin.modes" = 64\n"galerkin.solver" = "RK45"')
+    .replace('"simulation.duration" = 0.4', '"simulation.duration" = 6.0')
 )
 
 

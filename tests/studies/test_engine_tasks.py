@@ -41,7 +41,7 @@ def _raises() -> list:
 
 
 def test_a_task_whose_worker_dies_is_a_failed_row_and_a_cancelled_one_a_lost_cluster(tmp_path):
-    """The outcomes as Dask yields them (errored futures come as (type, exception, traceback) tuples)."""
+    """The outcomes of tasks as Dask yields them."""
     import dask
     from distributed import Client, LocalCluster, as_completed
 
@@ -52,11 +52,11 @@ def test_a_task_whose_worker_dies_is_a_failed_row_and_a_cancelled_one_a_lost_clu
                 outcomes = {}
                 for name, function in (("raises", _raises), ("ok", lambda: [{"status": "ok"}]), ("dies", _dies)):
                     future = client.submit(function, pure=False)  # one at a time: the death kills what is queued
-                    (done, result), *_ = as_completed([future], with_results=True, raise_errors=False)
-                    outcomes[name] = task_outcome(done, result)
+                    (done,) = as_completed([future])
+                    outcomes[name] = task_outcome(done)
                 cancelled = client.submit(time.sleep, 30, pure=False)
                 cancelled.cancel()
-                assert task_outcome(cancelled, None) is None
+                assert task_outcome(cancelled) is None
     assert type(outcomes["dies"]).__name__ == "KilledWorker"
     assert engine._results(chunk, outcomes["dies"])[0]["message"].startswith("the worker running it died")
     row = engine._results(chunk, outcomes["raises"])[0]
@@ -64,3 +64,38 @@ def test_a_task_whose_worker_dies_is_a_failed_row_and_a_cancelled_one_a_lost_clu
     assert engine._results(chunk, outcomes["ok"]) == [{"status": "ok"}]
     with pytest.raises(ClusterError, match="the cluster lost run k"):
         engine._results(chunk, None)
+
+
+def test_a_result_lost_on_its_way_is_a_lost_cluster_not_a_hang(tmp_path, monkeypatch):
+    """The scheduler dies while a finished task's rows are fetched (CI saw a study wait forever for them)."""
+    import threading
+
+    from distributed import Client, LocalCluster
+    from distributed.client import Client as DaskClient
+    from distributed.comm.core import CommClosedError
+    from tqdm import tqdm
+
+    async def lost(self, direct, local_worker):
+        raise CommClosedError("in <TCP (closed) ConnectionPool.gather>: Stream is closed")
+
+    monkeypatch.setattr("studies.task.run_rows", lambda items, measured: [{"status": "ok"} for _ in items])
+    runs = [SimpleNamespace(key=f"k{i}", model="galerkin", scenario=None, cost=1.0, index=i) for i in range(2)]
+    raised: list[BaseException] = []
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        with Client(cluster, set_as_default=False) as client:
+            engine = Engine(RowStore(tmp_path / "rows"))
+            engine.client, engine.stats.workers, engine.bar = client, 1, tqdm(disable=True)
+            monkeypatch.setattr(DaskClient, "_gather_remote", lost)
+
+            def compute() -> None:
+                try:
+                    engine._compute(runs, None, None)
+                except BaseException as exc:  # noqa: BLE001  (handed to the test's thread)
+                    raised.append(exc)
+
+            worker = threading.Thread(target=compute, daemon=True)
+            worker.start()
+            worker.join(60)
+            monkeypatch.undo()
+    assert not worker.is_alive(), "the engine still waits for a result that cannot come"
+    assert len(raised) == 1 and isinstance(raised[0], ClusterError), raised
