@@ -212,7 +212,13 @@ class Engine:
                 samples[run.model] = run.short()
         if samples:
             start = time.perf_counter()
-            self.client.run(_warm_worker, list(samples.items()), wait=True)
+            try:
+                self.client.run(_warm_worker, list(samples.items()), wait=True)
+            except OSError as exc:  # the connection to the scheduler or a worker closed under it
+                raise ClusterError(
+                    f"the cluster went away while its workers loaded the models ({type(exc).__name__}); "
+                    "run the same command again"
+                ) from None
             self._warmed |= set(samples)
             self.stats.startup_s += time.perf_counter() - start
 

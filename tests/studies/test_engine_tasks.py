@@ -99,3 +99,17 @@ def test_a_result_lost_on_its_way_is_a_lost_cluster_not_a_hang(tmp_path, monkeyp
             monkeypatch.undo()
     assert not worker.is_alive(), "the engine still waits for a result that cannot come"
     assert len(raised) == 1 and isinstance(raised[0], ClusterError), raised
+
+
+def test_a_cluster_lost_while_the_workers_warm_up_is_a_lost_cluster(tmp_path):
+    from distributed.comm.core import CommClosedError
+
+    def closed(*args, **kwargs):
+        raise CommClosedError("in <TCP (closed) ConnectionPool.broadcast>: Stream is closed")
+
+    engine = Engine(RowStore(tmp_path / "rows"))
+    engine.client = SimpleNamespace(run=closed)
+    runs = [SimpleNamespace(key="k", model="galerkin", short=lambda: None)]
+    with pytest.raises(ClusterError, match="went away while its workers loaded the models"):
+        engine._warm(runs)
+    assert engine._warmed == set()  # the next attempt warms them again
