@@ -47,7 +47,7 @@ import numpy as np
 
 from galerkin import battery
 from ropeway_spec.errors import ScenarioError
-from ropeway_spec.scenario import Scenario, Support
+from ropeway_spec.scenario import TURNING_TYPES, Scenario, Support
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,7 +111,7 @@ class Tower:
     @property
     def moving(self) -> bool:
         """The contact points turn with the support coordinates (rocker, battery): they slide along the rope."""
-        return self.kind in ("rocker", "battery")
+        return self.kind in TURNING_TYPES
 
 
 @dataclass(frozen=True, eq=False)

@@ -48,7 +48,7 @@ def sheave_centres(support: Support, angle: float = 0.0, lift: np.ndarray | None
 def contact_points(support: Support, centres: np.ndarray, angle: float = 0.0) -> np.ndarray:
     """Nominal contact points [x, y] (the sheave tops, hold-down rollers' bottoms, rotated with a rocker or
     every beam of a battery), m."""
-    turning = support.type in ("rocker", "battery")
+    turning = support.turns
     up = np.array([-math.sin(angle), math.cos(angle)]) if turning else np.array([0.0, 1.0])
     return centres + support.side_sign * support.sheave_radius * up
 
@@ -59,7 +59,7 @@ def start_angle(scenario: Scenario, support: Support) -> float:
     or the anchors). On an inclined line a battery lies along the rope (up to 11 deg on a trial
     440 m line rising 60 m); started level, its rollers would stand decimetres off the start shape and Newton would
     not find it. 0 with mbs.material_mesh = false (the earlier start)."""
-    if support.type not in ("rocker", "battery") or not scenario.mbs.material_mesh:
+    if not support.turns or not scenario.mbs.material_mesh:
         return 0.0
     rope, towers = scenario.rope, scenario.towers
     points = [(0.0, 0.0)] + [tuple(contact_points(t, sheave_centres(t)).mean(axis=0)) for t in towers]

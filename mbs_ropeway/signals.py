@@ -109,7 +109,7 @@ def beam_sensors(system: System) -> list[int]:
     """Indices into the ``support_nodes`` sensors of every turning beam's node, in beam_angles order."""
     out, first = [], 0
     for support, items in zip(system.scenario.towers, system.towers):
-        if support.type in ("rocker", "battery"):
+        if support.turns:
             out += list(range(first, first + len(items.body_nodes)))
         first += len(items.body_nodes)
     return out

@@ -114,7 +114,7 @@ def _solve(system: System, ss) -> None:
     try:
         _solve_stiff(system, ss)
     except SolverError as exc:
-        turning = [i for i, t in enumerate(system.scenario.towers) if t.type in ("rocker", "battery")]
+        turning = [i for i, t in enumerate(system.scenario.towers) if t.turns]
         if len(turning) == 1 and system.scenario.towers[turning[0]].type == "rocker":
             key = system.scenario.tower_key(turning[0])
             raise ScenarioError(_rocker_message(f"the static solve found no equilibrium ({exc})", key)) from None

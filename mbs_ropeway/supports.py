@@ -145,7 +145,7 @@ def _add_rim(
     mbs.AddObject(
         ei.CartesianSpringDamper(markerNumbers=[axle_marker, rim], stiffness=[k, k, 0.0], damping=[c, c, 0.0])
     )
-    if support.type in ("rocker", "battery"):  # where the sheaves weigh (a sprung one's weight is its preload)
+    if support.turns:  # where the sheaves weigh (a sprung one's weight is its preload)
         mbs.AddLoad(ei.LoadForceVector(markerNumber=rim, loadVector=[0.0, -RIM_MASS * g, 0.0]))
     return rim
 

@@ -40,6 +40,8 @@ from ropeway_spec.tomlio import (
 )
 
 SUPPORT_TYPES = ("none", "fixed", "sprung", "rocker", "battery")
+#: Support types whose sheaves sit on turning beams (Support.turns).
+TURNING_TYPES = ("rocker", "battery")
 LOAD_MODELS = ("none", "force", "mass", "oscillator", "carriage")
 DRIVES = ("step", "ramp")
 ANCHORS = ("fixed", "counterweight")
@@ -152,13 +154,19 @@ class Support:
         return self.beam_count == 1
 
     @property
+    def turns(self) -> bool:
+        """Whether its sheaves sit on beams that turn about a pivot (a rocker or a battery): they carry their
+        own weight, and their contact points move along the rope as the beams turn."""
+        return self.type in TURNING_TYPES
+
+    @property
     def side_sign(self) -> float:
         """+1 for sheaves under the rope (side "above"), -1 for hold-down rollers over it (side "below")."""
         return -1.0 if self.side == "below" else 1.0
 
     def roller_x(self) -> list[float]:
         """x of every sheave (roller) centre with the beams level, left to right, m (nothing for "none")."""
-        if self.type in ("rocker", "battery") and self.pivot is not None and len(self.pivot) == 2:
+        if self.turns and self.pivot is not None and len(self.pivot) == 2:
             if self.type == "rocker":
                 a = self.half_spacing or 0.0
                 return [self.pivot[0] - a, self.pivot[0] + a]

@@ -60,7 +60,7 @@ def _one_tower(sup, tops: np.ndarray, angles: np.ndarray) -> TowerShape:
     shape = TowerShape(radius=sup.sheave_radius)
     if sup.type in ("fixed", "sprung"):
         shape.rollers = [np.array([x, y - sup.sheave_radius]) for x, y in tops]
-    elif sup.type in ("rocker", "battery"):
+    elif sup.turns:
         assert sup.pivot is not None, "a rocker or battery has a pivot"
         given = (
             [(sup.half_spacing, sup.axle_height)]
